@@ -1,0 +1,55 @@
+# seqmorph: `make demo` and `make test` each install what is missing
+# (Debian/Ubuntu packages, with apt-get) and build first.
+
+PYTHON := /usr/bin/python3
+BUILD := build
+SANITIZE_BUILD := build-sanitize
+EXTENSION := seqmorph/_core.abi3.so
+
+BUILD_PACKAGES := gcc pkg-config meson ninja-build python3-dev python3-numpy python3-mesonpy \
+	libsuitesparse-dev libopenblas-dev
+TEST_PACKAGES := python3-pytest python3-scipy
+
+.PHONY: all deps test-deps build test test-c test-sanitize test-python demo bench clean
+
+all: build
+
+deps:
+	@scripts/install-debian-packages $(BUILD_PACKAGES)
+
+test-deps: deps
+	@scripts/install-debian-packages $(TEST_PACKAGES)
+
+$(BUILD)/build.ninja:
+	meson setup $(BUILD) -Dpython=$(PYTHON)
+
+# Afterwards `import seqmorph` works from the repository root.
+build: $(BUILD)/build.ninja
+	ninja -C $(BUILD)
+	ln -sf ../$(BUILD)/_core.abi3.so $(EXTENSION)
+
+test: test-deps build test-c test-sanitize test-python
+
+test-c: build
+	meson test -C $(BUILD) --print-errorlogs
+
+# The C unit tests again under AddressSanitizer and UndefinedBehaviorSanitizer.
+test-sanitize:
+	@[ -f $(SANITIZE_BUILD)/build.ninja ] || meson setup $(SANITIZE_BUILD) -Dpython=$(PYTHON) \
+		-Dbuildtype=debug -Db_sanitize=address,undefined -Db_lundef=false \
+		-Dc_args=-fno-sanitize-recover=all
+	ninja -C $(SANITIZE_BUILD)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+		meson test -C $(SANITIZE_BUILD) --print-errorlogs
+
+test-python: build
+	$(PYTHON) -m pytest -q -p no:cacheprovider tests
+
+demo: deps build
+	$(PYTHON) examples/demo.py --out demo-out
+
+bench: deps build
+	$(PYTHON) bench/bench_kernels.py
+
+clean:
+	rm -rf $(BUILD) $(SANITIZE_BUILD) $(EXTENSION) demo-out

@@ -1,0 +1,504 @@
+/* seqmorph._core: the CPython face of the C kernels.
+ *
+ * Arguments arrive through the buffer protocol only (no NumPy C API), so one
+ * binary built against the stable ABI serves NumPy 1.x and 2.x. Every
+ * argument is checked here for type, shape and contiguity and named in the
+ * error; the kernels check the values. Results are written into buffers the
+ * caller (seqmorph's Python layer) allocates. The GIL is released around
+ * every kernel and every buffer is released on every path. */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include <string.h>
+
+#include "seqmorph.h"
+
+typedef struct module_state {
+    PyObject *mesh_error;   /* bad geometry or counts */
+    PyObject *solver_error; /* a linear system cannot be solved */
+} module_state;
+
+static module_state *state_of(PyObject *module)
+{
+    return (module_state *)PyModule_GetState(module);
+}
+
+/* ---- buffers ---- */
+
+#define ANY (-1)
+
+/* A buffer of float64 ('d') or int32 ('i') values with `ndim` dimensions
+ * whose sizes match `shape` where it is not ANY. On failure raises naming
+ * the argument and leaves `view` released. */
+static int get_array(PyObject *obj, Py_buffer *view, const char *name, char type, int ndim,
+                     const Py_ssize_t *shape, int writable)
+{
+    if (!PyObject_CheckBuffer(obj)) {
+        PyErr_Format(PyExc_TypeError, "%s: expected an array (an object with the buffer protocol)",
+                     name);
+        return -1;
+    }
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0) {
+        PyErr_Clear();
+        PyErr_Format(PyExc_ValueError, "%s: must be a C-contiguous%s array", name,
+                     writable ? ", writable" : "");
+        return -1;
+    }
+    const char *format = view->format ? view->format : "B";
+    if (*format == '@' || *format == '=' || *format == '<')
+        format++;
+    Py_ssize_t itemsize = type == 'd' ? 8 : 4;
+    if (format[0] != type || format[1] != '\0' || view->itemsize != itemsize) {
+        PyErr_Format(PyExc_ValueError, "%s: dtype must be %s", name,
+                     type == 'd' ? "float64" : "int32");
+        goto fail;
+    }
+    if (view->ndim != ndim) {
+        PyErr_Format(PyExc_ValueError, "%s: must have %d dimensions, got %d", name, ndim,
+                     view->ndim);
+        goto fail;
+    }
+    for (int d = 0; d < ndim; d++) {
+        if (shape[d] != ANY && view->shape[d] != shape[d]) {
+            PyErr_Format(PyExc_ValueError, "%s: dimension %d must be %zd, got %zd", name, d,
+                         shape[d], view->shape[d]);
+            goto fail;
+        }
+    }
+    return 0;
+fail:
+    PyBuffer_Release(view);
+    return -1;
+}
+
+static void release_all(Py_buffer *views, int count)
+{
+    for (int i = 0; i < count; i++)
+        PyBuffer_Release(&views[i]);
+}
+
+static PyObject *exception_for(PyObject *module, sm_status status)
+{
+    switch (status) {
+    case SM_ERR_NO_MEMORY: return PyExc_MemoryError;
+    case SM_ERR_NOT_POSITIVE_DEFINITE:
+    case SM_ERR_SINGULAR:
+    case SM_ERR_SOLVER: return state_of(module)->solver_error;
+    default: return state_of(module)->mesh_error;
+    }
+}
+
+/* Raises for `status`, naming `name` and, when `row` is not (size_t)-1, the row. */
+static PyObject *raise_status(PyObject *module, sm_status status, const char *name, size_t row)
+{
+    if (row == (size_t)-1)
+        PyErr_Format(exception_for(module, status), "%s: %s", name, sm_status_message(status));
+    else
+        PyErr_Format(exception_for(module, status), "%s: %s (row %zu)", name,
+                     sm_status_message(status), row);
+    return NULL;
+}
+
+/* If the float64 buffer holds a non-finite value, raises naming `name` and
+ * its row (of `columns` values) and returns 1. */
+static int raise_if_not_finite(PyObject *module, const Py_buffer *view, const char *name,
+                               size_t columns)
+{
+    size_t bad;
+    if (sm_check_finite(view->buf, (size_t)view->len / sizeof(double), &bad) == SM_OK)
+        return 0;
+    raise_status(module, SM_ERR_NOT_FINITE, name, bad / columns);
+    return 1;
+}
+
+/* ---- mean value coordinates and cage deformation ---- */
+
+PyDoc_STRVAR(mvc_weights_doc,
+             "mvc_weights(cage_vertices, cage_faces, points, out)\n\n"
+             "Write the mean value coordinates of `points` (n, 3) float64 with respect to the\n"
+             "closed cage (`cage_vertices` (c, 3) float64, `cage_faces` (m, 3) int32) into\n"
+             "`out` (n, c) float64.");
+
+static PyObject *py_mvc_weights(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"cage_vertices", "cage_faces", "points", "out", NULL};
+    PyObject *objs[4];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3]))
+        return NULL;
+    Py_buffer v[4];
+    Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3}, pshape[2] = {ANY, 3};
+    if (get_array(objs[0], &v[0], "cage_vertices", 'd', 2, vshape, 0) < 0)
+        return NULL;
+    if (get_array(objs[1], &v[1], "cage_faces", 'i', 2, fshape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    if (get_array(objs[2], &v[2], "points", 'd', 2, pshape, 0) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    Py_ssize_t oshape[2] = {v[2].shape[0], v[0].shape[0]};
+    if (get_array(objs[3], &v[3], "out", 'd', 2, oshape, 1) < 0) {
+        release_all(v, 3);
+        return NULL;
+    }
+    size_t c = (size_t)v[0].shape[0], m = (size_t)v[1].shape[0], n = (size_t)v[2].shape[0];
+    size_t bad = (size_t)-1;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_mvc_weights(v[3].buf, v[0].buf, c, v[1].buf, m, v[2].buf, n, &bad);
+    Py_END_ALLOW_THREADS
+
+    PyObject *result = NULL;
+    switch (status) {
+    case SM_OK:
+        result = Py_None;
+        Py_INCREF(result);
+        break;
+    case SM_ERR_NOT_FINITE:
+        if (!raise_if_not_finite(module, &v[0], "cage_vertices", 3))
+            raise_if_not_finite(module, &v[2], "points", 3);
+        break;
+    case SM_ERR_BAD_COUNT:
+        PyErr_Format(state_of(module)->mesh_error,
+                     "cage_vertices: a cage needs at least 4 vertices and 4 faces, got %zu "
+                     "vertices and %zu faces", c, m);
+        break;
+    case SM_ERR_INDEX_OUT_OF_RANGE:
+    case SM_ERR_DEGENERATE_FACE:
+        sm_check_triangles(v[1].buf, m, c, &bad);
+        raise_status(module, status, "cage_faces", bad);
+        break;
+    case SM_ERR_OPEN_SURFACE:
+    case SM_ERR_INCONSISTENT_ORIENTATION:
+        sm_check_closed_surface(v[1].buf, m, &bad);
+        raise_status(module, status, "cage_faces", bad);
+        break;
+    case SM_ERR_UNDEFINED_WEIGHTS:
+        raise_status(module, status, "points", bad);
+        break;
+    default:
+        raise_status(module, status, "mvc_weights", (size_t)-1);
+    }
+    release_all(v, 4);
+    return result;
+}
+
+PyDoc_STRVAR(cage_deform_doc,
+             "cage_deform(weights, cages, out)\n\n"
+             "Write `weights` (n, c) float64 times each of `cages` (F, c, 3) float64 into\n"
+             "`out` (F, n, 3) float64, all frames in one BLAS product.");
+
+static PyObject *py_cage_deform(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"weights", "cages", "out", NULL};
+    PyObject *objs[3];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO", keywords, &objs[0], &objs[1],
+                                     &objs[2]))
+        return NULL;
+    Py_buffer v[3];
+    Py_ssize_t wshape[2] = {ANY, ANY};
+    if (get_array(objs[0], &v[0], "weights", 'd', 2, wshape, 0) < 0)
+        return NULL;
+    Py_ssize_t cshape[3] = {ANY, v[0].shape[1], 3};
+    if (get_array(objs[1], &v[1], "cages", 'd', 3, cshape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    Py_ssize_t oshape[3] = {v[1].shape[0], v[0].shape[0], 3};
+    if (get_array(objs[2], &v[2], "out", 'd', 3, oshape, 1) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    size_t n = (size_t)v[0].shape[0], c = (size_t)v[0].shape[1], frames = (size_t)v[1].shape[0];
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_cage_deform(v[2].buf, v[0].buf, n, c, v[1].buf, frames);
+    Py_END_ALLOW_THREADS
+
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else if (status == SM_ERR_NOT_FINITE) {
+        /* rows of the weights; frames of the cages */
+        if (!raise_if_not_finite(module, &v[0], "weights", c))
+            raise_if_not_finite(module, &v[1], "cages", 3 * c);
+    } else if (status == SM_ERR_BAD_COUNT) {
+        PyErr_Format(state_of(module)->mesh_error,
+                     "weights: needs at least one point, one cage vertex and one frame");
+    } else {
+        raise_status(module, status, "cage_deform", (size_t)-1);
+    }
+    release_all(v, 3);
+    return result;
+}
+
+/* ---- sparse factorisations ---- */
+
+#define CHOLESKY_CAPSULE "seqmorph._core.cholesky"
+#define LU_CAPSULE "seqmorph._core.lu"
+
+static void free_cholesky_capsule(PyObject *capsule)
+{
+    sm_cholesky_free(PyCapsule_GetPointer(capsule, CHOLESKY_CAPSULE));
+}
+
+static void free_lu_capsule(PyObject *capsule)
+{
+    sm_lu_free(PyCapsule_GetPointer(capsule, LU_CAPSULE));
+}
+
+/* Triplet buffers (rows, cols int32; values float64, all of one length). */
+static int get_triplets(PyObject *rows, PyObject *cols, PyObject *values, Py_buffer *v,
+                        sm_triplets *t, Py_ssize_t row_count, Py_ssize_t col_count)
+{
+    if (row_count <= 0 || col_count <= 0) {
+        PyErr_Format(PyExc_ValueError, "shape: must be positive, got (%zd, %zd)", row_count,
+                     col_count);
+        return -1;
+    }
+    Py_ssize_t any[1] = {ANY};
+    if (get_array(rows, &v[0], "rows", 'i', 1, any, 0) < 0)
+        return -1;
+    Py_ssize_t same[1] = {v[0].shape[0]};
+    if (get_array(cols, &v[1], "cols", 'i', 1, same, 0) < 0) {
+        release_all(v, 1);
+        return -1;
+    }
+    if (get_array(values, &v[2], "values", 'd', 1, same, 0) < 0) {
+        release_all(v, 2);
+        return -1;
+    }
+    t->row_count = (size_t)row_count;
+    t->col_count = (size_t)col_count;
+    t->entry_count = (size_t)v[0].shape[0];
+    t->rows = v[0].buf;
+    t->cols = v[1].buf;
+    t->values = v[2].buf;
+    return 0;
+}
+
+/* Raises for a failed factorisation, naming the offending triplet entry. */
+static PyObject *raise_factor_error(PyObject *module, sm_status status, const sm_triplets *t)
+{
+    size_t bad = (size_t)-1;
+    if (status == SM_ERR_INDEX_OUT_OF_RANGE || status == SM_ERR_NOT_FINITE ||
+        status == SM_ERR_BAD_COUNT) {
+        sm_check_triplets(t, &bad);
+        const char *name = status == SM_ERR_NOT_FINITE ? "values" : "rows/cols";
+        if (bad == (size_t)-1)
+            PyErr_Format(PyExc_ValueError, "%s: %s", name, sm_status_message(status));
+        else
+            PyErr_Format(PyExc_ValueError, "%s: %s (entry %zu)", name, sm_status_message(status), bad);
+        return NULL;
+    }
+    return raise_status(module, status, "matrix", (size_t)-1);
+}
+
+PyDoc_STRVAR(cholesky_factor_doc,
+             "cholesky_factor(rows, cols, values, row_count, col_count, least_squares, "
+             "regularization)\n\n"
+             "Factor a sparse matrix given as triplets: the SPD matrix itself (upper triangle\n"
+             "read), or with `least_squares` A^T A + regularization * I. Returns a capsule.");
+
+static PyObject *py_cholesky_factor(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"rows", "cols", "values", "row_count", "col_count",
+                               "least_squares", "regularization", NULL};
+    PyObject *rows, *cols, *values;
+    Py_ssize_t row_count, col_count;
+    int least_squares;
+    double regularization;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnnpd", keywords, &rows, &cols, &values,
+                                     &row_count, &col_count, &least_squares, &regularization))
+        return NULL;
+    if (!least_squares && row_count != col_count) {
+        PyErr_Format(PyExc_ValueError, "shape: an SPD matrix must be square, got (%zd, %zd)",
+                     row_count, col_count);
+        return NULL;
+    }
+    Py_buffer v[3];
+    sm_triplets t;
+    if (get_triplets(rows, cols, values, v, &t, row_count, col_count) < 0)
+        return NULL;
+    sm_cholesky *factor = NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = least_squares ? sm_cholesky_factor_least_squares(&factor, &t, regularization)
+                           : sm_cholesky_factor_spd(&factor, &t);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status != SM_OK)
+        raise_factor_error(module, status, &t);
+    else if (!(result = PyCapsule_New(factor, CHOLESKY_CAPSULE, free_cholesky_capsule)))
+        sm_cholesky_free(factor);
+    release_all(v, 3);
+    return result;
+}
+
+PyDoc_STRVAR(lu_factor_doc,
+             "lu_factor(rows, cols, values, n)\n\n"
+             "Factor a square sparse matrix given as triplets with UMFPACK. Returns a capsule.");
+
+static PyObject *py_lu_factor(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"rows", "cols", "values", "n", NULL};
+    PyObject *rows, *cols, *values;
+    Py_ssize_t n;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOn", keywords, &rows, &cols, &values, &n))
+        return NULL;
+    Py_buffer v[3];
+    sm_triplets t;
+    if (get_triplets(rows, cols, values, v, &t, n, n) < 0)
+        return NULL;
+    sm_lu *factor = NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_lu_factor(&factor, &t);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status != SM_OK)
+        raise_factor_error(module, status, &t);
+    else if (!(result = PyCapsule_New(factor, LU_CAPSULE, free_lu_capsule)))
+        sm_lu_free(factor);
+    release_all(v, 3);
+    return result;
+}
+
+PyDoc_STRVAR(factor_solve_doc,
+             "factor_solve(factor, b, out)\n\n"
+             "Solve with a capsule from cholesky_factor or lu_factor: `b` (rows, k) float64,\n"
+             "`out` (unknowns, k) float64.");
+
+static PyObject *py_factor_solve(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"factor", "b", "out", NULL};
+    PyObject *capsule, *b_obj, *out_obj;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO", keywords, &capsule, &b_obj, &out_obj))
+        return NULL;
+    sm_cholesky *cholesky = NULL;
+    sm_lu *lu = NULL;
+    if (PyCapsule_IsValid(capsule, CHOLESKY_CAPSULE))
+        cholesky = PyCapsule_GetPointer(capsule, CHOLESKY_CAPSULE);
+    else if (PyCapsule_IsValid(capsule, LU_CAPSULE))
+        lu = PyCapsule_GetPointer(capsule, LU_CAPSULE);
+    else {
+        PyErr_SetString(PyExc_TypeError, "factor: expected a factor from cholesky_factor or lu_factor");
+        return NULL;
+    }
+    Py_ssize_t rhs_rows = (Py_ssize_t)(cholesky ? sm_cholesky_rhs_row_count(cholesky)
+                                                : sm_lu_unknown_count(lu));
+    Py_ssize_t unknowns = (Py_ssize_t)(cholesky ? sm_cholesky_unknown_count(cholesky)
+                                                : sm_lu_unknown_count(lu));
+    Py_buffer v[2];
+    Py_ssize_t bshape[2] = {rhs_rows, ANY};
+    if (get_array(b_obj, &v[0], "b", 'd', 2, bshape, 0) < 0)
+        return NULL;
+    Py_ssize_t oshape[2] = {unknowns, v[0].shape[1]};
+    if (get_array(out_obj, &v[1], "out", 'd', 2, oshape, 1) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    size_t k = (size_t)v[0].shape[1];
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = cholesky ? sm_cholesky_solve(cholesky, v[1].buf, v[0].buf, k)
+                      : sm_lu_solve(lu, v[1].buf, v[0].buf, k);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else if (status == SM_ERR_NOT_FINITE) {
+        raise_if_not_finite(module, &v[0], "b", k);
+    } else if (status == SM_ERR_BAD_COUNT) {
+        PyErr_SetString(PyExc_ValueError, "b: needs at least one right-hand side column");
+    } else {
+        raise_status(module, status, "factor_solve", (size_t)-1);
+    }
+    release_all(v, 2);
+    return result;
+}
+
+/* ---- module ---- */
+
+static PyMethodDef methods[] = {
+    {"mvc_weights", (PyCFunction)(void (*)(void))py_mvc_weights, METH_VARARGS | METH_KEYWORDS,
+     mvc_weights_doc},
+    {"cage_deform", (PyCFunction)(void (*)(void))py_cage_deform, METH_VARARGS | METH_KEYWORDS,
+     cage_deform_doc},
+    {"cholesky_factor", (PyCFunction)(void (*)(void))py_cholesky_factor,
+     METH_VARARGS | METH_KEYWORDS, cholesky_factor_doc},
+    {"lu_factor", (PyCFunction)(void (*)(void))py_lu_factor, METH_VARARGS | METH_KEYWORDS,
+     lu_factor_doc},
+    {"factor_solve", (PyCFunction)(void (*)(void))py_factor_solve, METH_VARARGS | METH_KEYWORDS,
+     factor_solve_doc},
+    {NULL, NULL, 0, NULL} /* sentinel */
+};
+
+static int module_traverse(PyObject *module, visitproc visit, void *arg)
+{
+    module_state *s = state_of(module);
+    Py_VISIT(s->mesh_error);
+    Py_VISIT(s->solver_error);
+    return 0;
+}
+
+static int module_clear(PyObject *module)
+{
+    module_state *s = state_of(module);
+    Py_CLEAR(s->mesh_error);
+    Py_CLEAR(s->solver_error);
+    return 0;
+}
+
+static void module_free(void *module)
+{
+    module_clear((PyObject *)module);
+}
+
+static struct PyModuleDef module_def = {
+    PyModuleDef_HEAD_INIT, "_core",
+    "C kernels of seqmorph (mean value coordinates, cage deformation, sparse solvers).",
+    sizeof(module_state), methods, NULL, module_traverse, module_clear, module_free,
+};
+
+/* Exceptions live here so the kernels can raise them; seqmorph.errors
+ * re-exports them beside the Python-side errors. */
+PyMODINIT_FUNC PyInit__core(void)
+{
+    PyObject *module = PyModule_Create(&module_def);
+    if (!module)
+        return NULL;
+    module_state *s = state_of(module);
+    PyObject *base = PyErr_NewExceptionWithDoc(
+        "seqmorph.SeqmorphError", "Base class of every error seqmorph raises.", NULL, NULL);
+    if (!base)
+        goto fail;
+    PyObject *mesh_bases = PyTuple_Pack(2, base, PyExc_ValueError);
+    PyObject *solver_bases = PyTuple_Pack(2, base, PyExc_ValueError);
+    if (mesh_bases && solver_bases) {
+        s->mesh_error = PyErr_NewExceptionWithDoc(
+            "seqmorph.MeshError", "A mesh, cage or coordinate array is unusable.", mesh_bases, NULL);
+        s->solver_error = PyErr_NewExceptionWithDoc(
+            "seqmorph.SolverError", "A linear system is singular or not positive definite.",
+            solver_bases, NULL);
+    }
+    Py_XDECREF(mesh_bases);
+    Py_XDECREF(solver_bases);
+    if (!s->mesh_error || !s->solver_error || PyModule_AddObjectRef(module, "SeqmorphError", base) < 0 ||
+        PyModule_AddObjectRef(module, "MeshError", s->mesh_error) < 0 ||
+        PyModule_AddObjectRef(module, "SolverError", s->solver_error) < 0 ||
+        PyModule_AddIntConstant(module, "VERSION", SEQMORPH_VERSION) < 0) {
+        Py_DECREF(base);
+        goto fail;
+    }
+    Py_DECREF(base);
+    return module;
+fail:
+    Py_DECREF(module);
+    return NULL;
+}

@@ -1,0 +1,229 @@
+/* Mean value coordinates of points with respect to a closed triangle cage
+ * (Ju, Schaefer, Warren, "Mean value coordinates for closed triangular
+ * meshes", 2005), with the degenerate cases of their pseudo-code: a point
+ * at a cage vertex, on a face or edge, and in the plane of a face but
+ * outside it. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "edge_table.h"
+#include "seqmorph.h"
+
+/* A point this close to a cage vertex (relative to the cage's size) takes
+ * that vertex's value. */
+#define SM_PI 3.14159265358979323846
+
+#define VERTEX_SNAP 1e-12
+/* pi - h below this: the point lies on the triangle (h is half the sum of
+ * the triangle's three projected arc lengths, pi on the triangle). */
+#define ON_FACE_EPS 1e-10
+/* |s_i| below this: the point lies in the triangle's plane, outside it, and
+ * the triangle contributes nothing. */
+#define COPLANAR_EPS 1e-10
+/* sin(theta) below this: the point is on the line through a cage edge (and
+ * so in the plane of both faces beside it). */
+#define COLLINEAR_EPS 1e-14
+
+/* Per-point scratch: unit directions and distances to cage vertices, and the
+ * projected arc length (angle) of every cage edge with its sine and cosine. */
+typedef struct mvc_scratch {
+    double *unit, *dist;
+    double *theta, *sin_theta, *cos_theta;
+} mvc_scratch;
+
+static int scratch_alloc(mvc_scratch *s, size_t vertex_count, size_t edge_count)
+{
+    s->unit = malloc(3 * vertex_count * sizeof(double));
+    s->dist = malloc(vertex_count * sizeof(double));
+    s->theta = malloc(3 * edge_count * sizeof(double));
+    if (!s->unit || !s->dist || !s->theta) {
+        free(s->unit);
+        free(s->dist);
+        free(s->theta);
+        return 0;
+    }
+    s->sin_theta = s->theta + edge_count;
+    s->cos_theta = s->theta + 2 * edge_count;
+    return 1;
+}
+
+static void scratch_free(mvc_scratch *s)
+{
+    free(s->unit);
+    free(s->dist);
+    free(s->theta);
+}
+
+static double cage_diagonal(const double *v, size_t n)
+{
+    double lo[3] = {v[0], v[1], v[2]}, hi[3] = {v[0], v[1], v[2]};
+    for (size_t i = 1; i < n; i++)
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], v[3 * i + k]);
+            hi[k] = fmax(hi[k], v[3 * i + k]);
+        }
+    return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+/* Coordinates of one point x; row has vertex_count entries. Returns 0 when
+ * they cannot be normalised. */
+static int point_weights(double *row, const double *x, const double *cage,
+                         size_t vertex_count, const int32_t *faces, size_t face_count,
+                         const sm_edge_table *edges, double snap, mvc_scratch *s)
+{
+    for (size_t j = 0; j < vertex_count; j++)
+        row[j] = 0.0;
+
+    for (size_t j = 0; j < vertex_count; j++) {
+        double dx = cage[3 * j] - x[0], dy = cage[3 * j + 1] - x[1], dz = cage[3 * j + 2] - x[2];
+        double d = sqrt(dx * dx + dy * dy + dz * dz);
+        if (d < snap) {
+            row[j] = 1.0;
+            return 1;
+        }
+        s->dist[j] = d;
+        s->unit[3 * j] = dx / d;
+        s->unit[3 * j + 1] = dy / d;
+        s->unit[3 * j + 2] = dz / d;
+    }
+
+    /* Each edge's angle seen from x, shared by its two faces. atan2 of the
+     * cross and dot products is accurate near 0 and pi, where the paper's
+     * 2 asin(l / 2) loses half the digits. */
+    for (size_t e = 0; e < edges->edge_count; e++) {
+        const double *a = s->unit + 3 * edges->edge_vertices[2 * e];
+        const double *b = s->unit + 3 * edges->edge_vertices[2 * e + 1];
+        double cx = a[1] * b[2] - a[2] * b[1];
+        double cy = a[2] * b[0] - a[0] * b[2];
+        double cz = a[0] * b[1] - a[1] * b[0];
+        double sn = sqrt(cx * cx + cy * cy + cz * cz);
+        double cs = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        s->sin_theta[e] = sn;
+        s->cos_theta[e] = cs;
+        s->theta[e] = atan2(sn, cs);
+    }
+
+    for (size_t f = 0; f < face_count; f++) {
+        const int32_t *vid = faces + 3 * f;
+        double th[3], sn[3], cs[3], d[3];
+        for (int i = 0; i < 3; i++) {
+            /* theta_i is the arc opposite corner i: edge (i+1 -> i+2). */
+            int32_t e = edges->face_edges[3 * f + (i + 1) % 3];
+            th[i] = s->theta[e];
+            sn[i] = s->sin_theta[e];
+            cs[i] = s->cos_theta[e];
+            d[i] = s->dist[vid[i]];
+        }
+        double h = 0.5 * (th[0] + th[1] + th[2]);
+        if (SM_PI - h < ON_FACE_EPS) {
+            /* x lies on this face: 2D barycentric coordinates. */
+            double w[3], sum = 0.0;
+            for (int i = 0; i < 3; i++) {
+                w[i] = sn[i] * d[(i + 2) % 3] * d[(i + 1) % 3];
+                sum += w[i];
+            }
+            if (!(sum > 0.0))
+                return 0;
+            for (size_t j = 0; j < vertex_count; j++)
+                row[j] = 0.0;
+            for (int i = 0; i < 3; i++)
+                row[vid[i]] += w[i] / sum;
+            return 1;
+        }
+        if (sn[0] < COLLINEAR_EPS || sn[1] < COLLINEAR_EPS || sn[2] < COLLINEAR_EPS)
+            continue; /* x is in the face's plane, outside it */
+
+        const double *u0 = s->unit + 3 * vid[0], *u1 = s->unit + 3 * vid[1],
+                     *u2 = s->unit + 3 * vid[2];
+        double det = u0[0] * (u1[1] * u2[2] - u1[2] * u2[1]) -
+                     u0[1] * (u1[0] * u2[2] - u1[2] * u2[0]) +
+                     u0[2] * (u1[0] * u2[1] - u1[1] * u2[0]);
+        double sign = det < 0.0 ? -1.0 : 1.0;
+        double sin_h = sin(h), cos_h = cos(h);
+        double c[3], sgn_s[3];
+        int coplanar = 0;
+        for (int i = 0; i < 3; i++) {
+            int ip = (i + 1) % 3, im = (i + 2) % 3;
+            /* sin(h - theta_i) expanded so no further sine is evaluated. */
+            double sin_h_minus = sin_h * cs[i] - cos_h * sn[i];
+            c[i] = 2.0 * sin_h * sin_h_minus / (sn[ip] * sn[im]) - 1.0;
+            c[i] = fmax(-1.0, fmin(1.0, c[i]));
+            sgn_s[i] = sign * sqrt(1.0 - c[i] * c[i]);
+            if (fabs(sgn_s[i]) <= COPLANAR_EPS)
+                coplanar = 1;
+        }
+        if (coplanar)
+            continue;
+        for (int i = 0; i < 3; i++) {
+            int ip = (i + 1) % 3, im = (i + 2) % 3;
+            row[vid[i]] += (th[i] - c[ip] * th[im] - c[im] * th[ip]) / (d[i] * sn[ip] * sgn_s[im]);
+        }
+    }
+
+    double total = 0.0;
+    for (size_t j = 0; j < vertex_count; j++)
+        total += row[j];
+    if (!isfinite(total) || fabs(total) < 1e-300)
+        return 0;
+    for (size_t j = 0; j < vertex_count; j++)
+        row[j] /= total;
+    return 1;
+}
+
+sm_status sm_mvc_weights(double *weights,
+                         const double *cage_vertices, size_t cage_vertex_count,
+                         const int32_t *cage_faces, size_t cage_face_count,
+                         const double *points, size_t point_count,
+                         size_t *bad_index)
+{
+    if (cage_vertex_count < 4 || cage_face_count < 4 || cage_vertex_count > INT32_MAX ||
+        point_count > SIZE_MAX / cage_vertex_count)
+        return SM_ERR_BAD_COUNT;
+    sm_status status;
+    if ((status = sm_check_finite(cage_vertices, 3 * cage_vertex_count, NULL)) != SM_OK ||
+        (status = sm_check_finite(points, 3 * point_count, NULL)) != SM_OK ||
+        (status = sm_check_triangles(cage_faces, cage_face_count, cage_vertex_count, NULL)) != SM_OK)
+        return status;
+    sm_edge_table edges;
+    if ((status = sm_edge_table_build(&edges, cage_faces, cage_face_count, NULL)) != SM_OK)
+        return status;
+
+    double snap = VERTEX_SNAP * cage_diagonal(cage_vertices, cage_vertex_count);
+    int out_of_memory = 0;
+    size_t first_undefined = SIZE_MAX;
+    ptrdiff_t count = (ptrdiff_t)point_count;
+
+#pragma omp parallel
+    {
+        mvc_scratch scratch;
+        int ok = scratch_alloc(&scratch, cage_vertex_count, edges.edge_count);
+        if (!ok) {
+#pragma omp atomic write
+            out_of_memory = 1;
+        }
+#pragma omp for schedule(dynamic, 64)
+        for (ptrdiff_t p = 0; p < count; p++) {
+            if (!ok)
+                continue;
+            double *row = weights + (size_t)p * cage_vertex_count;
+            if (!point_weights(row, points + 3 * p, cage_vertices, cage_vertex_count,
+                               cage_faces, cage_face_count, &edges, snap, &scratch)) {
+#pragma omp critical(sm_mvc_undefined)
+                if ((size_t)p < first_undefined)
+                    first_undefined = (size_t)p;
+            }
+        }
+        if (ok)
+            scratch_free(&scratch);
+    }
+    sm_edge_table_free(&edges);
+    if (out_of_memory)
+        return SM_ERR_NO_MEMORY;
+    if (first_undefined != SIZE_MAX) {
+        if (bad_index)
+            *bad_index = first_undefined;
+        return SM_ERR_UNDEFINED_WEIGHTS;
+    }
+    return SM_OK;
+}

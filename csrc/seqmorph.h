@@ -1,0 +1,142 @@
+/*
+ * seqmorph: C kernels for mesh sequence morphing.
+ *
+ * Conventions (see DESIGN.md):
+ *   - Positions are float64, row-major, 3 per vertex: array[i * 3 + k].
+ *   - Faces are int32 triangles, 0-based, 3 per face.
+ *   - The caller owns every buffer; each function documents the size it
+ *     reads or writes. No function keeps a pointer it was given.
+ *   - Every function returns sm_status (SM_OK = 0) and never prints, exits
+ *     or aborts on bad input. Functions keep no global state and are safe to
+ *     call from several threads at once.
+ */
+#ifndef SEQMORPH_H
+#define SEQMORPH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SEQMORPH_VERSION 100 /* 0.1.0 */
+
+typedef enum sm_status {
+    SM_OK = 0,
+    SM_ERR_NO_MEMORY,          /* an allocation failed */
+    SM_ERR_BAD_COUNT,          /* a count is zero, too small or too large */
+    SM_ERR_NOT_FINITE,         /* a coordinate or value is NaN or infinite */
+    SM_ERR_INDEX_OUT_OF_RANGE, /* an index is negative or >= its count */
+    SM_ERR_DEGENERATE_FACE,    /* a face uses the same vertex twice */
+    SM_ERR_OPEN_SURFACE,       /* an edge is not shared by exactly two faces */
+    SM_ERR_INCONSISTENT_ORIENTATION, /* two faces traverse an edge the same way */
+    SM_ERR_UNDEFINED_WEIGHTS,  /* coordinates of a point cannot be normalised */
+    SM_ERR_NOT_POSITIVE_DEFINITE,
+    SM_ERR_SINGULAR,
+    SM_ERR_SOLVER,             /* the sparse solver failed for another reason */
+    SM_STATUS_COUNT
+} sm_status;
+
+/* A static, human-readable explanation of a status code. */
+const char *sm_status_message(sm_status status);
+
+/* ---- validation (used by every kernel; exported so callers can name the
+ *      offending argument). `bad_index`, when not NULL, receives the first
+ *      offending row (vertex, face or entry). ---- */
+
+/* All `count` values finite. */
+sm_status sm_check_finite(const double *values, size_t count, size_t *bad_index);
+
+/* Every index of `face_count` triangles in [0, vertex_count), no repeated
+ * index within a face. */
+sm_status sm_check_triangles(const int32_t *faces, size_t face_count,
+                             size_t vertex_count, size_t *bad_index);
+
+/* Triangles form a closed, consistently oriented surface: every undirected
+ * edge is used by exactly two faces, once in each direction. Expects faces
+ * that already pass sm_check_triangles. `bad_index` receives a face on the
+ * offending edge. */
+sm_status sm_check_closed_surface(const int32_t *faces, size_t face_count,
+                                  size_t *bad_index);
+
+/* ---- mean value coordinates (Ju, Schaefer, Warren 2005) ---- */
+
+/*
+ * weights: out, point_count * cage_vertex_count doubles, row i holds the
+ *          coordinates of point i; every row sums to 1 and reproduces the
+ *          point from the cage vertices (linear precision), inside and
+ *          outside the cage, on a face, on an edge and at a vertex.
+ * The cage must be a closed, consistently oriented triangle surface with at
+ * least 4 vertices and 4 faces; it is validated. Runs in parallel over
+ * points when built with OpenMP. `bad_index` (may be NULL) receives the
+ * point whose coordinates are undefined on SM_ERR_UNDEFINED_WEIGHTS.
+ */
+sm_status sm_mvc_weights(double *weights,
+                         const double *cage_vertices, size_t cage_vertex_count,
+                         const int32_t *cage_faces, size_t cage_face_count,
+                         const double *points, size_t point_count,
+                         size_t *bad_index);
+
+/* ---- cage deformation ---- */
+
+/*
+ * out: frame_count * point_count * 3 doubles, out[f] = weights @ cages[f].
+ * weights: point_count * cage_vertex_count; cages: frame_count *
+ * cage_vertex_count * 3. All frames are computed with one BLAS product.
+ */
+sm_status sm_cage_deform(double *out, const double *weights, size_t point_count,
+                         size_t cage_vertex_count, const double *cages,
+                         size_t frame_count);
+
+/* ---- sparse matrices and solvers ----
+ * Matrices come as triplets (row, col, value); duplicates are summed. */
+
+typedef struct sm_triplets {
+    size_t row_count, col_count, entry_count;
+    const int32_t *rows, *cols;
+    const double *values;
+} sm_triplets;
+
+/* Checks counts, index ranges and finiteness of a triplet matrix. */
+sm_status sm_check_triplets(const sm_triplets *matrix, size_t *bad_index);
+
+/* A sparse Cholesky factorisation (CHOLMOD), factor once, solve many. */
+typedef struct sm_cholesky sm_cholesky;
+
+/* Factor the symmetric positive definite square matrix A (entries below
+ * the diagonal are ignored, as in CHOLMOD). */
+sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a);
+
+/* Factor A^T A + regularization * I for the least-squares problem
+ * min ||A x - b||^2 + regularization ||x||^2 (A is row_count x col_count). */
+sm_status sm_cholesky_factor_least_squares(sm_cholesky **out, const sm_triplets *a,
+                                           double regularization);
+
+/* Number of unknowns n (the columns of A) and, for a least-squares factor,
+ * the number of rows of A that a right-hand side must have (else n). */
+size_t sm_cholesky_unknown_count(const sm_cholesky *factor);
+size_t sm_cholesky_rhs_row_count(const sm_cholesky *factor);
+
+/* x: out, unknown_count * rhs_count doubles (row-major); b: rhs_row_count *
+ * rhs_count doubles (row-major). Safe to call concurrently on one factor. */
+sm_status sm_cholesky_solve(const sm_cholesky *factor, double *x, const double *b,
+                            size_t rhs_count);
+
+void sm_cholesky_free(sm_cholesky *factor);
+
+/* A sparse LU factorisation (UMFPACK) of a square non-symmetric matrix. */
+typedef struct sm_lu sm_lu;
+
+sm_status sm_lu_factor(sm_lu **out, const sm_triplets *a);
+size_t sm_lu_unknown_count(const sm_lu *factor);
+
+/* x: out, n * rhs_count; b: n * rhs_count, both row-major. Safe to call
+ * concurrently on one factor. */
+sm_status sm_lu_solve(const sm_lu *factor, double *x, const double *b, size_t rhs_count);
+void sm_lu_free(sm_lu *factor);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SEQMORPH_H */

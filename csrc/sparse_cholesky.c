@@ -1,0 +1,189 @@
+/* Sparse Cholesky factorisation on CHOLMOD: factor once, solve for many
+ * right-hand sides. Serves SPD systems and regularised least squares. */
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+
+#include "seqmorph.h"
+
+struct sm_cholesky {
+    cholmod_factor *factor;
+    cholmod_sparse *a_transpose; /* least squares only: forms A^T b */
+    size_t unknown_count, rhs_row_count;
+};
+
+/* A quiet CHOLMOD context: errors come back as status, nothing is printed. */
+static int start_quiet(cholmod_common *common)
+{
+    if (!cholmod_start(common))
+        return 0;
+    common->print = 0;
+    common->error_handler = NULL;
+    common->final_ll = 1; /* LL^T: a non-positive pivot then fails instead of entering D */
+    return 1;
+}
+
+/* Triplets into a CHOLMOD sparse matrix. `transpose` swaps rows and
+ * columns; `upper_only` keeps the entries on or above the diagonal and
+ * marks the matrix symmetric. */
+static cholmod_sparse *to_sparse(const sm_triplets *m, int transpose, int upper_only,
+                                 cholmod_common *common)
+{
+    size_t nrow = transpose ? m->col_count : m->row_count;
+    size_t ncol = transpose ? m->row_count : m->col_count;
+    cholmod_triplet *t = cholmod_allocate_triplet(nrow, ncol, m->entry_count ? m->entry_count : 1,
+                                                  upper_only ? 1 : 0, CHOLMOD_REAL, common);
+    if (!t)
+        return NULL;
+    int *ti = t->i, *tj = t->j;
+    double *tx = t->x;
+    size_t k = 0;
+    for (size_t e = 0; e < m->entry_count; e++) {
+        int r = transpose ? m->cols[e] : m->rows[e];
+        int c = transpose ? m->rows[e] : m->cols[e];
+        if (upper_only && r > c)
+            continue;
+        ti[k] = r;
+        tj[k] = c;
+        tx[k] = m->values[e];
+        k++;
+    }
+    t->nnz = k;
+    cholmod_sparse *s = cholmod_triplet_to_sparse(t, k, common);
+    cholmod_free_triplet(&t, common);
+    return s;
+}
+
+static sm_status status_of(const cholmod_common *common)
+{
+    if (common->status == CHOLMOD_OUT_OF_MEMORY)
+        return SM_ERR_NO_MEMORY;
+    if (common->status == CHOLMOD_NOT_POSDEF)
+        return SM_ERR_NOT_POSITIVE_DEFINITE;
+    return SM_ERR_SOLVER;
+}
+
+/* Factors beta I + `a` (symmetric), or beta I + a a^T (unsymmetric `a`,
+ * the transpose of a least-squares matrix). Takes ownership of `a`: keeps
+ * it in the factor when `keep_matrix`, else frees it. */
+static sm_status factor(sm_cholesky **out, cholmod_sparse *a, double beta,
+                        size_t rhs_row_count, int keep_matrix, cholmod_common *common)
+{
+    sm_status status = SM_OK;
+    cholmod_factor *l = cholmod_analyze(a, common);
+    double beta2[2] = {beta, 0.0};
+    if (!l || !cholmod_factorize_p(a, beta2, NULL, 0, l, common) ||
+        common->status != CHOLMOD_OK || l->minor < l->n) {
+        status = common->status == CHOLMOD_OK ? SM_ERR_NOT_POSITIVE_DEFINITE : status_of(common);
+        goto fail;
+    }
+    sm_cholesky *f = malloc(sizeof *f);
+    if (!f) {
+        status = SM_ERR_NO_MEMORY;
+        goto fail;
+    }
+    f->factor = l;
+    f->a_transpose = keep_matrix ? a : NULL;
+    f->unknown_count = a->nrow;
+    f->rhs_row_count = rhs_row_count;
+    if (!keep_matrix)
+        cholmod_free_sparse(&a, common);
+    *out = f;
+    return SM_OK;
+fail:
+    cholmod_free_factor(&l, common);
+    cholmod_free_sparse(&a, common);
+    return status;
+}
+
+sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a)
+{
+    sm_status status = sm_check_triplets(a, NULL);
+    if (status != SM_OK)
+        return status;
+    if (a->row_count != a->col_count)
+        return SM_ERR_BAD_COUNT;
+    cholmod_common common;
+    if (!start_quiet(&common))
+        return SM_ERR_NO_MEMORY;
+    cholmod_sparse *s = to_sparse(a, 0, 1, &common);
+    status = s ? factor(out, s, 0.0, a->row_count, 0, &common) : status_of(&common);
+    cholmod_finish(&common);
+    return status;
+}
+
+sm_status sm_cholesky_factor_least_squares(sm_cholesky **out, const sm_triplets *a,
+                                           double regularization)
+{
+    sm_status status = sm_check_triplets(a, NULL);
+    if (status != SM_OK)
+        return status;
+    if (!(regularization >= 0.0) || !isfinite(regularization))
+        return SM_ERR_NOT_FINITE;
+    cholmod_common common;
+    if (!start_quiet(&common))
+        return SM_ERR_NO_MEMORY;
+    /* CHOLMOD factors M M^T + beta I of an unsymmetric M: with M = A^T
+     * that is the normal matrix A^T A + beta I. */
+    cholmod_sparse *at = to_sparse(a, 1, 0, &common);
+    status = at ? factor(out, at, regularization, a->row_count, 1, &common) : status_of(&common);
+    cholmod_finish(&common);
+    return status;
+}
+
+size_t sm_cholesky_unknown_count(const sm_cholesky *f) { return f->unknown_count; }
+size_t sm_cholesky_rhs_row_count(const sm_cholesky *f) { return f->rhs_row_count; }
+
+sm_status sm_cholesky_solve(const sm_cholesky *f, double *x, const double *b, size_t rhs_count)
+{
+    if (rhs_count == 0)
+        return SM_ERR_BAD_COUNT;
+    sm_status status = sm_check_finite(b, f->rhs_row_count * rhs_count, NULL);
+    if (status != SM_OK)
+        return status;
+    cholmod_common common;
+    if (!start_quiet(&common))
+        return SM_ERR_NO_MEMORY;
+    size_t n = f->unknown_count, m = f->rhs_row_count;
+    cholmod_dense *rhs = cholmod_allocate_dense(m, rhs_count, m, CHOLMOD_REAL, &common);
+    cholmod_dense *normal = NULL, *solution = NULL;
+    if (!rhs)
+        goto done;
+    double *bx = rhs->x; /* column-major */
+    for (size_t r = 0; r < m; r++)
+        for (size_t k = 0; k < rhs_count; k++)
+            bx[k * m + r] = b[r * rhs_count + k];
+    if (f->a_transpose) {
+        normal = cholmod_allocate_dense(n, rhs_count, n, CHOLMOD_REAL, &common);
+        double one[2] = {1.0, 0.0}, zero[2] = {0.0, 0.0};
+        if (!normal || !cholmod_sdmult(f->a_transpose, 0, one, zero, rhs, normal, &common))
+            goto done;
+    }
+    solution = cholmod_solve(CHOLMOD_A, f->factor, normal ? normal : rhs, &common);
+    if (!solution)
+        goto done;
+    const double *sx = solution->x;
+    for (size_t r = 0; r < n; r++)
+        for (size_t k = 0; k < rhs_count; k++)
+            x[r * rhs_count + k] = sx[k * n + r];
+done:
+    status = solution ? SM_OK : status_of(&common);
+    cholmod_free_dense(&rhs, &common);
+    cholmod_free_dense(&normal, &common);
+    cholmod_free_dense(&solution, &common);
+    cholmod_finish(&common);
+    return status;
+}
+
+void sm_cholesky_free(sm_cholesky *f)
+{
+    if (!f)
+        return;
+    cholmod_common common;
+    if (start_quiet(&common)) {
+        cholmod_free_factor(&f->factor, &common);
+        cholmod_free_sparse(&f->a_transpose, &common);
+        cholmod_finish(&common);
+    }
+    free(f);
+}

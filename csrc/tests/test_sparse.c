@@ -1,0 +1,91 @@
+/* CHOLMOD and UMFPACK factorisations against known solutions. */
+#include "check.h"
+
+enum { N = 30 };
+
+/* The 1D Laplacian plus identity: tridiagonal, SPD, given in full. */
+static size_t laplacian(int32_t *rows, int32_t *cols, double *vals)
+{
+    size_t k = 0;
+    for (int i = 0; i < N; i++) {
+        rows[k] = i, cols[k] = i, vals[k++] = 3.0;
+        if (i + 1 < N) {
+            rows[k] = i, cols[k] = i + 1, vals[k++] = -1.0;
+            rows[k] = i + 1, cols[k] = i, vals[k++] = -1.0;
+        }
+    }
+    return k;
+}
+
+/* y = A x for triplets (duplicates summed). */
+static void multiply(const sm_triplets *a, const double *x, double *y, size_t k)
+{
+    for (size_t r = 0; r < a->row_count * k; r++)
+        y[r] = 0.0;
+    for (size_t e = 0; e < a->entry_count; e++)
+        for (size_t c = 0; c < k; c++)
+            y[a->rows[e] * k + c] += a->values[e] * x[a->cols[e] * k + c];
+}
+
+int main(void)
+{
+    int32_t rows[8 * N], cols[8 * N];
+    double vals[8 * N], x[2 * N], b[2 * N], got[2 * N];
+    unsigned rng = 11;
+    for (int i = 0; i < 2 * N; i++)
+        x[i] = uniform(&rng, -1.0, 1.0);
+
+    sm_triplets a = {N, N, laplacian(rows, cols, vals), rows, cols, vals};
+    multiply(&a, x, b, 2);
+    sm_cholesky *chol = NULL;
+    CHECK(sm_cholesky_factor_spd(&chol, &a) == SM_OK);
+    CHECK(sm_cholesky_solve(chol, got, b, 2) == SM_OK);
+    for (int i = 0; i < 2 * N; i++)
+        CHECK_CLOSE(got[i], x[i], 1e-12);
+    sm_cholesky_free(chol);
+
+    sm_lu *lu = NULL;
+    vals[1] = -2.0; /* no longer symmetric */
+    multiply(&a, x, b, 2);
+    CHECK(sm_lu_factor(&lu, &a) == SM_OK);
+    CHECK(sm_lu_solve(lu, got, b, 2) == SM_OK);
+    for (int i = 0; i < 2 * N; i++)
+        CHECK_CLOSE(got[i], x[i], 1e-12);
+    sm_lu_free(lu);
+
+    /* Least squares with an exact solution: A stacked on itself. */
+    vals[1] = -1.0;
+    size_t nnz = a.entry_count;
+    for (size_t e = 0; e < nnz; e++) {
+        rows[nnz + e] = rows[e] + N;
+        cols[nnz + e] = cols[e];
+        vals[nnz + e] = vals[e];
+    }
+    sm_triplets tall = {2 * N, N, 2 * nnz, rows, cols, vals};
+    double tall_b[4 * N], one_x[N];
+    for (int i = 0; i < N; i++)
+        one_x[i] = x[i];
+    multiply(&tall, one_x, tall_b, 1);
+    CHECK(sm_cholesky_factor_least_squares(&chol, &tall, 0.0) == SM_OK);
+    CHECK(sm_cholesky_rhs_row_count(chol) == 2 * N && sm_cholesky_unknown_count(chol) == N);
+    CHECK(sm_cholesky_solve(chol, got, tall_b, 1) == SM_OK);
+    for (int i = 0; i < N; i++)
+        CHECK_CLOSE(got[i], x[i], 1e-10);
+    sm_cholesky_free(chol);
+
+    /* Failures: not positive definite, singular, bad input. */
+    a.entry_count = nnz;
+    vals[0] = -5.0;
+    chol = NULL;
+    CHECK(sm_cholesky_factor_spd(&chol, &a) == SM_ERR_NOT_POSITIVE_DEFINITE && chol == NULL);
+    sm_triplets zero_row = {N, N, nnz, rows, cols, vals};
+    for (size_t e = 0; e < nnz; e++)
+        if (rows[e] == 0 || cols[e] == 0)
+            vals[e] = 0.0;
+    lu = NULL;
+    CHECK(sm_lu_factor(&lu, &zero_row) == SM_ERR_SINGULAR && lu == NULL);
+    rows[0] = N;
+    CHECK(sm_lu_factor(&lu, &zero_row) == SM_ERR_INDEX_OUT_OF_RANGE);
+    CHECK(sm_cholesky_factor_least_squares(&chol, &tall, -1.0) != SM_OK);
+    return check_report("test_sparse");
+}

@@ -1,0 +1,81 @@
+project('seqmorph', 'c',
+  version: '0.1.0',
+  license: 'GPL-3.0-or-later',
+  meson_version: '>=1.0',
+  default_options: ['c_std=c11', 'buildtype=release', 'warning_level=2', 'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+py = import('python').find_installation(get_option('python'), pure: false)
+
+math = cc.find_library('m', required: false)
+openmp = dependency('openmp', required: false)
+
+# CBLAS: OpenBLAS where there is one, else the reference BLAS (both export cblas_*).
+blas = dependency('openblas', required: false)
+if not blas.found()
+  blas = dependency('blas')
+endif
+
+# SuiteSparse 7 ships pkg-config files; Debian 12's 5.12 does not, and keeps
+# its headers in include/suitesparse/.
+cholmod = dependency('cholmod', required: false)
+umfpack = dependency('umfpack', required: false)
+if not cholmod.found() or not umfpack.found()
+  suitesparse_args = []
+  foreach dir : ['/usr/include/suitesparse', '/usr/local/include/suitesparse']
+    if suitesparse_args.length() == 0 and cc.has_header('cholmod.h', args: '-I' + dir)
+      suitesparse_args = ['-I' + dir]
+    endif
+  endforeach
+  cholmod = declare_dependency(dependencies: cc.find_library('cholmod'), compile_args: suitesparse_args)
+  umfpack = declare_dependency(dependencies: cc.find_library('umfpack'), compile_args: suitesparse_args)
+endif
+
+kernel_deps = [math, openmp, blas, cholmod, umfpack]
+
+libseqmorph = static_library('seqmorph',
+  'csrc/status.c',
+  'csrc/validate.c',
+  'csrc/edge_table.c',
+  'csrc/mvc.c',
+  'csrc/cage_deform.c',
+  'csrc/sparse_cholesky.c',
+  'csrc/sparse_lu.c',
+  dependencies: kernel_deps,
+  pic: true)
+
+libseqmorph_dep = declare_dependency(
+  link_with: libseqmorph,
+  include_directories: include_directories('csrc'),
+  dependencies: kernel_deps)
+
+# The extension targets the stable ABI of Python 3.11 (buffer protocol
+# included). meson < 1.3 has no limited_api keyword, so the module is built
+# as a plain shared module with the abi3 suffix that every CPython >= 3.11
+# imports.
+shared_module('_core', 'csrc/module.c',
+  name_prefix: '',
+  name_suffix: 'abi3.so',
+  c_args: ['-DPy_LIMITED_API=0x030B0000'],
+  dependencies: [libseqmorph_dep, py.dependency()],
+  install: true,
+  install_dir: py.get_install_dir() / 'seqmorph')
+
+py.install_sources(
+  'seqmorph/__init__.py',
+  'seqmorph/__main__.py',
+  'seqmorph/_arrays.py',
+  'seqmorph/cli.py',
+  'seqmorph/errors.py',
+  'seqmorph/kernels.py',
+  'seqmorph/sparse.py',
+  subdir: 'seqmorph')
+py.install_sources(
+  'seqmorph/io/__init__.py',
+  'seqmorph/io/atomic.py',
+  'seqmorph/io/obj.py',
+  'seqmorph/io/pointcache.py',
+  'seqmorph/io/sequence.py',
+  subdir: 'seqmorph/io')
+
+subdir('csrc/tests')

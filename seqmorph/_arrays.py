@@ -1,0 +1,39 @@
+"""Conversion of array-like arguments to the exact layouts the C kernels
+take (float64 or int32, C-contiguous), with errors that name the argument.
+
+The public functions accept anything numpy can turn into an array of real
+numbers; seqmorph._core itself accepts only the exact layouts."""
+from __future__ import annotations
+
+import numpy as np
+
+_INT32 = np.iinfo(np.int32)
+
+
+def as_float64(value, name: str) -> np.ndarray:
+    """A C-contiguous float64 copy (or view) of a real-valued array."""
+    array = np.asarray(value)
+    if array.dtype.kind not in "fiu":
+        raise ValueError(f"{name}: expected real numbers, got dtype {array.dtype}")
+    return np.ascontiguousarray(array, dtype=np.float64)
+
+
+def as_int32(value, name: str) -> np.ndarray:
+    """A C-contiguous int32 array of integer-valued input; values that do not
+    fit int32 are refused rather than wrapped."""
+    array = np.asarray(value)
+    if array.dtype.kind not in "iu":
+        raise ValueError(f"{name}: expected integers, got dtype {array.dtype}")
+    if array.size and (array.min() < _INT32.min or array.max() > _INT32.max):
+        raise ValueError(f"{name}: values do not fit in int32")
+    return np.ascontiguousarray(array, dtype=np.int32)
+
+
+def check_shape(array: np.ndarray, name: str, shape: tuple) -> None:
+    """Raise naming `name` unless `array` has len(shape) dimensions matching
+    `shape` where it is not None."""
+    ok = array.ndim == len(shape) and all(
+        want is None or got == want for got, want in zip(array.shape, shape))
+    if not ok:
+        want = "(" + ", ".join("*" if s is None else str(s) for s in shape) + ")"
+        raise ValueError(f"{name}: expected shape {want}, got {array.shape}")

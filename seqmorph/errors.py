@@ -1,0 +1,35 @@
+"""The exceptions seqmorph raises.
+
+Every error is a :class:`SeqmorphError`; the ones about bad input are also
+``ValueError``, so ``except ValueError`` keeps working for numpy users.
+``MeshError`` and ``SolverError`` are defined by the C extension, which
+raises them from its kernels.
+"""
+from __future__ import annotations
+
+import os
+
+from ._core import MeshError, SeqmorphError, SolverError
+
+__all__ = ["SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError"]
+
+
+class FormatError(SeqmorphError, ValueError):
+    """A file is malformed. ``path`` names it; ``line`` (text formats) or
+    ``offset`` (binary formats, in bytes) says where."""
+
+    def __init__(self, path: str | os.PathLike, message: str, *, line: int | None = None,
+                 offset: int | None = None):
+        self.path = os.fspath(path)
+        self.line = line
+        self.offset = offset
+        where = self.path
+        if line is not None:
+            where += f":{line}"
+        elif offset is not None:
+            where += f": byte {offset}"
+        super().__init__(f"{where}: {message}")
+
+
+class RigError(SeqmorphError, ValueError):
+    """A rig is invalid or two rigs do not match; the message names the joint."""

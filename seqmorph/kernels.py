@@ -1,0 +1,73 @@
+"""Mean value coordinates and cage deformation (numpy in, numpy out)."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from ._arrays import as_float64, as_int32, check_shape
+
+__all__ = ["mvc_weights", "cage_deform"]
+
+
+def mvc_weights(cage_vertices, cage_faces, points) -> np.ndarray:
+    """Mean value coordinates of points with respect to a closed triangle cage.
+
+    Parameters
+    ----------
+    cage_vertices : array_like, shape (c, 3)
+        Cage vertex positions.
+    cage_faces : array_like of int, shape (m, 3)
+        Triangles of the cage, 0-based; the cage must be closed (every edge
+        in exactly two faces) and consistently oriented.
+    points : array_like, shape (n, 3)
+        Points inside or outside the cage, or on it.
+
+    Returns
+    -------
+    ndarray, shape (n, c), float64
+        Row i holds the coordinates of point i: it sums to 1 and
+        ``W @ cage_vertices`` reproduces the points (Ju et al. 2005). Computed
+        in parallel over points, without the GIL.
+
+    Raises
+    ------
+    MeshError
+        Open, empty or inconsistently oriented cage, face index out of range,
+        NaN or infinite coordinates.
+    """
+    vertices = as_float64(cage_vertices, "cage_vertices")
+    faces = as_int32(cage_faces, "cage_faces")
+    pts = as_float64(points, "points")
+    check_shape(vertices, "cage_vertices", (None, 3))
+    check_shape(pts, "points", (None, 3))
+    out = np.empty((pts.shape[0], vertices.shape[0]), dtype=np.float64)
+    _core.mvc_weights(vertices, faces, pts, out)
+    return out
+
+
+def cage_deform(weights, cages) -> np.ndarray:
+    """Positions of the bound points for one cage or a sequence of cages.
+
+    Parameters
+    ----------
+    weights : array_like, shape (n, c)
+        Coordinates from :func:`mvc_weights`.
+    cages : array_like, shape (c, 3) or (F, c, 3)
+        One cage, or the cage of every frame.
+
+    Returns
+    -------
+    ndarray, shape (n, 3) or (F, n, 3), float64
+        ``weights @ cage`` for each frame; all frames are computed with one
+        BLAS product, without the GIL.
+    """
+    w = as_float64(weights, "weights")
+    q = as_float64(cages, "cages")
+    check_shape(w, "weights", (None, None))
+    single = q.ndim == 2
+    if single:
+        q = q[np.newaxis]
+    check_shape(q, "cages", (None, w.shape[1], 3))
+    out = np.empty((q.shape[0], w.shape[0], 3), dtype=np.float64)
+    _core.cage_deform(w, q, out)
+    return out[0] if single else out
