@@ -4,6 +4,9 @@ project('seqmorph', 'c',
   meson_version: '>=1.0',
   default_options: ['c_std=c11', 'buildtype=release', 'warning_level=2', 'b_ndebug=if-release'])
 
+# errno is never read; without it sqrt and friends compile to instructions.
+add_project_arguments('-fno-math-errno', language: 'c')
+
 cc = meson.get_compiler('c')
 py = import('python').find_installation(get_option('python'), pure: false)
 

@@ -25,10 +25,11 @@
 #define COLLINEAR_EPS 1e-14
 
 /* Per-point scratch: unit directions and distances to cage vertices, and the
- * projected arc length (angle) of every cage edge with its sine and cosine. */
+ * projected arc length (angle) of every cage edge with its half-angle sine
+ * and cosine. */
 typedef struct mvc_scratch {
     double *unit, *dist;
-    double *theta, *sin_theta, *cos_theta;
+    double *theta, *half_sin, *half_cos;
 } mvc_scratch;
 
 static int scratch_alloc(mvc_scratch *s, size_t vertex_count, size_t edge_count)
@@ -42,8 +43,8 @@ static int scratch_alloc(mvc_scratch *s, size_t vertex_count, size_t edge_count)
         free(s->theta);
         return 0;
     }
-    s->sin_theta = s->theta + edge_count;
-    s->cos_theta = s->theta + 2 * edge_count;
+    s->half_sin = s->theta + edge_count;
+    s->half_cos = s->theta + 2 * edge_count;
     return 1;
 }
 
@@ -88,31 +89,34 @@ static int point_weights(double *row, const double *x, const double *cage,
         s->unit[3 * j + 2] = dz / d;
     }
 
-    /* Each edge's angle seen from x, shared by its two faces. atan2 of the
-     * cross and dot products is accurate near 0 and pi, where the paper's
-     * 2 asin(l / 2) loses half the digits. */
+    /* Each edge's angle theta seen from x, shared by its two faces, kept as
+     * its half-angle sine and cosine: for unit vectors a, b those are
+     * |a - b| / 2 and |a + b| / 2, accurate near 0 and pi, where the paper's
+     * 2 asin(l / 2) loses half the digits; and they give sin(h) and cos(h)
+     * of every face by angle addition, without further sines. */
     for (size_t e = 0; e < edges->edge_count; e++) {
         const double *a = s->unit + 3 * edges->edge_vertices[2 * e];
         const double *b = s->unit + 3 * edges->edge_vertices[2 * e + 1];
-        double cx = a[1] * b[2] - a[2] * b[1];
-        double cy = a[2] * b[0] - a[0] * b[2];
-        double cz = a[0] * b[1] - a[1] * b[0];
-        double sn = sqrt(cx * cx + cy * cy + cz * cz);
-        double cs = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-        s->sin_theta[e] = sn;
-        s->cos_theta[e] = cs;
-        s->theta[e] = atan2(sn, cs);
+        double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        double px = a[0] + b[0], py = a[1] + b[1], pz = a[2] + b[2];
+        double half_sin = 0.5 * sqrt(dx * dx + dy * dy + dz * dz);
+        double half_cos = 0.5 * sqrt(px * px + py * py + pz * pz);
+        s->theta[e] = 2.0 * atan2(half_sin, half_cos);
+        s->half_sin[e] = half_sin;
+        s->half_cos[e] = half_cos;
     }
 
     for (size_t f = 0; f < face_count; f++) {
         const int32_t *vid = faces + 3 * f;
-        double th[3], sn[3], cs[3], d[3];
+        double th[3], sn[3], cs[3], hs[3], hc[3], d[3];
         for (int i = 0; i < 3; i++) {
             /* theta_i is the arc opposite corner i: edge (i+1 -> i+2). */
             int32_t e = edges->face_edges[3 * f + (i + 1) % 3];
             th[i] = s->theta[e];
-            sn[i] = s->sin_theta[e];
-            cs[i] = s->cos_theta[e];
+            hs[i] = s->half_sin[e];
+            hc[i] = s->half_cos[e];
+            sn[i] = 2.0 * hs[i] * hc[i];
+            cs[i] = hc[i] * hc[i] - hs[i] * hs[i];
             d[i] = s->dist[vid[i]];
         }
         double h = 0.5 * (th[0] + th[1] + th[2]);
@@ -140,7 +144,9 @@ static int point_weights(double *row, const double *x, const double *cage,
                      u0[1] * (u1[0] * u2[2] - u1[2] * u2[0]) +
                      u0[2] * (u1[0] * u2[1] - u1[1] * u2[0]);
         double sign = det < 0.0 ? -1.0 : 1.0;
-        double sin_h = sin(h), cos_h = cos(h);
+        /* h is the sum of the three half-angles. */
+        double sin01 = hs[0] * hc[1] + hc[0] * hs[1], cos01 = hc[0] * hc[1] - hs[0] * hs[1];
+        double sin_h = sin01 * hc[2] + cos01 * hs[2], cos_h = cos01 * hc[2] - sin01 * hs[2];
         double c[3], sgn_s[3];
         int coplanar = 0;
         for (int i = 0; i < 3; i++) {
@@ -148,7 +154,7 @@ static int point_weights(double *row, const double *x, const double *cage,
             /* sin(h - theta_i) expanded so no further sine is evaluated. */
             double sin_h_minus = sin_h * cs[i] - cos_h * sn[i];
             c[i] = 2.0 * sin_h * sin_h_minus / (sn[ip] * sn[im]) - 1.0;
-            c[i] = fmax(-1.0, fmin(1.0, c[i]));
+            c[i] = c[i] < -1.0 ? -1.0 : (c[i] > 1.0 ? 1.0 : c[i]);
             sgn_s[i] = sign * sqrt(1.0 - c[i] * c[i]);
             if (fabs(sgn_s[i]) <= COPLANAR_EPS)
                 coplanar = 1;

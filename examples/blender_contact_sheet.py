@@ -1,0 +1,108 @@
+"""Runs inside `blender -b`: lays out the meshes of a contact-sheet spec
+(written by examples/render.py) in a grid, labels rows and columns, and
+renders one PNG with the Workbench engine and an orthographic camera."""
+import json
+import sys
+
+import bpy
+import numpy as np
+
+PALETTE = [(0.85, 0.55, 0.35), (0.40, 0.60, 0.85), (0.55, 0.78, 0.45), (0.80, 0.45, 0.70),
+           (0.85, 0.75, 0.35), (0.55, 0.55, 0.60)]
+
+
+def material(name, color):
+    mat = bpy.data.materials.new(name)
+    mat.diffuse_color = (*color, 1.0)
+    return mat
+
+
+def add_mesh(name, vertices, faces, location, mat):
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(len(vertices))
+    mesh.vertices.foreach_set("co", vertices.astype(np.float32).ravel())
+    mesh.loops.add(3 * len(faces))
+    mesh.loops.foreach_set("vertex_index", faces.astype(np.int32).ravel())
+    mesh.polygons.add(len(faces))
+    mesh.polygons.foreach_set("loop_start", np.arange(0, 3 * len(faces), 3, dtype=np.int32))
+    mesh.polygons.foreach_set("loop_total", np.full(len(faces), 3, dtype=np.int32))
+    mesh.update()
+    mesh.validate()
+    mesh.materials.append(mat)
+    obj = bpy.data.objects.new(name, mesh)
+    obj.location = location
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def add_label(text, location, size, mat):
+    curve = bpy.data.curves.new(f"label {text}", "FONT")
+    curve.body = text
+    curve.size = size
+    curve.align_x = "CENTER"
+    curve.align_y = "CENTER"
+    obj = bpy.data.objects.new(f"label {text}", curve)
+    obj.location = location
+    obj.rotation_euler = (np.pi / 2, 0, 0)  # face the camera, which looks along +y
+    obj.data.materials.append(mat)
+    bpy.context.scene.collection.objects.link(obj)
+
+
+def main():
+    spec = json.load(open(sys.argv[sys.argv.index("--") + 1]))
+    data = np.load(spec["data"])
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+
+    meshes = {(r, c): (data[f"v_{r}_{c}"], data[f"f_{r}_{c}"])
+              for r, row in enumerate(spec["rows"]) for c in row["cells"]}
+    extent = np.max([v.max(0) - v.min(0) for v, _ in meshes.values()], axis=0)
+    cell_w, cell_h = extent[0] * 1.15, extent[2] * 1.15
+    label_w = 0.9 * cell_w if cell_w < 2 * cell_h else 0.45 * cell_w
+    header_h = 0.25 * cell_h if spec["column_labels"] else 0.0
+    rows = len(spec["rows"])
+    cols = max(len(row["cells"]) for row in spec["rows"])
+    text_size = 0.12 * min(cell_w, cell_h) + 0.06 * cell_h
+    ink = material("ink", (0.1, 0.1, 0.1))
+
+    for r, row in enumerate(spec["rows"]):
+        mat = material(f"row {r}", PALETTE[r % len(PALETTE)])
+        z = -(r + 0.5) * cell_h
+        add_label(row["label"], (label_w / 2, 0, z), text_size, ink)
+        for c in row["cells"]:
+            v, f = meshes[(r, c)]
+            add_mesh(f"mesh {r} {c}", v, f, (label_w + (c + 0.5) * cell_w, 0, z), mat)
+    for c, text in enumerate(spec["column_labels"]):
+        add_label(text, (label_w + (c + 0.5) * cell_w, 0, header_h / 2), text_size, ink)
+
+    total_w = label_w + cols * cell_w
+    total_h = header_h + rows * cell_h
+    scene = bpy.context.scene
+    camera = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
+    camera.data.type = "ORTHO"
+    camera.data.sensor_fit = "HORIZONTAL"
+    camera.data.ortho_scale = total_w
+    camera.data.clip_end = 10 * (extent[1] + total_w)
+    camera.location = (total_w / 2, -5 * (extent[1] + 1), header_h - total_h / 2)
+    camera.rotation_euler = (np.pi / 2, 0, 0)
+    scene.collection.objects.link(camera)
+    scene.camera = camera
+
+    scene.render.engine = "BLENDER_WORKBENCH"
+    scene.display.shading.light = "STUDIO"
+    scene.display.shading.color_type = "MATERIAL"
+    scene.display.shading.show_cavity = True
+    scene.render.film_transparent = False
+    scene.world = bpy.data.worlds.new("world") if scene.world is None else scene.world
+    scene.world.color = (1.0, 1.0, 1.0)
+    scene.display.shading.background_type = "WORLD"
+    pixels = spec["cell_pixels"]
+    scene.render.resolution_x = int(pixels * total_w / cell_w)
+    scene.render.resolution_y = int(scene.render.resolution_x * total_h / total_w)
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = "PNG"
+    scene.render.filepath = spec["out"]
+    bpy.ops.render.render(write_still=True)
+
+
+main()

@@ -1,0 +1,215 @@
+"""File formats: round trips, every malformed-file case, real data."""
+import os
+import struct
+
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph import io
+from seqmorph.cli import main as cli_main
+from conftest import icosphere, shared_data
+
+
+@pytest.fixture
+def mesh():
+    return icosphere(1)
+
+
+def write_text(path, text):
+    path.write_text(text)
+    return path
+
+
+def test_obj_round_trip_is_exact(tmp_path, mesh, rng):
+    vertices, faces = mesh
+    vertices = vertices + rng.normal(scale=1e-3, size=vertices.shape)
+    io.write_obj(tmp_path / "m.obj", vertices, faces)
+    v, f = io.read_obj(tmp_path / "m.obj")
+    np.testing.assert_array_equal(v, vertices)
+    np.testing.assert_array_equal(f, faces)
+    assert v.dtype == np.float64 and f.dtype == np.int32
+
+
+def test_obj_polygons_negative_indices_and_slashes(tmp_path):
+    path = write_text(tmp_path / "quad.obj", "# comment\no quad\nv 0 0 0\nv 1 0 0\nv 1 1 0 1.0\n"
+                      "v 0 1 0\nvt 0 0\nvn 0 0 1\ns off\nf 1/1/1 2/1/1 3//1 4\nf -4 -2 -1\n")
+    v, f = io.read_obj(path)
+    assert v.shape == (4, 3)
+    np.testing.assert_array_equal(f, [[0, 1, 2], [0, 2, 3], [0, 2, 3]])
+
+
+@pytest.mark.parametrize("text, line, message", [
+    ("v 0 0 0\nv 1 x 0\n", 2, "not a number"),
+    ("v 0 0\n", 1, "needs 3 coordinates"),
+    ("v 0 0 nan\n", 1, "NaN or infinite"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", 4, "at least 3 corners"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", 4, "not defined"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", 4, "index 0"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n", 4, "not defined"),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 three\n", 4, "not an integer"),
+])
+def test_malformed_obj_names_file_and_line(tmp_path, text, line, message):
+    path = write_text(tmp_path / "bad.obj", text)
+    with pytest.raises(seqmorph.FormatError, match=message) as info:
+        io.read_obj(path)
+    assert info.value.line == line and str(info.value).startswith(f"{path}:{line}:")
+
+
+def test_empty_and_missing_obj(tmp_path):
+    with pytest.raises(seqmorph.FormatError, match="no vertices"):
+        io.read_obj(write_text(tmp_path / "empty.obj", "# nothing\n"))
+    with pytest.raises(seqmorph.FormatError, match="No such file"):
+        io.read_obj(tmp_path / "absent.obj")
+
+
+def test_pc2_round_trip_and_header(tmp_path, rng):
+    frames = rng.normal(size=(5, 17, 3))
+    io.write_pc2(tmp_path / "a.pc2", frames, start_frame=3.0, sample_rate=0.5)
+    data = (tmp_path / "a.pc2").read_bytes()
+    assert data[:12] == b"POINTCACHE2\0" and len(data) == 32 + 5 * 17 * 12
+    assert struct.unpack_from("<iiffi", data, 12) == (1, 17, 3.0, 0.5, 5)
+    cache = io.read_pc2(tmp_path / "a.pc2")
+    np.testing.assert_array_equal(cache.frames, frames.astype(np.float32))
+    assert (cache.start_frame, cache.sample_rate) == (3.0, 0.5)
+
+
+def test_mdd_round_trip_is_big_endian(tmp_path, rng):
+    frames = rng.normal(size=(4, 9, 3))
+    io.write_mdd(tmp_path / "a.mdd", frames, fps=24)
+    data = (tmp_path / "a.mdd").read_bytes()
+    assert struct.unpack_from(">ii", data) == (4, 9)
+    assert struct.unpack_from(">f", data, 8 + 4)[0] == pytest.approx(1 / 24)
+    assert struct.unpack_from(">f", data, 8 + 16)[0] == np.float32(frames[0, 0, 0])
+    cache = io.read_mdd(tmp_path / "a.mdd")
+    np.testing.assert_array_equal(cache.frames, frames.astype(np.float32))
+    np.testing.assert_allclose(cache.times, np.arange(4) / 24, rtol=1e-6)
+
+
+def pc2_bytes(points=2, samples=1, version=1, signature=b"POINTCACHE2\0", payload=None):
+    header = struct.pack("<12siiffi", signature, version, points, 0.0, 1.0, samples)
+    if payload is None:
+        payload = np.zeros(points * samples * 3, "<f4").tobytes()
+    return header + payload
+
+
+@pytest.mark.parametrize("data, offset, message", [
+    (pc2_bytes()[:20], 20, "truncated: header"),
+    (pc2_bytes(signature=b"POINTCACHE3\0"), 0, "not a PC2 file"),
+    (pc2_bytes(version=2), 12, "unsupported PC2 version"),
+    (pc2_bytes(points=0), 16, "point count 0"),
+    (pc2_bytes(samples=-1, payload=b""), 28, "negative"),
+    (pc2_bytes(samples=2, payload=b"\0" * 24), 56, "truncated: 2 samples of 2 points"),
+    (pc2_bytes() + b"\0" * 4, 56, "4 bytes after the end"),
+    (pc2_bytes(payload=np.array([0, 0, 0, 0, np.nan, 0], "<f4").tobytes()), 48, "NaN"),
+])
+def test_malformed_pc2_names_byte_offset(tmp_path, data, offset, message):
+    path = tmp_path / "bad.pc2"
+    path.write_bytes(data)
+    with pytest.raises(seqmorph.FormatError, match=message) as info:
+        io.read_pc2(path)
+    assert info.value.offset == offset and str(path) in str(info.value)
+
+
+@pytest.mark.parametrize("data, offset, message", [
+    (b"\0\0\0", 3, "truncated: header"),
+    (struct.pack(">ii", -1, 3), 0, "negative"),
+    (struct.pack(">ii", 1, 0), 4, "point count 0"),
+    (struct.pack(">ii", 2, 1) + b"\0" * 8 + b"\0" * 12, 28, "truncated"),
+    (struct.pack(">ii", 1, 1) + struct.pack(">f", np.inf) + b"\0" * 12, 8, "frame time"),
+    (struct.pack(">ii", 1, 1) + b"\0" * 4 + struct.pack(">3f", 0, np.nan, 0), 16, "coordinate"),
+])
+def test_malformed_mdd_names_byte_offset(tmp_path, data, offset, message):
+    path = tmp_path / "bad.mdd"
+    path.write_bytes(data)
+    with pytest.raises(seqmorph.FormatError, match=message) as info:
+        io.read_mdd(path)
+    assert info.value.offset == offset
+
+
+def test_cache_writers_refuse_bad_frames(tmp_path):
+    with pytest.raises(ValueError, match="frames: expected shape"):
+        io.write_pc2(tmp_path / "x.pc2", np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="NaN"):
+        io.write_mdd(tmp_path / "x.mdd", np.full((1, 2, 3), np.nan))
+    assert not any(tmp_path.iterdir())
+
+
+def test_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
+    path = tmp_path / "keep.pc2"
+    io.write_pc2(path, np.ones((1, 2, 3)))
+    before = path.read_bytes()
+
+    def broken(*args, **kwargs):
+        raise OSError("disk full")
+
+    with pytest.raises(ValueError):
+        io.write_pc2(path, np.zeros((2, 0, 3)))
+    from seqmorph.io.atomic import atomic_file
+    with pytest.raises(OSError, match="disk full"):
+        with atomic_file(path) as handle:
+            handle.write(b"partial")
+            broken()
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["keep.pc2"]
+
+
+def test_sequence_natural_order_and_connectivity(tmp_path, mesh):
+    vertices, faces = mesh
+    for i in (1, 2, 10):
+        io.write_obj(tmp_path / f"frame-{i}.obj", vertices * i, faces)
+    seq = io.read_sequence(tmp_path)
+    assert [os.path.basename(p) for p in seq.paths] == ["frame-1.obj", "frame-2.obj", "frame-10.obj"]
+    np.testing.assert_allclose(seq.frames[:, 0], vertices[0] * np.array([[1], [2], [10]]))
+    glob_seq = io.read_sequence(str(tmp_path / "frame-1*.obj"))
+    assert len(glob_seq.paths) == 2
+
+    io.write_obj(tmp_path / "frame-3.obj", vertices, faces[:, ::-1])
+    with pytest.raises(seqmorph.MeshError, match="frame-3.obj: faces differ"):
+        io.read_sequence(tmp_path)
+    io.write_obj(tmp_path / "frame-3.obj", *icosphere(0))
+    with pytest.raises(seqmorph.MeshError, match="frame-3.obj: 12 vertices"):
+        io.read_sequence(tmp_path)
+    with pytest.raises(FileNotFoundError, match="no OBJ files"):
+        io.read_sequence(tmp_path / "nothing-*.obj")
+
+
+def test_write_sequence_is_all_or_nothing(tmp_path, mesh):
+    vertices, faces = mesh
+    frames = np.stack([vertices, vertices * 2])
+    out = tmp_path / "seq"
+    paths = io.write_sequence(out, frames, faces)
+    assert [os.path.basename(p) for p in paths] == ["frame-0001.obj", "frame-0002.obj"]
+    np.testing.assert_array_equal(io.read_sequence(out).frames, frames)
+    bad_faces = faces.copy()
+    bad_faces[0, 0] = 999
+    with pytest.raises(ValueError, match="faces: index out of range"):
+        io.write_sequence(out, frames * 3, bad_faces)
+    np.testing.assert_array_equal(io.read_sequence(out).frames, frames)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["seq"]
+
+
+def test_cli_convert_round_trip(tmp_path, mesh, capsys):
+    vertices, faces = mesh
+    io.write_sequence(tmp_path / "in", np.stack([vertices, vertices + 1]), faces)
+    assert cli_main(["convert", str(tmp_path / "in"), str(tmp_path / "c.pc2")]) == 0
+    assert cli_main(["convert", str(tmp_path / "c.pc2"), str(tmp_path / "c.mdd")]) == 0
+    assert cli_main(["convert", str(tmp_path / "c.mdd"), str(tmp_path / "out"),
+                     "--faces", str(tmp_path / "in" / "frame-0001.obj")]) == 0
+    seq = io.read_sequence(tmp_path / "out")
+    np.testing.assert_allclose(seq.frames[1], vertices + 1, atol=1e-6)
+    np.testing.assert_array_equal(seq.faces, faces)
+    (tmp_path / "broken.pc2").write_bytes(b"POINT")
+    assert cli_main(["convert", str(tmp_path / "broken.pc2"), str(tmp_path / "x.pc2")]) == 1
+    assert "truncated" in capsys.readouterr().err
+
+
+def test_reads_horse_gallop_as_48_frames():
+    folder = shared_data("horse-gallop")
+    seq = io.read_sequence(folder)
+    assert seq.frames.shape == (48, 8431, 3) and seq.faces.shape == (16843, 3)
+    assert os.path.basename(seq.paths[0]) == "horse-gallop-01.obj"
+    assert os.path.basename(seq.paths[-1]) == "horse-gallop-48.obj"
+    assert np.isfinite(seq.frames).all()
+    # the gallop moves: consecutive frames differ, the first and last are close
+    assert np.abs(seq.frames[1] - seq.frames[0]).max() > 1e-3

@@ -1,0 +1,100 @@
+"""Sparse factorisations against dense numpy solves on random problems."""
+import threading
+
+import numpy as np
+import pytest
+
+import seqmorph
+
+
+def random_sparse(rng, rows, cols, density):
+    mask = rng.uniform(size=(rows, cols)) < density
+    return np.where(mask, rng.normal(size=(rows, cols)), 0.0)
+
+
+def as_triplets(dense):
+    r, c = np.nonzero(dense)
+    return (r, c, dense[r, c], dense.shape)
+
+
+@pytest.mark.parametrize("n", [1, 10, 200])
+def test_spd_solve_matches_dense(rng, n):
+    b = random_sparse(rng, n, n, 0.05)
+    a = b.T @ b + np.eye(n)
+    rhs = rng.normal(size=(n, 3))
+    factor = seqmorph.CholeskyFactor.spd(a)
+    np.testing.assert_allclose(factor.solve(rhs), np.linalg.solve(a, rhs), atol=1e-9)
+    np.testing.assert_allclose(factor.solve(rhs[:, 0]), np.linalg.solve(a, rhs[:, 0]), atol=1e-9)
+
+
+def test_least_squares_matches_dense_normal_equations(rng):
+    a = random_sparse(rng, 300, 80, 0.05) + np.eye(300, 80)
+    rhs = rng.normal(size=(300, 4))
+    for reg in (0.0, 0.25):
+        factor = seqmorph.CholeskyFactor.least_squares(as_triplets(a), regularization=reg)
+        expected = np.linalg.solve(a.T @ a + reg * np.eye(80), a.T @ rhs)
+        np.testing.assert_allclose(factor.solve(rhs), expected, atol=1e-9)
+    plain = seqmorph.CholeskyFactor.least_squares(a)
+    np.testing.assert_allclose(plain.solve(rhs), np.linalg.lstsq(a, rhs, rcond=None)[0], atol=1e-9)
+
+
+def test_lu_solve_matches_dense(rng):
+    n = 150
+    a = random_sparse(rng, n, n, 0.05) + 4 * np.eye(n)
+    assert not np.allclose(a, a.T)
+    rhs = rng.normal(size=(n, 2))
+    np.testing.assert_allclose(seqmorph.LUFactor(a).solve(rhs), np.linalg.solve(a, rhs), atol=1e-10)
+
+
+def test_duplicates_are_summed_and_scipy_matrices_accepted(rng):
+    scipy_sparse = pytest.importorskip("scipy.sparse")
+    rows, cols = np.array([0, 1, 1, 0, 2]), np.array([0, 1, 1, 0, 2])
+    values = np.array([1.0, 2.0, 3.0, 1.0, 4.0])
+    factor = seqmorph.CholeskyFactor.spd((rows, cols, values, (3, 3)))
+    np.testing.assert_allclose(factor.solve(np.ones(3)), [0.5, 0.2, 0.25])
+    a = scipy_sparse.random(60, 60, density=0.1, random_state=1) + 3 * scipy_sparse.eye(60)
+    rhs = rng.normal(size=60)
+    np.testing.assert_allclose(seqmorph.LUFactor(a.tocsr()).solve(rhs),
+                               np.linalg.solve(a.toarray(), rhs), atol=1e-10)
+
+
+def test_concurrent_solves_on_one_factor(rng):
+    n = 400
+    b = random_sparse(rng, n, n, 0.02)
+    factor = seqmorph.CholeskyFactor.spd(b.T @ b + np.eye(n))
+    rhs = [rng.normal(size=(n, 3)) for _ in range(8)]
+    expected = [factor.solve(r) for r in rhs]
+    results = [None] * 8
+
+    def work(i):
+        results[i] = factor.solve(rhs[i])
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for got, want in zip(results, expected):
+        np.testing.assert_array_equal(got, want)
+
+
+def test_failures_raise_clear_errors():
+    with pytest.raises(seqmorph.SolverError, match="not positive definite"):
+        seqmorph.CholeskyFactor.spd(np.diag([1.0, -2.0, 3.0]))
+    with pytest.raises(seqmorph.SolverError, match="singular"):
+        seqmorph.LUFactor(np.array([[1.0, 2.0], [2.0, 4.0]]))
+    with pytest.raises(ValueError, match=r"rows/cols: index out of range \(entry 1\)"):
+        seqmorph.LUFactor(([0, 5], [0, 1], [1.0, 1.0], (2, 2)))
+    with pytest.raises(ValueError, match=r"values: value is NaN or infinite \(entry 0\)"):
+        seqmorph.CholeskyFactor.spd(([0], [0], [np.nan], (1, 1)))
+    with pytest.raises(ValueError, match="must be square"):
+        seqmorph.LUFactor(np.ones((2, 3)))
+    with pytest.raises(ValueError, match="an SPD matrix must be square"):
+        seqmorph.CholeskyFactor.spd(np.ones((2, 3)))
+    factor = seqmorph.CholeskyFactor.least_squares(np.eye(4, 2))
+    with pytest.raises(ValueError, match="b: dimension 0 must be 4"):
+        factor.solve(np.ones(2))
+    with pytest.raises(seqmorph.MeshError, match="b: value is NaN"):
+        factor.solve(np.array([1.0, np.nan, 0.0, 0.0]))
+    with pytest.raises(TypeError, match="factor: expected a factor"):
+        seqmorph._core.factor_solve(object(), np.ones((2, 1)), np.ones((2, 1)))
