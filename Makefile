@@ -8,9 +8,9 @@ EXTENSION := seqmorph/_core.abi3.so
 
 BUILD_PACKAGES := gcc pkg-config meson ninja-build python3-dev python3-numpy python3-mesonpy \
 	libsuitesparse-dev libopenblas-dev
-TEST_PACKAGES := python3-pytest python3-scipy
+TEST_PACKAGES := python3-pytest python3-scipy blender
 
-.PHONY: all deps test-deps build test test-c test-sanitize test-python demo bench clean
+.PHONY: all deps test-deps build test test-c test-sanitize test-python test-blender demo bench clean
 
 all: build
 
@@ -28,7 +28,7 @@ build: $(BUILD)/build.ninja
 	ninja -C $(BUILD)
 	ln -sf ../$(BUILD)/_core.abi3.so $(EXTENSION)
 
-test: test-deps build test-c test-sanitize test-python
+test: test-deps build test-c test-sanitize test-python test-blender
 
 test-c: build
 	meson test -C $(BUILD) --print-errorlogs
@@ -44,6 +44,11 @@ test-sanitize:
 
 test-python: build
 	$(PYTHON) -m pytest -q -p no:cacheprovider tests
+
+# tests/blender runs inside Blender's own Python (Debian's Blender uses the system one).
+test-blender: build
+	blender -b --factory-startup --python-exit-code 1 --python-expr \
+		"import sys, pytest; sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', 'tests/blender']))"
 
 demo: deps build
 	$(PYTHON) examples/demo.py --out demo-out
