@@ -69,8 +69,11 @@ py.install_sources(
   'seqmorph/__main__.py',
   'seqmorph/_arrays.py',
   'seqmorph/cli.py',
+  'seqmorph/cross_section.py',
   'seqmorph/errors.py',
   'seqmorph/kernels.py',
+  'seqmorph/rig.py',
+  'seqmorph/shapes.py',
   'seqmorph/sparse.py',
   subdir: 'seqmorph')
 py.install_sources(

@@ -27,29 +27,12 @@ import numpy as np  # noqa: E402
 
 import seqmorph  # noqa: E402
 from seqmorph import io  # noqa: E402
+from seqmorph.shapes import tube_surface  # noqa: E402
 
 sys.path.insert(0, str(REPO / "examples"))
 from render import blender_available, render_contact_sheet  # noqa: E402
 
 LENGTH = 4.0
-
-
-def tube_surface(xs: np.ndarray, radii: np.ndarray, segments: int, cap: float):
-    """A closed surface around the x axis: one ring of `segments` vertices
-    per x, plus a pole `cap` beyond each end. Faces point outward."""
-    phi = np.linspace(0, 2 * np.pi, segments, endpoint=False)
-    rings = np.stack([np.repeat(xs[:, None], segments, 1),
-                      radii[:, None] * np.cos(phi), radii[:, None] * np.sin(phi)], axis=-1)
-    vertices = np.vstack([[[xs[0] - cap, 0, 0]], rings.reshape(-1, 3), [[xs[-1] + cap, 0, 0]]])
-    last = len(vertices) - 1
-    ring = lambda r, s: 1 + r * segments + s % segments  # noqa: E731
-    faces = [(0, ring(0, s), ring(0, s + 1)) for s in range(segments)]
-    for r in range(len(xs) - 1):
-        for s in range(segments):
-            a, b, c, d = ring(r, s), ring(r, s + 1), ring(r + 1, s + 1), ring(r + 1, s)
-            faces += [(a, d, c), (a, c, b)]
-    faces += [(last, ring(len(xs) - 1, s + 1), ring(len(xs) - 1, s)) for s in range(segments)]
-    return vertices, np.array(faces, dtype=np.int32)
 
 
 def body_radius(x: np.ndarray) -> np.ndarray:
