@@ -251,6 +251,23 @@ static void free_lu_capsule(PyObject *capsule)
     sm_lu_free(PyCapsule_GetPointer(capsule, LU_CAPSULE));
 }
 
+/* A capsule owning `factor`; frees it when the capsule cannot be made. */
+static PyObject *cholesky_capsule(sm_cholesky *factor)
+{
+    PyObject *capsule = PyCapsule_New(factor, CHOLESKY_CAPSULE, free_cholesky_capsule);
+    if (!capsule)
+        sm_cholesky_free(factor);
+    return capsule;
+}
+
+static PyObject *lu_capsule(sm_lu *factor)
+{
+    PyObject *capsule = PyCapsule_New(factor, LU_CAPSULE, free_lu_capsule);
+    if (!capsule)
+        sm_lu_free(factor);
+    return capsule;
+}
+
 /* Triplet buffers (rows, cols int32; values float64, all of one length). */
 static int get_triplets(PyObject *rows, PyObject *cols, PyObject *values, Py_buffer *v,
                         sm_triplets *t, Py_ssize_t row_count, Py_ssize_t col_count)
@@ -330,11 +347,8 @@ static PyObject *py_cholesky_factor(PyObject *module, PyObject *args, PyObject *
     status = least_squares ? sm_cholesky_factor_least_squares(&factor, &t, regularization)
                            : sm_cholesky_factor_spd(&factor, &t);
     Py_END_ALLOW_THREADS
-    PyObject *result = NULL;
-    if (status != SM_OK)
-        raise_factor_error(module, status, &t);
-    else if (!(result = PyCapsule_New(factor, CHOLESKY_CAPSULE, free_cholesky_capsule)))
-        sm_cholesky_free(factor);
+    PyObject *result =
+        status == SM_OK ? cholesky_capsule(factor) : raise_factor_error(module, status, &t);
     release_all(v, 3);
     return result;
 }
@@ -359,11 +373,7 @@ static PyObject *py_lu_factor(PyObject *module, PyObject *args, PyObject *kwargs
     Py_BEGIN_ALLOW_THREADS
     status = sm_lu_factor(&factor, &t);
     Py_END_ALLOW_THREADS
-    PyObject *result = NULL;
-    if (status != SM_OK)
-        raise_factor_error(module, status, &t);
-    else if (!(result = PyCapsule_New(factor, LU_CAPSULE, free_lu_capsule)))
-        sm_lu_free(factor);
+    PyObject *result = status == SM_OK ? lu_capsule(factor) : raise_factor_error(module, status, &t);
     release_all(v, 3);
     return result;
 }
