@@ -2,21 +2,24 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 from . import __version__, io
 from .errors import SeqmorphError
 
 
-def _read_frames(source: str):
-    """Frames of a .pc2 or .mdd cache, or of an OBJ directory or glob."""
+def _read_frames(source: str, faces_path: str | None):
+    """Frames of a .pc2 or .mdd cache, or of an OBJ directory or glob, and
+    the faces: those of `faces_path` when given, else the OBJ frames' own
+    (None for a cache)."""
     lower = source.lower()
+    faces = io.read_obj(faces_path)[1] if faces_path else None
     if lower.endswith(".pc2"):
-        return io.read_pc2(source).frames
+        return io.read_pc2(source).frames, faces
     if lower.endswith(".mdd"):
-        return io.read_mdd(source).frames
-    return io.read_sequence(source).frames
+        return io.read_mdd(source).frames, faces
+    sequence = io.read_sequence(source)
+    return sequence.frames, sequence.faces if faces is None else faces
 
 
 def write_frames(out: str, frames, faces) -> None:
@@ -32,12 +35,9 @@ def write_frames(out: str, frames, faces) -> None:
 
 
 def _convert(args) -> None:
-    frames = _read_frames(args.source)
-    _, faces = io.read_obj(args.faces) if args.faces else (None, None)
+    frames, faces = _read_frames(args.source, args.faces)
     if faces is None and not args.out.lower().endswith((".pc2", ".mdd")):
-        if args.source.lower().endswith((".pc2", ".mdd")):
-            raise SystemExit("seqmorph convert: writing OBJ frames from a cache needs --faces MESH.obj")
-        faces = io.read_sequence(args.source).faces
+        raise SystemExit("seqmorph convert: writing OBJ frames from a cache needs --faces MESH.obj")
     write_frames(args.out, frames, faces)
     print(f"wrote {len(frames)} frames of {frames.shape[1]} vertices to {args.out}")
 

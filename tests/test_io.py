@@ -8,6 +8,7 @@ import pytest
 import seqmorph
 from seqmorph import io
 from seqmorph.cli import main as cli_main
+from seqmorph.io.atomic import atomic_file
 from conftest import icosphere, shared_data
 
 
@@ -135,21 +136,16 @@ def test_cache_writers_refuse_bad_frames(tmp_path):
     assert not any(tmp_path.iterdir())
 
 
-def test_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
+def test_failed_write_leaves_the_old_file(tmp_path):
     path = tmp_path / "keep.pc2"
     io.write_pc2(path, np.ones((1, 2, 3)))
     before = path.read_bytes()
-
-    def broken(*args, **kwargs):
-        raise OSError("disk full")
-
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="at least one point"):
         io.write_pc2(path, np.zeros((2, 0, 3)))
-    from seqmorph.io.atomic import atomic_file
     with pytest.raises(OSError, match="disk full"):
         with atomic_file(path) as handle:
             handle.write(b"partial")
-            broken()
+            raise OSError("disk full")
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["keep.pc2"]
 
