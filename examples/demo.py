@@ -15,7 +15,6 @@ Everything is generated here; no data needs to be downloaded.
 from __future__ import annotations
 
 import argparse
-import os
 import pathlib
 import sys
 import time
