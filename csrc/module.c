@@ -9,7 +9,6 @@
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 
-
 #include "seqmorph.h"
 
 typedef struct module_state {
