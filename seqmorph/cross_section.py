@@ -35,25 +35,30 @@ class CrossSection:
         a, b = v[..., self.edges[:, 0], :], v[..., self.edges[:, 1], :]
         return a + self.t[:, None] * (b - a)
 
+    def _segments(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Start and end points of the polyline's segments (closing segment
+        included when closed), for one pose or a sequence."""
+        p = self.points(vertices)
+        if self.closed:
+            return p, np.roll(p, -1, axis=-2)
+        return p[..., :-1, :], p[..., 1:, :]
+
     def centroid(self, vertices: np.ndarray) -> np.ndarray:
         """Length-weighted centroid of the polyline (closed or not) for
         positions (n, 3) -> (3,), or a sequence (F, n, 3) -> (F, 3)."""
-        p = self.points(vertices)
         if len(self.t) == 1:
-            return p[..., 0, :]
-        q = np.roll(p, -1, axis=-2) if self.closed else p[..., 1:, :]
-        p = p if self.closed else p[..., :-1, :]
+            return self.points(vertices)[..., 0, :]
+        p, q = self._segments(vertices)
         length = np.linalg.norm(q - p, axis=-1)[..., None]
         total = length.sum(axis=-2)
-        mid = 0.5 * (p + q)
-        weighted = (length * mid).sum(axis=-2)
+        weighted = (length * 0.5 * (p + q)).sum(axis=-2)
         # A section of zero length (all points coincide) is its first point.
         return np.where(total > 0, weighted / np.where(total > 0, total, 1), p[..., 0, :])
 
     def length(self, vertices: np.ndarray) -> float:
-        p = self.points(vertices)
-        q = np.roll(p, -1, axis=0) if self.closed else p[1:]
-        return float(np.linalg.norm(q - (p if self.closed else p[:-1]), axis=1).sum())
+        """Total length of the polyline in one pose (n, 3)."""
+        p, q = self._segments(vertices)
+        return float(np.linalg.norm(q - p, axis=-1).sum())
 
 
 def plane_sections(vertices, faces, origin, normal) -> list[CrossSection]:
