@@ -234,6 +234,69 @@ static PyObject *py_cage_deform(PyObject *module, PyObject *args, PyObject *kwar
     return result;
 }
 
+PyDoc_STRVAR(winding_numbers_doc,
+             "winding_numbers(vertices, faces, points, out)\n\n"
+             "Write the generalized winding number of each of `points` (n, 3) float64 with\n"
+             "respect to the triangle surface (`vertices` (v, 3) float64, `faces` (m, 3)\n"
+             "int32) into `out` (n,) float64.");
+
+static PyObject *py_winding_numbers(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertices", "faces", "points", "out", NULL};
+    PyObject *objs[4];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3]))
+        return NULL;
+    Py_buffer v[4];
+    Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3}, pshape[2] = {ANY, 3};
+    if (get_array(objs[0], &v[0], "vertices", 'd', 2, vshape, 0) < 0)
+        return NULL;
+    if (get_array(objs[1], &v[1], "faces", 'i', 2, fshape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    if (get_array(objs[2], &v[2], "points", 'd', 2, pshape, 0) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    Py_ssize_t oshape[1] = {v[2].shape[0]};
+    if (get_array(objs[3], &v[3], "out", 'd', 1, oshape, 1) < 0) {
+        release_all(v, 3);
+        return NULL;
+    }
+    size_t nv = (size_t)v[0].shape[0], m = (size_t)v[1].shape[0], n = (size_t)v[2].shape[0];
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_winding_numbers(v[3].buf, v[0].buf, nv, v[1].buf, m, v[2].buf, n);
+    Py_END_ALLOW_THREADS
+
+    PyObject *result = NULL;
+    size_t bad = (size_t)-1;
+    switch (status) {
+    case SM_OK:
+        result = Py_None;
+        Py_INCREF(result);
+        break;
+    case SM_ERR_NOT_FINITE:
+        if (!raise_if_not_finite(module, &v[0], "vertices", 3))
+            raise_if_not_finite(module, &v[2], "points", 3);
+        break;
+    case SM_ERR_BAD_COUNT:
+        PyErr_Format(state_of(module)->mesh_error,
+                     "faces: a surface needs at least one vertex and one face");
+        break;
+    case SM_ERR_INDEX_OUT_OF_RANGE:
+    case SM_ERR_DEGENERATE_FACE:
+        sm_check_triangles(v[1].buf, m, nv, &bad);
+        raise_status(module, status, "faces", bad);
+        break;
+    default:
+        raise_status(module, status, "winding_numbers", (size_t)-1);
+    }
+    release_all(v, 4);
+    return result;
+}
+
 /* ---- sparse factorisations ---- */
 
 #define CHOLESKY_CAPSULE "seqmorph._core.cholesky"
@@ -438,6 +501,8 @@ static PyMethodDef methods[] = {
      mvc_weights_doc},
     {"cage_deform", (PyCFunction)(void (*)(void))py_cage_deform, METH_VARARGS | METH_KEYWORDS,
      cage_deform_doc},
+    {"winding_numbers", (PyCFunction)(void (*)(void))py_winding_numbers,
+     METH_VARARGS | METH_KEYWORDS, winding_numbers_doc},
     {"cholesky_factor", (PyCFunction)(void (*)(void))py_cholesky_factor,
      METH_VARARGS | METH_KEYWORDS, cholesky_factor_doc},
     {"lu_factor", (PyCFunction)(void (*)(void))py_lu_factor, METH_VARARGS | METH_KEYWORDS,

@@ -89,6 +89,16 @@ sm_status sm_cage_deform(double *out, const double *weights, size_t point_count,
                          size_t cage_vertex_count, const double *cages,
                          size_t frame_count);
 
+/* ---- generalized winding numbers ---- */
+/*
+ * winding: out, point_count doubles: 1 inside and 0 outside a closed,
+ * outward-oriented triangle surface (-1 inside an inward-oriented one);
+ * fractional near holes of an open one. Runs in parallel over points.
+ */
+sm_status sm_winding_numbers(double *winding, const double *vertices, size_t vertex_count,
+                             const int32_t *faces, size_t face_count, const double *points,
+                             size_t point_count);
+
 /* ---- sparse matrices and solvers ----
  * Matrices come as triplets (row, col, value); duplicates are summed. */
 

@@ -54,9 +54,12 @@ def main():
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
 
-    meshes = {(r, c): (data[f"v_{r}_{c}"], data[f"f_{r}_{c}"])
-              for r, row in enumerate(spec["rows"]) for c in row["cells"]}
-    extent = np.max([v.max(0) - v.min(0) for v, _ in meshes.values()], axis=0)
+    cells = {(r, c): [(data["v_" + layer["key"]], data["f_" + layer["key"]], layer["color"])
+                      for layer in cell]
+             for r, row in enumerate(spec["rows"]) for c, cell in enumerate(row["cells"])}
+    extent = np.max([np.vstack([v for v, _, _ in layers]).max(0) -
+                     np.vstack([v for v, _, _ in layers]).min(0)
+                     for layers in cells.values()], axis=0)
     cell_w, cell_h = extent[0] * 1.15, extent[2] * 1.15
     label_w = 0.9 * cell_w if cell_w < 2 * cell_h else 0.45 * cell_w
     header_h = 0.25 * cell_h if spec["column_labels"] else 0.0
@@ -66,12 +69,13 @@ def main():
     ink = material("ink", (0.1, 0.1, 0.1))
 
     for r, row in enumerate(spec["rows"]):
-        mat = material(f"row {r}", PALETTE[r % len(PALETTE)])
+        row_mat = material(f"row {r}", PALETTE[r % len(PALETTE)])
         z = -(r + 0.5) * cell_h
         add_label(row["label"], (label_w / 2, 0, z), text_size, ink)
-        for c in row["cells"]:
-            v, f = meshes[(r, c)]
-            add_mesh(f"mesh {r} {c}", v, f, (label_w + (c + 0.5) * cell_w, 0, z), mat)
+        for c in range(len(row["cells"])):
+            for k, (v, f, color) in enumerate(cells[(r, c)]):
+                mat = row_mat if color is None else material(f"layer {r} {c} {k}", color)
+                add_mesh(f"mesh {r} {c} {k}", v, f, (label_w + (c + 0.5) * cell_w, 0, z), mat)
     for c, text in enumerate(spec["column_labels"]):
         add_label(text, (label_w + (c + 0.5) * cell_w, 0, header_h / 2), text_size, ink)
 
@@ -92,6 +96,9 @@ def main():
     scene.display.shading.light = "STUDIO"
     scene.display.shading.color_type = "MATERIAL"
     scene.display.shading.show_cavity = True
+    if spec["xray"] is not None:
+        scene.display.shading.show_xray = True
+        scene.display.shading.xray_alpha = spec["xray"]
     scene.render.film_transparent = False
     scene.world = bpy.data.worlds.new("world") if scene.world is None else scene.world
     scene.world.color = (1.0, 1.0, 1.0)

@@ -41,33 +41,48 @@ def view_rotation(up=(0.0, 1.0, 0.0), front=(0.0, 0.0, 1.0), azimuth: float = 30
     return np.stack([right, forward, camera_up])
 
 
-Row = tuple[str, Sequence[tuple[np.ndarray, np.ndarray]]]
+Layer = tuple  # (vertices, faces) or (vertices, faces, rgb)
+Row = tuple[str, Sequence]  # (label, cells); a cell is one Layer or a list of Layers
 
 
 def render_contact_sheet(rows: Sequence[Row], png: str | os.PathLike, *,
                          column_labels: Sequence[str] | None = None,
                          rotation: np.ndarray | None = None, center_each: bool = True,
-                         cell_pixels: int = 320, timeout: float = 600.0) -> None:
-    """Render a grid of meshes to `png`: one row per (label, [(vertices,
-    faces), ...]) entry, each mesh turned by `rotation` (see view_rotation)
-    and, with `center_each`, centred in its cell."""
+                         xray: float | None = None, cell_pixels: int = 320,
+                         timeout: float = 600.0) -> None:
+    """Render a grid of meshes to `png`: one row per (label, cells) entry.
+
+    A cell is a mesh (vertices, faces), or a list of layers (vertices, faces)
+    or (vertices, faces, rgb) drawn together (a mesh with its skeleton and
+    cage, say); layers without a colour take the row's. Each cell is turned
+    by `rotation` (see view_rotation) and, with `center_each`, centred on its
+    first layer. `xray` (0-1) draws every surface with that opacity, so what
+    lies inside a mesh shows through.
+    """
     rotation = view_rotation() if rotation is None else np.asarray(rotation, float)
     arrays, spec_rows = {}, []
-    for r, (label, meshes) in enumerate(rows):
-        cells = []
-        for c, (vertices, faces) in enumerate(meshes):
-            v = np.asarray(vertices, float) @ rotation.T
-            if center_each:
-                v = v - 0.5 * (v.min(0) + v.max(0))
-            arrays[f"v_{r}_{c}"] = v
-            arrays[f"f_{r}_{c}"] = np.asarray(faces, np.int32)
-            cells.append(c)
-        spec_rows.append({"label": label, "cells": cells})
+    for r, (label, cells) in enumerate(rows):
+        spec_cells = []
+        for c, cell in enumerate(cells):
+            layers = [cell] if isinstance(cell, tuple) else list(cell)
+            shift = None
+            spec_layers = []
+            for k, (vertices, faces, *color) in enumerate(layers):
+                v = np.asarray(vertices, float) @ rotation.T
+                if shift is None:
+                    shift = 0.5 * (v.min(0) + v.max(0)) if center_each else np.zeros(3)
+                arrays[f"v_{r}_{c}_{k}"] = v - shift
+                arrays[f"f_{r}_{c}_{k}"] = np.asarray(faces, np.int32)
+                spec_layers.append({"key": f"{r}_{c}_{k}",
+                                    "color": [float(x) for x in color[0]] if color else None})
+            spec_cells.append(spec_layers)
+        spec_rows.append({"label": label, "cells": spec_cells})
     with tempfile.TemporaryDirectory(prefix="seqmorph-render-") as tmp:
         data = os.path.join(tmp, "meshes.npz")
         np.savez(data, **arrays)
         spec = {"data": data, "rows": spec_rows, "column_labels": list(column_labels or []),
-                "out": os.path.abspath(os.fspath(png)), "cell_pixels": cell_pixels}
+                "out": os.path.abspath(os.fspath(png)), "cell_pixels": cell_pixels,
+                "xray": xray}
         spec_path = os.path.join(tmp, "spec.json")
         with open(spec_path, "w") as handle:
             json.dump(spec, handle)

@@ -3,13 +3,17 @@
 numpy in, numpy out. The kernels run in C (seqmorph._core) without the GIL.
 """
 from . import io
+from .binding import Binding, bind, extract_cages
 from .errors import FormatError, MeshError, RigError, SeqmorphError, SolverError
-from .kernels import cage_deform, mvc_weights
+from .kernels import cage_deform, mvc_weights, winding_numbers
+from .cage import Cage, build_cage, check_compatible
 from .rig import Rig, check_same_tree, load_rig, save_rig
+from .skeleton import Skeleton, locate_joints
 from .sparse import CholeskyFactor, LUFactor
 
 __version__ = "0.1.0"
 
-__all__ = ["io", "mvc_weights", "cage_deform", "CholeskyFactor", "LUFactor",
-           "Rig", "load_rig", "save_rig", "check_same_tree",
+__all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor", "LUFactor",
+           "Rig", "load_rig", "save_rig", "check_same_tree", "Skeleton", "locate_joints",
+           "Cage", "build_cage", "check_compatible", "Binding", "bind", "extract_cages",
            "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError"]

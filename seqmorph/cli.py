@@ -2,10 +2,18 @@
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import sys
+import time
+
+import numpy as np
 
 from . import __version__, io
-from .errors import SeqmorphError
+from .binding import bind, extract_cages
+from .errors import MeshError, SeqmorphError
+from .io.atomic import atomic_directory
+from .rig import load_rig
 
 
 def _read_frames(source: str, faces_path: str | None):
@@ -42,6 +50,45 @@ def _convert(args) -> None:
     print(f"wrote {len(frames)} frames of {frames.shape[1]} vertices to {args.out}")
 
 
+def _bind(args) -> None:
+    vertices, faces = io.read_obj(args.rest)
+    rig = load_rig(args.rig, vertex_count=len(vertices))
+    frames = None
+    if args.frames:
+        frames, _ = _read_frames(args.frames, None)
+        if frames.shape[1] != len(vertices):
+            raise MeshError(f"{args.frames}: frames have {frames.shape[1]} vertices, the rest "
+                            f"mesh {args.rest} has {len(vertices)}")
+    binding = bind(vertices, faces, rig)
+    timings = dict(binding.timings)
+    skeleton = {"joints": rig.names,
+                "parents": [None if p < 0 else rig.names[p] for p in rig.parents],
+                "kinds": binding.skeleton.kinds,
+                "rest": binding.skeleton.rest.tolist()}
+    diagonal = float(np.linalg.norm(np.ptp(vertices, axis=0)))
+    with atomic_directory(args.out) as tmp:
+        io.write_obj(os.path.join(tmp, "cage.obj"), binding.cage.vertices, binding.cage.faces)
+        if frames is not None:
+            start = time.perf_counter()
+            skeleton["frames"] = binding.skeleton.positions(frames).tolist()
+            cages = extract_cages(binding, frames)
+            timings["extraction"] = time.perf_counter() - start
+            rebuilt = binding.reconstruct(cages)
+            error = np.linalg.norm(rebuilt - frames, axis=2) / diagonal
+            io.write_pc2(os.path.join(tmp, "cages.pc2"), cages)
+            io.write_pc2(os.path.join(tmp, "reconstructed.pc2"), rebuilt)
+        with open(os.path.join(tmp, "skeleton.json"), "w", encoding="utf-8") as handle:
+            json.dump(skeleton, handle)
+    print(f"{len(rig)} joints, cage {len(binding.cage.vertices)} vertices / "
+          f"{len(binding.cage.faces)} faces, mesh {len(vertices)} vertices")
+    print("time: " + ", ".join(f"{stage} {seconds * 1000:.0f} ms" for stage, seconds in
+                                 timings.items()))
+    if frames is not None:
+        print(f"representation error over {len(frames)} frames (fraction of the bounding-box "
+              f"diagonal): mean {error.mean():.5f}, max {error.max():.5f}")
+    print(f"wrote {args.out}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python3 -m seqmorph",
                                      description="Morph one animated mesh into another.")
@@ -54,6 +101,17 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("out")
     convert.add_argument("--faces", help="OBJ mesh whose faces OBJ output frames get")
     convert.set_defaults(run=_convert)
+
+    bind_command = commands.add_parser(
+        "bind", help="build a mesh's skeleton-driven cage and its cage sequence",
+        description="Writes OUT/cage.obj and OUT/skeleton.json; with --frames also "
+                    "OUT/cages.pc2 (the cage sequence) and OUT/reconstructed.pc2 (every frame "
+                    "rebuilt from its cage).")
+    bind_command.add_argument("--rest", required=True, help="rest mesh (OBJ)")
+    bind_command.add_argument("--rig", required=True, help="rig file (JSON) of the rest mesh")
+    bind_command.add_argument("--frames", help="the sequence: OBJ directory or glob, .pc2, .mdd")
+    bind_command.add_argument("--out", required=True, help="output directory")
+    bind_command.set_defaults(run=_bind)
     return parser
 
 

@@ -1,4 +1,5 @@
-"""Mean value coordinates and cage deformation (numpy in, numpy out)."""
+"""Mean value coordinates, cage deformation and winding numbers (numpy in,
+numpy out)."""
 from __future__ import annotations
 
 import numpy as np
@@ -6,7 +7,7 @@ import numpy as np
 from . import _core
 from ._arrays import as_float64, as_int32, check_shape
 
-__all__ = ["mvc_weights", "cage_deform"]
+__all__ = ["mvc_weights", "cage_deform", "winding_numbers"]
 
 
 def mvc_weights(cage_vertices, cage_faces, points) -> np.ndarray:
@@ -71,3 +72,29 @@ def cage_deform(weights, cages) -> np.ndarray:
     out = np.empty((q.shape[0], w.shape[0], 3), dtype=np.float64)
     _core.cage_deform(w, q, out)
     return out[0] if single else out
+
+
+def winding_numbers(vertices, faces, points) -> np.ndarray:
+    """Generalized winding numbers of points with respect to a triangle surface.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (v, 3)
+    faces : array_like of int, shape (m, 3)
+    points : array_like, shape (n, 3)
+
+    Returns
+    -------
+    ndarray, shape (n,), float64
+        1 inside and 0 outside a closed, outward-oriented surface; a point
+        is inside when its winding number exceeds 0.5. Computed in parallel
+        over points, without the GIL.
+    """
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    p = as_float64(points, "points")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(p, "points", (None, 3))
+    out = np.empty(p.shape[0], dtype=np.float64)
+    _core.winding_numbers(v, f, p, out)
+    return out

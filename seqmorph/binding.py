@@ -1,0 +1,121 @@
+"""A mesh bound to its skeleton-driven cage, and cage sequences (DESIGN.md
+steps 4 and 5).
+
+Binding: mean value coordinates W (n, c) of the rest mesh in its cage, so
+W @ cage_rest reproduces the rest mesh. Extraction: for every frame f the
+cage Q_f minimising
+
+    ||W Q_f - V_f||^2 + lam ||Q_f - P_f||^2,
+
+where P_f is the rest cage carried rigidly by the joints' local frames of
+frame f (each cage vertex keeps its offset in its joint's frame): the
+regularizer settles the cage vertices that the mesh barely feels in a pose
+the skeleton explains. The normal matrix W^T W + lam I is factored once and
+every frame is solved with it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from ._arrays import as_float64, as_int32, check_shape
+from .cage import Cage, build_cage
+from .errors import MeshError
+from .frames import joint_frames, usable_markers
+from .kernels import cage_deform, mvc_weights
+from .rig import Rig
+from .skeleton import Skeleton, locate_joints
+
+__all__ = ["Binding", "bind", "carried_cages", "extract_cages"]
+
+# lam relative to the mean diagonal of W^T W.
+REGULARIZATION = 1e-3
+
+
+@dataclasses.dataclass
+class Binding:
+    """Everything computed once per rest mesh. timings: seconds per stage."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    skeleton: Skeleton
+    cage: Cage
+    weights: np.ndarray
+    marker_usable: np.ndarray
+    timings: dict[str, float]
+
+    @property
+    def rig(self) -> Rig:
+        return self.skeleton.rig
+
+    def frames(self, vertices) -> np.ndarray:
+        """Local joint frames (..., J, 3, 3) of a pose or a sequence."""
+        return joint_frames(self.skeleton.positions(vertices), self.skeleton.markers(vertices),
+                            self.rig, self.marker_usable)
+
+    def reconstruct(self, cages) -> np.ndarray:
+        """The mesh for a cage (c, 3) or cage sequence (F, c, 3)."""
+        return cage_deform(self.weights, cages)
+
+
+def _check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(f, "faces", (None, 3))
+    if len(v) < 4 or len(f) < 4:
+        raise MeshError(f"vertices: a mesh needs at least 4 vertices and 4 faces, got {len(v)} "
+                        f"and {len(f)}")
+    return v, f
+
+
+def bind(vertices, faces, rig: Rig) -> Binding:
+    """Locate the joints, build the cage and compute the MVC weights of the
+    rest mesh (vertices (n, 3), faces (m, 3))."""
+    v, f = _check_mesh(vertices, faces)
+    timings = {}
+    start = time.perf_counter()
+    skeleton = locate_joints(v, f, rig)
+    timings["skeleton"] = time.perf_counter() - start
+    start = time.perf_counter()
+    cage = build_cage(skeleton, v, f)
+    timings["cage"] = time.perf_counter() - start
+    start = time.perf_counter()
+    weights = mvc_weights(cage.vertices, cage.faces, v)
+    timings["mvc"] = time.perf_counter() - start
+    usable = usable_markers(skeleton.rest, skeleton.markers(v), rig)
+    return Binding(v, f, skeleton, cage, weights, usable, timings)
+
+
+def carried_cages(binding: Binding, frames: np.ndarray) -> np.ndarray:
+    """The rest cage carried rigidly by each joint's frame: (F, c, 3)."""
+    rest = binding.frames(binding.vertices)                 # (J, 3, 3)
+    moving = binding.frames(frames)                         # (F, J, 3, 3)
+    x0 = binding.skeleton.rest
+    x = binding.skeleton.positions(frames)                  # (F, J, 3)
+    j = binding.cage.joint
+    local = np.einsum("cab,cb->ca", rest[j], binding.cage.vertices - x0[j])  # (c, 3)
+    return x[:, j] + np.einsum("fcba,cb->fca", moving[:, j], local)
+
+
+def extract_cages(binding: Binding, frames) -> np.ndarray:
+    """Cages (F, c, 3) for a sequence (F, n, 3) with the rest mesh's
+    connectivity, by regularized least squares with one factorization."""
+    q = as_float64(frames, "frames")
+    check_shape(q, "frames", (None, len(binding.vertices), 3))
+    if not np.isfinite(q).all():
+        bad = int(np.flatnonzero(~np.isfinite(q).all(axis=(1, 2)))[0])
+        raise MeshError(f"frames: frame {bad} contains NaN or infinite coordinates")
+    w = binding.weights
+    normal = w.T @ w
+    lam = REGULARIZATION * np.trace(normal) / len(normal)
+    normal[np.diag_indices_from(normal)] += lam
+    prior = carried_cages(binding, q)                                   # (F, c, 3)
+    side_by_side = q.transpose(1, 0, 2).reshape(len(w), -1)              # (n, 3F)
+    rhs = w.T @ side_by_side + lam * prior.transpose(1, 0, 2).reshape(len(normal), -1)
+    # One factorization of the small dense (c, c) matrix, every frame's
+    # three coordinates as right-hand sides.
+    solved = np.linalg.solve(normal, rhs)
+    return solved.reshape(len(normal), len(q), 3).transpose(1, 0, 2).copy()

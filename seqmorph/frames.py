@@ -1,0 +1,129 @@
+"""Local joint frames (DESIGN.md step 2).
+
+A frame is a 3x3 matrix whose rows are (u, v, w): u along the bone, v
+towards the joint's marker (projected to be orthogonal to u), w = u x v.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .rig import Rig
+
+__all__ = ["minimal_rotation", "joint_axes", "joint_frames", "usable_markers", "partition_frames"]
+
+# A marker this close to the bone's line (relative to its distance from the
+# joint) gives no reliable v; the joint takes its parent's v instead.
+MARKER_ALONG_BONE = 0.3
+
+
+def _unit(x: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(x, axis=-1, keepdims=True)
+    return x / np.where(length > 0, length, 1.0)
+
+
+def minimal_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking unit vectors a to b, shapes (..., 3) ->
+    (..., 3, 3). Opposite vectors turn by pi about an axis orthogonal to a."""
+    a, b = np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
+    axis = np.cross(a, b)
+    s = np.linalg.norm(axis, axis=-1)
+    c = np.einsum("...i,...i->...", a, b)
+    # For (nearly) opposite vectors pick any axis orthogonal to a.
+    helper = np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    fallback = _unit(np.cross(a, helper))
+    opposite = (s < 1e-12) & (c < 0)
+    axis = np.where(opposite[..., None], fallback, _unit(axis))
+    angle = np.arctan2(s, c)
+    k = axis
+    cross = np.zeros(a.shape[:-1] + (3, 3))
+    cross[..., 0, 1], cross[..., 0, 2] = -k[..., 2], k[..., 1]
+    cross[..., 1, 0], cross[..., 1, 2] = k[..., 2], -k[..., 0]
+    cross[..., 2, 0], cross[..., 2, 1] = -k[..., 1], k[..., 0]
+    sin, cos = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
+    outer = k[..., :, None] * k[..., None, :]
+    return cos * np.eye(3) + sin * cross + (1 - cos) * outer
+
+
+def joint_axes(joints: np.ndarray, rig: Rig) -> np.ndarray:
+    """u per joint, (..., J, 3): parent to joint; for the root, root to its
+    first child."""
+    x = np.asarray(joints, float)
+    parents = rig.parents
+    axes = x - x[..., np.maximum(parents, 0), :]
+    root = int(np.flatnonzero(parents < 0)[0])
+    first_child = rig.children(root)
+    if first_child:
+        axes[..., root, :] = x[..., first_child[0], :] - x[..., root, :]
+    return _unit(axes)
+
+
+def _transport(u_parent, v_parent, u):
+    """Carry v_parent from axis u_parent to axis u by the minimal rotation
+    (rotation-minimizing transport along the bone chain)."""
+    v = np.einsum("...ij,...j->...i", minimal_rotation(u_parent, u), v_parent)
+    return _unit(v - np.einsum("...i,...i->...", v, u)[..., None] * u)
+
+
+def _assemble(u, v):
+    return np.stack([u, v, np.cross(u, v)], axis=-2)
+
+
+def joint_frames(joints: np.ndarray, markers: np.ndarray, rig: Rig,
+                 marker_usable: np.ndarray | None = None) -> np.ndarray:
+    """Frames (..., J, 3, 3) for joint positions (..., J, 3) and marker
+    positions (..., J, 3) of one pose or a sequence.
+
+    v comes from the marker where `marker_usable[j]` (default: decided on the
+    first pose, so that a joint never switches rule between frames), else it
+    is transported from the parent's v (from the up axis for the root).
+    """
+    x = np.asarray(joints, float)
+    m = np.asarray(markers, float)
+    u = joint_axes(x, rig)
+    toward = m - x
+    if marker_usable is None:
+        marker_usable = usable_markers(x.reshape(-1, len(rig), 3)[0],
+                                       m.reshape(-1, len(rig), 3)[0], rig)
+    v = np.empty_like(u)
+    for j, parent in enumerate(rig.parents):
+        if marker_usable[j]:
+            d = toward[..., j, :]
+            v[..., j, :] = _unit(d - np.einsum("...i,...i->...", d, u[..., j, :])[..., None]
+                                 * u[..., j, :])
+        elif parent < 0:
+            v[..., j, :] = _orthogonal_up(u[..., j, :], rig.up)
+        else:
+            v[..., j, :] = _transport(u[..., parent, :], v[..., parent, :], u[..., j, :])
+    return _assemble(u, v)
+
+
+def _orthogonal_up(u: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """The up axis made orthogonal to u (any orthogonal vector if parallel)."""
+    v = up - np.einsum("...i,i->...", u, up)[..., None] * u
+    degenerate = np.linalg.norm(v, axis=-1) < 1e-9
+    if np.any(degenerate):
+        helper = np.where(np.abs(u[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+        v = np.where(degenerate[..., None], np.cross(u, helper), v)
+    return _unit(v)
+
+
+def usable_markers(joints: np.ndarray, markers: np.ndarray, rig: Rig) -> np.ndarray:
+    """(J,) bool: joints whose marker (in one pose) is far enough from the
+    bone's line to define v; virtual joints without markers are not."""
+    u = joint_axes(joints, rig)
+    d = markers - joints
+    along = np.abs(np.einsum("ji,ji->j", d, u))
+    across = np.linalg.norm(d - along[:, None] * u, axis=1)
+    return (rig.markers >= 0) & (across > MARKER_ALONG_BONE * np.linalg.norm(d, axis=1))
+
+
+def partition_frames(axes: np.ndarray, rig: Rig) -> np.ndarray:
+    """Frames (J, 3, 3) for cutting cross-sections into arcs: u = `axes`
+    (J, 3) (the cross-section normals), v carried from the root (v = up
+    made orthogonal to the root's axis) down the tree by rotation-minimizing
+    transport, so two meshes get consistent frames whatever their markers."""
+    u = _unit(np.asarray(axes, float))
+    v = np.empty_like(u)
+    for j, parent in enumerate(rig.parents):
+        v[j] = _orthogonal_up(u[j], rig.up) if parent < 0 else _transport(u[parent], v[parent], u[j])
+    return _assemble(u, v)

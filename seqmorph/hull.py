@@ -1,0 +1,58 @@
+"""Convex hulls of small point sets as polygons, with nearly coplanar
+facets merged so that two similar point sets get the same polygons (and,
+triangulated by vertex index, the same triangles)."""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+__all__ = ["hull_polygons"]
+
+
+def _polygons(points: np.ndarray, tolerance: float) -> list[list[int]] | None:
+    n = len(points)
+    triples = np.array(list(itertools.combinations(range(n), 3)))
+    a, b, c = points[triples[:, 0]], points[triples[:, 1]], points[triples[:, 2]]
+    normal = np.cross(b - a, c - a)
+    length = np.linalg.norm(normal, axis=1)
+    keep = length > 1e-12
+    normal = normal[keep] / length[keep, None]
+    a = a[keep]
+    distance = np.einsum("tpk,tk->tp", points[None] - a[:, None], normal)  # (t, n)
+    below, above = (distance <= tolerance).all(axis=1), (distance >= -tolerance).all(axis=1)
+    facets: dict[frozenset, np.ndarray] = {}
+    for t in np.flatnonzero(below | above):
+        on = frozenset(np.flatnonzero(np.abs(distance[t]) <= tolerance).tolist())
+        facets.setdefault(on, normal[t] if below[t] else -normal[t])
+    # Keep maximal facets only (a subset is the same plane seen through fewer points).
+    maximal = [s for s in facets if not any(s < other for other in facets)]
+    polygons = []
+    for s in maximal:
+        ids = np.array(sorted(s))
+        outward = facets[s]
+        p = points[ids] - points[ids].mean(axis=0)
+        e1 = p[0] / np.linalg.norm(p[0])
+        e2 = np.cross(outward, e1)
+        order = np.argsort(np.arctan2(p @ e2, p @ e1))  # counter-clockwise seen from outside
+        polygons.append([int(i) for i in ids[order]])
+    # A valid hull uses every polygon edge exactly once in each direction.
+    directed = [(p[i], p[(i + 1) % len(p)]) for p in polygons for i in range(len(p))]
+    unique = set(directed)
+    if len(unique) != len(directed) or any((b, a) not in unique for a, b in directed):
+        return None
+    return polygons
+
+
+def hull_polygons(points, tolerance: float = 0.02) -> list[list[int]]:
+    """Facets of the convex hull of `points` (n, 3) as vertex-index polygons,
+    counter-clockwise seen from outside. Points within `tolerance` of a
+    facet's plane belong to it; the tolerance is lowered until the facets
+    close up. Raises ValueError when the points are (nearly) flat."""
+    p = np.asarray(points, dtype=np.float64)
+    scale = np.ptp(p, axis=0).max()
+    for factor in (1.0, 0.5, 0.2, 0.05, 0.0):
+        polygons = _polygons(p, tolerance * factor * scale + 1e-12 * scale)
+        if polygons:
+            return polygons
+    raise ValueError("points: no closed convex hull (the points are flat or degenerate)")
