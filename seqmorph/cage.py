@@ -28,7 +28,7 @@ from .frames import joint_axes, partition_frames
 from .hull import hull_polygons
 from .kernels import winding_numbers
 from .skeleton import BRANCH, END, Skeleton, neighbours
-from .standard import canonical_positions
+from .standard import CANONICAL_UP, canonical_positions
 
 __all__ = ["Cage", "build_cage", "check_compatible", "RING_SIZE"]
 
@@ -121,7 +121,7 @@ def _layout_pose(skeleton: Skeleton, frames: np.ndarray) -> tuple[np.ndarray, np
     for j in skeleton.planes:
         a, b = neighbours(rig, j)
         axes[j] = canonical[b] - canonical[a]
-    return canonical, partition_frames(axes, rig)
+    return canonical, partition_frames(axes, rig, up=CANONICAL_UP)
 
 
 def _branch(rig, j: int, rings: dict, positions: np.ndarray,

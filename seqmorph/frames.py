@@ -117,13 +117,15 @@ def usable_markers(joints: np.ndarray, markers: np.ndarray, rig: Rig) -> np.ndar
     return (rig.markers >= 0) & (across > MARKER_ALONG_BONE * np.linalg.norm(d, axis=1))
 
 
-def partition_frames(axes: np.ndarray, rig: Rig) -> np.ndarray:
+def partition_frames(axes: np.ndarray, rig: Rig, up: np.ndarray | None = None) -> np.ndarray:
     """Frames (J, 3, 3) for cutting cross-sections into arcs: u = `axes`
-    (J, 3) (the cross-section normals), v carried from the root (v = up
-    made orthogonal to the root's axis) down the tree by rotation-minimizing
-    transport, so two meshes get consistent frames whatever their markers."""
+    (J, 3) (the cross-section normals), v carried from the root (v = `up`,
+    by default the rig's, made orthogonal to the root's axis) down the tree
+    by rotation-minimizing transport, so two meshes get consistent frames
+    whatever their markers."""
     u = _unit(np.asarray(axes, float))
+    up = rig.up if up is None else np.asarray(up, float)
     v = np.empty_like(u)
     for j, parent in enumerate(rig.parents):
-        v[j] = _orthogonal_up(u[j], rig.up) if parent < 0 else _transport(u[parent], v[parent], u[j])
+        v[j] = _orthogonal_up(u[j], up) if parent < 0 else _transport(u[parent], v[parent], u[j])
     return _assemble(u, v)

@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["QUADRUPED", "BIPED", "STANDARD_SKELETONS", "canonical_positions"]
+__all__ = ["QUADRUPED", "BIPED", "STANDARD_SKELETONS", "CANONICAL_UP", "canonical_positions"]
+
+CANONICAL_UP = np.array([0.0, 1.0, 0.0])
 
 
 def _joints(trunk: dict, limbs: dict) -> dict[str, tuple[str | None, tuple]]:

@@ -1,0 +1,77 @@
+"""The skeleton-driven cage: closed, outward, enclosing, attached to joints,
+and with the same faces for two characters with the same joint tree."""
+import itertools
+
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph import synthetic
+from seqmorph.cage import RING_SIZE
+from seqmorph.frames import minimal_rotation
+from seqmorph.hull import hull_polygons
+from seqmorph.skeleton import BRANCH
+
+
+@pytest.fixture(scope="module")
+def bound():
+    result = {}
+    for name in synthetic.CHARACTERS:
+        c = synthetic.make_character(name)
+        skeleton = seqmorph.locate_joints(c.vertices, c.faces, c.rig)
+        result[name] = (c, skeleton, seqmorph.build_cage(skeleton, c.vertices, c.faces))
+    return result
+
+
+def test_cage_is_closed_outward_and_encloses_the_mesh(bound):
+    for c, skeleton, cage in bound.values():
+        edges = np.concatenate([cage.faces[:, [0, 1]], cage.faces[:, [1, 2]],
+                                cage.faces[:, [2, 0]]])
+        assert len(np.unique(edges, axis=0)) == len(edges)           # each direction once
+        assert len(np.unique(np.sort(edges, axis=1), axis=0)) * 2 == len(edges)  # closed
+        inside = seqmorph.winding_numbers(cage.vertices, cage.faces, c.vertices)
+        assert (inside > 0.5).mean() >= 0.995
+        assert np.allclose(inside[inside > 0.5], 1, atol=1e-6)    # outward: +1, not -1
+        assert 150 <= len(cage.vertices) <= 260
+
+
+def test_every_cage_vertex_belongs_to_a_joint_that_is_not_a_branch(bound):
+    c, skeleton, cage = bound["tabby"]
+    assert set(np.unique(cage.joint)) == {j for j, k in enumerate(skeleton.kinds) if k != BRANCH}
+    for j, ring in cage.rings.items():
+        assert len(ring) == RING_SIZE and (cage.joint[ring] == j).all()
+
+
+def test_same_tree_gives_the_same_faces(bound):
+    a, b = bound["tabby"][2], bound["hound"][2]
+    assert np.array_equal(a.faces, b.faces)
+    seqmorph.check_compatible(a, b, bound["tabby"][0].rig)
+    changed = seqmorph.Cage(b.vertices, b.faces.copy(), b.joint, b.rings, b.apex,
+                            {j: f[:, ::-1] for j, f in b.branch_faces.items()})
+    changed.faces[-1] = changed.faces[-1, ::-1]
+    with pytest.raises(seqmorph.MeshError, match="pelvis|chest"):
+        seqmorph.check_compatible(a, changed, bound["tabby"][0].rig)
+
+
+def test_cage_follows_a_rigid_motion(bound):
+    c, skeleton, cage = bound["hound"]
+    rotation = minimal_rotation(np.array([0, 0, 1.0]), np.array([0.0, 0.6, 0.8]))
+    moved = c.vertices @ rotation.T + [1.0, 2.0, 3.0]
+    # the rig's up axis turns with the mesh
+    rig = seqmorph.Rig(c.rig.names, c.rig.parents, c.rig.markers, c.rig.virtual,
+                       c.rig.positions, rotation @ c.rig.up)
+    turned = seqmorph.build_cage(seqmorph.locate_joints(moved, c.faces, rig), moved, c.faces)
+    assert np.array_equal(turned.faces, cage.faces)
+    assert np.allclose(turned.vertices, cage.vertices @ rotation.T + [1.0, 2.0, 3.0], atol=1e-9)
+
+
+def test_hull_polygons_of_a_cube():
+    cube = np.array(list(itertools.product([0, 1], repeat=3)), dtype=float)
+    polygons = hull_polygons(cube)
+    assert len(polygons) == 6 and all(len(p) == 4 for p in polygons)
+    for polygon in polygons:
+        p = cube[polygon]
+        normal = np.cross(p[1] - p[0], p[2] - p[1])
+        assert normal @ (p[0] - 0.5) > 0  # counter-clockwise seen from outside
+    with pytest.raises(ValueError, match="flat"):
+        hull_polygons(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]))
