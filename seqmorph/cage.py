@@ -213,15 +213,19 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
 
 
 def _inflate(cage: Cage, centres: np.ndarray, vertices: np.ndarray) -> None:
-    """Push out the cage vertices nearest to mesh vertices left outside."""
+    """Push out the cage vertices nearest to mesh vertices left outside.
+    Pushing cage vertices away from their joints grows the cage where it is
+    too tight, so after the first pass only the mesh vertices still outside
+    are tested again (the tests check the whole mesh)."""
+    outside = vertices[winding_numbers(cage.vertices, cage.faces, vertices) < 0.5]
     for _ in range(INFLATE_ROUNDS):
-        outside = vertices[winding_numbers(cage.vertices, cage.faces, vertices) < 0.5]
         if len(outside) <= 0.0005 * len(vertices):
             return
         gaps = np.linalg.norm(outside[:, None] - cage.vertices[None], axis=2)
         nearest = np.unique(np.argsort(gaps, axis=1)[:, :3])
         cage.vertices[nearest] = (centres[nearest] +
                                   INFLATE_STEP * (cage.vertices[nearest] - centres[nearest]))
+        outside = outside[winding_numbers(cage.vertices, cage.faces, outside) < 0.5]
 
 
 def check_compatible(a: Cage, b: Cage, rig) -> None:
