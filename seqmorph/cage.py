@@ -43,7 +43,8 @@ INFLATE_STEP = 1.08
 class Cage:
     """vertices (c, 3), faces (m, 3) int32 outward; joint (c,) int32: the
     joint each vertex is attached to; rings: joint -> its ring's vertex
-    indices (partition points at 0, 2, 4, 6); apex: end joint -> vertex."""
+    indices (partition points at 0, 2, 4, 6); apex: end joint -> vertex;
+    branch_faces: branch joint -> the faces of its region."""
 
     vertices: np.ndarray
     faces: np.ndarray
@@ -83,13 +84,18 @@ def _ring_radii(points: np.ndarray, centre: np.ndarray, frame: np.ndarray) -> np
 
 
 def _sizing_points(skeleton: Skeleton, vertices: np.ndarray, j: int) -> np.ndarray:
-    """Mesh points a joint's ring must enclose: its cross-section, or for an
-    end joint its tip region."""
+    """Mesh points a joint's ring must enclose: its cross-section, for an
+    end joint its tip region, for a virtual joint the mesh vertices nearer
+    than half its shortest bone (at least its 32 nearest)."""
     if j in skeleton.sections:
         return skeleton.sections[j].points(vertices)
     if j in skeleton.regions:
         return vertices[skeleton.regions[j]]
-    return skeleton.rest[j][None]
+    x = skeleton.rest
+    reach = 0.5 * min(np.linalg.norm(x[k] - x[j]) for k in neighbours(skeleton.rig, j))
+    distance = np.linalg.norm(vertices - x[j], axis=1)
+    near = distance < reach
+    return vertices[near] if near.sum() >= 32 else vertices[np.argsort(distance)[:32]]
 
 
 def _tube(a: np.ndarray, b: np.ndarray) -> list[list[int]]:

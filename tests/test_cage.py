@@ -75,3 +75,21 @@ def test_hull_polygons_of_a_cube():
         assert normal @ (p[0] - 0.5) > 0  # counter-clockwise seen from outside
     with pytest.raises(ValueError, match="flat"):
         hull_polygons(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]))
+
+
+def test_a_virtual_joint_gets_a_ring_that_encloses_the_mesh():
+    c = synthetic.make_character("hound")
+    data = c.rig.to_dict()
+    # a virtual joint between the knee and the ankle of the left hind leg
+    for joint in data["joints"]:
+        if joint["name"] == "ankle_l":
+            joint["parent"] = "shin_l"
+    data["joints"].append({"name": "shin_l", "parent": "knee_l", "virtual": True})
+    rig = seqmorph.rig.rig_from_dict(data)
+    binding = seqmorph.bind(c.vertices, c.faces, rig)
+    shin = rig.index("shin_l")
+    x = binding.skeleton.rest
+    assert np.allclose(x[shin], 0.5 * (x[rig.index("knee_l")] + x[rig.index("ankle_l")]))
+    assert len(binding.cage.rings[shin]) == RING_SIZE
+    inside = seqmorph.winding_numbers(binding.cage.vertices, binding.cage.faces, c.vertices)
+    assert (inside > 0.5).mean() >= 0.995
