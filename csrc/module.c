@@ -112,6 +112,47 @@ static int raise_if_not_finite(PyObject *module, const Py_buffer *view, const ch
 
 /* ---- mean value coordinates and cage deformation ---- */
 
+/* The buffers of a triangle surface and query points, (vertices (v, 3)
+ * float64, faces (m, 3) int32, points (n, 3) float64) into v[0..2]; on
+ * failure none is held. */
+static int get_surface_and_points(PyObject **objs, Py_buffer *v, const char *vertices_name,
+                                  const char *faces_name)
+{
+    Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3}, pshape[2] = {ANY, 3};
+    if (get_array(objs[0], &v[0], vertices_name, 'd', 2, vshape, 0) < 0)
+        return -1;
+    if (get_array(objs[1], &v[1], faces_name, 'i', 2, fshape, 0) < 0) {
+        release_all(v, 1);
+        return -1;
+    }
+    if (get_array(objs[2], &v[2], "points", 'd', 2, pshape, 0) < 0) {
+        release_all(v, 2);
+        return -1;
+    }
+    return 0;
+}
+
+/* Raises for the input errors a (surface, points) kernel shares: NaN in
+ * the vertices or points, a bad face index. Returns 0 for other codes. */
+static int raise_surface_input_error(PyObject *module, sm_status status, Py_buffer *v,
+                                     const char *vertices_name, const char *faces_name)
+{
+    size_t bad = (size_t)-1;
+    switch (status) {
+    case SM_ERR_NOT_FINITE:
+        if (!raise_if_not_finite(module, &v[0], vertices_name, 3))
+            raise_if_not_finite(module, &v[2], "points", 3);
+        return 1;
+    case SM_ERR_INDEX_OUT_OF_RANGE:
+    case SM_ERR_DEGENERATE_FACE:
+        sm_check_triangles(v[1].buf, (size_t)v[1].shape[0], (size_t)v[0].shape[0], &bad);
+        raise_status(module, status, faces_name, bad);
+        return 1;
+    default:
+        return 0;
+    }
+}
+
 PyDoc_STRVAR(mvc_weights_doc,
              "mvc_weights(cage_vertices, cage_faces, points, out)\n\n"
              "Write the mean value coordinates of `points` (n, 3) float64 with respect to the\n"
@@ -126,17 +167,8 @@ static PyObject *py_mvc_weights(PyObject *module, PyObject *args, PyObject *kwar
                                      &objs[2], &objs[3]))
         return NULL;
     Py_buffer v[4];
-    Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3}, pshape[2] = {ANY, 3};
-    if (get_array(objs[0], &v[0], "cage_vertices", 'd', 2, vshape, 0) < 0)
+    if (get_surface_and_points(objs, v, "cage_vertices", "cage_faces") < 0)
         return NULL;
-    if (get_array(objs[1], &v[1], "cage_faces", 'i', 2, fshape, 0) < 0) {
-        release_all(v, 1);
-        return NULL;
-    }
-    if (get_array(objs[2], &v[2], "points", 'd', 2, pshape, 0) < 0) {
-        release_all(v, 2);
-        return NULL;
-    }
     Py_ssize_t oshape[2] = {v[2].shape[0], v[0].shape[0]};
     if (get_array(objs[3], &v[3], "out", 'd', 2, oshape, 1) < 0) {
         release_all(v, 3);
@@ -155,19 +187,10 @@ static PyObject *py_mvc_weights(PyObject *module, PyObject *args, PyObject *kwar
         result = Py_None;
         Py_INCREF(result);
         break;
-    case SM_ERR_NOT_FINITE:
-        if (!raise_if_not_finite(module, &v[0], "cage_vertices", 3))
-            raise_if_not_finite(module, &v[2], "points", 3);
-        break;
     case SM_ERR_BAD_COUNT:
         PyErr_Format(state_of(module)->mesh_error,
                      "cage_vertices: a cage needs at least 4 vertices and 4 faces, got %zu "
                      "vertices and %zu faces", c, m);
-        break;
-    case SM_ERR_INDEX_OUT_OF_RANGE:
-    case SM_ERR_DEGENERATE_FACE:
-        sm_check_triangles(v[1].buf, m, c, &bad);
-        raise_status(module, status, "cage_faces", bad);
         break;
     case SM_ERR_OPEN_SURFACE:
     case SM_ERR_INCONSISTENT_ORIENTATION:
@@ -178,7 +201,8 @@ static PyObject *py_mvc_weights(PyObject *module, PyObject *args, PyObject *kwar
         raise_status(module, status, "points", bad);
         break;
     default:
-        raise_status(module, status, "mvc_weights", (size_t)-1);
+        if (!raise_surface_input_error(module, status, v, "cage_vertices", "cage_faces"))
+            raise_status(module, status, "mvc_weights", (size_t)-1);
     }
     release_all(v, 4);
     return result;
@@ -248,17 +272,8 @@ static PyObject *py_winding_numbers(PyObject *module, PyObject *args, PyObject *
                                      &objs[2], &objs[3]))
         return NULL;
     Py_buffer v[4];
-    Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3}, pshape[2] = {ANY, 3};
-    if (get_array(objs[0], &v[0], "vertices", 'd', 2, vshape, 0) < 0)
+    if (get_surface_and_points(objs, v, "vertices", "faces") < 0)
         return NULL;
-    if (get_array(objs[1], &v[1], "faces", 'i', 2, fshape, 0) < 0) {
-        release_all(v, 1);
-        return NULL;
-    }
-    if (get_array(objs[2], &v[2], "points", 'd', 2, pshape, 0) < 0) {
-        release_all(v, 2);
-        return NULL;
-    }
     Py_ssize_t oshape[1] = {v[2].shape[0]};
     if (get_array(objs[3], &v[3], "out", 'd', 1, oshape, 1) < 0) {
         release_all(v, 3);
@@ -271,26 +286,13 @@ static PyObject *py_winding_numbers(PyObject *module, PyObject *args, PyObject *
     Py_END_ALLOW_THREADS
 
     PyObject *result = NULL;
-    size_t bad = (size_t)-1;
-    switch (status) {
-    case SM_OK:
+    if (status == SM_OK) {
         result = Py_None;
         Py_INCREF(result);
-        break;
-    case SM_ERR_NOT_FINITE:
-        if (!raise_if_not_finite(module, &v[0], "vertices", 3))
-            raise_if_not_finite(module, &v[2], "points", 3);
-        break;
-    case SM_ERR_BAD_COUNT:
+    } else if (status == SM_ERR_BAD_COUNT) {
         PyErr_Format(state_of(module)->mesh_error,
                      "faces: a surface needs at least one vertex and one face");
-        break;
-    case SM_ERR_INDEX_OUT_OF_RANGE:
-    case SM_ERR_DEGENERATE_FACE:
-        sm_check_triangles(v[1].buf, m, nv, &bad);
-        raise_status(module, status, "faces", bad);
-        break;
-    default:
+    } else if (!raise_surface_input_error(module, status, v, "vertices", "faces")) {
         raise_status(module, status, "winding_numbers", (size_t)-1);
     }
     release_all(v, 4);
