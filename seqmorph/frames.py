@@ -9,7 +9,7 @@ import numpy as np
 
 from .rig import Rig
 
-__all__ = ["minimal_rotation", "joint_axes", "joint_frames", "usable_markers", "partition_frames"]
+__all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "joint_frames", "usable_markers", "partition_frames"]
 
 # A marker this close to the bone's line (relative to its distance from the
 # joint) gives no reliable v; the joint takes its parent's v instead.
@@ -21,6 +21,27 @@ def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.where(length > 0, length, 1.0)
 
 
+def _any_orthogonal(a: np.ndarray) -> np.ndarray:
+    """A unit vector orthogonal to each unit vector a (..., 3)."""
+    helper = np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    return _unit(np.cross(a, helper))
+
+
+def axis_angle_rotation(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotations (..., 3, 3) about unit axes (..., 3) by angles (...,)
+    (Rodrigues' formula); axis and angle broadcast against each other."""
+    k = np.asarray(axis, dtype=np.float64)
+    angle = np.asarray(angle, dtype=np.float64)
+    k = np.broadcast_to(k, angle.shape + (3,)) if k.ndim == 1 else k
+    cross = np.zeros(k.shape[:-1] + (3, 3))
+    cross[..., 0, 1], cross[..., 0, 2] = -k[..., 2], k[..., 1]
+    cross[..., 1, 0], cross[..., 1, 2] = k[..., 2], -k[..., 0]
+    cross[..., 2, 0], cross[..., 2, 1] = -k[..., 1], k[..., 0]
+    sin, cos = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
+    outer = k[..., :, None] * k[..., None, :]
+    return cos * np.eye(3) + sin * cross + (1 - cos) * outer
+
+
 def minimal_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The smallest rotation taking unit vectors a to b, shapes (..., 3) ->
     (..., 3, 3). Opposite vectors turn by pi about an axis orthogonal to a."""
@@ -28,20 +49,9 @@ def minimal_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     axis = np.cross(a, b)
     s = np.linalg.norm(axis, axis=-1)
     c = np.einsum("...i,...i->...", a, b)
-    # For (nearly) opposite vectors pick any axis orthogonal to a.
-    helper = np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    fallback = _unit(np.cross(a, helper))
     opposite = (s < 1e-12) & (c < 0)
-    axis = np.where(opposite[..., None], fallback, _unit(axis))
-    angle = np.arctan2(s, c)
-    k = axis
-    cross = np.zeros(a.shape[:-1] + (3, 3))
-    cross[..., 0, 1], cross[..., 0, 2] = -k[..., 2], k[..., 1]
-    cross[..., 1, 0], cross[..., 1, 2] = k[..., 2], -k[..., 0]
-    cross[..., 2, 0], cross[..., 2, 1] = -k[..., 1], k[..., 0]
-    sin, cos = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
-    outer = k[..., :, None] * k[..., None, :]
-    return cos * np.eye(3) + sin * cross + (1 - cos) * outer
+    axis = np.where(opposite[..., None], _any_orthogonal(a), _unit(axis))
+    return axis_angle_rotation(axis, np.arctan2(s, c))
 
 
 def joint_axes(joints: np.ndarray, rig: Rig) -> np.ndarray:
@@ -102,8 +112,7 @@ def _orthogonal_up(u: np.ndarray, up: np.ndarray) -> np.ndarray:
     v = up - np.einsum("...i,i->...", u, up)[..., None] * u
     degenerate = np.linalg.norm(v, axis=-1) < 1e-9
     if np.any(degenerate):
-        helper = np.where(np.abs(u[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-        v = np.where(degenerate[..., None], np.cross(u, helper), v)
+        v = np.where(degenerate[..., None], _any_orthogonal(u), v)
     return _unit(v)
 
 

@@ -16,6 +16,7 @@ import dataclasses
 
 import numpy as np
 
+from .frames import axis_angle_rotation
 from .rig import Rig, rig_from_dict
 from .surface_nets import surface_nets
 
@@ -187,12 +188,9 @@ def make_character(name: str) -> Character:
 
 
 def _rotation(axis, angle: np.ndarray) -> np.ndarray:
-    """Rotations (F, 3, 3) about a fixed unit axis by angles (F,)."""
-    k = np.asarray(axis, dtype=np.float64)
-    k = k / np.linalg.norm(k)
-    cross = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
-    return c * np.eye(3) + s * cross + (1 - c) * np.outer(k, k)
+    """Rotations (F, 3, 3) about a fixed axis by angles (F,)."""
+    axis = np.asarray(axis, dtype=np.float64)
+    return axis_angle_rotation(axis / np.linalg.norm(axis), angle)
 
 
 GAITS = {
