@@ -50,10 +50,12 @@ class Binding:
     def rig(self) -> Rig:
         return self.skeleton.rig
 
-    def frames(self, vertices) -> np.ndarray:
-        """Local joint frames (..., J, 3, 3) of a pose or a sequence."""
-        return joint_frames(self.skeleton.positions(vertices), self.skeleton.markers(vertices),
-                            self.rig, self.marker_usable)
+    def pose(self, vertices) -> tuple[np.ndarray, np.ndarray]:
+        """Joint positions (..., J, 3) and local joint frames (..., J, 3, 3)
+        of a pose or a sequence."""
+        positions = self.skeleton.positions(vertices)
+        return positions, joint_frames(positions, self.skeleton.markers(vertices), self.rig,
+                                       self.marker_usable)
 
     def reconstruct(self, cages) -> np.ndarray:
         """The mesh for a cage (c, 3) or cage sequence (F, c, 3)."""
@@ -91,10 +93,8 @@ def bind(vertices, faces, rig: Rig) -> Binding:
 
 def carried_cages(binding: Binding, frames: np.ndarray) -> np.ndarray:
     """The rest cage carried rigidly by each joint's frame: (F, c, 3)."""
-    rest = binding.frames(binding.vertices)                 # (J, 3, 3)
-    moving = binding.frames(frames)                         # (F, J, 3, 3)
-    x0 = binding.skeleton.rest
-    x = binding.skeleton.positions(frames)                  # (F, J, 3)
+    x0, rest = binding.pose(binding.vertices)               # (J, 3), (J, 3, 3)
+    x, moving = binding.pose(frames)                        # (F, J, 3), (F, J, 3, 3)
     j = binding.cage.joint
     local = np.einsum("cab,cb->ca", rest[j], binding.cage.vertices - x0[j])  # (c, 3)
     return x[:, j] + np.einsum("fcba,cb->fca", moving[:, j], local)

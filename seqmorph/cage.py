@@ -33,6 +33,7 @@ from .standard import CANONICAL_UP, canonical_positions
 __all__ = ["Cage", "build_cage", "check_compatible", "RING_SIZE"]
 
 RING_SIZE = 8
+RING_ANGLES = np.arange(RING_SIZE) * 2 * np.pi / RING_SIZE  # in the (v, w) plane
 MARGIN = 1.12          # rings sit this much outside the mesh
 OPENING_RADIUS = 0.3   # ring radius in the normalized branch configuration
 INFLATE_ROUNDS = 30
@@ -67,8 +68,7 @@ def _ring_radii(points: np.ndarray, centre: np.ndarray, frame: np.ndarray) -> np
     """Radii (RING_SIZE,) of a ring around `centre` in the (v, w) plane of
     `frame` whose polygon contains the points' projections, with MARGIN."""
     p = (points - centre) @ frame[1:].T  # (k, 2) in (v, w)
-    angles = np.arange(RING_SIZE) * 2 * np.pi / RING_SIZE
-    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    directions = np.stack([np.cos(RING_ANGLES), np.sin(RING_ANGLES)], axis=1)
     support = np.maximum((p @ directions.T).max(axis=0), 0.0)
     radii = np.maximum(support, 0.35 * support.max())
     # Scale until every point is inside the polygon: in the sector between
@@ -110,8 +110,7 @@ def _tube(a: np.ndarray, b: np.ndarray) -> list[list[int]]:
 
 def _ring_directions(frame: np.ndarray) -> np.ndarray:
     """Unit directions (RING_SIZE, 3) of a ring's vertices in its frame."""
-    angles = np.arange(RING_SIZE) * 2 * np.pi / RING_SIZE
-    return np.cos(angles)[:, None] * frame[1] + np.sin(angles)[:, None] * frame[2]
+    return np.cos(RING_ANGLES)[:, None] * frame[1] + np.sin(RING_ANGLES)[:, None] * frame[2]
 
 
 def _layout_pose(skeleton: Skeleton, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -179,7 +178,7 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
     axes = _ring_axes(skeleton)
     frames = partition_frames(axes, rig)
 
-    cage_vertices, joint, rings, apex, centres = [], [], {}, {}, []
+    cage_vertices, joint, rings, apex = [], [], {}, {}
     for j, kind in enumerate(skeleton.kinds):
         if kind == BRANCH:
             continue
@@ -189,14 +188,12 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
         rings[j] = np.arange(len(cage_vertices), len(cage_vertices) + RING_SIZE)
         cage_vertices += list(centre + radii[:, None] * directions)
         joint += [j] * RING_SIZE
-        centres += [centre] * RING_SIZE
         if kind == END:
             reach = (v[skeleton.regions[j]] - centre) @ axes[j]
             apex[j] = len(cage_vertices)
             cage_vertices.append(centre + axes[j] * max(reach.max(), 0.0) * MARGIN
                                  + axes[j] * 0.1 * radii.max())
             joint.append(j)
-            centres.append(centre)
 
     cage_faces = []
     for j, parent in enumerate(rig.parents):
@@ -214,7 +211,7 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
             cage_faces += branch
     cage = Cage(np.array(cage_vertices), np.array(cage_faces, dtype=np.int32),
                 np.array(joint, dtype=np.int32), rings, apex, branch_faces)
-    _inflate(cage, np.array(centres), v)
+    _inflate(cage, skeleton.rest[cage.joint], v)
     return cage
 
 

@@ -185,9 +185,7 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
                 regions[j] = _tip_region(v, f, rig, kinds, planes, x, j)
                 x[j] = v[regions[j]].mean(axis=0)
         _place_derived(x, kinds, rig, x.copy())
-    rest = x.copy()
-    _place_derived(rest, kinds, rig, x)
-    return Skeleton(rig, kinds, sections, planes, regions, rest)
+    return Skeleton(rig, kinds, sections, planes, regions, x)
 
 
 def _tip_region(v, f, rig, kinds, planes, x, j) -> np.ndarray:
