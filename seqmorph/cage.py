@@ -5,7 +5,8 @@ the plane of its cross-section, at the directions cos(a) v + sin(a) w of its
 partition frame (a = 0, 45, ... degrees; a = 0, 90, 180, 270 are the four
 partition points), far enough out that the ring encloses the mesh there.
 Consecutive rings of a limb are joined by a tube of quads; an end joint's
-ring is closed by a pyramid whose apex lies beyond the tip; a branch joint's
+ring is closed by a pyramid whose apex lies beyond the tip (the ring is sized
+so that the pyramid holds the whole tip region); a branch joint's
 neighbouring rings are joined by their convex hull, the rings themselves
 left open.
 
@@ -24,7 +25,7 @@ import dataclasses
 import numpy as np
 
 from .errors import MeshError, RigError
-from .frames import joint_axes, partition_frames
+from .frames import joint_axes, minimal_rotation, partition_frames
 from .hull import hull_polygons
 from .kernels import winding_numbers
 from .skeleton import BRANCH, END, Skeleton, neighbours
@@ -36,8 +37,9 @@ RING_SIZE = 8
 RING_ANGLES = np.arange(RING_SIZE) * 2 * np.pi / RING_SIZE  # in the (v, w) plane
 MARGIN = 1.12          # rings sit this much outside the mesh
 OPENING_RADIUS = 0.3   # ring radius in the normalized branch configuration
+APEX_REACH = 2.0       # an end cap's apex, in multiples of the tip region's reach
 INFLATE_ROUNDS = 30
-INFLATE_STEP = 1.08
+INFLATE_TOLERANCE = 5e-4  # fraction of mesh vertices that may stay outside
 
 
 @dataclasses.dataclass
@@ -98,6 +100,17 @@ def _sizing_points(skeleton: Skeleton, vertices: np.ndarray, j: int) -> np.ndarr
     return vertices[near] if near.sum() >= 32 else vertices[np.argsort(distance)[:32]]
 
 
+def _cap_sizing_points(points: np.ndarray, centre: np.ndarray, axis: np.ndarray,
+                       apex_distance: float) -> np.ndarray:
+    """Tip-region points widened so that a ring enclosing them, closed by
+    an apex at `apex_distance` along `axis`, holds the points themselves:
+    the pyramid's section at height d is the ring shrunk by (1 - d / D), so
+    a point at height d counts as its offset from the axis over (1 - d / D)."""
+    height = np.clip((points - centre) @ axis, 0.0, None)
+    along = centre + np.outer(height, axis)
+    return along + (points - along) / (1.0 - height / apex_distance)[:, None]
+
+
 def _tube(a: np.ndarray, b: np.ndarray) -> list[list[int]]:
     """Outward triangles joining ring a to ring b (both counter-clockwise
     about the direction from a to b)."""
@@ -140,24 +153,32 @@ def _branch(rig, j: int, rings: dict, positions: np.ndarray,
             raise RigError(f"joint {rig.names[j]!r}: branch joints {rig.names[j]!r} and "
                            f"{rig.names[k]!r} are neighbours; insert a joint between them")
     ids = np.concatenate([rings[k] for k in around])
+    # Each opening sits at unit distance along its bone, in the plane across
+    # the bone: its ring directions are turned from the ring's own axis onto
+    # the bone, so the opening lies flat on the hull even where a limb leaves
+    # the bone at an angle (a biped's arm hangs down from a shoulder bone
+    # that points up and out).
+    bones = np.array([positions[k] - positions[j] for k in around], dtype=np.float64)
+    bones /= np.linalg.norm(bones, axis=1, keepdims=True)
+    # Openings of bones closer than 2 atan(OPENING_RADIUS) would overlap:
+    # shrink them all to fit the closest pair.
+    cosines = np.clip(bones @ bones.T, -1.0, 1.0)[np.triu_indices(len(around), 1)]
+    radius = min(OPENING_RADIUS, 0.8 * np.tan(0.5 * np.arccos(cosines.max())))
     normalized = []
-    for k in around:
-        towards = positions[k] - positions[j]
-        normalized.append(towards / np.linalg.norm(towards)
-                          + OPENING_RADIUS * _ring_directions(frames[k]))
-    try:
-        polygons = hull_polygons(np.vstack(normalized))
-    except ValueError:
-        raise MeshError(f"joint {rig.names[j]!r}: the bones at this branch are too close "
-                        "to one plane to build a cage around it") from None
+    for k, bone in zip(around, bones):
+        axis = frames[k][0] if rig.parents[k] == j else -frames[k][0]
+        directions = _ring_directions(frames[k]) @ minimal_rotation(axis, bone).T
+        normalized.append(bone + radius * directions)
     openings = [set(range(i * RING_SIZE, (i + 1) * RING_SIZE)) for i in range(len(around))]
+    try:
+        polygons = hull_polygons(np.vstack(normalized), required=openings)
+    except ValueError:
+        raise MeshError(f"joint {rig.names[j]!r}: the bones at this branch are too close to "
+                        "one plane or to each other to build a cage around it") from None
     faces = []
     for polygon in polygons:
         if set(polygon) in openings:
             continue
-        if any(set(polygon) < opening for opening in openings):
-            raise MeshError(f"joint {rig.names[j]!r}: the cage rings at this branch overlap; "
-                            "move the markers of its neighbours further from it")
         start = polygon.index(min(polygon))  # fan from the lowest index: deterministic
         polygon = polygon[start:] + polygon[:start]
         faces += [[ids[polygon[0]], ids[polygon[i]], ids[polygon[i + 1]]]
@@ -183,16 +204,18 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
         if kind == BRANCH:
             continue
         centre = skeleton.rest[j]
-        radii = _ring_radii(_sizing_points(skeleton, v, j), centre, frames[j])
-        directions = _ring_directions(frames[j])
+        points = _sizing_points(skeleton, v, j)
+        if kind == END:
+            reach = max(float(((points - centre) @ axes[j]).max()), 0.0)
+            apex_distance = APEX_REACH * MARGIN * reach + 1e-9 * np.linalg.norm(np.ptp(v, axis=0))
+            points = _cap_sizing_points(points, centre, axes[j], apex_distance)
+        radii = _ring_radii(points, centre, frames[j])
         rings[j] = np.arange(len(cage_vertices), len(cage_vertices) + RING_SIZE)
-        cage_vertices += list(centre + radii[:, None] * directions)
+        cage_vertices += list(centre + radii[:, None] * _ring_directions(frames[j]))
         joint += [j] * RING_SIZE
         if kind == END:
-            reach = (v[skeleton.regions[j]] - centre) @ axes[j]
             apex[j] = len(cage_vertices)
-            cage_vertices.append(centre + axes[j] * max(reach.max(), 0.0) * MARGIN
-                                 + axes[j] * 0.1 * radii.max())
+            cage_vertices.append(centre + apex_distance * axes[j])
             joint.append(j)
 
     cage_faces = []
@@ -211,24 +234,62 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
             cage_faces += branch
     cage = Cage(np.array(cage_vertices), np.array(cage_faces, dtype=np.int32),
                 np.array(joint, dtype=np.int32), rings, apex, branch_faces)
-    _inflate(cage, skeleton.rest[cage.joint], v)
+    _inflate(cage, skeleton.rest, v)
     return cage
 
 
-def _inflate(cage: Cage, centres: np.ndarray, vertices: np.ndarray) -> None:
-    """Push out the cage vertices nearest to mesh vertices left outside.
-    Pushing cage vertices away from their joints grows the cage where it is
-    too tight, so after the first pass only the mesh vertices still outside
-    are tested again (the tests check the whole mesh)."""
+def _exit_faces(vertices: np.ndarray, faces: np.ndarray, origins: np.ndarray,
+                points: np.ndarray) -> np.ndarray:
+    """For each segment origin -> point, the last cage face it crosses
+    (Moller-Trumbore on every face), or -1 when it crosses none."""
+    a, b, c = (vertices[faces[:, k]] for k in range(3))
+    e1, e2 = b - a, c - a                                     # (m, 3)
+    d = points - origins                                      # (k, 3)
+    h = np.cross(d[:, None], e2[None])                        # (k, m, 3)
+    det = np.einsum("kmi,mi->km", h, e1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / det
+        s = origins[:, None] - a[None]
+        u = np.einsum("kmi,kmi->km", s, h) * inv
+        q = np.cross(s, e1[None])
+        v = np.einsum("kmi,ki->km", q, d) * inv
+        t = np.einsum("kmi,mi->km", q, e2) * inv
+    hit = (np.abs(det) > 1e-300) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t <= 1)
+    t = np.where(hit, t, -np.inf)
+    last = np.argmax(t, axis=1)
+    return np.where(hit.any(axis=1), last, -1)
+
+
+def _inflate(cage: Cage, joints: np.ndarray, vertices: np.ndarray) -> None:
+    """Push cage faces out until (nearly) every mesh vertex is inside: a
+    mesh vertex still outside moves the last cage face that the segment
+    from its nearest joint to it crosses out along that face's normal, past
+    it with MARGIN's room. A pushed vertex can tilt a neighbouring face
+    inwards, so every round tests the whole mesh again."""
     outside = vertices[winding_numbers(cage.vertices, cage.faces, vertices) < 0.5]
     for _ in range(INFLATE_ROUNDS):
-        if len(outside) <= 0.0005 * len(vertices):
+        if len(outside) <= INFLATE_TOLERANCE * len(vertices):
             return
-        gaps = np.linalg.norm(outside[:, None] - cage.vertices[None], axis=2)
-        nearest = np.unique(np.argsort(gaps, axis=1)[:, :3])
-        cage.vertices[nearest] = (centres[nearest] +
-                                  INFLATE_STEP * (cage.vertices[nearest] - centres[nearest]))
-        outside = outside[winding_numbers(cage.vertices, cage.faces, outside) < 0.5]
+        origins = joints[np.argmin(np.linalg.norm(outside[:, None] - joints[None], axis=2), axis=1)]
+        face = _exit_faces(cage.vertices, cage.faces, origins, outside)
+        crossing = face >= 0
+        face, point, origin = face[crossing], outside[crossing], origins[crossing]
+        tri = cage.vertices[cage.faces[face]]
+        normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        needed = (np.einsum("ki,ki->k", point - tri[:, 0], normal) +
+                  (MARGIN - 1.0) * np.linalg.norm(point - origin, axis=1))
+        # Each cage vertex moves by the largest push asked of it, along the
+        # mean of the normals of the faces asking.
+        amount = np.zeros(len(cage.vertices))
+        direction = np.zeros(cage.vertices.shape)
+        for corner in range(3):
+            ids = cage.faces[face, corner]
+            np.maximum.at(amount, ids, needed)
+            np.add.at(direction, ids, needed[:, None] * normal)
+        length = np.linalg.norm(direction, axis=1, keepdims=True)
+        cage.vertices += amount[:, None] * direction / np.maximum(length, 1e-300)
+        outside = vertices[winding_numbers(cage.vertices, cage.faces, vertices) < 0.5]
 
 
 def check_compatible(a: Cage, b: Cage, rig) -> None:

@@ -44,15 +44,19 @@ def _polygons(points: np.ndarray, tolerance: float) -> list[list[int]] | None:
     return polygons
 
 
-def hull_polygons(points, tolerance: float = 0.02) -> list[list[int]]:
+def hull_polygons(points, tolerance: float = 0.02,
+                  required: list[set[int]] = ()) -> list[list[int]]:
     """Facets of the convex hull of `points` (n, 3) as vertex-index polygons,
     counter-clockwise seen from outside. Points within `tolerance` of a
     facet's plane belong to it; the tolerance is lowered until the facets
-    close up. Raises ValueError when the points are (nearly) flat."""
+    close up and each `required` index set is a facet of its own (not merged
+    into a larger one). Raises ValueError when the points are (nearly) flat
+    or a required set is no facet."""
     p = np.asarray(points, dtype=np.float64)
     scale = np.ptp(p, axis=0).max()
     for factor in (1.0, 0.5, 0.2, 0.05, 0.0):
         polygons = _polygons(p, tolerance * factor * scale + 1e-12 * scale)
-        if polygons:
+        if polygons and all(set(r) in map(set, polygons) for r in required):
             return polygons
-    raise ValueError("points: no closed convex hull (the points are flat or degenerate)")
+    raise ValueError("points: no closed convex hull with the required facets "
+                     "(the points are flat or degenerate)")
