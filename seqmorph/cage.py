@@ -8,12 +8,16 @@ Consecutive rings of a limb are joined by a tube of quads; an end joint's
 ring is closed by a pyramid whose apex lies beyond the tip (the ring is sized
 so that the pyramid holds the whole tip region); a branch joint's
 neighbouring rings are joined by their convex hull, the rings themselves
-left open.
+left open, together with up to four bulge vertices of the branch's own
+(along +-v, +-w of its frame where no bone leaves, as far out as the mesh
+reaches: the back and belly of a trunk, the sides of a skirt), which give
+the cage room and freedom where a hull face alone would span a whole torso.
+Whatever is still outside then pushes the cage faces it leaves through.
 
 Connectivity: tubes and caps depend on the joint tree only. A branch region
 is triangulated from the hull of a normalized configuration (each opening
-ring placed at unit distance along its bone, at a fixed radius, nearly
-coplanar facets merged and triangulated by vertex index), which depends on
+ring placed at unit distance along its bone, at a fixed radius, each bulge
+beyond the openings' rims, nearly coplanar facets merged and triangulated by vertex index), which depends on
 the tree and on the rough directions of the bones at the branch only: two
 characters of one kind (quadrupeds with the standard joints) get identical
 faces, and `check_compatible` says which branch differs otherwise.
@@ -38,6 +42,9 @@ RING_ANGLES = np.arange(RING_SIZE) * 2 * np.pi / RING_SIZE  # in the (v, w) plan
 MARGIN = 1.12          # rings sit this much outside the mesh
 OPENING_RADIUS = 0.3   # ring radius in the normalized branch configuration
 APEX_REACH = 2.0       # an end cap's apex, in multiples of the tip region's reach
+BULGE_CLEARANCE = np.radians(40.0)  # a bulge's least angle to the bones at its branch
+BULGE_CONE = np.radians(25.0)       # mesh vertices that size a bulge
+BULGE_LAYOUT = 1.25                 # bulge distance in the normalized branch layout
 INFLATE_ROUNDS = 30
 INFLATE_TOLERANCE = 5e-4  # fraction of mesh vertices that may stay outside
 
@@ -47,13 +54,15 @@ class Cage:
     """vertices (c, 3), faces (m, 3) int32 outward; joint (c,) int32: the
     joint each vertex is attached to; rings: joint -> its ring's vertex
     indices (partition points at 0, 2, 4, 6); apex: end joint -> vertex;
-    branch_faces: branch joint -> the faces of its region."""
+    bulges: branch joint -> its bulge vertices; branch_faces: branch joint
+    -> the faces of its region."""
 
     vertices: np.ndarray
     faces: np.ndarray
     joint: np.ndarray
     rings: dict[int, np.ndarray]
     apex: dict[int, int]
+    bulges: dict[int, np.ndarray]
     branch_faces: dict[int, np.ndarray]
 
 
@@ -142,17 +151,41 @@ def _layout_pose(skeleton: Skeleton, frames: np.ndarray) -> tuple[np.ndarray, np
     return canonical, partition_frames(axes, rig, up=CANONICAL_UP)
 
 
-def _branch(rig, j: int, rings: dict, positions: np.ndarray,
-            frames: np.ndarray) -> list[list[int]]:
+def _bulge_directions(rig, j: int, positions: np.ndarray, frames: np.ndarray) -> list[tuple]:
+    """The (row, sign) of branch j's partition-frame axes (+-v, +-w) that
+    point at least BULGE_CLEARANCE away from every bone at j in the layout
+    pose: the directions of its bulge vertices."""
+    bones = np.array([positions[k] - positions[j] for k in neighbours(rig, j)])
+    bones /= np.linalg.norm(bones, axis=1, keepdims=True)
+    return [(row, sign) for row in (1, 2) for sign in (1.0, -1.0)
+            if (bones @ (sign * frames[j][row])).max() < np.cos(BULGE_CLEARANCE)]
+
+
+def _bulge_reach(skeleton: Skeleton, vertices: np.ndarray, j: int, direction: np.ndarray) -> float:
+    """How far the mesh reaches from branch joint j along `direction`: the
+    farthest mesh vertex within BULGE_CONE of it and nearer than the branch's
+    longest bone (half its shortest bone when there is none)."""
+    x = skeleton.rest
+    bones = [np.linalg.norm(x[k] - x[j]) for k in neighbours(skeleton.rig, j)]
+    offset = vertices - x[j]
+    distance = np.linalg.norm(offset, axis=1)
+    along = offset @ direction
+    inside = (along > np.cos(BULGE_CONE) * distance) & (distance < max(bones))
+    return float(along[inside].max()) if inside.any() else 0.5 * min(bones)
+
+
+def _branch(rig, j: int, rings: dict, positions: np.ndarray, frames: np.ndarray,
+            bulges: dict) -> list[list[int]]:
     """Triangles of branch j's region: the convex hull of its neighbours'
-    rings in a normalized configuration of the layout pose (`positions`,
-    `frames`), the rings themselves left open."""
+    rings and its bulge vertices (`bulges`: (row, sign) -> cage vertex) in a
+    normalized configuration of the layout pose (`positions`, `frames`), the
+    rings themselves left open."""
     around = neighbours(rig, j)
     for k in around:
         if k not in rings:
             raise RigError(f"joint {rig.names[j]!r}: branch joints {rig.names[j]!r} and "
                            f"{rig.names[k]!r} are neighbours; insert a joint between them")
-    ids = np.concatenate([rings[k] for k in around])
+    ids = np.concatenate([rings[k] for k in around] + [list(bulges.values())]).astype(np.int64)
     # Each opening sits at unit distance along its bone, in the plane across
     # the bone: its ring directions are turned from the ring's own axis onto
     # the bone, so the opening lies flat on the hull even where a limb leaves
@@ -169,6 +202,8 @@ def _branch(rig, j: int, rings: dict, positions: np.ndarray,
         axis = frames[k][0] if rig.parents[k] == j else -frames[k][0]
         directions = _ring_directions(frames[k]) @ minimal_rotation(axis, bone).T
         normalized.append(bone + radius * directions)
+    # Bulges sit beyond every opening's rim, so each is a hull vertex.
+    normalized += [[BULGE_LAYOUT * sign * frames[j][row]] for row, sign in bulges]
     openings = [set(range(i * RING_SIZE, (i + 1) * RING_SIZE)) for i in range(len(around))]
     try:
         polygons = hull_polygons(np.vstack(normalized), required=openings)
@@ -225,15 +260,23 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
         if j in apex:
             ring = rings[j]
             cage_faces += [[ring[k], ring[(k + 1) % RING_SIZE], apex[j]] for k in range(RING_SIZE)]
-    branch_faces = {}
+    branch_faces, branch_bulges = {}, {}
     layout_positions, layout_frames = _layout_pose(skeleton, frames)
     for j, kind in enumerate(skeleton.kinds):
         if kind == BRANCH:
-            branch = _branch(rig, j, rings, layout_positions, layout_frames)
+            bulges = {}
+            for row, sign in _bulge_directions(rig, j, layout_positions, layout_frames):
+                direction = sign * frames[j][row]
+                bulges[row, sign] = len(cage_vertices)
+                cage_vertices.append(skeleton.rest[j] + MARGIN * direction *
+                                     _bulge_reach(skeleton, v, j, direction))
+                joint.append(j)
+            branch_bulges[j] = np.array(list(bulges.values()), dtype=np.int64)
+            branch = _branch(rig, j, rings, layout_positions, layout_frames, bulges)
             branch_faces[j] = np.array(branch, dtype=np.int32)
             cage_faces += branch
     cage = Cage(np.array(cage_vertices), np.array(cage_faces, dtype=np.int32),
-                np.array(joint, dtype=np.int32), rings, apex, branch_faces)
+                np.array(joint, dtype=np.int32), rings, apex, branch_bulges, branch_faces)
     _inflate(cage, skeleton.rest, v)
     return cage
 

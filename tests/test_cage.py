@@ -35,18 +35,25 @@ def test_cage_is_closed_outward_and_encloses_the_mesh(bound):
         assert 150 <= len(cage.vertices) <= 260
 
 
-def test_every_cage_vertex_belongs_to_a_joint_that_is_not_a_branch(bound):
+def test_every_cage_vertex_is_a_ring_apex_or_bulge_vertex_of_its_joint(bound):
     c, skeleton, cage = bound["tabby"]
-    assert set(np.unique(cage.joint)) == {j for j, k in enumerate(skeleton.kinds) if k != BRANCH}
-    for j, ring in cage.rings.items():
-        assert len(ring) == RING_SIZE and (cage.joint[ring] == j).all()
+    assert set(cage.rings) == {j for j, k in enumerate(skeleton.kinds) if k != BRANCH}
+    assert set(cage.bulges) == {j for j, k in enumerate(skeleton.kinds) if k == BRANCH}
+    owned = np.concatenate([*cage.rings.values(), list(cage.apex.values()), *cage.bulges.values()])
+    assert np.array_equal(np.sort(owned), np.arange(len(cage.vertices)))
+    for j, ids in [*cage.rings.items(), *cage.bulges.items()]:
+        assert (cage.joint[ids] == j).all()
+    assert all(len(ring) == RING_SIZE for ring in cage.rings.values())
+    assert all(1 <= len(ids) <= 4 for ids in cage.bulges.values())
+    for j, apex in cage.apex.items():
+        assert cage.joint[apex] == j
 
 
 def test_same_tree_gives_the_same_faces(bound):
     a, b = bound["tabby"][2], bound["hound"][2]
     assert np.array_equal(a.faces, b.faces)
     seqmorph.check_compatible(a, b, bound["tabby"][0].rig)
-    changed = seqmorph.Cage(b.vertices, b.faces.copy(), b.joint, b.rings, b.apex,
+    changed = seqmorph.Cage(b.vertices, b.faces.copy(), b.joint, b.rings, b.apex, b.bulges,
                             {j: f[:, ::-1] for j, f in b.branch_faces.items()})
     changed.faces[-1] = changed.faces[-1, ::-1]
     with pytest.raises(seqmorph.MeshError, match="pelvis|chest"):
