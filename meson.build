@@ -78,6 +78,7 @@ py.install_sources(
   'seqmorph/hull.py',
   'seqmorph/kernels.py',
   'seqmorph/rig.py',
+  'seqmorph/segmentation.py',
   'seqmorph/shapes.py',
   'seqmorph/skeleton.py',
   'seqmorph/sparse.py',

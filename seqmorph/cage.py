@@ -32,6 +32,7 @@ from .errors import MeshError, RigError
 from .frames import joint_axes, minimal_rotation, partition_frames
 from .hull import hull_polygons
 from .kernels import winding_numbers
+from .segmentation import segment
 from .skeleton import BRANCH, END, Skeleton, neighbours
 from .standard import CANONICAL_UP, canonical_positions
 
@@ -43,7 +44,6 @@ MARGIN = 1.12          # rings sit this much outside the mesh
 OPENING_RADIUS = 0.3   # ring radius in the normalized branch configuration
 APEX_REACH = 2.0       # an end cap's apex, in multiples of the tip region's reach
 BULGE_CLEARANCE = np.radians(40.0)  # a bulge's least angle to the bones at its branch
-BULGE_CONE = np.radians(25.0)       # mesh vertices that size a bulge
 BULGE_LAYOUT = 1.25                 # bulge distance in the normalized branch layout
 INFLATE_ROUNDS = 30
 INFLATE_TOLERANCE = 5e-4  # fraction of mesh vertices that may stay outside
@@ -148,7 +148,7 @@ def _layout_pose(skeleton: Skeleton, frames: np.ndarray) -> tuple[np.ndarray, np
     for j in skeleton.planes:
         a, b = neighbours(rig, j)
         axes[j] = canonical[b] - canonical[a]
-    return canonical, partition_frames(axes, rig, up=CANONICAL_UP)
+    return canonical, partition_frames(axes, canonical, rig, up=CANONICAL_UP)
 
 
 def _bulge_directions(rig, j: int, positions: np.ndarray, frames: np.ndarray) -> list[tuple]:
@@ -161,17 +161,17 @@ def _bulge_directions(rig, j: int, positions: np.ndarray, frames: np.ndarray) ->
             if (bones @ (sign * frames[j][row])).max() < np.cos(BULGE_CLEARANCE)]
 
 
-def _bulge_reach(skeleton: Skeleton, vertices: np.ndarray, j: int, direction: np.ndarray) -> float:
+def _bulge_reach(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, j: int,
+                 direction: np.ndarray) -> float:
     """How far the mesh reaches from branch joint j along `direction`: the
-    farthest mesh vertex within BULGE_CONE of it and nearer than the branch's
-    longest bone (half its shortest bone when there is none)."""
+    nearest crossing of the mesh surface by that ray (the trunk's own
+    surface, not a limb beyond it); half the branch's shortest bone when the
+    ray leaves through a hole."""
+    t = _ray_hits(vertices, faces, skeleton.rest[j][None], direction[None])[0]
+    if np.isfinite(t).any():
+        return float(t.min())
     x = skeleton.rest
-    bones = [np.linalg.norm(x[k] - x[j]) for k in neighbours(skeleton.rig, j)]
-    offset = vertices - x[j]
-    distance = np.linalg.norm(offset, axis=1)
-    along = offset @ direction
-    inside = (along > np.cos(BULGE_CONE) * distance) & (distance < max(bones))
-    return float(along[inside].max()) if inside.any() else 0.5 * min(bones)
+    return 0.5 * min(np.linalg.norm(x[k] - x[j]) for k in neighbours(skeleton.rig, j))
 
 
 def _branch(rig, j: int, rings: dict, positions: np.ndarray, frames: np.ndarray,
@@ -231,8 +231,9 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
         raise RigError(f"joint {rig.names[root]!r}: the root of a rig needs three or more "
                        "neighbours (pelvis: spine, hips, tail); re-root the rig there")
     v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
     axes = _ring_axes(skeleton)
-    frames = partition_frames(axes, rig)
+    frames = partition_frames(axes, skeleton.rest, rig)
 
     cage_vertices, joint, rings, apex = [], [], {}, {}
     for j, kind in enumerate(skeleton.kinds):
@@ -269,7 +270,7 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
                 direction = sign * frames[j][row]
                 bulges[row, sign] = len(cage_vertices)
                 cage_vertices.append(skeleton.rest[j] + MARGIN * direction *
-                                     _bulge_reach(skeleton, v, j, direction))
+                                     _bulge_reach(skeleton, v, f, j, direction))
                 joint.append(j)
             branch_bulges[j] = np.array(list(bulges.values()), dtype=np.int64)
             branch = _branch(rig, j, rings, layout_positions, layout_frames, bulges)
@@ -277,46 +278,74 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
             cage_faces += branch
     cage = Cage(np.array(cage_vertices), np.array(cage_faces, dtype=np.int32),
                 np.array(joint, dtype=np.int32), rings, apex, branch_bulges, branch_faces)
-    _inflate(cage, skeleton.rest, v)
+    _inflate(cage, skeleton, v, f)
+    _check_single_layer(cage, skeleton, v)
     return cage
 
 
-def _exit_faces(vertices: np.ndarray, faces: np.ndarray, origins: np.ndarray,
-                points: np.ndarray) -> np.ndarray:
-    """For each segment origin -> point, the last cage face it crosses
-    (Moller-Trumbore on every face), or -1 when it crosses none."""
+def _check_single_layer(cage: Cage, skeleton: Skeleton, vertices: np.ndarray) -> None:
+    """Raise MeshError when parts of the cage overlap around the mesh (a
+    mesh vertex with winding number 2 or more): mean value weights there
+    are meaningless, so every result built on them would be too."""
+    layers = winding_numbers(cage.vertices, cage.faces, vertices)
+    doubled = layers > 1.5
+    if doubled.mean() <= INFLATE_TOLERANCE:
+        return
+    nearest = np.argmin(np.linalg.norm(vertices[doubled, None] - skeleton.rest[None], axis=2), axis=1)
+    joints, counts = np.unique(nearest, return_counts=True)
+    worst = [skeleton.rig.names[j] for j in joints[np.argsort(-counts)][:3]]
+    raise MeshError(f"the cage overlaps itself around {', '.join(worst)} "
+                    f"({100 * doubled.mean():.1f} % of the mesh lies inside two parts of it): "
+                    "body parts there are too close for their rings; move those joints' markers "
+                    "to where the parts stand apart")
+
+
+def _ray_hits(vertices: np.ndarray, faces: np.ndarray, origins: np.ndarray,
+              directions: np.ndarray) -> np.ndarray:
+    """Ray parameters (k, m) at which origins + t directions cross each
+    triangle (Moller-Trumbore), inf where a ray misses or runs backwards."""
     a, b, c = (vertices[faces[:, k]] for k in range(3))
     e1, e2 = b - a, c - a                                     # (m, 3)
-    d = points - origins                                      # (k, 3)
-    h = np.cross(d[:, None], e2[None])                        # (k, m, 3)
+    h = np.cross(directions[:, None], e2[None])               # (k, m, 3)
     det = np.einsum("kmi,mi->km", h, e1)
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = 1.0 / det
         s = origins[:, None] - a[None]
         u = np.einsum("kmi,kmi->km", s, h) * inv
         q = np.cross(s, e1[None])
-        v = np.einsum("kmi,ki->km", q, d) * inv
+        v = np.einsum("kmi,ki->km", q, directions) * inv
         t = np.einsum("kmi,mi->km", q, e2) * inv
-    hit = (np.abs(det) > 1e-300) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t <= 1)
-    t = np.where(hit, t, -np.inf)
-    last = np.argmax(t, axis=1)
-    return np.where(hit.any(axis=1), last, -1)
+        hit = np.isfinite(inv) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    return np.where(hit, t, np.inf)
 
 
-def _inflate(cage: Cage, joints: np.ndarray, vertices: np.ndarray) -> None:
+def _exit_faces(vertices: np.ndarray, faces: np.ndarray, origins: np.ndarray,
+                points: np.ndarray) -> np.ndarray:
+    """For each segment origin -> point, the last cage face it crosses, or
+    -1 when it crosses none."""
+    t = _ray_hits(vertices, faces, origins, points - origins)
+    t = np.where(t <= 1.0, t, -np.inf)
+    return np.where(np.isfinite(t).any(axis=1), np.argmax(t, axis=1), -1)
+
+
+def _inflate(cage: Cage, skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray) -> None:
     """Push cage faces out until (nearly) every mesh vertex is inside: a
-    mesh vertex still outside moves the last cage face that the segment
-    from its nearest joint to it crosses out along that face's normal, past
-    it with MARGIN's room. A pushed vertex can tilt a neighbouring face
-    inwards, so every round tests the whole mesh again."""
-    outside = vertices[winding_numbers(cage.vertices, cage.faces, vertices) < 0.5]
+    mesh vertex still outside moves the last cage face crossed by the segment
+    to it from the nearest point of the bones of its own mesh region (so an
+    arm hanging beside a skirt does not push the arm's cage into the skirt's)
+    out along that face's normal, past it with MARGIN's room. A pushed vertex
+    can tilt a neighbouring face inwards, so every round tests the whole mesh
+    again."""
+    regions = segment(skeleton, vertices, faces)
     for _ in range(INFLATE_ROUNDS):
+        outside = np.flatnonzero(winding_numbers(cage.vertices, cage.faces, vertices) < 0.5)
         if len(outside) <= INFLATE_TOLERANCE * len(vertices):
             return
-        origins = joints[np.argmin(np.linalg.norm(outside[:, None] - joints[None], axis=2), axis=1)]
-        face = _exit_faces(cage.vertices, cage.faces, origins, outside)
+        points = vertices[outside]
+        origins = regions.nearest_bone_points(skeleton.rest, points, outside)
+        face = _exit_faces(cage.vertices, cage.faces, origins, points)
         crossing = face >= 0
-        face, point, origin = face[crossing], outside[crossing], origins[crossing]
+        face, point, origin = face[crossing], points[crossing], origins[crossing]
         tri = cage.vertices[cage.faces[face]]
         normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         normal /= np.linalg.norm(normal, axis=1, keepdims=True)
@@ -332,7 +361,6 @@ def _inflate(cage: Cage, joints: np.ndarray, vertices: np.ndarray) -> None:
             np.add.at(direction, ids, needed[:, None] * normal)
         length = np.linalg.norm(direction, axis=1, keepdims=True)
         cage.vertices += amount[:, None] * direction / np.maximum(length, 1e-300)
-        outside = vertices[winding_numbers(cage.vertices, cage.faces, vertices) < 0.5]
 
 
 def check_compatible(a: Cage, b: Cage, rig) -> None:

@@ -101,19 +101,32 @@ def joint_frames(joints: np.ndarray, markers: np.ndarray, rig: Rig,
             v[..., j, :] = _unit(d - np.einsum("...i,...i->...", d, u[..., j, :])[..., None]
                                  * u[..., j, :])
         elif parent < 0:
-            v[..., j, :] = _orthogonal_up(u[..., j, :], rig.up)
+            v[..., j, :] = _root_reference(u[..., j, :], x, rig, rig.up)
         else:
             v[..., j, :] = _transport(u[..., parent, :], v[..., parent, :], u[..., j, :])
     return _assemble(u, v)
 
 
-def _orthogonal_up(u: np.ndarray, up: np.ndarray) -> np.ndarray:
-    """The up axis made orthogonal to u (any orthogonal vector if parallel)."""
+def _root_reference(u: np.ndarray, joints: np.ndarray, rig: Rig, up: np.ndarray) -> np.ndarray:
+    """The root's v: the up axis made orthogonal to the root's axis u, or,
+    for an upright trunk (u within 30 degrees of up: a biped's pelvis to
+    spine), the line across the two root children that stand farthest apart
+    across u (the hips, in the rig's order) turned a quarter about u.
+    u (..., 3), joints (..., J, 3)."""
+    up = _unit(np.asarray(up, float))
     v = up - np.einsum("...i,i->...", u, up)[..., None] * u
-    degenerate = np.linalg.norm(v, axis=-1) < 1e-9
-    if np.any(degenerate):
-        v = np.where(degenerate[..., None], _any_orthogonal(u), v)
-    return _unit(v)
+    root = int(np.flatnonzero(rig.parents < 0)[0])
+    kids = rig.children(root)
+    offsets = joints[..., kids, :] - joints[..., [root], :]
+    across = offsets - np.einsum("...ki,...i->...k", offsets, u)[..., None] * u[..., None, :]
+    first = across.reshape(-1, len(kids), 3)[0]
+    pairs = [(a, b) for a in range(len(kids)) for b in range(a + 1, len(kids))]
+    spread = max(pairs, default=None, key=lambda ab: np.linalg.norm(first[ab[0]] - first[ab[1]]))
+    if np.all(np.linalg.norm(v, axis=-1) >= 0.5) or spread is None or \
+            np.linalg.norm(first[spread[0]] - first[spread[1]]) < 1e-9:
+        return _unit(np.where(np.linalg.norm(v, axis=-1, keepdims=True) > 1e-9, v,
+                              _any_orthogonal(u)))
+    return _unit(np.cross(u, across[..., spread[0], :] - across[..., spread[1], :]))
 
 
 def usable_markers(joints: np.ndarray, markers: np.ndarray, rig: Rig) -> np.ndarray:
@@ -126,15 +139,18 @@ def usable_markers(joints: np.ndarray, markers: np.ndarray, rig: Rig) -> np.ndar
     return (rig.markers >= 0) & (across > MARKER_ALONG_BONE * np.linalg.norm(d, axis=1))
 
 
-def partition_frames(axes: np.ndarray, rig: Rig, up: np.ndarray | None = None) -> np.ndarray:
+def partition_frames(axes: np.ndarray, joints: np.ndarray, rig: Rig,
+                     up: np.ndarray | None = None) -> np.ndarray:
     """Frames (J, 3, 3) for cutting cross-sections into arcs: u = `axes`
-    (J, 3) (the cross-section normals), v carried from the root (v = `up`,
-    by default the rig's, made orthogonal to the root's axis) down the tree
-    by rotation-minimizing transport, so two meshes get consistent frames
-    whatever their markers."""
+    (J, 3) (the cross-section normals), v carried from the root (see
+    _root_reference: `up`, by default the rig's, made orthogonal to the
+    root's axis) down the tree by rotation-minimizing transport, so two
+    meshes get consistent frames whatever their markers. joints (J, 3)."""
     u = _unit(np.asarray(axes, float))
     up = rig.up if up is None else np.asarray(up, float)
     v = np.empty_like(u)
+    x = np.asarray(joints, float)
     for j, parent in enumerate(rig.parents):
-        v[j] = _orthogonal_up(u[j], up) if parent < 0 else _transport(u[parent], v[parent], u[j])
+        v[j] = (_root_reference(u[j], x, rig, up) if parent < 0
+                else _transport(u[parent], v[parent], u[j]))
     return _assemble(u, v)

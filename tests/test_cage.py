@@ -100,3 +100,20 @@ def test_a_virtual_joint_gets_a_ring_that_encloses_the_mesh():
     assert len(binding.cage.rings[shin]) == RING_SIZE
     inside = seqmorph.winding_numbers(binding.cage.vertices, binding.cage.faces, c.vertices)
     assert (inside > 0.5).mean() >= 0.995
+
+
+def test_a_cage_that_overlaps_itself_is_refused_naming_the_joints():
+    # Two hind legs pressed into each other: their rings must overlap.
+    c = synthetic.make_character("tabby")
+    v = c.vertices.copy()
+    names = c.rig.names
+    nearest = np.argmin(np.linalg.norm(v[:, None] - c.joints[None], axis=2), axis=1)
+    lateral = np.array([0.0, 0.0, 1.0])
+    for side, sign in (("l", 1.0), ("r", -1.0)):
+        chain = [names.index(f"{part}_{side}") for part in ("hip", "knee", "ankle", "hind_foot")]
+        moved = np.isin(nearest, chain)
+        gap = abs(c.joints[chain[0]] @ lateral)
+        v[moved] += sign * 0.8 * gap * lateral  # the left leg lies at -z
+    skeleton = seqmorph.locate_joints(v, c.faces, c.rig)
+    with pytest.raises(seqmorph.MeshError, match=r"overlaps itself around .*(hip|knee|ankle|foot)"):
+        seqmorph.build_cage(skeleton, v, c.faces)

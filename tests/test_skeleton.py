@@ -75,7 +75,7 @@ def test_frames_are_right_handed_and_follow_the_pose(tabby):
 def test_partition_frames_transport_without_twist(tabby):
     c, skeleton = tabby
     axes = np.tile([1.0, 0, 0], (len(c.rig), 1))
-    frames = partition_frames(axes, c.rig)
+    frames = partition_frames(axes, skeleton.rest, c.rig)
     # a straight chain keeps its frame; v is the up axis orthogonal to u
     assert np.allclose(frames, frames[0])
     assert np.allclose(frames[0][1], [0, 1, 0])
