@@ -5,8 +5,8 @@ never pass/fail).
 
 Per stage: joints from markers, cage construction, MVC binding, and cage
 sequence extraction for 48 frames, on the synthetic characters (always) and
-on horse-gallop (rest = frame 01) when ../shared/data and
-examples/rigs/horse.json are present. The paper's Table 4 reports 0.9-5.7 s
+on horse-gallop (rest = frame 01, 48 frames) and samba (rest = frame 0000,
+60 frames) when ../shared/data is present. The paper's Table 4 reports 0.9-5.7 s
 for its "Scage extraction"."""
 from __future__ import annotations
 
@@ -22,8 +22,9 @@ import seqmorph  # noqa: E402
 from seqmorph import synthetic  # noqa: E402
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
-HORSE = REPO.parent / "shared" / "data" / "horse-gallop"
-HORSE_RIG = REPO / "examples" / "rigs" / "horse.json"
+DATA = REPO.parent / "shared" / "data"
+REAL = [("horse-gallop", "horse-gallop", "horse-gallop-01.json"),
+        ("samba", "samba", "samba-0000.json")]
 
 
 def cases():
@@ -31,15 +32,18 @@ def cases():
         c = synthetic.make_character(name)
         frames, _ = synthetic.animate(c, "gallop", 48)
         yield f"synthetic {name}", c.vertices, c.faces, c.rig, frames
-    if HORSE.is_dir() and HORSE_RIG.exists():
-        sequence = seqmorph.io.read_sequence(HORSE)
-        rig = seqmorph.load_rig(HORSE_RIG, vertex_count=sequence.frames.shape[1])
-        yield "horse-gallop", sequence.frames[0], sequence.faces, rig, sequence.frames
+    for label, folder, rig_file in REAL:
+        if (DATA / folder).is_dir():
+            sequence = seqmorph.io.read_sequence(DATA / folder)
+            rig = seqmorph.load_rig(REPO / "examples" / "rigs" / rig_file,
+                                    vertex_count=sequence.frames.shape[1])
+            yield label, sequence.frames[0], sequence.faces, rig, sequence.frames
 
 
 def main() -> None:
     print(f"{'mesh':<18} {'verts':>6} {'cage':>5} {'frames':>6} {'joints ms':>9} {'cage ms':>8} "
-          f"{'MVC ms':>7} {'extract ms':>10} {'total ms':>9} {'mean err':>9} {'max err':>8}")
+          f"{'MVC ms':>7} {'extract ms':>10} {'total ms':>9} {'mean err':>9} {'p99 err':>8} "
+          f"{'max err':>8}")
     for label, rest, faces, rig, frames in cases():
         best = None
         for _ in range(3):
@@ -55,8 +59,10 @@ def main() -> None:
         error /= np.linalg.norm(np.ptp(rest, axis=0))
         print(f"{label:<18} {len(rest):>6} {len(binding.cage.vertices):>5} {len(frames):>6} "
               + " ".join(f"{t * 1000:>{w}.0f}" for t, w in zip(best, (9, 8, 7, 10)))
-              + f" {sum(best) * 1000:>9.0f} {error.mean():>9.5f} {error.max():>8.5f}")
-    print("errors: reconstructed versus input frames, fraction of the bounding-box diagonal")
+              + f" {sum(best) * 1000:>9.0f} {error.mean():>9.5f} "
+              f"{np.quantile(error.max(axis=0), 0.99):>8.5f} {error.max():>8.5f}")
+    print("errors: reconstructed versus input frames, fraction of the bounding-box diagonal;"
+          " p99: the 99th percentile over vertices of each vertex's worst frame")
 
 
 if __name__ == "__main__":

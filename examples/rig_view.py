@@ -86,8 +86,10 @@ def main() -> None:
     layers = rig_layers(vertices, faces, rig, show_cage=not args.no_cage)
     views = [("side", view_rotation(rig.up, side, 0, 5)), ("front", view_rotation(rig.up, front, 0, 5)),
              ("top", view_rotation(rig.up, side, 0, 89))]
-    rows = [(name, [[(v @ rotation.T, *rest) for v, *rest in layers]]) for name, rotation in views]
-    render_contact_sheet(rows, args.out, rotation=np.eye(3), xray=0.6, cell_pixels=700)
+    cells = [[(v @ rotation.T, *rest) for v, *rest in layers] for _, rotation in views]
+    render_contact_sheet([("", cells)], args.out,
+                         column_labels=[name for name, _ in views], rotation=np.eye(3),
+                         xray=0.6, cell_pixels=700)
     print(f"wrote {args.out}")
 
 

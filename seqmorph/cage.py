@@ -278,16 +278,15 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
             cage_faces += branch
     cage = Cage(np.array(cage_vertices), np.array(cage_faces, dtype=np.int32),
                 np.array(joint, dtype=np.int32), rings, apex, branch_bulges, branch_faces)
-    _inflate(cage, skeleton, v, f)
-    _check_single_layer(cage, skeleton, v)
+    layers = _inflate(cage, skeleton, v, f)
+    _check_single_layer(layers, skeleton, v)
     return cage
 
 
-def _check_single_layer(cage: Cage, skeleton: Skeleton, vertices: np.ndarray) -> None:
+def _check_single_layer(layers: np.ndarray, skeleton: Skeleton, vertices: np.ndarray) -> None:
     """Raise MeshError when parts of the cage overlap around the mesh (a
-    mesh vertex with winding number 2 or more): mean value weights there
-    are meaningless, so every result built on them would be too."""
-    layers = winding_numbers(cage.vertices, cage.faces, vertices)
+    mesh vertex with winding number `layers` 2 or more): mean value weights
+    there are meaningless, so every result built on them would be too."""
     doubled = layers > 1.5
     if doubled.mean() <= INFLATE_TOLERANCE:
         return
@@ -300,21 +299,28 @@ def _check_single_layer(cage: Cage, skeleton: Skeleton, vertices: np.ndarray) ->
                     "to where the parts stand apart")
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for broadcastable (..., 3) arrays (np.cross is slow on many small rows)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def _ray_hits(vertices: np.ndarray, faces: np.ndarray, origins: np.ndarray,
               directions: np.ndarray) -> np.ndarray:
     """Ray parameters (k, m) at which origins + t directions cross each
     triangle (Moller-Trumbore), inf where a ray misses or runs backwards."""
     a, b, c = (vertices[faces[:, k]] for k in range(3))
     e1, e2 = b - a, c - a                                     # (m, 3)
-    h = np.cross(directions[:, None], e2[None])               # (k, m, 3)
-    det = np.einsum("kmi,mi->km", h, e1)
+    h = _cross(directions[:, None], e2[None])                 # (k, m, 3)
+    det = (h * e1).sum(axis=-1)
+    s = origins[:, None] - a[None]
+    q = _cross(s, e1[None])
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = 1.0 / det
-        s = origins[:, None] - a[None]
-        u = np.einsum("kmi,kmi->km", s, h) * inv
-        q = np.cross(s, e1[None])
-        v = np.einsum("kmi,ki->km", q, directions) * inv
-        t = np.einsum("kmi,mi->km", q, e2) * inv
+        u = (s * h).sum(axis=-1) * inv
+        v = (q * directions[:, None]).sum(axis=-1) * inv
+        t = (q * e2).sum(axis=-1) * inv
         hit = np.isfinite(inv) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
     return np.where(hit, t, np.inf)
 
@@ -328,19 +334,21 @@ def _exit_faces(vertices: np.ndarray, faces: np.ndarray, origins: np.ndarray,
     return np.where(np.isfinite(t).any(axis=1), np.argmax(t, axis=1), -1)
 
 
-def _inflate(cage: Cage, skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray) -> None:
+def _inflate(cage: Cage, skeleton: Skeleton, vertices: np.ndarray,
+             faces: np.ndarray) -> np.ndarray:
     """Push cage faces out until (nearly) every mesh vertex is inside: a
     mesh vertex still outside moves the last cage face crossed by the segment
     to it from the nearest point of the bones of its own mesh region (so an
     arm hanging beside a skirt does not push the arm's cage into the skirt's)
     out along that face's normal, past it with MARGIN's room. A pushed vertex
     can tilt a neighbouring face inwards, so every round tests the whole mesh
-    again."""
+    again. Returns the mesh vertices' final winding numbers."""
     regions = segment(skeleton, vertices, faces)
     for _ in range(INFLATE_ROUNDS):
-        outside = np.flatnonzero(winding_numbers(cage.vertices, cage.faces, vertices) < 0.5)
+        layers = winding_numbers(cage.vertices, cage.faces, vertices)
+        outside = np.flatnonzero(layers < 0.5)
         if len(outside) <= INFLATE_TOLERANCE * len(vertices):
-            return
+            break
         points = vertices[outside]
         origins = regions.nearest_bone_points(skeleton.rest, points, outside)
         face = _exit_faces(cage.vertices, cage.faces, origins, points)
@@ -361,6 +369,7 @@ def _inflate(cage: Cage, skeleton: Skeleton, vertices: np.ndarray, faces: np.nda
             np.add.at(direction, ids, needed[:, None] * normal)
         length = np.linalg.norm(direction, axis=1, keepdims=True)
         cage.vertices += amount[:, None] * direction / np.maximum(length, 1e-300)
+    return layers
 
 
 def check_compatible(a: Cage, b: Cage, rig) -> None:

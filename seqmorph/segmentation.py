@@ -61,7 +61,11 @@ def _components(vertex_count: int, edges: np.ndarray) -> np.ndarray:
         updated = label.copy()
         np.minimum.at(updated, edges[:, 0], low)
         np.minimum.at(updated, edges[:, 1], low)
-        updated = updated[updated]  # jump towards the root
+        while True:  # jump towards the roots
+            jumped = updated[updated]
+            if np.array_equal(jumped, updated):
+                break
+            updated = jumped
         if np.array_equal(updated, label):
             return np.unique(label, return_inverse=True)[1]
         label = updated
