@@ -85,6 +85,7 @@ py.install_sources(
   'seqmorph/standard.py',
   'seqmorph/surface_nets.py',
   'seqmorph/synthetic.py',
+  'seqmorph/transfer.py',
   subdir: 'seqmorph')
 py.install_sources(
   'seqmorph/io/__init__.py',

@@ -13,7 +13,8 @@ from . import __version__, io
 from .binding import bind, extract_cages
 from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory
-from .rig import load_rig
+from .rig import check_same_tree, load_rig
+from .transfer import transfer
 
 
 def _read_frames(source: str, faces_path: str | None):
@@ -89,6 +90,32 @@ def _bind(args) -> None:
     print(f"wrote {args.out}")
 
 
+def _mesh_and_rig(rest: str, rig_path: str):
+    vertices, faces = io.read_obj(rest)
+    return vertices, faces, load_rig(rig_path, vertex_count=len(vertices))
+
+
+def _transfer(args) -> None:
+    source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
+    target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
+    check_same_tree(source_mesh[2], target_mesh[2])
+    frames, _ = _read_frames(args.source_frames, None)
+    if frames.shape[1] != len(source_mesh[0]):
+        raise MeshError(f"{args.source_frames}: frames have {frames.shape[1]} vertices, the "
+                        f"source rest mesh {args.source_rest} has {len(source_mesh[0])}")
+    start = time.perf_counter()
+    source, target = bind(*source_mesh), bind(*target_mesh)
+    prepared = time.perf_counter()
+    result = transfer(source, target, frames)
+    done = time.perf_counter()
+    write_frames(args.out, result, target.faces)
+    print(f"transferred {len(frames)} frames onto {len(target.vertices)} target vertices")
+    print(f"time: binding both meshes {(prepared - start) * 1000:.0f} ms, transfer "
+          f"{(done - prepared) * 1000:.0f} ms ({(done - prepared) * 1000 / len(frames):.2f} ms "
+          "per frame)")
+    print(f"wrote {args.out}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python3 -m seqmorph",
                                      description="Morph one animated mesh into another.")
@@ -112,6 +139,21 @@ def build_parser() -> argparse.ArgumentParser:
     bind_command.add_argument("--frames", help="the sequence: OBJ directory or glob, .pc2, .mdd")
     bind_command.add_argument("--out", required=True, help="output directory")
     bind_command.set_defaults(run=_bind)
+
+    transfer_command = commands.add_parser(
+        "transfer", help="the target rest mesh performing the source sequence (Strategy I)",
+        description="OUT ending in .pc2 (or .mdd) gets a point cache, anything else becomes a "
+                    "directory of OBJ frames with the target's faces. The two rigs must have "
+                    "the same joint tree.")
+    for side in ("source", "target"):
+        transfer_command.add_argument(f"--{side}-rest", required=True,
+                                      help=f"{side} rest mesh (OBJ)")
+        transfer_command.add_argument(f"--{side}-rig", required=True,
+                                      help=f"rig file (JSON) of the {side} rest mesh")
+    transfer_command.add_argument("--source-frames", required=True,
+                                  help="the source sequence: OBJ directory or glob, .pc2, .mdd")
+    transfer_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
+    transfer_command.set_defaults(run=_transfer)
     return parser
 
 

@@ -27,7 +27,8 @@ from .errors import RigError
 from .frames import joint_axes, minimal_rotation
 from .rig import Rig
 
-__all__ = ["Skeleton", "locate_joints", "neighbours", "SECTION", "END", "BRANCH", "VIRTUAL"]
+__all__ = ["Skeleton", "locate_joints", "neighbours", "skeleton_size", "SECTION", "END", "BRANCH",
+           "VIRTUAL"]
 
 SECTION, END, BRANCH, VIRTUAL = "section", "end", "branch", "virtual"
 ROUNDS = 4  # refinements of the cross-section normals
@@ -78,6 +79,15 @@ def neighbours(rig: Rig, j: int) -> list[int]:
     """Joint j's parent (if any) followed by its children."""
     parent = int(rig.parents[j])
     return ([parent] if parent >= 0 else []) + rig.children(j)
+
+
+def skeleton_size(joints, rig: Rig) -> float:
+    """The size of a skeleton (J, 3) of `rig`: the largest distance between
+    two joints that have children (end joints sit at tip-region centroids,
+    which depend on the mesh, not on the skeleton), whatever the pose's
+    orientation. Root motion scales with it between characters."""
+    x = np.asarray(joints, dtype=np.float64)[[j for j in range(len(rig)) if rig.children(j)]]
+    return float(np.linalg.norm(x[:, None] - x[None], axis=2).max())
 
 
 def _kinds(rig: Rig) -> list[str]:

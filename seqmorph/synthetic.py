@@ -18,6 +18,7 @@ import numpy as np
 
 from .frames import axis_angle_rotation
 from .rig import Rig, rig_from_dict
+from .skeleton import skeleton_size
 from .surface_nets import surface_nets
 
 __all__ = ["Character", "QUADRUPED_JOINTS", "make_character", "animate", "CHARACTERS"]
@@ -217,7 +218,7 @@ def animate(character: Character, gait: str = "walk", frame_count: int = 24,
     rig, rest = character.rig, character.joints
     names = rig.names
     t = np.arange(frame_count) / frame_count * cycles  # cycle fraction per frame
-    size = np.ptp(rest, axis=0).max()
+    size = skeleton_size(rest, rig)
     lateral, up = np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0])
     local = np.repeat(np.eye(3)[None, None], len(names), axis=0).repeat(frame_count, axis=1)
     for leg, phase in g["phase"].items():

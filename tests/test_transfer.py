@@ -1,0 +1,187 @@
+"""Deformation transfer (Strategy I): self-transfer, ground truth on the
+synthetic pair, turned targets, bad input, the CLI, and the real meshes."""
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph import synthetic
+from seqmorph.cli import main as cli_main
+from seqmorph.frames import axis_angle_rotation
+from seqmorph.transfer import transfer_skeleton
+from seqmorph.rig import rig_from_dict
+from conftest import shared_data
+
+
+def diagonal(v):
+    return np.linalg.norm(np.ptp(v, axis=0))
+
+
+@pytest.fixture(scope="module")
+def pair():
+    out = {}
+    for name in synthetic.CHARACTERS:
+        c = synthetic.make_character(name)
+        out[name] = (c, seqmorph.bind(c.vertices, c.faces, c.rig))
+    return out
+
+
+def test_transfer_onto_its_own_rest_mesh_gives_its_representation(pair):
+    c, b = pair["tabby"]
+    frames, _ = synthetic.animate(c, "gallop", 12)
+    result = seqmorph.transfer(b, b, frames)
+    represented = b.reconstruct(seqmorph.extract_cages(b, frames))
+    assert np.abs(result - represented).max() < 1e-9 * diagonal(c.vertices)
+    assert (np.linalg.norm(result - frames, axis=2) / diagonal(c.vertices)).mean() < 0.003
+
+
+@pytest.mark.parametrize("gait", ["walk", "gallop"])
+@pytest.mark.parametrize("source, target", [("tabby", "hound"), ("hound", "tabby")])
+def test_transfer_matches_the_ground_truth_of_the_same_gait(pair, gait, source, target):
+    # Both characters share the skeleton and the gait (the same joint turns,
+    # root travel scaled by skeleton size): the target's own animation is the truth.
+    (cs, bs), (ct, bt) = pair[source], pair[target]
+    frames, _ = synthetic.animate(cs, gait, 24)
+    truth, _ = synthetic.animate(ct, gait, 24)
+    error = np.linalg.norm(seqmorph.transfer(bs, bt, frames) - truth, axis=2) / diagonal(ct.vertices)
+    assert error.mean() < 0.012
+    assert error.max() < 0.08
+
+
+def test_transferred_skeleton_keeps_target_proportions_and_source_turns(pair):
+    (cs, bs), (ct, bt) = pair["tabby"], pair["hound"]
+    frames, truth_joints = synthetic.animate(cs, "walk", 8)
+    positions, joint_frames = bs.pose(frames)
+    pose = transfer_skeleton(bs, bt, positions, joint_frames)
+    rig = ct.rig
+    child = np.flatnonzero(rig.parents >= 0)
+    target_rest = bt.skeleton.rest
+    source_rest = bs.skeleton.rest
+
+    def lengths(x, rest):
+        return (np.linalg.norm(x[..., child, :] - x[..., rig.parents[child], :], axis=-1) /
+                np.linalg.norm(rest[child] - rest[rig.parents[child]], axis=-1))
+    # every target bone stretches as its source bone does
+    assert np.allclose(lengths(pose.positions, target_rest), lengths(positions, source_rest))
+    # and turns as the source frame does: D_i = B_i A_i^T C_i
+    _, a = bs.pose(bs.vertices)
+    _, cframes = bt.pose(bt.vertices)
+    expected = np.einsum("fjab,jcb,jcd->fjad", joint_frames, a, cframes)
+    assert np.allclose(pose.frames, expected)
+
+
+def test_a_target_turned_about_up_performs_the_turned_motion(pair):
+    (cs, bs), (ct, _) = pair["tabby"], pair["hound"]
+    frames, _ = synthetic.animate(cs, "walk", 6)
+    turn = axis_angle_rotation(np.array([0.0, 1.0, 0.0]), np.radians(70.0))
+    straight = seqmorph.bind(ct.vertices, ct.faces, ct.rig)
+    turned = seqmorph.bind(ct.vertices @ turn.T, ct.faces, ct.rig)
+    a = seqmorph.transfer(bs, straight, frames)
+    b = seqmorph.transfer(bs, turned, frames)
+    assert np.abs(b - a @ turn.T).max() < 1e-6 * diagonal(ct.vertices)
+
+
+def test_rigs_with_different_trees_are_refused_naming_the_joint(pair):
+    (cs, bs), (ct, _) = pair["tabby"], pair["hound"]
+    data = ct.rig.to_dict()
+    for joint in data["joints"]:
+        if joint["name"] == "tail_2":
+            joint["name"] = "tail_mid"
+        if joint["parent"] == "tail_2":
+            joint["parent"] = "tail_mid"
+    renamed = seqmorph.bind(ct.vertices, ct.faces, rig_from_dict(data))
+    with pytest.raises(seqmorph.RigError, match="tail_2|tail_mid"):
+        seqmorph.transfer(bs, renamed, cs.vertices[None])
+
+
+def test_bad_frames_are_refused(pair):
+    (cs, bs), (_, bt) = pair["tabby"], pair["hound"]
+    with pytest.raises(ValueError, match="frames"):
+        seqmorph.transfer(bs, bt, cs.vertices[None, :-1])
+    with pytest.raises(ValueError, match="frames"):
+        seqmorph.transfer(bs, bt, cs.vertices)
+    with pytest.raises(seqmorph.MeshError, match="no frames"):
+        seqmorph.transfer(bs, bt, np.empty((0, len(cs.vertices), 3)))
+    broken = np.repeat(cs.vertices[None], 2, axis=0)
+    broken[1, 5, 0] = np.nan
+    with pytest.raises(seqmorph.MeshError, match="frame 1"):
+        seqmorph.transfer(bs, bt, broken)
+
+
+def test_cli_transfer_writes_pc2_and_obj_frames(pair, tmp_path, capsys):
+    for name, (c, _) in pair.items():
+        seqmorph.io.write_obj(tmp_path / f"{name}.obj", c.vertices, c.faces)
+        seqmorph.save_rig(tmp_path / f"{name}.json", c.rig)
+    frames, _ = synthetic.animate(pair["tabby"][0], "walk", 5)
+    seqmorph.io.write_pc2(tmp_path / "walk.pc2", frames)
+    common = ["transfer", "--source-rest", str(tmp_path / "tabby.obj"),
+              "--source-rig", str(tmp_path / "tabby.json"),
+              "--source-frames", str(tmp_path / "walk.pc2"),
+              "--target-rest", str(tmp_path / "hound.obj"),
+              "--target-rig", str(tmp_path / "hound.json")]
+    assert cli_main(common + ["--out", str(tmp_path / "out.pc2")]) == 0
+    written = seqmorph.io.read_pc2(tmp_path / "out.pc2").frames
+    expected = seqmorph.transfer(pair["tabby"][1], pair["hound"][1], frames)
+    assert np.abs(written - expected).max() < 1e-5 * diagonal(expected[0])  # PC2 is float32
+    assert cli_main(common + ["--out", str(tmp_path / "frames")]) == 0
+    sequence = seqmorph.io.read_sequence(tmp_path / "frames")
+    assert sequence.frames.shape == expected.shape
+    assert np.array_equal(sequence.faces, pair["hound"][0].faces)
+    assert "per frame" in capsys.readouterr().out
+    # a rig of another tree is named, nothing is written
+    biped = {"format": "seqmorph-rig", "version": 1, "joints": [
+        {"name": "pelvis", "parent": None, "marker": 0}, {"name": "spine", "parent": "pelvis",
+                                                           "marker": 1}]}
+    (tmp_path / "biped.json").write_text(__import__("json").dumps(biped))
+    wrong = list(common)
+    wrong[wrong.index(str(tmp_path / "hound.json"))] = str(tmp_path / "biped.json")
+    assert cli_main(wrong + ["--out", str(tmp_path / "never.pc2")]) == 1
+    assert "joint" in capsys.readouterr().err
+    assert not (tmp_path / "never.pc2").exists()
+
+
+# Real meshes (skipped without ../shared/data).
+
+def _bind_real(folder, mesh, rig):
+    from test_real_rigs import RIGS
+    vertices, faces = seqmorph.io.read_obj(shared_data(folder, mesh))
+    return seqmorph.bind(vertices, faces, seqmorph.load_rig(RIGS / rig, len(vertices)))
+
+
+def test_horse_gallop_onto_its_own_rest_mesh_reproduces_it():
+    sequence = seqmorph.io.read_sequence(shared_data("horse-gallop"))
+    horse = _bind_real("horse-gallop", "horse-gallop-01.obj", "horse-gallop-01.json")
+    result = seqmorph.transfer(horse, horse, sequence.frames)
+    error = np.linalg.norm(result - sequence.frames, axis=2) / diagonal(sequence.frames[0])
+    assert error.mean() < 0.01
+
+
+def test_cat_poses_on_the_lion_put_head_tail_and_feet_where_the_cat_has_them():
+    cat = _bind_real("cat-poses", "cat-reference.obj", "cat-reference.json")
+    lion = _bind_real("lion-reference", "lion-reference.obj", "lion-reference.json")
+    poses = seqmorph.io.read_sequence(str(shared_data("cat-poses") / "cat-0*.obj")).frames
+    result = seqmorph.transfer(cat, lion, poses)
+    rig = cat.rig
+    root = rig.index("pelvis")
+    tips = [rig.index(n) for n in ("head_end", "tail_end", "front_foot_l", "front_foot_r",
+                                   "hind_foot_l", "hind_foot_r")]
+
+    def tips_from_root(binding, frames):
+        d = binding.skeleton.markers(frames)[..., tips, :] - \
+            binding.skeleton.positions(frames)[..., [root], :]
+        return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+    def angles(a, b):
+        return np.degrees(np.arccos(np.clip(np.einsum("...i,...i->...", a, b), -1, 1)))
+    # Each tip's direction from the pelvis stays near the cat's in every pose:
+    # within 30 degrees for the head, tail and front feet; a folded hind leg
+    # (sitting, crouching) with the lion's other thigh-to-shank proportions
+    # puts its foot up to 40 degrees away; a flipped or swapped limb would be
+    # far beyond either.
+    at_rest = angles(tips_from_root(cat, cat.vertices), tips_from_root(lion, lion.vertices))
+    posed = angles(tips_from_root(cat, poses), tips_from_root(lion, result))
+    assert at_rest.max() < 10
+    assert posed[:, :4].max() < 30 and posed[:, 4:].max() < 45
+    # nothing exploded or collapsed: each pose's extent near the cat's, scaled
+    scale = diagonal(lion.vertices) / diagonal(cat.vertices)
+    ratio = np.array([diagonal(r) / (scale * diagonal(p)) for r, p in zip(result, poses)])
+    assert ((ratio > 0.7) & (ratio < 1.4)).all()
