@@ -56,6 +56,7 @@ demo: deps build
 bench: deps build
 	$(PYTHON) bench/bench_kernels.py
 	$(PYTHON) bench/bench_cage.py
+	$(PYTHON) bench/bench_transfer.py
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE_BUILD) $(EXTENSION) demo-out
