@@ -113,10 +113,10 @@ static int raise_if_not_finite(PyObject *module, const Py_buffer *view, const ch
 /* ---- mean value coordinates and cage deformation ---- */
 
 /* The buffers of a triangle surface and query points, (vertices (v, 3)
- * float64, faces (m, 3) int32, points (n, 3) float64) into v[0..2]; on
- * failure none is held. */
+ * float64, faces (m, 3) int32, points (n, 3) float64, each named for its
+ * errors) into v[0..2]; on failure none is held. */
 static int get_surface_and_points(PyObject **objs, Py_buffer *v, const char *vertices_name,
-                                  const char *faces_name)
+                                  const char *faces_name, const char *points_name)
 {
     Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3}, pshape[2] = {ANY, 3};
     if (get_array(objs[0], &v[0], vertices_name, 'd', 2, vshape, 0) < 0)
@@ -125,7 +125,7 @@ static int get_surface_and_points(PyObject **objs, Py_buffer *v, const char *ver
         release_all(v, 1);
         return -1;
     }
-    if (get_array(objs[2], &v[2], "points", 'd', 2, pshape, 0) < 0) {
+    if (get_array(objs[2], &v[2], points_name, 'd', 2, pshape, 0) < 0) {
         release_all(v, 2);
         return -1;
     }
@@ -167,7 +167,7 @@ static PyObject *py_mvc_weights(PyObject *module, PyObject *args, PyObject *kwar
                                      &objs[2], &objs[3]))
         return NULL;
     Py_buffer v[4];
-    if (get_surface_and_points(objs, v, "cage_vertices", "cage_faces") < 0)
+    if (get_surface_and_points(objs, v, "cage_vertices", "cage_faces", "points") < 0)
         return NULL;
     Py_ssize_t oshape[2] = {v[2].shape[0], v[0].shape[0]};
     if (get_array(objs[3], &v[3], "out", 'd', 2, oshape, 1) < 0) {
@@ -272,7 +272,7 @@ static PyObject *py_winding_numbers(PyObject *module, PyObject *args, PyObject *
                                      &objs[2], &objs[3]))
         return NULL;
     Py_buffer v[4];
-    if (get_surface_and_points(objs, v, "vertices", "faces") < 0)
+    if (get_surface_and_points(objs, v, "vertices", "faces", "points") < 0)
         return NULL;
     Py_ssize_t oshape[1] = {v[2].shape[0]};
     if (get_array(objs[3], &v[3], "out", 'd', 1, oshape, 1) < 0) {
@@ -496,6 +496,103 @@ static PyObject *py_factor_solve(PyObject *module, PyObject *args, PyObject *kwa
     return result;
 }
 
+PyDoc_STRVAR(ray_hits_doc,
+             "ray_hits(vertices, faces, origins, directions, t_max, first_face, first_t,\n"
+             "         last_face, last_t)\n\n"
+             "For each ray `origins` (k, 3) + t `directions` (k, 3) float64 with 0 < t <= t_max,\n"
+             "write the first and last crossed triangle of (`vertices` (v, 3) float64, `faces`\n"
+             "(m, 3) int32) into `first_face`, `last_face` (k,) int32 (-1: none) and their\n"
+             "parameters into `first_t`, `last_t` (k,) float64 (inf, -inf: none).");
+
+static PyObject *py_ray_hits(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertices", "faces", "origins", "directions", "t_max",
+                               "first_face", "first_t", "last_face", "last_t", NULL};
+    PyObject *objs[8];
+    double t_max;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOdOOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &t_max, &objs[4], &objs[5], &objs[6],
+                                     &objs[7]))
+        return NULL;
+    Py_buffer v[8];
+    if (get_surface_and_points(objs, v, "vertices", "faces", "origins") < 0)
+        return NULL;
+    Py_ssize_t dshape[2] = {v[2].shape[0], 3}, kshape[1] = {v[2].shape[0]};
+    static const char *names[] = {"directions", "first_face", "first_t", "last_face", "last_t"};
+    static const char types[] = {'d', 'i', 'd', 'i', 'd'};
+    int held = 3;
+    for (int a = 0; a < 5; a++, held++) {
+        if (get_array(objs[3 + a], &v[3 + a], names[a], types[a], a == 0 ? 2 : 1,
+                      a == 0 ? dshape : kshape, a > 0) < 0) {
+            release_all(v, held);
+            return NULL;
+        }
+    }
+    size_t nv = (size_t)v[0].shape[0], m = (size_t)v[1].shape[0], k = (size_t)v[2].shape[0];
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_ray_hits(v[4].buf, v[5].buf, v[6].buf, v[7].buf, v[0].buf, nv, v[1].buf, m,
+                         v[2].buf, v[3].buf, k, t_max);
+    Py_END_ALLOW_THREADS
+
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else if (status == SM_ERR_BAD_COUNT) {
+        PyErr_Format(state_of(module)->mesh_error,
+                     "vertices: needs at least one vertex, and t_max must not be NaN");
+    } else if (status == SM_ERR_NOT_FINITE) {
+        if (!raise_if_not_finite(module, &v[0], "vertices", 3) &&
+            !raise_if_not_finite(module, &v[2], "origins", 3))
+            raise_if_not_finite(module, &v[3], "directions", 3);
+    } else if (status == SM_ERR_INDEX_OUT_OF_RANGE) {
+        size_t bad = 0;
+        const int32_t *f = v[1].buf;
+        while (bad < 3 * m && f[bad] >= 0 && (size_t)f[bad] < nv)
+            bad++;
+        raise_status(module, status, "faces", bad / 3);
+    } else {
+        raise_status(module, status, "ray_hits", (size_t)-1);
+    }
+    release_all(v, 8);
+    return result;
+}
+
+PyDoc_STRVAR(connected_components_doc,
+             "connected_components(vertex_count, edges, labels) -> int\n\n"
+             "Write the connected component of each of `vertex_count` vertices of the graph\n"
+             "with `edges` (e, 2) int32 into `labels` (vertex_count,) int32, numbered in the\n"
+             "order of their lowest vertex; return their number.");
+
+static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertex_count", "edges", "labels", NULL};
+    Py_ssize_t n;
+    PyObject *objs[2];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "nOO", keywords, &n, &objs[0], &objs[1]))
+        return NULL;
+    Py_buffer v[2];
+    Py_ssize_t eshape[2] = {ANY, 2}, lshape[1] = {n};
+    if (get_array(objs[0], &v[0], "edges", 'i', 2, eshape, 0) < 0)
+        return NULL;
+    if (get_array(objs[1], &v[1], "labels", 'i', 1, lshape, 1) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    size_t count = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_connected_components(v[1].buf, &count, (size_t)n, v[0].buf,
+                                     (size_t)v[0].shape[0]);
+    Py_END_ALLOW_THREADS
+    release_all(v, 2);
+    if (status != SM_OK)
+        return raise_status(module, status, status == SM_ERR_BAD_COUNT ? "vertex_count" : "edges",
+                            (size_t)-1);
+    return PyLong_FromSize_t(count);
+}
+
 /* ---- module ---- */
 
 static PyMethodDef methods[] = {
@@ -505,6 +602,10 @@ static PyMethodDef methods[] = {
      cage_deform_doc},
     {"winding_numbers", (PyCFunction)(void (*)(void))py_winding_numbers,
      METH_VARARGS | METH_KEYWORDS, winding_numbers_doc},
+    {"ray_hits", (PyCFunction)(void (*)(void))py_ray_hits, METH_VARARGS | METH_KEYWORDS,
+     ray_hits_doc},
+    {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
+     METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"cholesky_factor", (PyCFunction)(void (*)(void))py_cholesky_factor,
      METH_VARARGS | METH_KEYWORDS, cholesky_factor_doc},
     {"lu_factor", (PyCFunction)(void (*)(void))py_lu_factor, METH_VARARGS | METH_KEYWORDS,

@@ -99,6 +99,30 @@ sm_status sm_winding_numbers(double *winding, const double *vertices, size_t ver
                              const int32_t *faces, size_t face_count, const double *points,
                              size_t point_count);
 
+/* ---- ray crossings ---- */
+/*
+ * For each ray origins[i] + t directions[i] with 0 < t <= t_max (t_max may
+ * be INFINITY), the first and the last of the `face_count` triangles it
+ * crosses: first_face, last_face (ray_count int32 each, -1 when the ray
+ * crosses none) and first_t, last_t (ray_count doubles, the parameters;
+ * INFINITY and -INFINITY when none). Degenerate triangles are never
+ * crossed; faces need valid indices only. Runs in parallel over rays.
+ */
+sm_status sm_ray_hits(int32_t *first_face, double *first_t, int32_t *last_face, double *last_t,
+                      const double *vertices, size_t vertex_count, const int32_t *faces,
+                      size_t face_count, const double *origins, const double *directions,
+                      size_t ray_count, double t_max);
+
+/* ---- connected components ---- */
+/*
+ * labels: out, vertex_count int32, the component of each vertex of the graph
+ * with `edge_count` edges (pairs of vertex indices); components are
+ * numbered 0, 1, ... in the order of their lowest vertex. component_count:
+ * out, their number.
+ */
+sm_status sm_connected_components(int32_t *labels, size_t *component_count, size_t vertex_count,
+                                  const int32_t *edges, size_t edge_count);
+
 /* ---- sparse matrices and solvers ----
  * Matrices come as triplets (row, col, value); duplicates are summed. */
 

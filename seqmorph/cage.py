@@ -31,7 +31,7 @@ import numpy as np
 from .errors import MeshError, RigError
 from .frames import joint_axes, minimal_rotation, partition_frames
 from .hull import hull_polygons
-from .kernels import winding_numbers
+from .kernels import ray_hits, winding_numbers
 from .segmentation import segment
 from .skeleton import BRANCH, END, Skeleton, neighbours
 from .standard import CANONICAL_UP, canonical_positions
@@ -167,9 +167,9 @@ def _bulge_reach(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, j:
     nearest crossing of the mesh surface by that ray (the trunk's own
     surface, not a limb beyond it); half the branch's shortest bone when the
     ray leaves through a hole."""
-    t = _ray_hits(vertices, faces, skeleton.rest[j][None], direction[None])[0]
-    if np.isfinite(t).any():
-        return float(t.min())
+    t = ray_hits(vertices, faces, skeleton.rest[j][None], direction[None]).first_t[0]
+    if np.isfinite(t):
+        return float(t)
     x = skeleton.rest
     return 0.5 * min(np.linalg.norm(x[k] - x[j]) for k in neighbours(skeleton.rig, j))
 
@@ -299,41 +299,6 @@ def _check_single_layer(layers: np.ndarray, skeleton: Skeleton, vertices: np.nda
                     "to where the parts stand apart")
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b for broadcastable (..., 3) arrays (np.cross is slow on many small rows)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
-
-
-def _ray_hits(vertices: np.ndarray, faces: np.ndarray, origins: np.ndarray,
-              directions: np.ndarray) -> np.ndarray:
-    """Ray parameters (k, m) at which origins + t directions cross each
-    triangle (Moller-Trumbore), inf where a ray misses or runs backwards."""
-    a, b, c = (vertices[faces[:, k]] for k in range(3))
-    e1, e2 = b - a, c - a                                     # (m, 3)
-    h = _cross(directions[:, None], e2[None])                 # (k, m, 3)
-    det = (h * e1).sum(axis=-1)
-    s = origins[:, None] - a[None]
-    q = _cross(s, e1[None])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / det
-        u = (s * h).sum(axis=-1) * inv
-        v = (q * directions[:, None]).sum(axis=-1) * inv
-        t = (q * e2).sum(axis=-1) * inv
-        hit = np.isfinite(inv) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-    return np.where(hit, t, np.inf)
-
-
-def _exit_faces(vertices: np.ndarray, faces: np.ndarray, origins: np.ndarray,
-                points: np.ndarray) -> np.ndarray:
-    """For each segment origin -> point, the last cage face it crosses, or
-    -1 when it crosses none."""
-    t = _ray_hits(vertices, faces, origins, points - origins)
-    t = np.where(t <= 1.0, t, -np.inf)
-    return np.where(np.isfinite(t).any(axis=1), np.argmax(t, axis=1), -1)
-
-
 def _inflate(cage: Cage, skeleton: Skeleton, vertices: np.ndarray,
              faces: np.ndarray) -> np.ndarray:
     """Push cage faces out until (nearly) every mesh vertex is inside: a
@@ -351,7 +316,8 @@ def _inflate(cage: Cage, skeleton: Skeleton, vertices: np.ndarray,
             break
         points = vertices[outside]
         origins = regions.nearest_bone_points(skeleton.rest, points, outside)
-        face = _exit_faces(cage.vertices, cage.faces, origins, points)
+        # The last cage face crossed on the way from the bone to the vertex.
+        face = ray_hits(cage.vertices, cage.faces, origins, points - origins, 1.0).last_face
         crossing = face >= 0
         face, point, origin = face[crossing], points[crossing], origins[crossing]
         tri = cage.vertices[cage.faces[face]]

@@ -3,6 +3,7 @@ facets merged so that two similar point sets get the same polygons (and,
 triangulated by vertex index, the same triangles)."""
 from __future__ import annotations
 
+import functools
 import itertools
 
 import numpy as np
@@ -51,12 +52,20 @@ def hull_polygons(points, tolerance: float = 0.02,
     facet's plane belong to it; the tolerance is lowered until the facets
     close up and each `required` index set is a facet of its own (not merged
     into a larger one). Raises ValueError when the points are (nearly) flat
-    or a required set is no facet."""
-    p = np.asarray(points, dtype=np.float64)
+    or a required set is no facet. Results are remembered: every mesh of a
+    standard skeleton asks for the same hulls."""
+    p = np.ascontiguousarray(points, dtype=np.float64)
+    key = tuple(frozenset(r) for r in required)
+    return [list(polygon) for polygon in _hull(p.tobytes(), p.shape, float(tolerance), key)]
+
+
+@functools.lru_cache(maxsize=64)
+def _hull(data: bytes, shape: tuple, tolerance: float, required: tuple) -> tuple:
+    p = np.frombuffer(data, dtype=np.float64).reshape(shape)
     scale = np.ptp(p, axis=0).max()
     for factor in (1.0, 0.5, 0.2, 0.05, 0.0):
         polygons = _polygons(p, tolerance * factor * scale + 1e-12 * scale)
         if polygons and all(set(r) in map(set, polygons) for r in required):
-            return polygons
+            return tuple(tuple(polygon) for polygon in polygons)
     raise ValueError("points: no closed convex hull with the required facets "
                      "(the points are flat or degenerate)")

@@ -1,13 +1,16 @@
-"""Mean value coordinates, cage deformation and winding numbers (numpy in,
-numpy out)."""
+"""Mean value coordinates, cage deformation, winding numbers, ray crossings
+and connected components (numpy in, numpy out)."""
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
 from . import _core
 from ._arrays import as_float64, as_int32, check_shape
 
-__all__ = ["mvc_weights", "cage_deform", "winding_numbers"]
+__all__ = ["mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
+           "connected_components"]
 
 
 def mvc_weights(cage_vertices, cage_faces, points) -> np.ndarray:
@@ -98,3 +101,46 @@ def winding_numbers(vertices, faces, points) -> np.ndarray:
     out = np.empty(p.shape[0], dtype=np.float64)
     _core.winding_numbers(v, f, p, out)
     return out
+
+
+class RayHits(NamedTuple):
+    """The first and last triangle each ray crosses (-1: none) and the ray
+    parameters there (inf and -inf: none)."""
+
+    first_face: np.ndarray
+    first_t: np.ndarray
+    last_face: np.ndarray
+    last_t: np.ndarray
+
+
+def ray_hits(vertices, faces, origins, directions, t_max: float = np.inf) -> RayHits:
+    """Where rays origins + t directions (k, 3 each), 0 < t <= t_max, cross
+    a triangle mesh (vertices (v, 3), faces (m, 3)): the first and the last
+    crossing of each. Open and non-manifold meshes are fine; degenerate
+    triangles are never crossed. Computed in parallel over rays, without
+    the GIL."""
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    o = as_float64(origins, "origins")
+    d = as_float64(directions, "directions")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(f, "faces", (None, 3))
+    check_shape(o, "origins", (None, 3))
+    check_shape(d, "directions", (len(o), 3))
+    hits = RayHits(np.empty(len(o), np.int32), np.empty(len(o)), np.empty(len(o), np.int32),
+                   np.empty(len(o)))
+    _core.ray_hits(v, f, o, d, float(t_max), *hits)
+    return hits
+
+
+def connected_components(vertex_count: int, edges) -> np.ndarray:
+    """Component labels (vertex_count,) int32 of the graph with `edges`
+    (e, 2), numbered 0, 1, ... in the order of each component's lowest
+    vertex (an isolated vertex is a component of its own)."""
+    e = as_int32(edges, "edges")
+    if e.size == 0:
+        e = e.reshape(0, 2)
+    check_shape(e, "edges", (None, 2))
+    labels = np.empty(int(vertex_count), dtype=np.int32)
+    _core.connected_components(int(vertex_count), e, labels)
+    return labels

@@ -13,6 +13,7 @@ import dataclasses
 
 import numpy as np
 
+from .kernels import connected_components
 from .skeleton import Skeleton
 
 __all__ = ["Segmentation", "segment"]
@@ -52,25 +53,6 @@ class Segmentation:
         return result
 
 
-def _components(vertex_count: int, edges: np.ndarray) -> np.ndarray:
-    """Connected-component labels 0..k-1 of the graph (vertex_count, edges)
-    by label propagation with pointer jumping."""
-    label = np.arange(vertex_count)
-    while True:
-        low = np.minimum(label[edges[:, 0]], label[edges[:, 1]])
-        updated = label.copy()
-        np.minimum.at(updated, edges[:, 0], low)
-        np.minimum.at(updated, edges[:, 1], low)
-        while True:  # jump towards the roots
-            jumped = updated[updated]
-            if np.array_equal(jumped, updated):
-                break
-            updated = jumped
-        if np.array_equal(updated, label):
-            return np.unique(label, return_inverse=True)[1]
-        label = updated
-
-
 def segment(skeleton: Skeleton, vertices, faces) -> Segmentation:
     """Cut the rest mesh (vertices, faces) along the cross-sections of
     `skeleton` (located on it). A cross-section left open by a hole cuts
@@ -81,7 +63,7 @@ def segment(skeleton: Skeleton, vertices, faces) -> Segmentation:
                               axis=1), axis=0)
     cut = np.concatenate([s.edges for s in skeleton.sections.values()]).astype(np.int64)
     kept = edges[~_rows_in(edges, np.sort(cut, axis=1))]
-    labels = _components(len(v), kept)
+    labels = connected_components(len(v), kept)
     count = int(labels.max()) + 1
     bounds = [set() for _ in range(count)]
     bones = [set() for _ in range(count)]

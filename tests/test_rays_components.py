@@ -1,0 +1,77 @@
+"""Ray crossings against a sphere's intersection formula, connected
+components against a breadth-first search, and argument errors."""
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph.kernels import connected_components, ray_hits
+from conftest import icosphere
+
+
+def test_rays_from_inside_a_sphere_leave_once_and_rays_through_it_twice(rng):
+    vertices, faces = icosphere(3)
+    directions = rng.normal(size=(300, 3))
+    origins = rng.uniform(-0.3, 0.3, size=(300, 3))
+    hits = ray_hits(vertices, faces, origins, directions)
+    assert (hits.first_face >= 0).all() and (hits.first_face == hits.last_face).all()
+    exit_points = origins + hits.first_t[:, None] * directions
+    # on the faceted sphere: between the inscribed and the unit radius
+    assert np.all(np.abs(np.linalg.norm(exit_points, axis=1) - 1) < 0.01)
+    # the crossed face holds the crossing
+    a, b, c = (vertices[faces[hits.first_face, k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    assert np.allclose(np.einsum("ij,ij->i", exit_points - a, normal), 0, atol=1e-9)
+    # from outside, through the centre: in and out, at distances 4 -+ 1
+    outside = -4 * directions / np.linalg.norm(directions, axis=1, keepdims=True)
+    through = ray_hits(vertices, faces, outside, -outside / 4)
+    assert np.allclose(through.first_t, 3, atol=0.01) and np.allclose(through.last_t, 5, atol=0.01)
+    # t_max stops a ray before the sphere
+    short = ray_hits(vertices, faces, outside, -outside / 4, t_max=2.5)
+    assert (short.first_face == -1).all() and np.isinf(short.first_t).all()
+
+
+def test_ray_errors_name_the_argument():
+    vertices, faces = icosphere(0)
+    with pytest.raises(seqmorph.MeshError, match="faces"):
+        ray_hits(vertices, faces + 100, [[0, 0, 0]], [[1, 0, 0]])
+    with pytest.raises(seqmorph.MeshError, match="origins"):
+        ray_hits(vertices, faces, [[0, np.nan, 0]], [[1, 0, 0]])
+    with pytest.raises(seqmorph.MeshError, match="directions"):
+        ray_hits(vertices, faces, [[0, 0, 0]], [[np.inf, 0, 0]])
+    with pytest.raises(ValueError, match="directions"):
+        ray_hits(vertices, faces, [[0, 0, 0]], [[1, 0, 0], [0, 1, 0]])
+
+
+def _breadth_first(n, edges):
+    neighbours = [[] for _ in range(n)]
+    for a, b in edges:
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    labels, count = [-1] * n, 0
+    for start in range(n):
+        if labels[start] < 0:
+            labels[start], queue = count, [start]
+            while queue:
+                for b in neighbours[queue.pop()]:
+                    if labels[b] < 0:
+                        labels[b] = count
+                        queue.append(b)
+            count += 1
+    return np.array(labels)
+
+
+def test_components_match_a_breadth_first_search(rng):
+    n = 500
+    edges = rng.integers(0, n, size=(420, 2))
+    assert np.array_equal(connected_components(n, edges), _breadth_first(n, edges))
+    assert np.array_equal(connected_components(n, edges[::-1, ::-1]), _breadth_first(n, edges))
+    assert np.array_equal(connected_components(4, np.empty((0, 2), int)), np.arange(4))
+
+
+def test_component_errors():
+    with pytest.raises(seqmorph.MeshError, match="edges"):
+        connected_components(3, [[0, 3]])
+    with pytest.raises(ValueError, match="edges"):
+        connected_components(3, [[0, 1, 2]])
+    with pytest.raises(seqmorph.MeshError, match="vertex_count"):
+        connected_components(0, np.empty((0, 2), int))
