@@ -7,7 +7,8 @@ Preprocessing is binding both meshes (joints, cage, MVC weights); the
 transfer itself is cage extraction of the source sequence, skeleton and
 cage recovery, and the target mesh for every frame. Cases: the synthetic
 pair (always); with ../shared/data the paper's cat -> lion (9 poses),
-horse-gallop -> lion (48 frames) and cat -> horse (a 8431-vertex target).
+horse-gallop -> lion (48 frames), cat -> horse (a 8431-vertex target, 9 poses)
+and horse -> horse (the same target, 48 frames).
 The paper's Table 3 reports 28 ms per frame and 5 s in all for 24 frames;
 a C implementation of Sumner-Popovic deformation transfer takes about 14 s
 for horse -> camel with 10 poses.
@@ -45,7 +46,8 @@ def cases():
            (hound.vertices, hound.faces, hound.rig), frames)
     if DATA.is_dir():
         meshes = {name: _real(name) for name in REAL}
-        for source, target in (("cat", "lion"), ("horse", "lion"), ("cat", "horse")):
+        for source, target in (("cat", "lion"), ("horse", "lion"), ("cat", "horse"),
+                               ("horse", "horse")):
             yield (f"{source} -> {target}", meshes[source][:3], meshes[target][:3],
                    meshes[source][3])
 
