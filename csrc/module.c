@@ -593,6 +593,58 @@ static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObj
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(timewarp_doc,
+             "timewarp(a, b, max_stall, window, pairs) -> int\n\n"
+             "Dynamic time warping of the normalised skeleton sequences `a` (Fa, J, 3) and `b`\n"
+             "(Fb, J, 3) float64: write the path's frame pairs into `pairs` (Fa + Fb - 1, 2)\n"
+             "int32 and return how many there are.");
+
+static PyObject *py_timewarp(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"a", "b", "max_stall", "window", "pairs", NULL};
+    PyObject *objs[3];
+    Py_ssize_t max_stall;
+    double window;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOndO", keywords, &objs[0], &objs[1],
+                                     &max_stall, &window, &objs[2]))
+        return NULL;
+    if (max_stall < 0 || max_stall > 64) {
+        PyErr_SetString(PyExc_ValueError, "max_stall: must be 0..64");
+        return NULL;
+    }
+    Py_buffer v[3];
+    Py_ssize_t ashape[3] = {ANY, ANY, 3};
+    if (get_array(objs[0], &v[0], "a", 'd', 3, ashape, 0) < 0)
+        return NULL;
+    Py_ssize_t bshape[3] = {ANY, v[0].shape[1], 3};
+    if (get_array(objs[1], &v[1], "b", 'd', 3, bshape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    Py_ssize_t pshape[2] = {v[0].shape[0] + v[1].shape[0] - 1, 2};
+    if (get_array(objs[2], &v[2], "pairs", 'i', 2, pshape, 1) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    size_t count = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_timewarp(v[2].buf, &count, v[0].buf, (size_t)v[0].shape[0], v[1].buf,
+                         (size_t)v[1].shape[0], (size_t)v[0].shape[1], (size_t)max_stall, window);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK)
+        result = PyLong_FromSize_t(count);
+    else if (status == SM_ERR_NOT_FINITE) {
+        if (!raise_if_not_finite(module, &v[0], "a", 3 * (size_t)v[0].shape[1]))
+            raise_if_not_finite(module, &v[1], "b", 3 * (size_t)v[1].shape[1]);
+    } else
+        raise_status(module, status, status == SM_ERR_BAD_COUNT ? "a, b" : "timewarp",
+                     (size_t)-1);
+    release_all(v, 3);
+    return result;
+}
+
 /* ---- module ---- */
 
 static PyMethodDef methods[] = {
@@ -606,6 +658,8 @@ static PyMethodDef methods[] = {
      ray_hits_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
+    {"timewarp", (PyCFunction)(void (*)(void))py_timewarp, METH_VARARGS | METH_KEYWORDS,
+     timewarp_doc},
     {"cholesky_factor", (PyCFunction)(void (*)(void))py_cholesky_factor,
      METH_VARARGS | METH_KEYWORDS, cholesky_factor_doc},
     {"lu_factor", (PyCFunction)(void (*)(void))py_lu_factor, METH_VARARGS | METH_KEYWORDS,

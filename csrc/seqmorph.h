@@ -35,6 +35,7 @@ typedef enum sm_status {
     SM_ERR_NOT_POSITIVE_DEFINITE,
     SM_ERR_SINGULAR,
     SM_ERR_SOLVER,             /* the sparse solver failed for another reason */
+    SM_ERR_NO_PATH,            /* no time warp satisfies the stall and window limits */
     SM_STATUS_COUNT
 } sm_status;
 
@@ -122,6 +123,22 @@ sm_status sm_ray_hits(int32_t *first_face, double *first_t, int32_t *last_face, 
  */
 sm_status sm_connected_components(int32_t *labels, size_t *component_count, size_t vertex_count,
                                   const int32_t *edges, size_t edge_count);
+
+/* ---- time warping ---- */
+/*
+ * The least-cost monotone path of frame pairs (i, j) from (0, 0) to
+ * (frames_a - 1, frames_b - 1) through the matrix of frame distances (the
+ * summed distances between corresponding joints of a (frames_a *
+ * joint_count * 3) and b (frames_b * joint_count * 3), which the caller has
+ * normalised). Each step advances i, j or both; neither advances alone more
+ * than `max_stall` (<= 64) times in a row (0: always both, which needs equal
+ * frame counts). window > 0 keeps |i / (frames_a - 1) - j / (frames_b - 1)|
+ * <= window. pairs: out, room for frames_a + frames_b - 1 pairs of int32;
+ * pair_count: out, how many. SM_ERR_NO_PATH when the limits leave no path.
+ */
+sm_status sm_timewarp(int32_t *pairs, size_t *pair_count, const double *a, size_t frames_a,
+                      const double *b, size_t frames_b, size_t joint_count, size_t max_stall,
+                      double window);
 
 /* ---- sparse matrices and solvers ----
  * Matrices come as triplets (row, col, value); duplicates are summed. */

@@ -16,6 +16,7 @@ const char *sm_status_message(sm_status status)
     case SM_ERR_NOT_POSITIVE_DEFINITE: return "matrix is not positive definite";
     case SM_ERR_SINGULAR: return "matrix is singular";
     case SM_ERR_SOLVER: return "sparse solver failed";
+    case SM_ERR_NO_PATH: return "no time warp satisfies the stall and window limits";
     case SM_STATUS_COUNT: break;
     }
     return "unknown status";

@@ -14,6 +14,7 @@ from .binding import bind, extract_cages
 from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory
 from .rig import check_same_tree, load_rig
+from .blend import blend, weight_curve
 from .transfer import transfer
 
 
@@ -29,6 +30,14 @@ def _read_frames(source: str, faces_path: str | None):
         return io.read_mdd(source).frames, faces
     sequence = io.read_sequence(source)
     return sequence.frames, sequence.faces if faces is None else faces
+
+
+def _sequence_of(frames_arg: str, rest_arg: str, vertex_count: int):
+    frames, _ = _read_frames(frames_arg, None)
+    if frames.shape[1] != vertex_count:
+        raise MeshError(f"{frames_arg}: frames have {frames.shape[1]} vertices, the rest mesh "
+                        f"{rest_arg} has {vertex_count}")
+    return frames
 
 
 def write_frames(out: str, frames, faces) -> None:
@@ -54,12 +63,7 @@ def _convert(args) -> None:
 def _bind(args) -> None:
     vertices, faces = io.read_obj(args.rest)
     rig = load_rig(args.rig, vertex_count=len(vertices))
-    frames = None
-    if args.frames:
-        frames, _ = _read_frames(args.frames, None)
-        if frames.shape[1] != len(vertices):
-            raise MeshError(f"{args.frames}: frames have {frames.shape[1]} vertices, the rest "
-                            f"mesh {args.rest} has {len(vertices)}")
+    frames = _sequence_of(args.frames, args.rest, len(vertices)) if args.frames else None
     binding = bind(vertices, faces, rig)
     timings = dict(binding.timings)
     skeleton = {"joints": rig.names,
@@ -99,10 +103,7 @@ def _transfer(args) -> None:
     source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
     target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
     check_same_tree(source_mesh[2], target_mesh[2])
-    frames, _ = _read_frames(args.source_frames, None)
-    if frames.shape[1] != len(source_mesh[0]):
-        raise MeshError(f"{args.source_frames}: frames have {frames.shape[1]} vertices, the "
-                        f"source rest mesh {args.source_rest} has {len(source_mesh[0])}")
+    frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
     start = time.perf_counter()
     source, target = bind(*source_mesh), bind(*target_mesh)
     prepared = time.perf_counter()
@@ -113,6 +114,28 @@ def _transfer(args) -> None:
     print(f"time: binding both meshes {(prepared - start) * 1000:.0f} ms, transfer "
           f"{(done - prepared) * 1000:.0f} ms ({(done - prepared) * 1000 / len(frames):.2f} ms "
           "per frame)")
+    print(f"wrote {args.out}")
+
+
+def _blend(args) -> None:
+    weight = weight_curve(args.motion_weight)  # a bad SPEC fails before any work
+    source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
+    target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
+    check_same_tree(source_mesh[2], target_mesh[2])
+    source_frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
+    target_frames = _sequence_of(args.target_frames, args.target_rest, len(target_mesh[0]))
+    start = time.perf_counter()
+    source, target = bind(*source_mesh), bind(*target_mesh)
+    prepared = time.perf_counter()
+    result = blend(source, source_frames, target, target_frames, weight, geometry=args.geometry,
+                   max_stall=args.max_stall)
+    done = time.perf_counter()
+    chosen = source if args.geometry == "source" else target
+    write_frames(args.out, result, chosen.faces)
+    print(f"blended {len(source_frames)} and {len(target_frames)} frames into {len(result)} "
+          f"frames of the {args.geometry}'s geometry")
+    print(f"time: binding both meshes {(prepared - start) * 1000:.0f} ms, blending "
+          f"{(done - prepared) * 1000:.0f} ms")
     print(f"wrote {args.out}")
 
 
@@ -154,6 +177,28 @@ def build_parser() -> argparse.ArgumentParser:
                                   help="the source sequence: OBJ directory or glob, .pc2, .mdd")
     transfer_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
     transfer_command.set_defaults(run=_transfer)
+
+    blend_command = commands.add_parser(
+        "blend", help="one input's geometry performing the blend of both motions (Strategy III)",
+        description="The two motions are aligned by time warping and blended with the motion "
+                    "weight (0: the source's motion and timing, 1: the target's). SPEC is a "
+                    "number or a curve 's:w,s:w,...' over the output time fraction s, e.g. "
+                    "'0:0,0.5:0,1:1' for a transition. OUT as in transfer.")
+    for side in ("source", "target"):
+        blend_command.add_argument(f"--{side}-rest", required=True, help=f"{side} rest mesh (OBJ)")
+        blend_command.add_argument(f"--{side}-rig", required=True,
+                                   help=f"rig file (JSON) of the {side} rest mesh")
+        blend_command.add_argument(f"--{side}-frames", required=True,
+                                   help=f"the {side} sequence: OBJ directory or glob, .pc2, .mdd")
+    blend_command.add_argument("--motion-weight", default="0.5", metavar="SPEC",
+                               help="weight of the target's motion (default 0.5)")
+    blend_command.add_argument("--geometry", choices=("source", "target"), default="source",
+                               help="whose mesh performs the blend (default source)")
+    blend_command.add_argument("--max-stall", type=int, default=3,
+                               help="most frames either motion may stand still in the time "
+                                    "warp (default 3)")
+    blend_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
+    blend_command.set_defaults(run=_blend)
     return parser
 
 
@@ -161,7 +206,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         args.run(args)
-    except (SeqmorphError, OSError) as exc:
+    except (SeqmorphError, OSError, ValueError) as exc:
         print(f"seqmorph {args.command}: error: {exc}", file=sys.stderr)
         return 1
     return 0

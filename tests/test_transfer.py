@@ -49,9 +49,9 @@ def test_transfer_matches_the_ground_truth_of_the_same_gait(pair, gait, source, 
 
 def test_transferred_skeleton_keeps_target_proportions_and_source_turns(pair):
     (cs, bs), (ct, bt) = pair["tabby"], pair["hound"]
-    frames, truth_joints = synthetic.animate(cs, "walk", 8)
+    frames, _ = synthetic.animate(cs, "walk", 8)
     positions, joint_frames = bs.pose(frames)
-    pose = transfer_skeleton(bs, bt, positions, joint_frames)
+    pose = transfer_skeleton(bs, bt, frames)
     rig = ct.rig
     child = np.flatnonzero(rig.parents >= 0)
     target_rest = bt.skeleton.rest
