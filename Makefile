@@ -57,6 +57,7 @@ bench: deps build
 	$(PYTHON) bench/bench_kernels.py
 	$(PYTHON) bench/bench_cage.py
 	$(PYTHON) bench/bench_transfer.py
+	$(PYTHON) bench/bench_blend.py
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE_BUILD) $(EXTENSION) demo-out
