@@ -559,6 +559,65 @@ static PyObject *py_ray_hits(PyObject *module, PyObject *args, PyObject *kwargs)
     return result;
 }
 
+PyDoc_STRVAR(closest_points_doc,
+             "closest_points(vertices, faces, queries, points, face_of, distance)\n\n"
+             "For each of `queries` (k, 3) float64, write the closest point of the triangle mesh\n"
+             "(`vertices` (v, 3) float64, `faces` (m, 3) int32) into `points` (k, 3) float64,\n"
+             "its triangle into `face_of` (k,) int32 and the distance into `distance` (k,).");
+
+static PyObject *py_closest_points(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertices", "faces", "queries", "points", "face_of", "distance",
+                               NULL};
+    PyObject *objs[6];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &objs[4], &objs[5]))
+        return NULL;
+    Py_buffer v[6];
+    if (get_surface_and_points(objs, v, "vertices", "faces", "queries") < 0)
+        return NULL;
+    Py_ssize_t pshape[2] = {v[2].shape[0], 3}, kshape[1] = {v[2].shape[0]};
+    if (get_array(objs[3], &v[3], "points", 'd', 2, pshape, 1) < 0) {
+        release_all(v, 3);
+        return NULL;
+    }
+    if (get_array(objs[4], &v[4], "face_of", 'i', 1, kshape, 1) < 0) {
+        release_all(v, 4);
+        return NULL;
+    }
+    if (get_array(objs[5], &v[5], "distance", 'd', 1, kshape, 1) < 0) {
+        release_all(v, 5);
+        return NULL;
+    }
+    size_t nv = (size_t)v[0].shape[0], m = (size_t)v[1].shape[0], k = (size_t)v[2].shape[0];
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_closest_points(v[3].buf, v[4].buf, v[5].buf, v[0].buf, nv, v[1].buf, m, v[2].buf,
+                               k);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else if (status == SM_ERR_BAD_COUNT) {
+        PyErr_Format(state_of(module)->mesh_error,
+                     "faces: a surface needs at least one vertex and one face");
+    } else if (status == SM_ERR_NOT_FINITE) {
+        if (!raise_if_not_finite(module, &v[0], "vertices", 3))
+            raise_if_not_finite(module, &v[2], "queries", 3);
+    } else if (status == SM_ERR_INDEX_OUT_OF_RANGE) {
+        size_t bad = 0;
+        const int32_t *f = v[1].buf;
+        while (bad < 3 * m && f[bad] >= 0 && (size_t)f[bad] < nv)
+            bad++;
+        raise_status(module, status, "faces", bad / 3);
+    } else {
+        raise_status(module, status, "closest_points", (size_t)-1);
+    }
+    release_all(v, 6);
+    return result;
+}
+
 PyDoc_STRVAR(connected_components_doc,
              "connected_components(vertex_count, edges, labels) -> int\n\n"
              "Write the connected component of each of `vertex_count` vertices of the graph\n"
@@ -656,6 +715,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, winding_numbers_doc},
     {"ray_hits", (PyCFunction)(void (*)(void))py_ray_hits, METH_VARARGS | METH_KEYWORDS,
      ray_hits_doc},
+    {"closest_points", (PyCFunction)(void (*)(void))py_closest_points,
+     METH_VARARGS | METH_KEYWORDS, closest_points_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"timewarp", (PyCFunction)(void (*)(void))py_timewarp, METH_VARARGS | METH_KEYWORDS,

@@ -114,6 +114,18 @@ sm_status sm_ray_hits(int32_t *first_face, double *first_t, int32_t *last_face, 
                       size_t face_count, const double *origins, const double *directions,
                       size_t ray_count, double t_max);
 
+/* ---- closest points on a triangle mesh ---- */
+/*
+ * For each of `query_count` points, the closest point of the triangle mesh
+ * (vertices, faces; open, non-manifold and degenerate triangles are fine):
+ * points (query_count * 3 doubles), face_of (query_count int32, the
+ * triangle it lies on) and distance (query_count doubles), all out. A
+ * bounding-volume hierarchy is built per call; queries run in parallel.
+ */
+sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
+                            const double *vertices, size_t vertex_count, const int32_t *faces,
+                            size_t face_count, const double *queries, size_t query_count);
+
 /* ---- connected components ---- */
 /*
  * labels: out, vertex_count int32, the component of each vertex of the graph

@@ -1,5 +1,5 @@
-"""Mean value coordinates, cage deformation, winding numbers, ray crossings
-and connected components (numpy in, numpy out)."""
+"""Mean value coordinates, cage deformation, winding numbers, ray crossings,
+closest points and connected components (numpy in, numpy out)."""
 from __future__ import annotations
 
 from typing import NamedTuple
@@ -10,7 +10,7 @@ from . import _core
 from ._arrays import as_float64, as_int32, check_shape
 
 __all__ = ["mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
-           "connected_components"]
+           "ClosestPoints", "closest_points", "connected_components"]
 
 
 def mvc_weights(cage_vertices, cage_faces, points) -> np.ndarray:
@@ -144,3 +144,26 @@ def connected_components(vertex_count: int, edges) -> np.ndarray:
     labels = np.empty(int(vertex_count), dtype=np.int32)
     _core.connected_components(int(vertex_count), e, labels)
     return labels
+
+
+class ClosestPoints(NamedTuple):
+    """The closest surface point of each query, its triangle and distance."""
+
+    points: np.ndarray
+    face: np.ndarray
+    distance: np.ndarray
+
+
+def closest_points(vertices, faces, queries) -> ClosestPoints:
+    """The closest points of a triangle mesh (vertices (v, 3), faces (m, 3);
+    open and non-manifold meshes are fine) to queries (k, 3), with a
+    bounding-volume hierarchy in C, in parallel, without the GIL."""
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    q = as_float64(queries, "queries")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(f, "faces", (None, 3))
+    check_shape(q, "queries", (None, 3))
+    out = ClosestPoints(np.empty((len(q), 3)), np.empty(len(q), np.int32), np.empty(len(q)))
+    _core.closest_points(v, f, q, *out)
+    return out

@@ -75,3 +75,35 @@ def test_component_errors():
         connected_components(3, [[0, 1, 2]])
     with pytest.raises(seqmorph.MeshError, match="vertex_count"):
         connected_components(0, np.empty((0, 2), int))
+
+
+def test_closest_points_lie_on_their_face_and_beat_every_sample(rng):
+    from seqmorph.kernels import closest_points
+    vertices, faces = icosphere(1)
+    queries = rng.normal(size=(200, 3)) * 1.3
+    found = closest_points(vertices, faces, queries)
+    a, b, c = (vertices[faces[found.face, k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    assert np.allclose(np.einsum("ij,ij->i", found.points - a, normal), 0, atol=1e-12)
+    assert np.allclose(np.linalg.norm(found.points - queries, axis=1), found.distance)
+    # dense samples of every triangle are never nearer
+    u, v = np.meshgrid(np.linspace(0, 1, 25), np.linspace(0, 1, 25))
+    keep = (u + v) <= 1
+    u, v = u[keep], v[keep]
+    tri = vertices[faces]                                                   # (m, 3, 3)
+    samples = (tri[:, None, 0] + u[None, :, None] * (tri[:, None, 1] - tri[:, None, 0]) +
+               v[None, :, None] * (tri[:, None, 2] - tri[:, None, 0])).reshape(-1, 3)
+    nearest = np.linalg.norm(queries[:, None] - samples[None], axis=2).min(axis=1)
+    assert np.all(found.distance <= nearest + 1e-12)
+    assert np.all(nearest - found.distance < 0.05)
+
+
+def test_closest_point_errors_name_the_argument():
+    from seqmorph.kernels import closest_points
+    vertices, faces = icosphere(0)
+    with pytest.raises(seqmorph.MeshError, match="faces"):
+        closest_points(vertices, faces + 100, [[0, 0, 0]])
+    with pytest.raises(seqmorph.MeshError, match="queries"):
+        closest_points(vertices, faces, [[0, np.nan, 0]])
+    with pytest.raises(ValueError, match="queries"):
+        closest_points(vertices, faces, [[0, 0]])
