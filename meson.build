@@ -78,6 +78,7 @@ py.install_sources(
   'seqmorph/cage.py',
   'seqmorph/cli.py',
   'seqmorph/cross_section.py',
+  'seqmorph/disk_map.py',
   'seqmorph/errors.py',
   'seqmorph/frames.py',
   'seqmorph/hull.py',
@@ -94,6 +95,7 @@ py.install_sources(
   'seqmorph/synthetic.py',
   'seqmorph/timewarp.py',
   'seqmorph/transfer.py',
+  'seqmorph/xparam.py',
   subdir: 'seqmorph')
 py.install_sources(
   'seqmorph/io/__init__.py',

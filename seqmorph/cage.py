@@ -36,7 +36,7 @@ from .segmentation import segment
 from .skeleton import BRANCH, END, Skeleton, neighbours
 from .standard import CANONICAL_UP, canonical_positions
 
-__all__ = ["Cage", "build_cage", "check_compatible", "RING_SIZE"]
+__all__ = ["Cage", "build_cage", "check_compatible", "ring_frames", "RING_SIZE"]
 
 RING_SIZE = 8
 RING_ANGLES = np.arange(RING_SIZE) * 2 * np.pi / RING_SIZE  # in the (v, w) plane
@@ -73,6 +73,14 @@ def _ring_axes(skeleton: Skeleton) -> np.ndarray:
     for j, (_, normal) in skeleton.planes.items():
         axes[j] = normal
     return axes
+
+
+def ring_frames(skeleton: Skeleton) -> np.ndarray:
+    """Each joint's partition frame (J, 3, 3) on the rest mesh: u across its
+    ring, v carried from the root; ring vertex k lies along
+    cos(a_k) v + sin(a_k) w. Two meshes with the same tree get matching
+    frames, which is what makes their rings correspond."""
+    return partition_frames(_ring_axes(skeleton), skeleton.rest, skeleton.rig)
 
 
 def _ring_radii(points: np.ndarray, centre: np.ndarray, frame: np.ndarray) -> np.ndarray:
@@ -233,7 +241,7 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     axes = _ring_axes(skeleton)
-    frames = partition_frames(axes, skeleton.rest, rig)
+    frames = ring_frames(skeleton)
 
     cage_vertices, joint, rings, apex = [], [], {}, {}
     for j, kind in enumerate(skeleton.kinds):
