@@ -83,6 +83,7 @@ py.install_sources(
   'seqmorph/frames.py',
   'seqmorph/hull.py',
   'seqmorph/kernels.py',
+  'seqmorph/morph.py',
   'seqmorph/motion.py',
   'seqmorph/rig.py',
   'seqmorph/rotations.py',

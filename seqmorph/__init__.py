@@ -13,11 +13,13 @@ from .sparse import CholeskyFactor, LUFactor
 from .transfer import transfer
 from .timewarp import timewarp
 from .blend import blend, weight_curve
+from .morph import MorphPair, MorphResult, morph, prepare
 
 __version__ = "0.1.0"
 
 __all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor", "LUFactor",
            "Rig", "load_rig", "save_rig", "check_same_tree", "Skeleton", "locate_joints",
            "Cage", "build_cage", "check_compatible", "Binding", "bind", "extract_cages",
-           "transfer", "timewarp", "blend", "weight_curve",
+           "transfer", "timewarp", "blend", "weight_curve", "prepare", "morph", "MorphPair",
+           "MorphResult",
            "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError"]

@@ -15,6 +15,7 @@ from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory
 from .rig import check_same_tree, load_rig
 from .blend import blend, weight_curve
+from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
 from .transfer import transfer
 
 
@@ -139,6 +140,41 @@ def _blend(args) -> None:
     print(f"wrote {args.out}")
 
 
+def _progress(message: str) -> None:
+    """A stage line on a terminal (long runs), nothing in pipes and logs."""
+    if sys.stderr.isatty():
+        print(f"seqmorph: {message}", file=sys.stderr, flush=True)
+
+
+def _morph(args) -> None:
+    shape, motion = weight_curve(args.shape_weight), weight_curve(args.motion_weight)
+    if args.strategy in ("III", "IV") and not args.target_frames:
+        raise SystemExit(f"seqmorph morph: strategy {args.strategy} needs --target-frames")
+    source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
+    target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
+    check_same_tree(source_mesh[2], target_mesh[2])
+    source_frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
+    target_frames = (_sequence_of(args.target_frames, args.target_rest, len(target_mesh[0]))
+                     if args.target_frames else None)
+    shapes = args.strategy in ("II", "IV")
+    _progress("binding both meshes" + (" and building the compatible mesh" if shapes else ""))
+    pair = prepare(*source_mesh, *target_mesh, shapes=shapes, cache=args.cache)
+    _progress(f"morphing {len(source_frames)} frames (strategy {args.strategy})")
+    result = morph(pair, source_frames, target_frames, strategy=args.strategy,
+                   shape_weight=shape, motion_weight=motion)
+    write_frames(args.out, result.frames, result.faces)
+    print(f"strategy {args.strategy}: {len(result.frames)} frames of {result.frames.shape[1]} "
+          f"vertices")
+    if args.stats:
+        timings = {**pair.timings, **result.timings}
+        print("time per stage (the columns of the paper's Table 4):")
+        for column in TABLE4_COLUMNS:
+            if column in timings:
+                print(f"  {column:<24} {timings[column] * 1000:9.1f} ms")
+        print(f"  {'in all':<24} {sum(timings.values()) * 1000:9.1f} ms")
+    print(f"wrote {args.out}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python3 -m seqmorph",
                                      description="Morph one animated mesh into another.")
@@ -199,6 +235,32 @@ def build_parser() -> argparse.ArgumentParser:
                                     "warp (default 3)")
     blend_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
     blend_command.set_defaults(run=_blend)
+
+    morph_command = commands.add_parser(
+        "morph", help="morph one animated mesh into another (strategies I-IV of the paper)",
+        description="I: the target performing the source's motion; II: the source's shape "
+                    "morphing into the target's along the source's motion; III: the blend of "
+                    "both motions on the source's geometry; IV: both. Weights are numbers or "
+                    "curves 's:w,s:w,...' over the output time fraction. OUT as in transfer.")
+    for side in ("source", "target"):
+        morph_command.add_argument(f"--{side}-rest", required=True, help=f"{side} rest mesh (OBJ)")
+        morph_command.add_argument(f"--{side}-rig", required=True,
+                                   help=f"rig file (JSON) of the {side} rest mesh")
+    morph_command.add_argument("--source-frames", required=True,
+                               help="the source sequence: OBJ directory or glob, .pc2, .mdd")
+    morph_command.add_argument("--target-frames",
+                               help="the target sequence (strategies III and IV)")
+    morph_command.add_argument("--strategy", choices=STRATEGIES, default="IV")
+    morph_command.add_argument("--shape-weight", default="0.5", metavar="SPEC",
+                               help="0: the source's shape, 1: the target's (default 0.5)")
+    morph_command.add_argument("--motion-weight", default="0.5", metavar="SPEC",
+                               help="0: the source's motion, 1: the target's (default 0.5)")
+    morph_command.add_argument("--cache", help="directory keeping the compatible mesh of a "
+                                               "pair, so a later morph of it is fast")
+    morph_command.add_argument("--stats", action="store_true",
+                               help="print the time per stage")
+    morph_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
+    morph_command.set_defaults(run=_morph)
     return parser
 
 

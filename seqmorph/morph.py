@@ -1,0 +1,181 @@
+"""Mesh sequence morphing end to end: the four strategies of the paper's
+Table 2 (DESIGN.md steps 9-10, paper Sec. 3.5, Fig. 8).
+
+    I    transfer: the target mesh performing the source's motion
+    II   shape interpolation along the source's motion
+    III  the blend of both motions on one input's geometry (the source's)
+    IV   both: shapes interpolated along the blended motion
+
+Shape interpolation (II, IV): for every output frame the source mesh and
+the compatible mesh G_c (the source's connectivity on the target's shape,
+seqmorph.xparam) perform the same motion, each through its own skeleton-
+driven cage, and are mixed linearly with the shape weight (0: the source's
+shape, 1: the target's). Output connectivity: the target's for I, the
+source's otherwise.
+
+Everything computed once per pair (the two bindings, G_c and its binding)
+is a MorphPair; `prepare` builds one and can keep G_c in a cache directory
+so that a later morph of the same pair (other weights, another strategy)
+costs the bindings and the per-frame work only.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import time
+
+import numpy as np
+
+from .binding import Binding, bind, extract_cages
+from .blend import blend_motions, weight_curve
+from .io.atomic import atomic_file
+from .motion import motion_of, perform
+from .rig import Rig
+from .timewarp import timewarp
+from .transfer import _frames, check_pair
+from .xparam import cross_parameterize
+
+__all__ = ["STRATEGIES", "MorphPair", "MorphResult", "prepare", "morph", "TABLE4_COLUMNS"]
+
+STRATEGIES = ("I", "II", "III", "IV")
+CACHE_FORMAT = 1  # bump when the compatible mesh would come out differently
+# The columns of the paper's Table 4, in its order.
+TABLE4_COLUMNS = ("skeleton-driven cages", "MVC", "cross-parameterization", "cage extraction",
+                  "motion blending", "transfer", "shape interpolation")
+
+
+@dataclasses.dataclass
+class MorphPair:
+    """source, target: the two rest meshes' bindings; compatible: the
+    binding of G_c (None until a shape-interpolating strategy needs it);
+    timings: seconds spent preparing, by Table 4 column."""
+
+    source: Binding
+    target: Binding
+    compatible: Binding | None
+    timings: dict[str, float]
+
+
+@dataclasses.dataclass
+class MorphResult:
+    """frames (F, n, 3) with `faces`; timings: seconds by Table 4 column."""
+
+    frames: np.ndarray
+    faces: np.ndarray
+    timings: dict[str, float]
+
+
+def _add(timings: dict, column: str, seconds: float) -> None:
+    timings[column] = timings.get(column, 0.0) + seconds
+
+
+def _bind_timed(vertices, faces, rig: Rig, timings: dict) -> Binding:
+    binding = bind(vertices, faces, rig)
+    _add(timings, "skeleton-driven cages", binding.timings["skeleton"] + binding.timings["cage"])
+    _add(timings, "MVC", binding.timings["mvc"])
+    return binding
+
+
+def _cache_key(source: Binding, target: Binding) -> str:
+    digest = hashlib.sha256(f"seqmorph compatible mesh {CACHE_FORMAT}".encode())
+    for binding in (source, target):
+        digest.update(np.ascontiguousarray(binding.vertices).tobytes())
+        digest.update(np.ascontiguousarray(binding.faces).tobytes())
+        digest.update(json.dumps(binding.rig.to_dict(), sort_keys=True).encode())
+    return digest.hexdigest()[:32]
+
+
+def _compatible_vertices(source: Binding, target: Binding, cache: str | None,
+                         timings: dict) -> np.ndarray:
+    path = None
+    if cache is not None:
+        path = os.path.join(cache, f"compatible-{_cache_key(source, target)}.npy")
+        try:
+            stored = np.load(path, allow_pickle=False)
+        except (OSError, ValueError):  # absent or damaged: build it again
+            stored = None
+        if stored is not None and stored.shape == source.vertices.shape and \
+                np.isfinite(stored).all():
+            return stored
+    start = time.perf_counter()
+    vertices = cross_parameterize(source, target).vertices
+    _add(timings, "cross-parameterization", time.perf_counter() - start)
+    if path is not None:
+        os.makedirs(cache, exist_ok=True)
+        with atomic_file(path) as handle:
+            np.save(handle, vertices, allow_pickle=False)
+    return vertices
+
+
+def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_faces,
+            target_rig: Rig, *, shapes: bool = True, cache: str | os.PathLike | None = None
+            ) -> MorphPair:
+    """Bind both rest meshes and, with `shapes` (strategies II and IV), build
+    and bind the compatible mesh, reading it from / writing it to the
+    directory `cache` when given."""
+    timings: dict[str, float] = {}
+    source = _bind_timed(source_rest, source_faces, source_rig, timings)
+    target = _bind_timed(target_rest, target_faces, target_rig, timings)
+    check_pair(source, target)
+    compatible = None
+    if shapes:
+        vertices = _compatible_vertices(source, target, None if cache is None else os.fspath(cache),
+                                        timings)
+        # G_c has the source's connectivity (so the source's markers) and the target's up.
+        rig = dataclasses.replace(source.rig, up=target.rig.up)
+        compatible = _bind_timed(vertices, source.faces, rig, timings)
+    return MorphPair(source, target, compatible, timings)
+
+
+def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str = "IV",
+          shape_weight=0.5, motion_weight=0.5, max_stall: int = 3) -> MorphResult:
+    """Morph with one of the four strategies (see the module docstring).
+    `source_frames` (Fs, ns, 3) is the source sequence; `target_frames`
+    (Ft, nt, 3) the target's, needed by III and IV. `shape_weight` and
+    `motion_weight` are numbers or curves over the output time fraction
+    (seqmorph.weight_curve)."""
+    if strategy not in STRATEGIES:
+        raise ValueError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
+    blends, shapes = strategy in ("III", "IV"), strategy in ("II", "IV")
+    if blends and target_frames is None:
+        raise ValueError(f"target_frames: strategy {strategy} blends the two motions and needs "
+                         "the target's sequence")
+    if shapes and pair.compatible is None:
+        raise ValueError(f"strategy {strategy} interpolates shapes: prepare the pair with "
+                         "shapes=True")
+    shape = weight_curve(shape_weight)
+    timings: dict[str, float] = {}
+    source, target = pair.source, pair.target
+    start = time.perf_counter()
+    a = _frames(source, source_frames, "source_frames")
+    source_cages = extract_cages(source, a)
+    if blends:
+        b = _frames(target, target_frames, "target_frames")
+        target_cages = extract_cages(target, b)
+    _add(timings, "cage extraction", time.perf_counter() - start)
+
+    start = time.perf_counter()
+    motion = motion_of(source, a, source_cages)
+    if blends:
+        pairs = timewarp(source.skeleton.positions(a), target.skeleton.positions(b), source.rig,
+                         rig_b=target.rig, max_stall=max_stall)
+        motion = blend_motions(motion, motion_of(target, b, target_cages), pairs, motion_weight)
+    _add(timings, "motion blending", time.perf_counter() - start)
+
+    start = time.perf_counter()
+    if strategy == "I":
+        frames, faces = perform(target, motion), target.faces
+    else:
+        frames, faces = perform(source, motion), source.faces
+    if shapes:
+        shaped = perform(pair.compatible, motion)
+    _add(timings, "transfer", time.perf_counter() - start)
+
+    if shapes:
+        start = time.perf_counter()
+        s = shape(np.linspace(0.0, 1.0, len(frames)) if len(frames) > 1 else np.zeros(1))
+        frames = frames * (1.0 - s)[:, None, None] + shaped * s[:, None, None]
+        _add(timings, "shape interpolation", time.perf_counter() - start)
+    return MorphResult(frames, faces.copy(), timings)

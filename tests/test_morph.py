@@ -1,0 +1,126 @@
+"""Mesh sequence morphing, strategies I-IV, on the synthetic pair whose
+ground truth is known; the cache and the CLI."""
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph import synthetic
+from seqmorph.cli import main as cli_main
+from seqmorph.kernels import closest_points
+from seqmorph.motion import motion_of, perform
+
+
+def diagonal(v):
+    return np.linalg.norm(np.ptp(v, axis=0))
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    tabby, hound = (synthetic.make_character(n) for n in ("tabby", "hound"))
+    cache = tmp_path_factory.mktemp("cache")
+    pair = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices, hound.faces,
+                            hound.rig, cache=cache)
+    walk, _ = synthetic.animate(tabby, "walk", 32)
+    gallop, _ = synthetic.animate(hound, "gallop", 24)
+    return tabby, hound, pair, walk, gallop, cache
+
+
+def test_strategy_two_goes_from_the_source_to_the_compatible_mesh_smoothly(setup):
+    tabby, hound, pair, walk, gallop, _ = setup
+    d = diagonal(tabby.vertices)
+    zero = seqmorph.morph(pair, walk, strategy="II", shape_weight=0.0)
+    assert (np.linalg.norm(zero.frames - walk, axis=2) / d).mean() < 0.01
+    one = seqmorph.morph(pair, walk, strategy="II", shape_weight=1.0)
+    carried = perform(pair.compatible, motion_of(pair.source, walk))
+    assert np.allclose(one.frames, carried)
+    ramp = seqmorph.morph(pair, walk, strategy="II", shape_weight="0:0,1:1")
+    assert np.allclose(ramp.frames[0], zero.frames[0]) and np.allclose(ramp.frames[-1],
+                                                                         one.frames[-1])
+    # no jump between consecutive frames beyond what motion and a steady shape change give
+    step = np.linalg.norm(np.diff(ramp.frames, axis=0), axis=2).max()
+    motion_step = max(np.linalg.norm(np.diff(f, axis=0), axis=2).max() for f in (zero.frames,
+                                                                                one.frames))
+    shape_step = np.linalg.norm(one.frames - zero.frames, axis=2).max() / (len(walk) - 1)
+    assert step <= 1.05 * (motion_step + shape_step)
+    assert np.array_equal(ramp.faces, tabby.faces)
+
+
+def test_strategy_four_meets_the_sources_and_the_targets_ground_truth(setup):
+    tabby, hound, pair, walk, gallop, _ = setup
+    d = diagonal(tabby.vertices)
+    source = seqmorph.morph(pair, walk, gallop, strategy="IV", shape_weight=0, motion_weight=0)
+    assert (np.linalg.norm(source.frames - walk, axis=2) / d).mean() < 0.01
+    # fully the target: the tabby's connectivity on the galloping hound, frame by frame
+    target = seqmorph.morph(pair, walk, gallop, strategy="IV", shape_weight=1, motion_weight=1)
+    assert len(target.frames) == len(gallop)
+    gaps = np.array([closest_points(f, hound.faces, g).distance
+                     for f, g in zip(gallop, target.frames)]) / diagonal(hound.vertices)
+    # measured: mean 0.28 %, 99th percentile 3.8 %, max 9.3 % (mid-stride legs)
+    assert gaps.mean() < 0.01 and np.quantile(gaps, 0.99) < 0.05 and gaps.max() < 0.12
+
+
+def test_strategies_one_and_three_are_transfer_and_blending(setup):
+    tabby, hound, pair, walk, gallop, _ = setup
+    one = seqmorph.morph(pair, walk, strategy="I")
+    assert np.allclose(one.frames, seqmorph.transfer(pair.source, pair.target, walk))
+    assert np.array_equal(one.faces, hound.faces)
+    three = seqmorph.morph(pair, walk, gallop, strategy="III", motion_weight=0.3)
+    assert np.allclose(three.frames, seqmorph.blend(pair.source, walk, pair.target, gallop, 0.3))
+    assert set(three.timings) == {"cage extraction", "motion blending", "transfer"}
+
+
+def test_the_compatible_mesh_is_cached_and_a_damaged_cache_is_rebuilt(setup):
+    tabby, hound, pair, _, _, cache = setup
+    again = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices, hound.faces,
+                             hound.rig, cache=cache)
+    assert "cross-parameterization" not in again.timings
+    assert np.array_equal(again.compatible.vertices, pair.compatible.vertices)
+    for stored in cache.iterdir():
+        stored.write_bytes(b"not numpy")
+    rebuilt = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices,
+                               hound.faces, hound.rig, cache=cache)
+    assert "cross-parameterization" in rebuilt.timings
+    assert np.allclose(rebuilt.compatible.vertices, pair.compatible.vertices)
+
+
+def test_morph_refuses_what_it_cannot_do(setup):
+    tabby, hound, pair, walk, gallop, _ = setup
+    with pytest.raises(ValueError, match="strategy"):
+        seqmorph.morph(pair, walk, strategy="V")
+    with pytest.raises(ValueError, match="target_frames"):
+        seqmorph.morph(pair, walk, strategy="IV")
+    bare = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices, hound.faces,
+                            hound.rig, shapes=False)
+    with pytest.raises(ValueError, match="shapes=True"):
+        seqmorph.morph(bare, walk, strategy="II")
+    with pytest.raises(ValueError, match="source_frames"):
+        seqmorph.morph(pair, walk[:, :-1], strategy="I")
+
+
+def test_cli_morph_prints_the_table_four_columns(setup, tmp_path, capsys):
+    tabby, hound, pair, walk, gallop, cache = setup
+    for name, c, frames in (("tabby", tabby, walk), ("hound", hound, gallop)):
+        seqmorph.io.write_obj(tmp_path / f"{name}.obj", c.vertices, c.faces)
+        seqmorph.save_rig(tmp_path / f"{name}.json", c.rig)
+        seqmorph.io.write_pc2(tmp_path / f"{name}.pc2", frames)
+    args = ["morph", "--source-rest", str(tmp_path / "tabby.obj"),
+            "--source-rig", str(tmp_path / "tabby.json"),
+            "--source-frames", str(tmp_path / "tabby.pc2"),
+            "--target-rest", str(tmp_path / "hound.obj"),
+            "--target-rig", str(tmp_path / "hound.json"),
+            "--target-frames", str(tmp_path / "hound.pc2"),
+            "--strategy", "IV", "--shape-weight", "0:0,1:1", "--cache", str(cache),
+            "--stats", "--out", str(tmp_path / "morph.pc2")]
+    assert cli_main(args) == 0
+    printed = capsys.readouterr().out
+    for column in ("skeleton-driven cages", "MVC", "cage extraction", "motion blending",
+                   "transfer", "shape interpolation"):
+        assert column in printed
+    expected = seqmorph.morph(pair, walk, gallop, strategy="IV", shape_weight="0:0,1:1")
+    written = seqmorph.io.read_pc2(tmp_path / "morph.pc2").frames
+    assert np.abs(written - expected.frames).max() < 1e-5 * diagonal(expected.frames[0])
+    no_target = [a for a in args if a not in (str(tmp_path / "hound.pc2"), "--target-frames")]
+    no_target[-1] = str(tmp_path / "never.pc2")
+    with pytest.raises(SystemExit, match="target-frames"):
+        cli_main(no_target)
+    assert not (tmp_path / "never.pc2").exists()
