@@ -58,6 +58,7 @@ bench: deps build
 	$(PYTHON) bench/bench_cage.py
 	$(PYTHON) bench/bench_transfer.py
 	$(PYTHON) bench/bench_blend.py
+	$(PYTHON) bench/bench_morph.py
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE_BUILD) $(EXTENSION) demo-out
