@@ -2,9 +2,9 @@
 """seqmorph for Blender: morph one animated object into another.
 
 The add-on only maps Blender data to seqmorph (numpy arrays in and out);
-every geometry algorithm lives in the seqmorph package. For now it shows,
-in the 3D view's sidebar (tab "Morph"), whether seqmorph loads in this
-Blender and which version it is.
+every geometry algorithm lives in the seqmorph package. The 3D view's
+sidebar (tab "Morph") holds the scene's settings (properties.py) and the
+Morph operator (operators.py); helpers.py reads and writes Blender data.
 """
 
 bl_info = {
@@ -20,20 +20,23 @@ bl_info = {
 if "bpy" in locals():
     import importlib
 
-    importlib.reload(ui)  # noqa: F821
+    for module in (helpers, properties, operators, ui):  # noqa: F821
+        importlib.reload(module)
 else:
-    from . import ui
+    from . import helpers, operators, properties, ui
 
-import bpy  # noqa: E402,F401
+import bpy  # noqa: E402
 
-classes = ui.classes
+classes = properties.classes + operators.classes + ui.classes
 
 
 def register():
     for cls in classes:
         bpy.utils.register_class(cls)
+    bpy.types.Scene.seqmorph = bpy.props.PointerProperty(type=properties.SeqmorphSettings)
 
 
 def unregister():
+    del bpy.types.Scene.seqmorph
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -19,12 +19,26 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
     bl_category = "Morph"
 
     def draw(self, context):
+        layout = self.layout
         ok, text = seqmorph_status()
-        if ok:
-            self.layout.label(text=f"seqmorph {text}", icon="CHECKMARK")
-        else:
-            self.layout.label(text="seqmorph does not load:", icon="ERROR")
-            self.layout.label(text=text)
+        if not ok:
+            layout.label(text="seqmorph does not load:", icon="ERROR")
+            layout.label(text=text)
+            return
+        settings = context.scene.seqmorph
+        for side in ("source", "target"):
+            box = layout.box()
+            box.prop(settings, side)
+            box.prop(settings, f"{side}_rig")
+            row = box.row(align=True)
+            row.prop(settings, f"{side}_start", text="Start")
+            row.prop(settings, f"{side}_end", text="End")
+        layout.prop(settings, "strategy")
+        column = layout.column()
+        column.prop(settings, "shape_weight")
+        column.prop(settings, "motion_weight")
+        layout.operator("seqmorph.morph", icon="MOD_MESHDEFORM")
+        layout.label(text=f"seqmorph {text}")
 
 
 classes = (VIEW3D_PT_seqmorph,)

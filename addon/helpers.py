@@ -1,0 +1,107 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Blender data to and from numpy for seqmorph: rest meshes, evaluated
+frames, weight curves sampled from keyframes, the result object. No
+geometry is computed here."""
+import os
+
+import bpy
+import numpy as np
+
+RESULT_MARK = "seqmorph_result"  # on objects this add-on made: the name they were made for
+
+
+def _world(obj, local: np.ndarray) -> np.ndarray:
+    matrix = np.array(obj.matrix_world)
+    return local @ matrix[:3, :3].T + matrix[:3, 3]
+
+
+def rest_mesh(obj) -> tuple[np.ndarray, np.ndarray]:
+    """The object's own mesh (no modifiers), in world space, triangulated:
+    vertices (n, 3) float64, faces (m, 3) int32."""
+    mesh = obj.data
+    local = np.empty(3 * len(mesh.vertices), dtype=np.float32)
+    mesh.vertices.foreach_get("co", local)
+    mesh.calc_loop_triangles()
+    faces = np.empty(3 * len(mesh.loop_triangles), dtype=np.int32)
+    mesh.loop_triangles.foreach_get("vertices", faces)
+    return _world(obj, local.reshape(-1, 3).astype(np.float64)), faces.reshape(-1, 3)
+
+
+def evaluated_frames(context, obj, start: int, end: int) -> np.ndarray:
+    """The object as Blender evaluates it (armature, shape keys, mesh
+    caches...) at frames start..end, in world space: (F, n, 3). Refuses an
+    object whose vertex count changes over the range. Restores the current
+    frame."""
+    if end < start:
+        raise ValueError(f"{obj.name}: frame range {start}-{end} is empty")
+    scene = context.scene
+    current = scene.frame_current
+    count = len(obj.data.vertices)
+    frames = np.empty((end - start + 1, count, 3))
+    window = context.window_manager
+    window.progress_begin(0, len(frames))
+    try:
+        for k, frame in enumerate(range(start, end + 1)):
+            scene.frame_set(frame)
+            evaluated = obj.evaluated_get(context.evaluated_depsgraph_get())
+            mesh = evaluated.to_mesh()
+            try:
+                if len(mesh.vertices) != count:
+                    raise ValueError(f"{obj.name}: has {len(mesh.vertices)} vertices at frame "
+                                     f"{frame}, {count} at rest; seqmorph needs one vertex count")
+                local = np.empty(3 * count, dtype=np.float32)
+                mesh.vertices.foreach_get("co", local)
+            finally:
+                evaluated.to_mesh_clear()
+            frames[k] = _world(evaluated, local.reshape(-1, 3).astype(np.float64))
+            window.progress_update(k)
+    finally:
+        window.progress_end()
+        scene.frame_set(current)
+    return frames
+
+
+def weight_curve(scene, name: str, start: int, end: int):
+    """The scene setting `name` as seqmorph weight: a number, or, when it is
+    keyframed, its curve sampled at every frame of start..end as (time
+    fraction, weight) pairs."""
+    value = float(getattr(scene.seqmorph, name))
+    action = scene.animation_data.action if scene.animation_data else None
+    curve = action.fcurves.find(f"seqmorph.{name}") if action else None
+    if curve is None or end <= start:
+        return value
+    frames = np.arange(start, end + 1)
+    return [((f - start) / (end - start), float(curve.evaluate(f))) for f in frames]
+
+
+def result_path(name: str) -> str:
+    """Where a result's point cache goes: beside the .blend when it is
+    saved (as a relative //path), else in the temporary directory."""
+    file_name = bpy.path.clean_name(name) + ".pc2"
+    if bpy.data.filepath:
+        return "//" + file_name
+    return os.path.join(bpy.app.tempdir or "/tmp", file_name)
+
+
+def replace_result(context, name: str, like, pc2_path: str):
+    """The object `name` showing the point cache `pc2_path` through a Mesh
+    Cache modifier, with a copy of `like`'s mesh (whose vertices the cache
+    moves). A previous result of this add-on made for `name` is replaced;
+    another object of that name is never touched (the result then gets
+    Blender's next free name)."""
+    for old in [o for o in bpy.data.objects if o.get(RESULT_MARK) == name]:
+        old_mesh = old.data
+        bpy.data.objects.remove(old)
+        if old_mesh.users == 0:
+            bpy.data.meshes.remove(old_mesh)
+    mesh = like.data.copy()
+    mesh.name = name
+    result = bpy.data.objects.new(name, mesh)
+    result[RESULT_MARK] = name
+    result.matrix_world.identity()  # the cache is in world space
+    context.scene.collection.objects.link(result)
+    modifier = result.modifiers.new("seqmorph", "MESH_CACHE")
+    modifier.cache_format = "PC2"
+    modifier.filepath = pc2_path
+    modifier.frame_start = context.scene.frame_start
+    return result

@@ -1,0 +1,73 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Operators: morph the scene's source and target objects."""
+import os
+
+import bpy
+
+from . import helpers
+
+
+def run_morph(context, pc2_path: str | None = None):
+    """Morph as the scene's settings say; returns the result object. Raises
+    ValueError (or a seqmorph error, also a ValueError) on bad settings or
+    input, before anything is written."""
+    import seqmorph  # here, so the add-on registers (and reports) without it
+
+    settings = context.scene.seqmorph
+    source, target = settings.source, settings.target
+    if source is None or target is None:
+        raise ValueError("choose a source and a target object")
+    if source == target:
+        raise ValueError("the source and the target must be two objects")
+    rigs = []
+    for label, path in (("source", settings.source_rig), ("target", settings.target_rig)):
+        if not path:
+            raise ValueError(f"choose the {label} rig file (JSON)")
+        rigs.append(bpy.path.abspath(path))
+    source_rest, source_faces = helpers.rest_mesh(source)
+    target_rest, target_faces = helpers.rest_mesh(target)
+    source_rig = seqmorph.load_rig(rigs[0], vertex_count=len(source_rest))
+    target_rig = seqmorph.load_rig(rigs[1], vertex_count=len(target_rest))
+    seqmorph.check_same_tree(source_rig, target_rig)
+    strategy = settings.strategy
+    source_frames = helpers.evaluated_frames(context, source, settings.source_start,
+                                             settings.source_end)
+    target_frames = None
+    if strategy in ("III", "IV"):
+        target_frames = helpers.evaluated_frames(context, target, settings.target_start,
+                                                 settings.target_end)
+    scene = context.scene
+    shape = helpers.weight_curve(scene, "shape_weight", settings.source_start, settings.source_end)
+    motion = helpers.weight_curve(scene, "motion_weight", settings.source_start,
+                                  settings.source_end)
+    cache = (bpy.path.abspath("//seqmorph-cache") if bpy.data.filepath
+             else os.path.join(bpy.app.tempdir or "/tmp", "seqmorph-cache"))
+    pair = seqmorph.prepare(source_rest, source_faces, source_rig, target_rest, target_faces,
+                            target_rig, shapes=strategy in ("II", "IV"), cache=cache)
+    result = seqmorph.morph(pair, source_frames, target_frames, strategy=strategy,
+                            shape_weight=shape, motion_weight=motion)
+    name = f"{source.name}.morph"
+    path = pc2_path or helpers.result_path(name)
+    seqmorph.io.write_pc2(bpy.path.abspath(path), result.frames)
+    return helpers.replace_result(context, name, target if strategy == "I" else source, path)
+
+
+class SEQMORPH_OT_morph(bpy.types.Operator):
+    """Morph the source object into the target (a new object plays the result)"""
+
+    bl_idname = "seqmorph.morph"
+    bl_label = "Morph"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        try:
+            result = run_morph(context)
+        except (ValueError, OSError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"seqmorph: {result.name} plays "
+                              f"{result.modifiers['seqmorph'].filepath}")
+        return {"FINISHED"}
+
+
+classes = (SEQMORPH_OT_morph,)

@@ -1,0 +1,44 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The morph settings of a scene (Scene.seqmorph)."""
+import bpy
+
+
+def _is_mesh(_settings, obj) -> bool:
+    return obj.type == "MESH"
+
+
+class SeqmorphSettings(bpy.types.PropertyGroup):
+    source: bpy.props.PointerProperty(
+        name="Source", type=bpy.types.Object, poll=_is_mesh,
+        description="The animated mesh whose motion (and, for II and IV, shape) starts the morph")
+    target: bpy.props.PointerProperty(
+        name="Target", type=bpy.types.Object, poll=_is_mesh,
+        description="The other animated mesh (its shape; its motion for III and IV)")
+    source_rig: bpy.props.StringProperty(
+        name="Source rig", subtype="FILE_PATH",
+        description="seqmorph rig file (JSON) of the source mesh: joints and marker vertices")
+    target_rig: bpy.props.StringProperty(
+        name="Target rig", subtype="FILE_PATH",
+        description="seqmorph rig file (JSON) of the target mesh, with the same joint tree")
+    source_start: bpy.props.IntProperty(name="Source start", default=1)
+    source_end: bpy.props.IntProperty(name="Source end", default=48)
+    target_start: bpy.props.IntProperty(name="Target start", default=1)
+    target_end: bpy.props.IntProperty(name="Target end", default=48)
+    strategy: bpy.props.EnumProperty(
+        name="Strategy", default="IV",
+        items=[("I", "I: transfer", "The target performs the source's motion"),
+               ("II", "II: shape", "The source's shape becomes the target's along the "
+                                   "source's motion"),
+               ("III", "III: motion", "The source performs the blend of both motions"),
+               ("IV", "IV: shape and motion", "Both at once")])
+    # Animatable: keyframe them over the output's frames; the morph samples the curves.
+    shape_weight: bpy.props.FloatProperty(
+        name="Shape weight", default=0.5, min=0.0, max=1.0,
+        description="0: the source's shape, 1: the target's (keyframe it for a curve)")
+    motion_weight: bpy.props.FloatProperty(
+        name="Motion weight", default=0.5, min=0.0, max=1.0,
+        description="0: the source's motion and timing, 1: the target's (keyframe it for a "
+                    "curve)")
+
+
+classes = (SeqmorphSettings,)
