@@ -1,0 +1,111 @@
+"""Morph two animated objects of a .blend headless, with the seqmorph add-on.
+
+    blender -b FILE.blend --python examples/blender_morph.py -- \\
+        --source NAME --target NAME --strategy IV --out //morph.pc2 \\
+        [--source-rig R.json --target-rig R.json] [--source-range 1:48] \\
+        [--target-range 1:32] [--shape-weight W] [--motion-weight W] [--render DIR]
+
+Settings not given keep what the .blend's Morph panel holds (keyframed
+weights included). The result object plays OUT through a Mesh Cache
+modifier; the .blend is saved. With --render, every frame of the scene is
+rendered with Workbench into DIR (a camera is set up when there is none).
+Exits non-zero with the error on bad input.
+"""
+import argparse
+import pathlib
+import sys
+
+import bpy
+from mathutils import Vector
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+import addon  # noqa: E402
+import seqmorph  # noqa: E402
+
+
+def frame_range(text: str) -> tuple[int, int]:
+    start, end = text.split(":")
+    return int(start), int(end)
+
+
+def parse() -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="blender_morph.py",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--source")
+    parser.add_argument("--target")
+    parser.add_argument("--source-rig")
+    parser.add_argument("--target-rig")
+    parser.add_argument("--source-range", type=frame_range)
+    parser.add_argument("--target-range", type=frame_range)
+    parser.add_argument("--strategy", choices=("I", "II", "III", "IV"))
+    parser.add_argument("--shape-weight", type=float)
+    parser.add_argument("--motion-weight", type=float)
+    parser.add_argument("--out", required=True, help="the result's PC2 (// is the .blend's folder)")
+    parser.add_argument("--render", help="render every scene frame into this directory")
+    return parser.parse_args(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else [])
+
+
+def apply(settings, args) -> None:
+    for side in ("source", "target"):
+        name = getattr(args, side)
+        if name is not None:
+            if name not in bpy.data.objects:
+                raise SystemExit(f"blender_morph.py: no object named {name!r}")
+            setattr(settings, side, bpy.data.objects[name])
+        rig = getattr(args, f"{side}_rig")
+        if rig is not None:
+            setattr(settings, f"{side}_rig", rig)
+        span = getattr(args, f"{side}_range")
+        if span is not None:
+            setattr(settings, f"{side}_start", span[0])
+            setattr(settings, f"{side}_end", span[1])
+    for name in ("strategy", "shape_weight", "motion_weight"):
+        if getattr(args, name) is not None:
+            setattr(settings, name, getattr(args, name))
+
+
+def render(scene, result, frames, directory: str) -> None:
+    """Render the result alone (the inputs hidden from the render) over the
+    scene's frames, with a camera framing its whole path when the scene has
+    none (looking down the z axis: the side of a y-up character)."""
+    scene.render.engine = "BLENDER_WORKBENCH"
+    scene.render.resolution_x, scene.render.resolution_y = 960, 540
+    for obj in (scene.seqmorph.source, scene.seqmorph.target):
+        obj.hide_render = True
+    if scene.camera is None:
+        camera = bpy.data.objects.new("seqmorph camera", bpy.data.cameras.new("seqmorph camera"))
+        scene.collection.objects.link(camera)
+        scene.camera = camera
+        low, high = frames.min(axis=(0, 1)), frames.max(axis=(0, 1))
+        centre = Vector(((low + high) / 2).tolist())
+        span = max(high[0] - low[0], (high[1] - low[1]) * 16 / 9)
+        camera.data.type = "ORTHO"
+        camera.data.ortho_scale = 1.1 * span
+        camera.location = centre + Vector((0.0, 0.0, 2.0 * span + high[2]))
+        camera.rotation_euler = (0.0, 0.0, 0.0)
+    scene.render.filepath = str(pathlib.Path(bpy.path.abspath(directory)) / "frame_")
+    bpy.ops.render.render(animation=True)
+
+
+def main() -> None:
+    args = parse()
+    addon.register()
+    scene = bpy.context.scene
+    apply(scene.seqmorph, args)
+    try:
+        result = addon.operators.run_morph(bpy.context, pc2_path=args.out)
+    except (ValueError, OSError) as exc:
+        print(f"blender_morph.py: error: {exc}", file=sys.stderr)
+        sys.exit(1)
+    print(f"{result.name} plays {args.out}")
+    if bpy.data.filepath:
+        bpy.ops.wm.save_mainfile()
+    if args.render:
+        frames = seqmorph.io.read_pc2(bpy.path.abspath(args.out)).frames
+        render(scene, result, frames, args.render)
+        print(f"rendered frames {scene.frame_start}-{scene.frame_end} into {args.render}")
+
+
+main()
