@@ -24,7 +24,7 @@ import numpy as np
 from .binding import Binding
 from .motion import Motion, mix, motion_of, perform, sample
 from .timewarp import timewarp
-from .transfer import _frames, check_pair
+from .transfer import check_pair, checked_frames
 
 __all__ = ["weight_curve", "blend_motions", "blend"]
 
@@ -86,8 +86,8 @@ def blend(source: Binding, source_frames, target: Binding, target_frames, motion
     if geometry not in ("source", "target"):
         raise ValueError(f"geometry {geometry!r}: choose 'source' or 'target'")
     check_pair(source, target)
-    a = _frames(source, source_frames, "source_frames")
-    b = _frames(target, target_frames, "target_frames")
+    a = checked_frames(source, source_frames, "source_frames")
+    b = checked_frames(target, target_frames, "target_frames")
     pairs = timewarp(source.skeleton.positions(a), target.skeleton.positions(b), source.rig,
                      rig_b=target.rig, max_stall=max_stall, window=window)
     blended = blend_motions(motion_of(source, a), motion_of(target, b), pairs, motion_weight)

@@ -34,7 +34,7 @@ from .io.atomic import atomic_file
 from .motion import motion_of, perform
 from .rig import Rig
 from .timewarp import timewarp
-from .transfer import _frames, check_pair
+from .transfer import check_pair, checked_frames
 from .xparam import cross_parameterize
 
 __all__ = ["STRATEGIES", "MorphPair", "MorphResult", "prepare", "morph", "TABLE4_COLUMNS"]
@@ -149,10 +149,10 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     timings: dict[str, float] = {}
     source, target = pair.source, pair.target
     start = time.perf_counter()
-    a = _frames(source, source_frames, "source_frames")
+    a = checked_frames(source, source_frames, "source_frames")
     source_cages = extract_cages(source, a)
     if blends:
-        b = _frames(target, target_frames, "target_frames")
+        b = checked_frames(target, target_frames, "target_frames")
         target_cages = extract_cages(target, b)
     _add(timings, "cage extraction", time.perf_counter() - start)
 

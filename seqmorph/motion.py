@@ -47,6 +47,9 @@ __all__ = ["Motion", "Pose", "motion_of", "pose_of", "cages_of", "perform", "gro
 
 @dataclasses.dataclass
 class Motion:
+    """turns (F, J, 3, 3), stretch (F, J), travel (F, 3), cage (F, c, 3):
+    see the module docstring."""
+
     turns: np.ndarray
     stretch: np.ndarray
     travel: np.ndarray

@@ -31,7 +31,10 @@ def check_pair(source: Binding, target: Binding) -> None:
     check_compatible(source.cage, target.cage, source.rig)
 
 
-def _frames(binding: Binding, frames, name: str = "frames"):
+def checked_frames(binding: Binding, frames, name: str = "frames"):
+    """A sequence (F, n, 3) of the bound mesh as float64, refused (naming
+    `name`) when its shape does not fit or it has no frames; NaN is caught
+    by the cage extraction, which names the frame."""
     q = as_float64(frames, name)
     check_shape(q, name, (None, len(binding.vertices), 3))
     if len(q) == 0:
@@ -42,7 +45,7 @@ def _frames(binding: Binding, frames, name: str = "frames"):
 def transfer_skeleton(source: Binding, target: Binding, frames) -> Pose:
     """The target skeleton posed like the source sequence `frames`."""
     check_pair(source, target)
-    return pose_of(target, motion_of(source, _frames(source, frames)))
+    return pose_of(target, motion_of(source, checked_frames(source, frames)))
 
 
 def transfer(source: Binding, target: Binding, frames):
@@ -53,4 +56,4 @@ def transfer(source: Binding, target: Binding, frames):
     computed once and reusable; their rigs must have the same joint tree
     (RigError naming the first joint that differs otherwise)."""
     check_pair(source, target)
-    return perform(target, motion_of(source, _frames(source, frames)))
+    return perform(target, motion_of(source, checked_frames(source, frames)))
