@@ -8,9 +8,11 @@ EXTENSION := seqmorph/_core.abi3.so
 
 BUILD_PACKAGES := gcc pkg-config meson ninja-build python3-dev python3-numpy python3-mesonpy \
 	libsuitesparse-dev libopenblas-dev
-TEST_PACKAGES := python3-pytest python3-scipy blender
+TEST_PACKAGES := python3-pytest python3-scipy blender patchelf
+ADDON_PACKAGES := patchelf
 
-.PHONY: all deps test-deps build test test-c test-sanitize test-python test-blender demo bench clean
+.PHONY: all deps test-deps build test test-c test-sanitize test-python test-blender demo bench \
+	addon clean
 
 all: build
 
@@ -53,6 +55,11 @@ test-blender: build
 demo: deps build
 	$(PYTHON) examples/demo.py --out demo-out
 
+# dist/seqmorph-addon-VERSION.zip (Blender 3.4+) and dist/seqmorph-extension-VERSION.zip (4.2+).
+addon: deps build
+	@scripts/install-debian-packages $(ADDON_PACKAGES)
+	$(PYTHON) scripts/package_addon.py --out dist
+
 bench: deps build
 	$(PYTHON) bench/bench_kernels.py
 	$(PYTHON) bench/bench_cage.py
@@ -61,4 +68,4 @@ bench: deps build
 	$(PYTHON) bench/bench_morph.py
 
 clean:
-	rm -rf $(BUILD) $(SANITIZE_BUILD) $(EXTENSION) demo-out
+	rm -rf $(BUILD) $(SANITIZE_BUILD) $(EXTENSION) demo-out dist

@@ -17,6 +17,14 @@ bl_info = {
     "category": "Animation",
 }
 
+import os  # noqa: E402
+import sys  # noqa: E402
+
+# The packaged add-on (make addon) carries its own seqmorph in vendor/.
+_VENDOR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "vendor")
+if os.path.isdir(_VENDOR) and _VENDOR not in sys.path:
+    sys.path.insert(0, _VENDOR)
+
 if "bpy" in locals():
     import importlib
 
