@@ -2,6 +2,7 @@
 """Blender data to and from numpy for seqmorph: rest meshes, evaluated
 frames, weight curves sampled from keyframes, the result object. No
 geometry is computed here."""
+import dataclasses
 import os
 
 import bpy
@@ -13,6 +14,13 @@ RESULT_MARK = "seqmorph_result"  # on objects this add-on made: the name they we
 def _world(obj, local: np.ndarray) -> np.ndarray:
     matrix = np.array(obj.matrix_world)
     return local @ matrix[:3, :3].T + matrix[:3, 3]
+
+
+def rig_in_world(rig, obj):
+    """The rig with its up axis (given in the mesh's own coordinates) turned
+    as the object is, since meshes are read in world space."""
+    up = np.array(obj.matrix_world.to_3x3()) @ np.asarray(rig.up, dtype=np.float64)
+    return dataclasses.replace(rig, up=up / np.linalg.norm(up))
 
 
 def rest_mesh(obj) -> tuple[np.ndarray, np.ndarray]:

@@ -26,8 +26,10 @@ def run_morph(context, pc2_path: str | None = None):
         rigs.append(bpy.path.abspath(path))
     source_rest, source_faces = helpers.rest_mesh(source)
     target_rest, target_faces = helpers.rest_mesh(target)
-    source_rig = seqmorph.load_rig(rigs[0], vertex_count=len(source_rest))
-    target_rig = seqmorph.load_rig(rigs[1], vertex_count=len(target_rest))
+    source_rig = helpers.rig_in_world(seqmorph.load_rig(rigs[0], vertex_count=len(source_rest)),
+                                      source)
+    target_rig = helpers.rig_in_world(seqmorph.load_rig(rigs[1], vertex_count=len(target_rest)),
+                                      target)
     seqmorph.check_same_tree(source_rig, target_rig)
     strategy = settings.strategy
     source_frames = helpers.evaluated_frames(context, source, settings.source_start,

@@ -29,11 +29,11 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
         for side in ("source", "target"):
             box = layout.box()
             box.prop(settings, side)
-            box.prop(settings, f"{side}_rig")
+            box.prop(settings, f"{side}_rig", text="Rig")
             row = box.row(align=True)
             row.prop(settings, f"{side}_start", text="Start")
             row.prop(settings, f"{side}_end", text="End")
-        layout.prop(settings, "strategy")
+        layout.prop(settings, "strategy", text="")
         column = layout.column()
         column.prop(settings, "shape_weight")
         column.prop(settings, "motion_weight")

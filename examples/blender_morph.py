@@ -12,6 +12,7 @@ rendered with Workbench into DIR (a camera is set up when there is none).
 Exits non-zero with the error on bad input.
 """
 import argparse
+import math
 import pathlib
 import sys
 
@@ -68,8 +69,8 @@ def apply(settings, args) -> None:
 
 def render(scene, result, frames, directory: str) -> None:
     """Render the result alone (the inputs hidden from the render) over the
-    scene's frames, with a camera framing its whole path when the scene has
-    none (looking down the z axis: the side of a y-up character)."""
+    scene's frames, with an orthographic camera framing its whole path from
+    the side (looking along +y at a z-up scene) when the scene has none."""
     scene.render.engine = "BLENDER_WORKBENCH"
     scene.render.resolution_x, scene.render.resolution_y = 960, 540
     for obj in (scene.seqmorph.source, scene.seqmorph.target):
@@ -79,12 +80,12 @@ def render(scene, result, frames, directory: str) -> None:
         scene.collection.objects.link(camera)
         scene.camera = camera
         low, high = frames.min(axis=(0, 1)), frames.max(axis=(0, 1))
-        centre = Vector(((low + high) / 2).tolist())
-        span = max(high[0] - low[0], (high[1] - low[1]) * 16 / 9)
+        centre = (low + high) / 2
+        span = max(high[0] - low[0], (high[2] - low[2]) * 16 / 9)
         camera.data.type = "ORTHO"
         camera.data.ortho_scale = 1.1 * span
-        camera.location = centre + Vector((0.0, 0.0, 2.0 * span + high[2]))
-        camera.rotation_euler = (0.0, 0.0, 0.0)
+        camera.location = Vector((centre[0], low[1] - 2.0 * span, centre[2]))
+        camera.rotation_euler = (math.pi / 2, 0.0, 0.0)
     scene.render.filepath = str(pathlib.Path(bpy.path.abspath(directory)) / "frame_")
     bpy.ops.render.render(animation=True)
 

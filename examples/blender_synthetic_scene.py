@@ -8,6 +8,7 @@ the scene's Morph settings filled in.
 Then morph it headless (see examples/blender_morph.py) or open it and press
 Morph in the 3D view's sidebar (tab "Morph").
 """
+import math
 import pathlib
 import sys
 
@@ -41,6 +42,7 @@ def main() -> None:
         mesh = bpy.data.meshes.new(name)
         mesh.from_pydata(character.vertices.tolist(), [], character.faces.tolist())
         obj = bpy.data.objects.new(name, mesh)
+        obj.rotation_euler = (math.pi / 2, 0.0, 0.0)  # seqmorph's characters are y-up
         scene.collection.objects.link(obj)
         cache = obj.modifiers.new("gait", "MESH_CACHE")
         cache.cache_format = "PC2"
