@@ -28,7 +28,7 @@ from .kernels import cage_deform, mvc_weights
 from .rig import Rig
 from .skeleton import Skeleton, locate_joints
 
-__all__ = ["Binding", "bind", "carried_cages", "extract_cages"]
+__all__ = ["Binding", "bind", "bind_on", "carried_cages", "extract_cages"]
 
 # lam relative to the mean diagonal of W^T W.
 REGULARIZATION = 1e-3
@@ -36,7 +36,9 @@ REGULARIZATION = 1e-3
 
 @dataclasses.dataclass
 class Binding:
-    """Everything computed once per rest mesh. timings: seconds per stage."""
+    """Everything computed once per rest mesh: its skeleton and cage, the
+    MVC weights of its vertices, and its rest pose (joint positions (J, 3),
+    frames (J, 3, 3)). timings: seconds per stage."""
 
     vertices: np.ndarray
     faces: np.ndarray
@@ -44,6 +46,7 @@ class Binding:
     cage: Cage
     weights: np.ndarray
     marker_usable: np.ndarray
+    rest_pose: tuple[np.ndarray, np.ndarray]
     timings: dict[str, float]
 
     @property
@@ -88,12 +91,27 @@ def bind(vertices, faces, rig: Rig) -> Binding:
     weights = mvc_weights(cage.vertices, cage.faces, v)
     timings["mvc"] = time.perf_counter() - start
     usable = usable_markers(skeleton.rest, skeleton.markers(v), rig)
-    return Binding(v, f, skeleton, cage, weights, usable, timings)
+    positions = skeleton.positions(v)
+    rest_pose = (positions, joint_frames(positions, skeleton.markers(v), rig, usable))
+    return Binding(v, f, skeleton, cage, weights, usable, rest_pose, timings)
+
+
+def bind_on(binding: Binding, vertices, faces) -> Binding:
+    """Another mesh lying on `binding`'s rest surface (a compatible mesh:
+    one mesh's connectivity on another's shape) bound to that binding's
+    skeleton and cage: only its MVC weights are new. It performs motions
+    exactly as the surface it lies on would. Its skeleton is the other
+    mesh's: it can perform a motion but not read one off its own frames."""
+    v, f = _check_mesh(vertices, faces)
+    start = time.perf_counter()
+    weights = mvc_weights(binding.cage.vertices, binding.cage.faces, v)
+    return dataclasses.replace(binding, vertices=v, faces=f, weights=weights,
+                               timings={"mvc": time.perf_counter() - start})
 
 
 def carried_cages(binding: Binding, frames: np.ndarray) -> np.ndarray:
     """The rest cage carried rigidly by each joint's frame: (F, c, 3)."""
-    x0, rest = binding.pose(binding.vertices)               # (J, 3), (J, 3, 3)
+    x0, rest = binding.rest_pose                            # (J, 3), (J, 3, 3)
     x, moving = binding.pose(frames)                        # (F, J, 3), (F, J, 3, 3)
     j = binding.cage.joint
     local = np.einsum("cab,cb->ca", rest[j], binding.cage.vertices - x0[j])  # (c, 3)

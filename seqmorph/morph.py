@@ -8,9 +8,10 @@ Table 2 (DESIGN.md steps 9-10, paper Sec. 3.5, Fig. 8).
 
 Shape interpolation (II, IV): for every output frame the source mesh and
 the compatible mesh G_c (the source's connectivity on the target's shape,
-seqmorph.xparam) perform the same motion, each through its own skeleton-
-driven cage, and are mixed linearly with the shape weight (0: the source's
-shape, 1: the target's). Output connectivity: the target's for I, the
+seqmorph.xparam) perform the same motion, the source through its own
+skeleton-driven cage and G_c through the target's, on whose surface it
+lies, and are mixed linearly with the shape weight (0: the source's shape,
+1: the target's). Output connectivity: the target's for I, the
 source's otherwise.
 
 Everything computed once per pair (the two bindings, G_c and its binding)
@@ -21,14 +22,16 @@ costs the bindings and the per-frame work only.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import os
+import pathlib
 import time
 
 import numpy as np
 
-from .binding import Binding, bind, extract_cages
+from .binding import Binding, bind, bind_on, extract_cages
 from .blend import blend_motions, weight_curve
 from .io.atomic import atomic_file
 from .motion import motion_of, perform
@@ -40,7 +43,6 @@ from .xparam import cross_parameterize
 __all__ = ["STRATEGIES", "MorphPair", "MorphResult", "prepare", "morph", "TABLE4_COLUMNS"]
 
 STRATEGIES = ("I", "II", "III", "IV")
-CACHE_FORMAT = 1  # bump when the compatible mesh would come out differently
 # The columns of the paper's Table 4, in its order.
 TABLE4_COLUMNS = ("skeleton-driven cages", "MVC", "cross-parameterization", "cage extraction",
                   "motion blending", "transfer", "shape interpolation")
@@ -78,8 +80,19 @@ def _bind_timed(vertices, faces, rig: Rig, timings: dict) -> Binding:
     return binding
 
 
+@functools.lru_cache(maxsize=1)
+def _code_digest() -> bytes:
+    """A digest of seqmorph's own code (its Python files and compiled
+    module): a cached compatible mesh is only reused by the code that made it."""
+    digest = hashlib.sha256()
+    package = pathlib.Path(__file__).resolve().parent
+    for path in sorted(package.rglob("*.py")) + sorted(package.glob("_core*.so")):
+        digest.update(path.read_bytes())
+    return digest.digest()
+
+
 def _cache_key(source: Binding, target: Binding) -> str:
-    digest = hashlib.sha256(f"seqmorph compatible mesh {CACHE_FORMAT}".encode())
+    digest = hashlib.sha256(b"seqmorph compatible mesh" + _code_digest())
     for binding in (source, target):
         digest.update(np.ascontiguousarray(binding.vertices).tobytes())
         digest.update(np.ascontiguousarray(binding.faces).tobytes())
@@ -123,9 +136,12 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
     if shapes:
         vertices = _compatible_vertices(source, target, None if cache is None else os.fspath(cache),
                                         timings)
-        # G_c has the source's connectivity (so the source's markers) and the target's up.
-        rig = dataclasses.replace(source.rig, up=target.rig.up)
-        compatible = _bind_timed(vertices, source.faces, rig, timings)
+        # G_c lies on the target's surface: it moves in the target's own cage, about the
+        # target's own skeleton (binding it afresh would re-decide cross-sections and cage
+        # on a surface whose vertices crowd onto the target's, and small changes of G_c
+        # would change the result).
+        compatible = bind_on(target, vertices, source.faces)
+        _add(timings, "MVC", compatible.timings["mvc"])
     return MorphPair(source, target, compatible, timings)
 
 

@@ -97,7 +97,7 @@ def joint_ground_frames(joints: np.ndarray, rig: Rig) -> np.ndarray:
 
 
 def _rest(binding: Binding) -> tuple[np.ndarray, np.ndarray]:
-    return binding.pose(binding.vertices)
+    return binding.rest_pose
 
 
 def _bones(rig: Rig) -> np.ndarray:

@@ -55,8 +55,8 @@ def test_strategy_four_meets_the_sources_and_the_targets_ground_truth(setup):
     assert len(target.frames) == len(gallop)
     gaps = np.array([closest_points(f, hound.faces, g).distance
                      for f, g in zip(gallop, target.frames)]) / diagonal(hound.vertices)
-    # measured: mean 0.28 %, 99th percentile 3.8 %, max 9.3 % (mid-stride legs)
-    assert gaps.mean() < 0.01 and np.quantile(gaps, 0.99) < 0.05 and gaps.max() < 0.12
+    # measured: mean 0.07 %, 99th percentile 0.66 %, max 1.3 %
+    assert gaps.mean() < 0.005 and np.quantile(gaps, 0.99) < 0.02 and gaps.max() < 0.03
 
 
 def test_strategies_one_and_three_are_transfer_and_blending(setup):
