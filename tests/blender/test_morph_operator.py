@@ -86,23 +86,33 @@ def test_the_operator_writes_and_plays_the_morph(scene):
     assert np.abs(shown.reshape(-1, 3) - expected[2]).max() < 1e-4
 
 
-def test_strategy_four_replaces_only_its_own_result(scene):
+def test_every_strategy_equals_seqmorph_and_replaces_only_its_own_result(scene):
     tabby, hound, walk, gallop, folder = scene
     settings = bpy.context.scene.seqmorph
-    settings.strategy = "IV"
     settings.shape_weight = 0.7
     bystander = bpy.data.objects.new("tabby.morph", bpy.data.meshes.new("not ours"))
     bpy.context.scene.collection.objects.link(bystander)
-    assert bpy.ops.seqmorph.morph() == {"FINISHED"}
-    assert bpy.data.objects["tabby.morph"] == bystander       # left alone
-    ours = [o for o in bpy.data.objects if o.get(addon.helpers.RESULT_MARK)]
-    assert len(ours) == 1 and ours[0].name != "tabby.morph"
-    assert bpy.ops.seqmorph.morph() == {"FINISHED"}            # run again: still one result
-    ours = [o for o in bpy.data.objects if o.get(addon.helpers.RESULT_MARK)]
-    assert len(ours) == 1
-    frames = seqmorph.io.read_pc2(bpy.path.abspath(ours[0].modifiers["seqmorph"].filepath)).frames
-    assert 10 <= len(frames) <= 12 and np.isfinite(frames).all()
-    assert frames.shape[1] == len(tabby.vertices)
+    source_rest, source_faces = addon.helpers.rest_mesh(bpy.data.objects["tabby"])
+    target_rest, target_faces = addon.helpers.rest_mesh(bpy.data.objects["hound"])
+    walk, gallop = (seqmorph.io.read_pc2(folder / f"{n}.pc2").frames for n in ("tabby", "hound"))
+    for strategy in ("I", "II", "IV"):
+        settings.strategy = strategy
+        assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+        assert bpy.data.objects["tabby.morph"] == bystander       # left alone
+        ours = [o for o in bpy.data.objects if o.get(addon.helpers.RESULT_MARK)]
+        assert len(ours) == 1 and ours[0].name != "tabby.morph"  # the previous one replaced
+        written = seqmorph.io.read_pc2(
+            bpy.path.abspath(ours[0].modifiers["seqmorph"].filepath)).frames
+        # The compatible mesh's fitting follows the last bits of its sums (they change with
+        # the BLAS thread pool's start), so the reference reads the one the add-on cached.
+        cache = pathlib.Path(bpy.app.tempdir or "/tmp") / "seqmorph-cache"
+        pair = seqmorph.prepare(source_rest, source_faces, tabby.rig, target_rest, target_faces,
+                                hound.rig, shapes=strategy != "I", cache=cache)
+        assert "cross-parameterization" not in pair.timings
+        expected = seqmorph.morph(pair, walk, gallop, strategy=strategy, shape_weight=0.7)
+        assert written.shape == expected.frames.shape
+        assert np.abs(written - expected.frames).max() < 1e-4
+        assert len(ours[0].data.vertices) == expected.frames.shape[1]
 
 
 def test_bad_settings_are_reported_and_nothing_is_made(scene):
