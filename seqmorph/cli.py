@@ -17,6 +17,7 @@ from .rig import check_same_tree, load_rig
 from .blend import blend, weight_curve
 from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
 from .transfer import transfer
+from .xparam import cross_parameterize, surface_quality
 
 
 def _read_frames(source: str, faces_path: str | None):
@@ -175,6 +176,25 @@ def _morph(args) -> None:
     print(f"wrote {args.out}")
 
 
+def _xparam(args) -> None:
+    source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
+    target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
+    check_same_tree(source_mesh[2], target_mesh[2])
+    start = time.perf_counter()
+    source, target = bind(*source_mesh), bind(*target_mesh)
+    bound = time.perf_counter() - start
+    compatible = cross_parameterize(source, target)
+    io.write_obj(args.out, compatible.vertices, compatible.faces)
+    print(f"compatible mesh: {len(compatible.vertices)} vertices of {args.source_rest} on "
+          f"{args.target_rest}")
+    print("time: " + ", ".join([f"binding both meshes {bound * 1000:.0f} ms"] +
+                               [f"{stage} {seconds * 1000:.0f} ms"
+                                for stage, seconds in compatible.timings.items()]))
+    quality = surface_quality(compatible, source, target)
+    print("quality: " + ", ".join(f"{name} {value:.4g}" for name, value in quality.items()))
+    print(f"wrote {args.out}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python3 -m seqmorph",
                                      description="Morph one animated mesh into another.")
@@ -261,6 +281,19 @@ def build_parser() -> argparse.ArgumentParser:
                                help="print the time per stage")
     morph_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
     morph_command.set_defaults(run=_morph)
+
+    xparam_command = commands.add_parser(
+        "xparam", help="a compatible mesh: the source's connectivity on the target's surface",
+        description="Writes OUT (OBJ) with the source's faces and prints the time per stage "
+                    "and the quality measures (distances as fractions of the target's "
+                    "bounding-box diagonal).")
+    for side in ("source", "target"):
+        xparam_command.add_argument(f"--{side}-rest", required=True,
+                                    help=f"{side} rest mesh (OBJ)")
+        xparam_command.add_argument(f"--{side}-rig", required=True,
+                                    help=f"rig file (JSON) of the {side} rest mesh")
+    xparam_command.add_argument("--out", required=True, help="output OBJ")
+    xparam_command.set_defaults(run=_xparam)
     return parser
 
 

@@ -69,3 +69,21 @@ def test_compatible_mesh_lies_on_the_target_and_covers_it(pair):
     held, places, covered = map_end_caps(source, target)
     assert len(held) > 0 and covered.any()
     assert np.allclose(compatible.vertices[held], places)
+
+
+def test_cli_xparam_writes_the_compatible_mesh_and_its_figures(tmp_path, capsys):
+    from seqmorph.cli import main as cli_main
+    for name in ("tabby", "hound"):
+        c = synthetic.make_character(name)
+        seqmorph.io.write_obj(tmp_path / f"{name}.obj", c.vertices, c.faces)
+        seqmorph.save_rig(tmp_path / f"{name}.json", c.rig)
+    args = ["xparam", "--source-rest", str(tmp_path / "tabby.obj"),
+            "--source-rig", str(tmp_path / "tabby.json"),
+            "--target-rest", str(tmp_path / "hound.obj"),
+            "--target-rig", str(tmp_path / "hound.json"), "--out", str(tmp_path / "c.obj")]
+    assert cli_main(args) == 0
+    vertices, faces = seqmorph.io.read_obj(tmp_path / "c.obj")
+    tabby = synthetic.make_character("tabby")
+    assert np.array_equal(faces, tabby.faces) and vertices.shape == tabby.vertices.shape
+    printed = capsys.readouterr().out
+    assert "template fitting" in printed and "flipped triangles" in printed
