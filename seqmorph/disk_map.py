@@ -15,7 +15,7 @@ from .errors import MeshError
 from .kernels import closest_points
 from .sparse import LUFactor
 
-__all__ = ["boundary_loop", "disk_coordinates", "map_through_disk"]
+__all__ = ["boundary_loop", "disk_coordinates", "map_through_disk", "barycentric"]
 
 
 def boundary_loop(faces: np.ndarray) -> np.ndarray:
@@ -120,13 +120,19 @@ def map_through_disk(source_uv: np.ndarray, target_vertices: np.ndarray,
     found = closest_points(flat, target_faces, np.column_stack([source_uv,
                                                                  np.zeros(len(source_uv))]))
     corners = target_faces[found.face]
-    a, b, c = (flat[corners[:, k]] for k in range(3))
-    v0, v1, v2 = b - a, c - a, found.points - a
+    weights = barycentric(found.points, flat[corners])
+    return np.einsum("kc,kcd->kd", weights, target_vertices[corners])
+
+
+def barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates (k, 3) of points (k, 3) in the planes of
+    triangles (k, 3, 3); finite, if meaningless, for a degenerate triangle."""
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    v0, v1, v2 = b - a, c - a, points - a
     d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
     d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
     det = d00 * d11 - d01 * d01
     det = np.where(np.abs(det) > 1e-300, det, 1.0)
     v = (d11 * d20 - d01 * d21) / det
     w = (d00 * d21 - d01 * d20) / det
-    weights = np.stack([1 - v - w, v, w], axis=1)
-    return np.einsum("kc,kcd->kd", weights, target_vertices[corners])
+    return np.stack([1 - v - w, v, w], axis=1)

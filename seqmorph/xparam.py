@@ -36,7 +36,7 @@ import numpy as np
 
 from .binding import Binding
 from .cage import ring_frames
-from .disk_map import disk_coordinates, map_through_disk
+from .disk_map import barycentric, disk_coordinates, map_through_disk
 from .errors import MeshError
 from .kernels import closest_points
 from .segmentation import segment
@@ -89,18 +89,6 @@ def _vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     for corner in range(3):
         np.add.at(normals, faces[:, corner], area_normal)
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-
-
-def _barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """Barycentric coordinates (k, 3) of points (k, 3) in triangles (k, 3, 3)."""
-    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    v0, v1, v2 = b - a, c - a, points - a
-    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
-    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
-    det = np.where(np.abs(d00 * d11 - d01 * d01) > 1e-300, d00 * d11 - d01 * d01, 1.0)
-    v = (d11 * d20 - d01 * d21) / det
-    w = (d00 * d21 - d01 * d20) / det
-    return np.stack([1 - v - w, v, w], axis=1)
 
 
 def _cap(binding: Binding, regions, parent: int, end: int):
@@ -202,7 +190,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
                 (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
         ids = np.flatnonzero(keep)
         corners = faces[backward.face[ids]]
-        bary = _barycentric(backward.points[ids], current[corners])
+        bary = barycentric(backward.points[ids], current[corners])
         rows.append(np.repeat(next_row + np.arange(len(ids)), 3))
         cols.append(corners.ravel())
         values.append(weight * bary.ravel())
