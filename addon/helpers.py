@@ -91,12 +91,11 @@ def result_path(name: str) -> str:
     return os.path.join(bpy.app.tempdir or "/tmp", file_name)
 
 
-def replace_result(context, name: str, like, pc2_path: str):
-    """The object `name` showing the point cache `pc2_path` through a Mesh
-    Cache modifier, with a copy of `like`'s mesh (whose vertices the cache
-    moves). A previous result of this add-on made for `name` is replaced;
-    another object of that name is never touched (the result then gets
-    Blender's next free name)."""
+def new_result(context, name: str, like):
+    """A new object `name` with a copy of `like`'s mesh (its vertices, no
+    shape keys), in world space. A previous result of this add-on made for
+    `name` is removed first; another object of that name is never touched
+    (the result then gets Blender's next free name)."""
     for old in [o for o in bpy.data.objects if o.get(RESULT_MARK) == name]:
         old_mesh = old.data
         bpy.data.objects.remove(old)
@@ -105,11 +104,35 @@ def replace_result(context, name: str, like, pc2_path: str):
     mesh = like.data.copy()
     mesh.name = name
     result = bpy.data.objects.new(name, mesh)
+    if mesh.shape_keys:
+        result.shape_key_clear()
     result[RESULT_MARK] = name
-    result.matrix_world.identity()  # the cache is in world space
+    result.matrix_world.identity()  # the frames are in world space
     context.scene.collection.objects.link(result)
+    return result
+
+
+def play_cache(result, pc2_path: str, start: int) -> None:
+    """Play the point cache `pc2_path` on `result` from scene frame `start`."""
     modifier = result.modifiers.new("seqmorph", "MESH_CACHE")
     modifier.cache_format = "PC2"
     modifier.filepath = pc2_path
-    modifier.frame_start = context.scene.frame_start
-    return result
+    modifier.frame_start = start
+
+
+def bake_shape_keys(result, frames: np.ndarray, start: int) -> None:
+    """Store frames (F, n, 3) on `result` as absolute shape keys, one per
+    frame, played by keyframing the key's evaluation time: frame `start` + k
+    shows frame k exactly (and linear blends between)."""
+    keys = [result.shape_key_add(name=f"frame {k + 1}", from_mix=False)
+            for k in range(len(frames))]
+    for block, frame in zip(keys, frames):
+        block.data.foreach_set("co", frame.astype(np.float32).ravel())
+    key = result.data.shape_keys
+    key.use_relative = False
+    for k, block in enumerate(keys):
+        key.eval_time = block.frame
+        key.keyframe_insert("eval_time", frame=start + k)
+    for curve in key.animation_data.action.fcurves:
+        for point in curve.keyframe_points:
+            point.interpolation = "LINEAR"

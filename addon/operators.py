@@ -8,9 +8,11 @@ from . import helpers
 
 
 def run_morph(context, pc2_path: str | None = None):
-    """Morph as the scene's settings say; returns the result object. Raises
-    ValueError (or a seqmorph error, also a ValueError) on bad settings or
-    input, before anything is written."""
+    """Morph as the scene's settings say; returns the result object, which
+    plays a PC2 (`pc2_path`, by default beside the .blend) or, when the
+    settings say so and no path is given, holds the frames as shape keys.
+    Raises ValueError (or a seqmorph error, also a ValueError) on bad
+    settings or input, before anything is written."""
     import seqmorph  # here, so the add-on registers (and reports) without it
 
     settings = context.scene.seqmorph
@@ -49,9 +51,16 @@ def run_morph(context, pc2_path: str | None = None):
     result = seqmorph.morph(pair, source_frames, target_frames, strategy=strategy,
                             shape_weight=shape, motion_weight=motion)
     name = f"{source.name}.morph"
+    like = target if strategy == "I" else source
+    if settings.bake_shape_keys and pc2_path is None:
+        made = helpers.new_result(context, name, like)
+        helpers.bake_shape_keys(made, result.frames, scene.frame_start)
+        return made
     path = pc2_path or helpers.result_path(name)
     seqmorph.io.write_pc2(bpy.path.abspath(path), result.frames)
-    return helpers.replace_result(context, name, target if strategy == "I" else source, path)
+    made = helpers.new_result(context, name, like)
+    helpers.play_cache(made, path, scene.frame_start)
+    return made
 
 
 class SEQMORPH_OT_morph(bpy.types.Operator):
@@ -67,8 +76,9 @@ class SEQMORPH_OT_morph(bpy.types.Operator):
         except (ValueError, OSError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
-        self.report({"INFO"}, f"seqmorph: {result.name} plays "
-                              f"{result.modifiers['seqmorph'].filepath}")
+        shown = (result.modifiers["seqmorph"].filepath if "seqmorph" in result.modifiers
+                 else "its shape keys")
+        self.report({"INFO"}, f"seqmorph: {result.name} plays {shown}")
         return {"FINISHED"}
 
 

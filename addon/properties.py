@@ -31,6 +31,10 @@ class SeqmorphSettings(bpy.types.PropertyGroup):
                                    "source's motion"),
                ("III", "III: motion", "The source performs the blend of both motions"),
                ("IV", "IV: shape and motion", "Both at once")])
+    bake_shape_keys: bpy.props.BoolProperty(
+        name="Bake into shape keys", default=False,
+        description="Keep the result's frames in the .blend as shape keys instead of a point "
+                    "cache file beside it")
     # Animatable: keyframe them over the output's frames; the morph samples the curves.
     shape_weight: bpy.props.FloatProperty(
         name="Shape weight", default=0.5, min=0.0, max=1.0,

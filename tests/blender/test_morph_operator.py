@@ -128,3 +128,27 @@ def test_bad_settings_are_reported_and_nothing_is_made(scene):
     with pytest.raises(RuntimeError, match="two objects"):
         bpy.ops.seqmorph.morph()
     assert "tabby.morph" not in bpy.data.objects
+
+
+def test_the_morph_can_be_baked_into_shape_keys(scene):
+    tabby, hound, walk, gallop, folder = scene
+    settings = bpy.context.scene.seqmorph
+    settings.strategy, settings.motion_weight, settings.bake_shape_keys = "III", 0.3, True
+    assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+    result = bpy.data.objects["tabby.morph"]
+    assert "seqmorph" not in result.modifiers
+    source_rest, source_faces = addon.helpers.rest_mesh(bpy.data.objects["tabby"])
+    target_rest, target_faces = addon.helpers.rest_mesh(bpy.data.objects["hound"])
+    pair = seqmorph.prepare(source_rest, source_faces, tabby.rig, target_rest, target_faces,
+                            hound.rig, shapes=False)
+    walk, gallop = (seqmorph.io.read_pc2(folder / f"{n}.pc2").frames for n in ("tabby", "hound"))
+    expected = seqmorph.morph(pair, walk, gallop, strategy="III", motion_weight=0.3).frames
+    assert len(result.data.shape_keys.key_blocks) == len(expected)
+    for frame in (1, 4, len(expected)):
+        bpy.context.scene.frame_set(frame)
+        evaluated = result.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        mesh = evaluated.to_mesh()
+        shown = np.empty(3 * len(mesh.vertices), dtype=np.float32)
+        mesh.vertices.foreach_get("co", shown)
+        evaluated.to_mesh_clear()
+        assert np.abs(shown.reshape(-1, 3) - expected[frame - 1]).max() < 1e-4
