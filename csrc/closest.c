@@ -167,9 +167,8 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
     if ((status = sm_check_finite(vertices, vertex_count * 3, NULL)) != SM_OK ||
         (status = sm_check_finite(queries, query_count * 3, NULL)) != SM_OK)
         return status;
-    for (size_t k = 0; k < 3 * face_count; k++)
-        if (faces[k] < 0 || (size_t)faces[k] >= vertex_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
+    if ((status = sm_check_face_indices(faces, face_count, vertex_count, NULL)) != SM_OK)
+        return status;
     tree t = {malloc(2 * face_count * sizeof(node)), 1, malloc(face_count * sizeof(size_t)),
               malloc(3 * face_count * sizeof(double)), malloc(face_count * sizeof(keyed))};
     if (!t.nodes || !t.order || !t.centre || !t.keyed) {

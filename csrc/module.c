@@ -548,10 +548,8 @@ static PyObject *py_ray_hits(PyObject *module, PyObject *args, PyObject *kwargs)
             raise_if_not_finite(module, &v[3], "directions", 3);
     } else if (status == SM_ERR_INDEX_OUT_OF_RANGE) {
         size_t bad = 0;
-        const int32_t *f = v[1].buf;
-        while (bad < 3 * m && f[bad] >= 0 && (size_t)f[bad] < nv)
-            bad++;
-        raise_status(module, status, "faces", bad / 3);
+        sm_check_face_indices(v[1].buf, m, nv, &bad);
+        raise_status(module, status, "faces", bad);
     } else {
         raise_status(module, status, "ray_hits", (size_t)-1);
     }
@@ -607,10 +605,8 @@ static PyObject *py_closest_points(PyObject *module, PyObject *args, PyObject *k
             raise_if_not_finite(module, &v[2], "queries", 3);
     } else if (status == SM_ERR_INDEX_OUT_OF_RANGE) {
         size_t bad = 0;
-        const int32_t *f = v[1].buf;
-        while (bad < 3 * m && f[bad] >= 0 && (size_t)f[bad] < nv)
-            bad++;
-        raise_status(module, status, "faces", bad / 3);
+        sm_check_face_indices(v[1].buf, m, nv, &bad);
+        raise_status(module, status, "faces", bad);
     } else {
         raise_status(module, status, "closest_points", (size_t)-1);
     }

@@ -47,9 +47,8 @@ sm_status sm_ray_hits(int32_t *first_face, double *first_t, int32_t *last_face, 
         (status = sm_check_finite(origins, ray_count * 3, NULL)) != SM_OK ||
         (status = sm_check_finite(directions, ray_count * 3, NULL)) != SM_OK)
         return status;
-    for (size_t f = 0; f < 3 * face_count; f++)
-        if (faces[f] < 0 || (size_t)faces[f] >= vertex_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
+    if ((status = sm_check_face_indices(faces, face_count, vertex_count, NULL)) != SM_OK)
+        return status;
     ptrdiff_t n = (ptrdiff_t)ray_count;
 #pragma omp parallel for schedule(static)
     for (ptrdiff_t i = 0; i < n; i++) {

@@ -22,17 +22,26 @@ sm_status sm_check_finite(const double *values, size_t count, size_t *bad_index)
     return SM_OK;
 }
 
+sm_status sm_check_face_indices(const int32_t *faces, size_t face_count,
+                                size_t vertex_count, size_t *bad_index)
+{
+    for (size_t k = 0; k < 3 * face_count; k++) {
+        if (faces[k] < 0 || (size_t)faces[k] >= vertex_count) {
+            set_index(bad_index, k / 3);
+            return SM_ERR_INDEX_OUT_OF_RANGE;
+        }
+    }
+    return SM_OK;
+}
+
 sm_status sm_check_triangles(const int32_t *faces, size_t face_count,
                              size_t vertex_count, size_t *bad_index)
 {
+    sm_status status = sm_check_face_indices(faces, face_count, vertex_count, bad_index);
+    if (status != SM_OK)
+        return status;
     for (size_t f = 0; f < face_count; f++) {
         const int32_t *t = faces + 3 * f;
-        for (int k = 0; k < 3; k++) {
-            if (t[k] < 0 || (size_t)t[k] >= vertex_count) {
-                set_index(bad_index, f);
-                return SM_ERR_INDEX_OUT_OF_RANGE;
-            }
-        }
         if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) {
             set_index(bad_index, f);
             return SM_ERR_DEGENERATE_FACE;

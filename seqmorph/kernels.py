@@ -13,6 +13,20 @@ __all__ = ["mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits
            "ClosestPoints", "closest_points", "connected_components"]
 
 
+def _coordinates(value, name: str, rows: int | None = None) -> np.ndarray:
+    """`value` as float64 of shape (rows, 3), refused naming `name` otherwise."""
+    array = as_float64(value, name)
+    check_shape(array, name, (rows, 3))
+    return array
+
+
+def _triangles(value, name: str = "faces") -> np.ndarray:
+    """`value` as int32 of shape (m, 3), refused naming `name` otherwise."""
+    array = as_int32(value, name)
+    check_shape(array, name, (None, 3))
+    return array
+
+
 def mvc_weights(cage_vertices, cage_faces, points) -> np.ndarray:
     """Mean value coordinates of points with respect to a closed triangle cage.
 
@@ -39,11 +53,9 @@ def mvc_weights(cage_vertices, cage_faces, points) -> np.ndarray:
         Open, empty or inconsistently oriented cage, face index out of range,
         NaN or infinite coordinates.
     """
-    vertices = as_float64(cage_vertices, "cage_vertices")
-    faces = as_int32(cage_faces, "cage_faces")
-    pts = as_float64(points, "points")
-    check_shape(vertices, "cage_vertices", (None, 3))
-    check_shape(pts, "points", (None, 3))
+    vertices = _coordinates(cage_vertices, "cage_vertices")
+    faces = _triangles(cage_faces, "cage_faces")
+    pts = _coordinates(points, "points")
     out = np.empty((pts.shape[0], vertices.shape[0]), dtype=np.float64)
     _core.mvc_weights(vertices, faces, pts, out)
     return out
@@ -93,11 +105,8 @@ def winding_numbers(vertices, faces, points) -> np.ndarray:
         is inside when its winding number exceeds 0.5. Computed in parallel
         over points, without the GIL.
     """
-    v = as_float64(vertices, "vertices")
-    f = as_int32(faces, "faces")
-    p = as_float64(points, "points")
-    check_shape(v, "vertices", (None, 3))
-    check_shape(p, "points", (None, 3))
+    v, f = _coordinates(vertices, "vertices"), _triangles(faces)
+    p = _coordinates(points, "points")
     out = np.empty(p.shape[0], dtype=np.float64)
     _core.winding_numbers(v, f, p, out)
     return out
@@ -119,14 +128,9 @@ def ray_hits(vertices, faces, origins, directions, t_max: float = np.inf) -> Ray
     crossing of each. Open and non-manifold meshes are fine; degenerate
     triangles are never crossed. Computed in parallel over rays, without
     the GIL."""
-    v = as_float64(vertices, "vertices")
-    f = as_int32(faces, "faces")
-    o = as_float64(origins, "origins")
-    d = as_float64(directions, "directions")
-    check_shape(v, "vertices", (None, 3))
-    check_shape(f, "faces", (None, 3))
-    check_shape(o, "origins", (None, 3))
-    check_shape(d, "directions", (len(o), 3))
+    v, f = _coordinates(vertices, "vertices"), _triangles(faces)
+    o = _coordinates(origins, "origins")
+    d = _coordinates(directions, "directions", len(o))
     hits = RayHits(np.empty(len(o), np.int32), np.empty(len(o)), np.empty(len(o), np.int32),
                    np.empty(len(o)))
     _core.ray_hits(v, f, o, d, float(t_max), *hits)
@@ -158,12 +162,8 @@ def closest_points(vertices, faces, queries) -> ClosestPoints:
     """The closest points of a triangle mesh (vertices (v, 3), faces (m, 3);
     open and non-manifold meshes are fine) to queries (k, 3), with a
     bounding-volume hierarchy in C, in parallel, without the GIL."""
-    v = as_float64(vertices, "vertices")
-    f = as_int32(faces, "faces")
-    q = as_float64(queries, "queries")
-    check_shape(v, "vertices", (None, 3))
-    check_shape(f, "faces", (None, 3))
-    check_shape(q, "queries", (None, 3))
+    v, f = _coordinates(vertices, "vertices"), _triangles(faces)
+    q = _coordinates(queries, "queries")
     out = ClosestPoints(np.empty((len(q), 3)), np.empty(len(q), np.int32), np.empty(len(q)))
     _core.closest_points(v, f, q, *out)
     return out
