@@ -96,15 +96,21 @@ def _bind(args) -> None:
     print(f"wrote {args.out}")
 
 
-def _mesh_and_rig(rest: str, rig_path: str):
-    vertices, faces = io.read_obj(rest)
-    return vertices, faces, load_rig(rig_path, vertex_count=len(vertices))
+def _mesh_pair(args):
+    """(vertices, faces, rig) of --source-rest/--source-rig and of
+    --target-rest/--target-rig, refused before any work when the two rigs'
+    joint trees differ."""
+    meshes = []
+    for side in ("source", "target"):
+        vertices, faces = io.read_obj(getattr(args, f"{side}_rest"))
+        rig = load_rig(getattr(args, f"{side}_rig"), vertex_count=len(vertices))
+        meshes.append((vertices, faces, rig))
+    check_same_tree(meshes[0][2], meshes[1][2])
+    return meshes
 
 
 def _transfer(args) -> None:
-    source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
-    target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
-    check_same_tree(source_mesh[2], target_mesh[2])
+    source_mesh, target_mesh = _mesh_pair(args)
     frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
     start = time.perf_counter()
     source, target = bind(*source_mesh), bind(*target_mesh)
@@ -121,9 +127,7 @@ def _transfer(args) -> None:
 
 def _blend(args) -> None:
     weight = weight_curve(args.motion_weight)  # a bad SPEC fails before any work
-    source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
-    target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
-    check_same_tree(source_mesh[2], target_mesh[2])
+    source_mesh, target_mesh = _mesh_pair(args)
     source_frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
     target_frames = _sequence_of(args.target_frames, args.target_rest, len(target_mesh[0]))
     start = time.perf_counter()
@@ -151,9 +155,7 @@ def _morph(args) -> None:
     shape, motion = weight_curve(args.shape_weight), weight_curve(args.motion_weight)
     if args.strategy in ("III", "IV") and not args.target_frames:
         raise SystemExit(f"seqmorph morph: strategy {args.strategy} needs --target-frames")
-    source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
-    target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
-    check_same_tree(source_mesh[2], target_mesh[2])
+    source_mesh, target_mesh = _mesh_pair(args)
     source_frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
     target_frames = (_sequence_of(args.target_frames, args.target_rest, len(target_mesh[0]))
                      if args.target_frames else None)
@@ -177,9 +179,7 @@ def _morph(args) -> None:
 
 
 def _xparam(args) -> None:
-    source_mesh = _mesh_and_rig(args.source_rest, args.source_rig)
-    target_mesh = _mesh_and_rig(args.target_rest, args.target_rig)
-    check_same_tree(source_mesh[2], target_mesh[2])
+    source_mesh, target_mesh = _mesh_pair(args)
     start = time.perf_counter()
     source, target = bind(*source_mesh), bind(*target_mesh)
     bound = time.perf_counter() - start
@@ -193,6 +193,20 @@ def _xparam(args) -> None:
     quality = surface_quality(compatible, source, target)
     print("quality: " + ", ".join(f"{name} {value:.4g}" for name, value in quality.items()))
     print(f"wrote {args.out}")
+
+
+def _add_pair_arguments(command, frames=("source",), optional_frames=()) -> None:
+    """--source-rest, --source-rig, --target-rest, --target-rig, and
+    --SIDE-frames for the sides in `frames` (required) and in
+    `optional_frames`."""
+    for side in ("source", "target"):
+        command.add_argument(f"--{side}-rest", required=True, help=f"{side} rest mesh (OBJ)")
+        command.add_argument(f"--{side}-rig", required=True,
+                             help=f"rig file (JSON) of the {side} rest mesh")
+    for side in (*frames, *optional_frames):
+        command.add_argument(f"--{side}-frames", required=side in frames,
+                             help=f"the {side} sequence: OBJ directory or glob, .pc2, .mdd"
+                                  + ("" if side in frames else " (where a strategy needs it)"))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -224,13 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="OUT ending in .pc2 (or .mdd) gets a point cache, anything else becomes a "
                     "directory of OBJ frames with the target's faces. The two rigs must have "
                     "the same joint tree.")
-    for side in ("source", "target"):
-        transfer_command.add_argument(f"--{side}-rest", required=True,
-                                      help=f"{side} rest mesh (OBJ)")
-        transfer_command.add_argument(f"--{side}-rig", required=True,
-                                      help=f"rig file (JSON) of the {side} rest mesh")
-    transfer_command.add_argument("--source-frames", required=True,
-                                  help="the source sequence: OBJ directory or glob, .pc2, .mdd")
+    _add_pair_arguments(transfer_command)
     transfer_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
     transfer_command.set_defaults(run=_transfer)
 
@@ -240,12 +248,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "weight (0: the source's motion and timing, 1: the target's). SPEC is a "
                     "number or a curve 's:w,s:w,...' over the output time fraction s, e.g. "
                     "'0:0,0.5:0,1:1' for a transition. OUT as in transfer.")
-    for side in ("source", "target"):
-        blend_command.add_argument(f"--{side}-rest", required=True, help=f"{side} rest mesh (OBJ)")
-        blend_command.add_argument(f"--{side}-rig", required=True,
-                                   help=f"rig file (JSON) of the {side} rest mesh")
-        blend_command.add_argument(f"--{side}-frames", required=True,
-                                   help=f"the {side} sequence: OBJ directory or glob, .pc2, .mdd")
+    _add_pair_arguments(blend_command, frames=("source", "target"))
     blend_command.add_argument("--motion-weight", default="0.5", metavar="SPEC",
                                help="weight of the target's motion (default 0.5)")
     blend_command.add_argument("--geometry", choices=("source", "target"), default="source",
@@ -262,14 +265,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "morphing into the target's along the source's motion; III: the blend of "
                     "both motions on the source's geometry; IV: both. Weights are numbers or "
                     "curves 's:w,s:w,...' over the output time fraction. OUT as in transfer.")
-    for side in ("source", "target"):
-        morph_command.add_argument(f"--{side}-rest", required=True, help=f"{side} rest mesh (OBJ)")
-        morph_command.add_argument(f"--{side}-rig", required=True,
-                                   help=f"rig file (JSON) of the {side} rest mesh")
-    morph_command.add_argument("--source-frames", required=True,
-                               help="the source sequence: OBJ directory or glob, .pc2, .mdd")
-    morph_command.add_argument("--target-frames",
-                               help="the target sequence (strategies III and IV)")
+    _add_pair_arguments(morph_command, optional_frames=("target",))
     morph_command.add_argument("--strategy", choices=STRATEGIES, default="IV")
     morph_command.add_argument("--shape-weight", default="0.5", metavar="SPEC",
                                help="0: the source's shape, 1: the target's (default 0.5)")
@@ -287,11 +283,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Writes OUT (OBJ) with the source's faces and prints the time per stage "
                     "and the quality measures (distances as fractions of the target's "
                     "bounding-box diagonal).")
-    for side in ("source", "target"):
-        xparam_command.add_argument(f"--{side}-rest", required=True,
-                                    help=f"{side} rest mesh (OBJ)")
-        xparam_command.add_argument(f"--{side}-rig", required=True,
-                                    help=f"rig file (JSON) of the {side} rest mesh")
+    _add_pair_arguments(xparam_command, frames=())
     xparam_command.add_argument("--out", required=True, help="output OBJ")
     xparam_command.set_defaults(run=_xparam)
     return parser
