@@ -59,3 +59,17 @@ def star_cage(rng):
     vertices, faces = icosphere(1)
     radii = 1.0 + rng.uniform(-0.35, 0.35, len(vertices))
     return vertices * radii[:, None], faces, radii
+
+
+@pytest.fixture(scope="session")
+def pair():
+    """The two synthetic characters and their bindings: name -> (character,
+    binding), shared by the tests (which must not change them)."""
+    import seqmorph
+    from seqmorph import synthetic
+
+    out = {}
+    for name in synthetic.CHARACTERS:
+        c = synthetic.make_character(name)
+        out[name] = (c, seqmorph.bind(c.vertices, c.faces, c.rig))
+    return out

@@ -13,15 +13,6 @@ from seqmorph.skeleton import skeleton_size
 from seqmorph.timewarp import normalized_postures, timewarp
 
 
-@pytest.fixture(scope="module")
-def pair():
-    out = {}
-    for name in synthetic.CHARACTERS:
-        c = synthetic.make_character(name)
-        out[name] = (c, seqmorph.bind(c.vertices, c.faces, c.rig))
-    return out
-
-
 def _resampled(joints, frame_count, bend):
     """joints at the monotone times g (frame_count,) of a smooth warp."""
     s = np.linspace(0, 1, frame_count)

@@ -16,15 +16,6 @@ def diagonal(v):
     return np.linalg.norm(np.ptp(v, axis=0))
 
 
-@pytest.fixture(scope="module")
-def pair():
-    out = {}
-    for name in synthetic.CHARACTERS:
-        c = synthetic.make_character(name)
-        out[name] = (c, seqmorph.bind(c.vertices, c.faces, c.rig))
-    return out
-
-
 def test_transfer_onto_its_own_rest_mesh_gives_its_representation(pair):
     c, b = pair["tabby"]
     frames, _ = synthetic.animate(c, "gallop", 12)

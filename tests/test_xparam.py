@@ -46,17 +46,8 @@ def test_regions_that_are_not_disks_are_refused():
         boundary_loop(band)
 
 
-@pytest.fixture(scope="module")
-def pair():
-    out = {}
-    for name in synthetic.CHARACTERS:
-        c = synthetic.make_character(name)
-        out[name] = seqmorph.bind(c.vertices, c.faces, c.rig)
-    return out
-
-
 def test_compatible_mesh_lies_on_the_target_and_covers_it(pair):
-    source, target = pair["tabby"], pair["hound"]
+    source, target = pair["tabby"][1], pair["hound"][1]
     compatible = cross_parameterize(source, target)
     assert compatible.vertices.shape == source.vertices.shape
     assert np.array_equal(compatible.faces, source.faces)
