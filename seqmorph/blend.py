@@ -26,7 +26,7 @@ from .motion import Motion, mix, motion_of, perform, sample
 from .timewarp import timewarp
 from .transfer import check_pair, checked_frames
 
-__all__ = ["weight_curve", "blend_motions", "blend"]
+__all__ = ["weight_curve", "blend_motions", "blended_motion", "blend"]
 
 
 def weight_curve(spec) -> Callable[[np.ndarray], np.ndarray]:
@@ -75,6 +75,19 @@ def blend_motions(a: Motion, b: Motion, pairs, weight=0.5) -> Motion:
     return mix(sample(a, i), sample(b, j), np.interp(at, np.arange(len(path)), w))
 
 
+def blended_motion(source: Binding, source_frames: np.ndarray, target: Binding,
+                   target_frames: np.ndarray, motion_weight=0.5, *, max_stall: int = 3,
+                   window: float | None = None, cages=(None, None)) -> Motion:
+    """The two bound sequences' motions, time warped and blended (the
+    sequences already checked; their cage sequences, when given in `cages`,
+    are not extracted again)."""
+    pairs = timewarp(source.skeleton.positions(source_frames),
+                     target.skeleton.positions(target_frames), source.rig, rig_b=target.rig,
+                     max_stall=max_stall, window=window)
+    return blend_motions(motion_of(source, source_frames, cages[0]),
+                         motion_of(target, target_frames, cages[1]), pairs, motion_weight)
+
+
 def blend(source: Binding, source_frames, target: Binding, target_frames, motion_weight=0.5,
           geometry: str = "source", max_stall: int = 3, window: float | None = None):
     """Strategy III: one input's geometry ("source" or "target") performing
@@ -88,7 +101,6 @@ def blend(source: Binding, source_frames, target: Binding, target_frames, motion
     check_pair(source, target)
     a = checked_frames(source, source_frames, "source_frames")
     b = checked_frames(target, target_frames, "target_frames")
-    pairs = timewarp(source.skeleton.positions(a), target.skeleton.positions(b), source.rig,
-                     rig_b=target.rig, max_stall=max_stall, window=window)
-    blended = blend_motions(motion_of(source, a), motion_of(target, b), pairs, motion_weight)
+    blended = blended_motion(source, a, target, b, motion_weight, max_stall=max_stall,
+                             window=window)
     return perform(source if geometry == "source" else target, blended)

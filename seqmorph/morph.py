@@ -32,11 +32,10 @@ import time
 import numpy as np
 
 from .binding import Binding, bind, bind_on, extract_cages
-from .blend import blend_motions, weight_curve
+from .blend import blended_motion, weight_curve
 from .io.atomic import atomic_file
 from .motion import motion_of, perform
 from .rig import Rig
-from .timewarp import timewarp
 from .transfer import check_pair, checked_frames
 from .xparam import cross_parameterize
 
@@ -173,11 +172,11 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     _add(timings, "cage extraction", time.perf_counter() - start)
 
     start = time.perf_counter()
-    motion = motion_of(source, a, source_cages)
     if blends:
-        pairs = timewarp(source.skeleton.positions(a), target.skeleton.positions(b), source.rig,
-                         rig_b=target.rig, max_stall=max_stall)
-        motion = blend_motions(motion, motion_of(target, b, target_cages), pairs, motion_weight)
+        motion = blended_motion(source, a, target, b, motion_weight, max_stall=max_stall,
+                                cages=(source_cages, target_cages))
+    else:
+        motion = motion_of(source, a, source_cages)
     _add(timings, "motion blending", time.perf_counter() - start)
 
     start = time.perf_counter()
