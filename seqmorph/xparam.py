@@ -76,6 +76,11 @@ def _uniform_laplacian(vertex_count: int, faces: np.ndarray):
     return rows, cols, values
 
 
+def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    tri = vertices[faces]
+    return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+
+
 def _face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     tri = vertices[faces]
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
@@ -232,12 +237,8 @@ def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding
     under = closest_points(tv, tf, centres)
     normals = _face_normals(compatible.vertices, compatible.faces)
     flipped = np.einsum("ij,ij->i", normals, _face_normals(tv, tf)[under.face]) < 0
-    area = 0.5 * np.linalg.norm(np.cross(*(compatible.vertices[compatible.faces[:, k]] -
-                                           compatible.vertices[compatible.faces[:, 0]]
-                                           for k in (1, 2))), axis=1)
-    source_area = 0.5 * np.linalg.norm(np.cross(*(source.vertices[source.faces[:, k]] -
-                                                  source.vertices[source.faces[:, 0]]
-                                                  for k in (1, 2))), axis=1)
+    area = _areas(compatible.vertices, compatible.faces)
+    source_area = _areas(source.vertices, source.faces)
     tiny = 1e-10 * diagonal ** 2
     markers = (source.rig.markers >= 0) & (target.rig.markers >= 0)
     marker_gap = np.linalg.norm(compatible.vertices[source.rig.markers[markers]] -
