@@ -96,10 +96,6 @@ def joint_ground_frames(joints: np.ndarray, rig: Rig) -> np.ndarray:
     return ground_frames(np.stack([u, v], axis=-2), rig.up)
 
 
-def _rest(binding: Binding) -> tuple[np.ndarray, np.ndarray]:
-    return binding.rest_pose
-
-
 def _bones(rig: Rig) -> np.ndarray:
     return np.flatnonzero(rig.parents >= 0)
 
@@ -115,7 +111,7 @@ def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Moti
     cage sequence is extracted unless given."""
     cages = extract_cages(binding, frames) if cages is None else cages
     positions, joint_frames = binding.pose(frames)
-    rest_positions, rest_frames = _rest(binding)
+    rest_positions, rest_frames = binding.rest_pose
     rig = binding.rig
     bones = _bones(rig)
     turns = np.einsum("fjab,jcb->fjac", joint_frames, rest_frames)      # B A^T
@@ -139,7 +135,7 @@ def pose_of(binding: Binding, motion: Motion) -> Pose:
     bones laid from the root down with the bound skeleton's rest lengths
     stretched as in the motion, the root carried along its ground frame."""
     rig = binding.rig
-    rest_positions, rest_frames = _rest(binding)
+    rest_positions, rest_frames = binding.rest_pose
     frames = np.einsum("fjab,jbc->fjac", motion.turns, rest_frames)
     positions = np.empty((len(motion), len(rig), 3))
     root = int(np.flatnonzero(rig.parents < 0)[0])
@@ -159,7 +155,7 @@ def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:
     `motion` (Eq. 2): each cage vertex keeps its rest offset in its joint's
     frame and moves by the motion's relative change times its own rest
     distance from the joint."""
-    rest_positions, rest_frames = _rest(binding)
+    rest_positions, rest_frames = binding.rest_pose
     offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
     local = offsets + np.linalg.norm(offsets, axis=-1)[:, None] * motion.cage
     j = binding.cage.joint
