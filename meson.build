@@ -73,6 +73,7 @@ py.install_sources(
   'seqmorph/__init__.py',
   'seqmorph/__main__.py',
   'seqmorph/_arrays.py',
+  'seqmorph/armature.py',
   'seqmorph/binding.py',
   'seqmorph/blend.py',
   'seqmorph/cage.py',

@@ -3,7 +3,7 @@
 numpy in, numpy out. The kernels run in C (seqmorph._core) without the GIL.
 """
 from . import io
-from .binding import Binding, bind, extract_cages
+from .binding import Binding, bind, bind_pair, extract_cages
 from .errors import FormatError, MeshError, RigError, SeqmorphError, SolverError
 from .kernels import cage_deform, mvc_weights, winding_numbers
 from .cage import Cage, build_cage, check_compatible
@@ -19,7 +19,7 @@ __version__ = "0.1.0"
 
 __all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor", "LUFactor",
            "Rig", "load_rig", "save_rig", "check_same_tree", "Skeleton", "locate_joints",
-           "Cage", "build_cage", "check_compatible", "Binding", "bind", "extract_cages",
+           "Cage", "build_cage", "check_compatible", "Binding", "bind", "bind_pair", "extract_cages",
            "transfer", "timewarp", "blend", "weight_curve", "prepare", "morph", "MorphPair",
            "MorphResult",
            "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError"]

@@ -28,7 +28,7 @@ from .kernels import cage_deform, mvc_weights
 from .rig import Rig
 from .skeleton import Skeleton, locate_joints
 
-__all__ = ["Binding", "bind", "bind_on", "carried_cages", "extract_cages"]
+__all__ = ["Binding", "bind", "bind_pair", "bind_on", "carried_cages", "extract_cages"]
 
 # lam relative to the mean diagonal of W^T W.
 REGULARIZATION = 1e-3
@@ -76,16 +76,16 @@ def _check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
-def bind(vertices, faces, rig: Rig) -> Binding:
+def bind(vertices, faces, rig: Rig, layout=None) -> Binding:
     """Locate the joints, build the cage and compute the MVC weights of the
-    rest mesh (vertices (n, 3), faces (m, 3))."""
+    rest mesh (vertices (n, 3), faces (m, 3)). `layout`: see build_cage."""
     v, f = _check_mesh(vertices, faces)
     timings = {}
     start = time.perf_counter()
     skeleton = locate_joints(v, f, rig)
     timings["skeleton"] = time.perf_counter() - start
     start = time.perf_counter()
-    cage = build_cage(skeleton, v, f)
+    cage = build_cage(skeleton, v, f, layout)
     timings["cage"] = time.perf_counter() - start
     start = time.perf_counter()
     weights = mvc_weights(cage.vertices, cage.faces, v)
@@ -94,6 +94,16 @@ def bind(vertices, faces, rig: Rig) -> Binding:
     positions = skeleton.positions(v)
     rest_pose = (positions, joint_frames(positions, skeleton.markers(v), rig, usable))
     return Binding(v, f, skeleton, cage, weights, usable, rest_pose, timings)
+
+
+def bind_pair(source: tuple, target: tuple) -> tuple[Binding, Binding]:
+    """Bindings of a source and a target rest mesh, each given as (vertices,
+    faces, rig), whose cages correspond: the target's branch regions are
+    laid out like the source's (for standard skeletons that is the canonical
+    layout either way; for other rigs, such as those made from armatures, it
+    is what makes the two cages' faces the same)."""
+    first = bind(*source)
+    return first, bind(*target, layout=first.cage.layout)
 
 
 def bind_on(binding: Binding, vertices, faces) -> Binding:

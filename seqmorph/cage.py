@@ -20,7 +20,10 @@ ring placed at unit distance along its bone, at a fixed radius, each bulge
 beyond the openings' rims, nearly coplanar facets merged and triangulated by vertex index), which depends on
 the tree and on the rough directions of the bones at the branch only: two
 characters of one kind (quadrupeds with the standard joints) get identical
-faces, and `check_compatible` says which branch differs otherwise.
+faces. A rig outside the standard skeletons has no canonical pose; its
+branches are laid out from its own rest pose, or from another cage's layout
+(`build_cage(..., layout=other.layout)`: the pose of the mesh it must match),
+and `check_compatible` says which branch differs otherwise.
 """
 from __future__ import annotations
 
@@ -55,7 +58,8 @@ class Cage:
     joint each vertex is attached to; rings: joint -> its ring's vertex
     indices (partition points at 0, 2, 4, 6); apex: end joint -> vertex;
     bulges: branch joint -> its bulge vertices; branch_faces: branch joint
-    -> the faces of its region."""
+    -> the faces of its region; layout: the joint positions (J, 3) and
+    partition frames (J, 3, 3) the branch regions were laid out from."""
 
     vertices: np.ndarray
     faces: np.ndarray
@@ -64,6 +68,7 @@ class Cage:
     apex: dict[int, int]
     bulges: dict[int, np.ndarray]
     branch_faces: dict[int, np.ndarray]
+    layout: tuple[np.ndarray, np.ndarray]
 
 
 def _ring_axes(skeleton: Skeleton) -> np.ndarray:
@@ -143,12 +148,19 @@ def _ring_directions(frame: np.ndarray) -> np.ndarray:
     return np.cos(RING_ANGLES)[:, None] * frame[1] + np.sin(RING_ANGLES)[:, None] * frame[2]
 
 
-def _layout_pose(skeleton: Skeleton, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _layout_pose(skeleton: Skeleton, frames: np.ndarray, layout) -> tuple[np.ndarray, np.ndarray]:
     """Joint positions and partition frames that branch layouts are built
-    from: the canonical pose of a standard skeleton when the rig is one
-    (so every mesh with that tree gets the same cage faces), else the rest
-    pose of this mesh."""
+    from: `layout` when given (another cage's, so both get the same faces),
+    else the canonical pose of a standard skeleton when the rig is one (so
+    every mesh with that tree gets the same cage faces), else the rest pose
+    of this mesh."""
     rig = skeleton.rig
+    if layout is not None:
+        positions, layout_frames = (np.asarray(a, dtype=np.float64) for a in layout)
+        if positions.shape != (len(rig), 3) or layout_frames.shape != (len(rig), 3, 3):
+            raise RigError(f"layout: {len(rig)} joint positions and frames expected, got arrays "
+                           f"of shapes {positions.shape} and {layout_frames.shape}")
+        return positions, layout_frames
     canonical = canonical_positions(rig.names, rig.parents)
     if canonical is None:
         return skeleton.rest, frames
@@ -229,10 +241,11 @@ def _branch(rig, j: int, rings: dict, positions: np.ndarray, frames: np.ndarray,
     return faces
 
 
-def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
+def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
     """The skeleton-driven cage of the rest mesh (vertices, faces) located
     by `skeleton`; rings are pushed outwards until (nearly) every mesh
-    vertex is inside."""
+    vertex is inside. `layout`: another cage's `layout`, for a rig outside
+    the standard skeletons that must get that cage's faces."""
     rig = skeleton.rig
     root = int(np.flatnonzero(rig.parents < 0)[0])
     if skeleton.kinds[root] != BRANCH:
@@ -270,7 +283,7 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
             ring = rings[j]
             cage_faces += [[ring[k], ring[(k + 1) % RING_SIZE], apex[j]] for k in range(RING_SIZE)]
     branch_faces, branch_bulges = {}, {}
-    layout_positions, layout_frames = _layout_pose(skeleton, frames)
+    layout_positions, layout_frames = _layout_pose(skeleton, frames, layout)
     for j, kind in enumerate(skeleton.kinds):
         if kind == BRANCH:
             bulges = {}
@@ -285,7 +298,8 @@ def build_cage(skeleton: Skeleton, vertices, faces) -> Cage:
             branch_faces[j] = np.array(branch, dtype=np.int32)
             cage_faces += branch
     cage = Cage(np.array(cage_vertices), np.array(cage_faces, dtype=np.int32),
-                np.array(joint, dtype=np.int32), rings, apex, branch_bulges, branch_faces)
+                np.array(joint, dtype=np.int32), rings, apex, branch_bulges, branch_faces,
+                (layout_positions, layout_frames))
     layers = _inflate(cage, skeleton, v, f)
     _check_single_layer(layers, skeleton, v)
     return cage
@@ -354,5 +368,6 @@ def check_compatible(a: Cage, b: Cage, rig) -> None:
     for j in a.branch_faces:
         if not np.array_equal(a.branch_faces[j], b.branch_faces.get(j)):
             raise MeshError(f"joint {rig.names[j]!r}: the cages differ around this branch (the "
-                            "bones leave it in different directions in the two rest meshes)")
+                            "bones leave it in different directions in the two rest meshes; "
+                            "bind the second with the first cage's layout)")
     raise MeshError("the cages differ in connectivity")

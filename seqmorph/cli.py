@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from . import __version__, io
-from .binding import bind, extract_cages
+from .binding import bind, bind_pair, extract_cages
 from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory
 from .rig import check_same_tree, load_rig
@@ -113,7 +113,7 @@ def _transfer(args) -> None:
     source_mesh, target_mesh = _mesh_pair(args)
     frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
     start = time.perf_counter()
-    source, target = bind(*source_mesh), bind(*target_mesh)
+    source, target = bind_pair(source_mesh, target_mesh)
     prepared = time.perf_counter()
     result = transfer(source, target, frames)
     done = time.perf_counter()
@@ -131,7 +131,7 @@ def _blend(args) -> None:
     source_frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
     target_frames = _sequence_of(args.target_frames, args.target_rest, len(target_mesh[0]))
     start = time.perf_counter()
-    source, target = bind(*source_mesh), bind(*target_mesh)
+    source, target = bind_pair(source_mesh, target_mesh)
     prepared = time.perf_counter()
     result = blend(source, source_frames, target, target_frames, weight, geometry=args.geometry,
                    max_stall=args.max_stall)
@@ -181,7 +181,7 @@ def _morph(args) -> None:
 def _xparam(args) -> None:
     source_mesh, target_mesh = _mesh_pair(args)
     start = time.perf_counter()
-    source, target = bind(*source_mesh), bind(*target_mesh)
+    source, target = bind_pair(source_mesh, target_mesh)
     bound = time.perf_counter() - start
     compatible = cross_parameterize(source, target)
     io.write_obj(args.out, compatible.vertices, compatible.faces)

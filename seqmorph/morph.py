@@ -72,8 +72,8 @@ def _add(timings: dict, column: str, seconds: float) -> None:
     timings[column] = timings.get(column, 0.0) + seconds
 
 
-def _bind_timed(vertices, faces, rig: Rig, timings: dict) -> Binding:
-    binding = bind(vertices, faces, rig)
+def _bind_timed(vertices, faces, rig: Rig, timings: dict, layout=None) -> Binding:
+    binding = bind(vertices, faces, rig, layout)
     _add(timings, "skeleton-driven cages", binding.timings["skeleton"] + binding.timings["cage"])
     _add(timings, "MVC", binding.timings["mvc"])
     return binding
@@ -129,7 +129,8 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
     directory `cache` when given."""
     timings: dict[str, float] = {}
     source = _bind_timed(source_rest, source_faces, source_rig, timings)
-    target = _bind_timed(target_rest, target_faces, target_rig, timings)
+    # the target's cage laid out like the source's, so the two correspond (binding.bind_pair)
+    target = _bind_timed(target_rest, target_faces, target_rig, timings, source.cage.layout)
     check_pair(source, target)
     compatible = None
     if shapes:

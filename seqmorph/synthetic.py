@@ -21,7 +21,8 @@ from .rig import Rig, rig_from_dict
 from .skeleton import skeleton_size
 from .surface_nets import surface_nets
 
-__all__ = ["Character", "QUADRUPED_JOINTS", "make_character", "animate", "CHARACTERS"]
+__all__ = ["Character", "QUADRUPED_JOINTS", "make_character", "character_bones", "animate",
+           "CHARACTERS"]
 
 # (name, parent) in the order of DESIGN.md's quadruped; the first child of a
 # joint continues its chain.
@@ -186,6 +187,27 @@ def make_character(name: str) -> Character:
     order = [names.index(n) for n in rig.names]
     return Character(name, vertices, faces, rig, joints[order], radii[order],
                      _skinning_weights(vertices, joints, parents, radii)[:, order])
+
+
+def character_bones(character: Character) -> dict:
+    """The character's skeleton as an armature's bones would hold it: one
+    bone per joint that has children, named after it, from the joint to its
+    first child, its Z axis towards where the joint's marker sits (its
+    roll). Returns names, parents (bone names or None), heads, tails and
+    z_axes (B, 3). `animate` turns each bone's subtree about its head, so an
+    armature of these bones skinned with `character.weights` (vertex groups
+    named after the joints) plays the same frames."""
+    rig, joints = character.rig, character.joints
+    bones = [j for j in range(len(rig)) if rig.children(j)]
+    tails = np.array([joints[rig.children(j)[0]] for j in bones])
+    heads = joints[bones]
+    along = (tails - heads) / np.linalg.norm(tails - heads, axis=1, keepdims=True)
+    z = np.array([_marker_direction(rig.names[j]) for j in bones])
+    z -= np.einsum("bi,bi->b", z, along)[:, None] * along
+    return {"names": [rig.names[j] for j in bones],
+            "parents": [None if rig.parents[j] < 0 else rig.names[rig.parents[j]] for j in bones],
+            "heads": heads, "tails": tails,
+            "z_axes": z / np.linalg.norm(z, axis=1, keepdims=True)}
 
 
 def _rotation(axis, angle: np.ndarray) -> np.ndarray:
