@@ -3,8 +3,10 @@
 
 The add-on only maps Blender data to seqmorph (numpy arrays in and out);
 every geometry algorithm lives in the seqmorph package. The 3D view's
-sidebar (tab "Morph") holds the scene's settings (properties.py) and the
-Morph operator (operators.py); helpers.py reads and writes Blender data.
+sidebar (tab "Morph", ui.py) holds the scene's settings (properties.py) and
+the operators (operators.py: morph, fill the bone map, show markers);
+skeletons.py makes the two rigs from armatures, vertex groups or rig files;
+helpers.py reads and writes the rest of the Blender data.
 """
 
 bl_info = {
@@ -28,10 +30,10 @@ if os.path.isdir(_VENDOR) and _VENDOR not in sys.path:
 if "bpy" in locals():
     import importlib
 
-    for module in (helpers, properties, operators, ui):  # noqa: F821
+    for module in (skeletons, helpers, properties, operators, ui):  # noqa: F821
         importlib.reload(module)
 else:
-    from . import helpers, operators, properties, ui
+    from . import helpers, operators, properties, skeletons, ui
 
 import bpy  # noqa: E402
 

@@ -2,25 +2,18 @@
 """Blender data to and from numpy for seqmorph: rest meshes, evaluated
 frames, weight curves sampled from keyframes, the result object. No
 geometry is computed here."""
-import dataclasses
 import os
 
 import bpy
 import numpy as np
 
 RESULT_MARK = "seqmorph_result"  # on objects this add-on made: the name they were made for
+MARKERS_MARK = "seqmorph_markers"  # on marker collections it made: the object they mark
 
 
 def _world(obj, local: np.ndarray) -> np.ndarray:
     matrix = np.array(obj.matrix_world)
     return local @ matrix[:3, :3].T + matrix[:3, 3]
-
-
-def rig_in_world(rig, obj):
-    """The rig with its up axis (given in the mesh's own coordinates) turned
-    as the object is, since meshes are read in world space."""
-    up = np.array(obj.matrix_world.to_3x3()) @ np.asarray(rig.up, dtype=np.float64)
-    return dataclasses.replace(rig, up=up / np.linalg.norm(up))
 
 
 def rest_mesh(obj) -> tuple[np.ndarray, np.ndarray]:
@@ -136,3 +129,25 @@ def bake_shape_keys(result, frames: np.ndarray, start: int) -> None:
     for curve in key.animation_data.action.fcurves:
         for point in curve.keyframe_points:
             point.interpolation = "LINEAR"
+
+
+def show_markers(context, obj, rig) -> None:
+    """Empties named after the rig's joints on their marker vertices of
+    `obj` (vertex-parented, so they follow its animation), in a collection
+    of their own; the collection made for `obj` before is replaced."""
+    for old in [c for c in bpy.data.collections if c.get(MARKERS_MARK) == obj.name]:
+        for empty in list(old.objects):
+            bpy.data.objects.remove(empty)
+        bpy.data.collections.remove(old)
+    collection = bpy.data.collections.new(f"{obj.name} markers")
+    collection[MARKERS_MARK] = obj.name
+    context.scene.collection.children.link(collection)
+    size = 0.01 * max(obj.dimensions)
+    for name, marker in zip(rig.names, rig.markers):
+        if marker < 0:  # a virtual joint has none
+            continue
+        empty = bpy.data.objects.new(f"{obj.name}:{name}", None)
+        empty.empty_display_type, empty.empty_display_size = "SPHERE", size
+        empty.parent, empty.parent_type = obj, "VERTEX"
+        empty.parent_vertices[0] = int(marker)
+        collection.objects.link(empty)

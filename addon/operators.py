@@ -3,8 +3,26 @@
 import os
 
 import bpy
+import numpy as np
 
-from . import helpers
+from . import helpers, skeletons
+
+
+def _rest_meshes(settings) -> dict:
+    """side -> (world vertices, faces) of the source's and target's own meshes."""
+    if settings.source is None or settings.target is None:
+        raise ValueError("choose a source and a target object")
+    if settings.source == settings.target:
+        raise ValueError("the source and the target must be two objects")
+    return {side: helpers.rest_mesh(getattr(settings, side)) for side in ("source", "target")}
+
+
+def _moving_frames(context, obj, start: int, end: int):
+    frames = helpers.evaluated_frames(context, obj, start, end)
+    if len(frames) > 1 and not np.ptp(frames, axis=0).any():
+        raise ValueError(f"{obj.name}: does not move over frames {start}-{end}; animate it "
+                         "(armature, shape keys, a mesh cache) or choose its frame range")
+    return frames
 
 
 def run_morph(context, pc2_path: str | None = None):
@@ -16,30 +34,17 @@ def run_morph(context, pc2_path: str | None = None):
     import seqmorph  # here, so the add-on registers (and reports) without it
 
     settings = context.scene.seqmorph
+    meshes = _rest_meshes(settings)
     source, target = settings.source, settings.target
-    if source is None or target is None:
-        raise ValueError("choose a source and a target object")
-    if source == target:
-        raise ValueError("the source and the target must be two objects")
-    rigs = []
-    for label, path in (("source", settings.source_rig), ("target", settings.target_rig)):
-        if not path:
-            raise ValueError(f"choose the {label} rig file (JSON)")
-        rigs.append(bpy.path.abspath(path))
-    source_rest, source_faces = helpers.rest_mesh(source)
-    target_rest, target_faces = helpers.rest_mesh(target)
-    source_rig = helpers.rig_in_world(seqmorph.load_rig(rigs[0], vertex_count=len(source_rest)),
-                                      source)
-    target_rig = helpers.rig_in_world(seqmorph.load_rig(rigs[1], vertex_count=len(target_rest)),
-                                      target)
+    (source_rest, source_faces), (target_rest, target_faces) = meshes["source"], meshes["target"]
+    source_rig, target_rig = skeletons.rigs(seqmorph, settings, meshes)
     seqmorph.check_same_tree(source_rig, target_rig)
     strategy = settings.strategy
-    source_frames = helpers.evaluated_frames(context, source, settings.source_start,
-                                             settings.source_end)
+    source_frames = _moving_frames(context, source, settings.source_start, settings.source_end)
     target_frames = None
     if strategy in ("III", "IV"):
-        target_frames = helpers.evaluated_frames(context, target, settings.target_start,
-                                                 settings.target_end)
+        target_frames = _moving_frames(context, target, settings.target_start,
+                                       settings.target_end)
     scene = context.scene
     shape = helpers.weight_curve(scene, "shape_weight", settings.source_start, settings.source_end)
     motion = helpers.weight_curve(scene, "motion_weight", settings.source_start,
@@ -82,4 +87,52 @@ class SEQMORPH_OT_morph(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (SEQMORPH_OT_morph,)
+class SEQMORPH_OT_fill_bone_map(bpy.types.Operator):
+    """Pair every deform bone of the source's armature with the target's bone of the same name (edit the pairs below; a bone left without a pair is left out)"""
+
+    bl_idname = "seqmorph.fill_bone_map"
+    bl_label = "Fill bone map"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        settings = context.scene.seqmorph
+        try:
+            _rest_meshes(settings)
+            source, target = (skeletons.deform_bones(skeletons.deforming_armature(o))["names"]
+                              for o in (settings.source, settings.target))
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        mapping = skeletons.default_bone_map(source, target)
+        settings.bone_map.clear()
+        for bone in source:
+            pair = settings.bone_map.add()
+            pair.source_bone, pair.target_bone = bone, mapping.get(bone, "")
+        self.report({"INFO"}, f"seqmorph: {len(mapping)} of {len(source)} bones paired by name")
+        return {"FINISHED"}
+
+
+class SEQMORPH_OT_show_markers(bpy.types.Operator):
+    """Show the joints' markers of both objects as empties on their vertices (they follow the animation)"""
+
+    bl_idname = "seqmorph.show_markers"
+    bl_label = "Show markers"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        import seqmorph
+
+        settings = context.scene.seqmorph
+        try:
+            meshes = _rest_meshes(settings)
+            rigs = skeletons.rigs(seqmorph, settings, meshes)
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        for side, rig in zip(("source", "target"), rigs):
+            helpers.show_markers(context, getattr(settings, side), rig)
+        self.report({"INFO"}, f"seqmorph: {len(rigs[0])} joints on each object")
+        return {"FINISHED"}
+
+
+classes = (SEQMORPH_OT_morph, SEQMORPH_OT_fill_bone_map, SEQMORPH_OT_show_markers)

@@ -2,9 +2,19 @@
 """The morph settings of a scene (Scene.seqmorph)."""
 import bpy
 
+from .skeletons import SOURCES
+
 
 def _is_mesh(_settings, obj) -> bool:
     return obj.type == "MESH"
+
+
+class SeqmorphBonePair(bpy.types.PropertyGroup):
+    """One line of the bone map: a source bone and the target bone it pairs
+    with (empty: the source bone is left out of both skeletons)."""
+
+    source_bone: bpy.props.StringProperty(name="Source bone")
+    target_bone: bpy.props.StringProperty(name="Target bone")
 
 
 class SeqmorphSettings(bpy.types.PropertyGroup):
@@ -14,6 +24,14 @@ class SeqmorphSettings(bpy.types.PropertyGroup):
     target: bpy.props.PointerProperty(
         name="Target", type=bpy.types.Object, poll=_is_mesh,
         description="The other animated mesh (its shape; its motion for III and IV)")
+    source_skeleton: bpy.props.EnumProperty(
+        name="Source skeleton", items=SOURCES, default="ARMATURE",
+        description="Where the source's joints and markers come from")
+    target_skeleton: bpy.props.EnumProperty(
+        name="Target skeleton", items=SOURCES, default="ARMATURE",
+        description="Where the target's joints and markers come from")
+    bone_map: bpy.props.CollectionProperty(type=SeqmorphBonePair)
+    bone_map_index: bpy.props.IntProperty()
     source_rig: bpy.props.StringProperty(
         name="Source rig", subtype="FILE_PATH",
         description="seqmorph rig file (JSON) of the source mesh: joints and marker vertices")
@@ -45,4 +63,4 @@ class SeqmorphSettings(bpy.types.PropertyGroup):
                     "curve)")
 
 
-classes = (SeqmorphSettings,)
+classes = (SeqmorphBonePair, SeqmorphSettings)

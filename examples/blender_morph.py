@@ -6,7 +6,8 @@
         [--target-range 1:32] [--shape-weight W] [--motion-weight W] [--render DIR]
 
 Settings not given keep what the .blend's Morph panel holds (keyframed
-weights included). The result object plays OUT through a Mesh Cache
+weights and the bone map included); a rig file given makes that side's
+skeleton come from it instead of the object's armature. The result object plays OUT through a Mesh Cache
 modifier; the .blend is saved. With --render, every frame of the scene is
 rendered with Workbench into DIR (a camera is set up when there is none).
 Exits non-zero with the error on bad input.
@@ -56,8 +57,9 @@ def apply(settings, args) -> None:
                 raise SystemExit(f"blender_morph.py: no object named {name!r}")
             setattr(settings, side, bpy.data.objects[name])
         rig = getattr(args, f"{side}_rig")
-        if rig is not None:
+        if rig is not None:  # a rig file instead of the object's armature
             setattr(settings, f"{side}_rig", rig)
+            setattr(settings, f"{side}_skeleton", "FILE")
         span = getattr(args, f"{side}_range")
         if span is not None:
             setattr(settings, f"{side}_start", span[0])

@@ -1,7 +1,8 @@
 """Build a .blend with the project's synthetic characters, ready to morph:
-the tabby walking and the hound galloping, each animated by a Mesh Cache
-modifier (PC2 files beside the .blend), with their rig files beside it and
-the scene's Morph settings filled in.
+the tabby walking and the hound galloping, each a mesh deformed by its own
+armature (bones named after seqmorph's quadruped joints, keyframed frame by
+frame), stood z up, with the scene's Morph settings filled in (skeletons
+from the armatures, bones paired by name).
 
     blender -b --factory-startup --python examples/blender_synthetic_scene.py -- OUT.blend
 
@@ -13,12 +14,13 @@ import pathlib
 import sys
 
 import bpy
+from mathutils import Matrix
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+sys.path[:0] = [str(REPO), str(REPO / "examples")]
 
 import addon  # noqa: E402
-import seqmorph  # noqa: E402
+from blender_characters import armature_character  # noqa: E402
 from seqmorph import synthetic  # noqa: E402
 
 FRAMES = {"tabby": ("walk", 48), "hound": ("gallop", 32)}
@@ -33,30 +35,18 @@ def main() -> None:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     addon.register()
     scene = bpy.context.scene
-    objects = {}
-    for name, (gait, count) in FRAMES.items():
-        character = synthetic.make_character(name)
-        frames, _ = synthetic.animate(character, gait, count)
-        seqmorph.io.write_pc2(out.parent / f"{name}.pc2", frames)
-        seqmorph.save_rig(out.parent / f"{name}.json", character.rig)
-        mesh = bpy.data.meshes.new(name)
-        mesh.from_pydata(character.vertices.tolist(), [], character.faces.tolist())
-        obj = bpy.data.objects.new(name, mesh)
-        obj.rotation_euler = (math.pi / 2, 0.0, 0.0)  # seqmorph's characters are y-up
-        scene.collection.objects.link(obj)
-        cache = obj.modifiers.new("gait", "MESH_CACHE")
-        cache.cache_format = "PC2"
-        cache.filepath = str(out.parent / f"{name}.pc2")  # made relative on saving
-        cache.frame_start = 1
-        objects[name] = obj
+    stand = Matrix.Rotation(math.pi / 2, 4, "X")  # seqmorph's characters are y up
+    objects = {name: armature_character(name, synthetic.make_character(name), gait, count, stand)
+               for name, (gait, count) in FRAMES.items()}
     settings = scene.seqmorph
     settings.source, settings.target = objects["tabby"], objects["hound"]
-    settings.source_rig, settings.target_rig = "//tabby.json", "//hound.json"
     settings.source_start, settings.source_end = 1, FRAMES["tabby"][1]
     settings.target_start, settings.target_end = 1, FRAMES["hound"][1]
+    bpy.ops.seqmorph.fill_bone_map()
     scene.frame_start, scene.frame_end = 1, FRAMES["tabby"][1]
     bpy.ops.wm.save_as_mainfile(filepath=str(out), relative_remap=True)
     print(f"wrote {out}")
 
 
-main()
+if __name__ == "__main__":
+    main()

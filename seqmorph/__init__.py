@@ -8,6 +8,7 @@ from .errors import FormatError, MeshError, RigError, SeqmorphError, SolverError
 from .kernels import cage_deform, mvc_weights, winding_numbers
 from .cage import Cage, build_cage, check_compatible
 from .rig import Rig, check_same_tree, load_rig, save_rig
+from .armature import rig_from_bones
 from .skeleton import Skeleton, locate_joints
 from .sparse import CholeskyFactor, LUFactor
 from .transfer import transfer
@@ -18,7 +19,7 @@ from .morph import MorphPair, MorphResult, morph, prepare
 __version__ = "0.1.0"
 
 __all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor", "LUFactor",
-           "Rig", "load_rig", "save_rig", "check_same_tree", "Skeleton", "locate_joints",
+           "Rig", "load_rig", "save_rig", "check_same_tree", "rig_from_bones", "Skeleton", "locate_joints",
            "Cage", "build_cage", "check_compatible", "Binding", "bind", "bind_pair", "extract_cages",
            "transfer", "timewarp", "blend", "weight_curve", "prepare", "morph", "MorphPair",
            "MorphResult",

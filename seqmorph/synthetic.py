@@ -21,8 +21,8 @@ from .rig import Rig, rig_from_dict
 from .skeleton import skeleton_size
 from .surface_nets import surface_nets
 
-__all__ = ["Character", "QUADRUPED_JOINTS", "make_character", "character_bones", "animate",
-           "CHARACTERS"]
+__all__ = ["Character", "QUADRUPED_JOINTS", "make_character", "character_bones", "gait_pose",
+           "animate", "CHARACTERS"]
 
 # (name, parent) in the order of DESIGN.md's quadruped; the first child of a
 # joint continues its chain.
@@ -226,14 +226,13 @@ GAITS = {
 }
 
 
-def animate(character: Character, gait: str = "walk", frame_count: int = 24,
-            cycles: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Frames (F, n, 3) and true joint positions (F, J, 3) of a gait.
-
-    Each joint turns its subtree about the joint by a local rotation (legs
-    swing about the lateral axis, knees flex, the spine flexes, the tail
-    wags about the up axis); the root bobs and moves forward.
-    """
+def gait_pose(character: Character, gait: str = "walk", frame_count: int = 24,
+              cycles: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The gait as joint turns: local rotations (F, J, 3, 3), each turning
+    its joint's subtree about the joint, in the rest pose's axes (a joint's
+    world turn is its parent's world turn times its own), and the root's
+    travel (F, 3). Legs swing about the lateral axis, knees flex, the spine
+    flexes, the tail wags about the up axis; the root bobs and moves forward."""
     if gait not in GAITS:
         raise ValueError(f"unknown gait {gait!r}; choose from {sorted(GAITS)}")
     g = GAITS[gait]
@@ -255,20 +254,29 @@ def animate(character: Character, gait: str = "walk", frame_count: int = 24,
     local[names.index("spine")] = _rotation(lateral, flex)
     local[names.index("neck")] = _rotation(lateral, -flex * 0.5)
     local[names.index("tail_1")] = _rotation(up, 0.3 * np.sin(2 * np.pi * t))
+    travel = np.outer(g["speed"] * size * t, [1.0, 0, 0])
+    travel[:, 1] += g["bob"] * size * np.sin(4 * np.pi * t)
+    return local.transpose(1, 0, 2, 3), travel
 
+
+def animate(character: Character, gait: str = "walk", frame_count: int = 24,
+            cycles: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Frames (F, n, 3) and true joint positions (F, J, 3) of a gait
+    (gait_pose), skinned by linear blending."""
+    local, travel = gait_pose(character, gait, frame_count, cycles)
+    rig, rest = character.rig, character.joints
     world = np.empty_like(local)
-    joints = np.empty((frame_count, len(names), 3))
+    joints = np.empty((frame_count, len(rig), 3))
     for j, parent in enumerate(rig.parents):  # parents precede children
         if parent < 0:
-            world[j] = local[j]
-            joints[:, j] = rest[j] + np.outer(g["speed"] * size * t, [1.0, 0, 0])
-            joints[:, j, 1] += g["bob"] * size * np.sin(4 * np.pi * t)
+            world[:, j] = local[:, j]
+            joints[:, j] = rest[j] + travel
         else:
-            world[j] = world[parent] @ local[j]
-            joints[:, j] = joints[:, parent] + world[parent] @ (rest[j] - rest[parent])
+            world[:, j] = world[:, parent] @ local[:, j]
+            joints[:, j] = joints[:, parent] + world[:, parent] @ (rest[j] - rest[parent])
     # Linear blend skinning: a vertex moves with each joint's rigid motion.
-    offsets = character.vertices[None, :, :] - rest[:, None, :]                # (J, n, 3)
-    moved = np.einsum("fjab,jnb->fjna", world.transpose(1, 0, 2, 3), offsets)  # (F, J, n, 3)
+    offsets = character.vertices[None, :, :] - rest[:, None, :]        # (J, n, 3)
+    moved = np.einsum("fjab,jnb->fjna", world, offsets)                # (F, J, n, 3)
     moved += joints[:, :, None, :]
     frames = np.einsum("nj,fjna->fna", character.weights, moved)
     return frames, joints

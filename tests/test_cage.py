@@ -1,5 +1,6 @@
 """The skeleton-driven cage: closed, outward, enclosing, attached to joints,
 and with the same faces for two characters with the same joint tree."""
+import dataclasses
 import itertools
 
 import numpy as np
@@ -53,8 +54,8 @@ def test_same_tree_gives_the_same_faces(bound):
     a, b = bound["tabby"][2], bound["hound"][2]
     assert np.array_equal(a.faces, b.faces)
     seqmorph.check_compatible(a, b, bound["tabby"][0].rig)
-    changed = seqmorph.Cage(b.vertices, b.faces.copy(), b.joint, b.rings, b.apex, b.bulges,
-                            {j: f[:, ::-1] for j, f in b.branch_faces.items()})
+    changed = dataclasses.replace(b, faces=b.faces.copy(), branch_faces={
+        j: f[:, ::-1] for j, f in b.branch_faces.items()})
     changed.faces[-1] = changed.faces[-1, ::-1]
     with pytest.raises(seqmorph.MeshError, match="pelvis|chest"):
         seqmorph.check_compatible(a, changed, bound["tabby"][0].rig)

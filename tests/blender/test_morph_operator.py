@@ -1,8 +1,11 @@
-"""Runs inside `blender -b`: two objects animated by Mesh Cache modifiers
-(the synthetic tabby walking, the hound galloping) are morphed by the
-add-on's operator; the result object plays a PC2 equal to seqmorph.morph's
-output, a keyframed weight is sampled as a curve, re-running replaces only
-its own result, and bad settings are reported, not raised."""
+"""Runs inside `blender -b`: the add-on's operators on a scene of the
+synthetic characters, two of them armature-driven (the tabby walking, the
+hound galloping), one animated by shape keys and one by a Mesh Cache
+modifier. Every strategy through the operator equals seqmorph.morph on the
+same frames; skeletons come from armatures (bones paired by a bone map),
+vertex groups or rig files; a keyframed weight is sampled as a curve;
+re-running replaces only the add-on's own result; bad input is reported and
+leaves the scene as it was."""
 import pathlib
 import sys
 
@@ -11,47 +14,181 @@ import numpy as np
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO))
+sys.path[:0] = [str(REPO), str(REPO / "examples")]
 
 import addon  # noqa: E402
 import seqmorph  # noqa: E402
+from blender_characters import (armature_character, mesh_cache_character,  # noqa: E402
+                                shape_key_character)
 from seqmorph import synthetic  # noqa: E402
 
-
-def animated_object(name, character, frames, folder):
-    seqmorph.io.write_pc2(folder / f"{name}.pc2", frames)
-    mesh = bpy.data.meshes.new(name)
-    mesh.from_pydata(character.vertices.tolist(), [], character.faces.tolist())
-    obj = bpy.data.objects.new(name, mesh)
-    bpy.context.scene.collection.objects.link(obj)
-    cache = obj.modifiers.new("anim", "MESH_CACHE")
-    cache.cache_format = "PC2"
-    cache.filepath = str(folder / f"{name}.pc2")
-    cache.frame_start = 1
-    seqmorph.save_rig(folder / f"{name}.json", character.rig)
-    return obj
+CHARACTERS = {n: synthetic.make_character(n) for n in ("tabby", "hound")}
+WALK, _ = synthetic.animate(CHARACTERS["tabby"], "walk", 12)
+GALLOP, _ = synthetic.animate(CHARACTERS["hound"], "gallop", 10)
+HOUND_WALK, _ = synthetic.animate(CHARACTERS["hound"], "walk", 10)
+TABBY_GALLOP, _ = synthetic.animate(CHARACTERS["tabby"], "gallop", 12)
 
 
 @pytest.fixture
 def scene(tmp_path):
     bpy.ops.wm.read_factory_settings(use_empty=True)
     addon.register()
-    tabby, hound = (synthetic.make_character(n) for n in ("tabby", "hound"))
-    walk, _ = synthetic.animate(tabby, "walk", 12)
-    gallop, _ = synthetic.animate(hound, "gallop", 10)
-    source = animated_object("tabby", tabby, walk, tmp_path)
-    target = animated_object("hound", hound, gallop, tmp_path)
+    tabby, hound = CHARACTERS["tabby"], CHARACTERS["hound"]
+    armature_character("tabby", tabby, "walk", 12)
+    armature_character("hound", hound, "gallop", 10)
+    shape_key_character("hound.keys", hound, HOUND_WALK)
+    mesh_cache_character("tabby.cache", tabby, TABBY_GALLOP, tmp_path / "tabby-gallop.pc2")
+    for name, character in CHARACTERS.items():
+        seqmorph.save_rig(tmp_path / f"{name}.json", character.rig)
     settings = bpy.context.scene.seqmorph
-    settings.source, settings.target = source, target
-    settings.source_rig, settings.target_rig = str(tmp_path / "tabby.json"), str(tmp_path / "hound.json")
+    settings.source, settings.target = bpy.data.objects["tabby"], bpy.data.objects["hound"]
     settings.source_start, settings.source_end = 1, 12
     settings.target_start, settings.target_end = 1, 10
-    yield tabby, hound, walk, gallop, tmp_path
+    yield tmp_path
     addon.unregister()
 
 
-def test_the_operator_writes_and_plays_the_morph(scene):
-    tabby, hound, walk, gallop, folder = scene
+def evaluated(obj, frame):
+    bpy.context.scene.frame_set(frame)
+    shown = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = shown.to_mesh()
+    co = np.empty(3 * len(mesh.vertices), dtype=np.float32)
+    mesh.vertices.foreach_get("co", co)
+    shown.to_mesh_clear()
+    return co.reshape(-1, 3)
+
+
+def frames_of(obj, count):
+    return np.stack([evaluated(obj, f) for f in range(1, count + 1)]).astype(np.float64)
+
+
+def bone_rig(character):
+    bones = synthetic.character_bones(character)
+    return seqmorph.rig_from_bones(bones["names"], bones["parents"], bones["heads"],
+                                   bones["tails"], bones["z_axes"], character.vertices,
+                                   character.faces)
+
+
+def the_result():
+    ours = [o for o in bpy.data.objects if o.get(addon.helpers.RESULT_MARK)]
+    assert len(ours) == 1
+    return ours[0], seqmorph.io.read_pc2(bpy.path.abspath(
+        ours[0].modifiers["seqmorph"].filepath)).frames
+
+
+def cached_pair(source_rig, target_rig, source="tabby", target="hound", shapes=True):
+    # The compatible mesh's fitting follows the last bits of its sums (they change with the
+    # BLAS thread pool's start), so the reference reads the one the add-on cached.
+    cache = pathlib.Path(bpy.app.tempdir or "/tmp") / "seqmorph-cache"
+    s, t = (addon.helpers.rest_mesh(bpy.data.objects[n]) for n in (source, target))
+    return seqmorph.prepare(*s, source_rig, *t, target_rig, shapes=shapes, cache=cache)
+
+
+def test_blender_plays_the_synthetic_gaits(scene):
+    for name, truth in (("tabby", WALK), ("hound", GALLOP), ("hound.keys", HOUND_WALK),
+                        ("tabby.cache", TABBY_GALLOP)):
+        read = addon.helpers.evaluated_frames(bpy.context, bpy.data.objects[name], 1, len(truth))
+        assert np.abs(read - truth).max() < 2e-5, name
+
+
+def test_armature_skeletons_pair_bones_by_name_and_show_their_markers(scene):
+    assert bpy.ops.seqmorph.fill_bone_map() == {"FINISHED"}
+    settings = bpy.context.scene.seqmorph
+    pairs = {p.source_bone: p.target_bone for p in settings.bone_map}
+    assert len(pairs) == 19 and all(s == t for s, t in pairs.items())
+    assert bpy.ops.seqmorph.show_markers() == {"FINISHED"}
+    rigs = addon.skeletons.rigs(seqmorph, settings, {
+        side: addon.helpers.rest_mesh(getattr(settings, side)) for side in ("source", "target")})
+    for side, rig in zip(("source", "target"), rigs):
+        obj = getattr(settings, side)
+        # the bones as Blender holds them give the rig the synthetic bones give
+        expected = bone_rig(CHARACTERS[obj.name])
+        assert rig.names == expected.names and np.array_equal(rig.markers, expected.markers)
+        collection = bpy.data.collections[f"{obj.name} markers"]
+        assert len(collection.objects) == len(rig)
+        shown = evaluated(obj, 5)
+        bpy.context.view_layer.update()
+        for name, marker in zip(rig.names, rig.markers):
+            empty = bpy.data.objects[f"{obj.name}:{name}"]
+            assert np.abs(np.array(empty.matrix_world.translation) - shown[marker]).max() < 1e-4
+    assert bpy.ops.seqmorph.show_markers() == {"FINISHED"}  # replaced, not added
+    assert len([c for c in bpy.data.collections if c.name.endswith("markers")]) == 2
+
+
+@pytest.mark.parametrize("strategy", ["I", "II", "III", "IV"])
+def test_every_strategy_on_armatures_equals_seqmorph(scene, strategy):
+    settings = bpy.context.scene.seqmorph
+    settings.strategy, settings.shape_weight, settings.motion_weight = strategy, 0.7, 0.4
+    bystander = bpy.data.objects.new("tabby.morph", bpy.data.meshes.new("not ours"))
+    bpy.context.scene.collection.objects.link(bystander)
+    for _ in range(2):
+        assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+    assert bpy.data.objects["tabby.morph"] == bystander  # left alone, the first result replaced
+    result, written = the_result()
+    pair = cached_pair(bone_rig(CHARACTERS["tabby"]), bone_rig(CHARACTERS["hound"]),
+                       shapes=strategy in ("II", "IV"))
+    assert "cross-parameterization" not in pair.timings
+    source, target = bpy.data.objects["tabby"], bpy.data.objects["hound"]
+    expected = seqmorph.morph(pair, frames_of(source, 12), frames_of(target, 10),
+                              strategy=strategy, shape_weight=0.7, motion_weight=0.4).frames
+    assert written.shape == expected.shape
+    assert len(result.data.vertices) == expected.shape[1]
+    assert np.abs(written - expected).max() < 1e-4
+    # the Mesh Cache plays it: scene frame 3 shows the morph's third frame
+    assert np.abs(evaluated(result, 3) - expected[2]).max() < 1e-4
+
+
+def test_bones_without_a_pair_are_left_out(scene):
+    # a whisker on the tabby's armature only (like fingers or facial bones on one rig)
+    armature = bpy.data.objects["tabby.rig"]
+    bpy.context.view_layer.objects.active = armature
+    bpy.ops.object.mode_set(mode="EDIT")
+    whisker = armature.data.edit_bones.new("whisker")
+    head = armature.data.edit_bones["head"]
+    whisker.head, whisker.tail, whisker.parent = head.tail, head.tail + (head.tail - head.head), head
+    bpy.ops.object.mode_set(mode="OBJECT")
+    bpy.ops.seqmorph.fill_bone_map()
+    pairs = {p.source_bone: p.target_bone for p in bpy.context.scene.seqmorph.bone_map}
+    assert pairs["whisker"] == "" and len(pairs) == 20
+    bpy.context.scene.seqmorph.strategy = "I"
+    assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+    _, written = the_result()
+    pair = cached_pair(bone_rig(CHARACTERS["tabby"]), bone_rig(CHARACTERS["hound"]),
+                       shapes=False)
+    expected = seqmorph.morph(pair, frames_of(bpy.data.objects["tabby"], 12), strategy="I")
+    assert np.abs(written - expected.frames).max() < 1e-4
+
+
+def test_shape_keys_mesh_caches_vertex_groups_and_rig_files(scene):
+    folder = scene
+    settings = bpy.context.scene.seqmorph
+    keys, cache = bpy.data.objects["hound.keys"], bpy.data.objects["tabby.cache"]
+    settings.source, settings.target = cache, keys
+    settings.source_skeleton, settings.source_rig = "FILE", str(folder / "tabby.json")
+    settings.target_skeleton = "VERTEX_GROUPS"
+    for name, marker in zip(CHARACTERS["hound"].rig.names, CHARACTERS["hound"].rig.markers):
+        keys.vertex_groups.new(name=name).add([int(marker)], 1.0, "REPLACE")
+    settings.strategy, settings.motion_weight = "III", 0.5
+    assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+    _, written = the_result()
+    pair = cached_pair(CHARACTERS["tabby"].rig, CHARACTERS["hound"].rig, "tabby.cache",
+                       "hound.keys", shapes=False)
+    expected = seqmorph.morph(pair, frames_of(cache, 12), frames_of(keys, 10), strategy="III",
+                              motion_weight=0.5).frames
+    assert np.abs(written - expected).max() < 1e-4
+    # vertex groups on both: the tree is the standard quadruped's, the markers the groups'
+    for name, marker in zip(CHARACTERS["tabby"].rig.names, CHARACTERS["tabby"].rig.markers):
+        cache.vertex_groups.new(name=name).add([int(marker)], 1.0, "REPLACE")
+    settings.source_skeleton = "VERTEX_GROUPS"
+    rigs = addon.skeletons.rigs(seqmorph, settings, {
+        side: addon.helpers.rest_mesh(getattr(settings, side)) for side in ("source", "target")})
+    for rig, character in zip(rigs, (CHARACTERS["tabby"], CHARACTERS["hound"])):
+        order = [character.rig.index(n) for n in rig.names]
+        assert np.array_equal(rig.markers, character.rig.markers[order])
+        seqmorph.check_same_tree(rig, character.rig)
+
+
+def test_a_keyframed_weight_is_sampled_per_frame(scene):
     settings = bpy.context.scene.seqmorph
     settings.strategy = "III"
     for frame, weight in ((1, 0.0), (12, 1.0)):  # a curve: 0 at the start, 1 at the end
@@ -61,94 +198,86 @@ def test_the_operator_writes_and_plays_the_morph(scene):
     for key in curve.keyframe_points:
         key.interpolation = "LINEAR"
     assert bpy.ops.seqmorph.morph() == {"FINISHED"}
-    result = bpy.data.objects["tabby.morph"]
-    modifier = result.modifiers["seqmorph"]
-    written = seqmorph.io.read_pc2(bpy.path.abspath(modifier.filepath)).frames
-    # The same morph straight from seqmorph, on what Blender holds: meshes and PC2 frames
-    # in float32 (discrete choices, such as the time warp's, may follow the last bits).
-    source_rest, source_faces = addon.helpers.rest_mesh(bpy.data.objects["tabby"])
-    target_rest, target_faces = addon.helpers.rest_mesh(bpy.data.objects["hound"])
-    assert np.abs(source_rest - tabby.vertices).max() < 1e-6
-    pair = seqmorph.prepare(source_rest, source_faces, tabby.rig, target_rest, target_faces,
-                            hound.rig, shapes=False)
+    _, written = the_result()
+    pair = cached_pair(bone_rig(CHARACTERS["tabby"]), bone_rig(CHARACTERS["hound"]),
+                       shapes=False)
     ramp = [((f - 1) / 11, (f - 1) / 11) for f in range(1, 13)]
-    walk, gallop = (seqmorph.io.read_pc2(folder / f"{n}.pc2").frames for n in ("tabby", "hound"))
-    expected = seqmorph.morph(pair, walk, gallop, strategy="III", motion_weight=ramp).frames
-    assert written.shape == expected.shape
+    expected = seqmorph.morph(pair, frames_of(bpy.data.objects["tabby"], 12),
+                              frames_of(bpy.data.objects["hound"], 10), strategy="III",
+                              motion_weight=ramp).frames
     assert np.abs(written - expected).max() < 1e-4
-    # the Mesh Cache plays it: frame 3 of the scene shows the morph's third frame
-    bpy.context.scene.frame_set(3)
-    evaluated = result.evaluated_get(bpy.context.evaluated_depsgraph_get())
-    mesh = evaluated.to_mesh()
-    shown = np.empty(3 * len(mesh.vertices), dtype=np.float32)
-    mesh.vertices.foreach_get("co", shown)
-    evaluated.to_mesh_clear()
-    assert np.abs(shown.reshape(-1, 3) - expected[2]).max() < 1e-4
-
-
-def test_every_strategy_equals_seqmorph_and_replaces_only_its_own_result(scene):
-    tabby, hound, walk, gallop, folder = scene
-    settings = bpy.context.scene.seqmorph
-    settings.shape_weight = 0.7
-    bystander = bpy.data.objects.new("tabby.morph", bpy.data.meshes.new("not ours"))
-    bpy.context.scene.collection.objects.link(bystander)
-    source_rest, source_faces = addon.helpers.rest_mesh(bpy.data.objects["tabby"])
-    target_rest, target_faces = addon.helpers.rest_mesh(bpy.data.objects["hound"])
-    walk, gallop = (seqmorph.io.read_pc2(folder / f"{n}.pc2").frames for n in ("tabby", "hound"))
-    for strategy in ("I", "II", "IV"):
-        settings.strategy = strategy
-        assert bpy.ops.seqmorph.morph() == {"FINISHED"}
-        assert bpy.data.objects["tabby.morph"] == bystander       # left alone
-        ours = [o for o in bpy.data.objects if o.get(addon.helpers.RESULT_MARK)]
-        assert len(ours) == 1 and ours[0].name != "tabby.morph"  # the previous one replaced
-        written = seqmorph.io.read_pc2(
-            bpy.path.abspath(ours[0].modifiers["seqmorph"].filepath)).frames
-        # The compatible mesh's fitting follows the last bits of its sums (they change with
-        # the BLAS thread pool's start), so the reference reads the one the add-on cached.
-        cache = pathlib.Path(bpy.app.tempdir or "/tmp") / "seqmorph-cache"
-        pair = seqmorph.prepare(source_rest, source_faces, tabby.rig, target_rest, target_faces,
-                                hound.rig, shapes=strategy != "I", cache=cache)
-        assert "cross-parameterization" not in pair.timings
-        expected = seqmorph.morph(pair, walk, gallop, strategy=strategy, shape_weight=0.7)
-        assert written.shape == expected.frames.shape
-        assert np.abs(written - expected.frames).max() < 1e-4
-        assert len(ours[0].data.vertices) == expected.frames.shape[1]
-
-
-def test_bad_settings_are_reported_and_nothing_is_made(scene):
-    # In background mode an operator's error report reaches the caller as RuntimeError.
-    settings = bpy.context.scene.seqmorph
-    settings.target_rig = ""
-    with pytest.raises(RuntimeError, match="target rig"):
-        bpy.ops.seqmorph.morph()
-    settings.target_rig = settings.source_rig  # the tabby's rig on the hound: bad markers
-    with pytest.raises(RuntimeError, match="marker"):
-        bpy.ops.seqmorph.morph()
-    settings.target = settings.source
-    with pytest.raises(RuntimeError, match="two objects"):
-        bpy.ops.seqmorph.morph()
-    assert "tabby.morph" not in bpy.data.objects
 
 
 def test_the_morph_can_be_baked_into_shape_keys(scene):
-    tabby, hound, walk, gallop, folder = scene
     settings = bpy.context.scene.seqmorph
     settings.strategy, settings.motion_weight, settings.bake_shape_keys = "III", 0.3, True
     assert bpy.ops.seqmorph.morph() == {"FINISHED"}
     result = bpy.data.objects["tabby.morph"]
     assert "seqmorph" not in result.modifiers
-    source_rest, source_faces = addon.helpers.rest_mesh(bpy.data.objects["tabby"])
-    target_rest, target_faces = addon.helpers.rest_mesh(bpy.data.objects["hound"])
-    pair = seqmorph.prepare(source_rest, source_faces, tabby.rig, target_rest, target_faces,
-                            hound.rig, shapes=False)
-    walk, gallop = (seqmorph.io.read_pc2(folder / f"{n}.pc2").frames for n in ("tabby", "hound"))
-    expected = seqmorph.morph(pair, walk, gallop, strategy="III", motion_weight=0.3).frames
+    pair = cached_pair(bone_rig(CHARACTERS["tabby"]), bone_rig(CHARACTERS["hound"]),
+                       shapes=False)
+    expected = seqmorph.morph(pair, frames_of(bpy.data.objects["tabby"], 12),
+                              frames_of(bpy.data.objects["hound"], 10), strategy="III",
+                              motion_weight=0.3).frames
     assert len(result.data.shape_keys.key_blocks) == len(expected)
     for frame in (1, 4, len(expected)):
-        bpy.context.scene.frame_set(frame)
-        evaluated = result.evaluated_get(bpy.context.evaluated_depsgraph_get())
-        mesh = evaluated.to_mesh()
-        shown = np.empty(3 * len(mesh.vertices), dtype=np.float32)
-        mesh.vertices.foreach_get("co", shown)
-        evaluated.to_mesh_clear()
-        assert np.abs(shown.reshape(-1, 3) - expected[frame - 1]).max() < 1e-4
+        assert np.abs(evaluated(result, frame) - expected[frame - 1]).max() < 1e-4
+
+
+def scene_state():
+    written = pathlib.Path(bpy.app.tempdir or "/tmp").glob("*.pc2")
+    return (sorted(o.name for o in bpy.data.objects), sorted(m.name for m in bpy.data.meshes),
+            sorted(c.name for c in bpy.data.collections),
+            sorted((p.name, p.stat().st_mtime_ns) for p in written))
+
+
+def refused(match):
+    """The operator refuses (in background mode an error report reaches the
+    caller as RuntimeError) and the scene keeps what it had."""
+    before = scene_state()
+    with pytest.raises(RuntimeError, match=match):
+        bpy.ops.seqmorph.morph()
+    assert scene_state() == before
+
+
+def test_bad_input_is_reported_and_leaves_the_scene_unchanged(scene):
+    folder = scene
+    settings = bpy.context.scene.seqmorph
+    settings.strategy = "III"
+    # no animation
+    still = bpy.data.objects.new("still", bpy.data.objects["tabby.cache"].data.copy())
+    bpy.context.scene.collection.objects.link(still)
+    for side, obj, rig in (("source", still, "tabby"), ("target", bpy.data.objects["hound"],
+                                                       "hound")):
+        setattr(settings, side, obj)
+        setattr(settings, f"{side}_skeleton", "FILE")
+        setattr(settings, f"{side}_rig", str(folder / f"{rig}.json"))
+    refused("still: does not move over frames 1-12")
+    # a vertex count that changes over the frame range
+    changing = bpy.data.objects.new("changing", still.data.copy())
+    bpy.context.scene.collection.objects.link(changing)
+    decimate = changing.modifiers.new("decimate", "DECIMATE")
+    for frame, ratio in ((1, 1.0), (6, 0.5)):
+        decimate.ratio = ratio
+        decimate.keyframe_insert("ratio", frame=frame)
+    settings.source = changing
+    refused("changing: has .* vertices at frame .*one vertex count")
+    # bones that do not match: the target's legs paired the wrong way round
+    settings.source, settings.source_skeleton = bpy.data.objects["tabby"], "ARMATURE"
+    settings.target_skeleton = "ARMATURE"
+    bpy.ops.seqmorph.fill_bone_map()
+    for pair in settings.bone_map:
+        if pair.source_bone in ("knee_l", "knee_r"):
+            pair.target_bone = {"knee_l": "knee_r", "knee_r": "knee_l"}[pair.source_bone]
+    refused("knee")
+    settings.bone_map[0].target_bone = "no such bone"
+    refused("no deform bone 'no such bone'")
+    # an armature skeleton for an object no armature deforms
+    settings.target = bpy.data.objects["hound.keys"]
+    refused("hound.keys: no armature deforms it")
+    # a rig file that does not fit the mesh, and the same object twice
+    settings.target, settings.target_skeleton = bpy.data.objects["hound"], "FILE"
+    settings.target_rig = str(folder / "tabby.json")
+    refused("marker")
+    settings.target = settings.source
+    refused("two objects")

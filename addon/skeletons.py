@@ -1,0 +1,187 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The two objects' seqmorph rigs, from what the panel names for each:
+
+- ARMATURE: the armature that deforms the object; its deform bones become
+  joints (seqmorph.armature.rig_from_bones places the markers). The target's
+  bones are paired with the source's through the bone map; bones left
+  unmapped are left out of both skeletons.
+- VERTEX_GROUPS: a vertex group per joint, named after it, marks the joint's
+  marker (its highest-weighted vertex). The joint tree (and up axis) is the
+  other object's skeleton's, or a standard seqmorph skeleton's (quadruped,
+  biped) whose joints all have groups when both objects use vertex groups.
+- FILE: a seqmorph rig file (JSON).
+
+Everything is read in world space, so a rig's up axis is Blender's Z unless a
+rig file says otherwise (turned as its object is).
+"""
+import dataclasses
+import re
+
+import bpy
+import numpy as np
+
+SOURCES = [("ARMATURE", "Armature", "The armature deforming the object: its bones become joints"),
+           ("VERTEX_GROUPS", "Vertex groups", "A vertex group named after each joint marks it"),
+           ("FILE", "Rig file", "A seqmorph rig file (JSON)")]
+WORLD_UP = (0.0, 0.0, 1.0)
+
+
+def deforming_armature(obj):
+    """The armature object deforming `obj` (Armature modifier or parent)."""
+    armature = obj.find_armature()
+    if armature is None:
+        raise ValueError(f"{obj.name}: no armature deforms it (add an Armature modifier, or "
+                         "choose vertex groups or a rig file for its skeleton)")
+    return armature
+
+
+def deform_bones(armature) -> dict:
+    """The armature's deform bones at rest in world space: names, parents
+    (the nearest deform bone above, or None), heads, tails, z_axes."""
+    bones = [b for b in armature.data.bones if b.use_deform]
+    if not bones:
+        raise ValueError(f"{armature.name}: the armature has no deform bones")
+    matrix = np.array(armature.matrix_world)
+    names = [b.name for b in bones]
+
+    def deforming_parent(bone):
+        parent = bone.parent
+        while parent is not None and not parent.use_deform:
+            parent = parent.parent
+        return None if parent is None else parent.name
+
+    def world(points):
+        return np.array(points, dtype=np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
+
+    z_local = np.array([np.array(b.matrix_local)[:3, 2] for b in bones])
+    return {"names": names, "parents": [deforming_parent(b) for b in bones],
+            "heads": world([b.head_local for b in bones]),
+            "tails": world([b.tail_local for b in bones]),
+            "z_axes": z_local @ matrix[:3, :3].T}
+
+
+def _plain(name: str) -> str:
+    """A bone name without case, separators and rig prefixes, for matching
+    two armatures' bones ("DEF-thigh.L", "mixamorig:LeftUpLeg")."""
+    name = re.sub(r"^(def|org|mch|mixamorig\d*)[-_.:]", "", name.lower())
+    return re.sub(r"[^a-z0-9]", "", name)
+
+
+def default_bone_map(source_bones: list[str], target_bones: list[str]) -> dict[str, str]:
+    """Source bone -> target bone of the same name, or else of the same
+    plain name; source bones without a match are left out."""
+    plain = {}
+    for name in target_bones:
+        plain.setdefault(_plain(name), name)
+    mapping = {}
+    for name in source_bones:
+        match = name if name in target_bones else plain.get(_plain(name))
+        if match is not None:
+            mapping[name] = match
+    return mapping
+
+
+def marker_groups(obj) -> dict[str, int]:
+    """Vertex group name -> the group's highest-weighted vertex (the lowest
+    index among equals)."""
+    best = {}
+    for vertex in obj.data.vertices:
+        for element in vertex.groups:
+            held = best.get(element.group)
+            if held is None or element.weight > held[0]:
+                best[element.group] = (element.weight, vertex.index)
+    return {obj.vertex_groups[g].name: v for g, (_, v) in best.items()}
+
+
+def _tree_rig(seqmorph, tree: dict, markers: dict[str, int], obj, up):
+    """A rig of `tree` (joint -> parent) with markers from vertex groups."""
+    missing = [name for name in tree if name not in markers]
+    if missing:
+        raise ValueError(f"{obj.name}: no vertex group (with a vertex in it) for the joints "
+                         f"{', '.join(missing[:6])}{' ...' if len(missing) > 6 else ''}")
+    joints = [{"name": n, "parent": p, "marker": markers[n]} for n, p in tree.items()]
+    return seqmorph.rig.rig_from_dict({"format": "seqmorph-rig", "version": 1, "up": list(up),
+                                       "joints": joints}, source=obj.name,
+                                      vertex_count=len(obj.data.vertices))
+
+
+def _standard_tree(seqmorph, markers: dict[str, int], obj) -> dict:
+    """The standard skeleton whose joints all have vertex groups on `obj`."""
+    from seqmorph.standard import STANDARD_SKELETONS
+
+    for joints in STANDARD_SKELETONS.values():
+        if all(name in markers for name in joints):
+            return {name: parent for name, (parent, _) in joints.items()}
+    closest = max(STANDARD_SKELETONS.values(), key=lambda j: len(set(j) & set(markers)))
+    return {name: parent for name, (parent, _) in closest.items()}
+
+
+def _tree_of(rig) -> dict:
+    return {n: (None if p < 0 else rig.names[p]) for n, p in zip(rig.names, rig.parents)}
+
+
+def _file_rig(seqmorph, path: str, obj, label: str):
+    if not path:
+        raise ValueError(f"choose the {label} rig file (JSON)")
+    rig = seqmorph.load_rig(bpy.path.abspath(path), vertex_count=len(obj.data.vertices))
+    up = np.array(obj.matrix_world.to_3x3()) @ np.asarray(rig.up, dtype=np.float64)
+    return dataclasses.replace(rig, up=up / np.linalg.norm(up))
+
+
+def bone_map(settings) -> dict[str, str]:
+    """The panel's bone map (source bone -> target bone; entries without a
+    target left out), or, while it is empty, the default map by name."""
+    source, target = (deform_bones(deforming_armature(o))["names"]
+                      for o in (settings.source, settings.target))
+    if not len(settings.bone_map):
+        return default_bone_map(source, target)
+    mapping = {}
+    for item in settings.bone_map:
+        if not item.target_bone:
+            continue
+        for bone, names, side in ((item.source_bone, source, "source"),
+                                  (item.target_bone, target, "target")):
+            if bone not in names:
+                raise ValueError(f"bone map: the {side} armature has no deform bone {bone!r} "
+                                 "(fill the map again)")
+        mapping[item.source_bone] = item.target_bone
+    return mapping
+
+
+def rigs(seqmorph, settings, meshes: dict):
+    """(source rig, target rig) for the scene's settings; `meshes`: side ->
+    (world vertices, faces) of the rest meshes. Raises ValueError (seqmorph's
+    RigError is one) naming what is wrong."""
+    made = {}
+    kinds = {side: getattr(settings, f"{side}_skeleton") for side in ("source", "target")}
+    mapping = None
+    if kinds["source"] == kinds["target"] == "ARMATURE":
+        mapping = bone_map(settings)
+        if not mapping:
+            raise ValueError("bone map: no source bone is paired with a target bone")
+    for side in ("source", "target"):
+        obj = getattr(settings, side)
+        if kinds[side] == "FILE":
+            made[side] = _file_rig(seqmorph, getattr(settings, f"{side}_rig"), obj, side)
+        elif kinds[side] == "ARMATURE":
+            bones = deform_bones(deforming_armature(obj))
+            joint_names = None
+            if mapping is not None:
+                joint_names = ({s: s for s in mapping} if side == "source"
+                               else {t: s for s, t in mapping.items()})
+            vertices, faces = meshes[side]
+            made[side] = seqmorph.rig_from_bones(
+                bones["names"], bones["parents"], bones["heads"], bones["tails"],
+                bones["z_axes"], vertices, faces, joint_names=joint_names, up=WORLD_UP,
+                source=obj.name)
+    for side, other in (("source", "target"), ("target", "source")):
+        if kinds[side] != "VERTEX_GROUPS":
+            continue
+        obj = getattr(settings, side)
+        markers = marker_groups(obj)
+        if other in made:
+            tree, up = _tree_of(made[other]), made[other].up
+        else:
+            tree, up = _standard_tree(seqmorph, markers, obj), WORLD_UP
+        made[side] = _tree_rig(seqmorph, tree, markers, obj, [float(x) for x in up])
+    return made["source"], made["target"]
