@@ -28,38 +28,50 @@ def rest_mesh(obj) -> tuple[np.ndarray, np.ndarray]:
     return _world(obj, local.reshape(-1, 3).astype(np.float64)), faces.reshape(-1, 3)
 
 
-def evaluated_frames(context, obj, start: int, end: int) -> np.ndarray:
-    """The object as Blender evaluates it (armature, shape keys, mesh
-    caches...) at frames start..end, in world space: (F, n, 3). Refuses an
-    object whose vertex count changes over the range. Restores the current
-    frame."""
-    if end < start:
-        raise ValueError(f"{obj.name}: frame range {start}-{end} is empty")
+def evaluated_frames(context, ranges: dict) -> dict:
+    """Each object of `ranges` (object -> (start, end)) as Blender evaluates
+    it (armature, shape keys, mesh caches...) at its frames start..end, in
+    world space: object -> (F, n, 3). Each scene frame is evaluated once for
+    all the objects that need it. Refuses an object whose vertex count
+    changes over its range. Restores the current frame."""
+    for obj, (start, end) in ranges.items():
+        if end < start:
+            raise ValueError(f"{obj.name}: frame range {start}-{end} is empty")
     scene = context.scene
     current = scene.frame_current
-    count = len(obj.data.vertices)
-    frames = np.empty((end - start + 1, count, 3))
+    frames = {obj: np.empty((end - start + 1, len(obj.data.vertices), 3))
+              for obj, (start, end) in ranges.items()}
+    first = min(start for start, _ in ranges.values())
+    last = max(end for _, end in ranges.values())
     window = context.window_manager
-    window.progress_begin(0, len(frames))
+    window.progress_begin(first, last)
     try:
-        for k, frame in enumerate(range(start, end + 1)):
+        for frame in range(first, last + 1):
             scene.frame_set(frame)
-            evaluated = obj.evaluated_get(context.evaluated_depsgraph_get())
-            mesh = evaluated.to_mesh()
-            try:
-                if len(mesh.vertices) != count:
-                    raise ValueError(f"{obj.name}: has {len(mesh.vertices)} vertices at frame "
-                                     f"{frame}, {count} at rest; seqmorph needs one vertex count")
-                local = np.empty(3 * count, dtype=np.float32)
-                mesh.vertices.foreach_get("co", local)
-            finally:
-                evaluated.to_mesh_clear()
-            frames[k] = _world(evaluated, local.reshape(-1, 3).astype(np.float64))
-            window.progress_update(k)
+            depsgraph = context.evaluated_depsgraph_get()
+            for obj, (start, end) in ranges.items():
+                if start <= frame <= end:
+                    frames[obj][frame - start] = _evaluated_mesh(obj, depsgraph, frame)
+            window.progress_update(frame)
     finally:
         window.progress_end()
         scene.frame_set(current)
     return frames
+
+
+def _evaluated_mesh(obj, depsgraph, frame: int) -> np.ndarray:
+    count = len(obj.data.vertices)
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        if len(mesh.vertices) != count:
+            raise ValueError(f"{obj.name}: has {len(mesh.vertices)} vertices at frame {frame}, "
+                             f"{count} at rest; seqmorph needs one vertex count")
+        local = np.empty(3 * count, dtype=np.float32)
+        mesh.vertices.foreach_get("co", local)
+    finally:
+        evaluated.to_mesh_clear()
+    return _world(evaluated, local.reshape(-1, 3).astype(np.float64))
 
 
 def weight_curve(scene, name: str, start: int, end: int):

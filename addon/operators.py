@@ -17,12 +17,15 @@ def _rest_meshes(settings) -> dict:
     return {side: helpers.rest_mesh(getattr(settings, side)) for side in ("source", "target")}
 
 
-def _moving_frames(context, obj, start: int, end: int):
-    frames = helpers.evaluated_frames(context, obj, start, end)
-    if len(frames) > 1 and not np.ptp(frames, axis=0).any():
-        raise ValueError(f"{obj.name}: does not move over frames {start}-{end}; animate it "
-                         "(armature, shape keys, a mesh cache) or choose its frame range")
-    return frames
+def _moving_frames(context, ranges: dict) -> list:
+    """The objects' evaluated frames (helpers.evaluated_frames), in the
+    order of `ranges`; an object that does not move is refused."""
+    frames = helpers.evaluated_frames(context, ranges)
+    for obj, (start, end) in ranges.items():
+        if len(frames[obj]) > 1 and not np.ptp(frames[obj], axis=0).any():
+            raise ValueError(f"{obj.name}: does not move over frames {start}-{end}; animate it "
+                             "(armature, shape keys, a mesh cache) or choose its frame range")
+    return [frames[obj] for obj in ranges]
 
 
 def run_morph(context, pc2_path: str | None = None):
@@ -40,11 +43,10 @@ def run_morph(context, pc2_path: str | None = None):
     source_rig, target_rig = skeletons.rigs(seqmorph, settings, meshes)
     seqmorph.check_same_tree(source_rig, target_rig)
     strategy = settings.strategy
-    source_frames = _moving_frames(context, source, settings.source_start, settings.source_end)
-    target_frames = None
+    ranges = {source: (settings.source_start, settings.source_end)}
     if strategy in ("III", "IV"):
-        target_frames = _moving_frames(context, target, settings.target_start,
-                                       settings.target_end)
+        ranges[target] = (settings.target_start, settings.target_end)
+    source_frames, target_frames = (_moving_frames(context, ranges) + [None])[:2]
     scene = context.scene
     shape = helpers.weight_curve(scene, "shape_weight", settings.source_start, settings.source_end)
     motion = helpers.weight_curve(scene, "motion_weight", settings.source_start,

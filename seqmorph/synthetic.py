@@ -148,11 +148,14 @@ def _skinning_weights(vertices, joints, parents, radii) -> np.ndarray:
     return weights / weights.sum(axis=1, keepdims=True)
 
 
-def make_character(name: str) -> Character:
-    """Build one of CHARACTERS by name."""
+def make_character(name: str, detail: float = 1.0) -> Character:
+    """Build one of CHARACTERS by name; `detail` > 1 meshes it finer (about
+    detail^2 times the vertices)."""
     if name not in CHARACTERS:
         raise ValueError(f"unknown character {name!r}; choose from {sorted(CHARACTERS)}")
-    p = CHARACTERS[name]
+    if not detail > 0:
+        raise ValueError(f"detail must be positive, got {detail!r}")
+    p = dataclasses.replace(CHARACTERS[name], spacing=CHARACTERS[name].spacing / detail)
     position, radius = _skeleton(p)
     names = [n for n, _ in QUADRUPED_JOINTS]
     parents = np.array([-1 if q is None else names.index(q) for _, q in QUADRUPED_JOINTS])

@@ -87,7 +87,8 @@ def cached_pair(source_rig, target_rig, source="tabby", target="hound", shapes=T
 def test_blender_plays_the_synthetic_gaits(scene):
     for name, truth in (("tabby", WALK), ("hound", GALLOP), ("hound.keys", HOUND_WALK),
                         ("tabby.cache", TABBY_GALLOP)):
-        read = addon.helpers.evaluated_frames(bpy.context, bpy.data.objects[name], 1, len(truth))
+        obj = bpy.data.objects[name]
+        read = addon.helpers.evaluated_frames(bpy.context, {obj: (1, len(truth))})[obj]
         assert np.abs(read - truth).max() < 2e-5, name
 
 
