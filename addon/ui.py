@@ -44,7 +44,7 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
         for side in ("source", "target"):
             box = layout.box()
             box.prop(settings, side)
-            box.prop(settings, f"{side}_skeleton", text="Skeleton")
+            box.prop(settings, f"{side}_skeleton", text="", icon="ARMATURE_DATA")
             if getattr(settings, f"{side}_skeleton") == "FILE":
                 box.prop(settings, f"{side}_rig", text="Rig")
             row = box.row(align=True)
@@ -54,7 +54,7 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
             box = layout.box()
             row = box.row()
             row.label(text="Bone map")
-            row.operator("seqmorph.fill_bone_map", text="Fill by name", icon="FILE_REFRESH")
+            row.operator("seqmorph.fill_bone_map", text="Fill", icon="FILE_REFRESH")
             box.template_list("SEQMORPH_UL_bone_map", "", settings, "bone_map", settings,
                               "bone_map_index", rows=4)
             if not len(settings.bone_map):

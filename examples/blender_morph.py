@@ -8,8 +8,9 @@
 Settings not given keep what the .blend's Morph panel holds (keyframed
 weights and the bone map included); a rig file given makes that side's
 skeleton come from it instead of the object's armature. The result object plays OUT through a Mesh Cache
-modifier; the .blend is saved. With --render, every frame of the scene is
-rendered with Workbench into DIR (a camera is set up when there is none).
+modifier; the .blend is saved. With --render, the source, the target and
+the result are rendered alone, every frame of the scene, with Workbench
+into DIR (a camera is set up when there is none).
 Exits non-zero with the error on bad input.
 """
 import argparse
@@ -18,13 +19,13 @@ import pathlib
 import sys
 
 import bpy
+import numpy as np
 from mathutils import Vector
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 import addon  # noqa: E402
-import seqmorph  # noqa: E402
 
 
 def frame_range(text: str) -> tuple[int, int]:
@@ -69,27 +70,34 @@ def apply(settings, args) -> None:
             setattr(settings, name, getattr(args, name))
 
 
-def render(scene, result, frames, directory: str) -> None:
-    """Render the result alone (the inputs hidden from the render) over the
-    scene's frames, with an orthographic camera framing its whole path from
-    the side (looking along +y at a z-up scene) when the scene has none."""
+def render(scene, result, directory: str) -> None:
+    """Render the source, the target and the result, each alone, over the
+    scene's frames into DIR/source_####.png, DIR/target_####.png and
+    DIR/result_####.png with Workbench, through an orthographic camera that
+    frames all their paths from the side (looking along +y at a z-up scene)
+    when the scene has none."""
     scene.render.engine = "BLENDER_WORKBENCH"
     scene.render.resolution_x, scene.render.resolution_y = 960, 540
-    for obj in (scene.seqmorph.source, scene.seqmorph.target):
-        obj.hide_render = True
+    shown = {"source": scene.seqmorph.source, "target": scene.seqmorph.target, "result": result}
     if scene.camera is None:
+        span = (scene.frame_start, scene.frame_end)
+        paths = addon.helpers.evaluated_frames(bpy.context, {o: span for o in shown.values()})
+        low = np.min([f.min(axis=(0, 1)) for f in paths.values()], axis=0)
+        high = np.max([f.max(axis=(0, 1)) for f in paths.values()], axis=0)
+        centre = (low + high) / 2
+        width = max(high[0] - low[0], (high[2] - low[2]) * 16 / 9)
         camera = bpy.data.objects.new("seqmorph camera", bpy.data.cameras.new("seqmorph camera"))
         scene.collection.objects.link(camera)
         scene.camera = camera
-        low, high = frames.min(axis=(0, 1)), frames.max(axis=(0, 1))
-        centre = (low + high) / 2
-        span = max(high[0] - low[0], (high[2] - low[2]) * 16 / 9)
         camera.data.type = "ORTHO"
-        camera.data.ortho_scale = 1.1 * span
-        camera.location = Vector((centre[0], low[1] - 2.0 * span, centre[2]))
+        camera.data.ortho_scale = 1.1 * width
+        camera.location = Vector((centre[0], low[1] - 2.0 * width, centre[2]))
         camera.rotation_euler = (math.pi / 2, 0.0, 0.0)
-    scene.render.filepath = str(pathlib.Path(bpy.path.abspath(directory)) / "frame_")
-    bpy.ops.render.render(animation=True)
+    for label, obj in shown.items():
+        for other in shown.values():
+            other.hide_render = other is not obj
+        scene.render.filepath = str(pathlib.Path(bpy.path.abspath(directory)) / f"{label}_")
+        bpy.ops.render.render(animation=True)
 
 
 def main() -> None:
@@ -106,9 +114,9 @@ def main() -> None:
     if bpy.data.filepath:
         bpy.ops.wm.save_mainfile()
     if args.render:
-        frames = seqmorph.io.read_pc2(bpy.path.abspath(args.out)).frames
-        render(scene, result, frames, args.render)
-        print(f"rendered frames {scene.frame_start}-{scene.frame_end} into {args.render}")
+        render(scene, result, args.render)
+        print(f"rendered the source, the target and the result over frames "
+              f"{scene.frame_start}-{scene.frame_end} into {args.render}")
 
 
 main()

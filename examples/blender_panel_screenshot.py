@@ -5,8 +5,9 @@
 
 SCENE.blend is, say, what examples/blender_synthetic_scene.py makes.
 Blender 3.4 has no Python API to pick a sidebar tab, so the other 3D-view
-sidebar panels are unregistered in this session and the Morph tab is the
-one shown.
+sidebar panels are unregistered in this session, and no object is left
+active (the Item tab's own Transform panel cannot be unregistered), so the
+Morph tab is the one shown.
 """
 import pathlib
 import sys
@@ -50,5 +51,6 @@ def shoot():
 addon.register()
 bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(SCENE).resolve()))
 only_the_morph_tab()
+bpy.context.view_layer.objects.active = None
 bpy.app.timers.register(show_the_sidebar, first_interval=1.0)
 bpy.app.timers.register(shoot, first_interval=4.0)

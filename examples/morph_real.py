@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import pathlib
 import sys
+import tempfile
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -42,7 +43,7 @@ def main() -> None:
     if not DATA.is_dir():
         raise SystemExit(f"{DATA} is absent: this example needs ../shared/data")
     lion = mesh("lion-reference", "lion-reference.obj", "lion-reference.json")
-    cache = out / "cache"
+    cache = pathlib.Path(tempfile.gettempdir()) / "seqmorph-cache"  # not beside the pictures
 
     gallop = seqmorph.io.read_sequence(DATA / "horse-gallop")
     horse = (gallop.frames[0], gallop.faces,

@@ -32,6 +32,7 @@ import time
 import numpy as np
 
 from .binding import Binding, bind, bind_on, extract_cages
+from .binding_store import load_binding, save_binding
 from .blend import blended_motion, weight_curve
 from .io.atomic import atomic_file
 from .motion import motion_of, perform
@@ -72,10 +73,26 @@ def _add(timings: dict, column: str, seconds: float) -> None:
     timings[column] = timings.get(column, 0.0) + seconds
 
 
-def _bind_timed(vertices, faces, rig: Rig, timings: dict, layout=None) -> Binding:
+def _bind_cached(vertices, faces, rig: Rig, timings: dict, cache: str | None,
+                 layout=None) -> Binding:
+    """bind(), read from / written to the directory `cache` when given."""
+    path = None
+    if cache is not None:
+        digest = hashlib.sha256(b"seqmorph binding" + _code_digest())
+        for array in (vertices, faces, *(layout or ())):
+            digest.update(np.ascontiguousarray(array).tobytes())
+        digest.update(json.dumps(rig.to_dict(), sort_keys=True).encode())
+        path = os.path.join(cache, f"binding-{digest.hexdigest()[:32]}.npz")
+        stored = load_binding(path)
+        if stored is not None and np.array_equal(stored.vertices, vertices) and \
+                np.array_equal(stored.faces, faces):
+            return stored
     binding = bind(vertices, faces, rig, layout)
     _add(timings, "skeleton-driven cages", binding.timings["skeleton"] + binding.timings["cage"])
     _add(timings, "MVC", binding.timings["mvc"])
+    if path is not None:
+        os.makedirs(cache, exist_ok=True)
+        save_binding(path, binding)
     return binding
 
 
@@ -125,17 +142,19 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
             target_rig: Rig, *, shapes: bool = True, cache: str | os.PathLike | None = None
             ) -> MorphPair:
     """Bind both rest meshes and, with `shapes` (strategies II and IV), build
-    and bind the compatible mesh, reading it from / writing it to the
-    directory `cache` when given."""
+    and bind the compatible mesh; with `cache`, a directory, the bindings
+    and the compatible mesh are read from it while the inputs (and
+    seqmorph's code) are unchanged, and written to it otherwise."""
     timings: dict[str, float] = {}
-    source = _bind_timed(source_rest, source_faces, source_rig, timings)
+    cache = None if cache is None else os.fspath(cache)
+    source = _bind_cached(source_rest, source_faces, source_rig, timings, cache)
     # the target's cage laid out like the source's, so the two correspond (binding.bind_pair)
-    target = _bind_timed(target_rest, target_faces, target_rig, timings, source.cage.layout)
+    target = _bind_cached(target_rest, target_faces, target_rig, timings, cache,
+                          source.cage.layout)
     check_pair(source, target)
     compatible = None
     if shapes:
-        vertices = _compatible_vertices(source, target, None if cache is None else os.fspath(cache),
-                                        timings)
+        vertices = _compatible_vertices(source, target, cache, timings)
         # G_c lies on the target's surface: it moves in the target's own cage, about the
         # target's own skeleton (binding it afresh would re-decide cross-sections and cage
         # on a surface whose vertices crowd onto the target's, and small changes of G_c

@@ -2,19 +2,12 @@
 Sec. 3.3, Eq. 1): the source's connectivity with every vertex on the
 target's surface.
 
-1. End caps (S1 sections: a head, a paw, a tail tip) are mapped one to one
-   through the unit disk (seqmorph.disk_map): each cap, cut off by its
-   parent joint's cross-section, is flattened by mean value
-   parameterization with its boundary loop on the circle, aligned by the
-   partition directions of that joint's frame. A cap that is not a disk
-   (a hole in the mesh) is left to the fitting below.
-2. Initial alignment by the cages. The two cages have the same faces and
+1. Initial alignment by the cages. The two cages have the same faces and
    corresponding vertices, so the source rest mesh's mean value weights,
    applied to the target's rest cage, carry every source vertex to the
    matching place around the target (each cage vertex of a leg's ring to the
    target leg's ring, and so on).
-3. Non-rigid ICP with LS-mesh solves (Eq. 1), the end caps held where
-   step 1 put them: keep the aligned mesh's
+2. Non-rigid ICP with LS-mesh solves (Eq. 1): keep the aligned mesh's
    Laplacian coordinates (its detail) while every vertex is pulled to its
    closest target point and every target vertex pulls the closest point of
    the fitted surface (so no part of the target is left out), each pair
@@ -22,10 +15,18 @@ target's surface.
    diagonal; the markers are held on the target's markers. Constraint
    weights grow over the rounds (stiff first, close last). One CHOLMOD
    factorization per round.
-4. Every other vertex is finally projected onto the target surface.
+3. Every vertex is finally projected onto the target surface.
 
-Not built yet: the quad-patch layouts of the branch regions (the paper
-maps those through patches of the cage); they are fitted with the tubes.
+Not the paper's S1 half. The paper maps end caps and branch regions through
+parameterized patches and fits only the tubes. End caps mapped one to one
+through mean value disk maps were built and measured (git history,
+seqmorph/disk_map.py), and holding them made every measure worse: the two
+parameterizations crowd a snout's inside differently, so one character's
+ring around its nose landed far down the other's, which made a spike in
+blended shapes; coverage, flipped and degenerate triangles and marker
+distances were all worse than fitting the whole mesh as here (issue 5's
+note has the figures). The quad-patch layouts of branch regions are not
+built.
 """
 from __future__ import annotations
 
@@ -35,12 +36,7 @@ import time
 import numpy as np
 
 from .binding import Binding
-from .cage import ring_frames
-from .disk_map import barycentric, disk_coordinates, map_through_disk
-from .errors import MeshError
 from .kernels import closest_points
-from .segmentation import segment
-from .skeleton import END
 from .sparse import CholeskyFactor
 from .transfer import check_pair
 
@@ -50,7 +46,6 @@ ROUNDS = 8
 REJECT_DISTANCE = 0.10          # of the target's bounding-box diagonal
 WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per round
 MARKER_WEIGHT = 30.0
-HELD_WEIGHT = 100.0             # end-cap vertices placed through the disk
 
 
 @dataclasses.dataclass
@@ -96,53 +91,18 @@ def _vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
 
 
-def _cap(binding: Binding, regions, parent: int, end: int):
-    """The vertex ids of the end cap of joint `end` and its faces in them."""
-    region = [r for r, bones in enumerate(regions.bones) if bones == [(parent, end)]]
-    if len(region) != 1:
-        raise MeshError(f"joint {binding.rig.names[end]!r}: its tip is not a region of its own")
-    inside = regions.labels == region[0]
-    faces = binding.faces[inside[binding.faces].all(axis=1)]
-    ids = np.unique(faces)
-    local = np.full(len(inside), -1)
-    local[ids] = np.arange(len(ids))
-    return ids, local[faces]
-
-
-def _local(ids: np.ndarray, vertex: int) -> int | None:
-    """The position of `vertex` in the sorted `ids`, None when absent."""
-    at = int(np.searchsorted(ids, vertex))
-    return at if at < len(ids) and ids[at] == vertex else None
-
-
-def map_end_caps(source: Binding, target: Binding) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Source vertex ids (k,), their places (k, 3) on the target's end caps,
-    and a mask (n_target,) of the target vertices those caps cover; caps
-    that are not disks on either mesh are skipped."""
-    source_regions = segment(source.skeleton, source.vertices, source.faces)
-    target_regions = segment(target.skeleton, target.vertices, target.faces)
-    source_frames, target_frames = ring_frames(source.skeleton), ring_frames(target.skeleton)
-    ids, places = [], []
-    covered = np.zeros(len(target.vertices), dtype=bool)
-    for end, kind in enumerate(source.skeleton.kinds):
-        parent = int(source.rig.parents[end])
-        if kind != END or parent < 0:
-            continue
-        try:
-            s_ids, s_faces = _cap(source, source_regions, parent, end)
-            t_ids, t_faces = _cap(target, target_regions, parent, end)
-            s_uv = disk_coordinates(source.vertices[s_ids], s_faces, source.skeleton.rest[parent],
-                                    source_frames[parent], _local(s_ids, source.rig.markers[end]))
-            t_uv = disk_coordinates(target.vertices[t_ids], t_faces, target.skeleton.rest[parent],
-                                    target_frames[parent], _local(t_ids, target.rig.markers[end]))
-        except MeshError:
-            continue
-        ids.append(s_ids)
-        places.append(map_through_disk(s_uv, target.vertices[t_ids], t_faces, t_uv))
-        covered[t_ids] = True
-    if not ids:
-        return np.empty(0, int), np.empty((0, 3)), covered
-    return np.concatenate(ids), np.concatenate(places), covered
+def _barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates (k, 3) of points (k, 3) in the planes of
+    triangles (k, 3, 3); finite, if meaningless, for a degenerate triangle."""
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    v0, v1, v2 = b - a, c - a, points - a
+    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
+    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
+    det = d00 * d11 - d01 * d01
+    det = np.where(np.abs(det) > 1e-300, det, 1.0)
+    v = (d11 * d20 - d01 * d21) / det
+    w = (d00 * d21 - d01 * d20) / det
+    return np.stack([1 - v - w, v, w], axis=1)
 
 
 def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
@@ -151,11 +111,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     check_pair(source, target)
     timings = {}
     start = time.perf_counter()
-    held, held_places, covered = map_end_caps(source, target)
-    timings["end caps"] = time.perf_counter() - start
-    start = time.perf_counter()
     aligned = source.weights @ target.cage.vertices
-    aligned[held] = held_places
     timings["alignment"] = time.perf_counter() - start
 
     start = time.perf_counter()
@@ -171,15 +127,13 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     markers = source.rig.markers >= 0
     marker_rows = source.rig.markers[markers]
     marker_targets = tv[target.rig.markers[markers]]
-    free = np.ones(n, dtype=bool)
-    free[held] = False
     current = aligned
     for weight in WEIGHTS:
         rows, cols, values, rhs = [lap_rows], [lap_cols], [lap_values], [detail]
         next_row = n
         # every fitted vertex to its closest target point
         forward = closest_points(tv, tf, current)
-        keep = (free & (forward.distance < REJECT_DISTANCE * diagonal) &
+        keep = ((forward.distance < REJECT_DISTANCE * diagonal) &
                 (np.einsum("ij,ij->i", _vertex_normals(current, faces),
                            target_normals[forward.face]) > 0))
         ids = np.flatnonzero(keep)
@@ -191,22 +145,16 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         # every target vertex to its closest point of the fitted surface
         backward = closest_points(current, faces, tv)
         fitted_normals = _face_normals(current, faces)
-        keep = (~covered & (backward.distance < REJECT_DISTANCE * diagonal) &
+        keep = ((backward.distance < REJECT_DISTANCE * diagonal) &
                 (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
         ids = np.flatnonzero(keep)
         corners = faces[backward.face[ids]]
-        bary = barycentric(backward.points[ids], current[corners])
+        bary = _barycentric(backward.points[ids], current[corners])
         rows.append(np.repeat(next_row + np.arange(len(ids)), 3))
         cols.append(corners.ravel())
         values.append(weight * bary.ravel())
         rhs.append(weight * tv[ids])
         next_row += len(ids)
-        # end caps where the disk put them
-        rows.append(next_row + np.arange(len(held)))
-        cols.append(held)
-        values.append(np.full(len(held), HELD_WEIGHT))
-        rhs.append(HELD_WEIGHT * held_places)
-        next_row += len(held)
         # markers on markers
         rows.append(next_row + np.arange(len(marker_rows)))
         cols.append(marker_rows)
@@ -219,7 +167,6 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     timings["template fitting"] = time.perf_counter() - start
     start = time.perf_counter()
     projected = closest_points(tv, tf, current).points
-    projected[held] = held_places
     timings["projection"] = time.perf_counter() - start
     return CompatibleMesh(projected, faces.copy(), timings)
 

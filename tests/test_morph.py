@@ -69,18 +69,39 @@ def test_strategies_one_and_three_are_transfer_and_blending(setup):
     assert set(three.timings) == {"cage extraction", "motion blending", "transfer"}
 
 
-def test_the_compatible_mesh_is_cached_and_a_damaged_cache_is_rebuilt(setup):
-    tabby, hound, pair, _, _, cache = setup
+def test_bindings_and_the_compatible_mesh_are_cached_and_a_damaged_cache_is_rebuilt(setup):
+    tabby, hound, pair, walk, gallop, cache = setup
     again = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices, hound.faces,
                              hound.rig, cache=cache)
-    assert "cross-parameterization" not in again.timings
+    assert again.timings == {"MVC": again.timings["MVC"]}  # only G_c's weights in the cage
     assert np.array_equal(again.compatible.vertices, pair.compatible.vertices)
+    for new, old in ((again.source, pair.source), (again.target, pair.target)):
+        assert np.array_equal(new.weights, old.weights)
+        assert np.array_equal(new.cage.faces, old.cage.faces)
+    assert np.array_equal(seqmorph.morph(again, walk, gallop).frames,
+                          seqmorph.morph(pair, walk, gallop).frames)
+    assert len(list(cache.glob("binding-*.npz"))) == 2
     for stored in cache.iterdir():
         stored.write_bytes(b"not numpy")
     rebuilt = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices,
                                hound.faces, hound.rig, cache=cache)
-    assert "cross-parameterization" in rebuilt.timings
+    assert "cross-parameterization" in rebuilt.timings and "skeleton-driven cages" in rebuilt.timings
     assert np.allclose(rebuilt.compatible.vertices, pair.compatible.vertices)
+
+
+def test_a_binding_file_can_only_name_binding_types(tmp_path, setup):
+    from seqmorph.binding_store import load_binding, save_binding
+    pair = setup[2]
+    save_binding(tmp_path / "b.npz", pair.source)
+    loaded = load_binding(tmp_path / "b.npz")
+    assert np.array_equal(loaded.weights, pair.source.weights)
+    assert loaded.skeleton.sections.keys() == pair.source.skeleton.sections.keys()
+    with np.load(tmp_path / "b.npz") as stored:
+        arrays = {k: stored[k] for k in stored.files}
+    arrays["manifest"] = np.array(str(arrays["manifest"]).replace('"Skeleton"', '"Popen"'))
+    np.savez(tmp_path / "evil.npz", **arrays)
+    assert load_binding(tmp_path / "evil.npz") is None
+    assert load_binding(tmp_path / "absent.npz") is None
 
 
 def test_morph_refuses_what_it_cannot_do(setup):
@@ -113,9 +134,11 @@ def test_cli_morph_prints_the_table_four_columns(setup, tmp_path, capsys):
             "--stats", "--out", str(tmp_path / "morph.pc2")]
     assert cli_main(args) == 0
     printed = capsys.readouterr().out
-    for column in ("skeleton-driven cages", "MVC", "cage extraction", "motion blending",
-                   "transfer", "shape interpolation"):
+    # the bindings and the compatible mesh come from the cache the fixture filled
+    for column in ("MVC", "cage extraction", "motion blending", "transfer",
+                   "shape interpolation"):
         assert column in printed
+    assert "skeleton-driven cages" not in printed and "cross-parameterization" not in printed
     expected = seqmorph.morph(pair, walk, gallop, strategy="IV", shape_weight="0:0,1:1")
     written = seqmorph.io.read_pc2(tmp_path / "morph.pc2").frames
     assert np.abs(written - expected.frames).max() < 1e-5 * diagonal(expected.frames[0])

@@ -1,49 +1,10 @@
-"""Disk maps of end caps and the compatible mesh (cross-parameterization,
-in progress): the properties that hold already."""
+"""The compatible mesh (cross-parameterization, issue 5 in progress): the
+properties that hold already, on the synthetic pair."""
 import numpy as np
-import pytest
 
 import seqmorph
 from seqmorph import synthetic
-from seqmorph.disk_map import boundary_loop, disk_coordinates, map_through_disk
-from seqmorph.xparam import cross_parameterize, map_end_caps, surface_quality
-from conftest import icosphere
-
-
-def _hemisphere(subdivisions=3):
-    v, f = icosphere(subdivisions)
-    keep = (v[f][:, :, 2] > -1e-9).all(axis=1)
-    f = f[keep]
-    ids = np.unique(f)
-    local = np.full(len(v), -1)
-    local[ids] = np.arange(len(ids))
-    return v[ids], local[f]
-
-
-def test_mean_value_parameterization_of_a_disk_folds_no_triangle():
-    v, f = _hemisphere()
-    frame = np.eye(3)[[2, 0, 1]]  # u = +z, v = +x, w = +y
-    uv = disk_coordinates(v, f, np.zeros(3), frame)
-    loop = boundary_loop(f)
-    assert np.allclose(np.linalg.norm(uv[loop], axis=1), 1)
-    assert (np.linalg.norm(uv, axis=1) <= 1 + 1e-12).all()
-    a, b, c = (uv[f[:, k]] for k in range(3))
-    signed = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
-    assert (signed > 0).all() or (signed < 0).all()     # an embedding: one orientation
-    # the boundary vertex nearest +v sits at angle 0, the one nearest +w at 90 degrees
-    nearest_v = loop[np.argmax(v[loop, 0])]
-    assert np.allclose(uv[nearest_v], [1, 0], atol=1e-9)
-    # a map of the disk onto itself through its own coordinates is the identity
-    assert np.allclose(map_through_disk(uv, v, f, uv), v, atol=1e-9)
-
-
-def test_regions_that_are_not_disks_are_refused():
-    v, f = icosphere(2)
-    with pytest.raises(seqmorph.MeshError, match="no boundary"):
-        boundary_loop(f)
-    band = f[np.abs(v[f][:, :, 2]).max(axis=1) < 0.5]
-    with pytest.raises(seqmorph.MeshError, match="loops|touches"):
-        boundary_loop(band)
+from seqmorph.xparam import cross_parameterize, surface_quality
 
 
 def test_compatible_mesh_lies_on_the_target_and_covers_it(pair):
@@ -53,13 +14,27 @@ def test_compatible_mesh_lies_on_the_target_and_covers_it(pair):
     assert np.array_equal(compatible.faces, source.faces)
     quality = surface_quality(compatible, source, target)
     assert quality["max distance to target"] < 1e-3
-    assert quality["target vertices beyond 1 %"] < 0.02
-    assert quality["max marker distance"] < 0.03
-    assert quality["flipped triangles"] < 0.03
-    # the end caps sit on the target's matching caps
-    held, places, covered = map_end_caps(source, target)
-    assert len(held) > 0 and covered.any()
-    assert np.allclose(compatible.vertices[held], places)
+    assert quality["target vertices beyond 1 %"] < 0.01
+    assert quality["max marker distance"] < 0.01
+    assert quality["flipped triangles"] < 0.01
+    assert quality["new degenerate triangles"] == 0
+
+
+def _tip_spacing(vertices, faces, tip):
+    around = np.unique(faces[(faces == tip).any(axis=1)])
+    return np.linalg.norm(vertices[around[around != tip]] - vertices[tip], axis=1).mean()
+
+
+def test_compatible_mesh_is_as_fine_at_the_tips_as_the_target(pair):
+    # A tip vertex alone at a snout's point with its neighbours far back makes a spike
+    # in every shape blended between the source and the compatible mesh.
+    source, target = pair["tabby"][1], pair["hound"][1]
+    compatible = cross_parameterize(source, target)
+    for j, kind in enumerate(source.skeleton.kinds):
+        if kind == "end":
+            fitted = _tip_spacing(compatible.vertices, source.faces, source.rig.markers[j])
+            own = _tip_spacing(target.vertices, target.faces, target.rig.markers[j])
+            assert fitted < 2.0 * own, source.rig.names[j]
 
 
 def test_cli_xparam_writes_the_compatible_mesh_and_its_figures(tmp_path, capsys):
