@@ -7,7 +7,8 @@ Reading 48 evaluated frames of a 10,000-vertex armature-driven object (the
 synthetic tabby meshed finer, walking), and the add-on's overhead over
 seqmorph alone for the same morph (Strategy III on the armature-driven
 synthetic pair, skeletons from the armatures): reading the frames and bones
-and writing and hooking up the result, against the morph itself.
+and writing and hooking up the result, against the morph itself; and the
+same morph run again, its bindings read from the add-on's cache.
 """
 import pathlib
 import sys
@@ -44,10 +45,12 @@ def main() -> None:
     settings.source, settings.target, settings.strategy = source, target, "III"
     settings.source_start, settings.source_end = 1, 48
     settings.target_start, settings.target_end = 1, 32
-    addon.operators.run_morph(bpy.context, pc2_path=str(folder / "out.pc2"))  # warm caches
     start = time.perf_counter()
     addon.operators.run_morph(bpy.context, pc2_path=str(folder / "out.pc2"))
     through_addon = time.perf_counter() - start
+    start = time.perf_counter()  # again: the bindings now come from the add-on's cache
+    addon.operators.run_morph(bpy.context, pc2_path=str(folder / "out.pc2"))
+    cached = time.perf_counter() - start
     # the same morph step by step: what the add-on adds is reading Blender's data and
     # writing the result; the rest is seqmorph's
     clock = time.perf_counter()
@@ -63,7 +66,8 @@ def main() -> None:
     addon.helpers.play_cache(addon.helpers.new_result(bpy.context, "again", source),
                              str(folder / "again.pc2"), 1)
     writing = time.perf_counter() - clock
-    print(f"Strategy III, 48 + 32 frames: through the add-on {through_addon * 1000:.0f} ms; "
+    print(f"Strategy III, 48 + 32 frames: through the add-on {through_addon * 1000:.0f} ms "
+          f"(again, bindings cached: {cached * 1000:.0f} ms); "
           f"step by step: reading meshes, bones and frames {reading * 1000:.0f} ms, seqmorph "
           f"{alone * 1000:.0f} ms, writing the result {writing * 1000:.0f} ms")
 
