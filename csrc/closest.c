@@ -30,12 +30,48 @@ typedef struct tree {
     keyed *keyed; /* scratch for sorting a node's triangles */
 } tree;
 
-static int by_key(const void *a, const void *b)
+/* x before y: by key, ties by triangle (deterministic). */
+static int before(const keyed *x, const keyed *y)
 {
-    const keyed *x = a, *y = b;
-    if (x->key != y->key)
-        return x->key < y->key ? -1 : 1;
-    return x->triangle < y->triangle ? -1 : x->triangle > y->triangle; /* deterministic */
+    return x->key < y->key || (x->key == y->key && x->triangle < y->triangle);
+}
+
+/* Reorders items[0 .. count) so that the `nth` first are the smallest
+ * (Hoare's selection with a median-of-three pivot): a split needs the
+ * lower half, not a sorted node, so building stays O(n log n). */
+static void select_lowest(keyed *items, size_t count, size_t nth)
+{
+    size_t lo = 0, hi = count - 1;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        keyed a = items[lo], b = items[mid], c = items[hi], pivot;
+        if (before(&a, &b))
+            pivot = before(&b, &c) ? b : (before(&a, &c) ? c : a);
+        else
+            pivot = before(&a, &c) ? a : (before(&b, &c) ? c : b);
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (before(&items[i], &pivot))
+                i++;
+            while (before(&pivot, &items[j]))
+                j--;
+            if (i <= j) {
+                keyed swap = items[i];
+                items[i] = items[j];
+                items[j] = swap;
+                i++;
+                if (j == 0)
+                    break;
+                j--;
+            }
+        }
+        if (nth <= j)
+            hi = j;
+        else if (nth >= i)
+            lo = i;
+        else
+            return;
+    }
 }
 
 static void bound(node *n, const tree *t, const double *v, const int32_t *f)
@@ -72,7 +108,7 @@ static void split(tree *t, size_t at, const double *v, const int32_t *f, int dep
         t->keyed[k].key = t->centre[3 * t->order[first + k] + axis];
         t->keyed[k].triangle = t->order[first + k];
     }
-    qsort(t->keyed, count, sizeof *t->keyed, by_key);
+    select_lowest(t->keyed, count, half);
     for (size_t k = 0; k < count; k++)
         t->order[first + k] = t->keyed[k].triangle;
     size_t left = t->node_count++, right = t->node_count++;
