@@ -72,11 +72,14 @@ def _across(limb, z_axis, bone) -> np.ndarray:
     return across
 
 
-def _marker(vertices, faces, origin, direction) -> int:
-    direction = direction / max(float(np.linalg.norm(direction)), 1e-300)
-    hit = ray_hits(vertices, faces, origin[None], direction[None]).first_t[0]
-    point = origin + hit * direction if np.isfinite(hit) else origin
-    return int(np.argmin(np.linalg.norm(vertices - point, axis=1)))
+def _markers(vertices, faces, origins, directions) -> list[int]:
+    """The vertex nearest to where each ray leaves the mesh (nearest its
+    origin when it finds no surface)."""
+    directions = directions / np.maximum(np.linalg.norm(directions, axis=1, keepdims=True), 1e-300)
+    hit = ray_hits(vertices, faces, origins, directions).first_t
+    points = np.where(np.isfinite(hit)[:, None], origins + np.nan_to_num(hit)[:, None] * directions,
+                      origins)
+    return [int(np.argmin(np.linalg.norm(vertices - p, axis=1))) for p in points]
 
 
 def rig_from_bones(names, parents, heads, tails, z_axes, vertices, faces, *,
@@ -116,7 +119,7 @@ def rig_from_bones(names, parents, heads, tails, z_axes, vertices, faces, *,
 
     merge = MERGE_DISTANCE * float(np.linalg.norm(np.ptp(v, axis=0)))
     joint_of: dict[int, str] = {}        # kept bone -> the joint at its head
-    joints: dict[str, dict] = {}         # name -> {"parent", "origin", "direction"}
+    joints: dict[str, dict] = {}  # name -> parent, origin, marker ray direction, bone, end
     above = {b: _kept_ancestor(b, parent_of, kept) for b in kept}
     for b in sorted(kept, key=lambda b: _depth(b, parent_of)):  # parents first
         a = above[b]
@@ -125,7 +128,7 @@ def rig_from_bones(names, parents, heads, tails, z_axes, vertices, faces, *,
             continue
         joint_of[b] = mapping[names[b]]
         joints[joint_of[b]] = {"parent": None if a < 0 else joint_of[a], "origin": heads[b],
-                               "direction": z_axes[b], "bone": tails[b] - heads[b]}
+                               "direction": z_axes[b], "bone": tails[b] - heads[b], "end": False}
     roots = [n for n, j in joints.items() if j["parent"] is None]
     if len(roots) > 1:
         raise RigError(f"{source}: bones {roots[0]!r} and {roots[1]!r} both have no kept bone "
@@ -138,14 +141,15 @@ def rig_from_bones(names, parents, heads, tails, z_axes, vertices, faces, *,
             raise RigError(f"{source}: bone {names[b]!r}: its tip joint {end!r} would take the "
                            "name of another joint")
         bone = tails[b] - heads[b]
-        joints[end] = {"parent": joint_of[b], "origin": tails[b], "direction": bone}
+        joints[end] = {"parent": joint_of[b], "origin": tails[b], "direction": bone, "end": True}
     for name, j in joints.items():
         below = [k for k in joints.values() if k["parent"] == name]
-        if j["parent"] is not None and len(below) == 1 and not name.endswith("_end"):
+        if j["parent"] is not None and len(below) == 1 and not j["end"]:
             limb = below[0]["origin"] - joints[j["parent"]]["origin"]
             j["direction"] = _across(limb, j["direction"], j["bone"])
-    entries = [{"name": name, "parent": j["parent"],
-                "marker": _marker(v, faces, j["origin"], j["direction"])}
-               for name, j in joints.items()]
+    markers = _markers(v, faces, np.array([j["origin"] for j in joints.values()]),
+                       np.array([j["direction"] for j in joints.values()]))
+    entries = [{"name": name, "parent": j["parent"], "marker": marker}
+               for (name, j), marker in zip(joints.items(), markers)]
     return rig_from_dict({"format": FORMAT, "version": VERSION, "up": [float(x) for x in up],
                           "joints": entries}, source=source, vertex_count=len(v))
