@@ -74,13 +74,30 @@ def _evaluated_mesh(obj, depsgraph, frame: int) -> np.ndarray:
     return _world(evaluated, local.reshape(-1, 3).astype(np.float64))
 
 
+def animation_curves(id_data) -> list:
+    """The F-curves animating `id_data` (an object, a scene, a shape key
+    block). From Blender 4.4 an action holds curves per slot, and 5.0 drops
+    the action-wide `Action.fcurves`: the curves are then those of the
+    slot the data uses."""
+    animation = id_data.animation_data
+    action = animation.action if animation is not None else None
+    if action is None:
+        return []
+    slot = getattr(animation, "action_slot", None)
+    if slot is None:  # before slotted actions (Blender 4.3 and older), or no slot assigned
+        return list(getattr(action, "fcurves", []))
+    from bpy_extras import anim_utils
+    channelbag = anim_utils.action_get_channelbag_for_slot(action, slot)
+    return [] if channelbag is None else list(channelbag.fcurves)
+
+
 def weight_curve(scene, name: str, start: int, end: int):
     """The scene setting `name` as seqmorph weight: a number, or, when it is
     keyframed, its curve sampled at every frame of start..end as (time
     fraction, weight) pairs."""
     value = float(getattr(scene.seqmorph, name))
-    action = scene.animation_data.action if scene.animation_data else None
-    curve = action.fcurves.find(f"seqmorph.{name}") if action else None
+    curve = next((c for c in animation_curves(scene) if c.data_path == f"seqmorph.{name}"),
+                 None)
     if curve is None or end <= start:
         return value
     frames = np.arange(start, end + 1)
@@ -138,7 +155,7 @@ def bake_shape_keys(result, frames: np.ndarray, start: int) -> None:
     for k, block in enumerate(keys):
         key.eval_time = block.frame
         key.keyframe_insert("eval_time", frame=start + k)
-    for curve in key.animation_data.action.fcurves:
+    for curve in animation_curves(key):
         for point in curve.keyframe_points:
             point.interpolation = "LINEAR"
 

@@ -195,7 +195,8 @@ def test_a_keyframed_weight_is_sampled_per_frame(scene):
     for frame, weight in ((1, 0.0), (12, 1.0)):  # a curve: 0 at the start, 1 at the end
         settings.motion_weight = weight
         settings.keyframe_insert("motion_weight", frame=frame)
-    curve = bpy.context.scene.animation_data.action.fcurves.find("seqmorph.motion_weight")
+    curve, = addon.helpers.animation_curves(bpy.context.scene)
+    assert curve.data_path == "seqmorph.motion_weight"
     for key in curve.keyframe_points:
         key.interpolation = "LINEAR"
     assert bpy.ops.seqmorph.morph() == {"FINISHED"}
