@@ -8,12 +8,16 @@ import numpy as np
 from . import helpers, skeletons
 
 
-def _rest_meshes(settings) -> dict:
-    """side -> (world vertices, faces) of the source's and target's own meshes."""
+def _check_objects(settings) -> None:
     if settings.source is None or settings.target is None:
         raise ValueError("choose a source and a target object")
     if settings.source == settings.target:
         raise ValueError("the source and the target must be two objects")
+
+
+def _rest_meshes(settings) -> dict:
+    """side -> (world vertices, faces) of the source's and target's own meshes."""
+    _check_objects(settings)
     return {side: helpers.rest_mesh(getattr(settings, side)) for side in ("source", "target")}
 
 
@@ -46,7 +50,9 @@ def run_morph(context, pc2_path: str | None = None):
     ranges = {source: (settings.source_start, settings.source_end)}
     if strategy in ("III", "IV"):
         ranges[target] = (settings.target_start, settings.target_end)
-    source_frames, target_frames = (_moving_frames(context, ranges) + [None])[:2]
+    frames = _moving_frames(context, ranges)
+    source_frames = frames[0]
+    target_frames = frames[1] if len(frames) > 1 else None
     scene = context.scene
     shape = helpers.weight_curve(scene, "shape_weight", settings.source_start, settings.source_end)
     motion = helpers.weight_curve(scene, "motion_weight", settings.source_start,
@@ -99,7 +105,7 @@ class SEQMORPH_OT_fill_bone_map(bpy.types.Operator):
     def execute(self, context):
         settings = context.scene.seqmorph
         try:
-            _rest_meshes(settings)
+            _check_objects(settings)
             source, target = (skeletons.deform_bones(skeletons.deforming_armature(o))["names"]
                               for o in (settings.source, settings.target))
         except ValueError as exc:
