@@ -28,6 +28,20 @@ def rest_mesh(obj) -> tuple[np.ndarray, np.ndarray]:
     return _world(obj, local.reshape(-1, 3).astype(np.float64)), faces.reshape(-1, 3)
 
 
+def check_objects(settings) -> None:
+    """ValueError unless the settings name two different objects."""
+    if settings.source is None or settings.target is None:
+        raise ValueError("choose a source and a target object")
+    if settings.source == settings.target:
+        raise ValueError("the source and the target must be two objects")
+
+
+def rest_meshes(settings) -> dict:
+    """side -> (world vertices, faces) of the source's and target's own meshes."""
+    check_objects(settings)
+    return {side: rest_mesh(getattr(settings, side)) for side in ("source", "target")}
+
+
 def evaluated_frames(context, ranges: dict) -> dict:
     """Each object of `ranges` (object -> (start, end)) as Blender evaluates
     it (armature, shape keys, mesh caches...) at its frames start..end, in

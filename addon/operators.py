@@ -8,19 +8,6 @@ import numpy as np
 from . import helpers, skeletons
 
 
-def _check_objects(settings) -> None:
-    if settings.source is None or settings.target is None:
-        raise ValueError("choose a source and a target object")
-    if settings.source == settings.target:
-        raise ValueError("the source and the target must be two objects")
-
-
-def _rest_meshes(settings) -> dict:
-    """side -> (world vertices, faces) of the source's and target's own meshes."""
-    _check_objects(settings)
-    return {side: helpers.rest_mesh(getattr(settings, side)) for side in ("source", "target")}
-
-
 def _moving_frames(context, ranges: dict) -> list:
     """The objects' evaluated frames (helpers.evaluated_frames), in the
     order of `ranges`; an object that does not move is refused."""
@@ -41,7 +28,7 @@ def run_morph(context, pc2_path: str | None = None):
     import seqmorph  # here, so the add-on registers (and reports) without it
 
     settings = context.scene.seqmorph
-    meshes = _rest_meshes(settings)
+    meshes = helpers.rest_meshes(settings)
     source, target = settings.source, settings.target
     (source_rest, source_faces), (target_rest, target_faces) = meshes["source"], meshes["target"]
     source_rig, target_rig = skeletons.rigs(seqmorph, settings, meshes)
@@ -105,8 +92,8 @@ class SEQMORPH_OT_fill_bone_map(bpy.types.Operator):
     def execute(self, context):
         settings = context.scene.seqmorph
         try:
-            _check_objects(settings)
-            source, target = (skeletons.deform_bones(skeletons.deforming_armature(o))["names"]
+            helpers.check_objects(settings)
+            source, target = (skeletons.armature_bones(o)["names"]
                               for o in (settings.source, settings.target))
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
@@ -132,7 +119,7 @@ class SEQMORPH_OT_show_markers(bpy.types.Operator):
 
         settings = context.scene.seqmorph
         try:
-            meshes = _rest_meshes(settings)
+            meshes = helpers.rest_meshes(settings)
             rigs = skeletons.rigs(seqmorph, settings, meshes)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))

@@ -35,9 +35,11 @@ def deforming_armature(obj):
     return armature
 
 
-def deform_bones(armature) -> dict:
-    """The armature's deform bones at rest in world space: names, parents
-    (the nearest deform bone above, or None), heads, tails, z_axes."""
+def armature_bones(obj) -> dict:
+    """The deform bones of the armature deforming `obj`, at rest in world
+    space: names, parents (the nearest deform bone above, or None), heads,
+    tails, z_axes."""
+    armature = deforming_armature(obj)
     bones = [b for b in armature.data.bones if b.use_deform]
     if not bones:
         raise ValueError(f"{armature.name}: the armature has no deform bones")
@@ -128,11 +130,10 @@ def _file_rig(seqmorph, path: str, obj, label: str):
     return dataclasses.replace(rig, up=up / np.linalg.norm(up))
 
 
-def bone_map(settings) -> dict[str, str]:
+def bone_map(settings, source: list[str], target: list[str]) -> dict[str, str]:
     """The panel's bone map (source bone -> target bone; entries without a
-    target left out), or, while it is empty, the default map by name."""
-    source, target = (deform_bones(deforming_armature(o))["names"]
-                      for o in (settings.source, settings.target))
+    target left out) between the deform bones named `source` and `target`,
+    or, while it is empty, the default map by name."""
     if not len(settings.bone_map):
         return default_bone_map(source, target)
     mapping = {}
@@ -154,9 +155,11 @@ def rigs(seqmorph, settings, meshes: dict):
     RigError is one) naming what is wrong."""
     made = {}
     kinds = {side: getattr(settings, f"{side}_skeleton") for side in ("source", "target")}
+    bones = {side: armature_bones(getattr(settings, side)) for side in kinds
+             if kinds[side] == "ARMATURE"}
     mapping = None
-    if kinds["source"] == kinds["target"] == "ARMATURE":
-        mapping = bone_map(settings)
+    if len(bones) == 2:
+        mapping = bone_map(settings, bones["source"]["names"], bones["target"]["names"])
         if not mapping:
             raise ValueError("bone map: no source bone is paired with a target bone")
     for side in ("source", "target"):
@@ -164,16 +167,15 @@ def rigs(seqmorph, settings, meshes: dict):
         if kinds[side] == "FILE":
             made[side] = _file_rig(seqmorph, getattr(settings, f"{side}_rig"), obj, side)
         elif kinds[side] == "ARMATURE":
-            bones = deform_bones(deforming_armature(obj))
             joint_names = None
             if mapping is not None:
                 joint_names = ({s: s for s in mapping} if side == "source"
                                else {t: s for s, t in mapping.items()})
             vertices, faces = meshes[side]
+            own = bones[side]
             made[side] = seqmorph.rig_from_bones(
-                bones["names"], bones["parents"], bones["heads"], bones["tails"],
-                bones["z_axes"], vertices, faces, joint_names=joint_names, up=WORLD_UP,
-                source=obj.name)
+                own["names"], own["parents"], own["heads"], own["tails"], own["z_axes"],
+                vertices, faces, joint_names=joint_names, up=WORLD_UP, source=obj.name)
     for side, other in (("source", "target"), ("target", "source")):
         if kinds[side] != "VERTEX_GROUPS":
             continue

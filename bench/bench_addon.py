@@ -54,7 +54,7 @@ def main() -> None:
     # the same morph step by step: what the add-on adds is reading Blender's data and
     # writing the result; the rest is seqmorph's
     clock = time.perf_counter()
-    meshes = {side: addon.helpers.rest_mesh(getattr(settings, side)) for side in ("source", "target")}
+    meshes = addon.helpers.rest_meshes(settings)
     rigs = addon.skeletons.rigs(seqmorph, settings, meshes)
     frames = list(addon.helpers.evaluated_frames(bpy.context, {source: (1, 48),
                                                                target: (1, 32)}).values())
