@@ -94,6 +94,8 @@ def _ring_radii(points: np.ndarray, centre: np.ndarray, frame: np.ndarray) -> np
     p = (points - centre) @ frame[1:].T  # (k, 2) in (v, w)
     directions = np.stack([np.cos(RING_ANGLES), np.sin(RING_ANGLES)], axis=1)
     support = np.maximum((p @ directions.T).max(axis=0), 0.0)
+    if support.max() <= 0.0:
+        return support  # the points all lie on the bone's line: no ring encloses them
     radii = np.maximum(support, 0.35 * support.max())
     # Scale until every point is inside the polygon: in the sector between
     # directions k and k+1, p = a d_k + b d_k+1 is inside when a/r_k + b/r_k+1 <= 1.
@@ -267,6 +269,9 @@ def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
             apex_distance = APEX_REACH * MARGIN * reach + 1e-9 * np.linalg.norm(np.ptp(v, axis=0))
             points = _cap_sizing_points(points, centre, axes[j], apex_distance)
         radii = _ring_radii(points, centre, frames[j])
+        if not np.isfinite(radii).all() or radii.max() <= 1e-9 * np.linalg.norm(np.ptp(v, axis=0)):
+            raise MeshError(f"joint {rig.names[j]!r}: the mesh around it has no extent across "
+                            "its bone (is its marker on another limb than its neighbours'?)")
         rings[j] = np.arange(len(cage_vertices), len(cage_vertices) + RING_SIZE)
         cage_vertices += list(centre + radii[:, None] * _ring_directions(frames[j]))
         joint += [j] * RING_SIZE

@@ -129,12 +129,13 @@ def _walk_segments(segments: np.ndarray, node_count: int):
 
 
 def nearest_section(sections: list[CrossSection], vertices, point) -> CrossSection:
-    """The section passing nearest `point`, preferring closed loops; an open
-    chain is returned only when the cut has no closed loop (a hole)."""
+    """The section passing nearest `point` (a marker, on the surface of the
+    part the section belongs to). An open chain counts like a loop: a plane
+    through a hole in the marker's own part cuts it open, and a closed loop
+    farther away belongs to another part."""
     if not sections:
         raise ValueError("no cross-section: the plane misses the mesh")
     v = as_float64(vertices, "vertices")
     p = as_float64(point, "point")
-    pool = [s for s in sections if s.closed] or sections
-    gaps = [np.linalg.norm(s.points(v) - p, axis=1).min() for s in pool]
-    return pool[int(np.argmin(gaps))]
+    gaps = [np.linalg.norm(s.points(v) - p, axis=1).min() for s in sections]
+    return sections[int(np.argmin(gaps))]

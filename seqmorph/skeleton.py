@@ -148,8 +148,8 @@ def _check_rig_shape(rig: Rig, kinds: list[str]) -> None:
 def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     """Find every joint of `rig` on the rest mesh (see the module docstring).
 
-    Raises RigError naming the joint when a marker is out of range, a
-    cutting plane misses the mesh or a tip region cannot be found.
+    Raises RigError naming the joint when a marker is out of range or in
+    no face, a cutting plane misses the mesh or a tip region cannot be found.
     """
     v = as_float64(vertices, "vertices")
     f = as_int32(faces, "faces")
@@ -160,6 +160,11 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     if f.size and (f.min() < 0 or f.max() >= len(v)):
         raise ValueError("faces: index out of range")
     rig.check_markers(len(v))
+    used = np.zeros(len(v), dtype=bool)
+    used[f.ravel()] = True
+    for j in np.flatnonzero((rig.markers >= 0) & ~used[np.maximum(rig.markers, 0)]):
+        raise RigError(f"joint {rig.names[j]!r}: its marker, vertex {rig.markers[j]}, is in no "
+                       "face of the mesh (a hole there?); mark a vertex of the surface")
     kinds = _kinds(rig)
     _check_rig_shape(rig, kinds)
 

@@ -17,6 +17,11 @@ target's surface.
    factorization per round.
 3. Every vertex is finally projected onto the target surface.
 
+A hole in the target (an open belly, a missing patch) is no failure: the
+source's triangles span it, their corners on the surface around it, and the
+rest of the mesh is fitted as usual. A hole where a marker sits is refused
+when binding, naming the joint.
+
 Not the paper's S1 half. The paper maps end caps and branch regions through
 parameterized patches and fits only the tubes. End caps mapped one to one
 through mean value disk maps were built and measured (git history,

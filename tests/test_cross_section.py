@@ -50,6 +50,17 @@ def test_two_limbs_give_two_loops_and_the_nearest_is_kept(tube):
     np.testing.assert_allclose(kept.centroid(legs_v), [1.0, 0, -1.0], atol=1e-12)
 
 
+def test_a_limb_cut_open_by_a_hole_is_kept_over_the_closed_loop_of_another(tube):
+    v, f = tube
+    legs_v = np.vstack([v + [0, 0, 1], v - [0, 0, 1]])
+    near_leg = np.flatnonzero(np.isclose(v[f].mean(axis=1)[:, 0], 1.05, atol=0.05))[:1]
+    legs_f = np.vstack([np.delete(f, near_leg, axis=0), f + len(v)])
+    sections = plane_sections(legs_v, legs_f, [1.05, 0, 0], [1, 0, 0])
+    assert sorted(s.closed for s in sections) == [False, True]
+    kept = nearest_section(sections, legs_v, [1.05, 0.3, 1.0])
+    assert not kept.closed and kept.centroid(legs_v)[2] > 0.9
+
+
 def test_slit_mesh_gives_an_open_chain(tube):
     v, f = tube
     ring_faces = np.flatnonzero(np.isclose(v[f].mean(axis=1)[:, 0], 1.05, atol=0.05))

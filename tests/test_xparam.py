@@ -1,6 +1,9 @@
 """The compatible mesh (cross-parameterization, issue 5 in progress): the
-properties that hold already, on the synthetic pair."""
+properties that hold already, on the synthetic pair, and its failure modes."""
+import dataclasses
+
 import numpy as np
+import pytest
 
 import seqmorph
 from seqmorph import synthetic
@@ -53,3 +56,52 @@ def test_cli_xparam_writes_the_compatible_mesh_and_its_figures(tmp_path, capsys)
     assert np.array_equal(faces, tabby.faces) and vertices.shape == tabby.vertices.shape
     printed = capsys.readouterr().out
     assert "template fitting" in printed and "flipped triangles" in printed
+
+
+def _marker_moved(rig, joint, onto):
+    markers = rig.markers.copy()
+    names = list(rig.names)
+    markers[names.index(joint)] = rig.markers[names.index(onto)]
+    return dataclasses.replace(rig, markers=markers)
+
+
+@pytest.mark.parametrize("joint, onto", [("wrist_l", "wrist_r"), ("front_foot_l", "hind_foot_l")])
+def test_a_marker_on_the_wrong_limb_is_refused_before_any_fitting(joint, onto):
+    tabby = synthetic.make_character("tabby")
+    with pytest.raises(seqmorph.MeshError, match="marker"):
+        seqmorph.bind(tabby.vertices, tabby.faces, _marker_moved(tabby.rig, joint, onto))
+
+
+def _holed(character, centre, radius):
+    """The character's faces without those within `radius` (of the diagonal) of `centre`."""
+    diagonal = np.linalg.norm(np.ptp(character.vertices, axis=0))
+    near = np.linalg.norm(character.vertices - centre, axis=1) < radius * diagonal
+    return character.faces[~near[character.faces].all(axis=1)]
+
+
+def test_a_hole_in_the_target_at_a_marker_is_refused_naming_the_joint():
+    hound = synthetic.make_character("hound")
+    snout = hound.rig.markers[list(hound.rig.names).index("head_end")]
+    faces = _holed(hound, hound.vertices[snout], 0.04)
+    with pytest.raises(seqmorph.RigError, match="'head_end'.*in no face"):
+        seqmorph.bind(hound.vertices, faces, hound.rig)
+
+
+def test_a_hole_in_a_branch_region_of_the_target_is_spanned_by_the_source_triangles(pair):
+    # The documented fallback (xparam's docstring): nothing fails, the source's
+    # triangles span the hole with their corners on the surface around it.
+    source, hound = pair["tabby"][1], pair["hound"][0]
+    chest = pair["hound"][1].skeleton.rest[list(hound.rig.names).index("chest")]
+    # the underside of the chest, on the midline between the front legs (y is up)
+    midline = np.flatnonzero(np.abs(hound.vertices[:, [0, 2]] - chest[[0, 2]]).max(axis=1) <
+                             0.02 * np.linalg.norm(np.ptp(hound.vertices, axis=0)))
+    underside = hound.vertices[midline[np.argmin(hound.vertices[midline, 1])]]
+    faces = _holed(hound, underside, 0.04)
+    assert len(faces) < len(hound.faces) - 50
+    target = seqmorph.bind(hound.vertices, faces, hound.rig, layout=source.cage.layout)
+    compatible = cross_parameterize(source, target)
+    quality = surface_quality(compatible, source, target)
+    assert quality["max distance to target"] < 1e-3
+    assert quality["target vertices beyond 1 %"] < 0.01
+    assert quality["max marker distance"] < 0.01
+    assert quality["flipped triangles"] < 0.02
