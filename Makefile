@@ -63,6 +63,7 @@ addon: deps build
 bench: deps build
 	$(PYTHON) bench/bench_kernels.py
 	$(PYTHON) bench/bench_cage.py
+	$(PYTHON) bench/bench_xparam.py
 	$(PYTHON) bench/bench_transfer.py
 	$(PYTHON) bench/bench_blend.py
 	$(PYTHON) bench/bench_morph.py

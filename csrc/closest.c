@@ -1,7 +1,8 @@
 /* Closest points on a triangle mesh: a bounding-volume hierarchy over the
- * triangles (median splits along the longest axis), built per call, then
- * every query in parallel with nearest-first pruning. Used to project
- * vertices onto a surface and to pair vertices of two surfaces. */
+ * triangles (median splits along the longest axis), built once and queried
+ * in parallel with nearest-first pruning, refitted when the mesh moves.
+ * Used to project vertices onto a surface and to pair vertices of two
+ * surfaces, round after round of a fit. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,15 +21,16 @@ typedef struct node {
 typedef struct keyed {
     double key;
     size_t triangle;
-} keyed;
+} keyed; /* scratch for selecting a node's lower half */
 
-typedef struct tree {
+struct sm_triangle_tree {
     node *nodes;
     size_t node_count;
-    size_t *order;
-    double *centre;
-    keyed *keyed; /* scratch for sorting a node's triangles */
-} tree;
+    size_t *order;     /* triangles in leaf order */
+    double *vertices;  /* the tree's own copies */
+    int32_t *faces;
+    size_t vertex_count, face_count;
+};
 
 /* x before y: by key, ties by triangle (deterministic). */
 static int before(const keyed *x, const keyed *y)
@@ -74,15 +76,24 @@ static void select_lowest(keyed *items, size_t count, size_t nth)
     }
 }
 
-static void bound(node *n, const tree *t, const double *v, const int32_t *f)
+/* The box of a leaf's triangles, or of an inner node's two children. */
+static void bound(node *n, const sm_triangle_tree *t)
 {
+    if (n->count == 0) {
+        const node *l = &t->nodes[n->left], *r = &t->nodes[n->right];
+        for (int d = 0; d < 3; d++) {
+            n->lo[d] = fmin(l->lo[d], r->lo[d]);
+            n->hi[d] = fmax(l->hi[d], r->hi[d]);
+        }
+        return;
+    }
     for (int d = 0; d < 3; d++) {
         n->lo[d] = INFINITY;
         n->hi[d] = -INFINITY;
     }
     for (size_t k = n->first; k < n->first + n->count; k++)
         for (int c = 0; c < 3; c++) {
-            const double *p = v + 3 * (size_t)f[3 * t->order[k] + c];
+            const double *p = t->vertices + 3 * (size_t)t->faces[3 * t->order[k] + c];
             for (int d = 0; d < 3; d++) {
                 n->lo[d] = fmin(n->lo[d], p[d]);
                 n->hi[d] = fmax(n->hi[d], p[d]);
@@ -90,36 +101,49 @@ static void bound(node *n, const tree *t, const double *v, const int32_t *f)
         }
 }
 
-/* Splits node `at` until leaves are small; recursion depth is bounded by
- * the median split (log2 of the triangle count). */
-static void split(tree *t, size_t at, const double *v, const int32_t *f, int depth)
+/* Every box from the current vertices: children come after their parent
+ * in `nodes`, so one backward pass sees children first. */
+static void bound_all(sm_triangle_tree *t)
+{
+    for (size_t k = t->node_count; k-- > 0;)
+        bound(&t->nodes[k], t);
+}
+
+/* Splits node `at` at the median of its triangles' centres along the
+ * centres' longest extent, until leaves are small; the recursion depth is
+ * bounded by the median split (log2 of the triangle count). Boxes are left
+ * to bound_all. */
+static void split(sm_triangle_tree *t, size_t at, const double *centre, keyed *scratch, int depth)
 {
     node *n = &t->nodes[at];
-    bound(n, t, v, f);
     if (n->count <= LEAF_SIZE || depth >= MAX_DEPTH)
         return;
+    size_t first = n->first, count = n->count, half = count / 2;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t k = first; k < first + count; k++)
+        for (int d = 0; d < 3; d++) {
+            lo[d] = fmin(lo[d], centre[3 * t->order[k] + d]);
+            hi[d] = fmax(hi[d], centre[3 * t->order[k] + d]);
+        }
     int axis = 0;
     for (int d = 1; d < 3; d++)
-        if (n->hi[d] - n->lo[d] > n->hi[axis] - n->lo[axis])
+        if (hi[d] - lo[d] > hi[axis] - lo[axis])
             axis = d;
-    /* the lower half of the centres along the axis go left */
-    size_t first = n->first, count = n->count, half = count / 2;
     for (size_t k = 0; k < count; k++) {
-        t->keyed[k].key = t->centre[3 * t->order[first + k] + axis];
-        t->keyed[k].triangle = t->order[first + k];
+        scratch[k].key = centre[3 * t->order[first + k] + axis];
+        scratch[k].triangle = t->order[first + k];
     }
-    select_lowest(t->keyed, count, half);
+    select_lowest(scratch, count, half);
     for (size_t k = 0; k < count; k++)
-        t->order[first + k] = t->keyed[k].triangle;
+        t->order[first + k] = scratch[k].triangle;
     size_t left = t->node_count++, right = t->node_count++;
     t->nodes[left] = (node){.first = first, .count = half};
     t->nodes[right] = (node){.first = first + half, .count = count - half};
-    n = &t->nodes[at];
     n->count = 0;
     n->left = left;
     n->right = right;
-    split(t, left, v, f, depth + 1);
-    split(t, right, v, f, depth + 1);
+    split(t, left, centre, scratch, depth + 1);
+    split(t, right, centre, scratch, depth + 1);
 }
 
 /* Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision
@@ -193,51 +217,113 @@ static double box_distance2(const node *n, const double p[3])
     return total;
 }
 
-sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
-                            const double *vertices, size_t vertex_count, const int32_t *faces,
-                            size_t face_count, const double *queries, size_t query_count)
+void sm_triangle_tree_free(sm_triangle_tree *t)
+{
+    if (!t)
+        return;
+    free(t->nodes);
+    free(t->order);
+    free(t->vertices);
+    free(t->faces);
+    free(t);
+}
+
+sm_status sm_triangle_tree_build(sm_triangle_tree **out, const double *vertices,
+                                 size_t vertex_count, const int32_t *faces, size_t face_count)
 {
     if (vertex_count == 0 || face_count == 0 || face_count > INT32_MAX)
         return SM_ERR_BAD_COUNT;
     sm_status status;
     if ((status = sm_check_finite(vertices, vertex_count * 3, NULL)) != SM_OK ||
-        (status = sm_check_finite(queries, query_count * 3, NULL)) != SM_OK)
+        (status = sm_check_face_indices(faces, face_count, vertex_count, NULL)) != SM_OK)
         return status;
-    if ((status = sm_check_face_indices(faces, face_count, vertex_count, NULL)) != SM_OK)
-        return status;
-    tree t = {malloc(2 * face_count * sizeof(node)), 1, malloc(face_count * sizeof(size_t)),
-              malloc(3 * face_count * sizeof(double)), malloc(face_count * sizeof(keyed))};
-    if (!t.nodes || !t.order || !t.centre || !t.keyed) {
-        free(t.nodes);
-        free(t.order);
-        free(t.centre);
-        free(t.keyed);
+    sm_triangle_tree *t = calloc(1, sizeof *t);
+    double *centre = malloc(3 * face_count * sizeof *centre);
+    keyed *scratch = malloc(face_count * sizeof *scratch);
+    if (t) {
+        t->nodes = malloc(2 * face_count * sizeof *t->nodes);
+        t->order = malloc(face_count * sizeof *t->order);
+        t->vertices = malloc(3 * vertex_count * sizeof *t->vertices);
+        t->faces = malloc(3 * face_count * sizeof *t->faces);
+    }
+    if (!t || !centre || !scratch || !t->nodes || !t->order || !t->vertices || !t->faces) {
+        sm_triangle_tree_free(t);
+        free(centre);
+        free(scratch);
         return SM_ERR_NO_MEMORY;
     }
+    memcpy(t->vertices, vertices, 3 * vertex_count * sizeof *vertices);
+    memcpy(t->faces, faces, 3 * face_count * sizeof *faces);
+    t->vertex_count = vertex_count;
+    t->face_count = face_count;
     for (size_t k = 0; k < face_count; k++) {
-        t.order[k] = k;
+        t->order[k] = k;
         for (int d = 0; d < 3; d++)
-            t.centre[3 * k + d] = (vertices[3 * (size_t)faces[3 * k] + d] +
-                                   vertices[3 * (size_t)faces[3 * k + 1] + d] +
-                                   vertices[3 * (size_t)faces[3 * k + 2] + d]) / 3.0;
+            centre[3 * k + d] = (vertices[3 * (size_t)faces[3 * k] + d] +
+                                 vertices[3 * (size_t)faces[3 * k + 1] + d] +
+                                 vertices[3 * (size_t)faces[3 * k + 2] + d]) / 3.0;
     }
-    t.nodes[0] = (node){.first = 0, .count = face_count};
-    split(&t, 0, vertices, faces, 0);
+    t->nodes[0] = (node){.first = 0, .count = face_count};
+    t->node_count = 1;
+    split(t, 0, centre, scratch, 0);
+    bound_all(t);
+    free(centre);
+    free(scratch);
+    *out = t;
+    return SM_OK;
+}
+
+size_t sm_triangle_tree_vertex_count(const sm_triangle_tree *t) { return t->vertex_count; }
+
+sm_status sm_triangle_tree_move(sm_triangle_tree *t, const double *vertices)
+{
+    sm_status status = sm_check_finite(vertices, t->vertex_count * 3, NULL);
+    if (status != SM_OK)
+        return status;
+    memcpy(t->vertices, vertices, 3 * t->vertex_count * sizeof *vertices);
+    bound_all(t);
+    return SM_OK;
+}
+
+/* The squared distance from p to triangle f, its closest point in `out`. */
+static double triangle_distance2(double out[3], const sm_triangle_tree *t, size_t f,
+                                 const double p[3])
+{
+    const int32_t *tri = t->faces + 3 * f;
+    closest_on_triangle(out, p, t->vertices + 3 * (size_t)tri[0],
+                        t->vertices + 3 * (size_t)tri[1], t->vertices + 3 * (size_t)tri[2]);
+    return (out[0] - p[0]) * (out[0] - p[0]) + (out[1] - p[1]) * (out[1] - p[1]) +
+           (out[2] - p[2]) * (out[2] - p[2]);
+}
+
+sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, int32_t *face_of,
+                                   double *distance, const double *queries, size_t query_count,
+                                   const int32_t *hints)
+{
+    sm_status status = sm_check_finite(queries, query_count * 3, NULL);
+    if (status != SM_OK)
+        return status;
     ptrdiff_t n = (ptrdiff_t)query_count;
 #pragma omp parallel for schedule(dynamic, 64)
     for (ptrdiff_t q = 0; q < n; q++) {
         const double *p = queries + 3 * q;
         double best = INFINITY, best_point[3] = {0, 0, 0};
         int32_t best_face = -1;
+        /* A hinted triangle (the answer of a nearby query) starts the
+         * search with a tight bound, so most boxes are pruned at once. */
+        if (hints && hints[q] >= 0 && (size_t)hints[q] < t->face_count) {
+            best = triangle_distance2(best_point, t, (size_t)hints[q], p);
+            best_face = hints[q];
+        }
         size_t stack[2 * MAX_DEPTH + 2], top = 0;
         stack[top++] = 0;
         while (top) {
-            const node *at = &t.nodes[stack[--top]];
+            const node *at = &t->nodes[stack[--top]];
             if (box_distance2(at, p) >= best)
                 continue;
             if (at->count == 0) { /* visit the nearer child first */
                 size_t near = at->left, far = at->right;
-                if (box_distance2(&t.nodes[far], p) < box_distance2(&t.nodes[near], p)) {
+                if (box_distance2(&t->nodes[far], p) < box_distance2(&t->nodes[near], p)) {
                     near = at->right;
                     far = at->left;
                 }
@@ -246,15 +332,10 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
                 continue;
             }
             for (size_t k = at->first; k < at->first + at->count; k++) {
-                const int32_t *tri = faces + 3 * t.order[k];
-                double c[3];
-                closest_on_triangle(c, p, vertices + 3 * (size_t)tri[0],
-                                    vertices + 3 * (size_t)tri[1], vertices + 3 * (size_t)tri[2]);
-                double d2 = (c[0] - p[0]) * (c[0] - p[0]) + (c[1] - p[1]) * (c[1] - p[1]) +
-                            (c[2] - p[2]) * (c[2] - p[2]);
+                double c[3], d2 = triangle_distance2(c, t, t->order[k], p);
                 if (d2 < best) {
                     best = d2;
-                    best_face = (int32_t)t.order[k];
+                    best_face = (int32_t)t->order[k];
                     memcpy(best_point, c, sizeof best_point);
                 }
             }
@@ -263,9 +344,18 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
         face_of[q] = best_face;
         distance[q] = sqrt(best);
     }
-    free(t.nodes);
-    free(t.order);
-    free(t.centre);
-    free(t.keyed);
     return SM_OK;
+}
+
+sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
+                            const double *vertices, size_t vertex_count, const int32_t *faces,
+                            size_t face_count, const double *queries, size_t query_count)
+{
+    sm_triangle_tree *t = NULL;
+    sm_status status = sm_triangle_tree_build(&t, vertices, vertex_count, faces, face_count);
+    if (status != SM_OK)
+        return status;
+    status = sm_triangle_tree_closest(t, points, face_of, distance, queries, query_count, NULL);
+    sm_triangle_tree_free(t);
+    return status;
 }

@@ -557,61 +557,158 @@ static PyObject *py_ray_hits(PyObject *module, PyObject *args, PyObject *kwargs)
     return result;
 }
 
-PyDoc_STRVAR(closest_points_doc,
-             "closest_points(vertices, faces, queries, points, face_of, distance)\n\n"
-             "For each of `queries` (k, 3) float64, write the closest point of the triangle mesh\n"
-             "(`vertices` (v, 3) float64, `faces` (m, 3) int32) into `points` (k, 3) float64,\n"
-             "its triangle into `face_of` (k,) int32 and the distance into `distance` (k,).");
+#define TREE_CAPSULE "seqmorph._core.triangle_tree"
 
-static PyObject *py_closest_points(PyObject *module, PyObject *args, PyObject *kwargs)
+static void free_tree_capsule(PyObject *capsule)
 {
-    static char *keywords[] = {"vertices", "faces", "queries", "points", "face_of", "distance",
-                               NULL};
-    PyObject *objs[6];
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOO", keywords, &objs[0], &objs[1],
-                                     &objs[2], &objs[3], &objs[4], &objs[5]))
-        return NULL;
-    Py_buffer v[6];
-    if (get_surface_and_points(objs, v, "vertices", "faces", "queries") < 0)
-        return NULL;
-    Py_ssize_t pshape[2] = {v[2].shape[0], 3}, kshape[1] = {v[2].shape[0]};
-    if (get_array(objs[3], &v[3], "points", 'd', 2, pshape, 1) < 0) {
-        release_all(v, 3);
+    sm_triangle_tree_free(PyCapsule_GetPointer(capsule, TREE_CAPSULE));
+}
+
+static sm_triangle_tree *tree_of(PyObject *capsule)
+{
+    if (!PyCapsule_IsValid(capsule, TREE_CAPSULE)) {
+        PyErr_SetString(PyExc_TypeError, "tree: expected a capsule from triangle_tree");
         return NULL;
     }
-    if (get_array(objs[4], &v[4], "face_of", 'i', 1, kshape, 1) < 0) {
-        release_all(v, 4);
+    return PyCapsule_GetPointer(capsule, TREE_CAPSULE);
+}
+
+PyDoc_STRVAR(triangle_tree_doc,
+             "triangle_tree(vertices, faces)\n\n"
+             "A bounding-volume hierarchy over the triangle mesh (`vertices` (v, 3) float64,\n"
+             "`faces` (m, 3) int32), as a capsule for triangle_tree_closest.");
+
+static PyObject *py_triangle_tree(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertices", "faces", NULL};
+    PyObject *vertices, *faces;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO", keywords, &vertices, &faces))
+        return NULL;
+    Py_buffer v[2];
+    Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3};
+    if (get_array(vertices, &v[0], "vertices", 'd', 2, vshape, 0) < 0)
+        return NULL;
+    if (get_array(faces, &v[1], "faces", 'i', 2, fshape, 0) < 0) {
+        release_all(v, 1);
         return NULL;
     }
-    if (get_array(objs[5], &v[5], "distance", 'd', 1, kshape, 1) < 0) {
-        release_all(v, 5);
-        return NULL;
-    }
-    size_t nv = (size_t)v[0].shape[0], m = (size_t)v[1].shape[0], k = (size_t)v[2].shape[0];
+    size_t nv = (size_t)v[0].shape[0], m = (size_t)v[1].shape[0];
+    sm_triangle_tree *tree = NULL;
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
-    status = sm_closest_points(v[3].buf, v[4].buf, v[5].buf, v[0].buf, nv, v[1].buf, m, v[2].buf,
-                               k);
+    status = sm_triangle_tree_build(&tree, v[0].buf, nv, v[1].buf, m);
     Py_END_ALLOW_THREADS
     PyObject *result = NULL;
     if (status == SM_OK) {
-        result = Py_None;
-        Py_INCREF(result);
+        result = PyCapsule_New(tree, TREE_CAPSULE, free_tree_capsule);
+        if (!result)
+            sm_triangle_tree_free(tree);
     } else if (status == SM_ERR_BAD_COUNT) {
         PyErr_Format(state_of(module)->mesh_error,
                      "faces: a surface needs at least one vertex and one face");
     } else if (status == SM_ERR_NOT_FINITE) {
-        if (!raise_if_not_finite(module, &v[0], "vertices", 3))
-            raise_if_not_finite(module, &v[2], "queries", 3);
+        raise_if_not_finite(module, &v[0], "vertices", 3);
     } else if (status == SM_ERR_INDEX_OUT_OF_RANGE) {
         size_t bad = 0;
         sm_check_face_indices(v[1].buf, m, nv, &bad);
         raise_status(module, status, "faces", bad);
     } else {
-        raise_status(module, status, "closest_points", (size_t)-1);
+        raise_status(module, status, "triangle_tree", (size_t)-1);
     }
-    release_all(v, 6);
+    release_all(v, 2);
     return result;
+}
+
+PyDoc_STRVAR(triangle_tree_move_doc,
+             "triangle_tree_move(tree, vertices)\n\n"
+             "New positions (v, 3) float64 of the tree's vertices; its boxes are refitted.");
+
+static PyObject *py_triangle_tree_move(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"tree", "vertices", NULL};
+    PyObject *capsule, *vertices;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO", keywords, &capsule, &vertices))
+        return NULL;
+    sm_triangle_tree *tree = tree_of(capsule);
+    if (!tree)
+        return NULL;
+    Py_buffer v[1];
+    Py_ssize_t vshape[2] = {(Py_ssize_t)sm_triangle_tree_vertex_count(tree), 3};
+    if (get_array(vertices, &v[0], "vertices", 'd', 2, vshape, 0) < 0)
+        return NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_triangle_tree_move(tree, v[0].buf);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else {
+        raise_if_not_finite(module, &v[0], "vertices", 3);
+    }
+    release_all(v, 1);
+    return result;
+}
+
+PyDoc_STRVAR(triangle_tree_closest_doc,
+             "triangle_tree_closest(tree, queries, hints, points, face_of, distance)\n\n"
+             "For each of `queries` (k, 3) float64, write the closest point of the tree's mesh\n"
+             "into `points` (k, 3) float64, its triangle into `face_of` (k,) int32 and the\n"
+             "distance into `distance` (k,). `hints`: None or (k,) int32, a triangle near each\n"
+             "query (-1: none), which only speeds the search.");
+
+static PyObject *py_triangle_tree_closest(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"tree", "queries", "hints", "points", "face_of", "distance",
+                               NULL};
+    PyObject *capsule, *objs[5];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOO", keywords, &capsule, &objs[0],
+                                     &objs[1], &objs[2], &objs[3], &objs[4]))
+        return NULL;
+    sm_triangle_tree *tree = tree_of(capsule);
+    if (!tree)
+        return NULL;
+    Py_buffer v[5];
+    int held = 0;
+    Py_ssize_t qshape[2] = {ANY, 3};
+    if (get_array(objs[0], &v[held], "queries", 'd', 2, qshape, 0) < 0)
+        return NULL;
+    held++;
+    Py_ssize_t k = v[0].shape[0], pshape[2] = {k, 3}, kshape[1] = {k};
+    int hinted = objs[1] != Py_None;
+    if (hinted) {
+        if (get_array(objs[1], &v[held], "hints", 'i', 1, kshape, 0) < 0)
+            goto fail;
+        held++;
+    }
+    if (get_array(objs[2], &v[held], "points", 'd', 2, pshape, 1) < 0)
+        goto fail;
+    held++;
+    if (get_array(objs[3], &v[held], "face_of", 'i', 1, kshape, 1) < 0)
+        goto fail;
+    held++;
+    if (get_array(objs[4], &v[held], "distance", 'd', 1, kshape, 1) < 0)
+        goto fail;
+    held++;
+    int out = hinted ? 2 : 1;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_triangle_tree_closest(tree, v[out].buf, v[out + 1].buf, v[out + 2].buf, v[0].buf,
+                                      (size_t)k, hinted ? v[1].buf : NULL);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else {
+        raise_if_not_finite(module, &v[0], "queries", 3);
+    }
+    release_all(v, held);
+    return result;
+fail:
+    release_all(v, held);
+    return NULL;
 }
 
 PyDoc_STRVAR(connected_components_doc,
@@ -711,8 +808,12 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, winding_numbers_doc},
     {"ray_hits", (PyCFunction)(void (*)(void))py_ray_hits, METH_VARARGS | METH_KEYWORDS,
      ray_hits_doc},
-    {"closest_points", (PyCFunction)(void (*)(void))py_closest_points,
-     METH_VARARGS | METH_KEYWORDS, closest_points_doc},
+    {"triangle_tree", (PyCFunction)(void (*)(void))py_triangle_tree,
+     METH_VARARGS | METH_KEYWORDS, triangle_tree_doc},
+    {"triangle_tree_move", (PyCFunction)(void (*)(void))py_triangle_tree_move,
+     METH_VARARGS | METH_KEYWORDS, triangle_tree_move_doc},
+    {"triangle_tree_closest", (PyCFunction)(void (*)(void))py_triangle_tree_closest,
+     METH_VARARGS | METH_KEYWORDS, triangle_tree_closest_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"timewarp", (PyCFunction)(void (*)(void))py_timewarp, METH_VARARGS | METH_KEYWORDS,

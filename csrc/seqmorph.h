@@ -120,12 +120,35 @@ sm_status sm_ray_hits(int32_t *first_face, double *first_t, int32_t *last_face, 
 
 /* ---- closest points on a triangle mesh ---- */
 /*
- * For each of `query_count` points, the closest point of the triangle mesh
- * (vertices, faces; open, non-manifold and degenerate triangles are fine):
- * points (query_count * 3 doubles), face_of (query_count int32, the
- * triangle it lies on) and distance (query_count doubles), all out. A
- * bounding-volume hierarchy is built per call; queries run in parallel.
+ * A bounding-volume hierarchy over a triangle mesh (open, non-manifold and
+ * degenerate triangles are fine), built once and queried many times. It
+ * keeps its own copies of the vertices and faces.
  */
+typedef struct sm_triangle_tree sm_triangle_tree;
+
+sm_status sm_triangle_tree_build(sm_triangle_tree **out, const double *vertices,
+                                 size_t vertex_count, const int32_t *faces, size_t face_count);
+size_t sm_triangle_tree_vertex_count(const sm_triangle_tree *tree);
+
+/* New positions (vertex_count * 3 doubles) of the tree's vertices: boxes
+ * are refitted, the hierarchy kept. Answers stay exact; queries only slow
+ * down if the mesh moved far. Not concurrently with queries on the tree. */
+sm_status sm_triangle_tree_move(sm_triangle_tree *tree, const double *vertices);
+
+/*
+ * For each of `query_count` points, the closest point of the mesh: points
+ * (query_count * 3 doubles), face_of (query_count int32, the triangle it
+ * lies on) and distance (query_count doubles), all out. hints: NULL, or
+ * query_count int32, a triangle near each query (-1 or out of range: none),
+ * which only speeds the search. Queries run in parallel; several threads
+ * may query one tree at once.
+ */
+sm_status sm_triangle_tree_closest(const sm_triangle_tree *tree, double *points,
+                                   int32_t *face_of, double *distance, const double *queries,
+                                   size_t query_count, const int32_t *hints);
+void sm_triangle_tree_free(sm_triangle_tree *tree);
+
+/* One-off queries: build a tree, query it, free it. */
 sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
                             const double *vertices, size_t vertex_count, const int32_t *faces,
                             size_t face_count, const double *queries, size_t query_count);

@@ -10,7 +10,7 @@ from . import _core
 from ._arrays import as_float64, as_int32, check_shape
 
 __all__ = ["mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
-           "ClosestPoints", "closest_points", "connected_components"]
+           "ClosestPoints", "TriangleTree", "closest_points", "connected_components"]
 
 
 def _coordinates(value, name: str, rows: int | None = None) -> np.ndarray:
@@ -158,12 +158,36 @@ class ClosestPoints(NamedTuple):
     distance: np.ndarray
 
 
+class TriangleTree:
+    """A bounding-volume hierarchy over a triangle mesh (vertices (v, 3),
+    faces (m, 3); open and non-manifold meshes are fine), in C: build it
+    once, then ask for closest points as often as needed, and refit it with
+    :meth:`move` when the same mesh moves (rounds of a fit)."""
+
+    def __init__(self, vertices, faces):
+        v, f = _coordinates(vertices, "vertices"), _triangles(faces)
+        self._capsule = _core.triangle_tree(v, f)
+        self.vertex_count = len(v)
+
+    def move(self, vertices) -> None:
+        """New positions (v, 3) of the same vertices."""
+        _core.triangle_tree_move(self._capsule, _coordinates(vertices, "vertices",
+                                                             self.vertex_count))
+
+    def closest_points(self, queries, hints=None) -> ClosestPoints:
+        """The closest surface point of each query (k, 3), in parallel,
+        without the GIL. hints: None or (k,) triangles near the queries (the
+        faces of an earlier answer, say), which only make the search faster."""
+        q = _coordinates(queries, "queries")
+        h = None if hints is None else as_int32(hints, "hints")
+        if h is not None:
+            check_shape(h, "hints", (len(q),))
+        out = ClosestPoints(np.empty((len(q), 3)), np.empty(len(q), np.int32), np.empty(len(q)))
+        _core.triangle_tree_closest(self._capsule, q, h, *out)
+        return out
+
+
 def closest_points(vertices, faces, queries) -> ClosestPoints:
-    """The closest points of a triangle mesh (vertices (v, 3), faces (m, 3);
-    open and non-manifold meshes are fine) to queries (k, 3), with a
-    bounding-volume hierarchy in C, in parallel, without the GIL."""
-    v, f = _coordinates(vertices, "vertices"), _triangles(faces)
-    q = _coordinates(queries, "queries")
-    out = ClosestPoints(np.empty((len(q), 3)), np.empty(len(q), np.int32), np.empty(len(q)))
-    _core.closest_points(v, f, q, *out)
-    return out
+    """The closest points of a triangle mesh to queries (k, 3): a
+    :class:`TriangleTree` built for one set of queries."""
+    return TriangleTree(vertices, faces).closest_points(queries)

@@ -14,7 +14,11 @@ target's surface.
    rejected when the normals disagree or it spans over 10 % of the
    diagonal; the markers are held on the target's markers. Constraint
    weights grow over the rounds (stiff first, close last). One CHOLMOD
-   factorization per round.
+   factorization per round; the closest points come from two trees kept
+   through the rounds (the fitted mesh's refitted as it moves), each query
+   started from its answer of the round before. Six rounds: eight gave
+   0.1-0.5 points fewer flipped triangles on the real pairs for a third
+   more time (bench/bench_xparam.py).
 3. Every vertex is finally projected onto the target surface.
 
 A hole in the target (an open belly, a missing patch) is no failure: the
@@ -41,13 +45,13 @@ import time
 import numpy as np
 
 from .binding import Binding
-from .kernels import closest_points
+from .kernels import TriangleTree, closest_points
 from .sparse import CholeskyFactor
 from .transfer import check_pair
 
 __all__ = ["CompatibleMesh", "cross_parameterize", "surface_quality"]
 
-ROUNDS = 8
+ROUNDS = 6
 REJECT_DISTANCE = 0.10          # of the target's bounding-box diagonal
 WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per round
 MARKER_WEIGHT = 30.0
@@ -90,10 +94,15 @@ def _face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 def _vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     tri = vertices[faces]
     area_normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    normals = np.zeros_like(vertices)
-    for corner in range(3):
-        np.add.at(normals, faces[:, corner], area_normal)
+    normals = _scatter_add(faces.ravel(), np.repeat(area_normal, 3, axis=0), len(vertices))
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+
+
+def _scatter_add(rows: np.ndarray, values: np.ndarray, row_count: int) -> np.ndarray:
+    """Sums of the 3-vectors `values` (k, 3) by row: (row_count, 3) (what
+    np.add.at does, several times faster)."""
+    return np.stack([np.bincount(rows, values[:, axis], minlength=row_count)
+                     for axis in range(3)], axis=1)
 
 
 def _barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -127,17 +136,21 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     target_normals = _face_normals(tv, tf)
     target_vertex_normals = _vertex_normals(tv, tf)
     lap_rows, lap_cols, lap_values = _uniform_laplacian(n, faces)
-    detail = np.zeros((n, 3))
-    np.add.at(detail, lap_rows, lap_values[:, None] * aligned[lap_cols])
+    detail = _scatter_add(lap_rows, lap_values[:, None] * aligned[lap_cols], n)
     markers = source.rig.markers >= 0
     marker_rows = source.rig.markers[markers]
     marker_targets = tv[target.rig.markers[markers]]
     current = aligned
+    # Both trees live through the rounds: the target's as it is, the fitted
+    # mesh's refitted as it moves; each query starts from its last answer.
+    target_tree, fitted_tree = TriangleTree(tv, tf), TriangleTree(current, faces)
+    forward_faces = backward_faces = None
     for weight in WEIGHTS:
         rows, cols, values, rhs = [lap_rows], [lap_cols], [lap_values], [detail]
         next_row = n
         # every fitted vertex to its closest target point
-        forward = closest_points(tv, tf, current)
+        forward = target_tree.closest_points(current, forward_faces)
+        forward_faces = forward.face
         keep = ((forward.distance < REJECT_DISTANCE * diagonal) &
                 (np.einsum("ij,ij->i", _vertex_normals(current, faces),
                            target_normals[forward.face]) > 0))
@@ -148,7 +161,9 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         rhs.append(weight * forward.points[ids])
         next_row += len(ids)
         # every target vertex to its closest point of the fitted surface
-        backward = closest_points(current, faces, tv)
+        fitted_tree.move(current)
+        backward = fitted_tree.closest_points(tv, backward_faces)
+        backward_faces = backward.face
         fitted_normals = _face_normals(current, faces)
         keep = ((backward.distance < REJECT_DISTANCE * diagonal) &
                 (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
@@ -171,7 +186,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         current = CholeskyFactor.least_squares(matrix).solve(np.concatenate(rhs))
     timings["template fitting"] = time.perf_counter() - start
     start = time.perf_counter()
-    projected = closest_points(tv, tf, current).points
+    projected = target_tree.closest_points(current, forward_faces).points
     timings["projection"] = time.perf_counter() - start
     return CompatibleMesh(projected, faces.copy(), timings)
 
@@ -183,10 +198,10 @@ def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding
     degenerate triangles, marker distances (max)."""
     tv, tf = target.vertices, target.faces
     diagonal = float(np.linalg.norm(np.ptp(tv, axis=0)))
-    on = closest_points(tv, tf, compatible.vertices)
+    target_tree = TriangleTree(tv, tf)
+    on = target_tree.closest_points(compatible.vertices)
     cover = closest_points(compatible.vertices, compatible.faces, tv)
-    centres = compatible.vertices[compatible.faces].mean(axis=1)
-    under = closest_points(tv, tf, centres)
+    under = target_tree.closest_points(compatible.vertices[compatible.faces].mean(axis=1))
     normals = _face_normals(compatible.vertices, compatible.faces)
     flipped = np.einsum("ij,ij->i", normals, _face_normals(tv, tf)[under.face]) < 0
     area = _areas(compatible.vertices, compatible.faces)

@@ -1,5 +1,6 @@
-"""Ray crossings against a sphere's intersection formula, connected
-components against a breadth-first search, and argument errors."""
+"""Ray crossings against a sphere's intersection formula, closest points
+against dense samples (and a reused, moved tree against a new one),
+connected components against a breadth-first search, and argument errors."""
 import numpy as np
 import pytest
 
@@ -107,3 +108,37 @@ def test_closest_point_errors_name_the_argument():
         closest_points(vertices, faces, [[0, np.nan, 0]])
     with pytest.raises(ValueError, match="queries"):
         closest_points(vertices, faces, [[0, 0]])
+
+
+def test_a_triangle_tree_answers_like_a_new_one_after_moving_and_with_any_hints(rng):
+    from seqmorph.kernels import TriangleTree, closest_points
+    vertices, faces = icosphere(3)
+    vertices = vertices * (1 + 0.2 * rng.random((len(vertices), 1)))  # bumpy: ties are rare
+    queries = rng.normal(size=(300, 3)) * 1.5
+    tree = TriangleTree(vertices, faces)
+    first = tree.closest_points(queries)
+    wrong_hints = rng.integers(-5, len(faces) + 5, size=len(queries))
+    np.testing.assert_allclose(tree.closest_points(queries, wrong_hints).distance, first.distance,
+                               atol=1e-12)
+    moved = vertices * [1.5, 0.7, 1.0] + [0.2, 0.0, -0.3]
+    tree.move(moved)
+    fresh = closest_points(moved, faces, queries)
+    again = tree.closest_points(queries, first.face)
+    np.testing.assert_allclose(again.distance, fresh.distance, atol=1e-12)
+    np.testing.assert_allclose(again.points, fresh.points, atol=1e-12)
+
+
+def test_a_triangle_tree_refuses_bad_input_naming_it():
+    from seqmorph.kernels import TriangleTree
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
+    tree = TriangleTree(vertices, [[0, 1, 2]])
+    with pytest.raises(ValueError, match="vertices"):
+        tree.move(vertices[:2])
+    with pytest.raises(ValueError, match="vertices"):
+        tree.move(np.full((3, 3), np.nan))
+    with pytest.raises(ValueError, match="hints"):
+        tree.closest_points([[0, 0, 1]], hints=[0, 1])
+    with pytest.raises(ValueError, match="queries"):
+        tree.closest_points([[0, np.inf, 1]])
+    with pytest.raises(ValueError, match="faces"):
+        TriangleTree(vertices, [[0, 1, 5]])

@@ -1,5 +1,6 @@
 /* Closest points on the octahedron: on a face, on an edge, at a vertex,
- * from inside, and the error paths. */
+ * from inside; a tree queried with hints (good, bad and out of range) and
+ * moved; and the error paths. */
 #include "check.h"
 
 int main(void)
@@ -24,6 +25,29 @@ int main(void)
     CHECK_CLOSE(distance[3], 0.9 / sqrt(3.0), 1e-12);
     for (int q = 0; q < 4; q++)
         CHECK(face[q] >= 0 && face[q] < 8);
+    /* A tree answers the same with any hints, and follows a moved mesh. */
+    sm_triangle_tree *tree = NULL;
+    CHECK(sm_triangle_tree_build(&tree, octahedron_vertices, 6, octahedron_faces, 8) == SM_OK);
+    const int32_t hints[] = {face[0], 7, -1, 1000};
+    double hinted[12], hinted_distance[4];
+    int32_t hinted_face[4];
+    CHECK(sm_triangle_tree_closest(tree, hinted, hinted_face, hinted_distance, queries, 4, hints) ==
+          SM_OK);
+    for (int q = 0; q < 4; q++)
+        CHECK_CLOSE(hinted_distance[q], distance[q], 1e-12);
+    double moved[18];
+    for (int k = 0; k < 18; k++)
+        moved[k] = 2.0 * octahedron_vertices[k] + (k % 3 == 0 ? 5.0 : 0.0);
+    CHECK(sm_triangle_tree_move(tree, moved) == SM_OK);
+    const double outside[] = {5 + 2, 2, 2};
+    CHECK(sm_triangle_tree_closest(tree, hinted, hinted_face, hinted_distance, outside, 1, NULL) ==
+          SM_OK);
+    for (int d = 0; d < 3; d++) /* the centre of the moved face x + y + z = 2 (x from 5) */
+        CHECK_CLOSE(hinted[d], (d == 0 ? 5.0 : 0.0) + 2.0 / 3.0, 1e-12);
+    const double nan_vertices[18] = {NAN};
+    CHECK(sm_triangle_tree_move(tree, nan_vertices) == SM_ERR_NOT_FINITE);
+    sm_triangle_tree_free(tree);
+    sm_triangle_tree_free(NULL);
     /* errors */
     const int32_t bad[] = {0, 1, 6};
     CHECK(sm_closest_points(points, face, distance, octahedron_vertices, 6, bad, 1, queries, 1) ==
