@@ -45,7 +45,7 @@ import time
 import numpy as np
 
 from .binding import Binding
-from .kernels import TriangleTree, closest_points
+from .kernels import ClosestPoints, TriangleTree, closest_points
 from .sparse import CholeskyFactor
 from .transfer import check_pair
 
@@ -55,6 +55,8 @@ ROUNDS = 6
 REJECT_DISTANCE = 0.10          # of the target's bounding-box diagonal
 WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per round
 MARKER_WEIGHT = 30.0
+SEPARATION = 0.2               # how far into its triangle a flattening vertex moves
+TINY_AREA = 1e-10              # a degenerate triangle, of the diagonal squared
 
 
 @dataclasses.dataclass
@@ -67,10 +69,16 @@ class CompatibleMesh:
     timings: dict[str, float]
 
 
-def _uniform_laplacian(vertex_count: int, faces: np.ndarray):
+def _edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """The mesh's edges (e, 2), each once, lower vertex first."""
+    pairs = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]),
+                    axis=1).astype(np.int64)
+    keys = np.unique(pairs[:, 0] * vertex_count + pairs[:, 1])
+    return np.stack([keys // vertex_count, keys % vertex_count], axis=1)
+
+
+def _uniform_laplacian(vertex_count: int, edges: np.ndarray):
     """Rows of L = I - mean of neighbours, as triplets."""
-    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    edges = np.unique(np.sort(edges, axis=1), axis=0)
     both = np.concatenate([edges, edges[:, ::-1]])
     degree = np.bincount(both[:, 0], minlength=vertex_count).astype(np.float64)
     degree[degree == 0] = 1.0
@@ -119,6 +127,29 @@ def _barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return np.stack([1 - v - w, v, w], axis=1)
 
 
+def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, target: Binding,
+                  tiny_area: float, rounds: int = 3) -> np.ndarray:
+    """Projection flattens a few triangles that the source did not have
+    flat: two neighbours sent to one point where the target has a spike
+    (every point in front of a mane strand's tip is closest to the tip), or
+    three corners sent onto one crease line. In each, the corner opposite
+    the longest edge (one of a coinciding pair, or the middle of three on
+    a line) is moved a little into the target triangle it landed on,
+    towards that triangle's centre."""
+    out = projected.points.copy()
+    landed = target.vertices[target.faces[projected.face]].mean(axis=1)
+    flat_in_source = _areas(source.vertices, faces) < tiny_area
+    for _ in range(rounds):
+        flat = np.flatnonzero((_areas(out, faces) < tiny_area) & ~flat_in_source)
+        if flat.size == 0:
+            break
+        corners = out[faces[flat]]                                        # (k, 3, 3)
+        opposite = np.linalg.norm(corners[:, [1, 2, 0]] - corners[:, [2, 0, 1]], axis=2)
+        moved = np.unique(faces[flat, np.argmax(opposite, axis=1)])
+        out[moved] += SEPARATION * (landed[moved] - out[moved])
+    return out
+
+
 def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     """The source rest mesh's connectivity with every vertex placed on the
     target rest mesh's surface (see the module docstring)."""
@@ -135,7 +166,8 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     diagonal = float(np.linalg.norm(np.ptp(tv, axis=0)))
     target_normals = _face_normals(tv, tf)
     target_vertex_normals = _vertex_normals(tv, tf)
-    lap_rows, lap_cols, lap_values = _uniform_laplacian(n, faces)
+    edges = _edges(faces, n)
+    lap_rows, lap_cols, lap_values = _uniform_laplacian(n, edges)
     detail = _scatter_add(lap_rows, lap_values[:, None] * aligned[lap_cols], n)
     markers = source.rig.markers >= 0
     marker_rows = source.rig.markers[markers]
@@ -186,7 +218,8 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         current = CholeskyFactor.least_squares(matrix).solve(np.concatenate(rhs))
     timings["template fitting"] = time.perf_counter() - start
     start = time.perf_counter()
-    projected = target_tree.closest_points(current, forward_faces).points
+    projected = _undegenerate(target_tree.closest_points(current, forward_faces), faces, source,
+                              target, TINY_AREA * diagonal ** 2)
     timings["projection"] = time.perf_counter() - start
     return CompatibleMesh(projected, faces.copy(), timings)
 
@@ -206,7 +239,7 @@ def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding
     flipped = np.einsum("ij,ij->i", normals, _face_normals(tv, tf)[under.face]) < 0
     area = _areas(compatible.vertices, compatible.faces)
     source_area = _areas(source.vertices, source.faces)
-    tiny = 1e-10 * diagonal ** 2
+    tiny = TINY_AREA * diagonal ** 2
     markers = (source.rig.markers >= 0) & (target.rig.markers >= 0)
     marker_gap = np.linalg.norm(compatible.vertices[source.rig.markers[markers]] -
                                 tv[target.rig.markers[markers]], axis=1)

@@ -7,7 +7,8 @@ import pytest
 
 import seqmorph
 from seqmorph import synthetic
-from seqmorph.xparam import cross_parameterize, surface_quality
+from seqmorph.kernels import closest_points
+from seqmorph.xparam import _undegenerate, cross_parameterize, surface_quality
 
 
 def test_compatible_mesh_lies_on_the_target_and_covers_it(pair):
@@ -105,3 +106,22 @@ def test_a_hole_in_a_branch_region_of_the_target_is_spanned_by_the_source_triang
     assert quality["target vertices beyond 1 %"] < 0.01
     assert quality["max marker distance"] < 0.01
     assert quality["flipped triangles"] < 0.02
+
+
+def test_triangles_flattened_by_the_projection_are_opened_on_the_target_surface():
+    # A target square (two triangles) and a source fan whose projection puts
+    # two neighbours on one point and three corners on one line.
+    from types import SimpleNamespace
+    target = SimpleNamespace(vertices=np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float),
+                             faces=np.array([[0, 1, 2], [0, 2, 3]]))
+    landed = np.array([[0.2, 0.2, 0], [0.2, 0.2, 0], [0.6, 0.3, 0],   # 0 and 1 coincide
+                       [0.3, 0.5, 0], [0.5, 0.5, 0], [0.7, 0.5, 0]])  # 3, 4, 5 on one line
+    faces = np.array([[0, 1, 2], [3, 4, 5], [1, 2, 4]])
+    source = SimpleNamespace(vertices=landed + np.random.default_rng(0).normal(0, 0.05, (6, 3)))
+    projected = closest_points(target.vertices, target.faces, landed)
+    opened = _undegenerate(projected, faces, source, target, 1e-10)
+    tri = opened[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    assert (area > 1e-4).all()
+    assert np.allclose(opened[:, 2], 0) and (opened[:, :2] >= 0).all() and (opened[:, :2] <= 1).all()
+    assert np.linalg.norm(opened - landed, axis=1).max() < 0.2
