@@ -78,6 +78,7 @@ py.install_sources(
   'seqmorph/binding_store.py',
   'seqmorph/blend.py',
   'seqmorph/cage.py',
+  'seqmorph/cap_unfolding.py',
   'seqmorph/cli.py',
   'seqmorph/cross_section.py',
   'seqmorph/errors.py',
@@ -86,6 +87,7 @@ py.install_sources(
   'seqmorph/kernels.py',
   'seqmorph/morph.py',
   'seqmorph/motion.py',
+  'seqmorph/parameterization.py',
   'seqmorph/rig.py',
   'seqmorph/rotations.py',
   'seqmorph/segmentation.py',
@@ -97,6 +99,7 @@ py.install_sources(
   'seqmorph/synthetic.py',
   'seqmorph/timewarp.py',
   'seqmorph/transfer.py',
+  'seqmorph/triangles.py',
   'seqmorph/xparam.py',
   subdir: 'seqmorph')
 py.install_sources(

@@ -19,15 +19,20 @@ target's surface.
    started from its answer of the round before. Six rounds: eight gave
    0.1-0.5 points fewer flipped triangles on the real pairs for a third
    more time (bench/bench_xparam.py).
-3. Every vertex is finally projected onto the target surface.
+3. Every vertex is projected onto the target surface.
+4. Folds left in the end caps are undone in the target caps' mean value
+   parameter disks (seqmorph/cap_unfolding.py).
+5. The few triangles projection flattened (two corners on one spike's tip,
+   three on one crease) are opened inside the target triangles they landed
+   on.
 
 A hole in the target (an open belly, a missing patch) is no failure: the
 source's triangles span it, their corners on the surface around it, and the
 rest of the mesh is fitted as usual. A hole where a marker sits is refused
 when binding, naming the joint.
 
-Not the paper's S1 half. The paper maps end caps and branch regions through
-parameterized patches and fits only the tubes. End caps mapped one to one
+The paper's S1 half is used for repair only. The paper maps end caps and
+branch regions through parameterized patches and fits only the tubes. End caps mapped one to one
 through mean value disk maps were built and measured (git history,
 seqmorph/disk_map.py), and holding them made every measure worse: the two
 parameterizations crowd a snout's inside differently, so one character's
@@ -45,9 +50,11 @@ import time
 import numpy as np
 
 from .binding import Binding
+from .cap_unfolding import flipped_against, unfold_caps
 from .kernels import ClosestPoints, TriangleTree, closest_points
 from .sparse import CholeskyFactor
 from .transfer import check_pair
+from .triangles import areas, barycentric, edges, face_normals, scatter_add, vertex_normals
 
 __all__ = ["CompatibleMesh", "cross_parameterize", "surface_quality"]
 
@@ -57,6 +64,7 @@ WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per roun
 MARKER_WEIGHT = 30.0
 SEPARATION = 0.2               # how far into its triangle a flattening vertex moves
 TINY_AREA = 1e-10              # a degenerate triangle, of the diagonal squared
+COVER_DISTANCE = 0.01          # a target vertex farther from the compatible surface is uncovered
 
 
 @dataclasses.dataclass
@@ -67,14 +75,6 @@ class CompatibleMesh:
     vertices: np.ndarray
     faces: np.ndarray
     timings: dict[str, float]
-
-
-def _edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
-    """The mesh's edges (e, 2), each once, lower vertex first."""
-    pairs = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]),
-                    axis=1).astype(np.int64)
-    keys = np.unique(pairs[:, 0] * vertex_count + pairs[:, 1])
-    return np.stack([keys // vertex_count, keys % vertex_count], axis=1)
 
 
 def _uniform_laplacian(vertex_count: int, edges: np.ndarray):
@@ -88,45 +88,6 @@ def _uniform_laplacian(vertex_count: int, edges: np.ndarray):
     return rows, cols, values
 
 
-def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    tri = vertices[faces]
-    return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-
-
-def _face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    tri = vertices[faces]
-    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-
-
-def _vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    tri = vertices[faces]
-    area_normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    normals = _scatter_add(faces.ravel(), np.repeat(area_normal, 3, axis=0), len(vertices))
-    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-
-
-def _scatter_add(rows: np.ndarray, values: np.ndarray, row_count: int) -> np.ndarray:
-    """Sums of the 3-vectors `values` (k, 3) by row: (row_count, 3) (what
-    np.add.at does, several times faster)."""
-    return np.stack([np.bincount(rows, values[:, axis], minlength=row_count)
-                     for axis in range(3)], axis=1)
-
-
-def _barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """Barycentric coordinates (k, 3) of points (k, 3) in the planes of
-    triangles (k, 3, 3); finite, if meaningless, for a degenerate triangle."""
-    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    v0, v1, v2 = b - a, c - a, points - a
-    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
-    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
-    det = d00 * d11 - d01 * d01
-    det = np.where(np.abs(det) > 1e-300, det, 1.0)
-    v = (d11 * d20 - d01 * d21) / det
-    w = (d00 * d21 - d01 * d20) / det
-    return np.stack([1 - v - w, v, w], axis=1)
-
-
 def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, target: Binding,
                   tiny_area: float, rounds: int = 3) -> np.ndarray:
     """Projection flattens a few triangles that the source did not have
@@ -138,9 +99,9 @@ def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, 
     towards that triangle's centre."""
     out = projected.points.copy()
     landed = target.vertices[target.faces[projected.face]].mean(axis=1)
-    flat_in_source = _areas(source.vertices, faces) < tiny_area
+    flat_in_source = areas(source.vertices, faces) < tiny_area
     for _ in range(rounds):
-        flat = np.flatnonzero((_areas(out, faces) < tiny_area) & ~flat_in_source)
+        flat = np.flatnonzero((areas(out, faces) < tiny_area) & ~flat_in_source)
         if flat.size == 0:
             break
         corners = out[faces[flat]]                                        # (k, 3, 3)
@@ -164,11 +125,11 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     faces = source.faces
     tv, tf = target.vertices, target.faces
     diagonal = float(np.linalg.norm(np.ptp(tv, axis=0)))
-    target_normals = _face_normals(tv, tf)
-    target_vertex_normals = _vertex_normals(tv, tf)
-    edges = _edges(faces, n)
-    lap_rows, lap_cols, lap_values = _uniform_laplacian(n, edges)
-    detail = _scatter_add(lap_rows, lap_values[:, None] * aligned[lap_cols], n)
+    target_normals = face_normals(tv, tf)
+    target_vertex_normals = vertex_normals(tv, tf)
+    mesh_edges = edges(faces, n)
+    lap_rows, lap_cols, lap_values = _uniform_laplacian(n, mesh_edges)
+    detail = scatter_add(lap_rows, lap_values[:, None] * aligned[lap_cols], n)
     markers = source.rig.markers >= 0
     marker_rows = source.rig.markers[markers]
     marker_targets = tv[target.rig.markers[markers]]
@@ -184,7 +145,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         forward = target_tree.closest_points(current, forward_faces)
         forward_faces = forward.face
         keep = ((forward.distance < REJECT_DISTANCE * diagonal) &
-                (np.einsum("ij,ij->i", _vertex_normals(current, faces),
+                (np.einsum("ij,ij->i", vertex_normals(current, faces),
                            target_normals[forward.face]) > 0))
         ids = np.flatnonzero(keep)
         rows.append(next_row + np.arange(len(ids)))
@@ -196,12 +157,12 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         fitted_tree.move(current)
         backward = fitted_tree.closest_points(tv, backward_faces)
         backward_faces = backward.face
-        fitted_normals = _face_normals(current, faces)
+        fitted_normals = face_normals(current, faces)
         keep = ((backward.distance < REJECT_DISTANCE * diagonal) &
                 (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
         ids = np.flatnonzero(keep)
         corners = faces[backward.face[ids]]
-        bary = _barycentric(backward.points[ids], current[corners])
+        bary = barycentric(backward.points[ids], current[corners])
         rows.append(np.repeat(next_row + np.arange(len(ids)), 3))
         cols.append(corners.ravel())
         values.append(weight * bary.ravel())
@@ -218,9 +179,15 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         current = CholeskyFactor.least_squares(matrix).solve(np.concatenate(rhs))
     timings["template fitting"] = time.perf_counter() - start
     start = time.perf_counter()
-    projected = _undegenerate(target_tree.closest_points(current, forward_faces), faces, source,
-                              target, TINY_AREA * diagonal ** 2)
+    projected = target_tree.closest_points(current, forward_faces)
     timings["projection"] = time.perf_counter() - start
+    start = time.perf_counter()
+    held = np.zeros(n, dtype=bool)
+    held[marker_rows] = True
+    unfolded = unfold_caps(projected, faces, mesh_edges, held, target, target_tree,
+                           COVER_DISTANCE * diagonal)
+    timings["cap unfolding"] = time.perf_counter() - start
+    projected = _undegenerate(unfolded, faces, source, target, TINY_AREA * diagonal ** 2)
     return CompatibleMesh(projected, faces.copy(), timings)
 
 
@@ -234,17 +201,16 @@ def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding
     target_tree = TriangleTree(tv, tf)
     on = target_tree.closest_points(compatible.vertices)
     cover = closest_points(compatible.vertices, compatible.faces, tv)
-    under = target_tree.closest_points(compatible.vertices[compatible.faces].mean(axis=1))
-    normals = _face_normals(compatible.vertices, compatible.faces)
-    flipped = np.einsum("ij,ij->i", normals, _face_normals(tv, tf)[under.face]) < 0
-    area = _areas(compatible.vertices, compatible.faces)
-    source_area = _areas(source.vertices, source.faces)
+    flipped = flipped_against(compatible.vertices, compatible.faces, target_tree,
+                              face_normals(tv, tf))
+    area = areas(compatible.vertices, compatible.faces)
+    source_area = areas(source.vertices, source.faces)
     tiny = TINY_AREA * diagonal ** 2
     markers = (source.rig.markers >= 0) & (target.rig.markers >= 0)
     marker_gap = np.linalg.norm(compatible.vertices[source.rig.markers[markers]] -
                                 tv[target.rig.markers[markers]], axis=1)
     return {"max distance to target": float(on.distance.max() / diagonal),
-            "target vertices beyond 1 %": float((cover.distance > 0.01 * diagonal).mean()),
+            "target vertices beyond 1 %": float((cover.distance > COVER_DISTANCE * diagonal).mean()),
             "flipped triangles": float(flipped.mean()),
             "new degenerate triangles": int(((area < tiny) & (source_area >= tiny)).sum()),
             "max marker distance": float(marker_gap.max() / diagonal)}

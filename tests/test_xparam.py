@@ -125,3 +125,33 @@ def test_triangles_flattened_by_the_projection_are_opened_on_the_target_surface(
     assert (area > 1e-4).all()
     assert np.allclose(opened[:, 2], 0) and (opened[:, :2] >= 0).all() and (opened[:, :2] <= 1).all()
     assert np.linalg.norm(opened - landed, axis=1).max() < 0.2
+
+
+def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
+    from seqmorph.cap_unfolding import flipped_against, unfold_caps
+    from seqmorph.kernels import TriangleTree
+    from seqmorph.triangles import edges, face_normals
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    head_end = list(hound.rig.names).index("head_end")
+    head = hound.skeleton.regions[head_end]
+    # push three snout vertices through their neighbours: the target's own mesh, folded
+    snout = head[np.argsort(np.linalg.norm(v[head] - v[hound.rig.markers[head_end]], axis=1))]
+    folded = v.copy()
+    mesh_edges = edges(f, len(v))
+    for vertex in snout[[20, 60, 100]]:
+        edge = mesh_edges[(mesh_edges == vertex).any(axis=1)][0]
+        neighbour = edge[edge != vertex][0]
+        folded[vertex] = v[vertex] + 1.8 * (v[neighbour] - v[vertex])
+    tree = TriangleTree(v, f)
+    landed = tree.closest_points(folded)
+    normals = face_normals(v, f)
+    before = flipped_against(landed.points, f, tree, normals).sum()
+    held = np.zeros(len(v), dtype=bool)
+    held[hound.rig.markers] = True
+    diagonal = np.linalg.norm(np.ptp(v, axis=0))
+    unfolded = unfold_caps(landed, f, mesh_edges, held, hound, tree, 0.01 * diagonal)
+    assert before >= 6 and flipped_against(unfolded.points, f, tree, normals).sum() == 0
+    assert np.abs(tree.closest_points(unfolded.points).distance).max() < 1e-9 * diagonal
+    moved = np.linalg.norm(unfolded.points - landed.points, axis=1) > 0
+    assert np.isin(np.flatnonzero(moved), head).all() and not moved[held].any()

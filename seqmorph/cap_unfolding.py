@@ -1,0 +1,152 @@
+"""Folds of the compatible mesh in the end caps, undone in the caps'
+parameter disks (the paper's S1 sections, Sec. 3.3, used here as repair).
+
+Fitting leaves triangles folded over where two caps differ most (a cat's
+chin on a lion's mane, toes on paws): 70-80 % of the flipped triangles of
+the real pairs lie in end caps. Laid in the unit disk by mean value
+parameterization, a target cap is a plane where a fold is a triangle of
+negative area. The compatible vertices that landed in the cap are carried
+into the disk through their target triangles; the corners of folded
+triangles and one ring around them are placed afresh at the mean of their
+neighbours, the rest held (Tutte's embedding, which cannot fold inside a
+convex ring), the set growing while folds remain; then they are carried
+back onto the target. Vertices of triangles that leave the cap, and the
+rig's markers, are held. Measured (bench/bench_xparam.py), flipped
+triangles went 5.4 -> 2.4 % for cat -> lion, 7.3 -> 5.6 % for horse ->
+lion, 9.7 -> 9.1 % for lion -> cat (whose source, the lion's mane, has
+folds of its own).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import MeshError
+from .kernels import ClosestPoints, TriangleTree
+from .parameterization import disk_parameterization
+from .sparse import CholeskyFactor
+from .triangles import barycentric, face_normals
+
+__all__ = ["unfold_caps", "flipped_against"]
+
+ROUNDS = 8  # times the set of placed vertices may grow by one ring
+
+
+def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    a, b, c = uv[faces[:, 0]], uv[faces[:, 1]], uv[faces[:, 2]]
+    return (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
+
+
+def _tutte(uv: np.ndarray, placed: np.ndarray, both: np.ndarray) -> np.ndarray:
+    """uv with every `placed` vertex at the mean of its neighbours (along
+    the edges `both`, each once in either direction), the others held: one
+    SPD solve. Uniform weights: mean value weights from the landed points
+    blow up where projection put two vertices on one spot."""
+    ids = np.flatnonzero(placed)
+    local = np.full(len(uv), -1)
+    local[ids] = np.arange(len(ids))
+    both = both[placed[both[:, 0]]]
+    degree = np.bincount(local[both[:, 0]], minlength=len(ids)).astype(np.float64)
+    among = placed[both[:, 1]]
+    upper = among & (local[both[:, 0]] < local[both[:, 1]])
+    matrix = (np.concatenate([np.arange(len(ids)), local[both[upper, 0]]]),
+              np.concatenate([np.arange(len(ids)), local[both[upper, 1]]]),
+              np.concatenate([degree, -np.ones(upper.sum())]), (len(ids), len(ids)))
+    held = both[~among]
+    rhs = np.stack([np.bincount(local[held[:, 0]], uv[held[:, 1], axis], minlength=len(ids))
+                    for axis in range(2)], axis=1)
+    out = uv.copy()
+    out[ids] = CholeskyFactor.spd(matrix).solve(rhs)
+    return out
+
+
+def _unfold_cap(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
+                target_vertices: np.ndarray, cap_faces: np.ndarray,
+                target_face_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Vertex ids and their new 3-D positions (off the target where they fell
+    into a filled hole), or None when nothing in this cap is folded."""
+    corners, local = np.unique(cap_faces, return_inverse=True)
+    local = local.reshape(-1, 3).astype(np.int32)
+    try:
+        disk, closed_vertices, closed_faces = disk_parameterization(target_vertices[corners],
+                                                                    local)
+    except MeshError:
+        return None  # not a disk (a handle, a torn boundary): left as fitted
+    in_cap = np.full(max(int(target_face_ids.max()) + 1, int(landed.face.max()) + 1), -1)
+    in_cap[target_face_ids] = np.arange(len(target_face_ids))
+    cap_face = in_cap[landed.face]
+    inside = cap_face >= 0
+    whole = inside[faces].all(axis=1)
+    fixed = held | ~inside
+    fixed[faces[~whole].ravel()] = True
+    cap_faces_of_mesh = faces[whole]
+    both = np.concatenate([edges, edges[:, ::-1]])
+    both = both[inside[both].all(axis=1)]
+    uv = np.zeros((len(landed.points), 2))
+    ids = np.flatnonzero(inside)
+    weights = barycentric(landed.points[ids], target_vertices[corners][local[cap_face[ids]]])
+    uv[ids] = np.einsum("ij,ijk->ik", weights, disk[local[cap_face[ids]]])
+    placed = np.zeros(len(uv), dtype=bool)
+    for _ in range(ROUNDS):
+        folded = _signed_areas(uv, cap_faces_of_mesh) <= 0
+        if not folded.any():
+            break
+        placed[cap_faces_of_mesh[folded].ravel()] = True
+        ring = placed.copy()
+        ring[both[placed[both[:, 0]], 1]] = True
+        placed = ring & ~fixed
+        if not placed.any():
+            break
+        uv = _tutte(uv, placed, both)
+    if not placed.any():
+        return None
+    moved = np.flatnonzero(placed)
+    plane = TriangleTree(np.column_stack([disk, np.zeros(len(disk))]), closed_faces)
+    found = plane.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]))
+    weights = barycentric(found.points[:, :2], disk[closed_faces[found.face]])
+    return moved, np.einsum("ij,ijk->ik", weights, closed_vertices[closed_faces[found.face]])
+
+
+def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: TriangleTree,
+                    target_normals: np.ndarray) -> np.ndarray:
+    """Which triangles (m,) face against the target's normal at the point
+    of the target nearest their centre."""
+    under = target_tree.closest_points(vertices[faces].mean(axis=1))
+    return np.einsum("ij,ij->i", face_normals(vertices, faces), target_normals[under.face]) < 0
+
+
+def unfold_caps(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
+                target, target_tree: TriangleTree, reach: float) -> ClosestPoints:
+    """The compatible mesh (its projection onto the target, `landed`; its
+    faces and edges (e, 2)) with the folds in every end cap of `target` (a
+    Binding) undone; `held` (n,) bool: vertices that must not move. A cap's
+    new positions are kept only when fewer triangles face against the
+    target and no more of the cap's target vertices are left farther than
+    `reach` from the compatible surface (no ear or claw left uncovered)."""
+    out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
+    target_normals = face_normals(target.vertices, target.faces)
+    fitted_tree = TriangleTree(out.points, faces)
+    region_of = np.full(len(target.vertices), -1)
+    for j, region in target.skeleton.regions.items():
+        region_of[region] = j
+    for j, region in target.skeleton.regions.items():
+        cap = np.flatnonzero((region_of[target.faces] == j).all(axis=1))
+        if len(cap) == 0:
+            continue
+        result = _unfold_cap(out, faces, edges, held, target.vertices, target.faces[cap], cap)
+        if result is None:
+            continue
+        moved, positions = result
+        back = target_tree.closest_points(positions, out.face[moved])
+        candidate = out.points.copy()
+        candidate[moved] = back.points
+        near = faces[np.isin(faces, moved).any(axis=1)]
+        uncovered = (fitted_tree.closest_points(target.vertices[region]).distance > reach).sum()
+        fitted_tree.move(candidate)
+        if (flipped_against(candidate, near, target_tree, target_normals).sum() <
+                flipped_against(out.points, near, target_tree, target_normals).sum() and
+                (fitted_tree.closest_points(target.vertices[region]).distance > reach).sum()
+                <= uncovered):
+            out.points[moved], out.face[moved], out.distance[moved] = back
+        else:
+            fitted_tree.move(out.points)
+    return out

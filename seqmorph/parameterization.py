@@ -1,0 +1,137 @@
+"""Mean value parameterization of disk-like patches (Floater 2003), the
+paper's tool for S1 sections (Sec. 3.3): a patch of a triangle mesh laid
+flat in the plane with its boundary on a convex polygon, one sparse
+non-symmetric solve (UMFPACK).
+
+Every interior vertex becomes the mean value combination of its neighbours
+(weights (tan(a/2) + tan(b/2)) / |edge|, from the angles a, b beside the
+edge at the vertex), so with the boundary on a convex polygon no triangle
+folds over (Floater's theorem), and a planar patch whose boundary keeps its
+own positions maps to itself.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._arrays import as_float64, as_int32, check_shape
+from .errors import MeshError, SolverError
+from .kernels import connected_components
+from .sparse import LUFactor
+
+__all__ = ["boundary_loops", "mean_value_parameterization", "disk_parameterization"]
+
+
+def boundary_loops(faces) -> list[np.ndarray]:
+    """The boundary loops of a consistently oriented triangle patch, each a
+    vertex array in the order of the faces' orientation, longest first.
+    Raises MeshError where the boundary is not a set of simple loops."""
+    f = as_int32(faces, "faces")
+    check_shape(f, "faces", (None, 3))
+    directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]).astype(np.int64)
+    width = int(f.max(initial=0)) + 1
+    keys = directed[:, 0] * width + directed[:, 1]
+    boundary = directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
+    following = dict(zip(boundary[:, 0].tolist(), boundary[:, 1].tolist()))
+    if len(following) != len(boundary):
+        raise MeshError("faces: the patch's boundary passes a vertex twice")
+    loops, seen = [], set()
+    for start in following:
+        if start in seen:
+            continue
+        loop = [start]
+        seen.add(start)
+        while (step := following[loop[-1]]) != start:
+            if step in seen or step not in following:
+                raise MeshError("faces: the patch's boundary is not a set of closed loops")
+            loop.append(step)
+            seen.add(step)
+        loops.append(np.array(loop))
+    return sorted(loops, key=len, reverse=True)
+
+
+def _mean_value_weights(v: np.ndarray, f: np.ndarray):
+    """(rows, cols, weights) of every directed edge of every face: the
+    weight of neighbour `col` in the mean value combination of `row`."""
+    rows, cols, weights = [], [], []
+    for corner in range(3):
+        i, j, k = f[:, corner], f[:, (corner + 1) % 3], f[:, (corner + 2) % 3]
+        to_j, to_k = v[j] - v[i], v[k] - v[i]
+        length_j, length_k = np.linalg.norm(to_j, axis=1), np.linalg.norm(to_k, axis=1)
+        cosine = np.einsum("ij,ij->i", to_j, to_k) / np.maximum(length_j * length_k, 1e-300)
+        half_tangent = np.tan(0.5 * np.arccos(np.clip(cosine, -1.0, 1.0)))
+        rows += [i, i]
+        cols += [j, k]
+        weights += [half_tangent / np.maximum(length_j, 1e-300),
+                    half_tangent / np.maximum(length_k, 1e-300)]
+    return np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+
+
+def mean_value_parameterization(vertices, faces, boundary, boundary_uv) -> np.ndarray:
+    """Plane positions (n, 2) of the patch (vertices (n, 3), faces (m, 3))
+    with the vertices `boundary` (b,) held at `boundary_uv` (b, 2) and every
+    other vertex at the mean value combination of its neighbours (vertices
+    in no face at (0, 0)). Raises MeshError when a part of the patch is not
+    connected to the boundary."""
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(f, "faces", (None, 3))
+    held = as_int32(boundary, "boundary")
+    held_uv = as_float64(boundary_uv, "boundary_uv")
+    check_shape(held_uv, "boundary_uv", (len(held), 2))
+    n = len(v)
+    if held.size == 0 or held.min() < 0 or held.max() >= n:
+        raise ValueError("boundary: needs vertex indices within the patch")
+    used = np.zeros(n, dtype=bool)
+    used[f.ravel()] = True
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]]])
+    component = connected_components(n, edges)
+    anchored = np.zeros(int(component.max()) + 1, dtype=bool)
+    anchored[component[held]] = True
+    if not anchored[component[used]].all():
+        raise MeshError("faces: a part of the patch does not reach its boundary")
+    rows, cols, weights = _mean_value_weights(v, f)
+    free = used.copy()
+    free[held] = False
+    keep = free[rows]
+    rows, cols, weights = rows[keep], cols[keep], weights[keep]
+    total = np.bincount(rows, weights, minlength=n)
+    # Rows of vertices held or in no face are the identity (those in no face stay at 0).
+    matrix = (np.concatenate([rows, np.arange(n)]), np.concatenate([cols, np.arange(n)]),
+              np.concatenate([-weights, np.where(free, total, 1.0)]), (n, n))
+    rhs = np.zeros((n, 2))
+    rhs[held] = held_uv
+    try:
+        return LUFactor(matrix).solve(rhs)
+    except SolverError as error:
+        raise MeshError("faces: the patch has degenerate triangles that leave its mean value "
+                        "combinations undefined") from error
+
+
+def disk_parameterization(vertices, faces):
+    """A patch with one outer boundary (its longest loop) and perhaps holes,
+    laid in the unit disk: the outer loop on the circle by arc length, each
+    hole closed by a fan to a new vertex at its centre. Returns (uv (n', 2),
+    vertices (n', 3), faces (m', 3)) of the closed-up patch; its first n
+    vertices and m faces are the given ones."""
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    loops = boundary_loops(f)
+    if not loops:
+        raise MeshError("faces: the patch is closed; a disk needs a boundary")
+    extra_vertices, extra_faces = [v], [f]
+    count = len(v)
+    for hole in loops[1:]:
+        extra_vertices.append(v[hole].mean(axis=0, keepdims=True))
+        extra_faces.append(np.column_stack([hole, np.full(len(hole), count),
+                                            np.roll(hole, -1)]).astype(np.int32))
+        count += 1
+    closed_v, closed_f = np.concatenate(extra_vertices), np.concatenate(extra_faces)
+    outer = loops[0]
+    step = np.linalg.norm(v[np.roll(outer, -1)] - v[outer], axis=1)
+    angle = 2 * np.pi * np.concatenate([[0.0], np.cumsum(step)[:-1]]) / step.sum()
+    # The outer loop runs with the faces' orientation, counter-clockwise seen
+    # from the side the normals face: so it goes counter-clockwise round the
+    # circle, and every face keeps a positive area in the plane.
+    circle = np.column_stack([np.cos(angle), np.sin(angle)])
+    return (mean_value_parameterization(closed_v, closed_f, outer, circle), closed_v, closed_f)

@@ -1,0 +1,60 @@
+"""Small per-triangle and per-vertex measures of triangle meshes (numpy
+in, numpy out): edges, areas, normals, barycentric coordinates, sums by
+vertex."""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["edges", "areas", "face_normals", "vertex_normals", "scatter_add", "barycentric"]
+
+
+def edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """The mesh's edges (e, 2), each once, lower vertex first."""
+    pairs = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]),
+                    axis=1).astype(np.int64)
+    keys = np.unique(pairs[:, 0] * vertex_count + pairs[:, 1])
+    return np.stack([keys // vertex_count, keys % vertex_count], axis=1)
+
+
+def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Each triangle's area (m,)."""
+    tri = vertices[faces]
+    return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+
+
+def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Each triangle's unit normal (m, 3), by the right-hand rule."""
+    tri = vertices[faces]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+
+
+def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Each vertex's unit normal (n, 3), the area-weighted mean of its
+    triangles' normals."""
+    tri = vertices[faces]
+    area_normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    normals = scatter_add(faces.ravel(), np.repeat(area_normal, 3, axis=0), len(vertices))
+    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+
+
+def scatter_add(rows: np.ndarray, values: np.ndarray, row_count: int) -> np.ndarray:
+    """Sums of the 3-vectors `values` (k, 3) by row: (row_count, 3) (what
+    np.add.at does, several times faster)."""
+    return np.stack([np.bincount(rows, values[:, axis], minlength=row_count)
+                     for axis in range(3)], axis=1)
+
+
+def barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates (k, 3) of points (k, d) in the planes of
+    triangles (k, 3, d), d = 2 or 3; finite, if meaningless, for a
+    degenerate triangle."""
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    v0, v1, v2 = b - a, c - a, points - a
+    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
+    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
+    det = d00 * d11 - d01 * d01
+    det = np.where(np.abs(det) > 1e-300, det, 1.0)
+    v = (d11 * d20 - d01 * d21) / det
+    w = (d00 * d21 - d01 * d20) / det
+    return np.stack([1 - v - w, v, w], axis=1)
