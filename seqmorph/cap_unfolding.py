@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import MeshError
-from .kernels import ClosestPoints, TriangleTree
+from .kernels import ClosestPoints, TriangleTree, connected_components
 from .parameterization import disk_parameterization
 from .sparse import CholeskyFactor
 from .triangles import barycentric, face_normals
@@ -106,6 +106,34 @@ def _unfold_cap(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, hel
     return moved, np.einsum("ij,ijk->ik", weights, closed_vertices[closed_faces[found.face]])
 
 
+def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
+    """Which of a cap's faces (m, 3) to parameterize: the cap without the
+    faces at pinch vertices (where the cap touches itself, so its boundary
+    would pass a vertex twice), then its largest connected piece."""
+    keep = np.ones(len(faces), dtype=bool)
+    for _ in range(rounds):
+        kept = faces[keep]
+        directed = np.concatenate([kept[:, [0, 1]], kept[:, [1, 2]], kept[:, [2, 0]]])
+        width = int(faces.max()) + 1
+        keys = directed[:, 0].astype(np.int64) * width + directed[:, 1]
+        boundary = directed[~np.isin(keys, directed[:, 1].astype(np.int64) * width +
+                                     directed[:, 0])]
+        starts, count = np.unique(boundary[:, 0], return_counts=True)
+        pinch = starts[count > 1]
+        if pinch.size == 0:
+            break
+        keep &= ~np.isin(faces, pinch).any(axis=1)
+    if not keep.any():
+        return keep
+    kept = np.flatnonzero(keep)
+    piece = connected_components(width, np.concatenate([faces[kept][:, [0, 1]],
+                                                        faces[kept][:, [1, 2]]]))
+    label = piece[faces[kept, 0]]
+    keep[:] = False
+    keep[kept[label == np.bincount(label).argmax()]] = True
+    return keep
+
+
 def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: TriangleTree,
                     target_normals: np.ndarray) -> np.ndarray:
     """Which triangles (m,) face against the target's normal at the point
@@ -132,6 +160,7 @@ def unfold_caps(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, hel
         cap = np.flatnonzero((region_of[target.faces] == j).all(axis=1))
         if len(cap) == 0:
             continue
+        cap = cap[_disk_like(target.faces[cap])]
         result = _unfold_cap(out, faces, edges, held, target.vertices, target.faces[cap], cap)
         if result is None:
             continue

@@ -155,3 +155,22 @@ def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
     assert np.abs(tree.closest_points(unfolded.points).distance).max() < 1e-9 * diagonal
     moved = np.linalg.norm(unfolded.points - landed.points, axis=1) > 0
     assert np.isin(np.flatnonzero(moved), head).all() and not moved[held].any()
+
+
+def test_a_cap_touching_itself_at_a_vertex_is_cut_to_one_disk():
+    from seqmorph.cap_unfolding import _disk_like
+    from seqmorph.parameterization import boundary_loops
+
+    def grid(n, offset):
+        index = np.arange(n * n).reshape(n, n) + offset
+        return [[index[i, j], index[i + 1, j], index[i + 1, j + 1]] for i in range(n - 1)
+                for j in range(n - 1)] + [[index[i, j], index[i + 1, j + 1], index[i, j + 1]]
+                                          for i in range(n - 1) for j in range(n - 1)]
+    small, large = np.array(grid(3, 0)), np.array(grid(5, 9))
+    large[large == 9] = 8  # the large grid's first corner is the small one's last
+    faces = np.vstack([small, large])
+    with pytest.raises(seqmorph.MeshError, match="twice"):
+        boundary_loops(faces)
+    keep = _disk_like(faces)
+    assert keep[len(small):].sum() >= len(large) - 2 and not keep[:len(small)].any()
+    assert len(boundary_loops(faces[keep])) == 1
