@@ -78,7 +78,6 @@ py.install_sources(
   'seqmorph/binding_store.py',
   'seqmorph/blend.py',
   'seqmorph/cage.py',
-  'seqmorph/cap_unfolding.py',
   'seqmorph/cli.py',
   'seqmorph/cross_section.py',
   'seqmorph/errors.py',
@@ -100,6 +99,7 @@ py.install_sources(
   'seqmorph/timewarp.py',
   'seqmorph/transfer.py',
   'seqmorph/triangles.py',
+  'seqmorph/unfolding.py',
   'seqmorph/xparam.py',
   subdir: 'seqmorph')
 py.install_sources(

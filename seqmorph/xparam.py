@@ -20,8 +20,8 @@ target's surface.
    0.1-0.5 points fewer flipped triangles on the real pairs for a third
    more time (bench/bench_xparam.py).
 3. Every vertex is projected onto the target surface.
-4. Folds left in the end caps are undone in the target caps' mean value
-   parameter disks (seqmorph/cap_unfolding.py).
+4. Folds left are undone region by region in the target regions' mean
+   value parameter disks (seqmorph/unfolding.py).
 5. The few triangles projection flattened (two corners on one spike's tip,
    three on one crease) are opened inside the target triangles they landed
    on.
@@ -50,7 +50,7 @@ import time
 import numpy as np
 
 from .binding import Binding
-from .cap_unfolding import flipped_against, unfold_caps
+from .unfolding import flipped_against, unfold
 from .kernels import ClosestPoints, TriangleTree, closest_points
 from .sparse import CholeskyFactor
 from .transfer import check_pair
@@ -184,9 +184,9 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     start = time.perf_counter()
     held = np.zeros(n, dtype=bool)
     held[marker_rows] = True
-    unfolded = unfold_caps(projected, faces, mesh_edges, held, target, target_tree,
-                           COVER_DISTANCE * diagonal)
-    timings["cap unfolding"] = time.perf_counter() - start
+    unfolded = unfold(projected, faces, mesh_edges, held, target, target_tree,
+                      COVER_DISTANCE * diagonal)
+    timings["unfolding"] = time.perf_counter() - start
     projected = _undegenerate(unfolded, faces, source, target, TINY_AREA * diagonal ** 2)
     return CompatibleMesh(projected, faces.copy(), timings)
 
@@ -210,7 +210,8 @@ def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding
     marker_gap = np.linalg.norm(compatible.vertices[source.rig.markers[markers]] -
                                 tv[target.rig.markers[markers]], axis=1)
     return {"max distance to target": float(on.distance.max() / diagonal),
-            "target vertices beyond 1 %": float((cover.distance > COVER_DISTANCE * diagonal).mean()),
+            "target vertices beyond 1 %":
+                float((cover.distance > COVER_DISTANCE * diagonal).mean()),
             "flipped triangles": float(flipped.mean()),
             "new degenerate triangles": int(((area < tiny) & (source_area >= tiny)).sum()),
             "max marker distance": float(marker_gap.max() / diagonal)}

@@ -128,7 +128,7 @@ def test_triangles_flattened_by_the_projection_are_opened_on_the_target_surface(
 
 
 def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
-    from seqmorph.cap_unfolding import flipped_against, unfold_caps
+    from seqmorph.unfolding import flipped_against, unfold
     from seqmorph.kernels import TriangleTree
     from seqmorph.triangles import edges, face_normals
     hound = pair["hound"][1]
@@ -150,7 +150,7 @@ def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
     held = np.zeros(len(v), dtype=bool)
     held[hound.rig.markers] = True
     diagonal = np.linalg.norm(np.ptp(v, axis=0))
-    unfolded = unfold_caps(landed, f, mesh_edges, held, hound, tree, 0.01 * diagonal)
+    unfolded = unfold(landed, f, mesh_edges, held, hound, tree, 0.01 * diagonal)
     assert before >= 6 and flipped_against(unfolded.points, f, tree, normals).sum() == 0
     assert np.abs(tree.closest_points(unfolded.points).distance).max() < 1e-9 * diagonal
     moved = np.linalg.norm(unfolded.points - landed.points, axis=1) > 0
@@ -158,7 +158,7 @@ def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
 
 
 def test_a_cap_touching_itself_at_a_vertex_is_cut_to_one_disk():
-    from seqmorph.cap_unfolding import _disk_like
+    from seqmorph.unfolding import _disk_like
     from seqmorph.parameterization import boundary_loops
 
     def grid(n, offset):

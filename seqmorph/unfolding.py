@@ -1,20 +1,22 @@
-"""Folds of the compatible mesh in the end caps, undone in the caps'
-parameter disks (the paper's S1 sections, Sec. 3.3, used here as repair).
+"""Folds of the compatible mesh undone region by region in the target's
+parameter disks (the paper's S1 tool, Sec. 3.3, used here as a repair).
 
-Fitting leaves triangles folded over where two caps differ most (a cat's
-chin on a lion's mane, toes on paws): 70-80 % of the flipped triangles of
-the real pairs lie in end caps. Laid in the unit disk by mean value
-parameterization, a target cap is a plane where a fold is a triangle of
-negative area. The compatible vertices that landed in the cap are carried
-into the disk through their target triangles; the corners of folded
-triangles and one ring around them are placed afresh at the mean of their
-neighbours, the rest held (Tutte's embedding, which cannot fold inside a
-convex ring), the set growing while folds remain; then they are carried
-back onto the target. Vertices of triangles that leave the cap, and the
-rig's markers, are held. Measured (bench/bench_xparam.py), flipped
-triangles went 5.4 -> 2.4 % for cat -> lion, 7.3 -> 5.6 % for horse ->
-lion, 9.7 -> 9.1 % for lion -> cat (whose source, the lion's mane, has
-folds of its own).
+Fitting leaves triangles folded over where two shapes differ most (a cat's
+chin on a lion's mane, toes on paws). Each region of the target (an end
+cap, a tube between two cross-sections, a branch region), its smaller
+boundary loops closed by fans, is laid in the unit disk by mean value
+parameterization: a plane where a fold is a triangle of negative area. The
+compatible vertices that landed in the region are carried into the disk
+through their target triangles; the corners of folded triangles and one
+ring around them are placed afresh at the mean of their neighbours, the
+rest held (Tutte's embedding, which cannot fold inside a convex ring), the
+set growing while folds remain; then they are carried back onto the
+target. Vertices of triangles that leave the region, and the rig's
+markers, are held. A region's new positions are kept only when fewer
+triangles face against the target and no more of its target vertices are
+left uncovered. Measured (bench/bench_xparam.py), flipped triangles went
+5.4 -> 2.3 % for cat -> lion, 7.3 -> 4.6 % for horse -> lion and 9.7 ->
+8.4 % for lion -> cat (whose source, the lion's mane, is folded itself).
 """
 from __future__ import annotations
 
@@ -23,10 +25,11 @@ import numpy as np
 from .errors import MeshError
 from .kernels import ClosestPoints, TriangleTree, connected_components
 from .parameterization import disk_parameterization
+from .segmentation import segment
 from .sparse import CholeskyFactor
 from .triangles import barycentric, face_normals
 
-__all__ = ["unfold_caps", "flipped_against"]
+__all__ = ["unfold", "flipped_against"]
 
 ROUNDS = 8  # times the set of placed vertices may grow by one ring
 
@@ -59,7 +62,7 @@ def _tutte(uv: np.ndarray, placed: np.ndarray, both: np.ndarray) -> np.ndarray:
     return out
 
 
-def _unfold_cap(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
+def _unfold_region(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
                 target_vertices: np.ndarray, cap_faces: np.ndarray,
                 target_face_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Vertex ids and their new 3-D positions (off the target where they fell
@@ -107,8 +110,8 @@ def _unfold_cap(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, hel
 
 
 def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
-    """Which of a cap's faces (m, 3) to parameterize: the cap without the
-    faces at pinch vertices (where the cap touches itself, so its boundary
+    """Which of a region's faces (m, 3) to parameterize: the region without
+    the faces at pinch vertices (where it touches itself, so its boundary
     would pass a vertex twice), then its largest connected piece."""
     keep = np.ones(len(faces), dtype=bool)
     for _ in range(rounds):
@@ -142,40 +145,45 @@ def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: Triang
     return np.einsum("ij,ij->i", face_normals(vertices, faces), target_normals[under.face]) < 0
 
 
-def unfold_caps(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
-                target, target_tree: TriangleTree, reach: float) -> ClosestPoints:
+def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
+           target, target_tree: TriangleTree, reach: float) -> ClosestPoints:
     """The compatible mesh (its projection onto the target, `landed`; its
-    faces and edges (e, 2)) with the folds in every end cap of `target` (a
-    Binding) undone; `held` (n,) bool: vertices that must not move. A cap's
-    new positions are kept only when fewer triangles face against the
-    target and no more of the cap's target vertices are left farther than
-    `reach` from the compatible surface (no ear or claw left uncovered)."""
+    faces and edges (e, 2)) with its folds undone in every region of
+    `target` (a Binding), smallest first; `held` (n,) bool: vertices that
+    must not move; `reach`: how far a target vertex may lie from the
+    compatible surface and still count as covered."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
     target_normals = face_normals(target.vertices, target.faces)
     fitted_tree = TriangleTree(out.points, faces)
-    region_of = np.full(len(target.vertices), -1)
-    for j, region in target.skeleton.regions.items():
-        region_of[region] = j
-    for j, region in target.skeleton.regions.items():
-        cap = np.flatnonzero((region_of[target.faces] == j).all(axis=1))
-        if len(cap) == 0:
+    flipped = flipped_against(out.points, faces, target_tree, target_normals)
+    labels = segment(target.skeleton, target.vertices, target.faces).labels
+    face_label = np.where((labels[target.faces] == labels[target.faces[:, :1]]).all(axis=1),
+                          labels[target.faces[:, 0]], -1)
+    for label in np.argsort(np.bincount(labels)):
+        if not flipped[(face_label[out.face[faces]] == label).any(axis=1)].any():
+            continue  # nothing folded landed here
+        region = np.flatnonzero(labels == label)
+        patch = np.flatnonzero(face_label == label)
+        patch = patch[_disk_like(target.faces[patch])] if len(patch) else patch
+        if len(patch) == 0:
             continue
-        cap = cap[_disk_like(target.faces[cap])]
-        result = _unfold_cap(out, faces, edges, held, target.vertices, target.faces[cap], cap)
+        result = _unfold_region(out, faces, edges, held, target.vertices, target.faces[patch],
+                                patch)
         if result is None:
             continue
         moved, positions = result
         back = target_tree.closest_points(positions, out.face[moved])
         candidate = out.points.copy()
         candidate[moved] = back.points
-        near = faces[np.isin(faces, moved).any(axis=1)]
+        near = np.flatnonzero(np.isin(faces, moved).any(axis=1))
+        now = flipped_against(candidate, faces[near], target_tree, target_normals)
         uncovered = (fitted_tree.closest_points(target.vertices[region]).distance > reach).sum()
         fitted_tree.move(candidate)
-        if (flipped_against(candidate, near, target_tree, target_normals).sum() <
-                flipped_against(out.points, near, target_tree, target_normals).sum() and
+        if (now.sum() < flipped[near].sum() and
                 (fitted_tree.closest_points(target.vertices[region]).distance > reach).sum()
                 <= uncovered):
             out.points[moved], out.face[moved], out.distance[moved] = back
+            flipped[near] = now
         else:
             fitted_tree.move(out.points)
     return out
