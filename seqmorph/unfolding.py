@@ -145,6 +145,12 @@ def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: Triang
     return np.einsum("ij,ij->i", face_normals(vertices, faces), target_normals[under.face]) < 0
 
 
+def _uncovered(vertices: np.ndarray, faces: np.ndarray, points: np.ndarray,
+               reach: float) -> int:
+    """How many `points` lie farther than `reach` from the triangles."""
+    return int((TriangleTree(vertices, faces).closest_points(points).distance > reach).sum())
+
+
 def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
            target, target_tree: TriangleTree, reach: float) -> ClosestPoints:
     """The compatible mesh (its projection onto the target, `landed`; its
@@ -154,7 +160,6 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     compatible surface and still count as covered."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
     target_normals = face_normals(target.vertices, target.faces)
-    fitted_tree = TriangleTree(out.points, faces)
     flipped = flipped_against(out.points, faces, target_tree, target_normals)
     labels = segment(target.skeleton, target.vertices, target.faces).labels
     face_label = np.where((labels[target.faces] == labels[target.faces[:, :1]]).all(axis=1),
@@ -177,13 +182,13 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
         candidate[moved] = back.points
         near = np.flatnonzero(np.isin(faces, moved).any(axis=1))
         now = flipped_against(candidate, faces[near], target_tree, target_normals)
-        uncovered = (fitted_tree.closest_points(target.vertices[region]).distance > reach).sum()
-        fitted_tree.move(candidate)
-        if (now.sum() < flipped[near].sum() and
-                (fitted_tree.closest_points(target.vertices[region]).distance > reach).sum()
-                <= uncovered):
+        # coverage is compared on the triangles that landed in or around the region
+        landed_here = face_label[out.face] == label
+        landed_here[moved] = True
+        around = faces[landed_here[faces].any(axis=1)]
+        points = target.vertices[region]
+        if (now.sum() < flipped[near].sum() and _uncovered(candidate, around, points, reach) <=
+                _uncovered(out.points, around, points, reach)):
             out.points[moved], out.face[moved], out.distance[moved] = back
             flipped[near] = now
-        else:
-            fitted_tree.move(out.points)
     return out
