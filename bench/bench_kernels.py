@@ -108,6 +108,20 @@ def main() -> None:
     lu = seqmorph.LUFactor(skew)
     rows.append(("UMFPACK solve, 2 right-hand sides", best_of(lambda: lu.solve(rhs[:, :2])), ""))
 
+    sphere, sphere_faces = uv_sphere_cage(71, 142)
+    near = sphere * rng.uniform(0.9, 1.1, size=(len(sphere), 1))
+    rows.append((f"triangle tree build, {len(sphere_faces):,} faces",
+                 best_of(lambda: seqmorph.kernels.TriangleTree(sphere, sphere_faces)), ""))
+    tree = seqmorph.kernels.TriangleTree(sphere, sphere_faces)
+    first = tree.closest_points(near)
+    rows.append((f"closest points, {len(near):,} queries near the surface",
+                 best_of(lambda: tree.closest_points(near)), ""))
+    rows.append(("closest points, same, each started from its answer",
+                 best_of(lambda: tree.closest_points(near, first.face)), "a fit's later rounds"))
+    moved = sphere * [1.1, 1.0, 0.9]
+    rows.append(("triangle tree refit to moved vertices", best_of(lambda: tree.move(moved)),
+                 "instead of a new build"))
+
     width = max(len(r[0]) for r in rows)
     print(f"{'kernel':<{width}}  {'seconds':>9}  target / note")
     for name, seconds, note in rows:
