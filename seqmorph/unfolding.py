@@ -8,23 +8,27 @@ boundary loops closed by fans, is laid in the unit disk by mean value
 parameterization: a plane where a fold is a triangle of negative area. The
 compatible vertices that landed in the region are carried into the disk
 through their target triangles; the corners of folded triangles and one
-ring around them are placed afresh at the mean of their neighbours, the
-rest held (Tutte's embedding, which cannot fold inside a convex ring), the
-set growing while folds remain; then they are carried back onto the
-target. Vertices of triangles that leave the region, and the rig's
-markers, are held. A region's new positions are kept only when fewer
-triangles face against the target and no more of its target vertices are
-left uncovered. Measured (bench/bench_xparam.py), flipped triangles went
-5.4 -> 2.3 % for cat -> lion, 7.3 -> 4.6 % for horse -> lion and 9.7 ->
-8.4 % for lion -> cat (whose source, the lion's mane, is folded itself).
+ring around them are placed afresh, the rest held, the set growing while
+folds remain; then they are carried back onto the target. Two placements
+are tried: the mean of the neighbours (Tutte's embedding, which cannot fold
+inside a convex ring) and the mean value combination weighted by the
+source's own shape (which keeps folded detail of the source, such as a
+lion's mane strands, from being crushed); the one that removes more folds
+is kept, and only when no more of the region's target vertices are left
+uncovered. Vertices of triangles that leave the region, and the rig's
+markers, are held. Measured (bench/bench_xparam.py), flipped triangles
+went 5.4 -> 2.2 % for cat -> lion, 7.3 -> 4.6 % for horse -> lion and
+9.7 -> 6.0 % for lion -> cat, for about 300 ms.
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 
 from .errors import MeshError
 from .kernels import ClosestPoints, TriangleTree, connected_components
-from .parameterization import disk_parameterization
+from .parameterization import disk_parameterization, mean_value_parameterization
 from .segmentation import segment
 from .sparse import CholeskyFactor
 from .triangles import barycentric, face_normals
@@ -62,51 +66,92 @@ def _tutte(uv: np.ndarray, placed: np.ndarray, both: np.ndarray) -> np.ndarray:
     return out
 
 
-def _unfold_region(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
-                target_vertices: np.ndarray, cap_faces: np.ndarray,
-                target_face_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """Vertex ids and their new 3-D positions (off the target where they fell
-    into a filled hole), or None when nothing in this cap is folded."""
-    corners, local = np.unique(cap_faces, return_inverse=True)
+@dataclasses.dataclass
+class _Lifted:
+    """The compatible vertices that landed in one target region, carried
+    into its parameter disk: uv (n, 2) (0 outside), `fixed` (n,) bool, the
+    compatible triangles wholly inside (k, 3), their edges both ways, and
+    the disk itself (plane positions, 3-D vertices and faces of the region
+    with its holes closed)."""
+
+    uv: np.ndarray
+    fixed: np.ndarray
+    faces: np.ndarray
+    both: np.ndarray
+    disk: np.ndarray
+    disk_vertices: np.ndarray
+    disk_faces: np.ndarray
+
+
+def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
+          target_vertices: np.ndarray, region_faces: np.ndarray,
+          region_face_ids: np.ndarray) -> _Lifted | None:
+    """None when the region cannot be laid in a disk (a handle, a torn
+    boundary): it is left as fitted."""
+    corners, local = np.unique(region_faces, return_inverse=True)
     local = local.reshape(-1, 3).astype(np.int32)
     try:
         disk, closed_vertices, closed_faces = disk_parameterization(target_vertices[corners],
                                                                     local)
     except MeshError:
-        return None  # not a disk (a handle, a torn boundary): left as fitted
-    in_cap = np.full(max(int(target_face_ids.max()) + 1, int(landed.face.max()) + 1), -1)
-    in_cap[target_face_ids] = np.arange(len(target_face_ids))
-    cap_face = in_cap[landed.face]
-    inside = cap_face >= 0
+        return None
+    in_region = np.full(max(int(region_face_ids.max()), int(landed.face.max())) + 1, -1)
+    in_region[region_face_ids] = np.arange(len(region_face_ids))
+    region_face = in_region[landed.face]
+    inside = region_face >= 0
     whole = inside[faces].all(axis=1)
     fixed = held | ~inside
     fixed[faces[~whole].ravel()] = True
-    cap_faces_of_mesh = faces[whole]
     both = np.concatenate([edges, edges[:, ::-1]])
-    both = both[inside[both].all(axis=1)]
     uv = np.zeros((len(landed.points), 2))
     ids = np.flatnonzero(inside)
-    weights = barycentric(landed.points[ids], target_vertices[corners][local[cap_face[ids]]])
-    uv[ids] = np.einsum("ij,ijk->ik", weights, disk[local[cap_face[ids]]])
+    weights = barycentric(landed.points[ids], target_vertices[corners][local[region_face[ids]]])
+    uv[ids] = np.einsum("ij,ijk->ik", weights, disk[local[region_face[ids]]])
+    return _Lifted(uv, fixed, faces[whole], both[inside[both].all(axis=1)], disk, closed_vertices,
+                   closed_faces)
+
+
+def _untangle(lifted: _Lifted, place) -> tuple[np.ndarray, np.ndarray] | None:
+    """Vertex ids and their new 3-D positions (off the target where they fell
+    into a closed hole), or None when nothing folded could move. `place(uv,
+    placed)` re-places the `placed` vertices with the others held."""
+    uv = lifted.uv
     placed = np.zeros(len(uv), dtype=bool)
     for _ in range(ROUNDS):
-        folded = _signed_areas(uv, cap_faces_of_mesh) <= 0
+        folded = _signed_areas(uv, lifted.faces) <= 0
         if not folded.any():
             break
-        placed[cap_faces_of_mesh[folded].ravel()] = True
+        placed[lifted.faces[folded].ravel()] = True
         ring = placed.copy()
-        ring[both[placed[both[:, 0]], 1]] = True
-        placed = ring & ~fixed
+        ring[lifted.both[placed[lifted.both[:, 0]], 1]] = True
+        placed = ring & ~lifted.fixed
         if not placed.any():
             break
-        uv = _tutte(uv, placed, both)
+        uv = place(uv, placed)
     if not placed.any():
         return None
     moved = np.flatnonzero(placed)
-    plane = TriangleTree(np.column_stack([disk, np.zeros(len(disk))]), closed_faces)
+    plane = TriangleTree(np.column_stack([lifted.disk, np.zeros(len(lifted.disk))]),
+                         lifted.disk_faces)
     found = plane.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]))
-    weights = barycentric(found.points[:, :2], disk[closed_faces[found.face]])
-    return moved, np.einsum("ij,ijk->ik", weights, closed_vertices[closed_faces[found.face]])
+    weights = barycentric(found.points[:, :2], lifted.disk[lifted.disk_faces[found.face]])
+    corners = lifted.disk_vertices[lifted.disk_faces[found.face]]
+    return moved, np.einsum("ij,ijk->ik", weights, corners)
+
+
+def _source_shaped(uv: np.ndarray, placed: np.ndarray, faces: np.ndarray,
+                   source_vertices: np.ndarray) -> np.ndarray:
+    """uv with every `placed` vertex at the mean value combination of its
+    neighbours, weighted by the source rest mesh's own shape (a piece of
+    the source's own parameterization, which keeps a strand or a toe in
+    its place), every other corner of the triangles around them held."""
+    touching = faces[placed[faces].any(axis=1)]
+    corners, local = np.unique(touching, return_inverse=True)
+    held = np.flatnonzero(~placed[corners])
+    out = uv.copy()
+    out[corners] = mean_value_parameterization(source_vertices[corners], local.reshape(-1, 3),
+                                               held, uv[corners[held]])
+    return out
 
 
 def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
@@ -152,11 +197,13 @@ def _uncovered(vertices: np.ndarray, faces: np.ndarray, points: np.ndarray,
 
 
 def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
-           target, target_tree: TriangleTree, reach: float) -> ClosestPoints:
+           source_vertices: np.ndarray, target, target_tree: TriangleTree,
+           reach: float) -> ClosestPoints:
     """The compatible mesh (its projection onto the target, `landed`; its
-    faces and edges (e, 2)) with its folds undone in every region of
-    `target` (a Binding), smallest first; `held` (n,) bool: vertices that
-    must not move; `reach`: how far a target vertex may lie from the
+    faces and edges (e, 2); the source rest mesh's vertices, whose shape
+    weights one of the placements) with its folds undone in every region
+    of `target` (a Binding), smallest first; `held` (n,) bool: vertices
+    that must not move; `reach`: how far a target vertex may lie from the
     compatible surface and still count as covered."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
     target_normals = face_normals(target.vertices, target.faces)
@@ -172,23 +219,38 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
         patch = patch[_disk_like(target.faces[patch])] if len(patch) else patch
         if len(patch) == 0:
             continue
-        result = _unfold_region(out, faces, edges, held, target.vertices, target.faces[patch],
-                                patch)
-        if result is None:
+        lifted = _lift(out, faces, edges, held, target.vertices, target.faces[patch], patch)
+        if lifted is None:
             continue
-        moved, positions = result
-        back = target_tree.closest_points(positions, out.face[moved])
-        candidate = out.points.copy()
-        candidate[moved] = back.points
-        near = np.flatnonzero(np.isin(faces, moved).any(axis=1))
-        now = flipped_against(candidate, faces[near], target_tree, target_normals)
-        # coverage is compared on the triangles that landed in or around the region
-        landed_here = face_label[out.face] == label
-        landed_here[moved] = True
-        around = faces[landed_here[faces].any(axis=1)]
-        points = target.vertices[region]
-        if (now.sum() < flipped[near].sum() and _uncovered(candidate, around, points, reach) <=
-                _uncovered(out.points, around, points, reach)):
+        # Two ways to re-place: uniform weights (Tutte) suit most regions;
+        # the source's own mean value weights keep folded detail of the
+        # source (a lion's mane strands) from being crushed. The better kept.
+        best = None
+        for place in (lambda uv, placed: _tutte(uv, placed, lifted.both),
+                      lambda uv, placed: _source_shaped(uv, placed, lifted.faces, source_vertices)):
+            result = _untangle(lifted, place)
+            if result is None:
+                continue
+            moved, positions = result
+            back = target_tree.closest_points(positions, out.face[moved])
+            candidate = out.points.copy()
+            candidate[moved] = back.points
+            near = np.flatnonzero(np.isin(faces, moved).any(axis=1))
+            now = flipped_against(candidate, faces[near], target_tree, target_normals)
+            gain = int(flipped[near].sum() - now.sum())
+            # coverage is compared on the triangles that landed in or around the region
+            landed_here = face_label[out.face] == label
+            landed_here[moved] = True
+            around = faces[landed_here[faces].any(axis=1)]
+            points = target.vertices[region]
+            if (gain > 0 and (best is None or gain > best[0]) and
+                    _uncovered(candidate, around, points, reach) <=
+                    _uncovered(out.points, around, points, reach)):
+                best = (gain, moved, back, near, now)
+                if not now.any():
+                    break  # nothing left folded there: no need for the other way
+        if best is not None:
+            _, moved, back, near, now = best
             out.points[moved], out.face[moved], out.distance[moved] = back
             flipped[near] = now
     return out

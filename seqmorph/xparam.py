@@ -184,7 +184,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     start = time.perf_counter()
     held = np.zeros(n, dtype=bool)
     held[marker_rows] = True
-    unfolded = unfold(projected, faces, mesh_edges, held, target, target_tree,
+    unfolded = unfold(projected, faces, mesh_edges, held, source.vertices, target, target_tree,
                       COVER_DISTANCE * diagonal)
     timings["unfolding"] = time.perf_counter() - start
     projected = _undegenerate(unfolded, faces, source, target, TINY_AREA * diagonal ** 2)

@@ -123,7 +123,8 @@ def test_triangles_flattened_by_the_projection_are_opened_on_the_target_surface(
     tri = opened[faces]
     area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
     assert (area > 1e-4).all()
-    assert np.allclose(opened[:, 2], 0) and (opened[:, :2] >= 0).all() and (opened[:, :2] <= 1).all()
+    assert np.allclose(opened[:, 2], 0)
+    assert (opened[:, :2] >= 0).all() and (opened[:, :2] <= 1).all()
     assert np.linalg.norm(opened - landed, axis=1).max() < 0.2
 
 
@@ -150,7 +151,7 @@ def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
     held = np.zeros(len(v), dtype=bool)
     held[hound.rig.markers] = True
     diagonal = np.linalg.norm(np.ptp(v, axis=0))
-    unfolded = unfold(landed, f, mesh_edges, held, hound, tree, 0.01 * diagonal)
+    unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, 0.01 * diagonal)
     assert before >= 6 and flipped_against(unfolded.points, f, tree, normals).sum() == 0
     assert np.abs(tree.closest_points(unfolded.points).distance).max() < 1e-9 * diagonal
     moved = np.linalg.norm(unfolded.points - landed.points, axis=1) > 0
