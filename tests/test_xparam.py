@@ -175,3 +175,30 @@ def test_a_cap_touching_itself_at_a_vertex_is_cut_to_one_disk():
     keep = _disk_like(faces)
     assert keep[len(small):].sum() >= len(large) - 2 and not keep[:len(small)].any()
     assert len(boundary_loops(faces[keep])) == 1
+
+
+def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exactly(pair):
+    # With the target's own mesh as the source, the source's mean value weights are
+    # those of the disk's parameterization, so the pushed vertices return to their place.
+    from seqmorph.kernels import TriangleTree
+    from seqmorph.triangles import edges
+    from seqmorph.unfolding import _lift, _source_shaped, _untangle
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    head_end = list(hound.rig.names).index("head_end")
+    head = hound.skeleton.regions[head_end]
+    inside = np.zeros(len(v), dtype=bool)
+    inside[head] = True
+    cap = np.flatnonzero(inside[f].all(axis=1))
+    snout = head[np.argsort(np.linalg.norm(v[head] - v[hound.rig.markers[head_end]], axis=1))]
+    mesh_edges = edges(f, len(v))
+    folded = v.copy()
+    for vertex in snout[[20, 60, 100]]:
+        edge = mesh_edges[(mesh_edges == vertex).any(axis=1)][0]
+        folded[vertex] = v[vertex] + 1.8 * (v[edge[edge != vertex][0]] - v[vertex])
+    landed = TriangleTree(v, f).closest_points(folded)
+    lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool), v, f[cap], cap)
+    moved, positions = _untangle(lifted, lambda uv, placed: _source_shaped(uv, placed,
+                                                                           lifted.faces, v))
+    assert set(snout[[20, 60, 100]]) <= set(moved)
+    np.testing.assert_allclose(positions, v[moved], atol=1e-9 * np.ptp(v))
