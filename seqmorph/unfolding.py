@@ -26,7 +26,7 @@ import dataclasses
 
 import numpy as np
 
-from .errors import MeshError
+from .errors import MeshError, SolverError
 from .kernels import ClosestPoints, TriangleTree, connected_components
 from .parameterization import disk_parameterization, mean_value_parameterization
 from .segmentation import segment
@@ -148,6 +148,8 @@ def _source_shaped(uv: np.ndarray, placed: np.ndarray, faces: np.ndarray,
     touching = faces[placed[faces].any(axis=1)]
     corners, local = np.unique(touching, return_inverse=True)
     held = np.flatnonzero(~placed[corners])
+    if held.size == 0:
+        raise MeshError("a piece of the mesh with nothing held around it")
     out = uv.copy()
     out[corners] = mean_value_parameterization(source_vertices[corners], local.reshape(-1, 3),
                                                held, uv[corners[held]])
@@ -228,7 +230,10 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
         best = None
         for place in (lambda uv, placed: _tutte(uv, placed, lifted.both),
                       lambda uv, placed: _source_shaped(uv, placed, lifted.faces, source_vertices)):
-            result = _untangle(lifted, place)
+            try:
+                result = _untangle(lifted, place)
+            except (MeshError, SolverError):
+                continue  # a piece of the mesh with nothing held around it: no unique placing
             if result is None:
                 continue
             moved, positions = result

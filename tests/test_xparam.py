@@ -202,3 +202,29 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
                                                                            lifted.faces, v))
     assert set(snout[[20, 60, 100]]) <= set(moved)
     np.testing.assert_allclose(positions, v[moved], atol=1e-9 * np.ptp(v))
+
+
+def test_a_folded_piece_with_nothing_held_around_it_is_left_as_it_is(pair):
+    # A separate little closed piece (an eye, say) lying inside-out on the snout: every
+    # one of its vertices could move, so no placing is unique; unfolding must not fail.
+    from seqmorph.kernels import TriangleTree
+    from seqmorph.triangles import edges
+    from seqmorph.unfolding import unfold
+    from conftest import icosphere
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    tip = v[hound.rig.markers[list(hound.rig.names).index("head_end")]]
+    ball_v, ball_f = icosphere(1)
+    diagonal = np.linalg.norm(np.ptp(v, axis=0))
+    near_tip = tip + 0.002 * diagonal * ball_v - 0.004 * diagonal * (tip - v.mean(axis=0)) / \
+        np.linalg.norm(tip - v.mean(axis=0))
+    both_v = np.vstack([v, near_tip])
+    both_f = np.vstack([f, ball_f[:, ::-1] + len(v)])  # inside-out
+    tree = TriangleTree(v, f)
+    landed = tree.closest_points(both_v)
+    held = np.zeros(len(both_v), dtype=bool)
+    held[hound.rig.markers] = True
+    unfolded = unfold(landed, both_f, edges(both_f, len(both_v)), held, both_v, hound, tree,
+                      0.01 * diagonal)
+    assert np.isfinite(unfolded.points).all()
+    np.testing.assert_array_equal(unfolded.points[:len(v)], landed.points[:len(v)])
