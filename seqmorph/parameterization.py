@@ -80,8 +80,13 @@ def mean_value_parameterization(vertices, faces, boundary, boundary_uv) -> np.nd
     held_uv = as_float64(boundary_uv, "boundary_uv")
     check_shape(held_uv, "boundary_uv", (len(held), 2))
     n = len(v)
+    if f.size and (f.min() < 0 or f.max() >= n):
+        raise ValueError("faces: index out of range")
     if held.size == 0 or held.min() < 0 or held.max() >= n:
         raise ValueError("boundary: needs vertex indices within the patch")
+    for name, array in (("vertices", v), ("boundary_uv", held_uv)):
+        if not np.isfinite(array).all():
+            raise ValueError(f"{name}: contains NaN or infinite values")
     used = np.zeros(n, dtype=bool)
     used[f.ravel()] = True
     edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]]])

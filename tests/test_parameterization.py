@@ -75,3 +75,20 @@ def test_patch_errors_are_reported():
         # two squares sharing one corner: the boundary passes it twice
         sq, sf = _grid(2, np.random.default_rng(0))
         boundary_loops(np.vstack([sf, np.where(sf == 0, 0, sf + 3)]))
+
+
+def test_bad_input_is_refused_naming_the_argument(rng):
+    v, f = _grid(4, rng)
+    outer = boundary_loops(f)[0]
+    with pytest.raises(ValueError, match="faces"):
+        mean_value_parameterization(v, f + 100, outer, v[outer, :2])
+    with pytest.raises(ValueError, match="boundary"):
+        mean_value_parameterization(v, f, [], np.zeros((0, 2)))
+    with pytest.raises(ValueError, match="boundary_uv"):
+        mean_value_parameterization(v, f, outer, v[outer, :1])
+    nan = v.copy()
+    nan[5, 1] = np.nan
+    with pytest.raises(ValueError, match="vertices"):
+        mean_value_parameterization(nan, f, outer, v[outer, :2])
+    with pytest.raises(ValueError, match="boundary_uv"):
+        mean_value_parameterization(v, f, outer, np.full((len(outer), 2), np.inf))
