@@ -644,8 +644,8 @@ static PyObject *py_triangle_tree_move(PyObject *module, PyObject *args, PyObjec
     if (status == SM_OK) {
         result = Py_None;
         Py_INCREF(result);
-    } else {
-        raise_if_not_finite(module, &v[0], "vertices", 3);
+    } else if (!raise_if_not_finite(module, &v[0], "vertices", 3)) {
+        raise_status(module, status, "triangle_tree_move", (size_t)-1);
     }
     release_all(v, 1);
     return result;
@@ -701,8 +701,8 @@ static PyObject *py_triangle_tree_closest(PyObject *module, PyObject *args, PyOb
     if (status == SM_OK) {
         result = Py_None;
         Py_INCREF(result);
-    } else {
-        raise_if_not_finite(module, &v[0], "queries", 3);
+    } else if (!raise_if_not_finite(module, &v[0], "queries", 3)) {
+        raise_status(module, status, "triangle_tree_closest", (size_t)-1);
     }
     release_all(v, held);
     return result;
