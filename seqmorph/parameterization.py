@@ -18,7 +18,8 @@ from .errors import MeshError, SolverError
 from .kernels import connected_components
 from .sparse import LUFactor
 
-__all__ = ["boundary_loops", "mean_value_parameterization", "disk_parameterization"]
+__all__ = ["boundary_loops", "mean_value_weights", "place_by_weights",
+           "mean_value_parameterization", "disk_parameterization"]
 
 
 def boundary_loops(faces) -> list[np.ndarray]:
@@ -49,9 +50,12 @@ def boundary_loops(faces) -> list[np.ndarray]:
     return sorted(loops, key=len, reverse=True)
 
 
-def _mean_value_weights(v: np.ndarray, f: np.ndarray):
-    """(rows, cols, weights) of every directed edge of every face: the
-    weight of neighbour `col` in the mean value combination of `row`."""
+def mean_value_weights(vertices: np.ndarray, faces: np.ndarray):
+    """(rows, cols, weights): for every face corner, the weights of its two
+    neighbours along the face in the mean value combination of the corner
+    (Floater's (tan(a/2) + tan(b/2)) / |edge|, summed over an edge's faces
+    when the triplets are summed)."""
+    v, f = vertices, faces
     rows, cols, weights = [], [], []
     for corner in range(3):
         i, j, k = f[:, corner], f[:, (corner + 1) % 3], f[:, (corner + 2) % 3]
@@ -64,6 +68,42 @@ def _mean_value_weights(v: np.ndarray, f: np.ndarray):
         weights += [half_tangent / np.maximum(length_j, 1e-300),
                     half_tangent / np.maximum(length_k, 1e-300)]
     return np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+
+
+def place_by_weights(uv: np.ndarray, placed: np.ndarray, rows: np.ndarray, cols: np.ndarray,
+                     weights: np.ndarray) -> np.ndarray:
+    """uv (n, 2) with every `placed` vertex i at the weighted mean of its
+    neighbours j over the directed edges (rows i, cols j, positive weights,
+    duplicates summed), the other vertices held where they are: one sparse
+    solve (UMFPACK). With the held vertices on a convex polygon around the
+    placed ones, no triangle folds (Tutte, Floater). Raises MeshError when a
+    part of the placed vertices does not reach a held one."""
+    ids = np.flatnonzero(placed)
+    if ids.size == 0:
+        return uv.copy()
+    local = np.full(len(uv), -1)
+    local[ids] = np.arange(len(ids))
+    keep = placed[rows]
+    rows, cols, weights = local[rows[keep]], cols[keep], weights[keep]
+    among = placed[cols]
+    piece = connected_components(len(ids), np.column_stack([rows[among], local[cols[among]]]))
+    anchored = np.zeros(int(piece.max(initial=0)) + 1, dtype=bool)
+    anchored[piece[rows[~among]]] = True
+    if not anchored[piece].all():
+        raise MeshError("faces: a part of the patch does not reach its boundary")
+    total = np.bincount(rows, weights, minlength=len(ids))
+    matrix = (np.concatenate([rows[among], np.arange(len(ids))]),
+              np.concatenate([local[cols[among]], np.arange(len(ids))]),
+              np.concatenate([-weights[among], total]), (len(ids), len(ids)))
+    rhs = np.stack([np.bincount(rows[~among], weights[~among] * uv[cols[~among], axis],
+                                minlength=len(ids)) for axis in range(2)], axis=1)
+    out = uv.copy()
+    try:
+        out[ids] = LUFactor(matrix).solve(rhs)
+    except SolverError as error:
+        raise MeshError("faces: the patch has degenerate triangles that leave its mean value "
+                        "combinations undefined") from error
+    return out
 
 
 def mean_value_parameterization(vertices, faces, boundary, boundary_uv) -> np.ndarray:
@@ -87,30 +127,12 @@ def mean_value_parameterization(vertices, faces, boundary, boundary_uv) -> np.nd
     for name, array in (("vertices", v), ("boundary_uv", held_uv)):
         if not np.isfinite(array).all():
             raise ValueError(f"{name}: contains NaN or infinite values")
-    used = np.zeros(n, dtype=bool)
-    used[f.ravel()] = True
-    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]]])
-    component = connected_components(n, edges)
-    anchored = np.zeros(int(component.max()) + 1, dtype=bool)
-    anchored[component[held]] = True
-    if not anchored[component[used]].all():
-        raise MeshError("faces: a part of the patch does not reach its boundary")
-    rows, cols, weights = _mean_value_weights(v, f)
-    free = used.copy()
-    free[held] = False
-    keep = free[rows]
-    rows, cols, weights = rows[keep], cols[keep], weights[keep]
-    total = np.bincount(rows, weights, minlength=n)
-    # Rows of vertices held or in no face are the identity (those in no face stay at 0).
-    matrix = (np.concatenate([rows, np.arange(n)]), np.concatenate([cols, np.arange(n)]),
-              np.concatenate([-weights, np.where(free, total, 1.0)]), (n, n))
-    rhs = np.zeros((n, 2))
-    rhs[held] = held_uv
-    try:
-        return LUFactor(matrix).solve(rhs)
-    except SolverError as error:
-        raise MeshError("faces: the patch has degenerate triangles that leave its mean value "
-                        "combinations undefined") from error
+    placed = np.zeros(n, dtype=bool)
+    placed[f.ravel()] = True
+    placed[held] = False
+    uv = np.zeros((n, 2))
+    uv[held] = held_uv
+    return place_by_weights(uv, placed, *mean_value_weights(v, f))
 
 
 def disk_parameterization(vertices, faces):

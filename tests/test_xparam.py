@@ -182,7 +182,8 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     # those of the disk's parameterization, so the pushed vertices return to their place.
     from seqmorph.kernels import TriangleTree
     from seqmorph.triangles import edges
-    from seqmorph.unfolding import _lift, _source_shaped, _untangle
+    from seqmorph.parameterization import mean_value_weights, place_by_weights
+    from seqmorph.unfolding import _lift, _untangle
     hound = pair["hound"][1]
     v, f = hound.vertices, hound.faces
     head_end = list(hound.rig.names).index("head_end")
@@ -198,8 +199,8 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
         folded[vertex] = v[vertex] + 1.8 * (v[edge[edge != vertex][0]] - v[vertex])
     landed = TriangleTree(v, f).closest_points(folded)
     lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool), v, f[cap], cap)
-    moved, positions = _untangle(lifted, lambda uv, placed: _source_shaped(uv, placed,
-                                                                           lifted.faces, v))
+    weights = mean_value_weights(v, lifted.faces)
+    moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights))
     assert set(snout[[20, 60, 100]]) <= set(moved)
     np.testing.assert_allclose(positions, v[moved], atol=1e-9 * np.ptp(v))
 
