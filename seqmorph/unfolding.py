@@ -7,8 +7,8 @@ cap, a tube between two cross-sections, a branch region), its smaller
 boundary loops closed by fans, is laid in the unit disk by mean value
 parameterization: a plane where a fold is a triangle of negative area. The
 compatible vertices that landed in the region are carried into the disk
-through their target triangles; the corners of folded triangles and one
-ring around them are placed afresh, the rest held, the set growing while
+through their target triangles; the corners of folded triangles and two
+rings around them are placed afresh, the rest held, the set growing while
 folds remain; then they are carried back onto the target. Two placements
 are tried: the mean of the neighbours (Tutte's embedding, which cannot fold
 inside a convex ring) and the mean value combination weighted by the
@@ -18,7 +18,7 @@ is kept, and only when no more of the region's target vertices are left
 uncovered. Vertices of triangles that leave the region, and the rig's
 markers, are held. Measured (bench/bench_xparam.py), flipped triangles
 went 5.4 -> 2.2 % for cat -> lion, 7.3 -> 4.6 % for horse -> lion and
-9.7 -> 6.0 % for lion -> cat, for about 300 ms.
+9.7 -> 6.0 % for lion -> cat, for 230-290 ms.
 """
 from __future__ import annotations
 
