@@ -161,6 +161,30 @@ def _uncovered(vertices: np.ndarray, faces: np.ndarray, points: np.ndarray,
     return int((TriangleTree(vertices, faces).closest_points(points).distance > reach).sum())
 
 
+def _judge(out: ClosestPoints, faces: np.ndarray, moved: np.ndarray, positions: np.ndarray,
+           flipped: np.ndarray, in_region: np.ndarray, region_points: np.ndarray,
+           target_tree: TriangleTree, target_normals: np.ndarray, reach: float):
+    """(folds removed, moved, their new closest points, the triangles around
+    them, which of those still face against the target) for re-placed
+    vertices, or None when they remove no fold or leave more of the
+    region's target points uncovered. Coverage is compared on the
+    triangles that landed in the region (`in_region`: per target face) or
+    touch a moved vertex."""
+    back = target_tree.closest_points(positions, out.face[moved])
+    candidate = out.points.copy()
+    candidate[moved] = back.points
+    near = np.flatnonzero(np.isin(faces, moved).any(axis=1))
+    now = flipped_against(candidate, faces[near], target_tree, target_normals)
+    gain = int(flipped[near].sum() - now.sum())
+    landed_here = in_region[out.face]
+    landed_here[moved] = True
+    around = faces[landed_here[faces].any(axis=1)]
+    if gain <= 0 or (_uncovered(candidate, around, region_points, reach) >
+                     _uncovered(out.points, around, region_points, reach)):
+        return None
+    return gain, moved, back, near, now
+
+
 def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
            source_vertices: np.ndarray, target, target_tree: TriangleTree,
            reach: float) -> ClosestPoints:
@@ -200,23 +224,11 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
                 continue  # a piece of the mesh with nothing held around it: no unique placing
             if result is None:
                 continue
-            moved, positions = result
-            back = target_tree.closest_points(positions, out.face[moved])
-            candidate = out.points.copy()
-            candidate[moved] = back.points
-            near = np.flatnonzero(np.isin(faces, moved).any(axis=1))
-            now = flipped_against(candidate, faces[near], target_tree, target_normals)
-            gain = int(flipped[near].sum() - now.sum())
-            # coverage is compared on the triangles that landed in or around the region
-            landed_here = face_label[out.face] == label
-            landed_here[moved] = True
-            around = faces[landed_here[faces].any(axis=1)]
-            points = target.vertices[region]
-            if (gain > 0 and (best is None or gain > best[0]) and
-                    _uncovered(candidate, around, points, reach) <=
-                    _uncovered(out.points, around, points, reach)):
-                best = (gain, moved, back, near, now)
-                if not now.any():
+            judged = _judge(out, faces, *result, flipped, face_label == label,
+                            target.vertices[region], target_tree, target_normals, reach)
+            if judged is not None and (best is None or judged[0] > best[0]):
+                best = judged
+                if not best[4].any():
                     break  # nothing left folded there: no need for the other way
         if best is not None:
             _, moved, back, near, now = best
