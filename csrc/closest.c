@@ -1,8 +1,8 @@
 /* Closest points on a triangle mesh: a bounding-volume hierarchy over the
- * triangles (median splits along the longest extent of their centres), built once and queried
- * in parallel with nearest-first pruning, refitted when the mesh moves.
- * Used to project vertices onto a surface and to pair vertices of two
- * surfaces, round after round of a fit. */
+ * triangles (median splits along the longest extent of their centres),
+ * built once and queried in parallel with nearest-first pruning, refitted
+ * when the mesh moves. Used to project vertices onto a surface and to pair
+ * vertices of two surfaces, round after round of a fit. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
