@@ -18,8 +18,19 @@ from .errors import MeshError, SolverError
 from .kernels import connected_components
 from .sparse import LUFactor
 
-__all__ = ["boundary_loops", "mean_value_weights", "place_by_weights",
+__all__ = ["boundary_edges", "boundary_loops", "mean_value_weights", "place_by_weights",
            "mean_value_parameterization", "disk_parameterization"]
+
+
+def boundary_edges(faces: np.ndarray) -> np.ndarray:
+    """The directed edges (b, 2) of a consistently oriented triangle patch
+    (faces (m, 3) int) that no face runs the other way: its boundary, in
+    the faces' orientation."""
+    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]],
+                               faces[:, [2, 0]]]).astype(np.int64)
+    width = int(faces.max(initial=0)) + 1
+    keys = directed[:, 0] * width + directed[:, 1]
+    return directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
 
 
 def boundary_loops(faces) -> list[np.ndarray]:
@@ -28,10 +39,7 @@ def boundary_loops(faces) -> list[np.ndarray]:
     Raises MeshError where the boundary is not a set of simple loops."""
     f = as_int32(faces, "faces")
     check_shape(f, "faces", (None, 3))
-    directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]).astype(np.int64)
-    width = int(f.max(initial=0)) + 1
-    keys = directed[:, 0] * width + directed[:, 1]
-    boundary = directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
+    boundary = boundary_edges(f)
     following = dict(zip(boundary[:, 0].tolist(), boundary[:, 1].tolist()))
     if len(following) != len(boundary):
         raise MeshError("faces: the patch's boundary passes a vertex twice")

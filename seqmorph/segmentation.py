@@ -15,6 +15,7 @@ import numpy as np
 
 from .kernels import connected_components
 from .skeleton import Skeleton
+from .triangles import edges
 
 __all__ = ["Segmentation", "segment"]
 
@@ -59,10 +60,9 @@ def segment(skeleton: Skeleton, vertices, faces) -> Segmentation:
     only where it runs, so the regions on its two sides may join."""
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
-    edges = np.unique(np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]),
-                              axis=1), axis=0)
+    mesh_edges = edges(f, len(v))
     cut = np.concatenate([s.edges for s in skeleton.sections.values()]).astype(np.int64)
-    kept = edges[~_rows_in(edges, np.sort(cut, axis=1))]
+    kept = mesh_edges[~_rows_in(mesh_edges, np.sort(cut, axis=1))]
     labels = connected_components(len(v), kept)
     count = int(labels.max()) + 1
     bounds = [set() for _ in range(count)]

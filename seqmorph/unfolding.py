@@ -29,7 +29,8 @@ import numpy as np
 
 from .errors import MeshError
 from .kernels import ClosestPoints, TriangleTree, connected_components
-from .parameterization import disk_parameterization, mean_value_weights, place_by_weights
+from .parameterization import (boundary_edges, disk_parameterization, mean_value_weights,
+                               place_by_weights)
 from .segmentation import segment
 from .triangles import barycentric, face_normals
 
@@ -125,13 +126,7 @@ def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
     would pass a vertex twice), then its largest connected piece."""
     keep = np.ones(len(faces), dtype=bool)
     for _ in range(rounds):
-        kept = faces[keep]
-        directed = np.concatenate([kept[:, [0, 1]], kept[:, [1, 2]], kept[:, [2, 0]]])
-        width = int(faces.max()) + 1
-        keys = directed[:, 0].astype(np.int64) * width + directed[:, 1]
-        boundary = directed[~np.isin(keys, directed[:, 1].astype(np.int64) * width +
-                                     directed[:, 0])]
-        starts, count = np.unique(boundary[:, 0], return_counts=True)
+        starts, count = np.unique(boundary_edges(faces[keep])[:, 0], return_counts=True)
         pinch = starts[count > 1]
         if pinch.size == 0:
             break
@@ -139,8 +134,8 @@ def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
     if not keep.any():
         return keep
     kept = np.flatnonzero(keep)
-    piece = connected_components(width, np.concatenate([faces[kept][:, [0, 1]],
-                                                        faces[kept][:, [1, 2]]]))
+    piece = connected_components(int(faces.max()) + 1,
+                                 np.concatenate([faces[kept][:, [0, 1]], faces[kept][:, [1, 2]]]))
     label = piece[faces[kept, 0]]
     keep[:] = False
     keep[kept[label == np.bincount(label).argmax()]] = True
