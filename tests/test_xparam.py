@@ -11,8 +11,9 @@ from seqmorph.kernels import closest_points
 from seqmorph.xparam import _undegenerate, cross_parameterize, surface_quality
 
 
-def test_compatible_mesh_lies_on_the_target_and_covers_it(pair):
-    source, target = pair["tabby"][1], pair["hound"][1]
+@pytest.mark.parametrize("source_name, target_name", [("tabby", "hound"), ("hound", "tabby")])
+def test_compatible_mesh_lies_on_the_target_and_covers_it(pair, source_name, target_name):
+    source, target = pair[source_name][1], pair[target_name][1]
     compatible = cross_parameterize(source, target)
     assert compatible.vertices.shape == source.vertices.shape
     assert np.array_equal(compatible.faces, source.faces)
@@ -20,7 +21,7 @@ def test_compatible_mesh_lies_on_the_target_and_covers_it(pair):
     assert quality["max distance to target"] < 1e-3
     assert quality["target vertices beyond 1 %"] < 0.01
     assert quality["max marker distance"] < 0.01
-    assert quality["flipped triangles"] < 0.01
+    assert quality["flipped triangles"] < 0.005  # the issue's bound
     assert quality["new degenerate triangles"] == 0
 
 
@@ -198,7 +199,7 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
         edge = mesh_edges[(mesh_edges == vertex).any(axis=1)][0]
         folded[vertex] = v[vertex] + 1.8 * (v[edge[edge != vertex][0]] - v[vertex])
     landed = TriangleTree(v, f).closest_points(folded)
-    lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool), v, f[cap], cap)
+    lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool), v, f[cap], cap, v)
     weights = mean_value_weights(v, lifted.faces)
     moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights))
     assert set(snout[[20, 60, 100]]) <= set(moved)
@@ -229,3 +230,51 @@ def test_a_folded_piece_with_nothing_held_around_it_is_left_as_it_is(pair):
                       0.01 * diagonal)
     assert np.isfinite(unfolded.points).all()
     np.testing.assert_array_equal(unfolded.points[:len(v)], landed.points[:len(v)])
+
+
+def test_a_piece_a_fold_carried_out_of_the_region_is_lifted_unless_it_holds_a_marker():
+    from seqmorph.triangles import edges
+    from seqmorph.unfolding import _enclosed
+    n = 9
+    index = np.arange(n * n).reshape(n, n)
+    faces = np.array([[index[i, j], index[i + 1, j], index[i + 1, j + 1]]
+                      for i in range(n - 1) for j in range(n - 1)] +
+                     [[index[i, j], index[i + 1, j + 1], index[i, j + 1]]
+                      for i in range(n - 1) for j in range(n - 1)])
+    grid_edges = edges(faces, n * n)
+    inside = np.zeros((n, n), dtype=bool)
+    inside[1:-1, 1:-1] = True      # the outermost ring is the rest of the body
+    inside[4:6, 4:6] = False       # a 2 x 2 block landed outside: a fold's dip
+    inside = inside.ravel()
+    held = np.zeros(n * n, dtype=bool)
+    enclosed = _enclosed(inside, grid_edges, held)
+    np.testing.assert_array_equal(np.flatnonzero(enclosed), index[4:6, 4:6].ravel())
+    held[index[4, 4]] = True       # a marker there: another part of the body, not a dip
+    assert not _enclosed(inside, grid_edges, held).any()
+
+
+def test_a_rim_that_zigzags_across_the_cross_section_is_laid_on_it_in_order(pair):
+    # The hound's head cap as its own compatible mesh, the landing places of some
+    # rim vertices swapped with their neighbours' so the rim runs back and forth.
+    from seqmorph.parameterization import boundary_loops, disk_parameterization
+    from seqmorph.unfolding import _ordered_rims
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    inside = np.zeros(len(v), dtype=bool)
+    inside[hound.skeleton.regions[list(hound.rig.names).index("head_end")]] = True
+    cap = f[inside[f].all(axis=1)]
+    corners, local = np.unique(cap, return_inverse=True)
+    local = local.reshape(-1, 3).astype(np.int32)
+    disk = disk_parameterization(v[corners], local)[0]
+    rim = boundary_loops(cap)[0]
+    landed = v.copy()
+    for i in range(0, len(rim) - 1, 5):
+        landed[[rim[i], rim[i + 1]]] = landed[[rim[i + 1], rim[i]]]
+    ids, uv = _ordered_rims(landed, cap, v, v[corners], local, disk,
+                            np.zeros(len(v), dtype=bool))
+    assert len(ids) == len(rim) and set(ids) == set(rim)
+    np.testing.assert_allclose(np.linalg.norm(uv, axis=1), 1.0, atol=1e-12)
+    angle = np.unwrap(np.arctan2(uv[:, 1], uv[:, 0]))
+    assert (np.diff(angle) > 0).all() and angle[-1] - angle[0] < 2 * np.pi
+    # the source is the target here: each lands back at its own place in the disk
+    np.testing.assert_allclose(uv, disk[np.searchsorted(corners, ids)], atol=0.02)
