@@ -745,6 +745,55 @@ static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObj
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(untangle_plane_doc,
+             "untangle_plane(uv, faces, movable, min_area, smoothing, sweeps) -> int\n\n"
+             "Move the vertices of the plane mesh uv (n, 2) float64 (in place) whose\n"
+             "`movable` (n,) int32 is not 0, so that its triangles `faces` (m, 3) int32 reach\n"
+             "a doubled area of `min_area`; return how many are still folded.");
+
+static PyObject *py_untangle_plane(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"uv", "faces", "movable", "min_area", "smoothing", "sweeps",
+                               NULL};
+    PyObject *objs[3];
+    double min_area, smoothing;
+    Py_ssize_t sweeps;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOddn", keywords, &objs[0], &objs[1],
+                                     &objs[2], &min_area, &smoothing, &sweeps))
+        return NULL;
+    if (sweeps < 0) {
+        PyErr_SetString(PyExc_ValueError, "sweeps: must not be negative");
+        return NULL;
+    }
+    Py_buffer v[3];
+    Py_ssize_t uv_shape[2] = {ANY, 2}, face_shape[2] = {ANY, 3};
+    if (get_array(objs[0], &v[0], "uv", 'd', 2, uv_shape, 1) < 0)
+        return NULL;
+    Py_ssize_t movable_shape[1] = {v[0].shape[0]};
+    if (get_array(objs[1], &v[1], "faces", 'i', 2, face_shape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    if (get_array(objs[2], &v[2], "movable", 'i', 1, movable_shape, 0) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    size_t folded = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_untangle_plane(v[0].buf, (size_t)v[0].shape[0], v[1].buf, (size_t)v[1].shape[0],
+                               v[2].buf, min_area, smoothing, (size_t)sweeps, &folded);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status,
+                            status == SM_ERR_INDEX_OUT_OF_RANGE ? "faces"
+                            : status == SM_ERR_NOT_FINITE       ? "uv, min_area or smoothing"
+                                                                : "uv",
+                            (size_t)-1);
+    return PyLong_FromSize_t(folded);
+}
+
 PyDoc_STRVAR(timewarp_doc,
              "timewarp(a, b, max_stall, window, pairs) -> int\n\n"
              "Dynamic time warping of the normalised skeleton sequences `a` (Fa, J, 3) and `b`\n"
@@ -816,6 +865,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, triangle_tree_closest_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
+    {"untangle_plane", (PyCFunction)(void (*)(void))py_untangle_plane,
+     METH_VARARGS | METH_KEYWORDS, untangle_plane_doc},
     {"timewarp", (PyCFunction)(void (*)(void))py_timewarp, METH_VARARGS | METH_KEYWORDS,
      timewarp_doc},
     {"cholesky_factor", (PyCFunction)(void (*)(void))py_cholesky_factor,

@@ -163,6 +163,22 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
 sm_status sm_connected_components(int32_t *labels, size_t *component_count, size_t vertex_count,
                                   const int32_t *edges, size_t edge_count);
 
+/* ---- untangling a plane mesh ---- */
+/*
+ * uv: in/out, vertex_count * 2, a plane triangle mesh (faces, face_count *
+ * 3; counter-clockwise is positive). Moves the vertices with movable[v] != 0
+ * (int32, vertex_count) so that the triangles reach a doubled signed area of
+ * min_area (>= 0): at most `sweeps` sweeps over the movable corners of the
+ * triangles still below it, each vertex taking damped Newton steps on a
+ * convex penalty of its triangles' areas that is smooth over `smoothing`
+ * (> 0, an area). folded_left: out, the triangles still at or below zero
+ * area. SM_ERR_NOT_FINITE also for a negative min_area or a smoothing not
+ * above zero.
+ */
+sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *faces,
+                            size_t face_count, const int32_t *movable, double min_area,
+                            double smoothing, size_t sweeps, size_t *folded_left);
+
 /* ---- time warping ---- */
 /*
  * The least-cost monotone path of frame pairs (i, j) from (0, 0) to

@@ -1,5 +1,6 @@
 """Mean value coordinates, cage deformation, winding numbers, ray crossings,
-closest points and connected components (numpy in, numpy out)."""
+closest points, connected components and plane untangling (numpy in, numpy
+out)."""
 from __future__ import annotations
 
 from typing import NamedTuple
@@ -10,7 +11,8 @@ from . import _core
 from ._arrays import as_float64, as_int32, check_shape
 
 __all__ = ["mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
-           "ClosestPoints", "TriangleTree", "closest_points", "connected_components"]
+           "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
+           "untangle_plane"]
 
 
 def _coordinates(value, name: str, rows: int | None = None) -> np.ndarray:
@@ -148,6 +150,28 @@ def connected_components(vertex_count: int, edges) -> np.ndarray:
     labels = np.empty(int(vertex_count), dtype=np.int32)
     _core.connected_components(int(vertex_count), e, labels)
     return labels
+
+
+def untangle_plane(uv, faces, movable, min_area: float, smoothing: float,
+                   sweeps: int = 30) -> tuple[np.ndarray, int]:
+    """(new uv (n, 2), triangles still folded): the plane mesh uv (n, 2),
+    faces (m, 3) counter-clockwise, with its `movable` (n,) bool vertices
+    moved one at a time, at most `sweeps` times, until every triangle has a
+    doubled signed area of `min_area` (>= 0) or no vertex can gain; each
+    minimises a convex penalty of its triangles' areas, smooth over
+    `smoothing` (> 0, an area). In C, without the GIL."""
+    out = as_float64(uv, "uv").copy()
+    check_shape(out, "uv", (None, 2))
+    f = _triangles(faces)
+    m = np.asarray(movable)
+    check_shape(m, "movable", (len(out),))
+    if not (np.isfinite(min_area) and min_area >= 0):
+        raise ValueError(f"min_area: must be finite and not negative, got {min_area}")
+    if not (np.isfinite(smoothing) and smoothing > 0):
+        raise ValueError(f"smoothing: must be finite and above zero, got {smoothing}")
+    folded = _core.untangle_plane(out, f, m.astype(np.int32), float(min_area), float(smoothing),
+                                  int(sweeps))
+    return out, folded
 
 
 class ClosestPoints(NamedTuple):

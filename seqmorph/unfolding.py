@@ -1,39 +1,46 @@
-"""Folds of the compatible mesh undone region by region in the target's
+"""Folds of the compatible mesh undone piece by piece in the target's
 parameter disks (the paper's S1 tool, Sec. 3.3, used here as a repair).
 
 Fitting leaves triangles folded over where two shapes differ most (a cat's
-chin on a lion's mane, toes on paws). Each region of the target (an end
-cap, a tube between two cross-sections, a branch region), its smaller
-boundary loops closed by fans, is laid in the unit disk by mean value
-parameterization: a plane where a fold is a triangle of negative area. The
-compatible vertices that landed in the region are carried into the disk
+chin on a lion's mane, toes on paws). Each piece of the target, its
+smaller boundary loops closed by fans, is laid in the unit disk by mean
+value parameterization: a plane where a fold is a triangle of negative
+area. The pieces are the regions (end caps, tubes between two cross-
+sections, branch regions), smallest first, then bands across each seam
+between two regions, 2, 4 and 6 rings either side, where the triangles
+that cross a cross-section are whole (about half the flips left after the
+regions crossed one). Every piece is gone over twice while that removes
+folds, a piece skipped when nothing in it moved since it was tried in vain.
+
+The compatible vertices that landed in a piece are carried into its disk
 through their target triangles; the corners of folded triangles and two
-rings around them are placed afresh, the rest held, the set growing while
-folds remain; then they are carried back onto the target.
+rings around them are placed afresh, the rest held, the set growing once
+while folds remain; folds still left are opened vertex by vertex
+(kernels.untangle_plane); then the vertices are carried back onto the
+target. Two things stop a placing from undoing every fold (Tutte's
+guarantee needs a disk with its boundary held on a convex polygon), and
+each is met:
 
-Two things stop a placing from undoing every fold (Tutte's guarantee needs
-a disk with its boundary held on a convex polygon), and each is met here:
-
-- A fold that dips out of the region and back leaves a hole in the lifted
-  mesh, its rim held where the fold put it. Such an enclosed piece (one
-  that holds no marker and is not the rest of the body) is lifted too, its
+- A fold that dips out of the piece and back leaves a hole in the lifted
+  mesh, its rim held where the fold put it. Such an enclosed part (one that
+  holds no marker and is not the rest of the body) is lifted too, its
   vertices placed from the start.
-- The lifted mesh's rim, the vertices whose triangles leave the region, is
+- The lifted mesh's rim, the vertices whose triangles leave the piece, is
   held where it landed, and near a seam it zigzags across the target's
   cross-section (measured: 20 of 109 steps backwards round a lion's neck).
-  When folds are left, the rim is laid once more on the region's loop in
-  its own order (by the source's arc length, turned to fit where it
-  landed) and the placing tried again.
+  When folds are left, the rim is laid on the piece's loop in its own
+  order (by the source's arc length, turned to fit where it landed) and
+  the placing tried again.
 
-Two placements are tried each time: the mean of the neighbours (Tutte's
-embedding) and the mean value combination weighted by the source's own
-shape (which keeps folded detail of the source, such as a lion's mane
-strands, from being crushed); the one that removes more folds is kept,
-and only when no more of the region's target vertices are left uncovered.
-Vertices of triangles that leave the region, and the rig's markers, are
-held. Measured (bench/bench_xparam.py), flipped triangles went 5.4 -> 1.6 %
-for cat -> lion, 7.3 -> 4.0 % for horse -> lion and 9.7 -> 5.2 % for
-lion -> cat.
+Placings tried: the mean of the neighbours (Tutte's embedding), the mean
+value combination weighted by the source's own shape (which keeps folded
+detail of the source, such as a lion's mane strands, from being crushed),
+and the mean of the neighbours inside the ordered rim. The one that
+removes the most folds is kept, and only when no more of the piece's
+target vertices are left uncovered. The rig's markers are held. Measured
+(bench/bench_xparam.py), flipped triangles went 5.4 -> 0.33 % for
+cat -> lion, 7.3 -> 0.97 % for horse -> lion and 9.7 -> 0.75 % for
+lion -> cat, for 1.2-1.8 s.
 """
 from __future__ import annotations
 
@@ -43,7 +50,7 @@ import functools
 import numpy as np
 
 from .errors import MeshError
-from .kernels import ClosestPoints, TriangleTree, connected_components
+from .kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
 from .parameterization import (boundary_edges, boundary_loops, disk_parameterization,
                                mean_value_weights, place_by_weights)
 from .segmentation import segment
@@ -51,10 +58,17 @@ from .triangles import barycentric, face_normals
 
 __all__ = ["unfold", "flipped_against"]
 
-ROUNDS = 4           # times the set of placed vertices may grow
-RINGS_PER_ROUND = 2  # by this many rings around the folds (as good as 1 x 8, 25 % faster)
+ROUNDS = 2           # times the set of placed vertices may grow
+RINGS_PER_ROUND = 2  # by this many rings around the folds
+SEAM_BANDS = (2, 4, 6)  # rings on either side of a seam, in its bands
+PASSES = 2           # times over every piece, while folds are removed
 ISLAND_FRACTION = 0.1  # an enclosed piece is smaller than this part of the lifted mesh
 RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the region, to be laid on it
+# Opening what folds the placings leave, as parts of the lifted triangles'
+# median area: each reaches MIN_AREA, under a penalty smooth over SMOOTHING.
+# Measured from 0.02 to 0.3 each, flipped triangles moved within half a point.
+MIN_AREA = 0.1
+SMOOTHING = 0.1
 
 
 def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -63,15 +77,52 @@ def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 
 @dataclasses.dataclass
+class _Disk:
+    """A piece of the target laid in the unit disk, once for all passes:
+    its target faces (p,) and their corners (q,); its faces (p, 3) and
+    boundary loops over those corners; plane positions (q', 2), 3-D vertices
+    (q', 3) and faces of the piece with its holes closed (the fan centres
+    after the corners); a tree over the disk in the plane z = 0, to find
+    where a uv lies; and its target vertices, which it must keep covered."""
+
+    face_ids: np.ndarray
+    corners: np.ndarray
+    faces: np.ndarray
+    loops: list[np.ndarray]
+    uv: np.ndarray
+    vertices: np.ndarray
+    closed_faces: np.ndarray
+    tree: TriangleTree
+    points: np.ndarray
+
+
+def _lay_in_disk(target_vertices: np.ndarray, target_faces: np.ndarray,
+                 in_piece: np.ndarray) -> _Disk | None:
+    """None when the piece cannot be laid in a disk (a handle, a torn
+    boundary): it is left as fitted."""
+    face_ids = np.flatnonzero(in_piece)
+    if len(face_ids) == 0:
+        return None
+    face_ids = face_ids[_disk_like(target_faces[face_ids])]
+    corners, local = np.unique(target_faces[face_ids], return_inverse=True)
+    local = local.reshape(-1, 3).astype(np.int32)
+    try:
+        uv, closed_vertices, closed_faces = disk_parameterization(target_vertices[corners], local)
+    except MeshError:
+        return None
+    plane = TriangleTree(np.column_stack([uv, np.zeros(len(uv))]), closed_faces)
+    return _Disk(face_ids, corners, local, boundary_loops(local), uv, closed_vertices,
+                 closed_faces, plane, target_vertices[np.unique(target_faces[in_piece])])
+
+
+@dataclasses.dataclass
 class _Lifted:
-    """The compatible vertices that landed in one target region, carried
-    into its parameter disk: uv (n, 2) (0 outside), `fixed` (n,) bool,
-    `loose` (n,) bool: vertices of enclosed pieces, to be placed first;
-    `rim` (k,) vertex ids and `rim_uv` (k, 2): the rim laid in order on the
-    region's loops (empty when it cannot be); the compatible triangles
-    wholly inside (m, 3), their edges both ways, and the disk itself (plane
-    positions, 3-D vertices and faces of the region with its holes closed,
-    and a tree over it)."""
+    """The compatible vertices that landed in one piece, carried into its
+    disk: uv (n, 2) (0 outside), `fixed` (n,) bool, `loose` (n,) bool:
+    vertices of enclosed pieces, to be placed first; `rim` (k,) vertex ids
+    and `rim_uv` (k, 2): the rim laid in order on the piece's loops (empty
+    when it cannot be); the compatible triangles wholly inside (m, 3) and
+    their edges both ways."""
 
     uv: np.ndarray
     fixed: np.ndarray
@@ -80,10 +131,7 @@ class _Lifted:
     rim_uv: np.ndarray
     faces: np.ndarray
     both: np.ndarray
-    disk: np.ndarray
-    disk_vertices: np.ndarray
-    disk_faces: np.ndarray
-    disk_tree: TriangleTree  # the disk in the plane z = 0, to find where a uv lies
+    disk: _Disk
 
 
 def _enclosed(inside: np.ndarray, edges: np.ndarray, held: np.ndarray) -> np.ndarray:
@@ -138,20 +186,20 @@ def _along(loop: np.ndarray, loop_uv: np.ndarray, fraction: np.ndarray) -> np.nd
 
 
 def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.ndarray,
-                  region_vertices: np.ndarray, region_faces: np.ndarray, disk: np.ndarray,
+                  disk: _Disk, target_vertices: np.ndarray,
                   held: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each boundary loop of the lifted mesh (faces (m, 3), vertices landed
-    at `points`) that lies along one loop of the region, laid on that loop's
+    at `points`) that lies along one loop of the piece, laid on that loop's
     plane image in its own order: spaced by the source's arc length, turned
     to where it landed. (ids (k,), uv (k, 2)); markers are left out."""
     try:
         rims = boundary_loops(faces)
     except MeshError:
         return np.zeros(0, dtype=int), np.zeros((0, 2))
-    loops = boundary_loops(region_faces)
+    loops = [target_vertices[disk.corners[loop]] for loop in disk.loops]
     ids, uv = [], []
     for rim in rims:
-        which, landed_at = _nearest_on_loops(points[rim], [region_vertices[l] for l in loops])
+        which, landed_at = _nearest_on_loops(points[rim], loops)
         loop = np.bincount(which).argmax()
         turn = np.diff(np.append(landed_at, landed_at[0]))
         if ((which == loop).mean() < RIM_AGREEMENT or
@@ -162,28 +210,18 @@ def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.nda
         offset = np.angle(np.exp(2j * np.pi * (landed_at - spaced)).mean()) / (2 * np.pi)
         free = ~held[rim]
         ids.append(rim[free])
-        uv.append(_along(region_vertices[loops[loop]], disk[loops[loop]], spaced + offset)[free])
+        uv.append(_along(loops[loop], disk.uv[disk.loops[loop]], spaced + offset)[free])
     if not ids:
         return np.zeros(0, dtype=int), np.zeros((0, 2))
     return np.concatenate(ids), np.concatenate(uv)
 
 
 def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
-          target_vertices: np.ndarray, region_faces: np.ndarray, region_face_ids: np.ndarray,
-          source_vertices: np.ndarray) -> _Lifted | None:
-    """None when the region cannot be laid in a disk (a handle, a torn
-    boundary): it is left as fitted."""
-    corners, local = np.unique(region_faces, return_inverse=True)
-    local = local.reshape(-1, 3).astype(np.int32)
-    try:
-        disk, closed_vertices, closed_faces = disk_parameterization(target_vertices[corners],
-                                                                    local)
-    except MeshError:
-        return None
-    in_region = np.full(max(int(region_face_ids.max()), int(landed.face.max())) + 1, -1)
-    in_region[region_face_ids] = np.arange(len(region_face_ids))
-    region_face = in_region[landed.face]
-    inside = region_face >= 0
+          disk: _Disk, target_vertices: np.ndarray, source_vertices: np.ndarray) -> _Lifted:
+    in_piece = np.full(max(int(disk.face_ids.max()), int(landed.face.max())) + 1, -1)
+    in_piece[disk.face_ids] = np.arange(len(disk.face_ids))
+    piece_face = in_piece[landed.face]
+    inside = piece_face >= 0
     loose = _enclosed(inside, edges, held)
     member = inside | loose
     whole = member[faces].all(axis=1)
@@ -192,13 +230,13 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     both = np.concatenate([edges, edges[:, ::-1]])
     uv = np.zeros((len(landed.points), 2))
     ids = np.flatnonzero(inside)
-    weights = barycentric(landed.points[ids], target_vertices[corners][local[region_face[ids]]])
-    uv[ids] = np.einsum("ij,ijk->ik", weights, disk[local[region_face[ids]]])
-    rim, rim_uv = _ordered_rims(landed.points, faces[whole], source_vertices,
-                                target_vertices[corners], local, disk, held)
-    plane = TriangleTree(np.column_stack([disk, np.zeros(len(disk))]), closed_faces)
+    corners = disk.faces[piece_face[ids]]
+    weights = barycentric(landed.points[ids], target_vertices[disk.corners[corners]])
+    uv[ids] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
+    rim, rim_uv = _ordered_rims(landed.points, faces[whole], source_vertices, disk,
+                                target_vertices, held)
     return _Lifted(uv, fixed, loose & ~fixed, rim, rim_uv, faces[whole],
-                   both[member[both].all(axis=1)], disk, closed_vertices, closed_faces, plane)
+                   both[member[both].all(axis=1)], disk)
 
 
 def _untangle(lifted: _Lifted, place, ordered_rim: bool = False
@@ -232,13 +270,26 @@ def _untangle(lifted: _Lifted, place, ordered_rim: bool = False
         if not placed.any():
             break
         uv = place(uv, placed)
+    folded = _signed_areas(uv, lifted.faces) <= 0
+    if folded.any():
+        # Folds the placings left (held markers inside, a rim out of order)
+        # are opened vertex by vertex, the held ones kept.
+        scale = np.median(np.abs(_signed_areas(uv, lifted.faces)))
+        movable = np.zeros(len(uv), dtype=bool)
+        movable[lifted.faces.ravel()] = True
+        movable &= ~fixed
+        opened, _ = untangle_plane(uv, lifted.faces, movable, MIN_AREA * scale,
+                                   SMOOTHING * scale)
+        placed |= (opened != uv).any(axis=1)
+        uv = opened
     moved = np.flatnonzero(placed | shifted)
     if moved.size == 0:
         return None
-    found = lifted.disk_tree.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]))
-    weights = barycentric(found.points[:, :2], lifted.disk[lifted.disk_faces[found.face]])
-    corners = lifted.disk_vertices[lifted.disk_faces[found.face]]
-    return moved, np.einsum("ij,ijk->ik", weights, corners)
+    disk = lifted.disk
+    found = disk.tree.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]))
+    corners = disk.closed_faces[found.face]
+    weights = barycentric(found.points[:, :2], disk.uv[corners])
+    return moved, np.einsum("ij,ijk->ik", weights, disk.vertices[corners])
 
 
 def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
@@ -302,63 +353,105 @@ def _judge(out: ClosestPoints, faces: np.ndarray, moved: np.ndarray, positions: 
     return gain, moved, back, near, now
 
 
+def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
+    """Which target faces (m,) bool make each piece to unfold, in order:
+    each region, smallest first; then, for each width of SEAM_BANDS, a band
+    across each seam between two regions (the faces crossing it and that
+    many rings on either side), where the compatible triangles that cross
+    the seam are whole."""
+    corner = labels[faces]
+    one = (corner == corner[:, :1]).all(axis=1)
+    pieces = [one & (corner[:, 0] == label) for label in np.argsort(np.bincount(labels))]
+    ends = np.sort(corner, axis=1)
+    pairs = np.unique(np.concatenate([ends[:, [0, 1]], ends[:, [1, 2]]]), axis=0)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    for rings in SEAM_BANDS:
+        for pair in pairs:
+            allowed = np.isin(corner, pair).all(axis=1)
+            band = allowed & ~one
+            for _ in range(rings):
+                near = np.zeros(len(labels), dtype=bool)
+                near[faces[band]] = True
+                band = allowed & near[faces].any(axis=1)
+            pieces.append(band)
+    return pieces
+
+
+def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flipped: np.ndarray,
+                  source_vertices: np.ndarray, target_tree: TriangleTree,
+                  target_normals: np.ndarray, covered_as_well) -> tuple | None:
+    """The judged placing (see _judge) that removes the most folds, or None.
+    Uniform weights (Tutte) suit most pieces; the source's own mean value
+    weights keep folded detail of the source (a lion's mane strands) from
+    being crushed; the rim is laid in order only when folds are left with
+    it held where it landed."""
+    uniform = (lifted.both[:, 0], lifted.both[:, 1], np.ones(len(lifted.both)))
+    source_shaped = functools.cache(lambda: mean_value_weights(source_vertices, lifted.faces))
+    ways = [(False, lambda: uniform), (False, source_shaped)]
+    if lifted.rim.size:
+        ways.append((True, lambda: uniform))
+    best = None
+    for ordered_rim, weights in ways:
+        if best is not None and not best[4].any():
+            break  # nothing left folded there
+        place = functools.partial(place_by_weights,
+                                  **dict(zip(("rows", "cols", "weights"), weights())))
+        try:
+            result = _untangle(lifted, place, ordered_rim)
+        except MeshError:
+            continue  # a piece of the mesh with nothing held around it: no unique placing
+        if result is None:
+            continue
+        judged = _judge(out, faces, *result, flipped, target_tree, target_normals,
+                        covered_as_well)
+        if judged is not None and (best is None or judged[0] > best[0]):
+            best = judged
+    return best
+
+
 def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
            source_vertices: np.ndarray, target, target_tree: TriangleTree,
            reach: float) -> ClosestPoints:
     """The compatible mesh (its projection onto the target, `landed`; its
     faces and edges (e, 2); the source rest mesh's vertices, which space the
-    rims and weight one of the placements) with its folds undone in every
-    region of `target` (a Binding), smallest first; `held` (n,) bool:
-    vertices that must not move; `reach`: how far a target vertex may lie
-    from the compatible surface and still count as covered."""
+    rims and weight one of the placements) with its folds undone piece by
+    piece of `target` (a Binding; see _pieces), PASSES times over; `held`
+    (n,) bool: vertices that must not move; `reach`: how far a target
+    vertex may lie from the compatible surface and still count as covered."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
     target_normals = face_normals(target.vertices, target.faces)
     flipped = flipped_against(out.points, faces, target_tree, target_normals)
     coverage = _Coverage(out.points, faces, reach)
-    labels = segment(target.skeleton, target.vertices, target.faces).labels
-    face_label = np.where((labels[target.faces] == labels[target.faces[:, :1]]).all(axis=1),
-                          labels[target.faces[:, 0]], -1)
-    for label in np.argsort(np.bincount(labels)):
-        if not flipped[(face_label[out.face[faces]] == label).any(axis=1)].any():
-            continue  # nothing folded landed here
-        patch = np.flatnonzero(face_label == label)
-        patch = patch[_disk_like(target.faces[patch])] if len(patch) else patch
-        if len(patch) == 0:
-            continue
-        lifted = _lift(out, faces, edges, held, target.vertices, target.faces[patch], patch,
-                       source_vertices)
-        if lifted is None:
-            continue
-        region_points = target.vertices[labels == label]
-        uncovered = coverage.uncovered(out.points, region_points)
-        covered_as_well = lambda points: coverage.uncovered(points, region_points) <= uncovered
-        # Uniform weights (Tutte) suit most regions; the source's own mean
-        # value weights keep folded detail of the source (a lion's mane
-        # strands) from being crushed. The rim is laid in order only when
-        # folds are left with it held where it landed. The best kept.
-        uniform = (lifted.both[:, 0], lifted.both[:, 1], np.ones(len(lifted.both)))
-        source_shaped = functools.cache(lambda: mean_value_weights(source_vertices, lifted.faces))
-        ways = [(False, lambda: uniform), (False, source_shaped)]
-        if lifted.rim.size:
-            ways.append((True, lambda: uniform))
-        best = None
-        for ordered_rim, weights in ways:
-            if best is not None and not best[4].any():
-                break  # nothing left folded there
-            place = functools.partial(place_by_weights, **dict(zip(("rows", "cols", "weights"),
-                                                                   weights())))
-            try:
-                result = _untangle(lifted, place, ordered_rim)
-            except MeshError:
-                continue  # a piece of the mesh with nothing held around it: no unique placing
-            if result is None:
+    pieces = _pieces(segment(target.skeleton, target.vertices, target.faces).labels,
+                     target.faces)
+    disks, tried_at = {}, {}
+    moved_at = np.zeros(len(out.points), dtype=int)  # the attempt that last moved each vertex
+    attempt = 0
+    for _ in range(PASSES):
+        folds_before = int(flipped.sum())
+        for index, in_piece in enumerate(pieces):
+            here = in_piece[out.face]
+            if not flipped[here[faces].any(axis=1)].any():
+                continue  # nothing folded landed here
+            if index in tried_at and moved_at[here].max() < tried_at[index]:
+                continue  # tried in vain, and nothing there has moved since
+            if index not in disks:
+                disks[index] = _lay_in_disk(target.vertices, target.faces, in_piece)
+            disk = disks[index]
+            if disk is None:
                 continue
-            judged = _judge(out, faces, *result, flipped, target_tree, target_normals,
-                            covered_as_well)
-            if judged is not None and (best is None or judged[0] > best[0]):
-                best = judged
-        if best is not None:
-            _, moved, back, near, now = best
-            out.points[moved], out.face[moved], out.distance[moved] = back
-            flipped[near] = now
+            attempt += 1
+            tried_at[index] = attempt
+            lifted = _lift(out, faces, edges, held, disk, target.vertices, source_vertices)
+            uncovered = coverage.uncovered(out.points, disk.points)
+            best = _best_placing(
+                lifted, out, faces, flipped, source_vertices, target_tree, target_normals,
+                lambda points: coverage.uncovered(points, disk.points) <= uncovered)
+            if best is not None:
+                _, moved, back, near, now = best
+                out.points[moved], out.face[moved], out.distance[moved] = back
+                flipped[near] = now
+                moved_at[moved] = attempt
+        if flipped.sum() == folds_before:
+            break
     return out

@@ -20,8 +20,9 @@ target's surface.
    0.1-0.5 points fewer flipped triangles on the real pairs for a third
    more time (bench/bench_xparam.py).
 3. Every vertex is projected onto the target surface.
-4. Folds left are undone region by region in the target regions' mean
-   value parameter disks (seqmorph/unfolding.py).
+4. Folds left are undone piece by piece (regions, then bands across the
+   seams between them) in the target pieces' mean value parameter disks
+   (seqmorph/unfolding.py).
 5. The few triangles projection flattened (two corners on one spike's tip,
    three on one crease) are opened inside the target triangles they landed
    on.

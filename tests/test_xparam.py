@@ -184,7 +184,7 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     from seqmorph.kernels import TriangleTree
     from seqmorph.triangles import edges
     from seqmorph.parameterization import mean_value_weights, place_by_weights
-    from seqmorph.unfolding import _lift, _untangle
+    from seqmorph.unfolding import _lay_in_disk, _lift, _untangle
     hound = pair["hound"][1]
     v, f = hound.vertices, hound.faces
     head_end = list(hound.rig.names).index("head_end")
@@ -199,7 +199,10 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
         edge = mesh_edges[(mesh_edges == vertex).any(axis=1)][0]
         folded[vertex] = v[vertex] + 1.8 * (v[edge[edge != vertex][0]] - v[vertex])
     landed = TriangleTree(v, f).closest_points(folded)
-    lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool), v, f[cap], cap, v)
+    in_cap = np.zeros(len(f), dtype=bool)
+    in_cap[cap] = True
+    lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool),
+                   _lay_in_disk(v, f, in_cap), v, v)
     weights = mean_value_weights(v, lifted.faces)
     moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights))
     assert set(snout[[20, 60, 100]]) <= set(moved)
@@ -256,25 +259,71 @@ def test_a_piece_a_fold_carried_out_of_the_region_is_lifted_unless_it_holds_a_ma
 def test_a_rim_that_zigzags_across_the_cross_section_is_laid_on_it_in_order(pair):
     # The hound's head cap as its own compatible mesh, the landing places of some
     # rim vertices swapped with their neighbours' so the rim runs back and forth.
-    from seqmorph.parameterization import boundary_loops, disk_parameterization
-    from seqmorph.unfolding import _ordered_rims
+    from seqmorph.parameterization import boundary_loops
+    from seqmorph.unfolding import _lay_in_disk, _ordered_rims
     hound = pair["hound"][1]
     v, f = hound.vertices, hound.faces
     inside = np.zeros(len(v), dtype=bool)
     inside[hound.skeleton.regions[list(hound.rig.names).index("head_end")]] = True
-    cap = f[inside[f].all(axis=1)]
-    corners, local = np.unique(cap, return_inverse=True)
-    local = local.reshape(-1, 3).astype(np.int32)
-    disk = disk_parameterization(v[corners], local)[0]
+    in_cap = inside[f].all(axis=1)
+    cap = f[in_cap]
+    disk = _lay_in_disk(v, f, in_cap)
     rim = boundary_loops(cap)[0]
     landed = v.copy()
     for i in range(0, len(rim) - 1, 5):
         landed[[rim[i], rim[i + 1]]] = landed[[rim[i + 1], rim[i]]]
-    ids, uv = _ordered_rims(landed, cap, v, v[corners], local, disk,
-                            np.zeros(len(v), dtype=bool))
+    ids, uv = _ordered_rims(landed, cap, v, disk, v, np.zeros(len(v), dtype=bool))
     assert len(ids) == len(rim) and set(ids) == set(rim)
     np.testing.assert_allclose(np.linalg.norm(uv, axis=1), 1.0, atol=1e-12)
     angle = np.unwrap(np.arctan2(uv[:, 1], uv[:, 0]))
     assert (np.diff(angle) > 0).all() and angle[-1] - angle[0] < 2 * np.pi
     # the source is the target here: each lands back at its own place in the disk
-    np.testing.assert_allclose(uv, disk[np.searchsorted(corners, ids)], atol=0.02)
+    np.testing.assert_allclose(uv, disk.uv[np.searchsorted(disk.corners, ids)], atol=0.02)
+
+
+def test_seam_bands_hold_every_triangle_that_crosses_a_seam(pair):
+    from seqmorph.segmentation import segment
+    from seqmorph.unfolding import SEAM_BANDS, _pieces
+    hound = pair["hound"][1]
+    labels = segment(hound.skeleton, hound.vertices, hound.faces).labels
+    pieces = _pieces(labels, hound.faces)
+    corner = labels[hound.faces]
+    crossing = (corner != corner[:, :1]).any(axis=1)
+    regions = len(np.unique(labels))
+    bands = pieces[regions:]
+    assert len(bands) % len(SEAM_BANDS) == 0
+    assert np.logical_or.reduce(bands)[crossing].all()
+    for band in bands:
+        assert len(np.unique(corner[band])) == 2      # two regions meet in it
+        assert crossing[band].any() and not band.all()
+    narrow, wide = bands[0], bands[len(bands) // len(SEAM_BANDS)]
+    assert (narrow <= wide).all() and wide.sum() > narrow.sum()
+
+
+def test_a_fold_across_a_seam_is_undone(pair):
+    from seqmorph.kernels import TriangleTree
+    from seqmorph.segmentation import segment
+    from seqmorph.triangles import edges, face_normals
+    from seqmorph.unfolding import flipped_against, unfold
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    labels = segment(hound.skeleton, v, f).labels
+    corner = labels[f]
+    # vertices on the seams: every one of them has triangles in two regions
+    on_seam = np.unique(f[(corner != corner[:, :1]).any(axis=1)])
+    mesh_edges = edges(f, len(v))
+    folded = v.copy()
+    for vertex in on_seam[::max(1, len(on_seam) // 6)][:6]:
+        edge = mesh_edges[(mesh_edges == vertex).any(axis=1)][0]
+        folded[vertex] = v[vertex] + 1.8 * (v[edge[edge != vertex][0]] - v[vertex])
+    tree = TriangleTree(v, f)
+    landed = tree.closest_points(folded)
+    normals = face_normals(v, f)
+    before = flipped_against(landed.points, f, tree, normals)
+    assert (before & (corner != corner[:, :1]).any(axis=1)).sum() >= 6
+    held = np.zeros(len(v), dtype=bool)
+    held[hound.rig.markers] = True
+    diagonal = np.linalg.norm(np.ptp(v, axis=0))
+    unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, 0.01 * diagonal)
+    assert flipped_against(unfolded.points, f, tree, normals).sum() == 0
+    assert not (unfolded.points[held] != landed.points[held]).any()

@@ -1,0 +1,77 @@
+/* Untangling a plane mesh: a centre vertex pushed out of its star comes
+ * back inside it with every triangle open, held vertices stay put, and the
+ * error paths. */
+#include "check.h"
+
+/* A 3 x 3 grid on [0, 1]^2, counter-clockwise triangles. */
+static void grid(double *uv, int32_t *faces)
+{
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++) {
+            uv[2 * (3 * j + i)] = 0.5 * i;
+            uv[2 * (3 * j + i) + 1] = 0.5 * j;
+        }
+    int k = 0;
+    for (int j = 0; j < 2; j++)
+        for (int i = 0; i < 2; i++) {
+            int32_t a = 3 * j + i, b = a + 1, c = a + 4, d = a + 3;
+            int32_t cell[6] = {a, b, c, a, c, d};
+            for (int e = 0; e < 6; e++)
+                faces[k++] = cell[e];
+        }
+}
+
+static double doubled_area(const double *uv, const int32_t *f)
+{
+    const double *a = uv + 2 * f[0], *b = uv + 2 * f[1], *c = uv + 2 * f[2];
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+int main(void)
+{
+    double uv[18], start[18];
+    int32_t faces[24], movable[9] = {0};
+    grid(uv, faces);
+    uv[8] = 1.7; /* the centre, vertex 4, pushed out through the right side */
+    uv[9] = 0.8;
+    movable[4] = 1;
+    for (int i = 0; i < 18; i++)
+        start[i] = uv[i];
+    size_t folded = 0, before = 0;
+    for (int k = 0; k < 8; k++)
+        before += doubled_area(uv, faces + 3 * k) <= 0.0;
+    CHECK(before >= 2);
+    CHECK(sm_untangle_plane(uv, 9, faces, 8, movable, 0.05, 0.01, 20, &folded) == SM_OK);
+    CHECK(folded == 0);
+    for (int k = 0; k < 8; k++)
+        CHECK(doubled_area(uv, faces + 3 * k) >= 0.05);
+    CHECK(uv[8] > 0.0 && uv[8] < 1.0 && uv[9] > 0.0 && uv[9] < 1.0);
+    for (int i = 0; i < 18; i++)
+        if (i != 8 && i != 9)
+            CHECK(uv[i] == start[i]);
+
+    /* nothing movable: the folds stay and are counted */
+    int32_t none[9] = {0};
+    for (int i = 0; i < 18; i++)
+        uv[i] = start[i];
+    CHECK(sm_untangle_plane(uv, 9, faces, 8, none, 0.05, 0.01, 20, &folded) == SM_OK);
+    CHECK(folded == before && uv[8] == start[8]);
+
+    /* errors */
+    int32_t bad_faces[24];
+    for (int i = 0; i < 24; i++)
+        bad_faces[i] = faces[i];
+    bad_faces[5] = 9;
+    CHECK(sm_untangle_plane(uv, 9, bad_faces, 8, movable, 0.05, 0.01, 20, &folded) ==
+          SM_ERR_INDEX_OUT_OF_RANGE);
+    CHECK(sm_untangle_plane(uv, 9, faces, 8, movable, -1.0, 0.01, 20, &folded) ==
+          SM_ERR_NOT_FINITE);
+    CHECK(sm_untangle_plane(uv, 9, faces, 8, movable, 0.05, 0.0, 20, &folded) ==
+          SM_ERR_NOT_FINITE);
+    uv[3] = NAN;
+    CHECK(sm_untangle_plane(uv, 9, faces, 8, movable, 0.05, 0.01, 20, &folded) ==
+          SM_ERR_NOT_FINITE);
+    CHECK(sm_untangle_plane(uv, 0, faces, 0, movable, 0.05, 0.01, 20, &folded) ==
+          SM_ERR_BAD_COUNT);
+    return check_report("test_untangle");
+}

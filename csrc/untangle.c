@@ -1,0 +1,145 @@
+/* Untangling a plane triangle mesh: the free vertices of folded triangles
+ * are moved, one at a time, to where their triangles all have area again.
+ *
+ * Each vertex minimises a convex penalty of its own position x: over its
+ * triangles k, phi(r_k) with r_k = s_k(x) - min_area, s_k the triangle's
+ * doubled signed area (linear in x), and phi(r) = sqrt(r^2 + smoothing^2) - r,
+ * which is about -2r for a folded triangle and falls towards 0 as the
+ * triangle opens (the untangling function of Escobar et al., 2003). Being
+ * convex in x, it is minimised by damped Newton steps; sweeps over the
+ * vertices (Gauss-Seidel) repeat while triangles stay below min_area. A
+ * vertex whose neighbours leave it no place (its star has an empty kernel)
+ * settles where the folds are least, and later sweeps may free it as its
+ * neighbours move. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "seqmorph.h"
+
+#define NEWTON_STEPS 8
+
+static double doubled_area(const double *uv, const int32_t *f)
+{
+    const double *a = uv + 2 * f[0], *b = uv + 2 * f[1], *c = uv + 2 * f[2];
+    return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/* The penalty at x of vertex v over its triangles `around` (count), and,
+ * when gradient is not NULL, its gradient (2) and Hessian (3: xx, xy, yy). */
+static double penalty(const double *uv, const int32_t *faces, const int32_t *around, size_t count,
+                      int32_t v, const double *x, double min_area, double smoothing,
+                      double *gradient, double *hessian)
+{
+    double total = 0.0, s2 = smoothing * smoothing;
+    if (gradient)
+        gradient[0] = gradient[1] = hessian[0] = hessian[1] = hessian[2] = 0.0;
+    for (size_t k = 0; k < count; k++) {
+        const int32_t *f = faces + 3 * around[k];
+        int corner = f[0] == v ? 0 : f[1] == v ? 1 : 2;
+        const double *a = uv + 2 * f[(corner + 1) % 3], *b = uv + 2 * f[(corner + 2) % 3];
+        /* s = (a - x) x (b - x), counter-clockwise (x, a, b) positive */
+        double n0 = a[1] - b[1], n1 = b[0] - a[0];
+        double s = (a[0] - x[0]) * (b[1] - x[1]) - (a[1] - x[1]) * (b[0] - x[0]);
+        double r = s - min_area, q = sqrt(r * r + s2);
+        total += q - r;
+        if (gradient) {
+            double slope = r / q - 1.0, curve = s2 / (q * q * q);
+            gradient[0] += slope * n0;
+            gradient[1] += slope * n1;
+            hessian[0] += curve * n0 * n0;
+            hessian[1] += curve * n0 * n1;
+            hessian[2] += curve * n1 * n1;
+        }
+    }
+    return total;
+}
+
+static void settle(double *uv, const int32_t *faces, const int32_t *around, size_t count,
+                   int32_t v, double min_area, double smoothing)
+{
+    double *x = uv + 2 * v;
+    for (int step = 0; step < NEWTON_STEPS; step++) {
+        double g[2], h[3];
+        double now = penalty(uv, faces, around, count, v, x, min_area, smoothing, g, h);
+        /* a little of the diagonal keeps the step defined where all
+         * triangles pull along one line */
+        double ridge = 1e-9 * (h[0] + h[2]) + 1e-300;
+        double h0 = h[0] + ridge, h2 = h[2] + ridge, det = h0 * h2 - h[1] * h[1];
+        double d0 = -(h2 * g[0] - h[1] * g[1]) / det, d1 = -(h0 * g[1] - h[1] * g[0]) / det;
+        if (!isfinite(d0) || !isfinite(d1))
+            return;
+        double t = 1.0, trial[2];
+        for (; t > 1e-4; t *= 0.5) {
+            trial[0] = x[0] + t * d0;
+            trial[1] = x[1] + t * d1;
+            if (penalty(uv, faces, around, count, v, trial, min_area, smoothing, NULL, NULL) < now)
+                break;
+        }
+        if (t <= 1e-4)
+            return;
+        x[0] = trial[0];
+        x[1] = trial[1];
+    }
+}
+
+sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *faces,
+                            size_t face_count, const int32_t *movable, double min_area,
+                            double smoothing, size_t sweeps, size_t *folded_left)
+{
+    if (vertex_count == 0 || vertex_count > INT32_MAX || face_count > INT32_MAX)
+        return SM_ERR_BAD_COUNT;
+    if (!isfinite(min_area) || min_area < 0.0 || !isfinite(smoothing) || smoothing <= 0.0)
+        return SM_ERR_NOT_FINITE;
+    sm_status status = sm_check_face_indices(faces, face_count, vertex_count, NULL);
+    if (status != SM_OK)
+        return status;
+    if ((status = sm_check_finite(uv, 2 * vertex_count, NULL)) != SM_OK)
+        return status;
+    /* each vertex's triangles, as offsets into one list */
+    size_t *start = calloc(vertex_count + 1, sizeof *start);
+    size_t *fill = malloc(vertex_count * sizeof *fill);
+    int32_t *around = malloc((3 * face_count + 1) * sizeof *around);
+    unsigned char *active = malloc(vertex_count);
+    if (!start || !fill || !around || !active) {
+        status = SM_ERR_NO_MEMORY;
+        goto done;
+    }
+    for (size_t e = 0; e < 3 * face_count; e++)
+        start[faces[e] + 1]++;
+    for (size_t v = 0; v < vertex_count; v++) {
+        start[v + 1] += start[v];
+        fill[v] = start[v];
+    }
+    for (size_t e = 0; e < 3 * face_count; e++)
+        around[fill[faces[e]]++] = (int32_t)(e / 3);
+
+    for (size_t sweep = 0; sweep < sweeps; sweep++) {
+        size_t below = 0;
+        for (size_t v = 0; v < vertex_count; v++)
+            active[v] = 0;
+        for (size_t k = 0; k < face_count; k++) {
+            const int32_t *f = faces + 3 * k;
+            if (doubled_area(uv, f) < min_area) {
+                below++;
+                for (int c = 0; c < 3; c++)
+                    active[f[c]] = movable[f[c]] != 0;
+            }
+        }
+        if (below == 0)
+            break;
+        for (size_t v = 0; v < vertex_count; v++)
+            if (active[v])
+                settle(uv, faces, around + start[v], start[v + 1] - start[v], (int32_t)v,
+                       min_area, smoothing);
+    }
+    size_t folded = 0;
+    for (size_t k = 0; k < face_count; k++)
+        folded += doubled_area(uv, faces + 3 * k) <= 0.0;
+    *folded_left = folded;
+done:
+    free(start);
+    free(fill);
+    free(around);
+    free(active);
+    return status;
+}
