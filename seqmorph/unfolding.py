@@ -337,18 +337,21 @@ class _Coverage:
 
 def _judge(out: ClosestPoints, faces: np.ndarray, moved: np.ndarray, positions: np.ndarray,
            flipped: np.ndarray, target_tree: TriangleTree, target_normals: np.ndarray,
-           covered_as_well) -> tuple | None:
+           to_beat: int, covered_as_well) -> tuple | None:
     """(folds removed, moved, their new closest points, the triangles around
     them, which of those still face against the target) for re-placed
-    vertices, or None when they remove no fold or `covered_as_well(points)`
-    is False for the compatible mesh with them moved."""
+    vertices, or None when they remove no more than `to_beat` folds or
+    `covered_as_well(points)` is False for the compatible mesh with them
+    moved (asked last: it costs the most)."""
     back = target_tree.closest_points(positions, out.face[moved])
     candidate = out.points.copy()
     candidate[moved] = back.points
-    near = np.flatnonzero(np.isin(faces, moved).any(axis=1))
+    is_moved = np.zeros(len(candidate), dtype=bool)
+    is_moved[moved] = True
+    near = np.flatnonzero(is_moved[faces].any(axis=1))
     now = flipped_against(candidate, faces[near], target_tree, target_normals)
     gain = int(flipped[near].sum() - now.sum())
-    if gain <= 0 or not covered_as_well(candidate):
+    if gain <= to_beat or not covered_as_well(candidate):
         return None
     return gain, moved, back, near, now
 
@@ -403,8 +406,8 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flippe
         if result is None:
             continue
         judged = _judge(out, faces, *result, flipped, target_tree, target_normals,
-                        covered_as_well)
-        if judged is not None and (best is None or judged[0] > best[0]):
+                        0 if best is None else best[0], covered_as_well)
+        if judged is not None:
             best = judged
     return best
 
