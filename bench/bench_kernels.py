@@ -122,6 +122,27 @@ def main() -> None:
     rows.append(("triangle tree refit to moved vertices", best_of(lambda: tree.move(moved)),
                  "instead of a new build"))
 
+    side = 60
+    plane = np.stack(np.meshgrid(np.linspace(0, 1, side), np.linspace(0, 1, side)), -1)
+    plane = plane.reshape(-1, 2)
+    index = np.arange(side * side).reshape(side, side)
+    a, b, c, d = (index[:-1, :-1].ravel(), index[:-1, 1:].ravel(), index[1:, 1:].ravel(),
+                  index[1:, :-1].ravel())
+    grid_faces = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    border = (plane == 0).any(axis=1) | (plane == 1).any(axis=1)
+    folded = plane.copy()
+    pushed = rng.choice(np.flatnonzero(~border), len(plane) // 10, replace=False)
+    folded[pushed] += rng.normal(scale=1.5 / side, size=(len(pushed), 2))
+    area = 1.0 / (side - 1) ** 2
+
+    def untangle():
+        return seqmorph.kernels.untangle_plane(folded, grid_faces, ~border, 0.1 * area, 0.1 * area)
+
+    p, q, r = (folded[grid_faces[:, k]] for k in range(3))
+    before = int((((q - p)[:, 0] * (r - p)[:, 1] - (q - p)[:, 1] * (r - p)[:, 0]) <= 0).sum())
+    rows.append((f"untangle a {side} x {side} plane grid, a tenth of it pushed", best_of(untangle),
+                 f"folded triangles {before} -> {untangle()[1]}"))
+
     width = max(len(r[0]) for r in rows)
     print(f"{'kernel':<{width}}  {'seconds':>9}  target / note")
     for name, seconds, note in rows:
