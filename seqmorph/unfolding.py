@@ -119,16 +119,12 @@ def _lay_in_disk(target_vertices: np.ndarray, target_faces: np.ndarray,
 class _Lifted:
     """The compatible vertices that landed in one piece, carried into its
     disk: uv (n, 2) (0 outside), `fixed` (n,) bool, `loose` (n,) bool:
-    vertices of enclosed pieces, to be placed first; `rim` (k,) vertex ids
-    and `rim_uv` (k, 2): the rim laid in order on the piece's loops (empty
-    when it cannot be); the compatible triangles wholly inside (m, 3) and
-    their edges both ways."""
+    vertices of enclosed pieces, to be placed first; the compatible
+    triangles wholly inside (m, 3) and their edges both ways."""
 
     uv: np.ndarray
     fixed: np.ndarray
     loose: np.ndarray
-    rim: np.ndarray
-    rim_uv: np.ndarray
     faces: np.ndarray
     both: np.ndarray
     disk: _Disk
@@ -168,8 +164,8 @@ def _nearest_on_loops(points: np.ndarray, loops: list[np.ndarray]):
         nearer = distance[rows, segment_index] < best
         best[nearer] = distance[rows, segment_index][nearer]
         which[nearer] = index
-        fraction[nearer] = ((start[segment_index] + t[rows, segment_index] * length[segment_index]) /
-                            length.sum())[nearer]
+        along = start[segment_index] + t[rows, segment_index] * length[segment_index]
+        fraction[nearer] = (along / length.sum())[nearer]
     return which, fraction
 
 
@@ -217,7 +213,7 @@ def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.nda
 
 
 def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
-          disk: _Disk, target_vertices: np.ndarray, source_vertices: np.ndarray) -> _Lifted:
+          disk: _Disk, target_vertices: np.ndarray) -> _Lifted:
     in_piece = np.full(max(int(disk.face_ids.max()), int(landed.face.max())) + 1, -1)
     in_piece[disk.face_ids] = np.arange(len(disk.face_ids))
     piece_face = in_piece[landed.face]
@@ -233,25 +229,22 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     corners = disk.faces[piece_face[ids]]
     weights = barycentric(landed.points[ids], target_vertices[disk.corners[corners]])
     uv[ids] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
-    rim, rim_uv = _ordered_rims(landed.points, faces[whole], source_vertices, disk,
-                                target_vertices, held)
-    return _Lifted(uv, fixed, loose & ~fixed, rim, rim_uv, faces[whole],
-                   both[member[both].all(axis=1)], disk)
+    return _Lifted(uv, fixed, loose & ~fixed, faces[whole], both[member[both].all(axis=1)], disk)
 
 
-def _untangle(lifted: _Lifted, place, ordered_rim: bool = False
+def _untangle(lifted: _Lifted, place, rim: tuple[np.ndarray, np.ndarray] | None = None
               ) -> tuple[np.ndarray, np.ndarray] | None:
     """Vertex ids and their new 3-D positions (off the target where they fell
     into a closed hole), or None when nothing could move. `place(uv,
-    placed)` re-places the `placed` vertices with the others held; with
-    `ordered_rim` the rim is first laid on the region's loops, and its
-    neighbours placed."""
+    placed)` re-places the `placed` vertices with the others held; `rim`:
+    (ids, uv) of rim vertices to lay first (see _ordered_rims), their
+    neighbours then placed."""
     uv, fixed = lifted.uv.copy(), lifted.fixed.copy()
     placed = lifted.loose.copy()
     shifted = np.zeros(len(uv), dtype=bool)
-    if ordered_rim:
-        uv[lifted.rim] = lifted.rim_uv
-        shifted[lifted.rim] = True
+    if rim is not None:
+        uv[rim[0]] = rim[1]
+        shifted[rim[0]] = True
         fixed |= shifted
         placed[lifted.both[shifted[lifted.both[:, 0]], 1]] = True
         placed &= ~fixed
@@ -381,26 +374,30 @@ def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
 
 
 def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flipped: np.ndarray,
-                  source_vertices: np.ndarray, target_tree: TriangleTree,
-                  target_normals: np.ndarray, covered_as_well) -> tuple | None:
+                  held: np.ndarray, source_vertices: np.ndarray, target_vertices: np.ndarray,
+                  target_tree: TriangleTree, target_normals: np.ndarray,
+                  covered_as_well) -> tuple | None:
     """The judged placing (see _judge) that removes the most folds, or None.
     Uniform weights (Tutte) suit most pieces; the source's own mean value
     weights keep folded detail of the source (a lion's mane strands) from
-    being crushed; the rim is laid in order only when folds are left with
-    it held where it landed."""
+    being crushed; the rim is laid in order (uniform weights inside it) only
+    when folds are left with it held where it landed."""
     uniform = (lifted.both[:, 0], lifted.both[:, 1], np.ones(len(lifted.both)))
-    source_shaped = functools.cache(lambda: mean_value_weights(source_vertices, lifted.faces))
-    ways = [(False, lambda: uniform), (False, source_shaped)]
-    if lifted.rim.size:
-        ways.append((True, lambda: uniform))
+    ways = [(lambda: uniform, lambda: None),
+            (lambda: mean_value_weights(source_vertices, lifted.faces), lambda: None),
+            (lambda: uniform, lambda: _ordered_rims(out.points, lifted.faces, source_vertices,
+                                                    lifted.disk, target_vertices, held))]
     best = None
-    for ordered_rim, weights in ways:
+    for weights, laid_rim in ways:
         if best is not None and not best[4].any():
             break  # nothing left folded there
+        rim = laid_rim()
+        if rim is not None and rim[0].size == 0:
+            continue  # no rim runs along the piece's loops
         place = functools.partial(place_by_weights,
                                   **dict(zip(("rows", "cols", "weights"), weights())))
         try:
-            result = _untangle(lifted, place, ordered_rim)
+            result = _untangle(lifted, place, rim)
         except MeshError:
             continue  # a piece of the mesh with nothing held around it: no unique placing
         if result is None:
@@ -445,11 +442,14 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
                 continue
             attempt += 1
             tried_at[index] = attempt
-            lifted = _lift(out, faces, edges, held, disk, target.vertices, source_vertices)
-            uncovered = coverage.uncovered(out.points, disk.points)
-            best = _best_placing(
-                lifted, out, faces, flipped, source_vertices, target_tree, target_normals,
-                lambda points: coverage.uncovered(points, disk.points) <= uncovered)
+            lifted = _lift(out, faces, edges, held, disk, target.vertices)
+            uncovered_now = functools.cache(lambda: coverage.uncovered(out.points, disk.points))
+
+            def covered_as_well(points):
+                return coverage.uncovered(points, disk.points) <= uncovered_now()
+
+            best = _best_placing(lifted, out, faces, flipped, held, source_vertices,
+                                 target.vertices, target_tree, target_normals, covered_as_well)
             if best is not None:
                 _, moved, back, near, now = best
                 out.points[moved], out.face[moved], out.distance[moved] = back

@@ -202,7 +202,7 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     in_cap = np.zeros(len(f), dtype=bool)
     in_cap[cap] = True
     lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool),
-                   _lay_in_disk(v, f, in_cap), v, v)
+                   _lay_in_disk(v, f, in_cap), v)
     weights = mean_value_weights(v, lifted.faces)
     moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights))
     assert set(snout[[20, 60, 100]]) <= set(moved)
