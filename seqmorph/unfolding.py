@@ -62,8 +62,8 @@ ROUNDS = 2           # times the set of placed vertices may grow
 RINGS_PER_ROUND = 2  # by this many rings around the folds
 SEAM_BANDS = (2, 4, 6)  # rings on either side of a seam, in its bands
 PASSES = 2           # times over every piece, while folds are removed
-ISLAND_FRACTION = 0.1  # an enclosed piece is smaller than this part of the lifted mesh
-RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the region, to be laid on it
+ISLAND_FRACTION = 0.1  # an enclosed part is smaller than this fraction of the lifted mesh
+RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the piece, to be laid on it
 # Opening what folds the placings leave, as parts of the lifted triangles'
 # median area: each reaches MIN_AREA, under a penalty smooth over SMOOTHING.
 # Measured from 0.02 to 0.3 each, flipped triangles moved within half a point.
@@ -119,7 +119,7 @@ def _lay_in_disk(target_vertices: np.ndarray, target_faces: np.ndarray,
 class _Lifted:
     """The compatible vertices that landed in one piece, carried into its
     disk: uv (n, 2) (0 outside), `fixed` (n,) bool, `loose` (n,) bool:
-    vertices of enclosed pieces, to be placed first; the compatible
+    vertices of enclosed parts, to be placed first; the compatible
     triangles wholly inside (m, 3) and their edges both ways."""
 
     uv: np.ndarray
@@ -131,19 +131,19 @@ class _Lifted:
 
 
 def _enclosed(inside: np.ndarray, edges: np.ndarray, held: np.ndarray) -> np.ndarray:
-    """Which vertices outside the region belong to a piece enclosed by it: a
-    connected piece of outside vertices that is not the largest, is small
+    """Which vertices outside the piece belong to a part enclosed by it: a
+    connected part of outside vertices that is not the largest, is small
     beside the inside, and holds no marker (every other part of the body,
     a paw beyond a leg's tube, has a joint's marker)."""
     outside = ~inside
-    piece = connected_components(len(inside), edges[outside[edges].all(axis=1)])
-    size = np.bincount(piece[outside], minlength=int(piece.max(initial=0)) + 1)
+    part = connected_components(len(inside), edges[outside[edges].all(axis=1)])
+    size = np.bincount(part[outside], minlength=int(part.max(initial=0)) + 1)
     if not size.any():
         return np.zeros(len(inside), dtype=bool)
     enclosed = (size > 0) & (size < ISLAND_FRACTION * inside.sum())
     enclosed[size.argmax()] = False
-    enclosed[piece[held & outside]] = False
-    return enclosed[piece] & outside
+    enclosed[part[held & outside]] = False
+    return enclosed[part] & outside
 
 
 def _nearest_on_loops(points: np.ndarray, loops: list[np.ndarray]):
@@ -202,6 +202,8 @@ def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.nda
                 abs(((turn + 0.5) % 1.0 - 0.5).sum() - 1.0) > 0.25):
             continue  # not along one loop, or not once round it in the faces' sense
         arc = np.linalg.norm(source_vertices[np.roll(rim, -1)] - source_vertices[rim], axis=1)
+        if arc.sum() <= 0:
+            continue  # the source has the whole rim at one point: no order to keep
         spaced = np.concatenate([[0.0], np.cumsum(arc)[:-1]]) / arc.sum()
         offset = np.angle(np.exp(2j * np.pi * (landed_at - spaced)).mean()) / (2 * np.pi)
         free = ~held[rim]
@@ -214,6 +216,8 @@ def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.nda
 
 def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
           disk: _Disk, target_vertices: np.ndarray) -> _Lifted:
+    """The compatible mesh (landed on the target; faces, edges (e, 2)) as it
+    lies in `disk`, the vertices `held` (n,) bool kept where they are."""
     in_piece = np.full(max(int(disk.face_ids.max()), int(landed.face.max())) + 1, -1)
     in_piece[disk.face_ids] = np.arange(len(disk.face_ids))
     piece_face = in_piece[landed.face]
@@ -263,11 +267,11 @@ def _untangle(lifted: _Lifted, place, rim: tuple[np.ndarray, np.ndarray] | None 
         if not placed.any():
             break
         uv = place(uv, placed)
-    folded = _signed_areas(uv, lifted.faces) <= 0
-    if folded.any():
+    areas = _signed_areas(uv, lifted.faces)
+    scale = float(np.median(np.abs(areas))) if len(areas) else 0.0
+    if (areas <= 0).any() and scale > 0:
         # Folds the placings left (held markers inside, a rim out of order)
         # are opened vertex by vertex, the held ones kept.
-        scale = np.median(np.abs(_signed_areas(uv, lifted.faces)))
         movable = np.zeros(len(uv), dtype=bool)
         movable[lifted.faces.ravel()] = True
         movable &= ~fixed
