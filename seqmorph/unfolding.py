@@ -13,11 +13,10 @@ regions crossed one). Every piece is gone over twice while that removes
 folds, a piece skipped when nothing in it moved since it was tried in vain.
 
 The compatible vertices that landed in a piece are carried into its disk
-through their target triangles; the corners of folded triangles and two
-rings around them are placed afresh, the rest held, the set growing once
-while folds remain; folds still left are opened vertex by vertex
-(kernels.untangle_plane); then the vertices are carried back onto the
-target. Two things stop a placing from undoing every fold (Tutte's
+through their target triangles; the corners of folded triangles and three
+rings around them are placed afresh in one solve, the rest held; folds
+still left are opened vertex by vertex (kernels.untangle_plane); then the
+vertices are carried back onto the target. Two things stop a placing from undoing every fold (Tutte's
 guarantee needs a disk with its boundary held on a convex polygon), and
 each is met:
 
@@ -38,9 +37,9 @@ detail of the source, such as a lion's mane strands, from being crushed),
 and the mean of the neighbours inside the ordered rim. The one that
 removes the most folds is kept, and only when no more of the piece's
 target vertices are left uncovered. The rig's markers are held. Measured
-(bench/bench_xparam.py), flipped triangles went 5.4 -> 0.33 % for
-cat -> lion, 7.3 -> 0.97 % for horse -> lion and 9.7 -> 0.75 % for
-lion -> cat, for 1.2-1.8 s.
+(bench/bench_xparam.py), flipped triangles went 5.4 -> 0.46 % for
+cat -> lion, 7.3 -> 0.66 % for horse -> lion and 9.7 -> 0.78 % for
+lion -> cat, for 1.1-2.4 s on 2 cores (the regions alone: 0.25-0.5 s).
 """
 from __future__ import annotations
 
@@ -58,8 +57,7 @@ from .triangles import barycentric, face_normals
 
 __all__ = ["unfold", "flipped_against"]
 
-ROUNDS = 2           # times the set of placed vertices may grow
-RINGS_PER_ROUND = 2  # by this many rings around the folds
+RINGS = 3            # placed afresh around the folds (as good as growing 2 x 2, one solve less)
 SEAM_BANDS = (2, 4, 6)  # rings on either side of a seam, in its bands
 PASSES = 2           # times over every piece, while folds are removed
 ISLAND_FRACTION = 0.1  # an enclosed part is smaller than this fraction of the lifted mesh
@@ -254,18 +252,12 @@ def _untangle(lifted: _Lifted, place, rim: tuple[np.ndarray, np.ndarray] | None 
         placed &= ~fixed
     if placed.any():
         uv = place(uv, placed)
-    for _ in range(ROUNDS):
-        folded = _signed_areas(uv, lifted.faces) <= 0
-        if not folded.any():
-            break
+    folded = _signed_areas(uv, lifted.faces) <= 0
+    if folded.any():
         placed[lifted.faces[folded].ravel()] = True
-        for _ in range(RINGS_PER_ROUND):
-            ring = placed.copy()
-            ring[lifted.both[placed[lifted.both[:, 0]], 1]] = True
-            placed = ring
+        for _ in range(RINGS):
+            placed[lifted.both[placed[lifted.both[:, 0]], 1]] = True
         placed &= ~fixed
-        if not placed.any():
-            break
         uv = place(uv, placed)
     areas = _signed_areas(uv, lifted.faces)
     scale = float(np.median(np.abs(areas))) if len(areas) else 0.0
