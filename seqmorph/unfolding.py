@@ -429,7 +429,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
             here = in_piece[out.face]
             if not flipped[here[faces].any(axis=1)].any():
                 continue  # nothing folded landed here
-            if index in tried_at and moved_at[here].max() < tried_at[index]:
+            if index in tried_at and moved_at[here].max(initial=0) < tried_at[index]:
                 continue  # tried in vain, and nothing there has moved since
             if index not in disks:
                 disks[index] = _lay_in_disk(target.vertices, target.faces, in_piece)
