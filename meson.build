@@ -93,6 +93,7 @@ py.install_sources(
   'seqmorph/segmentation.py',
   'seqmorph/shapes.py',
   'seqmorph/skeleton.py',
+  'seqmorph/snapping.py',
   'seqmorph/sparse.py',
   'seqmorph/standard.py',
   'seqmorph/surface_nets.py',

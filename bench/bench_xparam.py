@@ -43,7 +43,7 @@ def cases():
 
 def main() -> None:
     print(f"{'pair':<15} {'source':>6} {'target':>6} {'align ms':>8} {'fitting ms':>10} "
-          f"{'project ms':>10} {'unfold ms':>9} {'total ms':>8} {'off target':>10} "
+          f"{'project ms':>10} {'unfold ms':>9} {'snap ms':>7} {'total ms':>8} {'off target':>10} "
           f"{'beyond 1%':>9} {'flipped':>8} {'degen':>5} {'marker':>7}")
     for label, source_mesh, target_mesh in cases():
         source, target = seqmorph.bind_pair(source_mesh, target_mesh)
@@ -51,10 +51,10 @@ def main() -> None:
         best = min(runs, key=lambda run: sum(run.timings.values()))
         q = surface_quality(best, source, target)
         stages = [best.timings[s] * 1000
-                  for s in ("alignment", "template fitting", "projection", "unfolding")]
+                  for s in ("alignment", "template fitting", "projection", "unfolding", "snapping")]
         print(f"{label:<15} {len(source.vertices):>6} {len(target.vertices):>6} "
               f"{stages[0]:>8.0f} {stages[1]:>10.0f} {stages[2]:>10.0f} {stages[3]:>9.0f} "
-              f"{sum(stages):>8.0f} "
+              f"{stages[4]:>7.0f} {sum(stages):>8.0f} "
               f"{q['max distance to target']:>10.1e} {q['target vertices beyond 1 %']:>9.2%} "
               f"{q['flipped triangles']:>8.2%} "
               f"{q['new degenerate triangles']:>5} {q['max marker distance']:>7.3%}")

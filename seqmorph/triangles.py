@@ -1,11 +1,12 @@
 """Small per-triangle and per-vertex measures of triangle meshes (numpy
-in, numpy out): edges, areas, normals, barycentric coordinates, sums by
-vertex."""
+in, numpy out): edges, each vertex's triangles, areas, normals,
+barycentric coordinates, sums by vertex."""
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["edges", "areas", "face_normals", "vertex_normals", "scatter_add", "barycentric"]
+__all__ = ["edges", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
+           "barycentric"]
 
 
 def edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
@@ -14,6 +15,14 @@ def edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
                     axis=1).astype(np.int64)
     keys = np.unique(pairs[:, 0] * vertex_count + pairs[:, 1])
     return np.stack([keys // vertex_count, keys % vertex_count], axis=1)
+
+
+def faces_around(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each vertex's triangles: (start (vertex_count + 1,), face ids (3m,)),
+    vertex v's being face_ids[start[v]:start[v + 1]]."""
+    corner_order = np.argsort(faces.ravel(), kind="stable")
+    start = np.searchsorted(faces.ravel()[corner_order], np.arange(vertex_count + 1))
+    return start, corner_order // 3
 
 
 def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

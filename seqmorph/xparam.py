@@ -23,7 +23,10 @@ target's surface.
 4. Folds left are undone piece by piece (regions, then bands across the
    seams between them) in the target pieces' mean value parameter disks
    (seqmorph/unfolding.py).
-5. The few triangles projection flattened (two corners on one spike's tip,
+5. The corners of triangles still flipped, most of them across a sharp
+   crease of the target, are moved onto target vertices where that flips
+   fewer of their triangles (seqmorph/snapping.py).
+6. The few triangles projection flattened (two corners on one spike's tip,
    three on one crease) are opened inside the target triangles they landed
    on.
 
@@ -51,6 +54,7 @@ import time
 import numpy as np
 
 from .binding import Binding
+from .snapping import snap_to_target_vertices
 from .unfolding import flipped_against, unfold
 from .kernels import ClosestPoints, TriangleTree, closest_points
 from .sparse import CholeskyFactor
@@ -188,7 +192,11 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     unfolded = unfold(projected, faces, mesh_edges, held, source.vertices, target, target_tree,
                       COVER_DISTANCE * diagonal)
     timings["unfolding"] = time.perf_counter() - start
-    projected = _undegenerate(unfolded, faces, source, target, TINY_AREA * diagonal ** 2)
+    start = time.perf_counter()
+    snapped = snap_to_target_vertices(unfolded, faces, held, tv, tf, target_tree, target_normals,
+                                      TINY_AREA * diagonal ** 2)
+    timings["snapping"] = time.perf_counter() - start
+    projected = _undegenerate(snapped, faces, source, target, TINY_AREA * diagonal ** 2)
     return CompatibleMesh(projected, faces.copy(), timings)
 
 
