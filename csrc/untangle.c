@@ -54,11 +54,13 @@ static double penalty(const double *uv, const int32_t *faces, const int32_t *aro
     return total;
 }
 
-static void settle(double *uv, const int32_t *faces, const int32_t *around, size_t count,
-                   int32_t v, double min_area, double smoothing)
+/* Newton steps for vertex v; returns whether it moved. */
+static int settle(double *uv, const int32_t *faces, const int32_t *around, size_t count,
+                  int32_t v, double min_area, double smoothing)
 {
     double *x = uv + 2 * v;
-    for (int step = 0; step < NEWTON_STEPS; step++) {
+    int step = 0;
+    for (; step < NEWTON_STEPS; step++) {
         double g[2], h[3];
         double now = penalty(uv, faces, around, count, v, x, min_area, smoothing, g, h);
         /* a little of the diagonal keeps the step defined where all
@@ -67,7 +69,7 @@ static void settle(double *uv, const int32_t *faces, const int32_t *around, size
         double h0 = h[0] + ridge, h2 = h[2] + ridge, det = h0 * h2 - h[1] * h[1];
         double d0 = -(h2 * g[0] - h[1] * g[1]) / det, d1 = -(h0 * g[1] - h[1] * g[0]) / det;
         if (!isfinite(d0) || !isfinite(d1))
-            return;
+            break;
         double t = 1.0, trial[2];
         for (; t > 1e-4; t *= 0.5) {
             trial[0] = x[0] + t * d0;
@@ -76,10 +78,11 @@ static void settle(double *uv, const int32_t *faces, const int32_t *around, size
                 break;
         }
         if (t <= 1e-4)
-            return;
+            break;
         x[0] = trial[0];
         x[1] = trial[1];
     }
+    return step > 0;
 }
 
 sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *faces,
@@ -127,10 +130,13 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
         }
         if (below == 0)
             break;
+        int moved = 0;
         for (size_t v = 0; v < vertex_count; v++)
             if (active[v])
-                settle(uv, faces, around + start[v], start[v + 1] - start[v], (int32_t)v,
-                       min_area, smoothing);
+                moved |= settle(uv, faces, around + start[v], start[v + 1] - start[v],
+                                (int32_t)v, min_area, smoothing);
+        if (!moved)
+            break; /* every later sweep would be the same */
     }
     size_t folded = 0;
     for (size_t k = 0; k < face_count; k++)
