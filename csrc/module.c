@@ -132,18 +132,30 @@ static int get_surface_and_points(PyObject **objs, Py_buffer *v, const char *ver
     return 0;
 }
 
-/* Raises for the input errors a (surface, points) kernel shares: NaN in
- * the vertices or points, a bad face index. Returns 0 for other codes. */
+/* What a kernel over a triangle surface says of too few vertices or faces. */
+static const char surface_count_message[] = "faces: a surface needs at least one vertex and one face";
+
+/* Raises for the input errors the kernels over a triangle surface share:
+ * NaN in its vertices v[0] or in the point buffers after its faces v[1]
+ * (v[2] ... v[1 + point_count], named `point_names`), a face index out of
+ * range or repeated in a face. Returns 0, raising nothing, otherwise. */
 static int raise_surface_input_error(PyObject *module, sm_status status, Py_buffer *v,
-                                     const char *vertices_name, const char *faces_name)
+                                     const char *vertices_name, const char *faces_name,
+                                     const char *const *point_names, int point_count)
 {
     size_t bad = (size_t)-1;
     switch (status) {
     case SM_ERR_NOT_FINITE:
-        if (!raise_if_not_finite(module, &v[0], vertices_name, 3))
-            raise_if_not_finite(module, &v[2], "points", 3);
-        return 1;
+        if (raise_if_not_finite(module, &v[0], vertices_name, 3))
+            return 1;
+        for (int k = 0; k < point_count; k++)
+            if (raise_if_not_finite(module, &v[2 + k], point_names[k], 3))
+                return 1;
+        return 0;
     case SM_ERR_INDEX_OUT_OF_RANGE:
+        sm_check_face_indices(v[1].buf, (size_t)v[1].shape[0], (size_t)v[0].shape[0], &bad);
+        raise_status(module, status, faces_name, bad);
+        return 1;
     case SM_ERR_DEGENERATE_FACE:
         sm_check_triangles(v[1].buf, (size_t)v[1].shape[0], (size_t)v[0].shape[0], &bad);
         raise_status(module, status, faces_name, bad);
@@ -152,6 +164,8 @@ static int raise_surface_input_error(PyObject *module, sm_status status, Py_buff
         return 0;
     }
 }
+
+static const char *const points_only[] = {"points"};
 
 PyDoc_STRVAR(mvc_weights_doc,
              "mvc_weights(cage_vertices, cage_faces, points, out)\n\n"
@@ -201,7 +215,8 @@ static PyObject *py_mvc_weights(PyObject *module, PyObject *args, PyObject *kwar
         raise_status(module, status, "points", bad);
         break;
     default:
-        if (!raise_surface_input_error(module, status, v, "cage_vertices", "cage_faces"))
+        if (!raise_surface_input_error(module, status, v, "cage_vertices", "cage_faces",
+                                       points_only, 1))
             raise_status(module, status, "mvc_weights", (size_t)-1);
     }
     release_all(v, 4);
@@ -290,9 +305,9 @@ static PyObject *py_winding_numbers(PyObject *module, PyObject *args, PyObject *
         result = Py_None;
         Py_INCREF(result);
     } else if (status == SM_ERR_BAD_COUNT) {
-        PyErr_Format(state_of(module)->mesh_error,
-                     "faces: a surface needs at least one vertex and one face");
-    } else if (!raise_surface_input_error(module, status, v, "vertices", "faces")) {
+        PyErr_SetString(state_of(module)->mesh_error, surface_count_message);
+    } else if (!raise_surface_input_error(module, status, v, "vertices", "faces", points_only,
+                                          1)) {
         raise_status(module, status, "winding_numbers", (size_t)-1);
     }
     release_all(v, 4);
@@ -496,6 +511,8 @@ static PyObject *py_factor_solve(PyObject *module, PyObject *args, PyObject *kwa
     return result;
 }
 
+static const char *const ray_buffers[] = {"origins", "directions"};
+
 PyDoc_STRVAR(ray_hits_doc,
              "ray_hits(vertices, faces, origins, directions, t_max, first_face, first_t,\n"
              "         last_face, last_t)\n\n"
@@ -542,15 +559,8 @@ static PyObject *py_ray_hits(PyObject *module, PyObject *args, PyObject *kwargs)
     } else if (status == SM_ERR_BAD_COUNT) {
         PyErr_Format(state_of(module)->mesh_error,
                      "vertices: needs at least one vertex, and t_max must not be NaN");
-    } else if (status == SM_ERR_NOT_FINITE) {
-        if (!raise_if_not_finite(module, &v[0], "vertices", 3) &&
-            !raise_if_not_finite(module, &v[2], "origins", 3))
-            raise_if_not_finite(module, &v[3], "directions", 3);
-    } else if (status == SM_ERR_INDEX_OUT_OF_RANGE) {
-        size_t bad = 0;
-        sm_check_face_indices(v[1].buf, m, nv, &bad);
-        raise_status(module, status, "faces", bad);
-    } else {
+    } else if (!raise_surface_input_error(module, status, v, "vertices", "faces", ray_buffers,
+                                          2)) {
         raise_status(module, status, "ray_hits", (size_t)-1);
     }
     release_all(v, 8);
@@ -604,15 +614,8 @@ static PyObject *py_triangle_tree(PyObject *module, PyObject *args, PyObject *kw
         if (!result)
             sm_triangle_tree_free(tree);
     } else if (status == SM_ERR_BAD_COUNT) {
-        PyErr_Format(state_of(module)->mesh_error,
-                     "faces: a surface needs at least one vertex and one face");
-    } else if (status == SM_ERR_NOT_FINITE) {
-        raise_if_not_finite(module, &v[0], "vertices", 3);
-    } else if (status == SM_ERR_INDEX_OUT_OF_RANGE) {
-        size_t bad = 0;
-        sm_check_face_indices(v[1].buf, m, nv, &bad);
-        raise_status(module, status, "faces", bad);
-    } else {
+        PyErr_SetString(state_of(module)->mesh_error, surface_count_message);
+    } else if (!raise_surface_input_error(module, status, v, "vertices", "faces", NULL, 0)) {
         raise_status(module, status, "triangle_tree", (size_t)-1);
     }
     release_all(v, 2);
