@@ -2,7 +2,7 @@
 """The two objects' seqmorph rigs, from what the panel names for each:
 
 - ARMATURE: the armature that deforms the object; its deform bones become
-  joints (seqmorph.armature.rig_from_bones places the markers). The target's
+  joints (seqmorph.skeleton.armature.rig_from_bones places the markers). The target's
   bones are paired with the source's through the bone map; bones left
   unmapped are left out of both skeletons.
 - VERTEX_GROUPS: a vertex group per joint, named after it, marks the joint's
@@ -102,14 +102,14 @@ def _tree_rig(seqmorph, tree: dict, markers: dict[str, int], obj, up):
         raise ValueError(f"{obj.name}: no vertex group (with a vertex in it) for the joints "
                          f"{', '.join(missing[:6])}{' ...' if len(missing) > 6 else ''}")
     joints = [{"name": n, "parent": p, "marker": markers[n]} for n, p in tree.items()]
-    return seqmorph.rig.rig_from_dict({"format": "seqmorph-rig", "version": 1, "up": list(up),
-                                       "joints": joints}, source=obj.name,
-                                      vertex_count=len(obj.data.vertices))
+    return seqmorph.skeleton.rig.rig_from_dict(
+        {"format": "seqmorph-rig", "version": 1, "up": list(up), "joints": joints},
+        source=obj.name, vertex_count=len(obj.data.vertices))
 
 
 def _standard_tree(seqmorph, markers: dict[str, int], obj) -> dict:
     """The standard skeleton whose joints all have vertex groups on `obj`."""
-    from seqmorph.standard import STANDARD_SKELETONS
+    from seqmorph.skeleton.standard import STANDARD_SKELETONS
 
     for joints in STANDARD_SKELETONS.values():
         if all(name in markers for name in joints):

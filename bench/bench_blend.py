@@ -21,9 +21,9 @@ import numpy as np  # noqa: E402
 
 import seqmorph  # noqa: E402
 from seqmorph import synthetic  # noqa: E402
-from seqmorph.blend import blend_motions  # noqa: E402
-from seqmorph.motion import motion_of, perform  # noqa: E402
-from seqmorph.rig import rig_from_dict  # noqa: E402
+from seqmorph.motion.blend import blend_motions  # noqa: E402
+from seqmorph.motion.motion import motion_of, perform  # noqa: E402
+from seqmorph.skeleton.rig import rig_from_dict  # noqa: E402
 
 
 def best_of(runs: int, work) -> float:

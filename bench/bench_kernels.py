@@ -111,8 +111,8 @@ def main() -> None:
     sphere, sphere_faces = uv_sphere_cage(71, 142)
     near = sphere * rng.uniform(0.9, 1.1, size=(len(sphere), 1))
     rows.append((f"triangle tree build, {len(sphere_faces):,} faces",
-                 best_of(lambda: seqmorph.kernels.TriangleTree(sphere, sphere_faces)), ""))
-    tree = seqmorph.kernels.TriangleTree(sphere, sphere_faces)
+                 best_of(lambda: seqmorph.geometry.kernels.TriangleTree(sphere, sphere_faces)), ""))
+    tree = seqmorph.geometry.kernels.TriangleTree(sphere, sphere_faces)
     first = tree.closest_points(near)
     rows.append((f"closest points, {len(near):,} queries near the surface",
                  best_of(lambda: tree.closest_points(near)), ""))
@@ -136,7 +136,8 @@ def main() -> None:
     area = 1.0 / (side - 1) ** 2
 
     def untangle():
-        return seqmorph.kernels.untangle_plane(folded, grid_faces, ~border, 0.1 * area, 0.1 * area)
+        return seqmorph.geometry.kernels.untangle_plane(folded, grid_faces, ~border, 0.1 * area,
+                                                        0.1 * area)
 
     p, q, r = (folded[grid_faces[:, k]] for k in range(3))
     before = int((((q - p)[:, 0] * (r - p)[:, 1] - (q - p)[:, 1] * (r - p)[:, 0]) <= 0).sum())

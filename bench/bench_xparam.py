@@ -17,7 +17,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 import seqmorph  # noqa: E402
 from seqmorph import synthetic  # noqa: E402
-from seqmorph.xparam import cross_parameterize, surface_quality  # noqa: E402
+from seqmorph.correspondence.xparam import cross_parameterize, surface_quality  # noqa: E402
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 DATA = REPO.parent / "shared" / "data"

@@ -35,7 +35,7 @@ def foot_sliding(binding: seqmorph.Binding, frames: np.ndarray) -> float:
     up = rig.up / np.linalg.norm(rig.up)
     height = markers @ up
     flat = markers - height[..., None] * up
-    size = seqmorph.skeleton.skeleton_size(binding.skeleton.rest, rig)
+    size = seqmorph.skeleton.joints.skeleton_size(binding.skeleton.rest, rig)
     planted = (height - height.min(axis=0)) < 0.02 * size
     speed = np.linalg.norm(np.diff(flat, axis=0), axis=-1) / size
     both = planted[1:] & planted[:-1]

@@ -30,9 +30,9 @@ import numpy as np
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
 import seqmorph  # noqa: E402
-from seqmorph.rig import rig_from_dict  # noqa: E402
-from seqmorph.cross_section import nearest_section, plane_sections  # noqa: E402
-from seqmorph.standard import STANDARD_SKELETONS  # noqa: E402
+from seqmorph.skeleton.rig import rig_from_dict  # noqa: E402
+from seqmorph.geometry.cross_section import nearest_section, plane_sections  # noqa: E402
+from seqmorph.skeleton.standard import STANDARD_SKELETONS  # noqa: E402
 
 LIMB_JOINTS = ("shoulder", "elbow", "wrist", "hip", "knee", "ankle")
 

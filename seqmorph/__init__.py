@@ -3,18 +3,18 @@
 numpy in, numpy out. The kernels run in C (seqmorph._core) without the GIL.
 """
 from . import io
-from .binding import Binding, bind, bind_pair, extract_cages
+from .cage.binding import Binding, bind, bind_pair, extract_cages
+from .cage.build import Cage, build_cage, check_compatible
 from .errors import FormatError, MeshError, RigError, SeqmorphError, SolverError
-from .kernels import cage_deform, mvc_weights, winding_numbers
-from .cage import Cage, build_cage, check_compatible
-from .rig import Rig, check_same_tree, load_rig, save_rig
-from .armature import rig_from_bones
-from .skeleton import Skeleton, locate_joints
-from .sparse import CholeskyFactor, LUFactor
-from .transfer import transfer
-from .timewarp import timewarp
-from .blend import blend, weight_curve
+from .geometry.kernels import cage_deform, mvc_weights, winding_numbers
+from .geometry.sparse import CholeskyFactor, LUFactor
 from .morph import MorphPair, MorphResult, morph, prepare
+from .motion.blend import blend, weight_curve
+from .motion.timewarp import timewarp
+from .skeleton.armature import rig_from_bones
+from .skeleton.joints import Skeleton, locate_joints
+from .skeleton.rig import Rig, check_same_tree, load_rig, save_rig
+from .transfer import transfer
 
 __version__ = "0.1.0"
 

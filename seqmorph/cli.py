@@ -10,14 +10,14 @@ import time
 import numpy as np
 
 from . import __version__, io
-from .binding import bind, bind_pair, extract_cages
+from .cage.binding import bind, bind_pair, extract_cages
+from .correspondence.xparam import cross_parameterize, surface_quality
 from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory
-from .rig import check_same_tree, load_rig
-from .blend import blend, weight_curve
 from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
+from .motion.blend import blend, weight_curve
+from .skeleton.rig import check_same_tree, load_rig
 from .transfer import transfer
-from .xparam import cross_parameterize, surface_quality
 
 
 def _read_frames(source: str, faces_path: str | None):

@@ -8,7 +8,7 @@ Table 2 (DESIGN.md steps 9-10, paper Sec. 3.5, Fig. 8).
 
 Shape interpolation (II, IV): for every output frame the source mesh and
 the compatible mesh G_c (the source's connectivity on the target's shape,
-seqmorph.xparam) perform the same motion, the source through its own
+seqmorph.correspondence.xparam) perform the same motion, the source through its own
 skeleton-driven cage and G_c through the target's, on whose surface it
 lies, and are mixed linearly with the shape weight (0: the source's shape,
 1: the target's). Output connectivity: the target's for I, the
@@ -31,14 +31,13 @@ import time
 
 import numpy as np
 
-from .binding import Binding, bind, bind_on, extract_cages
-from .binding_store import load_binding, save_binding
-from .blend import blended_motion, weight_curve
+from .cage.binding import Binding, bind, bind_on, check_pair, checked_frames, extract_cages
+from .cage.store import load_binding, save_binding
+from .correspondence.xparam import cross_parameterize
 from .io.atomic import atomic_file
-from .motion import motion_of, perform
-from .rig import Rig
-from .transfer import check_pair, checked_frames
-from .xparam import cross_parameterize
+from .motion.blend import blended_motion, weight_curve
+from .motion.motion import motion_of, perform
+from .skeleton.rig import Rig
 
 __all__ = ["STRATEGIES", "MorphPair", "MorphResult", "prepare", "morph", "TABLE4_COLUMNS"]
 

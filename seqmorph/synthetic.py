@@ -16,10 +16,10 @@ import dataclasses
 
 import numpy as np
 
-from .frames import axis_angle_rotation
-from .rig import Rig, rig_from_dict
-from .skeleton import skeleton_size
-from .surface_nets import surface_nets
+from .geometry.surface_nets import surface_nets
+from .skeleton.frames import axis_angle_rotation
+from .skeleton.joints import skeleton_size
+from .skeleton.rig import Rig, rig_from_dict
 
 __all__ = ["Character", "QUADRUPED_JOINTS", "make_character", "character_bones", "gait_pose",
            "animate", "CHARACTERS"]

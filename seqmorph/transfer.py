@@ -2,7 +2,7 @@
 Sec. 3.5, Eq. 2, Fig. 7): the motion of a source mesh sequence performed by
 a target rest mesh whose rig has the same joint tree.
 
-The source sequence is read as a Motion (seqmorph.motion: each joint's turn
+The source sequence is read as a Motion (seqmorph.motion.motion: each joint's turn
 relative to its rest frame, each bone's stretch, the root's travel, each
 cage vertex's relative change in its joint frame) and the target performs
 it: skeleton recovery (frames D = B A^T C, the target's own bones stretched
@@ -14,32 +14,10 @@ gives back its cage representation exactly.
 """
 from __future__ import annotations
 
-from ._arrays import as_float64, check_shape
-from .binding import Binding
-from .cage import check_compatible
-from .errors import MeshError
-from .motion import Pose, motion_of, perform, pose_of
-from .rig import check_same_tree
+from .cage.binding import Binding, check_pair, checked_frames
+from .motion.motion import Pose, motion_of, perform, pose_of
 
 __all__ = ["transfer", "transfer_skeleton"]
-
-
-def check_pair(source: Binding, target: Binding) -> None:
-    """RigError naming the first joint whose tree differs, MeshError when
-    the two cages differ in connectivity."""
-    check_same_tree(source.rig, target.rig)
-    check_compatible(source.cage, target.cage, source.rig)
-
-
-def checked_frames(binding: Binding, frames, name: str = "frames"):
-    """A sequence (F, n, 3) of the bound mesh as float64, refused (naming
-    `name`) when its shape does not fit or it has no frames; NaN is caught
-    by the cage extraction, which names the frame."""
-    q = as_float64(frames, name)
-    check_shape(q, name, (None, len(binding.vertices), 3))
-    if len(q) == 0:
-        raise MeshError(f"{name}: the sequence has no frames")
-    return q
 
 
 def transfer_skeleton(source: Binding, target: Binding, frames) -> Pose:

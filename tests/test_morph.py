@@ -6,8 +6,8 @@ import pytest
 import seqmorph
 from seqmorph import synthetic
 from seqmorph.cli import main as cli_main
-from seqmorph.kernels import closest_points
-from seqmorph.motion import motion_of, perform
+from seqmorph.geometry.kernels import closest_points
+from seqmorph.motion.motion import motion_of, perform
 
 
 def diagonal(v):
@@ -90,7 +90,7 @@ def test_bindings_and_the_compatible_mesh_are_cached_and_a_damaged_cache_is_rebu
 
 
 def test_a_binding_file_can_only_name_binding_types(tmp_path, setup):
-    from seqmorph.binding_store import load_binding, save_binding
+    from seqmorph.cage.store import load_binding, save_binding
     pair = setup[2]
     save_binding(tmp_path / "b.npz", pair.source)
     loaded = load_binding(tmp_path / "b.npz")

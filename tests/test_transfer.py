@@ -6,9 +6,9 @@ import pytest
 import seqmorph
 from seqmorph import synthetic
 from seqmorph.cli import main as cli_main
-from seqmorph.frames import axis_angle_rotation
+from seqmorph.skeleton.frames import axis_angle_rotation
 from seqmorph.transfer import transfer_skeleton
-from seqmorph.rig import rig_from_dict
+from seqmorph.skeleton.rig import rig_from_dict
 from conftest import shared_data
 
 

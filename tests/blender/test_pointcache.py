@@ -9,7 +9,7 @@ import numpy as np
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2]))
 
 from seqmorph import io  # noqa: E402
-from seqmorph.shapes import tube_surface  # noqa: E402
+from seqmorph.geometry.shapes import tube_surface  # noqa: E402
 
 
 def evaluated_positions(obj):

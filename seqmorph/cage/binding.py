@@ -1,0 +1,168 @@
+"""A mesh bound to its skeleton-driven cage, and cage sequences (DESIGN.md
+steps 4 and 5).
+
+Binding: mean value coordinates W (n, c) of the rest mesh in its cage, so
+W @ cage_rest reproduces the rest mesh. Extraction: for every frame f the
+cage Q_f minimising
+
+    ||W Q_f - V_f||^2 + lam ||Q_f - P_f||^2,
+
+where P_f is the rest cage carried rigidly by the joints' local frames of
+frame f (each cage vertex keeps its offset in its joint's frame): the
+regularizer settles the cage vertices that the mesh barely feels in a pose
+the skeleton explains. The normal matrix W^T W + lam I is factored once and
+every frame is solved with it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from .._arrays import as_float64, as_int32, check_shape
+from ..errors import MeshError
+from ..geometry.kernels import cage_deform, mvc_weights
+from ..skeleton.frames import joint_frames, usable_markers
+from ..skeleton.joints import Skeleton, locate_joints
+from ..skeleton.rig import Rig, check_same_tree
+from .build import Cage, build_cage, check_compatible
+
+__all__ = ["Binding", "bind", "bind_pair", "bind_on", "carried_cages", "extract_cages",
+           "check_pair", "checked_frames"]
+
+# lam relative to the mean diagonal of W^T W.
+REGULARIZATION = 1e-3
+
+
+@dataclasses.dataclass
+class Binding:
+    """Everything computed once per rest mesh: its skeleton and cage, the
+    MVC weights of its vertices, and its rest pose (joint positions (J, 3),
+    frames (J, 3, 3)). timings: seconds per stage."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    skeleton: Skeleton
+    cage: Cage
+    weights: np.ndarray
+    marker_usable: np.ndarray
+    rest_pose: tuple[np.ndarray, np.ndarray]
+    timings: dict[str, float]
+
+    @property
+    def rig(self) -> Rig:
+        return self.skeleton.rig
+
+    def pose(self, vertices) -> tuple[np.ndarray, np.ndarray]:
+        """Joint positions (..., J, 3) and local joint frames (..., J, 3, 3)
+        of a pose or a sequence."""
+        positions = self.skeleton.positions(vertices)
+        return positions, joint_frames(positions, self.skeleton.markers(vertices), self.rig,
+                                       self.marker_usable)
+
+    def reconstruct(self, cages) -> np.ndarray:
+        """The mesh for a cage (c, 3) or cage sequence (F, c, 3)."""
+        return cage_deform(self.weights, cages)
+
+
+def _check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(f, "faces", (None, 3))
+    if len(v) < 4 or len(f) < 4:
+        raise MeshError(f"vertices: a mesh needs at least 4 vertices and 4 faces, got {len(v)} "
+                        f"and {len(f)}")
+    return v, f
+
+
+def bind(vertices, faces, rig: Rig, layout=None) -> Binding:
+    """Locate the joints, build the cage and compute the MVC weights of the
+    rest mesh (vertices (n, 3), faces (m, 3)). `layout`: see build_cage."""
+    v, f = _check_mesh(vertices, faces)
+    timings = {}
+    start = time.perf_counter()
+    skeleton = locate_joints(v, f, rig)
+    timings["skeleton"] = time.perf_counter() - start
+    start = time.perf_counter()
+    cage = build_cage(skeleton, v, f, layout)
+    timings["cage"] = time.perf_counter() - start
+    start = time.perf_counter()
+    weights = mvc_weights(cage.vertices, cage.faces, v)
+    timings["mvc"] = time.perf_counter() - start
+    usable = usable_markers(skeleton.rest, skeleton.markers(v), rig)
+    positions = skeleton.positions(v)
+    rest_pose = (positions, joint_frames(positions, skeleton.markers(v), rig, usable))
+    return Binding(v, f, skeleton, cage, weights, usable, rest_pose, timings)
+
+
+def bind_pair(source: tuple, target: tuple) -> tuple[Binding, Binding]:
+    """Bindings of a source and a target rest mesh, each given as (vertices,
+    faces, rig), whose cages correspond: the target's branch regions are
+    laid out like the source's (for standard skeletons that is the canonical
+    layout either way; for other rigs, such as those made from armatures, it
+    is what makes the two cages' faces the same)."""
+    first = bind(*source)
+    return first, bind(*target, layout=first.cage.layout)
+
+
+def bind_on(binding: Binding, vertices, faces) -> Binding:
+    """Another mesh lying on `binding`'s rest surface (a compatible mesh:
+    one mesh's connectivity on another's shape) bound to that binding's
+    skeleton and cage: only its MVC weights are new. It performs motions
+    exactly as the surface it lies on would. Its skeleton is the other
+    mesh's: it can perform a motion but not read one off its own frames."""
+    v, f = _check_mesh(vertices, faces)
+    start = time.perf_counter()
+    weights = mvc_weights(binding.cage.vertices, binding.cage.faces, v)
+    return dataclasses.replace(binding, vertices=v, faces=f, weights=weights,
+                               timings={"mvc": time.perf_counter() - start})
+
+
+def carried_cages(binding: Binding, frames: np.ndarray) -> np.ndarray:
+    """The rest cage carried rigidly by each joint's frame: (F, c, 3)."""
+    x0, rest = binding.rest_pose                            # (J, 3), (J, 3, 3)
+    x, moving = binding.pose(frames)                        # (F, J, 3), (F, J, 3, 3)
+    j = binding.cage.joint
+    local = np.einsum("cab,cb->ca", rest[j], binding.cage.vertices - x0[j])  # (c, 3)
+    return x[:, j] + np.einsum("fcba,cb->fca", moving[:, j], local)
+
+
+def extract_cages(binding: Binding, frames) -> np.ndarray:
+    """Cages (F, c, 3) for a sequence (F, n, 3) with the rest mesh's
+    connectivity, by regularized least squares with one factorization."""
+    q = as_float64(frames, "frames")
+    check_shape(q, "frames", (None, len(binding.vertices), 3))
+    if not np.isfinite(q).all():
+        bad = int(np.flatnonzero(~np.isfinite(q).all(axis=(1, 2)))[0])
+        raise MeshError(f"frames: frame {bad} contains NaN or infinite coordinates")
+    w = binding.weights
+    normal = w.T @ w
+    lam = REGULARIZATION * np.trace(normal) / len(normal)
+    normal[np.diag_indices_from(normal)] += lam
+    prior = carried_cages(binding, q)                                   # (F, c, 3)
+    side_by_side = q.transpose(1, 0, 2).reshape(len(w), -1)              # (n, 3F)
+    rhs = w.T @ side_by_side + lam * prior.transpose(1, 0, 2).reshape(len(normal), -1)
+    # One factorization of the small dense (c, c) matrix, every frame's
+    # three coordinates as right-hand sides.
+    solved = np.linalg.solve(normal, rhs)
+    return solved.reshape(len(normal), len(q), 3).transpose(1, 0, 2).copy()
+
+
+def check_pair(source: Binding, target: Binding) -> None:
+    """RigError naming the first joint whose tree differs, MeshError when
+    the two cages differ in connectivity."""
+    check_same_tree(source.rig, target.rig)
+    check_compatible(source.cage, target.cage, source.rig)
+
+
+def checked_frames(binding: Binding, frames, name: str = "frames"):
+    """A sequence (F, n, 3) of the bound mesh as float64, refused (naming
+    `name`) when its shape does not fit or it has no frames; NaN is caught
+    by the cage extraction, which names the frame."""
+    q = as_float64(frames, name)
+    check_shape(q, name, (None, len(binding.vertices), 3))
+    if len(q) == 0:
+        raise MeshError(f"{name}: the sequence has no frames")
+    return q

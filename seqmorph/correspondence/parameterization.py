@@ -1,0 +1,172 @@
+"""Mean value parameterization of disk-like patches (Floater 2003), the
+paper's tool for S1 sections (Sec. 3.3): a patch of a triangle mesh laid
+flat in the plane with its boundary on a convex polygon, one sparse
+non-symmetric solve (UMFPACK).
+
+Every interior vertex becomes the mean value combination of its neighbours
+(weights (tan(a/2) + tan(b/2)) / |edge|, from the angles a, b beside the
+edge at the vertex), so with the boundary on a convex polygon no triangle
+folds over (Floater's theorem), and a planar patch whose boundary keeps its
+own positions maps to itself.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._arrays import as_float64, as_int32, check_shape
+from ..errors import MeshError, SolverError
+from ..geometry.kernels import connected_components
+from ..geometry.sparse import LUFactor
+
+__all__ = ["boundary_edges", "boundary_loops", "mean_value_weights", "place_by_weights",
+           "mean_value_parameterization", "disk_parameterization"]
+
+
+def boundary_edges(faces: np.ndarray) -> np.ndarray:
+    """The directed edges (b, 2) of a consistently oriented triangle patch
+    (faces (m, 3) int) that no face runs the other way: its boundary, in
+    the faces' orientation."""
+    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]],
+                               faces[:, [2, 0]]]).astype(np.int64)
+    width = int(faces.max(initial=0)) + 1
+    keys = directed[:, 0] * width + directed[:, 1]
+    return directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
+
+
+def boundary_loops(faces) -> list[np.ndarray]:
+    """The boundary loops of a consistently oriented triangle patch, each a
+    vertex array in the order of the faces' orientation, longest first.
+    Raises MeshError where the boundary is not a set of simple loops."""
+    f = as_int32(faces, "faces")
+    check_shape(f, "faces", (None, 3))
+    boundary = boundary_edges(f)
+    following = dict(zip(boundary[:, 0].tolist(), boundary[:, 1].tolist()))
+    if len(following) != len(boundary):
+        raise MeshError("faces: the patch's boundary passes a vertex twice")
+    loops, seen = [], set()
+    for start in following:
+        if start in seen:
+            continue
+        loop = [start]
+        seen.add(start)
+        while (step := following[loop[-1]]) != start:
+            if step in seen or step not in following:
+                raise MeshError("faces: the patch's boundary is not a set of closed loops")
+            loop.append(step)
+            seen.add(step)
+        loops.append(np.array(loop))
+    return sorted(loops, key=len, reverse=True)
+
+
+def mean_value_weights(vertices: np.ndarray, faces: np.ndarray):
+    """(rows, cols, weights): for every face corner, the weights of its two
+    neighbours along the face in the mean value combination of the corner
+    (Floater's (tan(a/2) + tan(b/2)) / |edge|, summed over an edge's faces
+    when the triplets are summed)."""
+    v, f = vertices, faces
+    rows, cols, weights = [], [], []
+    for corner in range(3):
+        i, j, k = f[:, corner], f[:, (corner + 1) % 3], f[:, (corner + 2) % 3]
+        to_j, to_k = v[j] - v[i], v[k] - v[i]
+        length_j, length_k = np.linalg.norm(to_j, axis=1), np.linalg.norm(to_k, axis=1)
+        cosine = np.einsum("ij,ij->i", to_j, to_k) / np.maximum(length_j * length_k, 1e-300)
+        half_tangent = np.tan(0.5 * np.arccos(np.clip(cosine, -1.0, 1.0)))
+        rows += [i, i]
+        cols += [j, k]
+        weights += [half_tangent / np.maximum(length_j, 1e-300),
+                    half_tangent / np.maximum(length_k, 1e-300)]
+    return np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+
+
+def place_by_weights(uv: np.ndarray, placed: np.ndarray, rows: np.ndarray, cols: np.ndarray,
+                     weights: np.ndarray) -> np.ndarray:
+    """uv (n, 2) with every `placed` vertex i at the weighted mean of its
+    neighbours j over the directed edges (rows i, cols j, positive weights,
+    duplicates summed), the other vertices held where they are: one sparse
+    solve (UMFPACK). With the held vertices on a convex polygon around the
+    placed ones, no triangle folds (Tutte, Floater). Raises MeshError when a
+    part of the placed vertices does not reach a held one."""
+    ids = np.flatnonzero(placed)
+    if ids.size == 0:
+        return uv.copy()
+    local = np.full(len(uv), -1)
+    local[ids] = np.arange(len(ids))
+    keep = placed[rows]
+    rows, cols, weights = local[rows[keep]], cols[keep], weights[keep]
+    among = placed[cols]
+    piece = connected_components(len(ids), np.column_stack([rows[among], local[cols[among]]]))
+    anchored = np.zeros(int(piece.max(initial=0)) + 1, dtype=bool)
+    anchored[piece[rows[~among]]] = True
+    if not anchored[piece].all():
+        raise MeshError("faces: a part of the patch does not reach its boundary")
+    total = np.bincount(rows, weights, minlength=len(ids))
+    matrix = (np.concatenate([rows[among], np.arange(len(ids))]),
+              np.concatenate([local[cols[among]], np.arange(len(ids))]),
+              np.concatenate([-weights[among], total]), (len(ids), len(ids)))
+    rhs = np.stack([np.bincount(rows[~among], weights[~among] * uv[cols[~among], axis],
+                                minlength=len(ids)) for axis in range(2)], axis=1)
+    out = uv.copy()
+    try:
+        out[ids] = LUFactor(matrix).solve(rhs)
+    except SolverError as error:
+        raise MeshError("faces: the patch has degenerate triangles that leave its mean value "
+                        "combinations undefined") from error
+    return out
+
+
+def mean_value_parameterization(vertices, faces, boundary, boundary_uv) -> np.ndarray:
+    """Plane positions (n, 2) of the patch (vertices (n, 3), faces (m, 3))
+    with the vertices `boundary` (b,) held at `boundary_uv` (b, 2) and every
+    other vertex at the mean value combination of its neighbours (vertices
+    in no face at (0, 0)). Raises MeshError when a part of the patch is not
+    connected to the boundary."""
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(f, "faces", (None, 3))
+    held = as_int32(boundary, "boundary")
+    held_uv = as_float64(boundary_uv, "boundary_uv")
+    check_shape(held_uv, "boundary_uv", (len(held), 2))
+    n = len(v)
+    if f.size and (f.min() < 0 or f.max() >= n):
+        raise ValueError("faces: index out of range")
+    if held.size == 0 or held.min() < 0 or held.max() >= n:
+        raise ValueError("boundary: needs vertex indices within the patch")
+    for name, array in (("vertices", v), ("boundary_uv", held_uv)):
+        if not np.isfinite(array).all():
+            raise ValueError(f"{name}: contains NaN or infinite values")
+    placed = np.zeros(n, dtype=bool)
+    placed[f.ravel()] = True
+    placed[held] = False
+    uv = np.zeros((n, 2))
+    uv[held] = held_uv
+    return place_by_weights(uv, placed, *mean_value_weights(v, f))
+
+
+def disk_parameterization(vertices, faces):
+    """A patch with one outer boundary (its longest loop) and perhaps holes,
+    laid in the unit disk: the outer loop on the circle by arc length, each
+    hole closed by a fan to a new vertex at its centre. Returns (uv (n', 2),
+    vertices (n', 3), faces (m', 3)) of the closed-up patch; its first n
+    vertices and m faces are the given ones."""
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    loops = boundary_loops(f)
+    if not loops:
+        raise MeshError("faces: the patch is closed; a disk needs a boundary")
+    extra_vertices, extra_faces = [v], [f]
+    count = len(v)
+    for hole in loops[1:]:
+        extra_vertices.append(v[hole].mean(axis=0, keepdims=True))
+        extra_faces.append(np.column_stack([hole, np.full(len(hole), count),
+                                            np.roll(hole, -1)]).astype(np.int32))
+        count += 1
+    closed_v, closed_f = np.concatenate(extra_vertices), np.concatenate(extra_faces)
+    outer = loops[0]
+    step = np.linalg.norm(v[np.roll(outer, -1)] - v[outer], axis=1)
+    angle = 2 * np.pi * np.concatenate([[0.0], np.cumsum(step)[:-1]]) / step.sum()
+    # The outer loop runs with the faces' orientation, counter-clockwise seen
+    # from the side the normals face: so it goes counter-clockwise round the
+    # circle, and every face keeps a positive area in the plane.
+    circle = np.column_stack([np.cos(angle), np.sin(angle)])
+    return (mean_value_parameterization(closed_v, closed_f, outer, circle), closed_v, closed_f)

@@ -1,0 +1,456 @@
+"""Folds of the compatible mesh undone piece by piece in the target's
+parameter disks (the paper's S1 tool, Sec. 3.3, used here as a repair).
+
+Fitting leaves triangles folded over where two shapes differ most (a cat's
+chin on a lion's mane, toes on paws). Each piece of the target, its
+smaller boundary loops closed by fans, is laid in the unit disk by mean
+value parameterization: a plane where a fold is a triangle of negative
+area. The pieces are the regions (end caps, tubes between two cross-
+sections, branch regions), smallest first, then bands across each seam
+between two regions, 2, 4 and 6 rings either side, where the triangles
+that cross a cross-section are whole (about half the flips left after the
+regions crossed one). Every piece is gone over twice while that removes
+folds, a piece skipped when nothing in it moved since it was tried in vain.
+
+The compatible vertices that landed in a piece are carried into its disk
+through their target triangles; the corners of folded triangles and three
+rings around them are placed afresh in one solve, the rest held; folds
+still left are opened vertex by vertex (kernels.untangle_plane); then the
+vertices are carried back onto the target. Two things stop a placing from undoing every fold (Tutte's
+guarantee needs a disk with its boundary held on a convex polygon), and
+each is met:
+
+- A fold that dips out of the piece and back leaves a hole in the lifted
+  mesh, its rim held where the fold put it. Such an enclosed part (one that
+  holds no marker and is not the rest of the body) is lifted too, its
+  vertices placed from the start.
+- The lifted mesh's rim, the vertices whose triangles leave the piece, is
+  held where it landed, and near a seam it zigzags across the target's
+  cross-section (measured: 20 of 109 steps backwards round a lion's neck).
+  When folds are left, the rim is laid on the piece's loop in its own
+  order (by the source's arc length, turned to fit where it landed) and
+  the placing tried again.
+
+Placings tried: the mean of the neighbours (Tutte's embedding), the mean
+value combination weighted by the source's own shape (which keeps folded
+detail of the source, such as a lion's mane strands, from being crushed),
+and the mean of the neighbours inside the ordered rim. The one that
+removes the most folds is kept, and only when no more of the piece's
+target vertices are left uncovered. The rig's markers are held. Measured
+(bench/bench_xparam.py), flipped triangles went 5.4 -> 0.46 % for
+cat -> lion, 7.3 -> 0.66 % for horse -> lion and 9.7 -> 0.78 % for
+lion -> cat, for 1.1-2.4 s on 2 cores (the regions alone: 0.25-0.5 s).
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from ..errors import MeshError
+from ..geometry.kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
+from .parameterization import (boundary_edges, boundary_loops, disk_parameterization,
+                               mean_value_weights, place_by_weights)
+from ..cage.segmentation import segment
+from ..geometry.triangles import barycentric, face_normals
+
+__all__ = ["unfold", "flipped_against"]
+
+RINGS = 3            # placed afresh around the folds (as good as growing 2 x 2, one solve less)
+SEAM_BANDS = (2, 4, 6)  # rings on either side of a seam, in its bands
+PASSES = 2           # times over every piece, while folds are removed
+ISLAND_FRACTION = 0.1  # an enclosed part is smaller than this fraction of the lifted mesh
+RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the piece, to be laid on it
+# Opening what folds the placings leave, as parts of the lifted triangles'
+# median area: each reaches MIN_AREA, under a penalty smooth over SMOOTHING.
+# Measured from 0.02 to 0.3 each, flipped triangles moved within half a point.
+MIN_AREA = 0.1
+SMOOTHING = 0.1
+
+
+def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    a, b, c = uv[faces[:, 0]], uv[faces[:, 1]], uv[faces[:, 2]]
+    return (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
+
+
+@dataclasses.dataclass
+class _Disk:
+    """A piece of the target laid in the unit disk, once for all passes:
+    its target faces (p,) and their corners (q,); its faces (p, 3) and
+    boundary loops over those corners; plane positions (q', 2), 3-D vertices
+    (q', 3) and faces of the piece with its holes closed (the fan centres
+    after the corners); a tree over the disk in the plane z = 0, to find
+    where a uv lies; and its target vertices, which it must keep covered."""
+
+    face_ids: np.ndarray
+    corners: np.ndarray
+    faces: np.ndarray
+    loops: list[np.ndarray]
+    uv: np.ndarray
+    vertices: np.ndarray
+    closed_faces: np.ndarray
+    tree: TriangleTree
+    points: np.ndarray
+
+
+def _lay_in_disk(target_vertices: np.ndarray, target_faces: np.ndarray,
+                 in_piece: np.ndarray) -> _Disk | None:
+    """None when the piece cannot be laid in a disk (a handle, a torn
+    boundary): it is left as fitted."""
+    face_ids = np.flatnonzero(in_piece)
+    if len(face_ids) == 0:
+        return None
+    face_ids = face_ids[_disk_like(target_faces[face_ids])]
+    corners, local = np.unique(target_faces[face_ids], return_inverse=True)
+    local = local.reshape(-1, 3).astype(np.int32)
+    try:
+        uv, closed_vertices, closed_faces = disk_parameterization(target_vertices[corners], local)
+    except MeshError:
+        return None
+    plane = TriangleTree(np.column_stack([uv, np.zeros(len(uv))]), closed_faces)
+    return _Disk(face_ids, corners, local, boundary_loops(local), uv, closed_vertices,
+                 closed_faces, plane, target_vertices[np.unique(target_faces[in_piece])])
+
+
+@dataclasses.dataclass
+class _Lifted:
+    """The compatible vertices that landed in one piece, carried into its
+    disk: uv (n, 2) (0 outside), `fixed` (n,) bool, `loose` (n,) bool:
+    vertices of enclosed parts, to be placed first; the compatible
+    triangles wholly inside (m, 3) and their edges both ways."""
+
+    uv: np.ndarray
+    fixed: np.ndarray
+    loose: np.ndarray
+    faces: np.ndarray
+    both: np.ndarray
+    disk: _Disk
+
+
+def _enclosed(inside: np.ndarray, edges: np.ndarray, held: np.ndarray) -> np.ndarray:
+    """Which vertices outside the piece belong to a part enclosed by it: a
+    connected part of outside vertices that is not the largest, is small
+    beside the inside, and holds no marker (every other part of the body,
+    a paw beyond a leg's tube, has a joint's marker)."""
+    outside = ~inside
+    part = connected_components(len(inside), edges[outside[edges].all(axis=1)])
+    size = np.bincount(part[outside], minlength=int(part.max(initial=0)) + 1)
+    if not size.any():
+        return np.zeros(len(inside), dtype=bool)
+    enclosed = (size > 0) & (size < ISLAND_FRACTION * inside.sum())
+    enclosed[size.argmax()] = False
+    enclosed[part[held & outside]] = False
+    return enclosed[part] & outside
+
+
+def _nearest_on_loops(points: np.ndarray, loops: list[np.ndarray]):
+    """For points (k, 3): the loop (each an (m, 3) closed polyline) whose
+    nearest point is nearest, and where along it that point lies, as a
+    fraction of its length."""
+    best = np.full(len(points), np.inf)
+    which, fraction = np.zeros(len(points), dtype=int), np.zeros(len(points))
+    rows = np.arange(len(points))
+    for index, loop in enumerate(loops):
+        step = np.roll(loop, -1, axis=0) - loop
+        length = np.linalg.norm(step, axis=1)
+        start = np.concatenate([[0.0], np.cumsum(length)[:-1]])
+        t = np.clip(np.einsum("ksi,si->ks", points[:, None] - loop[None], step) /
+                    np.maximum(np.einsum("si,si->s", step, step), 1e-300), 0.0, 1.0)
+        distance = np.linalg.norm(points[:, None] - loop[None] - t[..., None] * step[None], axis=2)
+        segment_index = distance.argmin(axis=1)
+        nearer = distance[rows, segment_index] < best
+        best[nearer] = distance[rows, segment_index][nearer]
+        which[nearer] = index
+        along = start[segment_index] + t[rows, segment_index] * length[segment_index]
+        fraction[nearer] = (along / length.sum())[nearer]
+    return which, fraction
+
+
+def _along(loop: np.ndarray, loop_uv: np.ndarray, fraction: np.ndarray) -> np.ndarray:
+    """Plane positions at `fraction` of a closed polyline's length (in 3-D,
+    `loop` (m, 3)) along its plane image `loop_uv` (m, 2)."""
+    length = np.linalg.norm(np.roll(loop, -1, axis=0) - loop, axis=1)
+    start = np.concatenate([[0.0], np.cumsum(length)]) / length.sum()
+    f = np.mod(fraction, 1.0)
+    segment_index = np.clip(np.searchsorted(start, f, side="right") - 1, 0, len(loop) - 1)
+    t = (f - start[segment_index]) / np.maximum(np.diff(start)[segment_index], 1e-300)
+    following = np.roll(loop_uv, -1, axis=0)
+    return loop_uv[segment_index] + t[:, None] * (following - loop_uv)[segment_index]
+
+
+def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.ndarray,
+                  disk: _Disk, target_vertices: np.ndarray,
+                  held: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each boundary loop of the lifted mesh (faces (m, 3), vertices landed
+    at `points`) that lies along one loop of the piece, laid on that loop's
+    plane image in its own order: spaced by the source's arc length, turned
+    to where it landed. (ids (k,), uv (k, 2)); markers are left out."""
+    try:
+        rims = boundary_loops(faces)
+    except MeshError:
+        return np.zeros(0, dtype=int), np.zeros((0, 2))
+    loops = [target_vertices[disk.corners[loop]] for loop in disk.loops]
+    ids, uv = [], []
+    for rim in rims:
+        which, landed_at = _nearest_on_loops(points[rim], loops)
+        loop = np.bincount(which).argmax()
+        turn = np.diff(np.append(landed_at, landed_at[0]))
+        if ((which == loop).mean() < RIM_AGREEMENT or
+                abs(((turn + 0.5) % 1.0 - 0.5).sum() - 1.0) > 0.25):
+            continue  # not along one loop, or not once round it in the faces' sense
+        arc = np.linalg.norm(source_vertices[np.roll(rim, -1)] - source_vertices[rim], axis=1)
+        if arc.sum() <= 0:
+            continue  # the source has the whole rim at one point: no order to keep
+        spaced = np.concatenate([[0.0], np.cumsum(arc)[:-1]]) / arc.sum()
+        offset = np.angle(np.exp(2j * np.pi * (landed_at - spaced)).mean()) / (2 * np.pi)
+        free = ~held[rim]
+        ids.append(rim[free])
+        uv.append(_along(loops[loop], disk.uv[disk.loops[loop]], spaced + offset)[free])
+    if not ids:
+        return np.zeros(0, dtype=int), np.zeros((0, 2))
+    return np.concatenate(ids), np.concatenate(uv)
+
+
+def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
+          disk: _Disk, target_vertices: np.ndarray) -> _Lifted:
+    """The compatible mesh (landed on the target; faces, edges (e, 2)) as it
+    lies in `disk`, the vertices `held` (n,) bool kept where they are."""
+    in_piece = np.full(max(int(disk.face_ids.max()), int(landed.face.max())) + 1, -1)
+    in_piece[disk.face_ids] = np.arange(len(disk.face_ids))
+    piece_face = in_piece[landed.face]
+    inside = piece_face >= 0
+    loose = _enclosed(inside, edges, held)
+    member = inside | loose
+    whole = member[faces].all(axis=1)
+    fixed = held | ~member
+    fixed[faces[~whole].ravel()] = True
+    both = np.concatenate([edges, edges[:, ::-1]])
+    uv = np.zeros((len(landed.points), 2))
+    ids = np.flatnonzero(inside)
+    corners = disk.faces[piece_face[ids]]
+    weights = barycentric(landed.points[ids], target_vertices[disk.corners[corners]])
+    uv[ids] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
+    return _Lifted(uv, fixed, loose & ~fixed, faces[whole], both[member[both].all(axis=1)], disk)
+
+
+def _untangle(lifted: _Lifted, place, rim: tuple[np.ndarray, np.ndarray] | None = None
+              ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Vertex ids and their new 3-D positions (off the target where they fell
+    into a closed hole), or None when nothing could move. `place(uv,
+    placed)` re-places the `placed` vertices with the others held; `rim`:
+    (ids, uv) of rim vertices to lay first (see _ordered_rims), their
+    neighbours then placed."""
+    uv, fixed = lifted.uv.copy(), lifted.fixed.copy()
+    placed = lifted.loose.copy()
+    shifted = np.zeros(len(uv), dtype=bool)
+    if rim is not None:
+        uv[rim[0]] = rim[1]
+        shifted[rim[0]] = True
+        fixed |= shifted
+        placed[lifted.both[shifted[lifted.both[:, 0]], 1]] = True
+        placed &= ~fixed
+    if placed.any():
+        uv = place(uv, placed)
+    folded = _signed_areas(uv, lifted.faces) <= 0
+    if folded.any():
+        placed[lifted.faces[folded].ravel()] = True
+        for _ in range(RINGS):
+            placed[lifted.both[placed[lifted.both[:, 0]], 1]] = True
+        placed &= ~fixed
+        uv = place(uv, placed)
+    areas = _signed_areas(uv, lifted.faces)
+    scale = float(np.median(np.abs(areas))) if len(areas) else 0.0
+    if (areas <= 0).any() and scale > 0:
+        # Folds the placings left (held markers inside, a rim out of order)
+        # are opened vertex by vertex, the held ones kept.
+        movable = np.zeros(len(uv), dtype=bool)
+        movable[lifted.faces.ravel()] = True
+        movable &= ~fixed
+        opened, _ = untangle_plane(uv, lifted.faces, movable, MIN_AREA * scale,
+                                   SMOOTHING * scale)
+        placed |= (opened != uv).any(axis=1)
+        uv = opened
+    moved = np.flatnonzero(placed | shifted)
+    if moved.size == 0:
+        return None
+    disk = lifted.disk
+    found = disk.tree.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]))
+    corners = disk.closed_faces[found.face]
+    weights = barycentric(found.points[:, :2], disk.uv[corners])
+    return moved, np.einsum("ij,ijk->ik", weights, disk.vertices[corners])
+
+
+def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
+    """Which of a region's faces (m, 3) to parameterize: the region without
+    the faces at pinch vertices (where it touches itself, so its boundary
+    would pass a vertex twice), then its largest connected piece."""
+    keep = np.ones(len(faces), dtype=bool)
+    for _ in range(rounds):
+        starts, count = np.unique(boundary_edges(faces[keep])[:, 0], return_counts=True)
+        pinch = starts[count > 1]
+        if pinch.size == 0:
+            break
+        keep &= ~np.isin(faces, pinch).any(axis=1)
+    if not keep.any():
+        return keep
+    kept = np.flatnonzero(keep)
+    piece = connected_components(int(faces.max()) + 1,
+                                 np.concatenate([faces[kept][:, [0, 1]], faces[kept][:, [1, 2]]]))
+    label = piece[faces[kept, 0]]
+    keep[:] = False
+    keep[kept[label == np.bincount(label).argmax()]] = True
+    return keep
+
+
+def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: TriangleTree,
+                    target_normals: np.ndarray) -> np.ndarray:
+    """Which triangles (m,) face against the target's normal at the point
+    of the target nearest their centre."""
+    under = target_tree.closest_points(vertices[faces].mean(axis=1))
+    return np.einsum("ij,ij->i", face_normals(vertices, faces), target_normals[under.face]) < 0
+
+
+class _Coverage:
+    """How many target points lie farther than `reach` from the compatible
+    surface, for any placing of its vertices: one tree over the whole
+    compatible mesh, refitted to each (a refit costs a tenth of a build)."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, reach: float):
+        self.tree, self.reach = TriangleTree(vertices, faces), reach
+
+    def uncovered(self, vertices: np.ndarray, points: np.ndarray) -> int:
+        self.tree.move(vertices)
+        return int((self.tree.closest_points(points).distance > self.reach).sum())
+
+
+def _judge(out: ClosestPoints, faces: np.ndarray, moved: np.ndarray, positions: np.ndarray,
+           flipped: np.ndarray, target_tree: TriangleTree, target_normals: np.ndarray,
+           to_beat: int, covered_as_well) -> tuple | None:
+    """(folds removed, moved, their new closest points, the triangles around
+    them, which of those still face against the target) for re-placed
+    vertices, or None when they remove no more than `to_beat` folds or
+    `covered_as_well(points)` is False for the compatible mesh with them
+    moved (asked last: it costs the most)."""
+    back = target_tree.closest_points(positions, out.face[moved])
+    candidate = out.points.copy()
+    candidate[moved] = back.points
+    is_moved = np.zeros(len(candidate), dtype=bool)
+    is_moved[moved] = True
+    near = np.flatnonzero(is_moved[faces].any(axis=1))
+    now = flipped_against(candidate, faces[near], target_tree, target_normals)
+    gain = int(flipped[near].sum() - now.sum())
+    if gain <= to_beat or not covered_as_well(candidate):
+        return None
+    return gain, moved, back, near, now
+
+
+def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
+    """Which target faces (m,) bool make each piece to unfold, in order:
+    each region, smallest first; then, for each width of SEAM_BANDS, a band
+    across each seam between two regions (the faces crossing it and that
+    many rings on either side), where the compatible triangles that cross
+    the seam are whole."""
+    corner = labels[faces]
+    one = (corner == corner[:, :1]).all(axis=1)
+    pieces = [one & (corner[:, 0] == label) for label in np.argsort(np.bincount(labels))]
+    ends = np.sort(corner, axis=1)
+    pairs = np.unique(np.concatenate([ends[:, [0, 1]], ends[:, [1, 2]]]), axis=0)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    for rings in SEAM_BANDS:
+        for pair in pairs:
+            allowed = np.isin(corner, pair).all(axis=1)
+            band = allowed & ~one
+            for _ in range(rings):
+                near = np.zeros(len(labels), dtype=bool)
+                near[faces[band]] = True
+                band = allowed & near[faces].any(axis=1)
+            pieces.append(band)
+    return pieces
+
+
+def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flipped: np.ndarray,
+                  held: np.ndarray, source_vertices: np.ndarray, target_vertices: np.ndarray,
+                  target_tree: TriangleTree, target_normals: np.ndarray,
+                  covered_as_well) -> tuple | None:
+    """The judged placing (see _judge) that removes the most folds, or None.
+    Uniform weights (Tutte) suit most pieces; the source's own mean value
+    weights keep folded detail of the source (a lion's mane strands) from
+    being crushed; the rim is laid in order (uniform weights inside it) only
+    when folds are left with it held where it landed."""
+    uniform = (lifted.both[:, 0], lifted.both[:, 1], np.ones(len(lifted.both)))
+    ways = [(lambda: uniform, lambda: None),
+            (lambda: mean_value_weights(source_vertices, lifted.faces), lambda: None),
+            (lambda: uniform, lambda: _ordered_rims(out.points, lifted.faces, source_vertices,
+                                                    lifted.disk, target_vertices, held))]
+    best = None
+    for weights, laid_rim in ways:
+        if best is not None and not best[4].any():
+            break  # nothing left folded there
+        rim = laid_rim()
+        if rim is not None and rim[0].size == 0:
+            continue  # no rim runs along the piece's loops
+        place = functools.partial(place_by_weights,
+                                  **dict(zip(("rows", "cols", "weights"), weights())))
+        try:
+            result = _untangle(lifted, place, rim)
+        except MeshError:
+            continue  # a piece of the mesh with nothing held around it: no unique placing
+        if result is None:
+            continue
+        judged = _judge(out, faces, *result, flipped, target_tree, target_normals,
+                        0 if best is None else best[0], covered_as_well)
+        if judged is not None:
+            best = judged
+    return best
+
+
+def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
+           source_vertices: np.ndarray, target, target_tree: TriangleTree,
+           reach: float) -> ClosestPoints:
+    """The compatible mesh (its projection onto the target, `landed`; its
+    faces and edges (e, 2); the source rest mesh's vertices, which space the
+    rims and weight one of the placements) with its folds undone piece by
+    piece of `target` (a Binding; see _pieces), PASSES times over; `held`
+    (n,) bool: vertices that must not move; `reach`: how far a target
+    vertex may lie from the compatible surface and still count as covered."""
+    out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
+    target_normals = face_normals(target.vertices, target.faces)
+    flipped = flipped_against(out.points, faces, target_tree, target_normals)
+    coverage = _Coverage(out.points, faces, reach)
+    pieces = _pieces(segment(target.skeleton, target.vertices, target.faces).labels,
+                     target.faces)
+    disks, tried_at = {}, {}
+    moved_at = np.zeros(len(out.points), dtype=int)  # the attempt that last moved each vertex
+    attempt = 0
+    for _ in range(PASSES):
+        folds_before = int(flipped.sum())
+        for index, in_piece in enumerate(pieces):
+            here = in_piece[out.face]
+            if not flipped[here[faces].any(axis=1)].any():
+                continue  # nothing folded landed here
+            if index in tried_at and moved_at[here].max(initial=0) < tried_at[index]:
+                continue  # tried in vain, and nothing there has moved since
+            if index not in disks:
+                disks[index] = _lay_in_disk(target.vertices, target.faces, in_piece)
+            disk = disks[index]
+            if disk is None:
+                continue
+            attempt += 1
+            tried_at[index] = attempt
+            lifted = _lift(out, faces, edges, held, disk, target.vertices)
+            uncovered_now = functools.cache(lambda: coverage.uncovered(out.points, disk.points))
+
+            def covered_as_well(points):
+                return coverage.uncovered(points, disk.points) <= uncovered_now()
+
+            best = _best_placing(lifted, out, faces, flipped, held, source_vertices,
+                                 target.vertices, target_tree, target_normals, covered_as_well)
+            if best is not None:
+                _, moved, back, near, now = best
+                out.points[moved], out.face[moved], out.distance[moved] = back
+                flipped[near] = now
+                moved_at[moved] = attempt
+        if flipped.sum() == folds_before:
+            break
+    return out

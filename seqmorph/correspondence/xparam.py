@@ -1,0 +1,226 @@
+"""A compatible mesh from joint-like markers only (DESIGN.md step 7, paper
+Sec. 3.3, Eq. 1): the source's connectivity with every vertex on the
+target's surface.
+
+1. Initial alignment by the cages. The two cages have the same faces and
+   corresponding vertices, so the source rest mesh's mean value weights,
+   applied to the target's rest cage, carry every source vertex to the
+   matching place around the target (each cage vertex of a leg's ring to the
+   target leg's ring, and so on).
+2. Non-rigid ICP with LS-mesh solves (Eq. 1): keep the aligned mesh's
+   Laplacian coordinates (its detail) while every vertex is pulled to its
+   closest target point and every target vertex pulls the closest point of
+   the fitted surface (so no part of the target is left out), each pair
+   rejected when the normals disagree or it spans over 10 % of the
+   diagonal; the markers are held on the target's markers. Constraint
+   weights grow over the rounds (stiff first, close last). One CHOLMOD
+   factorization per round; the closest points come from two trees kept
+   through the rounds (the fitted mesh's refitted as it moves), each query
+   started from its answer of the round before. Six rounds: eight gave
+   0.1-0.5 points fewer flipped triangles on the real pairs for a third
+   more time (bench/bench_xparam.py).
+3. Every vertex is projected onto the target surface.
+4. Folds left are undone piece by piece (regions, then bands across the
+   seams between them) in the target pieces' mean value parameter disks
+   (seqmorph/correspondence/unfolding.py).
+5. The corners of triangles still flipped, most of them across a sharp
+   crease of the target, are moved onto target vertices where that flips
+   fewer of their triangles (seqmorph/correspondence/snapping.py).
+6. The few triangles projection flattened (two corners on one spike's tip,
+   three on one crease) are opened inside the target triangles they landed
+   on.
+
+A hole in the target (an open belly, a missing patch) is no failure: the
+source's triangles span it, their corners on the surface around it, and the
+rest of the mesh is fitted as usual. A hole where a marker sits is refused
+when binding, naming the joint.
+
+The paper's S1 half is used for repair only. The paper maps end caps and
+branch regions through parameterized patches and fits only the tubes. End caps mapped one to one
+through mean value disk maps were built and measured (git history,
+seqmorph/disk_map.py, now gone), and holding them made every measure worse: the two
+parameterizations crowd a snout's inside differently, so one character's
+ring around its nose landed far down the other's, which made a spike in
+blended shapes; coverage, flipped and degenerate triangles and marker
+distances were all worse than fitting the whole mesh as here (issue 5's
+note has the figures). The quad-patch layouts of branch regions are not
+built.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from ..cage.binding import Binding, check_pair
+from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points
+from ..geometry.sparse import CholeskyFactor
+from ..geometry.triangles import (areas, barycentric, edges, face_normals, scatter_add,
+                                  vertex_normals)
+from .snapping import snap_to_target_vertices
+from .unfolding import flipped_against, unfold
+
+__all__ = ["CompatibleMesh", "cross_parameterize", "surface_quality"]
+
+ROUNDS = 6
+REJECT_DISTANCE = 0.10          # of the target's bounding-box diagonal
+WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per round
+MARKER_WEIGHT = 30.0
+SEPARATION = 0.2               # how far into its triangle a flattening vertex moves
+TINY_AREA = 1e-10              # a degenerate triangle, of the diagonal squared
+COVER_DISTANCE = 0.01          # a target vertex farther from the compatible surface is uncovered
+
+
+@dataclasses.dataclass
+class CompatibleMesh:
+    """vertices (n_source, 3) on the target surface, with the source's faces;
+    timings: seconds per stage."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    timings: dict[str, float]
+
+
+def _uniform_laplacian(vertex_count: int, edges: np.ndarray):
+    """Rows of L = I - mean of neighbours, as triplets."""
+    both = np.concatenate([edges, edges[:, ::-1]])
+    degree = np.bincount(both[:, 0], minlength=vertex_count).astype(np.float64)
+    degree[degree == 0] = 1.0
+    rows = np.concatenate([np.arange(vertex_count), both[:, 0]])
+    cols = np.concatenate([np.arange(vertex_count), both[:, 1]])
+    values = np.concatenate([np.ones(vertex_count), -1.0 / degree[both[:, 0]]])
+    return rows, cols, values
+
+
+def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, target: Binding,
+                  tiny_area: float, rounds: int = 3) -> np.ndarray:
+    """Projection flattens a few triangles that the source did not have
+    flat: two neighbours sent to one point where the target has a spike
+    (every point in front of a mane strand's tip is closest to the tip), or
+    three corners sent onto one crease line. In each, the corner opposite
+    the longest edge (one of a coinciding pair, or the middle of three on
+    a line) is moved a little into the target triangle it landed on,
+    towards that triangle's centre."""
+    out = projected.points.copy()
+    landed = target.vertices[target.faces[projected.face]].mean(axis=1)
+    flat_in_source = areas(source.vertices, faces) < tiny_area
+    for _ in range(rounds):
+        flat = np.flatnonzero((areas(out, faces) < tiny_area) & ~flat_in_source)
+        if flat.size == 0:
+            break
+        corners = out[faces[flat]]                                        # (k, 3, 3)
+        opposite = np.linalg.norm(corners[:, [1, 2, 0]] - corners[:, [2, 0, 1]], axis=2)
+        moved = np.unique(faces[flat, np.argmax(opposite, axis=1)])
+        out[moved] += SEPARATION * (landed[moved] - out[moved])
+    return out
+
+
+def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
+    """The source rest mesh's connectivity with every vertex placed on the
+    target rest mesh's surface (see the module docstring)."""
+    check_pair(source, target)
+    timings = {}
+    start = time.perf_counter()
+    aligned = source.weights @ target.cage.vertices
+    timings["alignment"] = time.perf_counter() - start
+
+    start = time.perf_counter()
+    n = len(aligned)
+    faces = source.faces
+    tv, tf = target.vertices, target.faces
+    diagonal = float(np.linalg.norm(np.ptp(tv, axis=0)))
+    target_normals = face_normals(tv, tf)
+    target_vertex_normals = vertex_normals(tv, tf)
+    mesh_edges = edges(faces, n)
+    lap_rows, lap_cols, lap_values = _uniform_laplacian(n, mesh_edges)
+    detail = scatter_add(lap_rows, lap_values[:, None] * aligned[lap_cols], n)
+    markers = source.rig.markers >= 0
+    marker_rows = source.rig.markers[markers]
+    marker_targets = tv[target.rig.markers[markers]]
+    current = aligned
+    # Both trees live through the rounds: the target's as it is, the fitted
+    # mesh's refitted as it moves; each query starts from its last answer.
+    target_tree, fitted_tree = TriangleTree(tv, tf), TriangleTree(current, faces)
+    forward_faces = backward_faces = None
+    for weight in WEIGHTS:
+        rows, cols, values, rhs = [lap_rows], [lap_cols], [lap_values], [detail]
+        next_row = n
+        # every fitted vertex to its closest target point
+        forward = target_tree.closest_points(current, forward_faces)
+        forward_faces = forward.face
+        keep = ((forward.distance < REJECT_DISTANCE * diagonal) &
+                (np.einsum("ij,ij->i", vertex_normals(current, faces),
+                           target_normals[forward.face]) > 0))
+        ids = np.flatnonzero(keep)
+        rows.append(next_row + np.arange(len(ids)))
+        cols.append(ids)
+        values.append(np.full(len(ids), weight))
+        rhs.append(weight * forward.points[ids])
+        next_row += len(ids)
+        # every target vertex to its closest point of the fitted surface
+        fitted_tree.move(current)
+        backward = fitted_tree.closest_points(tv, backward_faces)
+        backward_faces = backward.face
+        fitted_normals = face_normals(current, faces)
+        keep = ((backward.distance < REJECT_DISTANCE * diagonal) &
+                (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
+        ids = np.flatnonzero(keep)
+        corners = faces[backward.face[ids]]
+        bary = barycentric(backward.points[ids], current[corners])
+        rows.append(np.repeat(next_row + np.arange(len(ids)), 3))
+        cols.append(corners.ravel())
+        values.append(weight * bary.ravel())
+        rhs.append(weight * tv[ids])
+        next_row += len(ids)
+        # markers on markers
+        rows.append(next_row + np.arange(len(marker_rows)))
+        cols.append(marker_rows)
+        values.append(np.full(len(marker_rows), MARKER_WEIGHT))
+        rhs.append(MARKER_WEIGHT * marker_targets)
+        next_row += len(marker_rows)
+        matrix = (np.concatenate(rows), np.concatenate(cols), np.concatenate(values),
+                  (next_row, n))
+        current = CholeskyFactor.least_squares(matrix).solve(np.concatenate(rhs))
+    timings["template fitting"] = time.perf_counter() - start
+    start = time.perf_counter()
+    projected = target_tree.closest_points(current, forward_faces)
+    timings["projection"] = time.perf_counter() - start
+    start = time.perf_counter()
+    held = np.zeros(n, dtype=bool)
+    held[marker_rows] = True
+    unfolded = unfold(projected, faces, mesh_edges, held, source.vertices, target, target_tree,
+                      COVER_DISTANCE * diagonal)
+    timings["unfolding"] = time.perf_counter() - start
+    start = time.perf_counter()
+    snapped = snap_to_target_vertices(unfolded, faces, held, tv, tf, target_tree, target_normals,
+                                      TINY_AREA * diagonal ** 2)
+    timings["snapping"] = time.perf_counter() - start
+    projected = _undegenerate(snapped, faces, source, target, TINY_AREA * diagonal ** 2)
+    return CompatibleMesh(projected, faces.copy(), timings)
+
+
+def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding) -> dict:
+    """The measures of issue 5, each as a fraction of the target's diagonal
+    or of a count: vertices' distance to the target surface (max), target
+    vertices farther than 1 % from the compatible surface, flipped and
+    degenerate triangles, marker distances (max)."""
+    tv, tf = target.vertices, target.faces
+    diagonal = float(np.linalg.norm(np.ptp(tv, axis=0)))
+    target_tree = TriangleTree(tv, tf)
+    on = target_tree.closest_points(compatible.vertices)
+    cover = closest_points(compatible.vertices, compatible.faces, tv)
+    flipped = flipped_against(compatible.vertices, compatible.faces, target_tree,
+                              face_normals(tv, tf))
+    area = areas(compatible.vertices, compatible.faces)
+    source_area = areas(source.vertices, source.faces)
+    tiny = TINY_AREA * diagonal ** 2
+    markers = (source.rig.markers >= 0) & (target.rig.markers >= 0)
+    marker_gap = np.linalg.norm(compatible.vertices[source.rig.markers[markers]] -
+                                tv[target.rig.markers[markers]], axis=1)
+    return {"max distance to target": float(on.distance.max() / diagonal),
+            "target vertices beyond 1 %":
+                float((cover.distance > COVER_DISTANCE * diagonal).mean()),
+            "flipped triangles": float(flipped.mean()),
+            "new degenerate triangles": int(((area < tiny) & (source_area >= tiny)).sum()),
+            "max marker distance": float(marker_gap.max() / diagonal)}

@@ -1,0 +1,141 @@
+"""Plane cross-sections of a triangle mesh, stored as (edge, t) pairs.
+
+A cross-section is the polyline where a plane cuts the rest mesh. Each of
+its points lies on a mesh edge (a, b) at (1 - t) V[a] + t V[b], so the same
+(edge, t) pairs give the deformed section, and its centroid, in every frame
+of a sequence with the rest mesh's connectivity (DESIGN.md step 1).
+
+Open and non-manifold meshes are handled: a cut through a hole gives an open
+chain, an edge shared by three faces is walked through once per face pair.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .._arrays import as_float64, as_int32, check_shape
+
+__all__ = ["CrossSection", "plane_sections", "nearest_section"]
+
+
+@dataclasses.dataclass
+class CrossSection:
+    """Points on edges `edges` (k, 2) at parameters `t` (k,), in order along
+    the cut; `closed` when the last point joins the first."""
+
+    edges: np.ndarray
+    t: np.ndarray
+    closed: bool
+
+    def points(self, vertices: np.ndarray) -> np.ndarray:
+        """The section's points for positions (n, 3) -> (k, 3), or for a
+        sequence (F, n, 3) -> (F, k, 3)."""
+        v = np.asarray(vertices)
+        a, b = v[..., self.edges[:, 0], :], v[..., self.edges[:, 1], :]
+        return a + self.t[:, None] * (b - a)
+
+    def _segments(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Start and end points of the polyline's segments (closing segment
+        included when closed), for one pose or a sequence."""
+        p = self.points(vertices)
+        if self.closed:
+            return p, np.roll(p, -1, axis=-2)
+        return p[..., :-1, :], p[..., 1:, :]
+
+    def centroid(self, vertices: np.ndarray) -> np.ndarray:
+        """Length-weighted centroid of the polyline (closed or not) for
+        positions (n, 3) -> (3,), or a sequence (F, n, 3) -> (F, 3)."""
+        if len(self.t) == 1:
+            return self.points(vertices)[..., 0, :]
+        p, q = self._segments(vertices)
+        length = np.linalg.norm(q - p, axis=-1)[..., None]
+        total = length.sum(axis=-2)
+        weighted = (length * 0.5 * (p + q)).sum(axis=-2)
+        # A section of zero length (all points coincide) is its first point.
+        return np.where(total > 0, weighted / np.where(total > 0, total, 1), p[..., 0, :])
+
+    def length(self, vertices: np.ndarray) -> float:
+        """Total length of the polyline in one pose (n, 3)."""
+        p, q = self._segments(vertices)
+        return float(np.linalg.norm(q - p, axis=-1).sum())
+
+
+def plane_sections(vertices, faces, origin, normal) -> list[CrossSection]:
+    """Every connected piece of the cut of the mesh by the plane through
+    `origin` with `normal`.
+
+    A vertex exactly on the plane counts as lying on its positive side, so
+    every cut point lies on an edge whose ends are on opposite sides (t in
+    [0, 1]) and each crossed face holds exactly one segment.
+    """
+    v = as_float64(vertices, "vertices")
+    f = as_int32(faces, "faces")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(f, "faces", (None, 3))
+    n = as_float64(normal, "normal")
+    length = np.linalg.norm(n)
+    if n.shape != (3,) or not np.isfinite(length) or length == 0:
+        raise ValueError("normal: must be a non-zero 3-vector")
+    if f.size and (f.min() < 0 or f.max() >= len(v)):
+        raise ValueError("faces: index out of range")
+    distance = (v - as_float64(origin, "origin")) @ (n / length)
+    positive = distance >= 0
+
+    side = positive[f]
+    crossed = np.flatnonzero(side.any(axis=1) & ~side.all(axis=1))
+    if crossed.size == 0:
+        return []
+    # The two crossed edges of each crossed face, as sorted vertex pairs.
+    tri = f[crossed]
+    corners = np.stack([tri, np.roll(tri, -1, axis=1)], axis=-1)  # (c, 3, 2)
+    cut = side[crossed] != np.roll(side[crossed], -1, axis=1)    # (c, 3), two per face
+    pairs = np.sort(corners[cut].reshape(-1, 2, 2), axis=-1)      # (c, 2 edges, 2)
+    keys, node = np.unique(pairs.reshape(-1, 2), axis=0, return_inverse=True)
+    node = node.reshape(-1, 2)  # segment s joins nodes node[s, 0] and node[s, 1]
+
+    sections = []
+    for chain, closed in _walk_segments(node, len(keys)):
+        e = keys[chain]
+        da, db = distance[e[:, 0]], distance[e[:, 1]]
+        sections.append(CrossSection(e.astype(np.int32), da / (da - db), closed))
+    return sections
+
+
+def _walk_segments(segments: np.ndarray, node_count: int):
+    """Split segments (pairs of node ids) into chains of nodes: first the
+    open ones, from nodes that end a chain (odd degree), then the loops."""
+    incident: list[list[int]] = [[] for _ in range(node_count)]
+    for s, (a, b) in enumerate(segments):
+        incident[a].append(s)
+        incident[b].append(s)
+    used = np.zeros(len(segments), dtype=bool)
+    starts = [i for i in range(node_count) if len(incident[i]) % 2 == 1]
+    starts += [i for i in range(node_count) if len(incident[i]) % 2 == 0]
+    for start in starts:
+        while any(not used[s] for s in incident[start]):
+            chain, current = [start], start
+            while True:
+                step = next((s for s in incident[current] if not used[s]), None)
+                if step is None:
+                    break
+                used[step] = True
+                a, b = segments[step]
+                current = b if a == current else a
+                if current == start:
+                    break
+                chain.append(current)
+            yield np.array(chain), current == start and len(chain) > 2
+
+
+def nearest_section(sections: list[CrossSection], vertices, point) -> CrossSection:
+    """The section passing nearest `point` (a marker, on the surface of the
+    part the section belongs to). An open chain counts like a loop: a plane
+    through a hole in the marker's own part cuts it open, and a closed loop
+    farther away belongs to another part."""
+    if not sections:
+        raise ValueError("no cross-section: the plane misses the mesh")
+    v = as_float64(vertices, "vertices")
+    p = as_float64(point, "point")
+    gaps = [np.linalg.norm(s.points(v) - p, axis=1).min() for s in sections]
+    return sections[int(np.argmin(gaps))]

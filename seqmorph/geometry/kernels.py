@@ -1,0 +1,217 @@
+"""Mean value coordinates, cage deformation, winding numbers, ray crossings,
+closest points, connected components and plane untangling (numpy in, numpy
+out)."""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .. import _core
+from .._arrays import as_float64, as_int32, check_shape
+
+__all__ = ["mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
+           "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
+           "untangle_plane"]
+
+
+def _coordinates(value, name: str, rows: int | None = None) -> np.ndarray:
+    """`value` as float64 of shape (rows, 3), refused naming `name` otherwise."""
+    array = as_float64(value, name)
+    check_shape(array, name, (rows, 3))
+    return array
+
+
+def _triangles(value, name: str = "faces") -> np.ndarray:
+    """`value` as int32 of shape (m, 3), refused naming `name` otherwise."""
+    array = as_int32(value, name)
+    check_shape(array, name, (None, 3))
+    return array
+
+
+def mvc_weights(cage_vertices, cage_faces, points) -> np.ndarray:
+    """Mean value coordinates of points with respect to a closed triangle cage.
+
+    Parameters
+    ----------
+    cage_vertices : array_like, shape (c, 3)
+        Cage vertex positions.
+    cage_faces : array_like of int, shape (m, 3)
+        Triangles of the cage, 0-based; the cage must be closed (every edge
+        in exactly two faces) and consistently oriented.
+    points : array_like, shape (n, 3)
+        Points inside or outside the cage, or on it.
+
+    Returns
+    -------
+    ndarray, shape (n, c), float64
+        Row i holds the coordinates of point i: it sums to 1 and
+        ``W @ cage_vertices`` reproduces the points (Ju et al. 2005). Computed
+        in parallel over points, without the GIL.
+
+    Raises
+    ------
+    MeshError
+        Open, empty or inconsistently oriented cage, face index out of range,
+        NaN or infinite coordinates.
+    """
+    vertices = _coordinates(cage_vertices, "cage_vertices")
+    faces = _triangles(cage_faces, "cage_faces")
+    pts = _coordinates(points, "points")
+    out = np.empty((pts.shape[0], vertices.shape[0]), dtype=np.float64)
+    _core.mvc_weights(vertices, faces, pts, out)
+    return out
+
+
+def cage_deform(weights, cages) -> np.ndarray:
+    """Positions of the bound points for one cage or a sequence of cages.
+
+    Parameters
+    ----------
+    weights : array_like, shape (n, c)
+        Coordinates from :func:`mvc_weights`.
+    cages : array_like, shape (c, 3) or (F, c, 3)
+        One cage, or the cage of every frame.
+
+    Returns
+    -------
+    ndarray, shape (n, 3) or (F, n, 3), float64
+        ``weights @ cage`` for each frame; all frames are computed with one
+        BLAS product, without the GIL.
+    """
+    w = as_float64(weights, "weights")
+    q = as_float64(cages, "cages")
+    check_shape(w, "weights", (None, None))
+    single = q.ndim == 2
+    if single:
+        q = q[np.newaxis]
+    check_shape(q, "cages", (None, w.shape[1], 3))
+    out = np.empty((q.shape[0], w.shape[0], 3), dtype=np.float64)
+    _core.cage_deform(w, q, out)
+    return out[0] if single else out
+
+
+def winding_numbers(vertices, faces, points) -> np.ndarray:
+    """Generalized winding numbers of points with respect to a triangle surface.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (v, 3)
+    faces : array_like of int, shape (m, 3)
+    points : array_like, shape (n, 3)
+
+    Returns
+    -------
+    ndarray, shape (n,), float64
+        1 inside and 0 outside a closed, outward-oriented surface; a point
+        is inside when its winding number exceeds 0.5. Computed in parallel
+        over points, without the GIL.
+    """
+    v, f = _coordinates(vertices, "vertices"), _triangles(faces)
+    p = _coordinates(points, "points")
+    out = np.empty(p.shape[0], dtype=np.float64)
+    _core.winding_numbers(v, f, p, out)
+    return out
+
+
+class RayHits(NamedTuple):
+    """The first and last triangle each ray crosses (-1: none) and the ray
+    parameters there (inf and -inf: none)."""
+
+    first_face: np.ndarray
+    first_t: np.ndarray
+    last_face: np.ndarray
+    last_t: np.ndarray
+
+
+def ray_hits(vertices, faces, origins, directions, t_max: float = np.inf) -> RayHits:
+    """Where rays origins + t directions (k, 3 each), 0 < t <= t_max, cross
+    a triangle mesh (vertices (v, 3), faces (m, 3)): the first and the last
+    crossing of each. Open and non-manifold meshes are fine; degenerate
+    triangles are never crossed. Computed in parallel over rays, without
+    the GIL."""
+    v, f = _coordinates(vertices, "vertices"), _triangles(faces)
+    o = _coordinates(origins, "origins")
+    d = _coordinates(directions, "directions", len(o))
+    hits = RayHits(np.empty(len(o), np.int32), np.empty(len(o)), np.empty(len(o), np.int32),
+                   np.empty(len(o)))
+    _core.ray_hits(v, f, o, d, float(t_max), *hits)
+    return hits
+
+
+def connected_components(vertex_count: int, edges) -> np.ndarray:
+    """Component labels (vertex_count,) int32 of the graph with `edges`
+    (e, 2), numbered 0, 1, ... in the order of each component's lowest
+    vertex (an isolated vertex is a component of its own)."""
+    e = as_int32(edges, "edges")
+    if e.size == 0:
+        e = e.reshape(0, 2)
+    check_shape(e, "edges", (None, 2))
+    labels = np.empty(int(vertex_count), dtype=np.int32)
+    _core.connected_components(int(vertex_count), e, labels)
+    return labels
+
+
+def untangle_plane(uv, faces, movable, min_area: float, smoothing: float,
+                   sweeps: int = 30) -> tuple[np.ndarray, int]:
+    """(new uv (n, 2), triangles still folded): the plane mesh uv (n, 2),
+    faces (m, 3) counter-clockwise, with its `movable` (n,) bool vertices
+    moved one at a time, at most `sweeps` times, until every triangle has a
+    doubled signed area of `min_area` (>= 0) or no vertex can gain; each
+    minimises a convex penalty of its triangles' areas, smooth over
+    `smoothing` (> 0, an area). In C, without the GIL."""
+    out = as_float64(uv, "uv").copy()
+    check_shape(out, "uv", (None, 2))
+    f = _triangles(faces)
+    m = np.asarray(movable)
+    check_shape(m, "movable", (len(out),))
+    if not (np.isfinite(min_area) and min_area >= 0):
+        raise ValueError(f"min_area: must be finite and not negative, got {min_area}")
+    if not (np.isfinite(smoothing) and smoothing > 0):
+        raise ValueError(f"smoothing: must be finite and above zero, got {smoothing}")
+    folded = _core.untangle_plane(out, f, m.astype(np.int32), float(min_area), float(smoothing),
+                                  int(sweeps))
+    return out, folded
+
+
+class ClosestPoints(NamedTuple):
+    """The closest surface point of each query, its triangle and distance."""
+
+    points: np.ndarray
+    face: np.ndarray
+    distance: np.ndarray
+
+
+class TriangleTree:
+    """A bounding-volume hierarchy over a triangle mesh (vertices (v, 3),
+    faces (m, 3); open and non-manifold meshes are fine), in C: build it
+    once, then ask for closest points as often as needed, and refit it with
+    :meth:`move` when the same mesh moves (rounds of a fit)."""
+
+    def __init__(self, vertices, faces):
+        v, f = _coordinates(vertices, "vertices"), _triangles(faces)
+        self._capsule = _core.triangle_tree(v, f)
+        self.vertex_count = len(v)
+
+    def move(self, vertices) -> None:
+        """New positions (v, 3) of the same vertices."""
+        _core.triangle_tree_move(self._capsule, _coordinates(vertices, "vertices",
+                                                             self.vertex_count))
+
+    def closest_points(self, queries, hints=None) -> ClosestPoints:
+        """The closest surface point of each query (k, 3), in parallel,
+        without the GIL. hints: None or (k,) triangles near the queries (the
+        faces of an earlier answer, say), which only make the search faster."""
+        q = _coordinates(queries, "queries")
+        h = None if hints is None else as_int32(hints, "hints")
+        if h is not None:
+            check_shape(h, "hints", (len(q),))
+        out = ClosestPoints(np.empty((len(q), 3)), np.empty(len(q), np.int32), np.empty(len(q)))
+        _core.triangle_tree_closest(self._capsule, q, h, *out)
+        return out
+
+
+def closest_points(vertices, faces, queries) -> ClosestPoints:
+    """The closest points of a triangle mesh to queries (k, 3): a
+    :class:`TriangleTree` built for one set of queries."""
+    return TriangleTree(vertices, faces).closest_points(queries)

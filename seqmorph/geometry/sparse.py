@@ -1,0 +1,97 @@
+"""Sparse factorisations: factor once, solve for many right-hand sides.
+
+:class:`CholeskyFactor` (CHOLMOD) serves symmetric positive definite systems
+and regularised least squares (cage fitting, LS-mesh solves);
+:class:`LUFactor` (UMFPACK) serves square non-symmetric systems (mean value
+parameterization). A matrix is given as a scipy.sparse matrix (anything with
+``tocoo()``), a dense 2-D array, or a ``(rows, cols, values, shape)`` tuple of
+triplets whose duplicates are summed.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _core
+from .._arrays import as_float64, as_int32
+
+__all__ = ["CholeskyFactor", "LUFactor"]
+
+
+def _triplets(matrix):
+    """(rows int32, cols int32, values float64, (row_count, col_count))."""
+    if hasattr(matrix, "tocoo"):
+        coo = matrix.tocoo()
+        rows, cols, values, shape = coo.row, coo.col, coo.data, coo.shape
+    elif isinstance(matrix, tuple) and len(matrix) == 4:
+        rows, cols, values, shape = matrix
+    else:
+        dense = as_float64(matrix, "matrix")
+        if dense.ndim != 2:
+            raise ValueError(f"matrix: expected 2 dimensions, got {dense.ndim}")
+        rows, cols = np.nonzero(dense)
+        values, shape = dense[rows, cols], dense.shape
+    rows, cols = as_int32(rows, "rows"), as_int32(cols, "cols")
+    values = as_float64(values, "values")
+    if len(shape) != 2:
+        raise ValueError(f"shape: expected (rows, cols), got {shape}")
+    return rows.ravel(), cols.ravel(), values.ravel(), (int(shape[0]), int(shape[1]))
+
+
+class _Factor:
+    """Common solve for a factor held in a capsule of seqmorph._core."""
+
+    _capsule: object
+    shape: tuple[int, int]
+
+    def solve(self, b) -> np.ndarray:
+        """Solve for `b` of shape (rows,) or (rows, k); returns (n,) or (n, k).
+
+        The GIL is released during the solve, and one factor may be used from
+        several threads at once."""
+        rhs = as_float64(b, "b")
+        vector = rhs.ndim == 1
+        if vector:
+            rhs = rhs[:, np.newaxis]
+        if rhs.ndim != 2:
+            raise ValueError(f"b: expected 1 or 2 dimensions, got {rhs.ndim}")
+        out = np.empty((self.shape[1], rhs.shape[1]), dtype=np.float64)
+        _core.factor_solve(self._capsule, rhs, out)
+        return out[:, 0] if vector else out
+
+
+class CholeskyFactor(_Factor):
+    """A sparse Cholesky factorisation; build with :meth:`spd` or
+    :meth:`least_squares`."""
+
+    def __init__(self, capsule, shape):
+        self._capsule = capsule
+        self.shape = shape
+
+    @classmethod
+    def spd(cls, matrix) -> "CholeskyFactor":
+        """Factor a symmetric positive definite matrix (its upper triangle is
+        read). Raises SolverError when it is not positive definite."""
+        rows, cols, values, shape = _triplets(matrix)
+        capsule = _core.cholesky_factor(rows, cols, values, shape[0], shape[1], False, 0.0)
+        return cls(capsule, shape)
+
+    @classmethod
+    def least_squares(cls, matrix, regularization: float = 0.0) -> "CholeskyFactor":
+        """Factor A^T A + regularization * I; :meth:`solve` then minimises
+        ||A x - b||^2 + regularization ||x||^2 for b with A's row count."""
+        rows, cols, values, shape = _triplets(matrix)
+        capsule = _core.cholesky_factor(rows, cols, values, shape[0], shape[1], True,
+                                        float(regularization))
+        return cls(capsule, shape)
+
+
+class LUFactor(_Factor):
+    """A sparse LU factorisation of a square matrix. Raises SolverError when
+    the matrix is singular."""
+
+    def __init__(self, matrix):
+        rows, cols, values, shape = _triplets(matrix)
+        if shape[0] != shape[1]:
+            raise ValueError(f"matrix: must be square, got shape {shape}")
+        self._capsule = _core.lu_factor(rows, cols, values, shape[0])
+        self.shape = shape

@@ -1,0 +1,197 @@
+"""Motions: what a mesh sequence does, independent of the mesh that does it
+(DESIGN.md steps 6 and 8, paper Secs. 3.4-3.5).
+
+Frames are stored as rows (u, v, w): F @ p gives the local coordinates of a
+world vector p, F.T @ c the world vector of local coordinates c.
+
+A Motion holds, per frame:
+
+- turns (F, J, 3, 3): each joint's deformed frame B_i in its rest frame
+  A_i's coordinates, B_i A_i^T. A skeleton with rest frames C_i performs it
+  with frames D_i = (B_i A_i^T) C_i: the same turn relative to its own rest
+  frame (the paper's R_u R_v when both rest poses face the same way, and the
+  same motion when one rest pose is the other turned).
+- stretch (F, J): each bone's length over its rest length. Joints are
+  centroids of cross-sections, not rigid bones, and a branch joint is the
+  mean of its neighbours (a galloping horse's pelvis-to-spine distance
+  varies by a third): a skeleton performing the motion stretches its own
+  rest bones as much, which keeps its proportions (DESIGN.md says "keep the
+  target's bone lengths"; copying the stretch also gives a sequence back
+  exactly on its own mesh).
+- travel (F, 3): the root's displacement from rest in the ground frame
+  (level forward, up, side; see ground_frame) over the skeleton size, so
+  travel stays level, a bob vertical, and a bigger animal strides further.
+- cage (F, c, 3): each cage vertex's change of offset from its joint, in the
+  joint's frame, over its rest distance from the joint: the paper's T_vk
+  (Eq. 2), read as a translation in the deformed joint frame, made relative
+  so that a thicker limb bulges more.
+
+motion_of() reads a Motion off a bound sequence, perform() plays it on a
+binding, sample()/mix() resample and blend Motions for time warping.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..cage.binding import Binding, extract_cages
+from ..geometry.rotations import matrices, quaternions, slerp
+from ..skeleton.frames import root_reference
+from ..skeleton.joints import skeleton_size
+from ..skeleton.rig import Rig
+
+__all__ = ["Motion", "Pose", "motion_of", "pose_of", "cages_of", "perform", "ground_frames",
+           "sample", "mix"]
+
+
+@dataclasses.dataclass
+class Motion:
+    """turns (F, J, 3, 3), stretch (F, J), travel (F, 3), cage (F, c, 3):
+    see the module docstring."""
+
+    turns: np.ndarray
+    stretch: np.ndarray
+    travel: np.ndarray
+    cage: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.turns)
+
+
+@dataclasses.dataclass
+class Pose:
+    """A skeleton sequence: joint positions (F, J, 3), frames (F, J, 3, 3)."""
+
+    positions: np.ndarray
+    frames: np.ndarray
+
+
+def _flat_unit(x: np.ndarray, up: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    flat = x - np.einsum("...i,i->...", x, up)[..., None] * up
+    length = np.linalg.norm(flat, axis=-1)
+    return flat / np.maximum(length, 1e-300)[..., None], length
+
+
+def ground_frames(root_frames: np.ndarray, up) -> np.ndarray:
+    """Rows (forward, up, side) (..., 3, 3) of a character's ground frame from
+    its root frames (..., 3, 3): the root's u laid flat, or its v where u is
+    within 30 degrees of up (an upright trunk)."""
+    up = np.asarray(up, dtype=np.float64) / np.linalg.norm(up)
+    forward_u, length_u = _flat_unit(root_frames[..., 0, :], up)
+    forward_v, _ = _flat_unit(root_frames[..., 1, :], up)
+    forward = np.where((length_u > 0.5)[..., None], forward_u, forward_v)
+    up = np.broadcast_to(up, forward.shape)
+    return np.stack([forward, up, np.cross(forward, up)], axis=-2)
+
+
+def joint_ground_frames(joints: np.ndarray, rig: Rig) -> np.ndarray:
+    """Ground frames (F, 3, 3) of skeleton sequences (F, J, 3) alone (no
+    markers): the root's u points to its first child, v as partition frames
+    choose it."""
+    root = int(np.flatnonzero(rig.parents < 0)[0])
+    u = joints[:, rig.children(root)[0]] - joints[:, root]
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    v = root_reference(u, joints, rig, rig.up)
+    return ground_frames(np.stack([u, v], axis=-2), rig.up)
+
+
+def _bones(rig: Rig) -> np.ndarray:
+    return np.flatnonzero(rig.parents >= 0)
+
+
+def _cage_offsets(binding: Binding, cages, positions, frames) -> np.ndarray:
+    """Each cage vertex's offset from its joint in that joint's frame."""
+    j = binding.cage.joint
+    return np.einsum("...cab,...cb->...ca", frames[..., j, :, :], cages - positions[..., j, :])
+
+
+def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Motion:
+    """The Motion of a sequence `frames` (F, n, 3) of the bound mesh; its
+    cage sequence is extracted unless given."""
+    cages = extract_cages(binding, frames) if cages is None else cages
+    positions, joint_frames = binding.pose(frames)
+    rest_positions, rest_frames = binding.rest_pose
+    rig = binding.rig
+    bones = _bones(rig)
+    turns = np.einsum("fjab,jcb->fjac", joint_frames, rest_frames)      # B A^T
+    stretch = np.ones(positions.shape[:2])
+    stretch[:, bones] = (np.linalg.norm(positions[:, bones] - positions[:, rig.parents[bones]],
+                                        axis=-1) /
+                         np.linalg.norm(rest_positions[bones] -
+                                        rest_positions[rig.parents[bones]], axis=-1))
+    root = int(np.flatnonzero(rig.parents < 0)[0])
+    ground = ground_frames(rest_frames[root], rig.up)
+    travel = ((positions[:, root] - rest_positions[root]) @ ground.T /
+              skeleton_size(rest_positions, rig))
+    rest_offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
+    reach = np.maximum(np.linalg.norm(rest_offsets, axis=-1), 1e-300)[:, None]
+    change = (_cage_offsets(binding, cages, positions, joint_frames) - rest_offsets) / reach
+    return Motion(turns, stretch, travel, change)
+
+
+def pose_of(binding: Binding, motion: Motion) -> Pose:
+    """The bound mesh's own skeleton performing `motion`: frames D = M C,
+    bones laid from the root down with the bound skeleton's rest lengths
+    stretched as in the motion, the root carried along its ground frame."""
+    rig = binding.rig
+    rest_positions, rest_frames = binding.rest_pose
+    frames = np.einsum("fjab,jbc->fjac", motion.turns, rest_frames)
+    positions = np.empty((len(motion), len(rig), 3))
+    root = int(np.flatnonzero(rig.parents < 0)[0])
+    ground = ground_frames(rest_frames[root], rig.up)
+    positions[:, root] = (rest_positions[root] +
+                          skeleton_size(rest_positions, rig) * motion.travel @ ground)
+    for j, parent in enumerate(rig.parents):  # parents come before children
+        if parent >= 0:
+            bone = np.linalg.norm(rest_positions[j] - rest_positions[parent])
+            positions[:, j] = (positions[:, parent] +
+                               (bone * motion.stretch[:, j])[:, None] * frames[:, j, 0])
+    return Pose(positions, frames)
+
+
+def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:
+    """Cages (F, c, 3) of the bound mesh for its skeleton `pose` performing
+    `motion` (Eq. 2): each cage vertex keeps its rest offset in its joint's
+    frame and moves by the motion's relative change times its own rest
+    distance from the joint."""
+    rest_positions, rest_frames = binding.rest_pose
+    offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
+    local = offsets + np.linalg.norm(offsets, axis=-1)[:, None] * motion.cage
+    j = binding.cage.joint
+    return pose.positions[:, j] + np.einsum("fcba,fcb->fca", pose.frames[:, j], local)
+
+
+def perform(binding: Binding, motion: Motion) -> np.ndarray:
+    """The bound mesh performing `motion`: frames (F, n, 3)."""
+    return binding.reconstruct(cages_of(binding, motion, pose_of(binding, motion)))
+
+
+def sample(motion: Motion, times) -> Motion:
+    """The motion at fractional frame times (K,) in [0, F-1]: turns by
+    quaternion slerp between the neighbouring frames, the rest linearly."""
+    t = np.clip(np.asarray(times, dtype=np.float64), 0, len(motion) - 1)
+    low = np.floor(t).astype(int)
+    high = np.minimum(low + 1, len(motion) - 1)
+    f = t - low
+    q = slerp(quaternions(motion.turns[low]), quaternions(motion.turns[high]),
+              np.broadcast_to(f[:, None], (len(t), motion.turns.shape[1])))
+
+    def linear(x):
+        shape = (len(t),) + (1,) * (x.ndim - 1)
+        return x[low] * (1 - f).reshape(shape) + x[high] * f.reshape(shape)
+    return Motion(matrices(q), linear(motion.stretch), linear(motion.travel), linear(motion.cage))
+
+
+def mix(a: Motion, b: Motion, weights) -> Motion:
+    """Frame by frame blend of two motions of equal length: weights (K,) of
+    b (0 gives a, 1 gives b); turns by slerp, the rest linearly."""
+    w = np.asarray(weights, dtype=np.float64)
+    q = slerp(quaternions(a.turns), quaternions(b.turns),
+              np.broadcast_to(w[:, None], a.turns.shape[:2]))
+
+    def linear(x, y):
+        shape = (len(w),) + (1,) * (x.ndim - 1)
+        return x * (1 - w).reshape(shape) + y * w.reshape(shape)
+    return Motion(matrices(q), linear(a.stretch, b.stretch), linear(a.travel, b.travel),
+                  linear(a.cage, b.cage))

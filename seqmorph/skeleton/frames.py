@@ -1,0 +1,157 @@
+"""Local joint frames (DESIGN.md step 2).
+
+A frame is a 3x3 matrix whose rows are (u, v, w): u along the bone, v
+towards the joint's marker (projected to be orthogonal to u), w = u x v.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .rig import Rig
+
+__all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "joint_frames", "usable_markers",
+           "partition_frames", "root_reference"]
+
+# A marker this close to the bone's line (relative to its distance from the
+# joint) gives no reliable v; the joint takes its parent's v instead.
+MARKER_ALONG_BONE = 0.3
+
+
+def _unit(x: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(x, axis=-1, keepdims=True)
+    return x / np.where(length > 0, length, 1.0)
+
+
+def _any_orthogonal(a: np.ndarray) -> np.ndarray:
+    """A unit vector orthogonal to each unit vector a (..., 3)."""
+    helper = np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    return _unit(np.cross(a, helper))
+
+
+def axis_angle_rotation(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotations (..., 3, 3) about unit axes (..., 3) by angles (...,)
+    (Rodrigues' formula); axis and angle broadcast against each other."""
+    k = np.asarray(axis, dtype=np.float64)
+    angle = np.asarray(angle, dtype=np.float64)
+    k = np.broadcast_to(k, angle.shape + (3,)) if k.ndim == 1 else k
+    cross = np.zeros(k.shape[:-1] + (3, 3))
+    cross[..., 0, 1], cross[..., 0, 2] = -k[..., 2], k[..., 1]
+    cross[..., 1, 0], cross[..., 1, 2] = k[..., 2], -k[..., 0]
+    cross[..., 2, 0], cross[..., 2, 1] = -k[..., 1], k[..., 0]
+    sin, cos = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
+    outer = k[..., :, None] * k[..., None, :]
+    return cos * np.eye(3) + sin * cross + (1 - cos) * outer
+
+
+def minimal_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking unit vectors a to b, shapes (..., 3) ->
+    (..., 3, 3). Opposite vectors turn by pi about an axis orthogonal to a."""
+    a, b = np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
+    axis = np.cross(a, b)
+    s = np.linalg.norm(axis, axis=-1)
+    c = np.einsum("...i,...i->...", a, b)
+    opposite = (s < 1e-12) & (c < 0)
+    axis = np.where(opposite[..., None], _any_orthogonal(a), _unit(axis))
+    return axis_angle_rotation(axis, np.arctan2(s, c))
+
+
+def joint_axes(joints: np.ndarray, rig: Rig) -> np.ndarray:
+    """u per joint, (..., J, 3): parent to joint; for the root, root to its
+    first child."""
+    x = np.asarray(joints, float)
+    parents = rig.parents
+    axes = x - x[..., np.maximum(parents, 0), :]
+    root = int(np.flatnonzero(parents < 0)[0])
+    first_child = rig.children(root)
+    if first_child:
+        axes[..., root, :] = x[..., first_child[0], :] - x[..., root, :]
+    return _unit(axes)
+
+
+def _transport(u_parent, v_parent, u):
+    """Carry v_parent from axis u_parent to axis u by the minimal rotation
+    (rotation-minimizing transport along the bone chain)."""
+    v = np.einsum("...ij,...j->...i", minimal_rotation(u_parent, u), v_parent)
+    return _unit(v - np.einsum("...i,...i->...", v, u)[..., None] * u)
+
+
+def _assemble(u, v):
+    return np.stack([u, v, np.cross(u, v)], axis=-2)
+
+
+def joint_frames(joints: np.ndarray, markers: np.ndarray, rig: Rig,
+                 marker_usable: np.ndarray | None = None) -> np.ndarray:
+    """Frames (..., J, 3, 3) for joint positions (..., J, 3) and marker
+    positions (..., J, 3) of one pose or a sequence.
+
+    v comes from the marker where `marker_usable[j]` (default: decided on the
+    first pose, so that a joint never switches rule between frames), else it
+    is transported from the parent's v (from the up axis for the root).
+    """
+    x = np.asarray(joints, float)
+    m = np.asarray(markers, float)
+    u = joint_axes(x, rig)
+    toward = m - x
+    if marker_usable is None:
+        marker_usable = usable_markers(x.reshape(-1, len(rig), 3)[0],
+                                       m.reshape(-1, len(rig), 3)[0], rig)
+    v = np.empty_like(u)
+    for j, parent in enumerate(rig.parents):
+        if marker_usable[j]:
+            d = toward[..., j, :]
+            v[..., j, :] = _unit(d - np.einsum("...i,...i->...", d, u[..., j, :])[..., None]
+                                 * u[..., j, :])
+        elif parent < 0:
+            v[..., j, :] = root_reference(u[..., j, :], x, rig, rig.up)
+        else:
+            v[..., j, :] = _transport(u[..., parent, :], v[..., parent, :], u[..., j, :])
+    return _assemble(u, v)
+
+
+def root_reference(u: np.ndarray, joints: np.ndarray, rig: Rig, up: np.ndarray) -> np.ndarray:
+    """The root's v: the up axis made orthogonal to the root's axis u, or,
+    for an upright trunk (u within 30 degrees of up: a biped's pelvis to
+    spine), the line across the two root children that stand farthest apart
+    across u (the hips, in the rig's order) turned a quarter about u.
+    u (..., 3), joints (..., J, 3)."""
+    up = _unit(np.asarray(up, float))
+    v = up - np.einsum("...i,i->...", u, up)[..., None] * u
+    root = int(np.flatnonzero(rig.parents < 0)[0])
+    kids = rig.children(root)
+    offsets = joints[..., kids, :] - joints[..., [root], :]
+    across = offsets - np.einsum("...ki,...i->...k", offsets, u)[..., None] * u[..., None, :]
+    first = across.reshape(-1, len(kids), 3)[0]
+    pairs = [(a, b) for a in range(len(kids)) for b in range(a + 1, len(kids))]
+    spread = max(pairs, default=None, key=lambda ab: np.linalg.norm(first[ab[0]] - first[ab[1]]))
+    if np.all(np.linalg.norm(v, axis=-1) >= 0.5) or spread is None or \
+            np.linalg.norm(first[spread[0]] - first[spread[1]]) < 1e-9:
+        return _unit(np.where(np.linalg.norm(v, axis=-1, keepdims=True) > 1e-9, v,
+                              _any_orthogonal(u)))
+    return _unit(np.cross(u, across[..., spread[0], :] - across[..., spread[1], :]))
+
+
+def usable_markers(joints: np.ndarray, markers: np.ndarray, rig: Rig) -> np.ndarray:
+    """(J,) bool: joints whose marker (in one pose) is far enough from the
+    bone's line to define v; virtual joints without markers are not."""
+    u = joint_axes(joints, rig)
+    d = markers - joints
+    along = np.abs(np.einsum("ji,ji->j", d, u))
+    across = np.linalg.norm(d - along[:, None] * u, axis=1)
+    return (rig.markers >= 0) & (across > MARKER_ALONG_BONE * np.linalg.norm(d, axis=1))
+
+
+def partition_frames(axes: np.ndarray, joints: np.ndarray, rig: Rig,
+                     up: np.ndarray | None = None) -> np.ndarray:
+    """Frames (J, 3, 3) for cutting cross-sections into arcs: u = `axes`
+    (J, 3) (the cross-section normals), v carried from the root (see
+    root_reference: `up`, by default the rig's, made orthogonal to the
+    root's axis) down the tree by rotation-minimizing transport, so two
+    meshes get consistent frames whatever their markers. joints (J, 3)."""
+    u = _unit(np.asarray(axes, float))
+    up = rig.up if up is None else np.asarray(up, float)
+    v = np.empty_like(u)
+    x = np.asarray(joints, float)
+    for j, parent in enumerate(rig.parents):
+        v[j] = (root_reference(u[j], x, rig, up) if parent < 0
+                else _transport(u[parent], v[parent], u[j]))
+    return _assemble(u, v)

@@ -1,0 +1,219 @@
+"""Rigs: a tree of named joints, each with a marker vertex on the rest mesh.
+
+File format (JSON, DESIGN.md):
+
+    {"format": "seqmorph-rig", "version": 1, "up": [0, 1, 0],
+     "joints": [{"name": "pelvis", "parent": null, "marker": 1234},
+                {"name": "spine", "parent": "pelvis", "marker": 1300},
+                {"name": "hip_l", "parent": "pelvis", "virtual": true,
+                 "position": [0.1, 0.5, 0.0]}, ...]}
+
+Joints of two rigs correspond by name. A joint marked "virtual" (inserted so
+two skeletons get the same branching, paper Sec. 3.2) needs no marker: its
+position is given explicitly, or, without one, derived from its neighbours.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+
+import numpy as np
+
+from ..errors import RigError
+from ..io.atomic import atomic_file
+
+__all__ = ["Rig", "load_rig", "rig_from_dict", "save_rig", "check_same_tree"]
+
+FORMAT = "seqmorph-rig"
+VERSION = 1
+
+
+@dataclasses.dataclass
+class Rig:
+    """Joints in depth-first order from the root (a parent precedes its
+    children; siblings keep the file's order).
+
+    names : joint names; parents : (J,) int32, -1 for the root; markers :
+    (J,) int32 vertex indices, -1 where a virtual joint has none; virtual :
+    (J,) bool; positions : (J, 3) explicit positions of virtual joints, NaN
+    elsewhere; up : (3,) unit vector, the character's up axis.
+    """
+
+    names: list[str]
+    parents: np.ndarray
+    markers: np.ndarray
+    virtual: np.ndarray
+    positions: np.ndarray
+    up: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def index(self, name: str) -> int:
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise RigError(f"no joint named {name!r}") from None
+
+    def children(self, joint: int) -> list[int]:
+        return [int(j) for j in np.flatnonzero(self.parents == joint)]
+
+    def check_markers(self, vertex_count: int) -> None:
+        """Raise RigError naming the first joint whose marker is not a vertex
+        of a mesh with `vertex_count` vertices."""
+        for name, marker in zip(self.names, self.markers):
+            if marker >= vertex_count:
+                raise RigError(f"joint {name!r}: marker {marker} is out of range (the mesh has "
+                               f"{vertex_count} vertices)")
+
+    def to_dict(self) -> dict:
+        joints = []
+        for j, name in enumerate(self.names):
+            entry = {"name": name,
+                     "parent": None if self.parents[j] < 0 else self.names[self.parents[j]]}
+            if self.markers[j] >= 0:
+                entry["marker"] = int(self.markers[j])
+            if self.virtual[j]:
+                entry["virtual"] = True
+                if np.isfinite(self.positions[j]).all():
+                    entry["position"] = [float(x) for x in self.positions[j]]
+            joints.append(entry)
+        return {"format": FORMAT, "version": VERSION, "up": [float(x) for x in self.up],
+                "joints": joints}
+
+
+def _number_triple(value, what: str) -> np.ndarray | None:
+    if (not isinstance(value, (list, tuple)) or len(value) != 3 or
+            not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                    for x in value)):
+        return None
+    return np.array(value, dtype=np.float64)
+
+
+def rig_from_dict(data, source: str = "rig", vertex_count: int | None = None) -> Rig:
+    """Validate a rig given as parsed JSON. Errors are RigError naming
+    `source` and the joint. With `vertex_count`, markers are checked too."""
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise RigError(f"{source}: not a seqmorph rig (\"format\" must be {FORMAT!r})")
+    if data.get("version") != VERSION:
+        raise RigError(f"{source}: unsupported rig version {data.get('version')!r}")
+    up = _number_triple(data.get("up", [0, 1, 0]), "up")
+    if up is None or np.linalg.norm(up) == 0:
+        raise RigError(f"{source}: \"up\" must be three finite numbers, not all zero")
+    joints = data.get("joints")
+    if not isinstance(joints, list) or not joints:
+        raise RigError(f"{source}: \"joints\" must be a non-empty list")
+
+    by_name: dict[str, dict] = {}
+    for position, joint in enumerate(joints):
+        if not isinstance(joint, dict) or not isinstance(joint.get("name"), str) or not joint["name"]:
+            raise RigError(f"{source}: joint #{position} has no name")
+        name = joint["name"]
+        if name in by_name:
+            raise RigError(f"{source}: joint {name!r}: duplicate name")
+        parent = joint.get("parent")
+        if parent is not None and not isinstance(parent, str):
+            raise RigError(f"{source}: joint {name!r}: parent must be a joint name or null")
+        virtual = joint.get("virtual", False)
+        if not isinstance(virtual, bool):
+            raise RigError(f"{source}: joint {name!r}: \"virtual\" must be true or false")
+        marker = joint.get("marker")
+        if marker is not None and (not isinstance(marker, int) or isinstance(marker, bool)
+                                   or marker < 0):
+            raise RigError(f"{source}: joint {name!r}: marker must be a vertex index >= 0, "
+                           f"got {marker!r}")
+        if marker is None and not virtual:
+            raise RigError(f"{source}: joint {name!r}: needs a marker (only virtual joints may "
+                           "omit it)")
+        if "position" in joint:
+            if not virtual:
+                raise RigError(f"{source}: joint {name!r}: only virtual joints take a position")
+            if _number_triple(joint["position"], "position") is None:
+                raise RigError(f"{source}: joint {name!r}: position must be three finite numbers")
+        by_name[name] = joint
+
+    roots = [name for name, joint in by_name.items() if joint.get("parent") is None]
+    if len(roots) != 1:
+        if not roots:
+            raise RigError(f"{source}: no root joint (one joint must have parent null)")
+        raise RigError(f"{source}: joints {roots[0]!r} and {roots[1]!r} are both roots; a rig "
+                       "has exactly one")
+    for name, joint in by_name.items():
+        parent = joint.get("parent")
+        if parent is not None and parent not in by_name:
+            raise RigError(f"{source}: joint {name!r}: unknown parent {parent!r}")
+    for name in by_name:  # every chain must reach the root
+        chain, current = [name], by_name[name].get("parent")
+        while current is not None:
+            if current in chain:
+                loop = " -> ".join(chain[chain.index(current):] + [current])
+                raise RigError(f"{source}: joint {current!r}: parents form a cycle ({loop})")
+            chain.append(current)
+            current = by_name[current].get("parent")
+
+    children: dict[str, list[str]] = {name: [] for name in by_name}
+    for name, joint in by_name.items():
+        if joint.get("parent") is not None:
+            children[joint["parent"]].append(name)
+    order, stack = [], [roots[0]]
+    while stack:
+        name = stack.pop()
+        order.append(name)
+        stack.extend(reversed(children[name]))
+    index = {name: i for i, name in enumerate(order)}
+
+    rig = Rig(
+        names=order,
+        parents=np.array([-1 if by_name[n].get("parent") is None else index[by_name[n]["parent"]]
+                          for n in order], dtype=np.int32),
+        markers=np.array([-1 if by_name[n].get("marker") is None else by_name[n]["marker"]
+                          for n in order], dtype=np.int32),
+        virtual=np.array([by_name[n].get("virtual", False) for n in order], dtype=bool),
+        positions=np.array([by_name[n].get("position", [np.nan] * 3) for n in order],
+                           dtype=np.float64),
+        up=up / np.linalg.norm(up))
+    if vertex_count is not None:
+        try:
+            rig.check_markers(vertex_count)
+        except RigError as exc:
+            raise RigError(f"{source}: {exc}") from None
+    return rig
+
+
+def load_rig(path: str | os.PathLike, vertex_count: int | None = None) -> Rig:
+    """Read and validate a rig file (see the module docstring)."""
+    path = os.fspath(path)
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except OSError as exc:
+        raise RigError(f"{path}: {exc.strerror or exc}") from None
+    except json.JSONDecodeError as exc:
+        raise RigError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    return rig_from_dict(data, source=path, vertex_count=vertex_count)
+
+
+def save_rig(path: str | os.PathLike, rig: Rig) -> None:
+    """Write a rig file atomically."""
+    with atomic_file(path, "w") as handle:
+        json.dump(rig.to_dict(), handle, indent=1)
+        handle.write("\n")
+
+
+def check_same_tree(a: Rig, b: Rig) -> None:
+    """Raise RigError naming the first joint (in `a`'s order) where the two
+    joint trees differ: a joint missing from `b`, with another parent, or a
+    joint of `b` that `a` lacks."""
+    for j, name in enumerate(a.names):
+        if name not in b.names:
+            raise RigError(f"joint {name!r}: missing from the other rig")
+        k = b.names.index(name)
+        pa = None if a.parents[j] < 0 else a.names[a.parents[j]]
+        pb = None if b.parents[k] < 0 else b.names[b.parents[k]]
+        if pa != pb:
+            raise RigError(f"joint {name!r}: parent {pa!r} in one rig, {pb!r} in the other")
+    extra = [name for name in b.names if name not in a.names]
+    if extra:
+        raise RigError(f"joint {extra[0]!r}: missing from the first rig")

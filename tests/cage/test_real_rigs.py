@@ -1,0 +1,63 @@
+"""The committed rigs of the real meshes in ../shared/data: their cages and
+how well cage sequences represent the real sequences (skipped without
+../shared)."""
+
+import numpy as np
+import pytest
+
+import seqmorph
+from conftest import REPO, shared_data
+
+RIGS = REPO / "examples" / "rigs"
+# rig file -> the rest mesh under ../shared/data it belongs to
+REST = {"cat-reference": ("cat-poses", "cat-reference.obj"),
+        "lion-reference": ("lion-reference", "lion-reference.obj"),
+        "horse-gallop-01": ("horse-gallop", "horse-gallop-01.obj"),
+        "samba-0000": ("samba", "samba-0000.obj")}
+
+
+@pytest.fixture(scope="module")
+def bindings():
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            vertices, faces = seqmorph.io.read_obj(shared_data(*REST[name]))
+            rig = seqmorph.load_rig(RIGS / f"{name}.json", vertex_count=len(vertices))
+            cache[name] = seqmorph.bind(vertices, faces, rig)
+        return cache[name]
+    return get
+
+
+@pytest.mark.parametrize("name", sorted(REST))
+def test_cage_is_closed_outward_single_layered_and_holds_the_mesh(bindings, name):
+    binding = bindings(name)
+    cage = binding.cage
+    edges = np.concatenate([cage.faces[:, [0, 1]], cage.faces[:, [1, 2]], cage.faces[:, [2, 0]]])
+    assert len(np.unique(edges, axis=0)) == len(edges)
+    assert len(np.unique(np.sort(edges, axis=1), axis=0)) * 2 == len(edges)
+    layers = seqmorph.winding_numbers(cage.vertices, cage.faces, binding.vertices)
+    assert (np.abs(layers - 1) < 0.5).mean() >= 0.995     # inside, once, outward
+    assert (layers > 1.5).sum() <= 0.0005 * len(layers)
+
+
+def test_quadruped_cages_have_identical_faces(bindings):
+    cat, lion, horse = (bindings(n) for n in ("cat-reference", "lion-reference", "horse-gallop-01"))
+    assert np.array_equal(cat.cage.faces, lion.cage.faces)
+    assert np.array_equal(cat.cage.faces, horse.cage.faces)
+    seqmorph.check_compatible(cat.cage, lion.cage, cat.skeleton.rig)
+
+
+@pytest.mark.parametrize("name, folder, mean_bound, max_bound",
+                         [("horse-gallop-01", "horse-gallop", 0.005, 0.065),
+                          ("samba-0000", "samba", 0.005, 0.09)])
+def test_cage_sequence_represents_the_real_sequence(bindings, name, folder, mean_bound,
+                                                    max_bound):
+    binding = bindings(name)
+    frames = seqmorph.io.read_sequence(shared_data(folder)).frames
+    rebuilt = binding.reconstruct(seqmorph.extract_cages(binding, frames))
+    error = np.linalg.norm(rebuilt - frames, axis=2) / np.linalg.norm(np.ptp(frames[0], axis=0))
+    assert error[0].max() < 1e-3                   # the rest frame itself
+    assert error.mean() < mean_bound
+    assert error.max() < max_bound
+    assert np.quantile(error.max(axis=0), 0.99) < 0.045

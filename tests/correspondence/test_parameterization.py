@@ -1,0 +1,94 @@
+"""Mean value parameterization (Floater 2003) of patches: a planar patch
+maps to itself, curved caps and caps with holes lie in the disk without a
+folded triangle, and the error paths."""
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph.correspondence.parameterization import (boundary_loops, disk_parameterization,
+                                       mean_value_parameterization)
+from conftest import icosphere
+
+
+def _grid(n: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """A unit square in z = 0, triangulated irregularly (jittered inner
+    vertices, random diagonals), faces counter-clockwise seen from +z."""
+    xs, ys = np.meshgrid(np.linspace(0, 1, n), np.linspace(0, 1, n), indexing="ij")
+    v = np.column_stack([xs.ravel(), ys.ravel(), np.zeros(n * n)])
+    inner = (xs.ravel() > 0) & (xs.ravel() < 1) & (ys.ravel() > 0) & (ys.ravel() < 1)
+    v[inner, :2] += rng.uniform(-0.3, 0.3, (inner.sum(), 2)) / (n - 1)
+    index = np.arange(n * n).reshape(n, n)
+    faces = []
+    for i in range(n - 1):
+        for j in range(n - 1):
+            a, b, c, d = index[i, j], index[i + 1, j], index[i + 1, j + 1], index[i, j + 1]
+            faces += [[a, b, c], [a, c, d]] if rng.random() < 0.5 else [[a, b, d], [b, c, d]]
+    return v, np.array(faces)
+
+
+def _areas(uv, faces):
+    a, b, c = uv[faces[:, 0]], uv[faces[:, 1]], uv[faces[:, 2]]
+    return 0.5 * ((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+
+
+def test_a_planar_quad_patch_with_its_own_boundary_maps_to_itself(rng):
+    v, f = _grid(9, rng)
+    outer = boundary_loops(f)[0]
+    assert len(boundary_loops(f)) == 1 and len(outer) == 4 * 8
+    uv = mean_value_parameterization(v, f, outer, v[outer, :2])
+    np.testing.assert_allclose(uv, v[:, :2], atol=1e-12)
+
+
+def test_a_curved_cap_lies_in_the_unit_disk_without_folds():
+    v, f = icosphere(3)
+    cap = f[(v[f][:, :, 2] > -0.2).all(axis=1)]
+    uv, closed_v, closed_f = disk_parameterization(v, cap)
+    used = np.unique(cap)
+    assert (np.linalg.norm(uv[used], axis=1) <= 1 + 1e-12).all()
+    outer = boundary_loops(cap)[0]
+    np.testing.assert_allclose(np.linalg.norm(uv[outer], axis=1), 1.0, atol=1e-12)
+    assert (_areas(uv, closed_f) > 0).all()
+
+
+def test_holes_are_closed_by_fans_and_nothing_folds(rng):
+    v, f = _grid(11, rng)
+    centre = f[np.linalg.norm(v[f].mean(axis=1)[:, :2] - 0.5, axis=1) < 0.15]
+    holed = np.array([face for face in f.tolist() if face not in centre.tolist()])
+    uv, closed_v, closed_f = disk_parameterization(v, holed)
+    assert len(closed_v) == len(v) + 1 and len(closed_f) > len(holed)
+    np.testing.assert_array_equal(closed_f[:len(holed)], holed)
+    assert (_areas(uv, closed_f) > 0).all()
+
+
+def test_patch_errors_are_reported():
+    v, f = icosphere(1)
+    with pytest.raises(seqmorph.MeshError, match="closed"):
+        disk_parameterization(v, f)
+    with pytest.raises(seqmorph.MeshError, match="reach its boundary"):
+        # a closed sphere beside the square: none of its vertices is held
+        sq, sf = _grid(3, np.random.default_rng(0))
+        both_v = np.vstack([sq, v + 5])
+        both_f = np.vstack([sf, f + len(sq)])
+        outer = boundary_loops(sf)[0]
+        mean_value_parameterization(both_v, both_f, outer, sq[outer, :2])
+    with pytest.raises(seqmorph.MeshError, match="twice"):
+        # two squares sharing one corner: the boundary passes it twice
+        sq, sf = _grid(2, np.random.default_rng(0))
+        boundary_loops(np.vstack([sf, np.where(sf == 0, 0, sf + 3)]))
+
+
+def test_bad_input_is_refused_naming_the_argument(rng):
+    v, f = _grid(4, rng)
+    outer = boundary_loops(f)[0]
+    with pytest.raises(ValueError, match="faces"):
+        mean_value_parameterization(v, f + 100, outer, v[outer, :2])
+    with pytest.raises(ValueError, match="boundary"):
+        mean_value_parameterization(v, f, [], np.zeros((0, 2)))
+    with pytest.raises(ValueError, match="boundary_uv"):
+        mean_value_parameterization(v, f, outer, v[outer, :1])
+    nan = v.copy()
+    nan[5, 1] = np.nan
+    with pytest.raises(ValueError, match="vertices"):
+        mean_value_parameterization(nan, f, outer, v[outer, :2])
+    with pytest.raises(ValueError, match="boundary_uv"):
+        mean_value_parameterization(v, f, outer, np.full((len(outer), 2), np.inf))

@@ -1,0 +1,73 @@
+"""Snapping the corners of flipped triangles onto target vertices
+(seqmorph.correspondence.snapping): a triangle dragged across a sharp rim of a thin plate
+is laid back along it."""
+import numpy as np
+
+from seqmorph.geometry.kernels import TriangleTree
+from seqmorph.correspondence.snapping import snap_to_target_vertices
+from seqmorph.geometry.triangles import areas, face_normals
+from seqmorph.correspondence.unfolding import flipped_against
+
+
+def _box(cells: int, size) -> tuple[np.ndarray, np.ndarray]:
+    """A closed box centred at 0, each side a cells x cells grid, faces
+    outward."""
+    grid = np.linspace(0.0, 1.0, cells + 1)
+    index = np.arange((cells + 1) ** 2).reshape(cells + 1, cells + 1)
+    a, b = index[:-1, :-1].ravel(), index[:-1, 1:].ravel()
+    c, d = index[1:, 1:].ravel(), index[1:, :-1].ravel()
+    square = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    x, y, z = np.diag(np.asarray(size, float))
+    corner = -0.5 * (x + y + z)
+    sides = [(corner, y, x), (corner + z, x, y), (corner, x, z), (corner + y, z, x),
+             (corner, z, y), (corner + x, y, z)]
+    vertices, faces = [], []
+    for origin, u, v in sides:
+        faces.append(square + len(vertices) * len(grid) ** 2)
+        vertices.append(origin + grid[None, :, None] * u + grid[:, None, None] * v)
+    vertices = np.concatenate([side.reshape(-1, 3) for side in vertices])
+    _, first, welded = np.unique(np.round(vertices * 1e9).astype(np.int64), axis=0,
+                                 return_index=True, return_inverse=True)
+    return vertices[first], welded.ravel()[np.concatenate(faces)]
+
+
+def test_a_corner_dragged_under_a_thin_plate_is_laid_back_on_its_vertices():
+    plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
+    tree, normals = TriangleTree(plate, plate_faces), face_normals(plate, plate_faces)
+    coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
+    corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
+    dragged = coarse.copy()
+    dragged[corner] = [0.3, 0.3, -0.025]  # round the rim, onto the underside
+    landed = tree.closest_points(dragged)
+    before = flipped_against(landed.points, coarse_faces, tree, normals)
+    assert before.sum() >= 1
+    held = np.zeros(len(coarse), dtype=bool)
+    snapped = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree,
+                                      normals, 1e-12)
+    assert not flipped_against(snapped.points, coarse_faces, tree, normals).any()
+    assert (areas(snapped.points, coarse_faces) > 1e-6).all()
+    moved = np.flatnonzero((snapped.points != landed.points).any(axis=1))
+    assert moved.size >= 1
+    gap = np.linalg.norm(snapped.points[moved, None] - plate[None], axis=2).min(axis=1)
+    np.testing.assert_array_equal(gap, 0.0)  # onto target vertices
+    np.testing.assert_array_equal(snapped.distance[moved], 0.0)
+    np.testing.assert_array_equal(tree.closest_points(snapped.points).distance < 1e-12, True)
+
+
+def test_held_vertices_stay_and_nothing_moves_without_a_flip():
+    plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
+    tree, normals = TriangleTree(plate, plate_faces), face_normals(plate, plate_faces)
+    coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
+    landed = tree.closest_points(coarse)
+    held = np.zeros(len(coarse), dtype=bool)
+    same = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree, normals,
+                                   1e-12)
+    np.testing.assert_array_equal(same.points, landed.points)
+    corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
+    dragged = coarse.copy()
+    dragged[corner] = [0.3, 0.3, -0.025]
+    landed = tree.closest_points(dragged)
+    held[:] = True
+    kept = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree, normals,
+                                   1e-12)
+    np.testing.assert_array_equal(kept.points, landed.points)

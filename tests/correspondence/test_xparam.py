@@ -1,0 +1,329 @@
+"""The compatible mesh (cross-parameterization, issue 5 in progress): the
+properties that hold already, on the synthetic pair, and its failure modes."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph import synthetic
+from seqmorph.geometry.kernels import closest_points
+from seqmorph.correspondence.xparam import _undegenerate, cross_parameterize, surface_quality
+
+
+@pytest.mark.parametrize("source_name, target_name", [("tabby", "hound"), ("hound", "tabby")])
+def test_compatible_mesh_lies_on_the_target_and_covers_it(pair, source_name, target_name):
+    source, target = pair[source_name][1], pair[target_name][1]
+    compatible = cross_parameterize(source, target)
+    assert compatible.vertices.shape == source.vertices.shape
+    assert np.array_equal(compatible.faces, source.faces)
+    quality = surface_quality(compatible, source, target)
+    assert quality["max distance to target"] < 1e-3
+    assert quality["target vertices beyond 1 %"] < 0.01
+    assert quality["max marker distance"] < 0.01
+    assert quality["flipped triangles"] < 0.005  # the issue's bound
+    assert quality["new degenerate triangles"] == 0
+
+
+def _tip_spacing(vertices, faces, tip):
+    around = np.unique(faces[(faces == tip).any(axis=1)])
+    return np.linalg.norm(vertices[around[around != tip]] - vertices[tip], axis=1).mean()
+
+
+def test_compatible_mesh_is_as_fine_at_the_tips_as_the_target(pair):
+    # A tip vertex alone at a snout's point with its neighbours far back makes a spike
+    # in every shape blended between the source and the compatible mesh.
+    source, target = pair["tabby"][1], pair["hound"][1]
+    compatible = cross_parameterize(source, target)
+    for j, kind in enumerate(source.skeleton.kinds):
+        if kind == "end":
+            fitted = _tip_spacing(compatible.vertices, source.faces, source.rig.markers[j])
+            own = _tip_spacing(target.vertices, target.faces, target.rig.markers[j])
+            assert fitted < 2.0 * own, source.rig.names[j]
+
+
+def test_cli_xparam_writes_the_compatible_mesh_and_its_figures(tmp_path, capsys):
+    from seqmorph.cli import main as cli_main
+    for name in ("tabby", "hound"):
+        c = synthetic.make_character(name)
+        seqmorph.io.write_obj(tmp_path / f"{name}.obj", c.vertices, c.faces)
+        seqmorph.save_rig(tmp_path / f"{name}.json", c.rig)
+    args = ["xparam", "--source-rest", str(tmp_path / "tabby.obj"),
+            "--source-rig", str(tmp_path / "tabby.json"),
+            "--target-rest", str(tmp_path / "hound.obj"),
+            "--target-rig", str(tmp_path / "hound.json"), "--out", str(tmp_path / "c.obj")]
+    assert cli_main(args) == 0
+    vertices, faces = seqmorph.io.read_obj(tmp_path / "c.obj")
+    tabby = synthetic.make_character("tabby")
+    assert np.array_equal(faces, tabby.faces) and vertices.shape == tabby.vertices.shape
+    printed = capsys.readouterr().out
+    assert "template fitting" in printed and "flipped triangles" in printed
+
+
+def _marker_moved(rig, joint, onto):
+    markers = rig.markers.copy()
+    names = list(rig.names)
+    markers[names.index(joint)] = rig.markers[names.index(onto)]
+    return dataclasses.replace(rig, markers=markers)
+
+
+@pytest.mark.parametrize("joint, onto", [("wrist_l", "wrist_r"), ("front_foot_l", "hind_foot_l")])
+def test_a_marker_on_the_wrong_limb_is_refused_before_any_fitting(joint, onto):
+    tabby = synthetic.make_character("tabby")
+    with pytest.raises(seqmorph.MeshError, match="marker"):
+        seqmorph.bind(tabby.vertices, tabby.faces, _marker_moved(tabby.rig, joint, onto))
+
+
+def _holed(character, centre, radius):
+    """The character's faces without those within `radius` (of the diagonal) of `centre`."""
+    diagonal = np.linalg.norm(np.ptp(character.vertices, axis=0))
+    near = np.linalg.norm(character.vertices - centre, axis=1) < radius * diagonal
+    return character.faces[~near[character.faces].all(axis=1)]
+
+
+def test_a_hole_in_the_target_at_a_marker_is_refused_naming_the_joint():
+    hound = synthetic.make_character("hound")
+    snout = hound.rig.markers[list(hound.rig.names).index("head_end")]
+    faces = _holed(hound, hound.vertices[snout], 0.04)
+    with pytest.raises(seqmorph.RigError, match="'head_end'.*in no face"):
+        seqmorph.bind(hound.vertices, faces, hound.rig)
+
+
+def test_a_hole_in_a_branch_region_of_the_target_is_spanned_by_the_source_triangles(pair):
+    # The documented fallback (xparam's docstring): nothing fails, the source's
+    # triangles span the hole with their corners on the surface around it.
+    source, hound = pair["tabby"][1], pair["hound"][0]
+    chest = pair["hound"][1].skeleton.rest[list(hound.rig.names).index("chest")]
+    # the underside of the chest, on the midline between the front legs (y is up)
+    midline = np.flatnonzero(np.abs(hound.vertices[:, [0, 2]] - chest[[0, 2]]).max(axis=1) <
+                             0.02 * np.linalg.norm(np.ptp(hound.vertices, axis=0)))
+    underside = hound.vertices[midline[np.argmin(hound.vertices[midline, 1])]]
+    faces = _holed(hound, underside, 0.04)
+    assert len(faces) < len(hound.faces) - 50
+    target = seqmorph.bind(hound.vertices, faces, hound.rig, layout=source.cage.layout)
+    compatible = cross_parameterize(source, target)
+    quality = surface_quality(compatible, source, target)
+    assert quality["max distance to target"] < 1e-3
+    assert quality["target vertices beyond 1 %"] < 0.01
+    assert quality["max marker distance"] < 0.01
+    assert quality["flipped triangles"] < 0.02
+
+
+def test_triangles_flattened_by_the_projection_are_opened_on_the_target_surface():
+    # A target square (two triangles) and a source fan whose projection puts
+    # two neighbours on one point and three corners on one line.
+    from types import SimpleNamespace
+    target = SimpleNamespace(vertices=np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float),
+                             faces=np.array([[0, 1, 2], [0, 2, 3]]))
+    landed = np.array([[0.2, 0.2, 0], [0.2, 0.2, 0], [0.6, 0.3, 0],   # 0 and 1 coincide
+                       [0.3, 0.5, 0], [0.5, 0.5, 0], [0.7, 0.5, 0]])  # 3, 4, 5 on one line
+    faces = np.array([[0, 1, 2], [3, 4, 5], [1, 2, 4]])
+    source = SimpleNamespace(vertices=landed + np.random.default_rng(0).normal(0, 0.05, (6, 3)))
+    projected = closest_points(target.vertices, target.faces, landed)
+    opened = _undegenerate(projected, faces, source, target, 1e-10)
+    tri = opened[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    assert (area > 1e-4).all()
+    assert np.allclose(opened[:, 2], 0)
+    assert (opened[:, :2] >= 0).all() and (opened[:, :2] <= 1).all()
+    assert np.linalg.norm(opened - landed, axis=1).max() < 0.2
+
+
+def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
+    from seqmorph.correspondence.unfolding import flipped_against, unfold
+    from seqmorph.geometry.kernels import TriangleTree
+    from seqmorph.geometry.triangles import edges, face_normals
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    head_end = list(hound.rig.names).index("head_end")
+    head = hound.skeleton.regions[head_end]
+    # push three snout vertices through their neighbours: the target's own mesh, folded
+    snout = head[np.argsort(np.linalg.norm(v[head] - v[hound.rig.markers[head_end]], axis=1))]
+    folded = v.copy()
+    mesh_edges = edges(f, len(v))
+    for vertex in snout[[20, 60, 100]]:
+        edge = mesh_edges[(mesh_edges == vertex).any(axis=1)][0]
+        neighbour = edge[edge != vertex][0]
+        folded[vertex] = v[vertex] + 1.8 * (v[neighbour] - v[vertex])
+    tree = TriangleTree(v, f)
+    landed = tree.closest_points(folded)
+    normals = face_normals(v, f)
+    before = flipped_against(landed.points, f, tree, normals).sum()
+    held = np.zeros(len(v), dtype=bool)
+    held[hound.rig.markers] = True
+    diagonal = np.linalg.norm(np.ptp(v, axis=0))
+    unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, 0.01 * diagonal)
+    assert before >= 6 and flipped_against(unfolded.points, f, tree, normals).sum() == 0
+    assert np.abs(tree.closest_points(unfolded.points).distance).max() < 1e-9 * diagonal
+    moved = np.linalg.norm(unfolded.points - landed.points, axis=1) > 0
+    assert np.isin(np.flatnonzero(moved), head).all() and not moved[held].any()
+
+
+def test_a_cap_touching_itself_at_a_vertex_is_cut_to_one_disk():
+    from seqmorph.correspondence.unfolding import _disk_like
+    from seqmorph.correspondence.parameterization import boundary_loops
+
+    def grid(n, offset):
+        index = np.arange(n * n).reshape(n, n) + offset
+        return [[index[i, j], index[i + 1, j], index[i + 1, j + 1]] for i in range(n - 1)
+                for j in range(n - 1)] + [[index[i, j], index[i + 1, j + 1], index[i, j + 1]]
+                                          for i in range(n - 1) for j in range(n - 1)]
+    small, large = np.array(grid(3, 0)), np.array(grid(5, 9))
+    large[large == 9] = 8  # the large grid's first corner is the small one's last
+    faces = np.vstack([small, large])
+    with pytest.raises(seqmorph.MeshError, match="twice"):
+        boundary_loops(faces)
+    keep = _disk_like(faces)
+    assert keep[len(small):].sum() >= len(large) - 2 and not keep[:len(small)].any()
+    assert len(boundary_loops(faces[keep])) == 1
+
+
+def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exactly(pair):
+    # With the target's own mesh as the source, the source's mean value weights are
+    # those of the disk's parameterization, so the pushed vertices return to their place.
+    from seqmorph.geometry.kernels import TriangleTree
+    from seqmorph.geometry.triangles import edges
+    from seqmorph.correspondence.parameterization import mean_value_weights, place_by_weights
+    from seqmorph.correspondence.unfolding import _lay_in_disk, _lift, _untangle
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    head_end = list(hound.rig.names).index("head_end")
+    head = hound.skeleton.regions[head_end]
+    inside = np.zeros(len(v), dtype=bool)
+    inside[head] = True
+    cap = np.flatnonzero(inside[f].all(axis=1))
+    snout = head[np.argsort(np.linalg.norm(v[head] - v[hound.rig.markers[head_end]], axis=1))]
+    mesh_edges = edges(f, len(v))
+    folded = v.copy()
+    for vertex in snout[[20, 60, 100]]:
+        edge = mesh_edges[(mesh_edges == vertex).any(axis=1)][0]
+        folded[vertex] = v[vertex] + 1.8 * (v[edge[edge != vertex][0]] - v[vertex])
+    landed = TriangleTree(v, f).closest_points(folded)
+    in_cap = np.zeros(len(f), dtype=bool)
+    in_cap[cap] = True
+    lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool),
+                   _lay_in_disk(v, f, in_cap), v)
+    weights = mean_value_weights(v, lifted.faces)
+    moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights))
+    assert set(snout[[20, 60, 100]]) <= set(moved)
+    np.testing.assert_allclose(positions, v[moved], atol=1e-9 * np.ptp(v))
+
+
+def test_a_folded_piece_with_nothing_held_around_it_is_left_as_it_is(pair):
+    # A separate little closed piece (an eye, say) lying inside-out on the snout: every
+    # one of its vertices could move, so no placing is unique; unfolding must not fail.
+    from seqmorph.geometry.kernels import TriangleTree
+    from seqmorph.geometry.triangles import edges
+    from seqmorph.correspondence.unfolding import unfold
+    from conftest import icosphere
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    tip = v[hound.rig.markers[list(hound.rig.names).index("head_end")]]
+    ball_v, ball_f = icosphere(1)
+    diagonal = np.linalg.norm(np.ptp(v, axis=0))
+    near_tip = tip + 0.002 * diagonal * ball_v - 0.004 * diagonal * (tip - v.mean(axis=0)) / \
+        np.linalg.norm(tip - v.mean(axis=0))
+    both_v = np.vstack([v, near_tip])
+    both_f = np.vstack([f, ball_f[:, ::-1] + len(v)])  # inside-out
+    tree = TriangleTree(v, f)
+    landed = tree.closest_points(both_v)
+    held = np.zeros(len(both_v), dtype=bool)
+    held[hound.rig.markers] = True
+    unfolded = unfold(landed, both_f, edges(both_f, len(both_v)), held, both_v, hound, tree,
+                      0.01 * diagonal)
+    assert np.isfinite(unfolded.points).all()
+    np.testing.assert_array_equal(unfolded.points[:len(v)], landed.points[:len(v)])
+
+
+def test_a_piece_a_fold_carried_out_of_the_region_is_lifted_unless_it_holds_a_marker():
+    from seqmorph.geometry.triangles import edges
+    from seqmorph.correspondence.unfolding import _enclosed
+    n = 9
+    index = np.arange(n * n).reshape(n, n)
+    faces = np.array([[index[i, j], index[i + 1, j], index[i + 1, j + 1]]
+                      for i in range(n - 1) for j in range(n - 1)] +
+                     [[index[i, j], index[i + 1, j + 1], index[i, j + 1]]
+                      for i in range(n - 1) for j in range(n - 1)])
+    grid_edges = edges(faces, n * n)
+    inside = np.zeros((n, n), dtype=bool)
+    inside[1:-1, 1:-1] = True      # the outermost ring is the rest of the body
+    inside[4:6, 4:6] = False       # a 2 x 2 block landed outside: a fold's dip
+    inside = inside.ravel()
+    held = np.zeros(n * n, dtype=bool)
+    enclosed = _enclosed(inside, grid_edges, held)
+    np.testing.assert_array_equal(np.flatnonzero(enclosed), index[4:6, 4:6].ravel())
+    held[index[4, 4]] = True       # a marker there: another part of the body, not a dip
+    assert not _enclosed(inside, grid_edges, held).any()
+
+
+def test_a_rim_that_zigzags_across_the_cross_section_is_laid_on_it_in_order(pair):
+    # The hound's head cap as its own compatible mesh, the landing places of some
+    # rim vertices swapped with their neighbours' so the rim runs back and forth.
+    from seqmorph.correspondence.parameterization import boundary_loops
+    from seqmorph.correspondence.unfolding import _lay_in_disk, _ordered_rims
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    inside = np.zeros(len(v), dtype=bool)
+    inside[hound.skeleton.regions[list(hound.rig.names).index("head_end")]] = True
+    in_cap = inside[f].all(axis=1)
+    cap = f[in_cap]
+    disk = _lay_in_disk(v, f, in_cap)
+    rim = boundary_loops(cap)[0]
+    landed = v.copy()
+    for i in range(0, len(rim) - 1, 5):
+        landed[[rim[i], rim[i + 1]]] = landed[[rim[i + 1], rim[i]]]
+    ids, uv = _ordered_rims(landed, cap, v, disk, v, np.zeros(len(v), dtype=bool))
+    assert len(ids) == len(rim) and set(ids) == set(rim)
+    np.testing.assert_allclose(np.linalg.norm(uv, axis=1), 1.0, atol=1e-12)
+    angle = np.unwrap(np.arctan2(uv[:, 1], uv[:, 0]))
+    assert (np.diff(angle) > 0).all() and angle[-1] - angle[0] < 2 * np.pi
+    # the source is the target here: each lands back at its own place in the disk
+    np.testing.assert_allclose(uv, disk.uv[np.searchsorted(disk.corners, ids)], atol=0.02)
+
+
+def test_seam_bands_hold_every_triangle_that_crosses_a_seam(pair):
+    from seqmorph.cage.segmentation import segment
+    from seqmorph.correspondence.unfolding import SEAM_BANDS, _pieces
+    hound = pair["hound"][1]
+    labels = segment(hound.skeleton, hound.vertices, hound.faces).labels
+    pieces = _pieces(labels, hound.faces)
+    corner = labels[hound.faces]
+    crossing = (corner != corner[:, :1]).any(axis=1)
+    regions = len(np.unique(labels))
+    bands = pieces[regions:]
+    assert len(bands) % len(SEAM_BANDS) == 0
+    assert np.logical_or.reduce(bands)[crossing].all()
+    for band in bands:
+        assert len(np.unique(corner[band])) == 2      # two regions meet in it
+        assert crossing[band].any() and not band.all()
+    narrow, wide = bands[0], bands[len(bands) // len(SEAM_BANDS)]
+    assert (narrow <= wide).all() and wide.sum() > narrow.sum()
+
+
+def test_a_fold_across_a_seam_is_undone(pair):
+    from seqmorph.geometry.kernels import TriangleTree
+    from seqmorph.cage.segmentation import segment
+    from seqmorph.geometry.triangles import edges, face_normals
+    from seqmorph.correspondence.unfolding import flipped_against, unfold
+    hound = pair["hound"][1]
+    v, f = hound.vertices, hound.faces
+    labels = segment(hound.skeleton, v, f).labels
+    corner = labels[f]
+    # vertices on the seams: every one of them has triangles in two regions
+    on_seam = np.unique(f[(corner != corner[:, :1]).any(axis=1)])
+    mesh_edges = edges(f, len(v))
+    folded = v.copy()
+    for vertex in on_seam[::max(1, len(on_seam) // 6)][:6]:
+        edge = mesh_edges[(mesh_edges == vertex).any(axis=1)][0]
+        folded[vertex] = v[vertex] + 1.8 * (v[edge[edge != vertex][0]] - v[vertex])
+    tree = TriangleTree(v, f)
+    landed = tree.closest_points(folded)
+    normals = face_normals(v, f)
+    before = flipped_against(landed.points, f, tree, normals)
+    assert (before & (corner != corner[:, :1]).any(axis=1)).sum() >= 6
+    held = np.zeros(len(v), dtype=bool)
+    held[hound.rig.markers] = True
+    diagonal = np.linalg.norm(np.ptp(v, axis=0))
+    unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, 0.01 * diagonal)
+    assert flipped_against(unfolded.points, f, tree, normals).sum() == 0
+    assert not (unfolded.points[held] != landed.points[held]).any()

@@ -1,0 +1,144 @@
+"""Ray crossings against a sphere's intersection formula, closest points
+against dense samples (and a reused, moved tree against a new one),
+connected components against a breadth-first search, and argument errors."""
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph.geometry.kernels import connected_components, ray_hits
+from conftest import icosphere
+
+
+def test_rays_from_inside_a_sphere_leave_once_and_rays_through_it_twice(rng):
+    vertices, faces = icosphere(3)
+    directions = rng.normal(size=(300, 3))
+    origins = rng.uniform(-0.3, 0.3, size=(300, 3))
+    hits = ray_hits(vertices, faces, origins, directions)
+    assert (hits.first_face >= 0).all() and (hits.first_face == hits.last_face).all()
+    exit_points = origins + hits.first_t[:, None] * directions
+    # on the faceted sphere: between the inscribed and the unit radius
+    assert np.all(np.abs(np.linalg.norm(exit_points, axis=1) - 1) < 0.01)
+    # the crossed face holds the crossing
+    a, b, c = (vertices[faces[hits.first_face, k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    assert np.allclose(np.einsum("ij,ij->i", exit_points - a, normal), 0, atol=1e-9)
+    # from outside, through the centre: in and out, at distances 4 -+ 1
+    outside = -4 * directions / np.linalg.norm(directions, axis=1, keepdims=True)
+    through = ray_hits(vertices, faces, outside, -outside / 4)
+    assert np.allclose(through.first_t, 3, atol=0.01) and np.allclose(through.last_t, 5, atol=0.01)
+    # t_max stops a ray before the sphere
+    short = ray_hits(vertices, faces, outside, -outside / 4, t_max=2.5)
+    assert (short.first_face == -1).all() and np.isinf(short.first_t).all()
+
+
+def test_ray_errors_name_the_argument():
+    vertices, faces = icosphere(0)
+    with pytest.raises(seqmorph.MeshError, match="faces"):
+        ray_hits(vertices, faces + 100, [[0, 0, 0]], [[1, 0, 0]])
+    with pytest.raises(seqmorph.MeshError, match="origins"):
+        ray_hits(vertices, faces, [[0, np.nan, 0]], [[1, 0, 0]])
+    with pytest.raises(seqmorph.MeshError, match="directions"):
+        ray_hits(vertices, faces, [[0, 0, 0]], [[np.inf, 0, 0]])
+    with pytest.raises(ValueError, match="directions"):
+        ray_hits(vertices, faces, [[0, 0, 0]], [[1, 0, 0], [0, 1, 0]])
+
+
+def _breadth_first(n, edges):
+    neighbours = [[] for _ in range(n)]
+    for a, b in edges:
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    labels, count = [-1] * n, 0
+    for start in range(n):
+        if labels[start] < 0:
+            labels[start], queue = count, [start]
+            while queue:
+                for b in neighbours[queue.pop()]:
+                    if labels[b] < 0:
+                        labels[b] = count
+                        queue.append(b)
+            count += 1
+    return np.array(labels)
+
+
+def test_components_match_a_breadth_first_search(rng):
+    n = 500
+    edges = rng.integers(0, n, size=(420, 2))
+    assert np.array_equal(connected_components(n, edges), _breadth_first(n, edges))
+    assert np.array_equal(connected_components(n, edges[::-1, ::-1]), _breadth_first(n, edges))
+    assert np.array_equal(connected_components(4, np.empty((0, 2), int)), np.arange(4))
+
+
+def test_component_errors():
+    with pytest.raises(seqmorph.MeshError, match="edges"):
+        connected_components(3, [[0, 3]])
+    with pytest.raises(ValueError, match="edges"):
+        connected_components(3, [[0, 1, 2]])
+    with pytest.raises(seqmorph.MeshError, match="vertex_count"):
+        connected_components(0, np.empty((0, 2), int))
+
+
+def test_closest_points_lie_on_their_face_and_beat_every_sample(rng):
+    from seqmorph.geometry.kernels import closest_points
+    vertices, faces = icosphere(1)
+    queries = rng.normal(size=(200, 3)) * 1.3
+    found = closest_points(vertices, faces, queries)
+    a, b, c = (vertices[faces[found.face, k]] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    assert np.allclose(np.einsum("ij,ij->i", found.points - a, normal), 0, atol=1e-12)
+    assert np.allclose(np.linalg.norm(found.points - queries, axis=1), found.distance)
+    # dense samples of every triangle are never nearer
+    u, v = np.meshgrid(np.linspace(0, 1, 25), np.linspace(0, 1, 25))
+    keep = (u + v) <= 1
+    u, v = u[keep], v[keep]
+    tri = vertices[faces]                                                   # (m, 3, 3)
+    samples = (tri[:, None, 0] + u[None, :, None] * (tri[:, None, 1] - tri[:, None, 0]) +
+               v[None, :, None] * (tri[:, None, 2] - tri[:, None, 0])).reshape(-1, 3)
+    nearest = np.linalg.norm(queries[:, None] - samples[None], axis=2).min(axis=1)
+    assert np.all(found.distance <= nearest + 1e-12)
+    assert np.all(nearest - found.distance < 0.05)
+
+
+def test_closest_point_errors_name_the_argument():
+    from seqmorph.geometry.kernels import closest_points
+    vertices, faces = icosphere(0)
+    with pytest.raises(seqmorph.MeshError, match="faces"):
+        closest_points(vertices, faces + 100, [[0, 0, 0]])
+    with pytest.raises(seqmorph.MeshError, match="queries"):
+        closest_points(vertices, faces, [[0, np.nan, 0]])
+    with pytest.raises(ValueError, match="queries"):
+        closest_points(vertices, faces, [[0, 0]])
+
+
+def test_a_triangle_tree_answers_like_a_new_one_after_moving_and_with_any_hints(rng):
+    from seqmorph.geometry.kernels import TriangleTree, closest_points
+    vertices, faces = icosphere(3)
+    vertices = vertices * (1 + 0.2 * rng.random((len(vertices), 1)))  # bumpy: ties are rare
+    queries = rng.normal(size=(300, 3)) * 1.5
+    tree = TriangleTree(vertices, faces)
+    first = tree.closest_points(queries)
+    wrong_hints = rng.integers(-5, len(faces) + 5, size=len(queries))
+    np.testing.assert_allclose(tree.closest_points(queries, wrong_hints).distance, first.distance,
+                               atol=1e-12)
+    moved = vertices * [1.5, 0.7, 1.0] + [0.2, 0.0, -0.3]
+    tree.move(moved)
+    fresh = closest_points(moved, faces, queries)
+    again = tree.closest_points(queries, first.face)
+    np.testing.assert_allclose(again.distance, fresh.distance, atol=1e-12)
+    np.testing.assert_allclose(again.points, fresh.points, atol=1e-12)
+
+
+def test_a_triangle_tree_refuses_bad_input_naming_it():
+    from seqmorph.geometry.kernels import TriangleTree
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)
+    tree = TriangleTree(vertices, [[0, 1, 2]])
+    with pytest.raises(ValueError, match="vertices"):
+        tree.move(vertices[:2])
+    with pytest.raises(ValueError, match="vertices"):
+        tree.move(np.full((3, 3), np.nan))
+    with pytest.raises(ValueError, match="hints"):
+        tree.closest_points([[0, 0, 1]], hints=[0, 1])
+    with pytest.raises(ValueError, match="queries"):
+        tree.closest_points([[0, np.inf, 1]])
+    with pytest.raises(ValueError, match="faces"):
+        TriangleTree(vertices, [[0, 1, 5]])

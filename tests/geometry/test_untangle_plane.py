@@ -1,0 +1,62 @@
+"""Untangling a plane mesh (seqmorph.geometry.kernels.untangle_plane): folds opened
+with held vertices kept, and bad input refused."""
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph.geometry.kernels import untangle_plane
+
+
+def _grid(n):
+    x, y = np.meshgrid(np.linspace(0, 1, n), np.linspace(0, 1, n))
+    uv = np.column_stack([x.ravel(), y.ravel()])
+    index = np.arange(n * n).reshape(n, n)
+    a, b = index[:-1, :-1].ravel(), index[:-1, 1:].ravel()
+    c, d = index[1:, 1:].ravel(), index[1:, :-1].ravel()
+    return uv, np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+
+
+def _doubled_areas(uv, faces):
+    p, q, r = uv[faces[:, 0]], uv[faces[:, 1]], uv[faces[:, 2]]
+    return (q - p)[:, 0] * (r - p)[:, 1] - (q - p)[:, 1] * (r - p)[:, 0]
+
+
+def test_a_crumpled_patch_is_opened_and_its_held_border_kept():
+    uv, faces = _grid(8)
+    border = (uv == 0).any(axis=1) | (uv == 1).any(axis=1)
+    crumpled = uv.copy()
+    crumpled[~border] = np.random.default_rng(1).uniform(0.05, 0.95, ((~border).sum(), 2))
+    assert (_doubled_areas(crumpled, faces) <= 0).sum() > 10
+    median = np.median(np.abs(_doubled_areas(uv, faces)))
+    opened, folded = untangle_plane(crumpled, faces, ~border, 0.1 * median, 0.1 * median, 100)
+    assert folded == 0 and (_doubled_areas(opened, faces) > 0).all()
+    np.testing.assert_array_equal(opened[border], uv[border])
+    assert (_doubled_areas(crumpled, faces) <= 0).sum() > 10  # the input is not changed
+
+
+def test_with_nothing_movable_the_folds_stay_and_are_counted():
+    uv, faces = _grid(4)
+    uv[5] = [1.4, 0.2]
+    folded_before = int((_doubled_areas(uv, faces) <= 0).sum())
+    opened, folded = untangle_plane(uv, faces, np.zeros(len(uv), dtype=bool), 0.0, 1e-3)
+    assert folded == folded_before > 0
+    np.testing.assert_array_equal(opened, uv)
+
+
+def test_bad_input_is_refused():
+    uv, faces = _grid(3)
+    movable = np.ones(len(uv), dtype=bool)
+    with pytest.raises(ValueError, match="min_area"):
+        untangle_plane(uv, faces, movable, -1.0, 0.1)
+    with pytest.raises(ValueError, match="smoothing"):
+        untangle_plane(uv, faces, movable, 0.0, 0.0)
+    with pytest.raises(ValueError, match="movable"):
+        untangle_plane(uv, faces, movable[:-1], 0.0, 0.1)
+    with pytest.raises(ValueError, match="uv"):
+        untangle_plane(uv[:, :1], faces, movable, 0.0, 0.1)
+    with pytest.raises(seqmorph.MeshError, match="faces"):
+        untangle_plane(uv, faces + 1, movable, 0.0, 0.1)
+    bad = uv.copy()
+    bad[2, 1] = np.nan
+    with pytest.raises(seqmorph.MeshError, match="uv"):
+        untangle_plane(bad, faces, movable, 0.0, 0.1)

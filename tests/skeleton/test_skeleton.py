@@ -1,0 +1,104 @@
+"""Joints from markers, frames, on synthetic characters whose true joints are
+known."""
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph import synthetic
+from seqmorph.skeleton.frames import joint_frames, minimal_rotation, partition_frames
+from seqmorph.skeleton.rig import rig_from_dict
+from seqmorph.skeleton.joints import SECTION
+
+
+@pytest.fixture(scope="module")
+def tabby():
+    c = synthetic.make_character("tabby")
+    return c, seqmorph.locate_joints(c.vertices, c.faces, c.rig)
+
+
+def diagonal(v):
+    return np.linalg.norm(np.ptp(v, axis=0))
+
+
+def test_section_joints_recovered_and_tracked(tabby):
+    c, skeleton = tabby
+    d = diagonal(c.vertices)
+    sections = [j for j, kind in enumerate(skeleton.kinds) if kind == SECTION]
+    assert len(sections) == 17
+    rest_error = np.linalg.norm(skeleton.rest - c.joints, axis=1) / d
+    assert rest_error[sections].mean() < 0.015 and rest_error[sections].max() < 0.03
+    frames, truth = synthetic.animate(c, "gallop", 16)
+    error = np.linalg.norm(skeleton.positions(frames) - truth, axis=2) / d
+    # skinning bulges at bent elbows move the sections a little
+    assert (error[:, sections] <= rest_error[sections] + 0.02).all()
+    # every joint follows its limb: no joint drifts by more than its rest offset + 6 %
+    assert (error <= rest_error + 0.06).all()
+    assert np.allclose(skeleton.positions(c.vertices), skeleton.rest)
+
+
+def test_joints_move_with_a_rigid_motion(tabby):
+    c, skeleton = tabby
+    rotation = minimal_rotation(np.array([0, 1.0, 0]), np.array([0.6, 0.0, 0.8]))
+    moved = c.vertices @ rotation.T + [3.0, -1.0, 2.0]
+    assert np.allclose(skeleton.positions(moved), skeleton.rest @ rotation.T + [3.0, -1.0, 2.0])
+
+
+def test_minimal_rotation():
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(50, 3))
+    b = rng.normal(size=(50, 3))
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    b[0] = -a[0]
+    b[1] = a[1]
+    r = minimal_rotation(a, b)
+    assert np.allclose(np.einsum("nij,nj->ni", r, a), b)
+    assert np.allclose(r @ r.transpose(0, 2, 1), np.eye(3))
+    assert np.allclose(np.linalg.det(r), 1)
+    # the axis a x b is left alone: the rotation is the smallest one
+    axis = np.cross(a[2:], b[2:])
+    assert np.allclose(np.einsum("nij,nj->ni", r[2:], axis), axis)
+
+
+def test_frames_are_right_handed_and_follow_the_pose(tabby):
+    c, skeleton = tabby
+    frames, _ = synthetic.animate(c, "walk", 6)
+    f = joint_frames(skeleton.positions(frames), skeleton.markers(frames), c.rig)
+    assert np.allclose(f @ f.transpose(0, 1, 3, 2), np.eye(3), atol=1e-12)
+    assert np.allclose(np.linalg.det(f), 1)
+    rotation = minimal_rotation(np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))
+    turned = joint_frames(skeleton.positions(frames @ rotation.T),
+                          skeleton.markers(frames @ rotation.T), c.rig)
+    assert np.allclose(turned, f @ rotation.T, atol=1e-9)
+
+
+def test_partition_frames_transport_without_twist(tabby):
+    c, skeleton = tabby
+    axes = np.tile([1.0, 0, 0], (len(c.rig), 1))
+    frames = partition_frames(axes, skeleton.rest, c.rig)
+    # a straight chain keeps its frame; v is the up axis orthogonal to u
+    assert np.allclose(frames, frames[0])
+    assert np.allclose(frames[0][1], [0, 1, 0])
+
+
+def test_marker_plane_that_misses_names_the_joint(tabby):
+    c, _ = tabby
+    data = c.rig.to_dict()
+    # the tip of the nose: a plane across the neck through it touches only that vertex
+    nose = c.rig.markers[c.rig.index("head_end")]
+    for joint in data["joints"]:
+        if joint["name"] == "head":
+            joint["marker"] = int(nose)
+    rig = rig_from_dict(data)
+    with pytest.raises(seqmorph.RigError, match="'head_end'|'head'"):
+        seqmorph.locate_joints(c.vertices, c.faces, rig)
+
+
+def test_bad_mesh_input(tabby):
+    c, _ = tabby
+    v = c.vertices.copy()
+    v[3, 1] = np.nan
+    with pytest.raises(ValueError, match="vertices"):
+        seqmorph.locate_joints(v, c.faces, c.rig)
+    with pytest.raises(seqmorph.RigError, match="out of range"):
+        seqmorph.locate_joints(c.vertices[:100], c.faces[:10], c.rig)
