@@ -3,8 +3,8 @@
 numpy in, numpy out. The kernels run in C (seqmorph._core) without the GIL.
 """
 from . import io
-from .cage.binding import Binding, bind, bind_pair, extract_cages
-from .cage.build import Cage, build_cage, check_compatible
+from .cage.binding import Binding, bind, bind_pair, build_cage, extract_cages
+from .cage.build import Cage, check_compatible
 from .errors import FormatError, MeshError, RigError, SeqmorphError, SolverError
 from .geometry.kernels import cage_deform, mvc_weights, winding_numbers
 from .geometry.sparse import CholeskyFactor, LUFactor

@@ -77,7 +77,7 @@ def _bind(args) -> None:
         io.write_obj(os.path.join(tmp, "cage.obj"), binding.cage.vertices, binding.cage.faces)
         if frames is not None:
             start = time.perf_counter()
-            skeleton["frames"] = binding.skeleton.positions(frames).tolist()
+            skeleton["frames"] = binding.joints(frames).tolist()
             cages = extract_cages(binding, frames)
             timings["extraction"] = time.perf_counter() - start
             rebuilt = binding.reconstruct(cages)
@@ -117,7 +117,7 @@ def _transfer(args) -> None:
     prepared = time.perf_counter()
     result = transfer(source, target, frames)
     done = time.perf_counter()
-    write_frames(args.out, result, target.faces)
+    write_frames(args.out, result, target.input_faces)
     print(f"transferred {len(frames)} frames onto {len(target.vertices)} target vertices")
     print(f"time: binding both meshes {(prepared - start) * 1000:.0f} ms, transfer "
           f"{(done - prepared) * 1000:.0f} ms ({(done - prepared) * 1000 / len(frames):.2f} ms "
@@ -137,7 +137,7 @@ def _blend(args) -> None:
                    max_stall=args.max_stall)
     done = time.perf_counter()
     chosen = source if args.geometry == "source" else target
-    write_frames(args.out, result, chosen.faces)
+    write_frames(args.out, result, chosen.input_faces)
     print(f"blended {len(source_frames)} and {len(target_frames)} frames into {len(result)} "
           f"frames of the {args.geometry}'s geometry")
     print(f"time: binding both meshes {(prepared - start) * 1000:.0f} ms, blending "

@@ -73,20 +73,22 @@ def _add(timings: dict, column: str, seconds: float) -> None:
 
 
 def _bind_cached(vertices, faces, rig: Rig, timings: dict, cache: str | None,
-                 layout=None) -> Binding:
+                 layout=None, like: Rig | None = None) -> Binding:
     """bind(), read from / written to the directory `cache` when given."""
     path = None
     if cache is not None:
         digest = hashlib.sha256(b"seqmorph binding" + _code_digest())
         for array in (vertices, faces, *(layout or ())):
             digest.update(np.ascontiguousarray(array).tobytes())
-        digest.update(json.dumps(rig.to_dict(), sort_keys=True).encode())
+        for used in (rig, like):
+            digest.update(json.dumps(None if used is None else used.to_dict(),
+                                     sort_keys=True).encode())
         path = os.path.join(cache, f"binding-{digest.hexdigest()[:32]}.npz")
         stored = load_binding(path)
-        if stored is not None and np.array_equal(stored.vertices, vertices) and \
-                np.array_equal(stored.faces, faces):
+        if stored is not None and np.array_equal(stored.weld.spread(stored.vertices), vertices) \
+                and np.array_equal(stored.input_faces, faces):
             return stored
-    binding = bind(vertices, faces, rig, layout)
+    binding = bind(vertices, faces, rig, layout, like)
     _add(timings, "skeleton-driven cages", binding.timings["skeleton"] + binding.timings["cage"])
     _add(timings, "MVC", binding.timings["mvc"])
     if path is not None:
@@ -149,7 +151,7 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
     source = _bind_cached(source_rest, source_faces, source_rig, timings, cache)
     # the target's cage laid out like the source's, so the two correspond (binding.bind_pair)
     target = _bind_cached(target_rest, target_faces, target_rig, timings, cache,
-                          source.cage.layout)
+                          source.cage.layout, source.rig)
     check_pair(source, target)
     compatible = None
     if shapes:
@@ -158,7 +160,7 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
         # target's own skeleton (binding it afresh would re-decide cross-sections and cage
         # on a surface whose vertices crowd onto the target's, and small changes of G_c
         # would change the result).
-        compatible = bind_on(target, vertices, source.faces)
+        compatible = bind_on(target, vertices, source.faces, like=source)
         _add(timings, "MVC", compatible.timings["mvc"])
     return MorphPair(source, target, compatible, timings)
 
@@ -200,9 +202,9 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
 
     start = time.perf_counter()
     if strategy == "I":
-        frames, faces = perform(target, motion), target.faces
+        frames, faces = perform(target, motion), target.input_faces
     else:
-        frames, faces = perform(source, motion), source.faces
+        frames, faces = perform(source, motion), source.input_faces
     if shapes:
         shaped = perform(pair.compatible, motion)
     _add(timings, "transfer", time.perf_counter() - start)

@@ -19,7 +19,7 @@ import numpy as np
 from .geometry.surface_nets import surface_nets
 from .skeleton.frames import axis_angle_rotation
 from .skeleton.joints import skeleton_size
-from .skeleton.rig import Rig, rig_from_dict
+from .skeleton.rig import Rig, bound_rig, rig_from_dict
 
 __all__ = ["Character", "QUADRUPED_JOINTS", "make_character", "character_bones", "gait_pose",
            "animate", "CHARACTERS"]
@@ -185,8 +185,9 @@ def make_character(name: str, detail: float = 1.0) -> Character:
         entries.append({"name": joint_name,
                         "parent": None if parents[j] < 0 else names[parents[j]],
                         "marker": marker})
-    rig = rig_from_dict({"format": "seqmorph-rig", "version": 1, "up": [0, 1, 0],
-                         "joints": entries}, source=name, vertex_count=len(vertices))
+    # In the order seqmorph binds it, so the character's joints line up with a binding's.
+    rig = bound_rig(rig_from_dict({"format": "seqmorph-rig", "version": 1, "up": [0, 1, 0],
+                                   "joints": entries}, source=name, vertex_count=len(vertices)))
     order = [names.index(n) for n in rig.names]
     return Character(name, vertices, faces, rig, joints[order], radii[order],
                      _skinning_weights(vertices, joints, parents, radii)[:, order])

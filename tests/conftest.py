@@ -47,6 +47,38 @@ def icosphere(subdivisions: int = 1) -> tuple[np.ndarray, np.ndarray]:
     return np.array(vertices), np.array(faces, dtype=np.int32)
 
 
+def closed_and_outward(faces: np.ndarray) -> bool:
+    """Every directed edge of `faces` once and every edge in two faces."""
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    return (len(np.unique(edges, axis=0)) == len(edges) and
+            len(np.unique(np.sort(edges, axis=1), axis=0)) * 2 == len(edges))
+
+
+def assert_regions_hold_the_mesh(binding, share: float = 0.995) -> None:
+    """Each region's own cage is closed and outward and holds its vertices,
+    but for a `share` of them or two (a vertex on a cross-section's plane may
+    lie just beyond its region's fan; two legs' stumps may overlap inside a
+    branch's cage, which mean value coordinates do not mind); the weights
+    reproduce the rest mesh, sum to 1 and stay small (no vertex can explode
+    when the cage moves)."""
+    import seqmorph
+
+    cage = binding.cage
+    assert closed_and_outward(cage.faces)
+    for r, part in enumerate(cage.regions):
+        assert closed_and_outward(part.faces)
+        ids = np.flatnonzero(binding.labels == r)
+        if ids.size:
+            layers = seqmorph.winding_numbers(part.positions(cage.vertices), part.faces,
+                                              binding.vertices[ids])
+            assert (layers < 0.5).sum() <= max(2, (1 - share) * len(ids)), r
+    assert np.allclose(binding.weights.sum(axis=1), 1)
+    assert np.allclose(binding.weights @ cage.vertices, binding.vertices, atol=1e-9 * np.ptp(
+        binding.vertices).max())
+    assert np.abs(binding.weights).sum(axis=1).max() <= 5.0
+    assert binding.quality.max_abs_sum == pytest.approx(np.abs(binding.weights).sum(axis=1).max())
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)

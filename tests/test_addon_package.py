@@ -4,6 +4,7 @@ extension zip holds a manifest and a well-formed wheel. Skipped without
 Blender or patchelf."""
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -61,3 +62,11 @@ def test_the_extension_has_a_manifest_and_a_wheel(packages):
     record = [n for n in names if n.endswith("dist-info/RECORD")]
     listed = {line.split(",")[0] for line in wheel.read(record[0]).decode().splitlines()}
     assert listed == names
+
+
+def test_meson_installs_every_file_of_the_package():
+    # The add-on's packaging copies the files meson.build lists: one left
+    # out would be missing from both installs.
+    listed = set(re.findall(r"'(seqmorph/[\w/]+\.py)'", (REPO / "meson.build").read_text()))
+    present = {str(p.relative_to(REPO)) for p in (REPO / "seqmorph").rglob("*.py")}
+    assert listed == present

@@ -43,7 +43,7 @@ def test_transferred_skeleton_keeps_target_proportions_and_source_turns(pair):
     frames, _ = synthetic.animate(cs, "walk", 8)
     positions, joint_frames = bs.pose(frames)
     pose = transfer_skeleton(bs, bt, frames)
-    rig = ct.rig
+    rig = bt.rig
     child = np.flatnonzero(rig.parents >= 0)
     target_rest = bt.skeleton.rest
     source_rest = bs.skeleton.rest

@@ -22,13 +22,17 @@ import numpy as np
 
 from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError
-from ..geometry.kernels import cage_deform, mvc_weights
+from ..geometry.kernels import TriangleTree, cage_deform
+from ..geometry.weld import Weld, weld
 from ..skeleton.frames import joint_frames, usable_markers
 from ..skeleton.joints import Skeleton, locate_joints
-from ..skeleton.rig import Rig, check_same_tree
-from .build import Cage, build_cage, check_compatible
+from ..skeleton.rig import Rig, bound_rig, check_same_tree
+from .build import Cage, check_compatible, initial_cage
+from .enclosure import enclose
+from .segmentation import region_labels, segment, tree_regions
+from .weights import WeightQuality, region_weights
 
-__all__ = ["Binding", "bind", "bind_pair", "bind_on", "carried_cages", "extract_cages",
+__all__ = ["Binding", "bind", "bind_pair", "bind_on", "build_cage", "carried_cages", "extract_cages",
            "check_pair", "checked_frames"]
 
 # lam relative to the mean diagonal of W^T W.
@@ -37,15 +41,28 @@ REGULARIZATION = 1e-3
 
 @dataclasses.dataclass
 class Binding:
-    """Everything computed once per rest mesh: its skeleton and cage, the
-    MVC weights of its vertices, and its rest pose (joint positions (J, 3),
-    frames (J, 3, 3)). timings: seconds per stage."""
+    """Everything computed once per rest mesh: the mesh it works on
+    (`vertices` (n, 3), `faces`: the given mesh with coincident vertices
+    welded, `weld` saying which of the given vertices became which, and
+    the given faces `input_faces`), its skeleton and cage, the region of
+    the cage each vertex is bound in (labels (n,)), the weights of its
+    vertices and their quality, and its rest pose (joint positions (J, 3),
+    frames (J, 3, 3)). timings: seconds per stage.
+
+    Frames go in, and meshes come out, in the given mesh's own vertex order
+    and count (every method and function taking a Binding), so a mesh
+    imported with every triangle corner its own vertex is bound whole and
+    played back as it came."""
 
     vertices: np.ndarray
     faces: np.ndarray
+    weld: Weld
+    input_faces: np.ndarray
     skeleton: Skeleton
     cage: Cage
+    labels: np.ndarray
     weights: np.ndarray
+    quality: WeightQuality
     marker_usable: np.ndarray
     rest_pose: tuple[np.ndarray, np.ndarray]
     timings: dict[str, float]
@@ -54,16 +71,27 @@ class Binding:
     def rig(self) -> Rig:
         return self.skeleton.rig
 
-    def pose(self, vertices) -> tuple[np.ndarray, np.ndarray]:
+    @property
+    def input_count(self) -> int:
+        """How many vertices the given mesh has."""
+        return len(self.weld.index)
+
+    def joints(self, frames) -> np.ndarray:
+        """Joint positions of a pose (n_input, 3) -> (J, 3) or a sequence
+        (F, n_input, 3) -> (F, J, 3) of the given mesh."""
+        return self.skeleton.positions(self.weld.merge(frames))
+
+    def pose(self, frames) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions (..., J, 3) and local joint frames (..., J, 3, 3)
-        of a pose or a sequence."""
-        positions = self.skeleton.positions(vertices)
-        return positions, joint_frames(positions, self.skeleton.markers(vertices), self.rig,
+        of a pose or a sequence of the given mesh."""
+        merged = self.weld.merge(frames)
+        positions = self.skeleton.positions(merged)
+        return positions, joint_frames(positions, self.skeleton.markers(merged), self.rig,
                                        self.marker_usable)
 
     def reconstruct(self, cages) -> np.ndarray:
-        """The mesh for a cage (c, 3) or cage sequence (F, c, 3)."""
-        return cage_deform(self.weights, cages)
+        """The given mesh for a cage (c, 3) or cage sequence (F, c, 3)."""
+        return self.weld.spread(cage_deform(self.weights, cages))
 
 
 def _check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
@@ -77,24 +105,52 @@ def _check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
-def bind(vertices, faces, rig: Rig, layout=None) -> Binding:
-    """Locate the joints, build the cage and compute the MVC weights of the
-    rest mesh (vertices (n, 3), faces (m, 3)). `layout`: see build_cage."""
+def fitted_cage(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray,
+                layout=None) -> tuple[Cage, np.ndarray]:
+    """The skeleton-driven cage of the rest mesh located by `skeleton`,
+    fitted round the mesh region by region, and the region each vertex is
+    bound in (n,). `layout`: another cage's layout (seqmorph.cage.build)."""
+    cage = initial_cage(skeleton, vertices, faces, layout)
+    tree = tree_regions(skeleton.rig, skeleton.sections)
+    labels = region_labels(segment(skeleton, vertices, faces), tree, skeleton, vertices)
+    return cage, enclose(cage, vertices, labels)
+
+
+def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
+    """The skeleton-driven cage of the rest mesh (vertices, faces) located
+    by `skeleton`, each region's part of it holding that region's vertices
+    (seqmorph.cage.enclosure). `layout`: another cage's `layout`, for a rig
+    outside the standard skeletons that must get that cage's faces."""
     v, f = _check_mesh(vertices, faces)
+    return fitted_cage(skeleton, v, f, layout)[0]
+
+
+def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Binding:
+    """Locate the joints, build the cage and compute the weights of the
+    rest mesh (vertices (n, 3), faces (m, 3)). The binding's rig is `rig`
+    rooted and ordered as seqmorph binds it (seqmorph.skeleton.rig.
+    bound_rig), or as `like` (another binding's rig) is. `layout`: see
+    build_cage."""
+    given, input_faces = _check_mesh(vertices, faces)
+    rig.check_markers(len(given))
     timings = {}
     start = time.perf_counter()
+    v, f, welded = weld(given, input_faces)
+    rig = bound_rig(dataclasses.replace(rig, markers=np.where(
+        rig.markers >= 0, welded.index[np.maximum(rig.markers, 0)], -1).astype(np.int32)), like)
     skeleton = locate_joints(v, f, rig)
     timings["skeleton"] = time.perf_counter() - start
     start = time.perf_counter()
-    cage = build_cage(skeleton, v, f, layout)
+    cage, labels = fitted_cage(skeleton, v, f, layout)
     timings["cage"] = time.perf_counter() - start
     start = time.perf_counter()
-    weights = mvc_weights(cage.vertices, cage.faces, v)
+    weights, quality = region_weights(cage, v, labels)
     timings["mvc"] = time.perf_counter() - start
     usable = usable_markers(skeleton.rest, skeleton.markers(v), rig)
     positions = skeleton.positions(v)
     rest_pose = (positions, joint_frames(positions, skeleton.markers(v), rig, usable))
-    return Binding(v, f, skeleton, cage, weights, usable, rest_pose, timings)
+    return Binding(v, f, welded, input_faces, skeleton, cage, labels, weights, quality, usable,
+                   rest_pose, timings)
 
 
 def bind_pair(source: tuple, target: tuple) -> tuple[Binding, Binding]:
@@ -104,20 +160,28 @@ def bind_pair(source: tuple, target: tuple) -> tuple[Binding, Binding]:
     layout either way; for other rigs, such as those made from armatures, it
     is what makes the two cages' faces the same)."""
     first = bind(*source)
-    return first, bind(*target, layout=first.cage.layout)
+    return first, bind(*target, layout=first.cage.layout, like=first.rig)
 
 
-def bind_on(binding: Binding, vertices, faces) -> Binding:
+def bind_on(binding: Binding, vertices, faces, like: Binding) -> Binding:
     """Another mesh lying on `binding`'s rest surface (a compatible mesh:
-    one mesh's connectivity on another's shape) bound to that binding's
-    skeleton and cage: only its MVC weights are new. It performs motions
-    exactly as the surface it lies on would. Its skeleton is the other
-    mesh's: it can perform a motion but not read one off its own frames."""
+    the welded mesh of binding `like` with its vertices on another's shape)
+    bound to that binding's skeleton and cage: each of its vertices in the
+    region of the bound mesh's vertex nearest it. It performs motions
+    exactly as the surface it lies on would, given back in `like`'s input
+    vertex order. Its skeleton is the other mesh's: it can perform a
+    motion but not read one off its own frames."""
     v, f = _check_mesh(vertices, faces)
     start = time.perf_counter()
-    weights = mvc_weights(binding.cage.vertices, binding.cage.faces, v)
-    return dataclasses.replace(binding, vertices=v, faces=f, weights=weights,
-                               timings={"mvc": time.perf_counter() - start})
+    nearest = TriangleTree(binding.vertices, binding.faces).closest_points(v)
+    corners = binding.faces[nearest.face]
+    closest = corners[np.arange(len(v)), np.argmin(
+        np.linalg.norm(binding.vertices[corners] - v[:, None], axis=2), axis=1)]
+    labels = binding.labels[closest]
+    weights, quality = region_weights(binding.cage, v, labels)
+    return dataclasses.replace(binding, vertices=v, faces=f, weld=like.weld,
+                               input_faces=like.input_faces, labels=labels, weights=weights,
+                               quality=quality, timings={"mvc": time.perf_counter() - start})
 
 
 def carried_cages(binding: Binding, frames: np.ndarray) -> np.ndarray:
@@ -130,18 +194,19 @@ def carried_cages(binding: Binding, frames: np.ndarray) -> np.ndarray:
 
 
 def extract_cages(binding: Binding, frames) -> np.ndarray:
-    """Cages (F, c, 3) for a sequence (F, n, 3) with the rest mesh's
-    connectivity, by regularized least squares with one factorization."""
+    """Cages (F, c, 3) for a sequence (F, n_input, 3) of the bound mesh, by
+    regularized least squares with one factorization."""
     q = as_float64(frames, "frames")
-    check_shape(q, "frames", (None, len(binding.vertices), 3))
+    check_shape(q, "frames", (None, binding.input_count, 3))
     if not np.isfinite(q).all():
         bad = int(np.flatnonzero(~np.isfinite(q).all(axis=(1, 2)))[0])
         raise MeshError(f"frames: frame {bad} contains NaN or infinite coordinates")
+    prior = carried_cages(binding, q)                                   # (F, c, 3)
+    q = binding.weld.merge(q)
     w = binding.weights
     normal = w.T @ w
     lam = REGULARIZATION * np.trace(normal) / len(normal)
     normal[np.diag_indices_from(normal)] += lam
-    prior = carried_cages(binding, q)                                   # (F, c, 3)
     side_by_side = q.transpose(1, 0, 2).reshape(len(w), -1)              # (n, 3F)
     rhs = w.T @ side_by_side + lam * prior.transpose(1, 0, 2).reshape(len(normal), -1)
     # One factorization of the small dense (c, c) matrix, every frame's
@@ -158,11 +223,11 @@ def check_pair(source: Binding, target: Binding) -> None:
 
 
 def checked_frames(binding: Binding, frames, name: str = "frames"):
-    """A sequence (F, n, 3) of the bound mesh as float64, refused (naming
-    `name`) when its shape does not fit or it has no frames; NaN is caught
-    by the cage extraction, which names the frame."""
+    """A sequence (F, n_input, 3) of the bound mesh as float64, refused
+    (naming `name`) when its shape does not fit or it has no frames; NaN is
+    caught by the cage extraction, which names the frame."""
     q = as_float64(frames, name)
-    check_shape(q, name, (None, len(binding.vertices), 3))
+    check_shape(q, name, (None, binding.input_count, 3))
     if len(q) == 0:
         raise MeshError(f"{name}: the sequence has no frames")
     return q

@@ -32,24 +32,29 @@ import dataclasses
 import numpy as np
 
 from ..errors import MeshError, RigError
+from ..geometry.cross_section import plane_sections
 from ..geometry.hull import hull_polygons
-from ..geometry.kernels import ray_hits, winding_numbers
+from ..geometry.triangles import boundary_edges
+from ..geometry.kernels import ray_hits
 from ..skeleton.frames import joint_axes, minimal_rotation, partition_frames
 from ..skeleton.joints import BRANCH, END, Skeleton, neighbours
 from ..skeleton.standard import CANONICAL_UP, canonical_positions
-from .segmentation import segment
+from .segmentation import TreeRegions, tree_regions
 
-__all__ = ["Cage", "build_cage", "check_compatible", "ring_frames", "RING_SIZE"]
+__all__ = ["Cage", "CageRegion", "initial_cage", "check_compatible", "ring_frames", "RING_SIZE",
+           "MARGIN"]
 
 RING_SIZE = 8
 RING_ANGLES = np.arange(RING_SIZE) * 2 * np.pi / RING_SIZE  # in the (v, w) plane
 MARGIN = 1.12          # rings sit this much outside the mesh
 OPENING_RADIUS = 0.3   # ring radius in the normalized branch configuration
 APEX_REACH = 2.0       # an end cap's apex, in multiples of the tip region's reach
+ROOT_REACH = (0.2, 0.5)  # where a limb's root ring may sit, of the way from its joint to the branch
+ROOT_STEPS = 7
+CUT_INSET = 0.1  # a bone's end on a closing ring, pulled this far into its region
+ROOT_JUMP = 1.25        # a loop this much longer than one step nearer the limb has reached the trunk
 BULGE_CLEARANCE = np.radians(40.0)  # a bulge's least angle to the bones at its branch
 BULGE_LAYOUT = 1.25                 # bulge distance in the normalized branch layout
-INFLATE_ROUNDS = 30
-INFLATE_TOLERANCE = 5e-4  # fraction of mesh vertices that may stay outside
 
 
 @dataclasses.dataclass
@@ -59,7 +64,11 @@ class Cage:
     indices (partition points at 0, 2, 4, 6); apex: end joint -> vertex;
     bulges: branch joint -> its bulge vertices; branch_faces: branch joint
     -> the faces of its region; layout: the joint positions (J, 3) and
-    partition frames (J, 3, 3) the branch regions were laid out from."""
+    partition frames (J, 3, 3) the branch regions were laid out from;
+    face_region (m,): each face's region; regions: each region's own closed
+    cage (CageRegion), in which its mesh vertices are bound (the tree's
+    regions, seqmorph.cage.segmentation); roots: (branch, limb joint) ->
+    the ring where that limb leaves the branch's part of the body."""
 
     vertices: np.ndarray
     faces: np.ndarray
@@ -69,6 +78,44 @@ class Cage:
     bulges: dict[int, np.ndarray]
     branch_faces: dict[int, np.ndarray]
     layout: tuple[np.ndarray, np.ndarray]
+    face_region: np.ndarray
+    regions: list[CageRegion]
+    roots: dict[tuple[int, int], np.ndarray]
+
+
+@dataclasses.dataclass
+class CageRegion:
+    """One region's own closed cage. Its local vertices are the cage
+    vertices `vertices` (k,), then the centre of each ring closing it,
+    `cap_rings` (r, RING_SIZE; local ids), beyond which lie the regions
+    `across` (r,). faces (f, 3) in local ids, outward; cap_of (f,): the
+    ring (0..r-1) a face closes, -1 for the cage's own faces; segments
+    (s, 2, 3): the start and end of each of its bones at rest, inside it."""
+
+    vertices: np.ndarray
+    across: np.ndarray
+    cap_rings: np.ndarray
+    faces: np.ndarray
+    cap_of: np.ndarray
+    segments: np.ndarray
+
+    def positions(self, cage_vertices: np.ndarray) -> np.ndarray:
+        """Local vertex positions (k + r, 3) (or (..., k + r, 3) for cage
+        sequences (..., c, 3)): its cage vertices, then its ring centres."""
+        own = np.asarray(cage_vertices)[..., self.vertices, :]
+        centres = own[..., self.cap_rings, :].mean(axis=-2)
+        return np.concatenate([own, centres], axis=-2)
+
+    def fold(self, local_weights: np.ndarray, cage_size: int) -> np.ndarray:
+        """Weights (n, k + r) over the local vertices as weights (n, c) over
+        the cage: a centre's weight shared evenly by its ring."""
+        k = len(self.vertices)
+        own = local_weights[:, :k].copy()
+        for i, ring in enumerate(self.cap_rings):
+            own[:, ring] += local_weights[:, k + i, None] / len(ring)
+        out = np.zeros((len(local_weights), cage_size))
+        out[:, self.vertices] = own
+        return out
 
 
 def _ring_axes(skeleton: Skeleton) -> np.ndarray:
@@ -135,6 +182,35 @@ def _cap_sizing_points(points: np.ndarray, centre: np.ndarray, axis: np.ndarray,
     return along + (points - along) / (1.0 - height / apex_distance)[:, None]
 
 
+def _root_section(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, branch: int,
+                  limb: int, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where the limb of joint `limb` leaves branch joint `branch`'s part of
+    the body (an armpit, a groin, the base of a neck or tail): a point on
+    the bone from the limb's joint towards the branch, and the mesh points
+    its ring must enclose. Planes across the limb (normal `axis`) are cut
+    at ROOT_STEPS places between ROOT_REACH of the way along; the root is
+    the last before the loop round the bone grows by ROOT_JUMP or more in
+    one step (it has reached the trunk), or the farthest tried."""
+    x = skeleton.rest
+    bone = x[branch] - x[limb]
+    previous = (skeleton.sections[limb].length(vertices) if limb in skeleton.sections else None)
+    chosen = None
+    for s in np.linspace(*ROOT_REACH, ROOT_STEPS):
+        centre = x[limb] + s * bone
+        cut = plane_sections(vertices, faces, centre, axis)
+        if not cut:
+            break
+        loop = cut[int(np.argmin([np.linalg.norm(c.centroid(vertices) - centre) for c in cut]))]
+        length = loop.length(vertices)
+        if previous is not None and length > ROOT_JUMP * previous:
+            break
+        chosen, previous = (centre, loop.points(vertices)), length
+    if chosen is None:  # the trunk starts right at the limb's cross-section
+        centre = x[limb] + ROOT_REACH[0] * bone
+        chosen = (centre, _sizing_points(skeleton, vertices, limb) + ROOT_REACH[0] * bone)
+    return chosen
+
+
 def _tube(a: np.ndarray, b: np.ndarray) -> list[list[int]]:
     """Outward triangles joining ring a to ring b (both counter-clockwise
     about the direction from a to b)."""
@@ -196,18 +272,15 @@ def _bulge_reach(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, j:
     return 0.5 * min(np.linalg.norm(x[k] - x[j]) for k in neighbours(skeleton.rig, j))
 
 
-def _branch(rig, j: int, rings: dict, positions: np.ndarray, frames: np.ndarray,
+def _branch(rig, j: int, openings: dict, positions: np.ndarray, frames: np.ndarray,
             bulges: dict) -> list[list[int]]:
-    """Triangles of branch j's region: the convex hull of its neighbours'
-    rings and its bulge vertices (`bulges`: (row, sign) -> cage vertex) in a
-    normalized configuration of the layout pose (`positions`, `frames`), the
-    rings themselves left open."""
+    """Triangles of branch j's region: the convex hull of the rings where its
+    limbs leave it (`openings`: neighbour joint -> ring) and its bulge
+    vertices (`bulges`: (row, sign) -> cage vertex) in a normalized
+    configuration of the layout pose (`positions`, `frames`), the rings
+    themselves left open."""
     around = neighbours(rig, j)
-    for k in around:
-        if k not in rings:
-            raise RigError(f"joint {rig.names[j]!r}: branch joints {rig.names[j]!r} and "
-                           f"{rig.names[k]!r} are neighbours; insert a joint between them")
-    ids = np.concatenate([rings[k] for k in around] + [list(bulges.values())]).astype(np.int64)
+    ids = np.concatenate([openings[k] for k in around] + [list(bulges.values())]).astype(np.int64)
     # Each opening sits at unit distance along its bone, in the plane across
     # the bone: its ring directions are turned from the ring's own axis onto
     # the bone, so the opening lies flat on the hull even where a limb leaves
@@ -243,20 +316,17 @@ def _branch(rig, j: int, rings: dict, positions: np.ndarray, frames: np.ndarray,
     return faces
 
 
-def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
+def initial_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
     """The skeleton-driven cage of the rest mesh (vertices, faces) located
-    by `skeleton`; rings are pushed outwards until (nearly) every mesh
-    vertex is inside. `layout`: another cage's `layout`, for a rig outside
-    the standard skeletons that must get that cage's faces."""
+    by `skeleton`, before it is fitted around the mesh region by region
+    (seqmorph.cage.enclosure). `layout`: another cage's `layout`, for a rig
+    outside the standard skeletons that must get that cage's faces."""
     rig = skeleton.rig
-    root = int(np.flatnonzero(rig.parents < 0)[0])
-    if skeleton.kinds[root] != BRANCH:
-        raise RigError(f"joint {rig.names[root]!r}: the root of a rig needs three or more "
-                       "neighbours (pelvis: spine, hips, tail); re-root the rig there")
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     axes = _ring_axes(skeleton)
     frames = ring_frames(skeleton)
+    tree = tree_regions(rig, skeleton.sections)
 
     cage_vertices, joint, rings, apex = [], [], {}, {}
     for j, kind in enumerate(skeleton.kinds):
@@ -265,9 +335,12 @@ def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
         centre = skeleton.rest[j]
         points = _sizing_points(skeleton, v, j)
         if kind == END:
-            reach = max(float(((points - centre) @ axes[j]).max()), 0.0)
+            # The tip points away from the end's one neighbour: its child when
+            # it is the root of a chain.
+            outward = axes[j] if rig.parents[j] >= 0 else -axes[j]
+            reach = max(float(((points - centre) @ outward).max()), 0.0)
             apex_distance = APEX_REACH * MARGIN * reach + 1e-9 * np.linalg.norm(np.ptp(v, axis=0))
-            points = _cap_sizing_points(points, centre, axes[j], apex_distance)
+            points = _cap_sizing_points(points, centre, outward, apex_distance)
         radii = _ring_radii(points, centre, frames[j])
         if not np.isfinite(radii).all() or radii.max() <= 1e-9 * np.linalg.norm(np.ptp(v, axis=0)):
             raise MeshError(f"joint {rig.names[j]!r}: the mesh around it has no extent across "
@@ -277,16 +350,41 @@ def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
         joint += [j] * RING_SIZE
         if kind == END:
             apex[j] = len(cage_vertices)
-            cage_vertices.append(centre + apex_distance * axes[j])
+            cage_vertices.append(centre + apex_distance * outward)
             joint.append(j)
 
-    cage_faces = []
+    cage_faces, face_region = [], []
+
+    def add(new_faces: list, region: int) -> None:
+        cage_faces.extend(new_faces)
+        face_region.extend([region] * len(new_faces))
+
     for j, parent in enumerate(rig.parents):
         if parent >= 0 and j in rings and int(parent) in rings:
-            cage_faces += _tube(rings[int(parent)], rings[j])
+            add(_tube(rings[int(parent)], rings[j]), tree.region_of(int(parent), j, rig))
         if j in apex:
-            ring = rings[j]
-            cage_faces += [[ring[k], ring[(k + 1) % RING_SIZE], apex[j]] for k in range(RING_SIZE)]
+            # the ring runs counter-clockwise about its axis, so a cap beyond
+            # it along the axis turns the ring's way, one behind it the other
+            ring = rings[j] if parent >= 0 else rings[j][::-1]
+            add([[ring[k], ring[(k + 1) % RING_SIZE], apex[j]] for k in range(RING_SIZE)],
+                tree.region_of(j, neighbours(rig, j)[0], rig))
+    roots = {}
+    for j, kind in enumerate(skeleton.kinds):
+        if kind != BRANCH:
+            continue
+        for k in neighbours(rig, j):
+            if k not in rings:
+                raise RigError(f"joint {rig.names[j]!r}: branch joints {rig.names[j]!r} and "
+                               f"{rig.names[k]!r} are neighbours; insert a joint between them")
+            centre, points = _root_section(skeleton, v, f, j, k, axes[k])
+            radii = _ring_radii(points, centre, frames[k])
+            ids = np.arange(len(cage_vertices), len(cage_vertices) + RING_SIZE)
+            roots[j, k] = ids
+            cage_vertices += list(centre + radii[:, None] * _ring_directions(frames[k]))
+            joint += [k] * RING_SIZE
+            outward = (skeleton.rest[k] - centre) @ frames[k][0] > 0  # k's ring beyond the root's
+            add(_tube(ids, rings[k]) if outward else _tube(rings[k], ids),
+                tree.region_of(j, k, rig))
     branch_faces, branch_bulges = {}, {}
     layout_positions, layout_frames = _layout_pose(skeleton, frames, layout)
     for j, kind in enumerate(skeleton.kinds):
@@ -299,70 +397,71 @@ def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
                                      _bulge_reach(skeleton, v, f, j, direction))
                 joint.append(j)
             branch_bulges[j] = np.array(list(bulges.values()), dtype=np.int64)
-            branch = _branch(rig, j, rings, layout_positions, layout_frames, bulges)
+            openings = {k: roots[j, k] for k in neighbours(rig, j)}
+            branch = _branch(rig, j, openings, layout_positions, layout_frames, bulges)
             branch_faces[j] = np.array(branch, dtype=np.int32)
-            cage_faces += branch
-    cage = Cage(np.array(cage_vertices), np.array(cage_faces, dtype=np.int32),
-                np.array(joint, dtype=np.int32), rings, apex, branch_bulges, branch_faces,
-                (layout_positions, layout_frames))
-    layers = _inflate(cage, skeleton, v, f)
-    _check_single_layer(layers, skeleton, v)
-    return cage
+            add(branch, tree.region_of(j, neighbours(rig, j)[0], rig))
+    cage_faces = np.array(cage_faces, dtype=np.int32).reshape(-1, 3)
+    face_region = np.array(face_region, dtype=np.int64)
+    seams, segments = _seams(skeleton, tree, rings)
+    return Cage(np.array(cage_vertices), cage_faces, np.array(joint, dtype=np.int32), rings, apex,
+                branch_bulges, branch_faces, (layout_positions, layout_frames), face_region,
+                _local_cages(cage_faces, face_region, seams, segments), roots)
 
 
-def _check_single_layer(layers: np.ndarray, skeleton: Skeleton, vertices: np.ndarray) -> None:
-    """Raise MeshError when parts of the cage overlap around the mesh (a
-    mesh vertex with winding number `layers` 2 or more): mean value weights
-    there are meaningless, so every result built on them would be too."""
-    doubled = layers > 1.5
-    if doubled.mean() <= INFLATE_TOLERANCE:
-        return
-    nearest = np.argmin(np.linalg.norm(vertices[doubled, None] - skeleton.rest[None], axis=2), axis=1)
-    joints, counts = np.unique(nearest, return_counts=True)
-    worst = [skeleton.rig.names[j] for j in joints[np.argsort(-counts)][:3]]
-    raise MeshError(f"the cage overlaps itself around {', '.join(worst)} "
-                    f"({100 * doubled.mean():.1f} % of the mesh lies inside two parts of it): "
-                    "body parts there are too close for their rings; move those joints' markers "
-                    "to where the parts stand apart")
+def _seams(skeleton: Skeleton, tree: TreeRegions, rings: dict) -> tuple[list, list]:
+    """The rings that close the cage's regions, as (ring, region on one
+    side, region on the other): those of the cross-sections; and each
+    region's bone segments (s, 2, 3) at rest, an end on a cross-section
+    pulled CUT_INSET inside."""
+    rig, x = skeleton.rig, skeleton.rest
+    seams = [(rings[j], *(tree.region_of(j, n, rig) for n in neighbours(rig, j)))
+             for j in sorted(skeleton.sections)]
+    segments = []
+    for bones in tree.bones:
+        ends = []
+        for a, c in bones:
+            d = x[c] - x[a]
+            ends.append((x[a] + CUT_INSET * d if a in skeleton.sections else x[a],
+                         x[c] - CUT_INSET * d if c in skeleton.sections else x[c]))
+        segments.append(np.array(ends, dtype=np.float64).reshape(-1, 2, 3))
+    return seams, segments
 
 
-def _inflate(cage: Cage, skeleton: Skeleton, vertices: np.ndarray,
-             faces: np.ndarray) -> np.ndarray:
-    """Push cage faces out until (nearly) every mesh vertex is inside: a
-    mesh vertex still outside moves the last cage face crossed by the segment
-    to it from the nearest point of the bones of its own mesh region (so an
-    arm hanging beside a skirt does not push the arm's cage into the skirt's)
-    out along that face's normal, past it with MARGIN's room. A pushed vertex
-    can tilt a neighbouring face inwards, so every round tests the whole mesh
-    again. Returns the mesh vertices' final winding numbers."""
-    regions = segment(skeleton, vertices, faces)
-    for _ in range(INFLATE_ROUNDS):
-        layers = winding_numbers(cage.vertices, cage.faces, vertices)
-        outside = np.flatnonzero(layers < 0.5)
-        if len(outside) <= INFLATE_TOLERANCE * len(vertices):
-            break
-        points = vertices[outside]
-        origins = regions.nearest_bone_points(skeleton.rest, points, outside)
-        # The last cage face crossed on the way from the bone to the vertex.
-        face = ray_hits(cage.vertices, cage.faces, origins, points - origins, 1.0).last_face
-        crossing = face >= 0
-        face, point, origin = face[crossing], points[crossing], origins[crossing]
-        tri = cage.vertices[cage.faces[face]]
-        normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-        needed = (np.einsum("ki,ki->k", point - tri[:, 0], normal) +
-                  (MARGIN - 1.0) * np.linalg.norm(point - origin, axis=1))
-        # Each cage vertex moves by the largest push asked of it, along the
-        # mean of the normals of the faces asking.
-        amount = np.zeros(len(cage.vertices))
-        direction = np.zeros(cage.vertices.shape)
-        for corner in range(3):
-            ids = cage.faces[face, corner]
-            np.maximum.at(amount, ids, needed)
-            np.add.at(direction, ids, needed[:, None] * normal)
-        length = np.linalg.norm(direction, axis=1, keepdims=True)
-        cage.vertices += amount[:, None] * direction / np.maximum(length, 1e-300)
-    return layers
+def _local_cages(faces: np.ndarray, face_region: np.ndarray, seams: list,
+                 segments: list) -> list[CageRegion]:
+    """Each region's own closed cage: its faces, and a fan closing each
+    ring it is open at (`seams`: (ring, region, region)) round the ring's
+    centre, turned against the faces beside it so the region's cage is
+    closed and outward. Two regions sharing a ring close it with the same
+    fan, each facing out of its own side."""
+    local = []
+    for r in range(len(segments)):
+        own = faces[face_region == r]
+        closing = [(ring, b if a == r else a) for ring, a, b in seams if r in (a, b)]
+        ids = np.unique(np.concatenate([own.ravel()] + [ring for ring, _ in closing]))
+        index = np.full(int(faces.max()) + 1, -1, dtype=np.int64)
+        index[ids] = np.arange(len(ids))
+        open_edges = boundary_edges(own)
+        cap_faces, cap_of = [], []
+        for i, (ring, _) in enumerate(closing):
+            at_ring = np.isin(open_edges, ring).all(axis=1)
+            centre = len(ids) + i
+            cap_faces += [[centre, index[b], index[a]] for a, b in open_edges[at_ring]]
+            cap_of += [i] * len(ring)
+        if len(open_edges) != sum(len(ring) for ring, _ in closing) or len(cap_of) != len(open_edges):
+            raise MeshError("a region of the cage is open where no ring closes it (a branch "
+                            "whose hull misses one of its rings)")
+        local.append(CageRegion(
+            vertices=ids,
+            cap_rings=np.array([index[ring] for ring, _ in closing],
+                               dtype=np.int64).reshape(len(closing), RING_SIZE),
+            across=np.array([other for _, other in closing], dtype=np.int64),
+            faces=np.vstack([index[own]] + ([np.array(cap_faces)] if cap_faces else []))
+            .astype(np.int32),
+            cap_of=np.concatenate([np.full(len(own), -1), np.array(cap_of, dtype=np.int64)]),
+            segments=segments[r]))
+    return local
 
 
 def check_compatible(a: Cage, b: Cage, rig) -> None:

@@ -17,16 +17,19 @@ import zipfile
 import numpy as np
 
 from ..geometry.cross_section import CrossSection
+from ..geometry.weld import Weld
 from ..io.atomic import atomic_file
 from ..skeleton.joints import Skeleton
 from ..skeleton.rig import Rig
 from .binding import Binding
-from .build import Cage
+from .build import Cage, CageRegion
+from .weights import WeightQuality
 
 __all__ = ["save_binding", "load_binding"]
 
-_TYPES = {cls.__name__: cls for cls in (Binding, Skeleton, CrossSection, Cage, Rig)}
-_FORMAT = "seqmorph-binding-1"
+_TYPES = {cls.__name__: cls for cls in (Binding, Skeleton, CrossSection, Cage, CageRegion,
+                                        WeightQuality, Weld, Rig)}
+_FORMAT = "seqmorph-binding-2"
 
 
 def _encode(value, arrays: dict):

@@ -17,20 +17,10 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError, SolverError
 from ..geometry.kernels import connected_components
 from ..geometry.sparse import LUFactor
+from ..geometry.triangles import boundary_edges
 
-__all__ = ["boundary_edges", "boundary_loops", "mean_value_weights", "place_by_weights",
+__all__ = ["boundary_loops", "mean_value_weights", "place_by_weights",
            "mean_value_parameterization", "disk_parameterization"]
-
-
-def boundary_edges(faces: np.ndarray) -> np.ndarray:
-    """The directed edges (b, 2) of a consistently oriented triangle patch
-    (faces (m, 3) int) that no face runs the other way: its boundary, in
-    the faces' orientation."""
-    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]],
-                               faces[:, [2, 0]]]).astype(np.int64)
-    width = int(faces.max(initial=0)) + 1
-    keys = directed[:, 0] * width + directed[:, 1]
-    return directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
 
 
 def boundary_loops(faces) -> list[np.ndarray]:

@@ -48,12 +48,12 @@ import functools
 
 import numpy as np
 
+from ..cage.segmentation import segment
 from ..errors import MeshError
 from ..geometry.kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
-from .parameterization import (boundary_edges, boundary_loops, disk_parameterization,
-                               mean_value_weights, place_by_weights)
-from ..cage.segmentation import segment
-from ..geometry.triangles import barycentric, face_normals
+from ..geometry.triangles import barycentric, boundary_edges, face_normals
+from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
+                               place_by_weights)
 
 __all__ = ["unfold", "flipped_against"]
 

@@ -1,11 +1,11 @@
 """Small per-triangle and per-vertex measures of triangle meshes (numpy
-in, numpy out): edges, each vertex's triangles, areas, normals,
+in, numpy out): edges, boundary edges, each vertex's triangles, areas, normals,
 barycentric coordinates, sums by vertex."""
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["edges", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
+__all__ = ["edges", "boundary_edges", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
            "barycentric"]
 
 
@@ -15,6 +15,17 @@ def edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
                     axis=1).astype(np.int64)
     keys = np.unique(pairs[:, 0] * vertex_count + pairs[:, 1])
     return np.stack([keys // vertex_count, keys % vertex_count], axis=1)
+
+
+def boundary_edges(faces: np.ndarray) -> np.ndarray:
+    """The directed edges (b, 2) of a consistently oriented triangle patch
+    (faces (m, 3) int) that no face runs the other way: its boundary, in
+    the faces' orientation."""
+    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]],
+                               faces[:, [2, 0]]]).astype(np.int64)
+    width = int(faces.max(initial=0)) + 1
+    keys = directed[:, 0] * width + directed[:, 1]
+    return directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
 
 
 def faces_around(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:

@@ -80,9 +80,8 @@ def blended_motion(source: Binding, source_frames: np.ndarray, target: Binding,
     """The two bound sequences' motions, time warped and blended (the
     sequences already checked; their cage sequences, when given in `cages`,
     are not extracted again)."""
-    pairs = timewarp(source.skeleton.positions(source_frames),
-                     target.skeleton.positions(target_frames), source.rig, rig_b=target.rig,
-                     max_stall=max_stall, window=window)
+    pairs = timewarp(source.joints(source_frames), target.joints(target_frames), source.rig,
+                     rig_b=target.rig, max_stall=max_stall, window=window)
     return blend_motions(motion_of(source, source_frames, cages[0]),
                          motion_of(target, target_frames, cages[1]), pairs, motion_weight)
 

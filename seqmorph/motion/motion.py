@@ -89,7 +89,7 @@ def joint_ground_frames(joints: np.ndarray, rig: Rig) -> np.ndarray:
     """Ground frames (F, 3, 3) of skeleton sequences (F, J, 3) alone (no
     markers): the root's u points to its first child, v as partition frames
     choose it."""
-    root = int(np.flatnonzero(rig.parents < 0)[0])
+    root = rig.root
     u = joints[:, rig.children(root)[0]] - joints[:, root]
     u /= np.linalg.norm(u, axis=-1, keepdims=True)
     v = root_reference(u, joints, rig, rig.up)
@@ -120,7 +120,7 @@ def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Moti
                                         axis=-1) /
                          np.linalg.norm(rest_positions[bones] -
                                         rest_positions[rig.parents[bones]], axis=-1))
-    root = int(np.flatnonzero(rig.parents < 0)[0])
+    root = rig.root
     ground = ground_frames(rest_frames[root], rig.up)
     travel = ((positions[:, root] - rest_positions[root]) @ ground.T /
               skeleton_size(rest_positions, rig))
@@ -138,7 +138,7 @@ def pose_of(binding: Binding, motion: Motion) -> Pose:
     rest_positions, rest_frames = binding.rest_pose
     frames = np.einsum("fjab,jbc->fjac", motion.turns, rest_frames)
     positions = np.empty((len(motion), len(rig), 3))
-    root = int(np.flatnonzero(rig.parents < 0)[0])
+    root = rig.root
     ground = ground_frames(rest_frames[root], rig.up)
     positions[:, root] = (rest_positions[root] +
                           skeleton_size(rest_positions, rig) * motion.travel @ ground)

@@ -26,7 +26,7 @@ def normalized_postures(joints, rig: Rig) -> np.ndarray:
     (forward, up, side rows), over the first frame's skeleton size."""
     x = as_float64(joints, "joints")
     check_shape(x, "joints", (None, len(rig), 3))
-    root = int(np.flatnonzero(rig.parents < 0)[0])
+    root = rig.root
     ground = joint_ground_frames(x, rig)
     local = np.einsum("fab,fjb->fja", ground, x - x[:, [root]])
     return local / skeleton_size(x[0], rig)

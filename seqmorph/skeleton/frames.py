@@ -61,7 +61,7 @@ def joint_axes(joints: np.ndarray, rig: Rig) -> np.ndarray:
     x = np.asarray(joints, float)
     parents = rig.parents
     axes = x - x[..., np.maximum(parents, 0), :]
-    root = int(np.flatnonzero(parents < 0)[0])
+    root = rig.root
     first_child = rig.children(root)
     if first_child:
         axes[..., root, :] = x[..., first_child[0], :] - x[..., root, :]
@@ -116,7 +116,7 @@ def root_reference(u: np.ndarray, joints: np.ndarray, rig: Rig, up: np.ndarray) 
     u (..., 3), joints (..., J, 3)."""
     up = _unit(np.asarray(up, float))
     v = up - np.einsum("...i,i->...", u, up)[..., None] * u
-    root = int(np.flatnonzero(rig.parents < 0)[0])
+    root = rig.root
     kids = rig.children(root)
     offsets = joints[..., kids, :] - joints[..., [root], :]
     across = offsets - np.einsum("...ki,...i->...k", offsets, u)[..., None] * u[..., None, :]

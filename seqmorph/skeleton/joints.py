@@ -24,6 +24,7 @@ import numpy as np
 from .._arrays import as_float64, as_int32, check_shape
 from ..errors import RigError
 from ..geometry.cross_section import CrossSection, nearest_section, plane_sections
+from ..geometry.kernels import winding_numbers
 from .frames import joint_axes, minimal_rotation
 from .rig import Rig
 
@@ -32,6 +33,8 @@ __all__ = ["Skeleton", "locate_joints", "neighbours", "skeleton_size", "SECTION"
 
 SECTION, END, BRANCH, VIRTUAL = "section", "end", "branch", "virtual"
 ROUNDS = 4  # refinements of the cross-section normals
+BONE_SAMPLES = 9   # points along a bone tested for lying inside the mesh
+BONE_OUTSIDE = 0.5  # a bone with more of them outside has a joint on another limb
 
 
 @dataclasses.dataclass
@@ -200,26 +203,59 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
                 regions[j] = _tip_region(v, f, rig, kinds, planes, x, j)
                 x[j] = v[regions[j]].mean(axis=0)
         _place_derived(x, kinds, rig, x.copy())
+    _check_bones_inside(v, f, rig, kinds, x)
     return Skeleton(rig, kinds, sections, planes, regions, x)
 
 
+def _check_bones_inside(v: np.ndarray, f: np.ndarray, rig: Rig, kinds: list[str],
+                        x: np.ndarray) -> None:
+    """Raise RigError when bones run outside the mesh for most of their
+    length: the joint they share has its marker on another limb (a left
+    wrist's marker on the right wrist puts the joint there, and both of its
+    bones cross the gap between the legs). Bones at virtual joints, whose
+    positions the rig gives, are not judged."""
+    bones = [(int(a), b) for b, a in enumerate(rig.parents)
+             if a >= 0 and VIRTUAL not in (kinds[a], kinds[b])]
+    if not bones:
+        return
+    t = np.linspace(0.15, 0.85, BONE_SAMPLES)[None, :, None]
+    a = x[[a for a, _ in bones]][:, None]
+    b = x[[b for _, b in bones]][:, None]
+    inside = winding_numbers(v, f, (a + t * (b - a)).reshape(-1, 3)) > 0.5
+    outside = (~inside).reshape(len(bones), -1).mean(axis=1) > BONE_OUTSIDE
+    if not outside.any():
+        return
+    blamed = np.zeros(len(rig), dtype=int)
+    for (a, b), out in zip(bones, outside):
+        if out:
+            blamed[[a, b]] += 1
+    # The joint with the most stray bones; of equals, the one with a marker, deepest first.
+    j = max(range(len(rig)), key=lambda k: (blamed[k], rig.markers[k] >= 0, k))
+    stray = [rig.names[a if b == j else b] for (a, b), out in zip(bones, outside)
+             if out and j in (a, b)]
+    raise RigError(f"joint {rig.names[j]!r}: its bone{'s' if len(stray) > 1 else ''} to "
+                   f"{' and '.join(repr(s) for s in stray)} run{'' if len(stray) > 1 else 's'} "
+                   f"outside the mesh: its marker (vertex {rig.markers[j]}) seems to be on "
+                   "another limb; move it onto the same limb as its neighbours' markers")
+
+
 def _tip_region(v, f, rig, kinds, planes, x, j) -> np.ndarray:
-    """The vertices of end joint j's tip: beyond the parent's cutting plane
-    (or, when the parent has none, the plane halfway from the parent to the
-    marker), connected to the marker."""
-    parent = int(rig.parents[j])
+    """The vertices of end joint j's tip: beyond its neighbour's cutting
+    plane (its parent's, or its one child's where the end is the root of a
+    chain; where the neighbour has none, the plane halfway from the
+    neighbour to the marker), connected to the marker."""
+    neighbour = neighbours(rig, j)[0]
     marker = int(rig.markers[j])
     if marker < 0:
         raise RigError(f"joint {rig.names[j]!r}: an end joint needs a marker at its tip")
-    if parent >= 0 and kinds[parent] == SECTION:
-        origin, normal = planes[parent]
+    if kinds[neighbour] == SECTION:
+        origin, normal = planes[neighbour]
         normal = normal if normal @ (v[marker] - origin) >= 0 else -normal
     else:
-        anchor = x[parent] if parent >= 0 else x[rig.children(j)[0]]
-        origin = 0.5 * (anchor + v[marker])
-        normal = v[marker] - anchor
+        origin = 0.5 * (x[neighbour] + v[marker])
+        normal = v[marker] - x[neighbour]
     allowed = (v - origin) @ normal > 0
     if not allowed[marker]:
-        raise RigError(f"joint {rig.names[j]!r}: marker {marker} is not beyond its parent's "
-                       "cross-section; put it at the tip")
+        raise RigError(f"joint {rig.names[j]!r}: its marker (vertex {marker}) is not beyond "
+                       f"the cross-section of {rig.names[neighbour]!r}; mark the tip's vertex")
     return _region(f, allowed, marker)

@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import RigError
 from ..io.atomic import atomic_file
 
-__all__ = ["Rig", "load_rig", "rig_from_dict", "save_rig", "check_same_tree"]
+__all__ = ["Rig", "load_rig", "rig_from_dict", "save_rig", "check_same_tree", "bound_rig"]
 
 FORMAT = "seqmorph-rig"
 VERSION = 1
@@ -50,6 +50,10 @@ class Rig:
 
     def __len__(self) -> int:
         return len(self.names)
+
+    @property
+    def root(self) -> int:
+        return int(np.flatnonzero(self.parents < 0)[0])
 
     def index(self, name: str) -> int:
         try:
@@ -202,18 +206,139 @@ def save_rig(path: str | os.PathLike, rig: Rig) -> None:
         handle.write("\n")
 
 
+def _adjacency(rig: Rig) -> dict[str, set[str]]:
+    """Each joint's neighbours, by name: the tree without its root."""
+    around = {name: set() for name in rig.names}
+    for j, p in enumerate(rig.parents):
+        if p >= 0:
+            around[rig.names[j]].add(rig.names[p])
+            around[rig.names[p]].add(rig.names[j])
+    return around
+
+
 def check_same_tree(a: Rig, b: Rig) -> None:
     """Raise RigError naming the first joint (in `a`'s order) where the two
-    joint trees differ: a joint missing from `b`, with another parent, or a
-    joint of `b` that `a` lacks."""
-    for j, name in enumerate(a.names):
-        if name not in b.names:
+    joint trees differ: a joint missing from `b`, with other neighbours, or a
+    joint of `b` that `a` lacks. Where each tree is rooted does not matter
+    (seqmorph binds a rig rooted where it likes, see bound_rig)."""
+    around_a, around_b = _adjacency(a), _adjacency(b)
+    for name in a.names:
+        if name not in around_b:
             raise RigError(f"joint {name!r}: missing from the other rig")
-        k = b.names.index(name)
-        pa = None if a.parents[j] < 0 else a.names[a.parents[j]]
-        pb = None if b.parents[k] < 0 else b.names[b.parents[k]]
-        if pa != pb:
-            raise RigError(f"joint {name!r}: parent {pa!r} in one rig, {pb!r} in the other")
-    extra = [name for name in b.names if name not in a.names]
+    extra = [name for name in b.names if name not in around_a]
     if extra:
         raise RigError(f"joint {extra[0]!r}: missing from the first rig")
+    differ = [n for n in a.names if around_a[n] != around_b[n]]
+    if differ:
+        # The joint that moved: it lost a neighbour and gained another.
+        name = next((n for n in differ if around_a[n] - around_b[n] and around_b[n] - around_a[n]),
+                    differ[0])
+        lost, gained = sorted(around_a[name] - around_b[name]), sorted(around_b[name] - around_a[name])
+        raise RigError(f"joint {name!r}: joined to {', '.join(map(repr, lost)) or 'nothing else'} "
+                       f"in one rig and to {', '.join(map(repr, gained)) or 'nothing else'} in "
+                       "the other")
+
+
+def _hops(around: dict[str, set[str]], start: str) -> dict[str, int]:
+    """Tree distance in bones from `start` to every joint."""
+    hops, frontier = {start: 0}, [start]
+    while frontier:
+        following = []
+        for name in frontier:
+            for n in around[name]:
+                if n not in hops:
+                    hops[n] = hops[name] + 1
+                    following.append(n)
+        frontier = following
+    return hops
+
+
+def _internal_root(rig: Rig, around: dict[str, set[str]]) -> str:
+    """Where seqmorph roots a rig: its own root when three or more bones
+    meet there (a pelvis); else the nearest such branch joint to it (the
+    hips below an armature's root bone), nearer the tree's centre among
+    equals; a chain (a worm, a tail) is rooted at its end nearest the rig's
+    root. Ties go by name, so two rigs of one tree get one root."""
+    own = rig.names[rig.root]
+    hops = _hops(around, own)
+    branches = [n for n in rig.names if len(around[n]) >= 3]
+    if own in branches:
+        return own
+    if branches:
+        return min(branches, key=lambda n: (hops[n], max(_hops(around, n).values()), n))
+    ends = [n for n in rig.names if len(around[n]) <= 1]
+    return min(ends, key=lambda n: (hops[n], n))
+
+
+def bound_rig(rig: Rig, like: Rig | None = None) -> Rig:
+    """The rig as seqmorph binds it: rooted at a branch joint (see
+    _internal_root) or, with `like`, where `like` is rooted (which must have
+    the same joint tree); a virtual joint halfway between any two branch
+    joints that are neighbours (a cage region needs a ring between them),
+    named "A>B"; joints in depth-first order with the root's biggest limb
+    first, other children by name. Two rigs of one tree, however each was
+    written and rooted, come out in one order, so their cages correspond."""
+    around = _adjacency(rig)
+    names, markers = list(rig.names), list(rig.markers)
+    virtual, positions = list(rig.virtual), [p for p in rig.positions]
+    if like is not None:
+        check_same_tree(rig, _without_inserted(like))
+        root = like.names[like.root]
+    else:
+        root = _internal_root(rig, around)
+    for a in sorted(around):
+        for b in sorted(around[a]):
+            if a < b and len(around[a]) >= 3 and len(around[b]) >= 3:
+                middle = f"{a}>{b}"
+                around[a].discard(b)
+                around[b].discard(a)
+                around[middle] = {a, b}
+                around[a].add(middle)
+                around[b].add(middle)
+                names.append(middle)
+                markers.append(-1)
+                virtual.append(True)
+                positions.append(np.full(3, np.nan))
+    sizes: dict[tuple[str, str], int] = {}
+
+    def size(name: str, parent: str | None) -> int:
+        if (name, parent) not in sizes:
+            sizes[name, parent] = 1 + sum(size(n, name) for n in around[name] if n != parent)
+        return sizes[name, parent]
+
+    order, parent_of, stack = [], {root: None}, [root]
+    while stack:
+        name = stack.pop()
+        order.append(name)
+        kids = sorted((n for n in around[name] if n != parent_of[name]),
+                      key=lambda n: ((-size(n, name), n) if name == root else (0, n)))
+        for kid in kids:
+            parent_of[kid] = name
+        stack.extend(reversed(kids))
+    index = {name: i for i, name in enumerate(order)}
+    source = {name: i for i, name in enumerate(names)}
+    pick = [source[n] for n in order]
+    return Rig(names=order,
+               parents=np.array([-1 if parent_of[n] is None else index[parent_of[n]]
+                                 for n in order], dtype=np.int32),
+               markers=np.array([markers[i] for i in pick], dtype=np.int32),
+               virtual=np.array([virtual[i] for i in pick], dtype=bool),
+               positions=np.array([positions[i] for i in pick], dtype=np.float64).reshape(-1, 3),
+               up=rig.up.copy())
+
+
+def _without_inserted(rig: Rig) -> Rig:
+    """A bound rig without the virtual joints bound_rig inserted between
+    branches: the tree a user's rig has."""
+    around = _adjacency(rig)
+    names = [n for n in rig.names if not (">" in n and rig.virtual[rig.index(n)]
+                                          and len(around[n]) == 2)]
+    keep = [rig.index(n) for n in names]
+    parents = []
+    for j in keep:
+        p = int(rig.parents[j])
+        while p >= 0 and rig.names[p] not in names:
+            p = int(rig.parents[p])
+        parents.append(-1 if p < 0 else names.index(rig.names[p]))
+    return Rig(names, np.array(parents, dtype=np.int32), rig.markers[keep], rig.virtual[keep],
+               rig.positions[keep], rig.up)

@@ -9,9 +9,11 @@ import pytest
 import seqmorph
 from seqmorph import synthetic
 from seqmorph.cage.build import RING_SIZE
+from seqmorph.cage.weights import BLEND_BAND, BLEND_REACH
 from seqmorph.skeleton.frames import minimal_rotation
 from seqmorph.geometry.hull import hull_polygons
 from seqmorph.skeleton.joints import BRANCH
+from conftest import assert_regions_hold_the_mesh
 
 
 @pytest.fixture(scope="module")
@@ -19,31 +21,66 @@ def bound():
     result = {}
     for name in synthetic.CHARACTERS:
         c = synthetic.make_character(name)
-        skeleton = seqmorph.locate_joints(c.vertices, c.faces, c.rig)
-        result[name] = (c, skeleton, seqmorph.build_cage(skeleton, c.vertices, c.faces))
+        binding = seqmorph.bind(c.vertices, c.faces, c.rig)
+        result[name] = (c, binding.skeleton, binding.cage, binding)
     return result
 
 
-def test_cage_is_closed_outward_and_encloses_the_mesh(bound):
-    for c, skeleton, cage in bound.values():
-        edges = np.concatenate([cage.faces[:, [0, 1]], cage.faces[:, [1, 2]],
-                                cage.faces[:, [2, 0]]])
-        assert len(np.unique(edges, axis=0)) == len(edges)           # each direction once
-        assert len(np.unique(np.sort(edges, axis=1), axis=0)) * 2 == len(edges)  # closed
-        inside = seqmorph.winding_numbers(cage.vertices, cage.faces, c.vertices)
-        assert (inside > 0.5).mean() >= 0.995
-        assert np.allclose(inside[inside > 0.5], 1, atol=1e-6)    # outward: +1, not -1
-        assert 150 <= len(cage.vertices) <= 260
+def test_every_region_of_the_cage_is_closed_outward_and_holds_its_vertices(bound):
+    for c, skeleton, cage, binding in bound.values():
+        assert_regions_hold_the_mesh(binding)
+        assert 150 <= len(cage.vertices) <= 300
+        assert sorted(np.unique(binding.labels)) == list(range(len(cage.regions)))
 
 
-def test_every_cage_vertex_is_a_ring_apex_or_bulge_vertex_of_its_joint(bound):
-    c, skeleton, cage = bound["tabby"]
+def test_a_belly_vertex_takes_no_weight_from_a_leg(bound):
+    c, skeleton, cage, binding = bound["hound"]
+    rig = binding.rig
+    pelvis = rig.index("pelvis")
+    region = binding.labels[np.argmin(np.linalg.norm(c.vertices - skeleton.rest[pelvis], axis=1))]
+    here = np.flatnonzero(binding.labels == region)
+    used = np.abs(binding.weights[here]) > 1e-12
+    # Only vertices in the blend across a hip's cross-section (within
+    # BLEND_BAND hip-ring radii of it) feel the thigh's cage, and nothing
+    # feels what lies below the knees.
+    for side in "lr":
+        hip = cage.vertices[cage.rings[rig.index(f"hip_{side}")]]
+        radius = np.linalg.norm(hip - hip.mean(0), axis=1).mean()
+        near_hip = np.linalg.norm(c.vertices[here] - hip.mean(0), axis=1) < 2 * radius
+        knee = cage.rings[rig.index(f"knee_{side}")]
+        assert used[:, knee].any(axis=1)[~near_hip].sum() == 0
+        for joint in ("ankle", "hind_foot"):
+            assert not used[:, cage.rings[rig.index(f"{joint}_{side}")]].any()
+    # and away from the blends across its cross-sections, nothing outside its own cage
+    part = cage.regions[region]
+    own = np.zeros(len(cage.vertices), dtype=bool)
+    own[part.vertices] = True
+    away = np.ones(len(here), dtype=bool)
+    for ring in part.cap_rings:
+        ring = cage.vertices[part.vertices[ring]]
+        centre = ring.mean(0)
+        radius = np.linalg.norm(ring - centre, axis=1).mean()
+        normal = np.linalg.svd(ring - centre)[2][2]
+        offset = c.vertices[here] - centre
+        along = np.abs(offset @ normal)
+        radial = np.linalg.norm(offset - np.outer(offset @ normal, normal), axis=1)
+        away &= (along > BLEND_BAND * radius) | (radial > BLEND_REACH * radius)
+    assert away.sum() > 0.2 * len(here) and not used[away][:, ~own].any()
+
+
+def test_every_cage_vertex_is_a_ring_apex_root_or_bulge_vertex_of_its_joint(bound):
+    c, skeleton, cage, _ = bound["tabby"]
     assert set(cage.rings) == {j for j, k in enumerate(skeleton.kinds) if k != BRANCH}
     assert set(cage.bulges) == {j for j, k in enumerate(skeleton.kinds) if k == BRANCH}
-    owned = np.concatenate([*cage.rings.values(), list(cage.apex.values()), *cage.bulges.values()])
+    assert set(cage.roots) == {(j, k) for j, kind in enumerate(skeleton.kinds) if kind == BRANCH
+                               for k in seqmorph.skeleton.joints.neighbours(c.rig, j)}
+    owned = np.concatenate([*cage.rings.values(), *cage.roots.values(), list(cage.apex.values()),
+                            *cage.bulges.values()])
     assert np.array_equal(np.sort(owned), np.arange(len(cage.vertices)))
     for j, ids in [*cage.rings.items(), *cage.bulges.items()]:
         assert (cage.joint[ids] == j).all()
+    for (_, k), ids in cage.roots.items():   # a root ring moves with its limb
+        assert (cage.joint[ids] == k).all()
     assert all(len(ring) == RING_SIZE for ring in cage.rings.values())
     assert all(1 <= len(ids) <= 4 for ids in cage.bulges.values())
     for j, apex in cage.apex.items():
@@ -62,7 +99,7 @@ def test_same_tree_gives_the_same_faces(bound):
 
 
 def test_cage_follows_a_rigid_motion(bound):
-    c, skeleton, cage = bound["hound"]
+    c, skeleton, cage, _ = bound["hound"]
     rotation = minimal_rotation(np.array([0, 0, 1.0]), np.array([0.0, 0.6, 0.8]))
     moved = c.vertices @ rotation.T + [1.0, 2.0, 3.0]
     # the rig's up axis turns with the mesh
@@ -93,8 +130,8 @@ def test_a_virtual_joint_gets_a_ring_that_encloses_the_mesh():
         if joint["name"] == "ankle_l":
             joint["parent"] = "shin_l"
     data["joints"].append({"name": "shin_l", "parent": "knee_l", "virtual": True})
-    rig = seqmorph.skeleton.rig.rig_from_dict(data)
-    binding = seqmorph.bind(c.vertices, c.faces, rig)
+    binding = seqmorph.bind(c.vertices, c.faces, seqmorph.skeleton.rig.rig_from_dict(data))
+    rig = binding.rig
     shin = rig.index("shin_l")
     x = binding.skeleton.rest
     assert np.allclose(x[shin], 0.5 * (x[rig.index("knee_l")] + x[rig.index("ankle_l")]))
@@ -103,8 +140,9 @@ def test_a_virtual_joint_gets_a_ring_that_encloses_the_mesh():
     assert (inside > 0.5).mean() >= 0.995
 
 
-def test_a_cage_that_overlaps_itself_is_refused_naming_the_joints():
-    # Two hind legs pressed into each other: their rings must overlap.
+def test_legs_pressed_into_each_other_bind_each_in_its_own_cage():
+    # Two hind legs pressed into each other: their rings overlap, which no
+    # longer matters: each leg's vertices are bound in that leg's own cage.
     c = synthetic.make_character("tabby")
     v = c.vertices.copy()
     names = c.rig.names
@@ -115,6 +153,10 @@ def test_a_cage_that_overlaps_itself_is_refused_naming_the_joints():
         moved = np.isin(nearest, chain)
         gap = abs(c.joints[chain[0]] @ lateral)
         v[moved] += sign * 0.8 * gap * lateral  # the left leg lies at -z
-    skeleton = seqmorph.locate_joints(v, c.faces, c.rig)
-    with pytest.raises(seqmorph.MeshError, match=r"overlaps itself around .*(hip|knee|ankle|foot)"):
-        seqmorph.build_cage(skeleton, v, c.faces)
+    binding = seqmorph.bind(v, c.faces, c.rig)
+    assert_regions_hold_the_mesh(binding)
+    rings = [binding.cage.rings[binding.rig.index(f"knee_{s}")] for s in "lr"]
+    spread = [binding.cage.vertices[r] for r in rings]
+    centre_gap = np.linalg.norm(spread[0].mean(0) - spread[1].mean(0))
+    radius = max(np.linalg.norm(s - s.mean(0), axis=1).max() for s in spread)
+    assert centre_gap < 2 * radius   # the two knees' rings do overlap

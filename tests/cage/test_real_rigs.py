@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import seqmorph
-from conftest import REPO, shared_data
+from conftest import REPO, assert_regions_hold_the_mesh, shared_data
 
 RIGS = REPO / "examples" / "rigs"
 # rig file -> the rest mesh under ../shared/data it belongs to
@@ -30,15 +30,8 @@ def bindings():
 
 
 @pytest.mark.parametrize("name", sorted(REST))
-def test_cage_is_closed_outward_single_layered_and_holds_the_mesh(bindings, name):
-    binding = bindings(name)
-    cage = binding.cage
-    edges = np.concatenate([cage.faces[:, [0, 1]], cage.faces[:, [1, 2]], cage.faces[:, [2, 0]]])
-    assert len(np.unique(edges, axis=0)) == len(edges)
-    assert len(np.unique(np.sort(edges, axis=1), axis=0)) * 2 == len(edges)
-    layers = seqmorph.winding_numbers(cage.vertices, cage.faces, binding.vertices)
-    assert (np.abs(layers - 1) < 0.5).mean() >= 0.995     # inside, once, outward
-    assert (layers > 1.5).sum() <= 0.0005 * len(layers)
+def test_each_region_of_the_cage_holds_its_part_of_the_mesh(bindings, name):
+    assert_regions_hold_the_mesh(bindings(name))
 
 
 def test_quadruped_cages_have_identical_faces(bindings):

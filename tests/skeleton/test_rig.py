@@ -97,7 +97,8 @@ def test_tree_comparison_names_first_difference():
     a = rig_from_dict(RIG)
     check_same_tree(a, rig_from_dict(edited(lambda d: joint(d, "hip_l").update(marker=99))))
     moved = edited(lambda d: joint(d, "knee_l").update(parent="pelvis"))
-    with pytest.raises(RigError, match="joint 'knee_l': parent 'hip_l' in one rig, 'pelvis'"):
+    with pytest.raises(RigError, match="joint 'knee_l': joined to 'hip_l' in one rig and to "
+                                       "'pelvis' in the other"):
         check_same_tree(a, rig_from_dict(moved))
     fewer = edited(lambda d: d["joints"].remove(joint(d, "neck")))
     with pytest.raises(RigError, match="joint 'neck': missing from the other rig"):
