@@ -116,7 +116,11 @@ py.install_sources(
   'seqmorph/skeleton/joints.py',
   'seqmorph/skeleton/rig.py',
   'seqmorph/skeleton/standard.py',
-  'seqmorph/synthetic.py',
+  'seqmorph/synthetic/__init__.py',
+  'seqmorph/synthetic/bodies.py',
+  'seqmorph/synthetic/chains.py',
+  'seqmorph/synthetic/gaits.py',
+  'seqmorph/synthetic/quadrupeds.py',
   'seqmorph/transfer.py',
   preserve_path: true)
 

@@ -5,6 +5,12 @@
 
 #include "seqmorph.h"
 
+/* Barycentric slack: a ray through an edge or a vertex hits the triangles
+ * beside it (at least one of them, whatever the rounding), so no ray
+ * slips through the seam between two triangles. Only the first and last
+ * crossing are kept, so hitting two at one place does no harm. */
+#define EDGE_SLACK 1e-12
+
 /* The ray parameter t at which origin + t direction crosses triangle
  * (a, b, c), or NAN when it misses (degenerate triangles never hit). */
 static double crossing(const double *origin, const double *direction, const double *a,
@@ -24,13 +30,13 @@ static double crossing(const double *origin, const double *direction, const doub
         return NAN;
     double inv = 1.0 / det;
     double u = (s[0] * h[0] + s[1] * h[1] + s[2] * h[2]) * inv;
-    if (u < 0.0 || u > 1.0)
+    if (u < -EDGE_SLACK || u > 1.0 + EDGE_SLACK)
         return NAN;
     q[0] = s[1] * e1[2] - s[2] * e1[1];
     q[1] = s[2] * e1[0] - s[0] * e1[2];
     q[2] = s[0] * e1[1] - s[1] * e1[0];
     double v = (direction[0] * q[0] + direction[1] * q[1] + direction[2] * q[2]) * inv;
-    if (v < 0.0 || u + v > 1.0)
+    if (v < -EDGE_SLACK || u + v > 1.0 + EDGE_SLACK)
         return NAN;
     return (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) * inv;
 }

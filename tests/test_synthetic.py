@@ -29,7 +29,7 @@ def test_characters_are_closed_and_differ(characters):
 
 def test_bones_keep_their_length(characters):
     c = characters["hound"]
-    for gait in synthetic.GAITS:
+    for gait in [g for g, spec in synthetic.GAITS.items() if spec["kind"] == c.kind]:
         _, joints = synthetic.animate(c, gait, 12)
         bones = [(p, j) for j, p in enumerate(c.rig.parents) if p >= 0]
         rest = np.array([np.linalg.norm(c.joints[j] - c.joints[p]) for p, j in bones])
@@ -44,3 +44,5 @@ def test_unknown_names_are_refused(characters):
         synthetic.make_character("unicorn")
     with pytest.raises(ValueError, match="unknown gait"):
         synthetic.animate(characters["tabby"], "moonwalk")
+    with pytest.raises(ValueError, match="unknown gait 'slither' for a quadruped"):
+        synthetic.animate(characters["tabby"], "slither")

@@ -382,8 +382,8 @@ def initial_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
             roots[j, k] = ids
             cage_vertices += list(centre + radii[:, None] * _ring_directions(frames[k]))
             joint += [k] * RING_SIZE
-            outward = (skeleton.rest[k] - centre) @ frames[k][0] > 0  # k's ring beyond the root's
-            add(_tube(ids, rings[k]) if outward else _tube(rings[k], ids),
+            # Rings run counter-clockwise about their joint's axis, parent to child.
+            add(_tube(ids, rings[k]) if rig.parents[k] == j else _tube(rings[k], ids),
                 tree.region_of(j, k, rig))
     branch_faces, branch_bulges = {}, {}
     layout_positions, layout_frames = _layout_pose(skeleton, frames, layout)

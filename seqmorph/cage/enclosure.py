@@ -7,12 +7,14 @@ itself where body parts stand close: what one region's cage does near
 another part of the body does not matter, only that it holds its own
 vertices. So a cage is never refused for overlapping itself.
 
-A vertex still outside its region's cage is looked at along the segment to
-it from the nearest point of its region's bones:
+A vertex still outside its region's cage moves to a neighbouring region
+whose cage holds it; one that no cage holds is looked at along the segment
+to it from the nearest point of its region's bones:
 
 - it left through a fan closing a ring: it lies beyond that cross-section
   (an ear flap or a curled tail crossing the cutting plane), so it belongs
-  to the region on the other side, and moves there (once);
+  to the region on the other side, and moves there (once; a vertex that
+  leaves through a fan again lies outside the ring's rim, which widens);
 - it left through one of the region's own faces: that face is pushed out
   along its normal, past the vertex with MARGIN's room. A pushed vertex can
   tilt a neighbouring face inwards, and rings are shared by two regions, so
@@ -67,6 +69,28 @@ def _origins(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:
     return origins
 
 
+def _widen_ring(cage: Cage, ring: np.ndarray, points: np.ndarray, amount: np.ndarray,
+                direction: np.ndarray) -> None:
+    """Ask the ring's vertices (global ids) to move out from its centre far
+    enough, with MARGIN's room, to take in `points` that lie beyond its rim
+    in the cage regions on both sides of it (each asks the ring vertex in
+    its direction); the asks are added to `amount` and `direction` as the
+    face pushes are."""
+    corners = cage.vertices[ring]
+    centre = corners.mean(axis=0)
+    normal = np.linalg.svd(corners - centre)[2][2]
+    offset = points - centre
+    offset -= np.outer(offset @ normal, normal)
+    spokes = corners - centre
+    radius = np.linalg.norm(spokes, axis=1)
+    nearest = np.argmax(offset @ (spokes / radius[:, None]).T, axis=1)
+    needed = MARGIN * np.linalg.norm(offset, axis=1) - radius[nearest]
+    wanted = needed > 0
+    np.maximum.at(amount, ring[nearest[wanted]], needed[wanted])
+    np.add.at(direction, ring[nearest[wanted]],
+              needed[wanted, None] * spokes[nearest[wanted]] / radius[nearest[wanted], None])
+
+
 def enclose(cage: Cage, vertices: np.ndarray, labels: np.ndarray) -> np.ndarray:
     """Fit `cage` (in place) round the mesh `vertices`, each in its region
     `labels` (n,); returns the labels after vertices beyond a cross-section
@@ -80,9 +104,13 @@ def enclose(cage: Cage, vertices: np.ndarray, labels: np.ndarray) -> np.ndarray:
         amount = np.zeros(len(cage.vertices))
         direction = np.zeros(cage.vertices.shape)
         for r, ids in enumerate(outside):
+            part = cage.regions[r]
+            for other in part.across:  # outside its own, inside a neighbour's: it moves there
+                held = inside_own_cage(cage, int(other), vertices[ids]) if ids.size else ids
+                labels[ids[held]] = other
+                ids = ids[~held]
             if ids.size == 0:
                 continue
-            part = cage.regions[r]
             local = part.positions(cage.vertices)
             points = vertices[ids]
             origins = _origins(cage, r, points)
@@ -91,6 +119,10 @@ def enclose(cage: Cage, vertices: np.ndarray, labels: np.ndarray) -> np.ndarray:
             beyond = (face >= 0) & (capped >= 0) & (moves[ids] < MOVES)
             labels[ids[beyond]] = part.across[capped[beyond]]
             moves[ids[beyond]] += 1
+            stuck = (face >= 0) & (capped >= 0) & ~beyond
+            for cap in np.unique(capped[stuck]):
+                _widen_ring(cage, part.vertices[part.cap_rings[cap]],
+                            points[stuck & (capped == cap)], amount, direction)
             push = (face >= 0) & (capped < 0)
             face, point, origin = face[push], points[push], origins[push]
             tri = local[part.faces[face]]

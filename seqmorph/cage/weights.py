@@ -38,6 +38,7 @@ BLEND_REACH = 1.5    # the blend fades out between 1 and this many ring radii fr
 SAFE_SUM = 2.0       # sum of |w| up to which mean value coordinates are kept as they are
 FALLBACK_SUM = 3.0   # sum of |w| from which the fallback weights are taken whole
 FALLBACK_POWER = 4   # inverse-distance power of the fallback
+EXACT = 1e-12        # a row reproducing its point worse than this (of the mesh's size) is mended
 
 
 @dataclasses.dataclass
@@ -108,22 +109,29 @@ def _blend_across_sections(cage: Cage, points: np.ndarray, labels: np.ndarray,
             weights[ids] += (share - in_other)[:, None] * (there - here)
 
 
+def _made_exact(cage: Cage, region: int, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """`weights` (k, c) of points in `region` changed by the least-norm
+    affine correction over the region's cage vertices that makes them
+    reproduce the points and sum to 1 exactly."""
+    ids = cage.regions[region].vertices
+    a = np.vstack([cage.vertices[ids].T, np.ones(len(ids))])             # (4, m)
+    wanted = np.column_stack([points, np.ones(len(points))])             # (k, 4)
+    error = wanted - np.column_stack([weights @ cage.vertices, weights.sum(axis=1)])
+    out = weights.copy()
+    out[:, ids] += np.linalg.solve(a @ a.T, error.T).T @ a
+    return out
+
+
 def _fallback(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:
     """Step 3's weights (k, c): inverse-distance weights over the region's
     cage vertices, corrected by the least-norm affine change to reproduce
     the points exactly and sum to 1."""
     ids = cage.regions[region].vertices
-    p = cage.vertices[ids]                                               # (m, 3)
-    distance = np.linalg.norm(points[:, None] - p[None], axis=2)
+    distance = np.linalg.norm(points[:, None] - cage.vertices[ids][None], axis=2)
     w0 = np.maximum(distance, 1e-12) ** -FALLBACK_POWER
-    w0 /= w0.sum(axis=1, keepdims=True)
-    a = np.vstack([p.T, np.ones(len(p))])                                 # (4, m)
-    wanted = np.column_stack([points, np.ones(len(points))])             # (k, 4)
-    error = wanted - w0 @ a.T
-    correction = np.linalg.solve(a @ a.T, error.T).T @ a                 # (k, m)
     out = np.zeros((len(points), len(cage.vertices)))
-    out[:, ids] = w0 + correction
-    return out
+    out[:, ids] = w0 / w0.sum(axis=1, keepdims=True)
+    return _made_exact(cage, region, points, out)
 
 
 def region_weights(cage: Cage, points, labels) -> tuple[np.ndarray, WeightQuality]:
@@ -143,5 +151,13 @@ def region_weights(cage: Cage, points, labels) -> tuple[np.ndarray, WeightQualit
         ids = wild[labels[wild] == r]
         mix = np.clip((total[ids] - SAFE_SUM) / (FALLBACK_SUM - SAFE_SUM), 0.0, 1.0)[:, None]
         weights[ids] = (1 - mix) * weights[ids] + mix * _fallback(cage, int(r), points[ids])
+    # Mean value coordinates of a point all but on a face (a vertex beside a
+    # cross-section, near its ring's fan) lose digits: such rows are made
+    # exact again.
+    scale = max(float(np.ptp(points, axis=0).max(initial=0.0)), 1e-300)
+    off = np.linalg.norm(weights @ cage.vertices - points, axis=1) > EXACT * scale
+    for r in np.unique(labels[off]):
+        ids = np.flatnonzero(off & (labels == r))
+        weights[ids] = _made_exact(cage, int(r), points[ids], weights[ids])
     return weights, WeightQuality(float(np.abs(weights).sum(axis=1).max(initial=0.0)),
                                   int(wild.size))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["edges", "boundary_edges", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
+__all__ = ["edges", "boundary_edges", "stretched_edges", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
            "barycentric"]
 
 
@@ -26,6 +26,21 @@ def boundary_edges(faces: np.ndarray) -> np.ndarray:
     width = int(faces.max(initial=0)) + 1
     keys = directed[:, 0] * width + directed[:, 1]
     return directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
+
+
+def stretched_edges(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
+                    factor: float = 2.0) -> float:
+    """The share of the mesh's edges, over all frames (F, n, 3), longer than
+    `factor` times or shorter than 1 / `factor` of their length in the rest
+    mesh (n, 3): the measure of exploding and collapsing vertices. Edges of
+    zero rest length are left out."""
+    e = edges(np.asarray(faces), len(rest))
+    length = np.linalg.norm(rest[e[:, 0]] - rest[e[:, 1]], axis=1)
+    e, length = e[length > 0], length[length > 0]
+    if len(e) == 0:
+        return 0.0
+    moved = np.linalg.norm(frames[..., e[:, 0], :] - frames[..., e[:, 1], :], axis=-1) / length
+    return float(((moved > factor) | (moved < 1.0 / factor)).mean())
 
 
 def faces_around(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:

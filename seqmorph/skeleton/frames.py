@@ -132,12 +132,16 @@ def root_reference(u: np.ndarray, joints: np.ndarray, rig: Rig, up: np.ndarray) 
 
 def usable_markers(joints: np.ndarray, markers: np.ndarray, rig: Rig) -> np.ndarray:
     """(J,) bool: joints whose marker (in one pose) is far enough from the
-    bone's line to define v; virtual joints without markers are not."""
+    bone's line to define v. Virtual joints without markers are not, nor
+    are end joints: their marker is the tip, on the bone's line, and the
+    tip vertex that happens to lie a little off it would turn the tip's
+    frame about the bone as the mesh moves."""
     u = joint_axes(joints, rig)
     d = markers - joints
     along = np.abs(np.einsum("ji,ji->j", d, u))
     across = np.linalg.norm(d - along[:, None] * u, axis=1)
-    return (rig.markers >= 0) & (across > MARKER_ALONG_BONE * np.linalg.norm(d, axis=1))
+    ends = np.array([len(rig.children(j)) + (rig.parents[j] >= 0) == 1 for j in range(len(rig))])
+    return (rig.markers >= 0) & ~ends & (across > MARKER_ALONG_BONE * np.linalg.norm(d, axis=1))
 
 
 def partition_frames(axes: np.ndarray, joints: np.ndarray, rig: Rig,

@@ -24,7 +24,7 @@ import numpy as np
 from .._arrays import as_float64, as_int32, check_shape
 from ..errors import RigError
 from ..geometry.cross_section import CrossSection, nearest_section, plane_sections
-from ..geometry.kernels import winding_numbers
+from ..geometry.kernels import connected_components
 from .frames import joint_axes, minimal_rotation
 from .rig import Rig
 
@@ -33,8 +33,7 @@ __all__ = ["Skeleton", "locate_joints", "neighbours", "skeleton_size", "SECTION"
 
 SECTION, END, BRANCH, VIRTUAL = "section", "end", "branch", "virtual"
 ROUNDS = 4  # refinements of the cross-section normals
-BONE_SAMPLES = 9   # points along a bone tested for lying inside the mesh
-BONE_OUTSIDE = 0.5  # a bone with more of them outside has a joint on another limb
+UNCROSS_ROUNDS = 4  # rounds more, turning crossing cross-sections towards their bone
 
 
 @dataclasses.dataclass
@@ -180,82 +179,145 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     sections: dict[int, CrossSection] = {}
     planes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     regions: dict[int, np.ndarray] = {}
-    for _ in range(ROUNDS):
+    lean: dict[tuple[int, int], float] = {}  # how far a crossing pair's planes turn to their bone
+    for round_ in range(ROUNDS + UNCROSS_ROUNDS):
+        if round_ >= ROUNDS:
+            crossing = _crossing_sections(v, rig, kinds, sections, planes, x)
+            if not crossing:
+                break
+            for pair in crossing:
+                lean[pair] = min(1.0, lean.get(pair, 0.0) + 1.0 / UNCROSS_ROUNDS)
         for j, kind in enumerate(kinds):
-            if kind != SECTION:
-                continue
-            a, b = neighbours(rig, j)
-            normal = x[b] - x[a]
-            if np.linalg.norm(normal) == 0:
-                raise RigError(f"joint {rig.names[j]!r}: its neighbours "
-                               f"{rig.names[a]!r} and {rig.names[b]!r} coincide")
-            origin = v[rig.markers[j]]
-            cut = plane_sections(v, f, origin, normal)
-            if not cut:
-                raise RigError(f"joint {rig.names[j]!r}: the plane through marker "
-                               f"{rig.markers[j]} across the limb misses the mesh; move the "
-                               "marker onto the limb")
-            sections[j] = nearest_section(cut, v, origin)
-            planes[j] = (origin, normal / np.linalg.norm(normal))
-            x[j] = sections[j].centroid(v)
+            if kind == SECTION:
+                sections[j], planes[j] = _section(v, f, rig, x, j, lean)
+                x[j] = sections[j].centroid(v)
         for j, kind in enumerate(kinds):
             if kind == END:
-                regions[j] = _tip_region(v, f, rig, kinds, planes, x, j)
+                regions[j] = _tip_region(v, f, rig, kinds, sections, planes, x, j)
                 x[j] = v[regions[j]].mean(axis=0)
         _place_derived(x, kinds, rig, x.copy())
-    _check_bones_inside(v, f, rig, kinds, x)
+    _check_same_limb(v, f, rig, kinds, sections, regions)
     return Skeleton(rig, kinds, sections, planes, regions, x)
 
 
-def _check_bones_inside(v: np.ndarray, f: np.ndarray, rig: Rig, kinds: list[str],
-                        x: np.ndarray) -> None:
-    """Raise RigError when bones run outside the mesh for most of their
-    length: the joint they share has its marker on another limb (a left
-    wrist's marker on the right wrist puts the joint there, and both of its
-    bones cross the gap between the legs). Bones at virtual joints, whose
-    positions the rig gives, are not judged."""
-    bones = [(int(a), b) for b, a in enumerate(rig.parents)
-             if a >= 0 and VIRTUAL not in (kinds[a], kinds[b])]
-    if not bones:
-        return
-    t = np.linspace(0.15, 0.85, BONE_SAMPLES)[None, :, None]
-    a = x[[a for a, _ in bones]][:, None]
-    b = x[[b for _, b in bones]][:, None]
-    inside = winding_numbers(v, f, (a + t * (b - a)).reshape(-1, 3)) > 0.5
-    outside = (~inside).reshape(len(bones), -1).mean(axis=1) > BONE_OUTSIDE
-    if not outside.any():
+def _section(v, f, rig: Rig, x: np.ndarray, j: int, lean: dict):
+    """Section joint j's cross-section and cutting plane: the plane through
+    its marker across the limb (its neighbours' direction), turned by
+    `lean` towards the bone to a neighbour whose cross-section it crossed."""
+    a, b = neighbours(rig, j)
+    normal = x[b] - x[a]
+    if np.linalg.norm(normal) == 0:
+        raise RigError(f"joint {rig.names[j]!r}: its neighbours "
+                       f"{rig.names[a]!r} and {rig.names[b]!r} coincide")
+    normal = normal / np.linalg.norm(normal)
+    for k in (a, b):
+        share = lean.get((min(j, k), max(j, k)), 0.0)
+        if share:
+            bone = x[b] - x[j] if k == b else x[j] - x[a]
+            normal = (1 - share) * normal + share * bone / max(np.linalg.norm(bone), 1e-300)
+            normal /= np.linalg.norm(normal)
+    origin = v[rig.markers[j]]
+    cut = plane_sections(v, f, origin, normal)
+    section = nearest_section(cut, v, origin) if cut else None
+    if section is None or section.length(v) <= 1e-9 * np.linalg.norm(np.ptp(v, axis=0)):
+        raise RigError(f"joint {rig.names[j]!r}: the plane through its marker (vertex "
+                       f"{rig.markers[j]}) across the limb {'misses' if section is None else 'only touches'}"
+                       " the mesh; move the marker onto the side of the limb beside the joint")
+    return section, (origin, normal)
+
+
+def _crossing_sections(v, rig: Rig, kinds: list[str], sections: dict, planes: dict,
+                       x: np.ndarray) -> list[tuple[int, int]]:
+    """Pairs (lower, higher joint) of neighbouring section joints whose
+    cross-sections cross (a short, sharply bent bone: an elephant's neck to
+    its head): each loop must lie wholly on its own side of the other's
+    plane, or the mesh between them is no tube."""
+    pairs = []
+    for b, a in enumerate(rig.parents):
+        if a < 0 or kinds[a] != SECTION or kinds[b] != SECTION:
+            continue
+        bone = x[b] - x[a]
+        (oa, na), (ob, nb) = planes[a], planes[b]
+        na, nb = (n if n @ bone > 0 else -n for n in (na, nb))
+        if ((sections[b].points(v) - oa) @ na <= 0).any() or \
+                ((sections[a].points(v) - ob) @ nb >= 0).any():
+            pairs.append((min(a, b), max(a, b)))
+    return pairs
+
+
+def _check_same_limb(v: np.ndarray, f: np.ndarray, rig: Rig, kinds: list[str],
+                     sections: dict, regions: dict) -> None:
+    """Raise RigError when two neighbouring joints were found on different
+    limbs (a left wrist's marker on the right wrist puts the joint there):
+    the mesh cut along every cross-section must have a piece between each
+    two neighbouring cross-sections, and an end joint's tip must start at
+    its neighbour's cross-section. A limb that curls (a tail round a body)
+    keeps its pieces, so it is not mistaken for one. A tip that holds
+    another joint's marker (most of the body beyond a plane put across the
+    wrong limb) is wrong too."""
+    pieces = _pieces(v, f, sections)
+    touching = {j: set(pieces[s.edges.ravel()].tolist()) for j, s in sections.items()}
+    wrong, held = [], np.zeros(len(rig), dtype=int)
+    for b, a in enumerate(rig.parents):
+        if a >= 0 and b in touching and int(a) in touching and not touching[b] & touching[int(a)]:
+            wrong.append((int(a), b))
+    for j, region in regions.items():
+        neighbour = neighbours(rig, j)[0]
+        # markers of joints other than it and its neighbour (whose plane runs through its own)
+        held[j] = np.isin(np.delete(rig.markers, [j, neighbour]), region).sum()
+        if held[j] or neighbour in sections and not np.isin(sections[neighbour].edges, region).any():
+            wrong.append((neighbour, j))
+    if not wrong:
         return
     blamed = np.zeros(len(rig), dtype=int)
-    for (a, b), out in zip(bones, outside):
-        if out:
-            blamed[[a, b]] += 1
-    # The joint with the most stray bones; of equals, the one with a marker, deepest first.
-    j = max(range(len(rig)), key=lambda k: (blamed[k], rig.markers[k] >= 0, k))
-    stray = [rig.names[a if b == j else b] for (a, b), out in zip(bones, outside)
-             if out and j in (a, b)]
-    raise RigError(f"joint {rig.names[j]!r}: its bone{'s' if len(stray) > 1 else ''} to "
-                   f"{' and '.join(repr(s) for s in stray)} run{'' if len(stray) > 1 else 's'} "
-                   f"outside the mesh: its marker (vertex {rig.markers[j]}) seems to be on "
-                   "another limb; move it onto the same limb as its neighbours' markers")
+    for a, b in wrong:
+        blamed[[a, b]] += 1
+    # The joint in the most such pairs; of equals, the tip holding most
+    # markers, then one with a marker, deepest first.
+    j = max(range(len(rig)), key=lambda k: (blamed[k], held[k], rig.markers[k] >= 0, k))
+    others = [rig.names[a if b == j else b] for a, b in wrong if j in (a, b)]
+    raise RigError(f"joint {rig.names[j]!r}: its cross-section is not on the same limb as that "
+                   f"of {' and '.join(repr(n) for n in others)}: its marker (vertex "
+                   f"{rig.markers[j]}) seems to be on another limb; move it onto the same limb as "
+                   "its neighbours' markers")
 
 
-def _tip_region(v, f, rig, kinds, planes, x, j) -> np.ndarray:
-    """The vertices of end joint j's tip: beyond its neighbour's cutting
-    plane (its parent's, or its one child's where the end is the root of a
-    chain; where the neighbour has none, the plane halfway from the
-    neighbour to the marker), connected to the marker."""
+def _tip_region(v, f, rig, kinds, sections, planes, x, j) -> np.ndarray:
+    """The vertices of end joint j's tip: the piece of the mesh holding its
+    marker once the mesh is cut along every cross-section, when its
+    neighbour's (its parent's, or its one child's where the end is the root
+    of a chain) is a closed loop; else (a hole in that loop, or no
+    cross-section there) the part of that piece beyond the neighbour's
+    cutting plane, or the plane halfway from the neighbour to the marker,
+    connected to the marker. A plane alone is not enough: one put at a slant
+    across a head runs on through the body below it."""
     neighbour = neighbours(rig, j)[0]
     marker = int(rig.markers[j])
     if marker < 0:
         raise RigError(f"joint {rig.names[j]!r}: an end joint needs a marker at its tip")
+    pieces = _pieces(v, f, sections)
+    piece = pieces == pieces[marker]
+    if neighbour in sections and sections[neighbour].closed:
+        return np.flatnonzero(piece)
     if kinds[neighbour] == SECTION:
         origin, normal = planes[neighbour]
         normal = normal if normal @ (v[marker] - origin) >= 0 else -normal
     else:
         origin = 0.5 * (x[neighbour] + v[marker])
         normal = v[marker] - x[neighbour]
-    allowed = (v - origin) @ normal > 0
+    allowed = piece & ((v - origin) @ normal > 0)
     if not allowed[marker]:
         raise RigError(f"joint {rig.names[j]!r}: its marker (vertex {marker}) is not beyond "
                        f"the cross-section of {rig.names[neighbour]!r}; mark the tip's vertex")
     return _region(f, allowed, marker)
+
+
+def _pieces(v: np.ndarray, f: np.ndarray, sections: dict) -> np.ndarray:
+    """Labels (n,) of the pieces the mesh falls into when it is cut along
+    every cross-section in `sections`."""
+    mesh_edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    mesh_edges = mesh_edges.astype(np.int64)
+    cut = np.concatenate([s.edges for s in sections.values()] + [np.empty((0, 2), np.int32)])
+    cut = np.sort(cut, axis=1).astype(np.int64)
+    kept = ~np.isin(mesh_edges[:, 0] * len(v) + mesh_edges[:, 1], cut[:, 0] * len(v) + cut[:, 1])
+    return connected_components(len(v), mesh_edges[kept])

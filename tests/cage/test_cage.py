@@ -29,7 +29,11 @@ def bound():
 def test_every_region_of_the_cage_is_closed_outward_and_holds_its_vertices(bound):
     for c, skeleton, cage, binding in bound.values():
         assert_regions_hold_the_mesh(binding)
-        assert 150 <= len(cage.vertices) <= 300
+        # a ring per joint that is no branch and per limb leaving a branch, an apex per tip
+        assert len(cage.vertices) == (RING_SIZE * (len(cage.rings) + len(cage.roots)) +
+                                      len(cage.apex) + sum(map(len, cage.bulges.values())))
+        if c.kind == "quadruped":
+            assert 200 <= len(cage.vertices) <= 300   # the paper's Table 1: 216
         assert sorted(np.unique(binding.labels)) == list(range(len(cage.regions)))
 
 

@@ -70,7 +70,7 @@ def _marker_moved(rig, joint, onto):
 @pytest.mark.parametrize("joint, onto", [("wrist_l", "wrist_r"), ("front_foot_l", "hind_foot_l")])
 def test_a_marker_on_the_wrong_limb_is_refused_before_any_fitting(joint, onto):
     tabby = synthetic.make_character("tabby")
-    with pytest.raises(seqmorph.RigError, match=rf"joint '{joint}'.*outside the mesh.*marker"):
+    with pytest.raises(seqmorph.RigError, match=rf"joint '{joint}'.*not on the same limb.*another limb"):
         seqmorph.bind(tabby.vertices, tabby.faces, _marker_moved(tabby.rig, joint, onto))
 
 
