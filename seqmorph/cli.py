@@ -12,6 +12,7 @@ import numpy as np
 from . import __version__, io
 from .cage.binding import bind, bind_pair, extract_cages
 from .correspondence.xparam import cross_parameterize, surface_quality
+from .geometry.triangles import edge_stretch
 from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory
 from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
@@ -68,8 +69,9 @@ def _bind(args) -> None:
     frames = _sequence_of(args.frames, args.rest, len(vertices)) if args.frames else None
     binding = bind(vertices, faces, rig)
     timings = dict(binding.timings)
-    skeleton = {"joints": rig.names,
-                "parents": [None if p < 0 else rig.names[p] for p in rig.parents],
+    bound = binding.rig
+    skeleton = {"joints": bound.names,
+                "parents": [None if p < 0 else bound.names[p] for p in bound.parents],
                 "kinds": binding.skeleton.kinds,
                 "rest": binding.skeleton.rest.tolist()}
     diagonal = float(np.linalg.norm(np.ptp(vertices, axis=0)))
@@ -86,14 +88,33 @@ def _bind(args) -> None:
             io.write_pc2(os.path.join(tmp, "reconstructed.pc2"), rebuilt)
         with open(os.path.join(tmp, "skeleton.json"), "w", encoding="utf-8") as handle:
             json.dump(skeleton, handle)
-    print(f"{len(rig)} joints, cage {len(binding.cage.vertices)} vertices / "
+    print(f"{len(bound)} joints, cage {len(binding.cage.vertices)} vertices / "
           f"{len(binding.cage.faces)} faces, mesh {len(vertices)} vertices")
     print("time: " + ", ".join(f"{stage} {seconds * 1000:.0f} ms" for stage, seconds in
                                  timings.items()))
+    _print_weights("mesh", binding)
     if frames is not None:
         print(f"representation error over {len(frames)} frames (fraction of the bounding-box "
               f"diagonal): mean {error.mean():.5f}, max {error.max():.5f}")
+        _print_stretch("reconstructed frames", vertices, faces, rebuilt)
     print(f"wrote {args.out}")
+
+
+def _print_weights(name: str, binding) -> None:
+    """The binding's quality line: the largest sum of |w| of a vertex (1 for
+    a vertex held by positive weights; a large one would explode when the
+    cage moves) and how many vertices took the bounded fallback."""
+    print(f"weights of the {name}: max sum |w| {binding.quality.max_abs_sum:.3f}, "
+          f"{binding.quality.fallback} of {len(binding.vertices)} vertices on the bounded "
+          "fallback")
+
+
+def _print_stretch(name: str, rest, faces, frames) -> None:
+    """The share of edges of `frames` stretched past 2x or shrunk below 0.5x
+    of their rest length, and the most stretched edge."""
+    share, worst = edge_stretch(rest, faces, frames)
+    print(f"{name}: {100 * share:.3f} % of edges stretched past 2x or shrunk below 0.5x, "
+          f"largest stretch {worst:.2f}x")
 
 
 def _mesh_pair(args):
@@ -122,6 +143,10 @@ def _transfer(args) -> None:
     print(f"time: binding both meshes {(prepared - start) * 1000:.0f} ms, transfer "
           f"{(done - prepared) * 1000:.0f} ms ({(done - prepared) * 1000 / len(frames):.2f} ms "
           "per frame)")
+    _print_weights("source", source)
+    _print_weights("target", target)
+    _print_stretch("source frames", source_mesh[0], source_mesh[1], frames)
+    _print_stretch("output", target_mesh[0], target_mesh[1], result)
     print(f"wrote {args.out}")
 
 
@@ -168,6 +193,11 @@ def _morph(args) -> None:
     write_frames(args.out, result.frames, result.faces)
     print(f"strategy {args.strategy}: {len(result.frames)} frames of {result.frames.shape[1]} "
           f"vertices")
+    _print_weights("source", pair.source)
+    _print_weights("target", pair.target)
+    if pair.compatible is not None:
+        _print_weights("compatible mesh", pair.compatible)
+    _print_stretch("output", result.rest, result.faces, result.frames)
     if args.stats:
         timings = {**pair.timings, **result.timings}
         print("time per stage (the columns of the paper's Table 4):")

@@ -61,10 +61,15 @@ class MorphPair:
 
 @dataclasses.dataclass
 class MorphResult:
-    """frames (F, n, 3) with `faces`; timings: seconds by Table 4 column."""
+    """frames (F, n, 3) with `faces`; rest: the output's own rest shape per
+    frame (F, n, 3): the mesh that performs (the target's for I, the
+    source's for III, for II and IV the source's and the compatible mesh's
+    mixed by that frame's shape weight), against which its edges' stretch
+    is measured; timings: seconds by Table 4 column."""
 
     frames: np.ndarray
     faces: np.ndarray
+    rest: np.ndarray
     timings: dict[str, float]
 
 
@@ -201,10 +206,9 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     _add(timings, "motion blending", time.perf_counter() - start)
 
     start = time.perf_counter()
-    if strategy == "I":
-        frames, faces = perform(target, motion), target.input_faces
-    else:
-        frames, faces = perform(source, motion), source.input_faces
+    performer = target if strategy == "I" else source
+    frames, faces = perform(performer, motion), performer.input_faces
+    rest = np.broadcast_to(performer.reconstruct(performer.cage.vertices), frames.shape)
     if shapes:
         shaped = perform(pair.compatible, motion)
     _add(timings, "transfer", time.perf_counter() - start)
@@ -213,5 +217,7 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
         start = time.perf_counter()
         s = shape(np.linspace(0.0, 1.0, len(frames)) if len(frames) > 1 else np.zeros(1))
         frames = frames * (1.0 - s)[:, None, None] + shaped * s[:, None, None]
+        shaped_rest = pair.compatible.reconstruct(pair.compatible.cage.vertices)
+        rest = rest * (1.0 - s)[:, None, None] + shaped_rest * s[:, None, None]
         _add(timings, "shape interpolation", time.perf_counter() - start)
-    return MorphResult(frames, faces.copy(), timings)
+    return MorphResult(frames, faces.copy(), rest, timings)

@@ -51,6 +51,8 @@ OPENING_RADIUS = 0.3   # ring radius in the normalized branch configuration
 APEX_REACH = 2.0       # an end cap's apex, in multiples of the tip region's reach
 ROOT_REACH = (0.2, 0.5)  # where a limb's root ring may sit, of the way from its joint to the branch
 ROOT_STEPS = 7
+ROOT_STUMP = 0.2   # where a root ring sits when the limb has no stump of its own
+ROOT_GAP = 0.1         # of half the distance between two root rings, kept free between them
 CUT_INSET = 0.1  # a bone's end on a closing ring, pulled this far into its region
 ROOT_JUMP = 1.25        # a loop this much longer than one step nearer the limb has reached the trunk
 BULGE_CLEARANCE = np.radians(40.0)  # a bulge's least angle to the bones at its branch
@@ -190,7 +192,10 @@ def _root_section(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, b
     its ring must enclose. Planes across the limb (normal `axis`) are cut
     at ROOT_STEPS places between ROOT_REACH of the way along; the root is
     the last before the loop round the bone grows by ROOT_JUMP or more in
-    one step (it has reached the trunk), or the farthest tried."""
+    one step (it has reached the trunk), or the farthest tried; where the
+    trunk starts before the first, the limb's own ring moved ROOT_STUMP of
+    the way (every limb has a root ring, so cages of one tree keep one
+    connectivity)."""
     x = skeleton.rest
     bone = x[branch] - x[limb]
     previous = (skeleton.sections[limb].length(vertices) if limb in skeleton.sections else None)
@@ -205,10 +210,34 @@ def _root_section(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, b
         if previous is not None and length > ROOT_JUMP * previous:
             break
         chosen, previous = (centre, loop.points(vertices)), length
-    if chosen is None:  # the trunk starts right at the limb's cross-section
-        centre = x[limb] + ROOT_REACH[0] * bone
-        chosen = (centre, _sizing_points(skeleton, vertices, limb) + ROOT_REACH[0] * bone)
+    if chosen is None:  # the trunk starts right at the limb's cross-section: a short stump
+        centre = x[limb] + ROOT_STUMP * bone
+        chosen = (centre, _sizing_points(skeleton, vertices, limb) + ROOT_STUMP * bone)
     return chosen
+
+
+def _part_roots(positions: np.ndarray, roots: dict, cage_vertices: list) -> None:
+    """Keep the root rings of one branch's limbs apart (two legs as thick as
+    the gap between them would have overlapping stumps, and the vertices
+    between the legs would follow one leg or the other): each ring vertex
+    facing another root ring of its branch is drawn in along its spoke to
+    stay ROOT_GAP short of the plane halfway between the two rings' centres.
+    `cage_vertices` (the list being built) is changed in place."""
+    centre = {key: positions[ids].mean(axis=0) for key, ids in roots.items()}
+    for (branch, a), ids in roots.items():
+        for (other, b) in roots:
+            if other != branch or b == a:
+                continue
+            gap = centre[branch, b] - centre[branch, a]
+            half = 0.5 * np.linalg.norm(gap)
+            normal = gap / max(2 * half, 1e-300)
+            for vertex in ids:
+                spoke = np.asarray(cage_vertices[vertex]) - centre[branch, a]
+                reach = np.linalg.norm(spoke)
+                facing = spoke @ normal / max(reach, 1e-300)
+                allowed = (1 - ROOT_GAP) * half / facing if facing > 0 else np.inf
+                if reach > allowed:
+                    cage_vertices[vertex] = centre[branch, a] + spoke * allowed / reach
 
 
 def _tube(a: np.ndarray, b: np.ndarray) -> list[list[int]]:
@@ -385,6 +414,7 @@ def initial_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
             # Rings run counter-clockwise about their joint's axis, parent to child.
             add(_tube(ids, rings[k]) if rig.parents[k] == j else _tube(rings[k], ids),
                 tree.region_of(j, k, rig))
+    _part_roots(np.array(cage_vertices), roots, cage_vertices)
     branch_faces, branch_bulges = {}, {}
     layout_positions, layout_frames = _layout_pose(skeleton, frames, layout)
     for j, kind in enumerate(skeleton.kinds):

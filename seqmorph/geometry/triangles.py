@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["edges", "boundary_edges", "stretched_edges", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
+__all__ = ["edges", "boundary_edges", "edge_stretch", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
            "barycentric"]
 
 
@@ -28,19 +28,28 @@ def boundary_edges(faces: np.ndarray) -> np.ndarray:
     return directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
 
 
-def stretched_edges(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
-                    factor: float = 2.0) -> float:
-    """The share of the mesh's edges, over all frames (F, n, 3), longer than
-    `factor` times or shorter than 1 / `factor` of their length in the rest
-    mesh (n, 3): the measure of exploding and collapsing vertices. Edges of
-    zero rest length are left out."""
-    e = edges(np.asarray(faces), len(rest))
-    length = np.linalg.norm(rest[e[:, 0]] - rest[e[:, 1]], axis=1)
-    e, length = e[length > 0], length[length > 0]
-    if len(e) == 0:
-        return 0.0
-    moved = np.linalg.norm(frames[..., e[:, 0], :] - frames[..., e[:, 1], :], axis=-1) / length
-    return float(((moved > factor) | (moved < 1.0 / factor)).mean())
+def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
+                 factor: float = 2.0) -> tuple[float, float]:
+    """(share, worst): the share of the mesh's edges, over all frames
+    (F, n, 3), longer than `factor` times or shorter than 1 / `factor` of
+    their length in the rest mesh (n, 3), or in each frame's own rest shape
+    (F, n, 3), and the largest stretch of an edge (or shrink, as its
+    inverse): the measure of exploding and collapsing vertices. Edges of
+    zero rest length are left out, and `worst` judges only edges at least a
+    quarter of the median length (a sliver's tiny edge may double or halve
+    without anything going wrong)."""
+    rest, frames = np.asarray(rest, dtype=np.float64), np.asarray(frames, dtype=np.float64)
+    e = edges(np.asarray(faces), rest.shape[-2])
+    length = np.broadcast_to(np.linalg.norm(rest[..., e[:, 0], :] - rest[..., e[:, 1], :],
+                                            axis=-1), frames.shape[:-2] + (len(e),))
+    moved = np.linalg.norm(frames[..., e[:, 0], :] - frames[..., e[:, 1], :], axis=-1)
+    kept = length > 0
+    if not kept.any():
+        return 0.0, 1.0
+    ratio = moved[kept] / length[kept]
+    long = ratio[length[kept] >= 0.25 * np.median(length[kept])]
+    worst = max(float(long.max()), 1.0 / max(float(long.min()), 1e-300))
+    return float(((ratio > factor) | (ratio < 1.0 / factor)).mean()), worst
 
 
 def faces_around(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:

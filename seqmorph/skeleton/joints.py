@@ -191,12 +191,13 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
             if kind == SECTION:
                 sections[j], planes[j] = _section(v, f, rig, x, j, lean)
                 x[j] = sections[j].centroid(v)
+        pieces = _pieces(v, f, sections)
         for j, kind in enumerate(kinds):
             if kind == END:
-                regions[j] = _tip_region(v, f, rig, kinds, sections, planes, x, j)
+                regions[j] = _tip_region(v, f, rig, kinds, sections, planes, pieces, x, j)
                 x[j] = v[regions[j]].mean(axis=0)
         _place_derived(x, kinds, rig, x.copy())
-    _check_same_limb(v, f, rig, kinds, sections, regions)
+    _check_same_limb(rig, sections, regions, pieces)
     return Skeleton(rig, kinds, sections, planes, regions, x)
 
 
@@ -245,8 +246,7 @@ def _crossing_sections(v, rig: Rig, kinds: list[str], sections: dict, planes: di
     return pairs
 
 
-def _check_same_limb(v: np.ndarray, f: np.ndarray, rig: Rig, kinds: list[str],
-                     sections: dict, regions: dict) -> None:
+def _check_same_limb(rig: Rig, sections: dict, regions: dict, pieces: np.ndarray) -> None:
     """Raise RigError when two neighbouring joints were found on different
     limbs (a left wrist's marker on the right wrist puts the joint there):
     the mesh cut along every cross-section must have a piece between each
@@ -255,7 +255,6 @@ def _check_same_limb(v: np.ndarray, f: np.ndarray, rig: Rig, kinds: list[str],
     keeps its pieces, so it is not mistaken for one. A tip that holds
     another joint's marker (most of the body beyond a plane put across the
     wrong limb) is wrong too."""
-    pieces = _pieces(v, f, sections)
     touching = {j: set(pieces[s.edges.ravel()].tolist()) for j, s in sections.items()}
     wrong, held = [], np.zeros(len(rig), dtype=int)
     for b, a in enumerate(rig.parents):
@@ -282,9 +281,9 @@ def _check_same_limb(v: np.ndarray, f: np.ndarray, rig: Rig, kinds: list[str],
                    "its neighbours' markers")
 
 
-def _tip_region(v, f, rig, kinds, sections, planes, x, j) -> np.ndarray:
+def _tip_region(v, f, rig, kinds, sections, planes, pieces, x, j) -> np.ndarray:
     """The vertices of end joint j's tip: the piece of the mesh holding its
-    marker once the mesh is cut along every cross-section, when its
+    marker once the mesh is cut along every cross-section (`pieces`), when its
     neighbour's (its parent's, or its one child's where the end is the root
     of a chain) is a closed loop; else (a hole in that loop, or no
     cross-section there) the part of that piece beyond the neighbour's
@@ -295,7 +294,6 @@ def _tip_region(v, f, rig, kinds, sections, planes, x, j) -> np.ndarray:
     marker = int(rig.markers[j])
     if marker < 0:
         raise RigError(f"joint {rig.names[j]!r}: an end joint needs a marker at its tip")
-    pieces = _pieces(v, f, sections)
     piece = pieces == pieces[marker]
     if neighbour in sections and sections[neighbour].closed:
         return np.flatnonzero(piece)

@@ -257,8 +257,8 @@ def _internal_root(rig: Rig, around: dict[str, set[str]]) -> str:
     """Where seqmorph roots a rig: its own root when three or more bones
     meet there (a pelvis); else the nearest such branch joint to it (the
     hips below an armature's root bone), nearer the tree's centre among
-    equals; a chain (a worm, a tail) is rooted at its end nearest the rig's
-    root. Ties go by name, so two rigs of one tree get one root."""
+    equals, then by name; a chain (a worm, a tail) at the end whose name
+    comes first, wherever the rig was rooted."""
     own = rig.names[rig.root]
     hops = _hops(around, own)
     branches = [n for n in rig.names if len(around[n]) >= 3]
@@ -266,18 +266,20 @@ def _internal_root(rig: Rig, around: dict[str, set[str]]) -> str:
         return own
     if branches:
         return min(branches, key=lambda n: (hops[n], max(_hops(around, n).values()), n))
-    ends = [n for n in rig.names if len(around[n]) <= 1]
-    return min(ends, key=lambda n: (hops[n], n))
+    return min(n for n in rig.names if len(around[n]) <= 1)
 
 
 def bound_rig(rig: Rig, like: Rig | None = None) -> Rig:
-    """The rig as seqmorph binds it: rooted at a branch joint (see
-    _internal_root) or, with `like`, where `like` is rooted (which must have
-    the same joint tree); a virtual joint halfway between any two branch
+    """The rig as seqmorph binds it: without virtual joints at the ends of
+    the tree (an armature's root bone below the hips: no part of the mesh
+    lies beyond them); rooted at a branch joint (see _internal_root) or,
+    with `like`, where `like` is rooted (which must have the same joint
+    tree); a virtual joint halfway between any two branch
     joints that are neighbours (a cage region needs a ring between them),
     named "A>B"; joints in depth-first order with the root's biggest limb
     first, other children by name. Two rigs of one tree, however each was
     written and rooted, come out in one order, so their cages correspond."""
+    rig = _without_virtual_leaves(rig)
     around = _adjacency(rig)
     names, markers = list(rig.names), list(rig.markers)
     virtual, positions = list(rig.virtual), [p for p in rig.positions]
@@ -327,12 +329,9 @@ def bound_rig(rig: Rig, like: Rig | None = None) -> Rig:
                up=rig.up.copy())
 
 
-def _without_inserted(rig: Rig) -> Rig:
-    """A bound rig without the virtual joints bound_rig inserted between
-    branches: the tree a user's rig has."""
-    around = _adjacency(rig)
-    names = [n for n in rig.names if not (">" in n and rig.virtual[rig.index(n)]
-                                          and len(around[n]) == 2)]
+def _subtree(rig: Rig, names: list[str]) -> Rig:
+    """The rig with only the joints `names`, each hanging from its nearest
+    kept ancestor (the root when none is kept)."""
     keep = [rig.index(n) for n in names]
     parents = []
     for j in keep:
@@ -340,5 +339,27 @@ def _without_inserted(rig: Rig) -> Rig:
         while p >= 0 and rig.names[p] not in names:
             p = int(rig.parents[p])
         parents.append(-1 if p < 0 else names.index(rig.names[p]))
-    return Rig(names, np.array(parents, dtype=np.int32), rig.markers[keep], rig.virtual[keep],
-               rig.positions[keep], rig.up)
+    parents = np.array(parents, dtype=np.int32)
+    if (parents < 0).sum() > 1:  # the root was left out: its first kept child roots the rest
+        first = int(np.flatnonzero(parents < 0)[0])
+        parents[(parents < 0) & (np.arange(len(parents)) != first)] = first
+    return Rig(names, parents, rig.markers[keep], rig.virtual[keep], rig.positions[keep], rig.up)
+
+
+def _without_virtual_leaves(rig: Rig) -> Rig:
+    """The rig without virtual joints at the ends of the tree, again and
+    again while there are such."""
+    while True:
+        around = _adjacency(rig)
+        leaves = {n for n in rig.names if rig.virtual[rig.index(n)] and len(around[n]) <= 1}
+        if not leaves or len(leaves) == len(rig.names):
+            return rig
+        rig = _subtree(rig, [n for n in rig.names if n not in leaves])
+
+
+def _without_inserted(rig: Rig) -> Rig:
+    """A bound rig without the virtual joints bound_rig inserted between
+    branches: the tree a user's rig has."""
+    around = _adjacency(rig)
+    return _subtree(rig, [n for n in rig.names if not (">" in n and rig.virtual[rig.index(n)]
+                                                       and len(around[n]) == 2)])
