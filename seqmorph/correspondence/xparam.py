@@ -3,10 +3,12 @@ Sec. 3.3, Eq. 1): the source's connectivity with every vertex on the
 target's surface.
 
 1. Initial alignment by the cages. The two cages have the same faces and
-   corresponding vertices, so the source rest mesh's mean value weights,
-   applied to the target's rest cage, carry every source vertex to the
-   matching place around the target (each cage vertex of a leg's ring to the
-   target leg's ring, and so on).
+   corresponding vertices, so the source rest mesh's weights, applied to
+   the target's rest cage, carry every source vertex to the matching place
+   around the target (each cage vertex of a leg's ring to the target leg's
+   ring, and so on); mean value coordinates in the whole cage where they
+   are tame, the binding's region weights where they are not
+   (_alignment_weights).
 2. Non-rigid ICP with LS-mesh solves (Eq. 1): keep the aligned mesh's
    Laplacian coordinates (its detail) while every vertex is pulled to its
    closest target point and every target vertex pulls the closest point of
@@ -54,7 +56,7 @@ import time
 import numpy as np
 
 from ..cage.binding import Binding, check_pair
-from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points
+from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
 from ..geometry.sparse import CholeskyFactor
 from ..geometry.triangles import (areas, barycentric, edges, face_normals, scatter_add,
                                   vertex_normals)
@@ -64,6 +66,8 @@ from .unfolding import flipped_against, unfold
 __all__ = ["CompatibleMesh", "cross_parameterize", "surface_quality"]
 
 ROUNDS = 6
+WHOLE_CAGE_SUM = 1.25          # sum of |w| up to which the whole cage aligns a vertex
+WHOLE_CAGE_SUM_BAND = 0.5       # over which the region weights take over from it
 REJECT_DISTANCE = 0.10          # of the target's bounding-box diagonal
 WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per round
 MARKER_WEIGHT = 30.0
@@ -116,13 +120,26 @@ def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, 
     return out
 
 
+def _alignment_weights(source: Binding) -> np.ndarray:
+    """Weights (n, c) that carry the source into the target's cage for the
+    first guess: mean value coordinates in the whole cage where they are
+    tame (sum of |w| up to WHOLE_CAGE_SUM), which vary smoothly across the
+    cross-sections and give the fitting a start without creases; the
+    binding's own region weights where the whole cage passes too close
+    (two legs' cages overlapping), mixed in between."""
+    whole = mvc_weights(source.cage.vertices, source.cage.faces, source.vertices)
+    excess = np.abs(whole).sum(axis=1) - WHOLE_CAGE_SUM
+    mix = np.clip(excess / WHOLE_CAGE_SUM_BAND, 0.0, 1.0)[:, None]
+    return (1.0 - mix) * whole + mix * source.weights
+
+
 def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     """The source rest mesh's connectivity with every vertex placed on the
     target rest mesh's surface (see the module docstring)."""
     check_pair(source, target)
     timings = {}
     start = time.perf_counter()
-    aligned = source.weights @ target.cage.vertices
+    aligned = _alignment_weights(source) @ target.cage.vertices
     timings["alignment"] = time.perf_counter() - start
 
     start = time.perf_counter()
