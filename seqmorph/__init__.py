@@ -10,6 +10,7 @@ from .geometry.kernels import cage_deform, mvc_weights, winding_numbers
 from .geometry.sparse import CholeskyFactor, LUFactor
 from .morph import MorphPair, MorphResult, morph, prepare
 from .motion.blend import blend, weight_curve
+from .motion.fidelity import PoseFidelity, pose_fidelity
 from .motion.timewarp import timewarp
 from .skeleton.armature import rig_from_bones
 from .skeleton.joints import Skeleton, locate_joints
@@ -21,6 +22,7 @@ __version__ = "0.1.0"
 __all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor", "LUFactor",
            "Rig", "load_rig", "save_rig", "check_same_tree", "rig_from_bones", "Skeleton", "locate_joints",
            "Cage", "build_cage", "check_compatible", "Binding", "bind", "bind_pair", "extract_cages",
-           "transfer", "timewarp", "blend", "weight_curve", "prepare", "morph", "MorphPair",
+           "transfer", "pose_fidelity", "PoseFidelity", "timewarp", "blend", "weight_curve",
+           "prepare", "morph", "MorphPair",
            "MorphResult",
            "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError"]

@@ -13,6 +13,7 @@ from . import __version__, io
 from .cage.binding import bind, bind_pair, extract_cages
 from .correspondence.xparam import cross_parameterize, surface_quality
 from .geometry.triangles import edge_stretch
+from .motion.fidelity import pose_fidelity
 from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory
 from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
@@ -134,20 +135,39 @@ def _transfer(args) -> None:
     source_mesh, target_mesh = _mesh_pair(args)
     frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
     start = time.perf_counter()
-    source, target = bind_pair(source_mesh, target_mesh)
+    if args.refine:
+        _progress("binding both meshes and building the compatible mesh")
+        pair = prepare(*source_mesh, *target_mesh, shapes=True, cache=args.cache)
+        source, target = pair.source, pair.target
+    else:
+        source, target = bind_pair(source_mesh, target_mesh)
     prepared = time.perf_counter()
-    result = transfer(source, target, frames)
+    result = transfer(source, target, frames, refine=args.refine,
+                      compatible=pair.compatible.vertices if args.refine else None)
     done = time.perf_counter()
     write_frames(args.out, result, target.input_faces)
-    print(f"transferred {len(frames)} frames onto {len(target.vertices)} target vertices")
-    print(f"time: binding both meshes {(prepared - start) * 1000:.0f} ms, transfer "
-          f"{(done - prepared) * 1000:.0f} ms ({(done - prepared) * 1000 / len(frames):.2f} ms "
-          "per frame)")
+    print(f"transferred {len(frames)} frames onto {len(target.vertices)} target vertices"
+          + (", refined by the source's triangles" if args.refine else ""))
+    print(f"time: {'preparing the pair' if args.refine else 'binding both meshes'} "
+          f"{(prepared - start) * 1000:.0f} ms, transfer {(done - prepared) * 1000:.0f} ms "
+          f"({(done - prepared) * 1000 / len(frames):.2f} ms per frame)")
     _print_weights("source", source)
     _print_weights("target", target)
     _print_stretch("source frames", source_mesh[0], source_mesh[1], frames)
     _print_stretch("output", target_mesh[0], target_mesh[1], result)
+    if args.stats:
+        _print_fidelity(pose_fidelity(source, frames, target, result))
     print(f"wrote {args.out}")
+
+
+def _print_fidelity(fidelity) -> None:
+    """Pose fidelity: degrees between each source joint's turn and the
+    output's, overall and the joints that keep least of it."""
+    print(f"pose fidelity (degrees between the source's joint turns and the output's): mean "
+          f"{fidelity.mean:.2f}, max {fidelity.max:.2f}")
+    worst = sorted(fidelity.per_joint().items(), key=lambda item: -item[1][0])
+    print("  per joint, mean / max: " + ", ".join(f"{name} {mean:.1f} / {most:.1f}"
+                                                  for name, (mean, most) in worst))
 
 
 def _blend(args) -> None:
@@ -184,12 +204,12 @@ def _morph(args) -> None:
     source_frames = _sequence_of(args.source_frames, args.source_rest, len(source_mesh[0]))
     target_frames = (_sequence_of(args.target_frames, args.target_rest, len(target_mesh[0]))
                      if args.target_frames else None)
-    shapes = args.strategy in ("II", "IV")
+    shapes = args.strategy in ("II", "IV") or args.refine
     _progress("binding both meshes" + (" and building the compatible mesh" if shapes else ""))
     pair = prepare(*source_mesh, *target_mesh, shapes=shapes, cache=args.cache)
     _progress(f"morphing {len(source_frames)} frames (strategy {args.strategy})")
     result = morph(pair, source_frames, target_frames, strategy=args.strategy,
-                   shape_weight=shape, motion_weight=motion)
+                   shape_weight=shape, motion_weight=motion, refine=args.refine)
     write_frames(args.out, result.frames, result.faces)
     print(f"strategy {args.strategy}: {len(result.frames)} frames of {result.frames.shape[1]} "
           f"vertices")
@@ -201,7 +221,7 @@ def _morph(args) -> None:
     if args.stats:
         timings = {**pair.timings, **result.timings}
         print("time per stage (the columns of the paper's Table 4):")
-        for column in TABLE4_COLUMNS:
+        for column in TABLE4_COLUMNS + ("refinement",):
             if column in timings:
                 print(f"  {column:<24} {timings[column] * 1000:9.1f} ms")
         print(f"  {'in all':<24} {sum(timings.values()) * 1000:9.1f} ms")
@@ -269,6 +289,13 @@ def build_parser() -> argparse.ArgumentParser:
                     "directory of OBJ frames with the target's faces. The two rigs must have "
                     "the same joint tree.")
     _add_pair_arguments(transfer_command)
+    transfer_command.add_argument("--refine", action="store_true",
+                                  help="refine the result so its triangles deform as the "
+                                       "source's do (builds the pair's compatible mesh)")
+    transfer_command.add_argument("--cache", help="directory keeping the compatible mesh of a "
+                                                  "pair, so a later --refine of it is fast")
+    transfer_command.add_argument("--stats", action="store_true",
+                                  help="print the pose fidelity per joint")
     transfer_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
     transfer_command.set_defaults(run=_transfer)
 
@@ -303,6 +330,9 @@ def build_parser() -> argparse.ArgumentParser:
                                help="0: the source's motion, 1: the target's (default 0.5)")
     morph_command.add_argument("--cache", help="directory keeping the compatible mesh of a "
                                                "pair, so a later morph of it is fast")
+    morph_command.add_argument("--refine", action="store_true",
+                               help="refine the result so its triangles deform as the source's "
+                                    "do (builds the pair's compatible mesh for every strategy)")
     morph_command.add_argument("--stats", action="store_true",
                                help="print the time per stage")
     morph_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")

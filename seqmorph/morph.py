@@ -33,6 +33,8 @@ import numpy as np
 
 from .cage.binding import Binding, bind, bind_on, check_pair, checked_frames, extract_cages
 from .cage.store import load_binding, save_binding
+from .correspondence.refinement import (Refinement, face_correspondence, prepare_refinement,
+                                        refined_frames)
 from .correspondence.xparam import cross_parameterize
 from .io.atomic import atomic_file
 from .motion.blend import blended_motion, weight_curve
@@ -50,13 +52,34 @@ TABLE4_COLUMNS = ("skeleton-driven cages", "MVC", "cross-parameterization", "cag
 @dataclasses.dataclass
 class MorphPair:
     """source, target: the two rest meshes' bindings; compatible: the
-    binding of G_c (None until a shape-interpolating strategy needs it);
-    timings: seconds spent preparing, by Table 4 column."""
+    binding of G_c (None until a shape-interpolating strategy or a
+    refinement needs it); timings: seconds spent preparing, by Table 4
+    column; refinements: those made so far (see `refinement`)."""
 
     source: Binding
     target: Binding
     compatible: Binding | None
     timings: dict[str, float]
+    refinements: dict[str, Refinement] = dataclasses.field(default_factory=dict, repr=False)
+
+    def refinement(self, onto: str) -> Refinement:
+        """The deformation-gradient refinement (seqmorph.correspondence.
+        refinement) of the target ("target") or of the compatible mesh
+        ("compatible") driven by the source, made once. ValueError when the
+        pair has no compatible mesh."""
+        if self.compatible is None:
+            raise ValueError("refine: the pair has no compatible mesh yet; prepare it with "
+                             "shapes=True (it is cached like II's and IV's)")
+        if onto not in self.refinements:
+            start = time.perf_counter()
+            if onto == "target":
+                faces = face_correspondence(self.source, self.target, self.compatible.vertices)
+                output = self.target
+            else:
+                faces, output = np.arange(len(self.source.faces)), self.compatible
+            self.refinements[onto] = prepare_refinement(self.source, output, faces)
+            _add(self.timings, "refinement", time.perf_counter() - start)
+        return self.refinements[onto]
 
 
 @dataclasses.dataclass
@@ -171,12 +194,21 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
 
 
 def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str = "IV",
-          shape_weight=0.5, motion_weight=0.5, max_stall: int = 3) -> MorphResult:
+          shape_weight=0.5, motion_weight=0.5, max_stall: int = 3,
+          refine: bool = False) -> MorphResult:
     """Morph with one of the four strategies (see the module docstring).
     `source_frames` (Fs, ns, 3) is the source sequence; `target_frames`
     (Ft, nt, 3) the target's, needed by III and IV. `shape_weight` and
     `motion_weight` are numbers or curves over the output time fraction
-    (seqmorph.weight_curve)."""
+    (seqmorph.weight_curve).
+
+    `refine`: each cage result is refined so its triangles deform as the
+    source's do (seqmorph.correspondence.refinement), the pair's compatible
+    mesh giving the correspondence (the pair needs one: prepare it with
+    shapes=True). The source's triangles are those of its own frames where
+    the output follows the source's motion (I, II), else of the source
+    performing the blended motion; the source's own geometry (II, III) is
+    then its own frames, or as performed."""
     if strategy not in STRATEGIES:
         raise ValueError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
     blends, shapes = strategy in ("III", "IV"), strategy in ("II", "IV")
@@ -212,6 +244,17 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     if shapes:
         shaped = perform(pair.compatible, motion)
     _add(timings, "transfer", time.perf_counter() - start)
+
+    if refine:
+        start = time.perf_counter()
+        driver = perform(source, motion) if blends else a
+        if strategy == "I":
+            frames = refined_frames(pair.refinement("target"), driver, frames)
+        elif not blends:
+            frames = a.copy()  # the source performing its own motion: its own frames
+        if shapes:
+            shaped = refined_frames(pair.refinement("compatible"), driver, shaped)
+        _add(timings, "refinement", time.perf_counter() - start)
 
     if shapes:
         start = time.perf_counter()

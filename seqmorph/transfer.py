@@ -14,7 +14,11 @@ gives back its cage representation exactly.
 """
 from __future__ import annotations
 
+import numpy as np
+
 from .cage.binding import Binding, check_pair, checked_frames
+from .correspondence.refinement import face_correspondence, prepare_refinement, refined_frames
+from .correspondence.xparam import cross_parameterize
 from .motion.motion import Pose, motion_of, perform, pose_of
 
 __all__ = ["transfer", "transfer_skeleton"]
@@ -26,12 +30,27 @@ def transfer_skeleton(source: Binding, target: Binding, frames) -> Pose:
     return pose_of(target, motion_of(source, checked_frames(source, frames)))
 
 
-def transfer(source: Binding, target: Binding, frames):
+def transfer(source: Binding, target: Binding, frames, *, refine: bool = False,
+             compatible=None):
     """The target rest mesh performing the source sequence `frames`
     (F, n_source, 3, with the source rest mesh's connectivity): (F, n_target, 3).
 
     `source` and `target` are the two meshes' bindings (`seqmorph.bind`),
     computed once and reusable; their rigs must have the same joint tree
-    (RigError naming the first joint that differs otherwise)."""
+    (RigError naming the first joint that differs otherwise).
+
+    With `refine`, the cage result is refined triangle by triangle so
+    the target deforms as the source does (seqmorph.correspondence.
+    refinement), through the pair's compatible mesh: `compatible`, its
+    vertices (seqmorph.MorphPair.compatible.vertices, kept in a cache by
+    seqmorph.prepare), or made here (seqmorph.correspondence.xparam) when
+    it is not given."""
     check_pair(source, target)
-    return perform(target, motion_of(source, checked_frames(source, frames)))
+    q = checked_frames(source, frames)
+    performed = perform(target, motion_of(source, q))
+    if not refine:
+        return performed
+    if compatible is None:
+        compatible = cross_parameterize(source, target).vertices
+    faces = face_correspondence(source, target, np.asarray(compatible, dtype=np.float64))
+    return refined_frames(prepare_refinement(source, target, faces), q, performed)

@@ -39,7 +39,7 @@ def test_transfer_matches_the_ground_truth_of_the_same_gait(pair, gait, source, 
 
 
 def test_transferred_skeleton_keeps_target_proportions_and_source_turns(pair):
-    (cs, bs), (ct, bt) = pair["tabby"], pair["hound"]
+    (cs, bs), (_, bt) = pair["tabby"], pair["hound"]
     frames, _ = synthetic.animate(cs, "walk", 8)
     positions, joint_frames = bs.pose(frames)
     pose = transfer_skeleton(bs, bt, frames)

@@ -1,8 +1,9 @@
 """A mesh bound to its skeleton-driven cage, and cage sequences (DESIGN.md
 steps 4 and 5).
 
-Binding: mean value coordinates W (n, c) of the rest mesh in its cage, so
-W @ cage_rest reproduces the rest mesh. Extraction: for every frame f the
+Binding: the rest mesh (coincident vertices welded) bound in its cage,
+region by region (seqmorph.cage.weights): weights W (n, c) with W @
+cage_rest reproducing the rest mesh. Extraction: for every frame f the
 cage Q_f minimising
 
     ||W Q_f - V_f||^2 + lam ||Q_f - P_f||^2,
@@ -24,8 +25,8 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError
 from ..geometry.kernels import TriangleTree, cage_deform
 from ..geometry.weld import Weld, weld
-from ..skeleton.frames import joint_frames, usable_markers
-from ..skeleton.joints import Skeleton, locate_joints
+from ..skeleton.frames import joint_frames, region_frames, usable_markers
+from ..skeleton.joints import VIRTUAL, Skeleton, locate_joints
 from ..skeleton.rig import Rig, bound_rig, check_same_tree
 from .build import Cage, check_compatible, initial_cage
 from .enclosure import enclose
@@ -37,6 +38,7 @@ __all__ = ["Binding", "bind", "bind_pair", "bind_on", "build_cage", "carried_cag
 
 # lam relative to the mean diagonal of W^T W.
 REGULARIZATION = 1e-3
+BONE_PIECE = 400  # of a bone's region's vertices, to follow its turn
 
 
 @dataclasses.dataclass
@@ -83,11 +85,36 @@ class Binding:
 
     def pose(self, frames) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions (..., J, 3) and local joint frames (..., J, 3, 3)
-        of a pose or a sequence of the given mesh."""
+        of a pose or a sequence of the given mesh: the rest frames followed
+        by each bone's own piece of the mesh, its region's vertices
+        (seqmorph.skeleton.frames.region_frames)."""
         merged = self.weld.merge(frames)
-        positions = self.skeleton.positions(merged)
-        return positions, joint_frames(positions, self.skeleton.markers(merged), self.rig,
-                                       self.marker_usable)
+        sequence = merged[None] if merged.ndim == 2 else merged
+        positions = self.skeleton.positions(sequence)
+        rest_points, points = self._bone_pieces(sequence)
+        turned = region_frames(self.rest_pose[1], self.rig, rest_points, points, positions)
+        return (positions[0], turned[0]) if merged.ndim == 2 else (positions, turned)
+
+    def _bone_pieces(self, sequence: np.ndarray) -> tuple[list, list]:
+        """Each joint's bone's piece of the welded mesh at rest and in a
+        sequence (F, n, 3): up to BONE_PIECE of the vertices of the region
+        holding the bone from its parent (from its first child for the
+        root); None for a virtual joint, whose marker and region the rig
+        does not give."""
+        tree = tree_regions(self.rig, self.skeleton.sections)
+        rest_points, points = [], []
+        for j, kind in enumerate(self.skeleton.kinds):
+            if kind == VIRTUAL:
+                rest_points.append(None)
+                points.append(None)
+                continue
+            parent = int(self.rig.parents[j])
+            other = parent if parent >= 0 else self.rig.children(j)[0]
+            ids = np.flatnonzero(self.labels == tree.region_of(other, j, self.rig))
+            ids = ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)]
+            rest_points.append(self.vertices[ids])
+            points.append(sequence[:, ids])
+        return rest_points, points
 
     def reconstruct(self, cages) -> np.ndarray:
         """The given mesh for a cage (c, 3) or cage sequence (F, c, 3)."""

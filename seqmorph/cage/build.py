@@ -6,24 +6,37 @@ partition frame (a = 0, 45, ... degrees; a = 0, 90, 180, 270 are the four
 partition points), far enough out that the ring encloses the mesh there.
 Consecutive rings of a limb are joined by a tube of quads; an end joint's
 ring is closed by a pyramid whose apex lies beyond the tip (the ring is sized
-so that the pyramid holds the whole tip region); a branch joint's
-neighbouring rings are joined by their convex hull, the rings themselves
-left open, together with up to four bulge vertices of the branch's own
-(along +-v, +-w of its frame where no bone leaves, as far out as the mesh
-reaches: the back and belly of a trunk, the sides of a skirt), which give
-the cage room and freedom where a hull face alone would span a whole torso.
-Whatever is still outside then pushes the cage faces it leaves through.
+so that the pyramid holds the whole tip region). Each limb leaving a branch
+gets a root ring where it leaves the trunk (an armpit, a groin: see
+_root_section), joined to the limb joint's ring by a short tube, the stump;
+a branch's root rings are kept apart, and joined by their convex hull, the
+rings themselves left open, together with up to four bulge vertices of the
+branch's own (along +-v, +-w of its frame where no bone leaves, as far out
+as the mesh reaches: the back and belly of a trunk, the sides of a skirt),
+which give the cage room and freedom where a hull face alone would span a
+whole torso.
+
+The cage is cut into regions, those of the joint tree between its
+cross-sections (seqmorph.cage.segmentation): each region's own closed cage
+(CageRegion) is its faces and a fan closing each ring at its cross-sections.
+A mesh vertex is bound in its own region's cage (seqmorph.cage.weights),
+which is then fitted round that region's vertices (seqmorph.cage.enclosure),
+so parts of the cage may overlap (legs that touch) without harm. This goes
+past DESIGN.md step 3, which asks for one cage holding the whole mesh:
+binding in one cage refused rest poses where body parts stand close and
+let vertices take wild weights (issue 16).
 
 Connectivity: tubes and caps depend on the joint tree only. A branch region
 is triangulated from the hull of a normalized configuration (each opening
 ring placed at unit distance along its bone, at a fixed radius, each bulge
-beyond the openings' rims, nearly coplanar facets merged and triangulated by vertex index), which depends on
-the tree and on the rough directions of the bones at the branch only: two
-characters of one kind (quadrupeds with the standard joints) get identical
-faces. A rig outside the standard skeletons has no canonical pose; its
-branches are laid out from its own rest pose, or from another cage's layout
-(`build_cage(..., layout=other.layout)`: the pose of the mesh it must match),
-and `check_compatible` says which branch differs otherwise.
+beyond the openings' rims, nearly coplanar facets merged and triangulated by
+vertex index), which depends on the tree and on the rough directions of the
+bones at the branch only: two characters of one kind (quadrupeds with the
+standard joints) get identical faces. A rig outside the standard skeletons
+has no canonical pose; its branches are laid out from its own rest pose, or
+from another cage's layout (`initial_cage(..., layout=other.layout)`: the
+pose of the mesh it must match), and `check_compatible` says which branch
+differs otherwise.
 """
 from __future__ import annotations
 
@@ -41,8 +54,8 @@ from ..skeleton.joints import BRANCH, END, Skeleton, neighbours
 from ..skeleton.standard import CANONICAL_UP, canonical_positions
 from .segmentation import TreeRegions, tree_regions
 
-__all__ = ["Cage", "CageRegion", "initial_cage", "check_compatible", "ring_frames", "RING_SIZE",
-           "MARGIN"]
+__all__ = ["Cage", "CageRegion", "initial_cage", "check_compatible", "ring_frames", "vertex_scales",
+           "RING_SIZE", "MARGIN"]
 
 RING_SIZE = 8
 RING_ANGLES = np.arange(RING_SIZE) * 2 * np.pi / RING_SIZE  # in the (v, w) plane
@@ -196,7 +209,7 @@ def _root_section(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, b
     trunk starts before the first, the limb's own ring moved ROOT_STUMP of
     the way (every limb has a root ring, so cages of one tree keep one
     connectivity)."""
-    x = skeleton.rest
+    x = skeleton.centres
     bone = x[branch] - x[limb]
     previous = (skeleton.sections[limb].length(vertices) if limb in skeleton.sections else None)
     chosen = None
@@ -361,7 +374,7 @@ def initial_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
     for j, kind in enumerate(skeleton.kinds):
         if kind == BRANCH:
             continue
-        centre = skeleton.rest[j]
+        centre = skeleton.centres[j]
         points = _sizing_points(skeleton, v, j)
         if kind == END:
             # The tip points away from the end's one neighbour: its child when
@@ -410,7 +423,7 @@ def initial_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
             ids = np.arange(len(cage_vertices), len(cage_vertices) + RING_SIZE)
             roots[j, k] = ids
             cage_vertices += list(centre + radii[:, None] * _ring_directions(frames[k]))
-            joint += [k] * RING_SIZE
+            joint += [j] * RING_SIZE  # it stays with the trunk as the limb folds
             # Rings run counter-clockwise about their joint's axis, parent to child.
             add(_tube(ids, rings[k]) if rig.parents[k] == j else _tube(rings[k], ids),
                 tree.region_of(j, k, rig))
@@ -444,7 +457,7 @@ def _seams(skeleton: Skeleton, tree: TreeRegions, rings: dict) -> tuple[list, li
     side, region on the other): those of the cross-sections; and each
     region's bone segments (s, 2, 3) at rest, an end on a cross-section
     pulled CUT_INSET inside."""
-    rig, x = skeleton.rig, skeleton.rest
+    rig, x = skeleton.rig, skeleton.centres
     seams = [(rings[j], *(tree.region_of(j, n, rig) for n in neighbours(rig, j)))
              for j in sorted(skeleton.sections)]
     segments = []
@@ -456,6 +469,23 @@ def _seams(skeleton: Skeleton, tree: TreeRegions, rings: dict) -> tuple[list, li
                          x[c] - CUT_INSET * d if c in skeleton.sections else x[c]))
         segments.append(np.array(ends, dtype=np.float64).reshape(-1, 2, 3))
     return seams, segments
+
+
+def vertex_scales(cage: Cage) -> np.ndarray:
+    """Each cage vertex's local size (c,): its ring's mean radius for a
+    ring's or a root ring's vertex and an apex (its end joint's ring), the
+    mean distance of a branch's bulges from their centre for a bulge."""
+    scale = np.empty(len(cage.vertices))
+    for ring in (*cage.rings.values(), *cage.roots.values()):
+        corners = cage.vertices[ring]
+        scale[ring] = np.linalg.norm(corners - corners.mean(axis=0), axis=1).mean()
+    for j, apex in cage.apex.items():
+        scale[apex] = scale[cage.rings[j][0]]
+    for j, ids in cage.bulges.items():
+        if len(ids):
+            ring_scales = [scale[cage.roots[key][0]] for key in cage.roots if key[0] == j]
+            scale[ids] = np.mean(ring_scales) if ring_scales else 1.0
+    return np.maximum(scale, 1e-300)
 
 
 def _local_cages(faces: np.ndarray, face_region: np.ndarray, seams: list,

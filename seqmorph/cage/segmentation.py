@@ -191,7 +191,7 @@ def region_labels(pieces: Segmentation, tree: TreeRegions, skeleton: Skeleton,
     nearest bone on whose side of every bounding plane the vertex lies,
     where a piece joins several; the nearest region of all, for a piece no
     cross-section touches."""
-    rig, x = skeleton.rig, skeleton.rest
+    rig, x = skeleton.rig, skeleton.centres
     labels = np.empty(len(vertices), dtype=np.int64)
     for p in range(len(pieces.bones)):
         ids = np.flatnonzero(pieces.labels == p)

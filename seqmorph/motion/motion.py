@@ -22,9 +22,13 @@ A Motion holds, per frame:
   (level forward, up, side; see ground_frame) over the skeleton size, so
   travel stays level, a bob vertical, and a bigger animal strides further.
 - cage (F, c, 3): each cage vertex's change of offset from its joint, in the
-  joint's frame, over its rest distance from the joint: the paper's T_vk
-  (Eq. 2), read as a translation in the deformed joint frame, made relative
-  so that a thicker limb bulges more.
+  joint's frame, over its local size (its ring's radius; seqmorph.cage.
+  build.vertex_scales): the paper's T_vk (Eq. 2), read as a translation in
+  the deformed joint frame, made relative so that a thicker limb bulges
+  more. Over the ring's size, not the vertex's own distance from its
+  joint: a root ring's inner vertex lies close to its branch joint, and a
+  change over that small distance, times another character's, would throw
+  the vertex far.
 
 motion_of() reads a Motion off a bound sequence, perform() plays it on a
 binding, sample()/mix() resample and blend Motions for time warping.
@@ -36,6 +40,7 @@ import dataclasses
 import numpy as np
 
 from ..cage.binding import Binding, extract_cages
+from ..cage.build import vertex_scales
 from ..geometry.rotations import matrices, quaternions, slerp
 from ..skeleton.frames import root_reference
 from ..skeleton.joints import skeleton_size
@@ -125,8 +130,8 @@ def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Moti
     travel = ((positions[:, root] - rest_positions[root]) @ ground.T /
               skeleton_size(rest_positions, rig))
     rest_offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
-    reach = np.maximum(np.linalg.norm(rest_offsets, axis=-1), 1e-300)[:, None]
-    change = (_cage_offsets(binding, cages, positions, joint_frames) - rest_offsets) / reach
+    change = ((_cage_offsets(binding, cages, positions, joint_frames) - rest_offsets) /
+              vertex_scales(binding.cage)[:, None])
     return Motion(turns, stretch, travel, change)
 
 
@@ -153,11 +158,10 @@ def pose_of(binding: Binding, motion: Motion) -> Pose:
 def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:
     """Cages (F, c, 3) of the bound mesh for its skeleton `pose` performing
     `motion` (Eq. 2): each cage vertex keeps its rest offset in its joint's
-    frame and moves by the motion's relative change times its own rest
-    distance from the joint."""
+    frame and moves by the motion's relative change times its local size."""
     rest_positions, rest_frames = binding.rest_pose
     offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
-    local = offsets + np.linalg.norm(offsets, axis=-1)[:, None] * motion.cage
+    local = offsets + vertex_scales(binding.cage)[:, None] * motion.cage
     j = binding.cage.joint
     return pose.positions[:, j] + np.einsum("fcba,fcb->fca", pose.frames[:, j], local)
 

@@ -9,8 +9,8 @@ import numpy as np
 
 from .rig import Rig
 
-__all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "joint_frames", "usable_markers",
-           "partition_frames", "root_reference"]
+__all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "joint_frames", "region_frames",
+           "kabsch", "usable_markers", "partition_frames", "root_reference"]
 
 # A marker this close to the bone's line (relative to its distance from the
 # joint) gives no reliable v; the joint takes its parent's v instead.
@@ -106,6 +106,39 @@ def joint_frames(joints: np.ndarray, markers: np.ndarray, rig: Rig,
         else:
             v[..., j, :] = _transport(u[..., parent, :], v[..., parent, :], u[..., j, :])
     return _assemble(u, v)
+
+
+def kabsch(rest: np.ndarray, moved: np.ndarray) -> np.ndarray:
+    """The rotations (F, 3, 3) that best carry points `rest` (k, 3) onto
+    each frame's `moved` (F, k, 3), both about their own centroids
+    (Kabsch's least-squares fit, never a reflection)."""
+    a = rest - rest.mean(axis=0)
+    b = moved - moved.mean(axis=1, keepdims=True)
+    left, _, right = np.linalg.svd(np.einsum("ki,fkj->fij", a, b))
+    flip = np.ones(left.shape[:-1])
+    flip[:, -1] = np.sign(np.linalg.det(np.swapaxes(right, -1, -2) @ np.swapaxes(left, -1, -2)))
+    return np.swapaxes(right, -1, -2) @ (flip[..., None] * np.swapaxes(left, -1, -2))
+
+
+def region_frames(rest_frames: np.ndarray, rig: Rig, rest_points: list, points: list,
+                  joints: np.ndarray) -> np.ndarray:
+    """Frames (F, J, 3, 3) of a sequence that follow the rest frames
+    (J, 3, 3): u along each bone of `joints` (F, J, 3), as ever; v the rest
+    v turned as the bone's own piece of the mesh turns, rest_points[j]
+    (k, 3) to points[j] (F, k, 3) (kabsch), made orthogonal to u; a joint
+    without points (None) takes its parent's turn. Hundreds of points turn
+    a frame surely where one marker on sliding skin would not (a bent
+    knee's marker slides round it, a tail twisted half round turns its
+    frame with it)."""
+    turn = np.repeat(np.eye(3)[None, None], len(rig), axis=1).repeat(len(joints), axis=0)
+    for j, parent in enumerate(rig.parents):
+        if rest_points[j] is not None:
+            turn[:, j] = kabsch(rest_points[j], points[j])
+        elif parent >= 0:
+            turn[:, j] = turn[:, parent]
+    u = joint_axes(np.asarray(joints, float), rig)
+    v = np.einsum("fjab,jb->fja", turn, rest_frames[:, 1])
+    return _assemble(u, _unit(v - np.einsum("...i,...i->...", v, u)[..., None] * u))
 
 
 def root_reference(u: np.ndarray, joints: np.ndarray, rig: Rig, up: np.ndarray) -> np.ndarray:

@@ -8,6 +8,12 @@ into a skeleton sequence at once:
   of the cross-section through its marker, the plane's normal being the limb
   direction (parent to child), refined over a few rounds; the section is
   stored as (edge, t) pairs;
+- a section joint where a limb leaves a branch inside the trunk (a
+  person's hip or shoulder: the plane through its marker cuts the whole
+  pelvis or chest) is *raised*: its cross-section slides down the limb to
+  where the loop holds no other limb (below the crotch), and the joint sits
+  on the limb's axis (from the next joint through that loop's centroid)
+  back at its marker's plane, as far beyond the centroid in every frame;
 - an *end* joint (no children) is the centroid of its tip region: the part
   of the mesh beyond its parent's cross-section that holds its marker;
 - a *branch* joint (three or more neighbours) is the mean of its
@@ -34,6 +40,8 @@ __all__ = ["Skeleton", "locate_joints", "neighbours", "skeleton_size", "SECTION"
 SECTION, END, BRANCH, VIRTUAL = "section", "end", "branch", "virtual"
 ROUNDS = 4  # refinements of the cross-section normals
 UNCROSS_ROUNDS = 4  # rounds more, turning crossing cross-sections towards their bone
+SLIDE_STEPS = 12    # places a cross-section holding another limb is tried further down its limb
+SLIDE_REACH = 0.6   # of the way to the limb's next joint, the farthest tried
 
 
 @dataclasses.dataclass
@@ -44,7 +52,11 @@ class Skeleton:
     kinds : per joint, SECTION, END, BRANCH or VIRTUAL; sections : section
     joint -> its CrossSection; planes : section joint -> (origin, normal) of
     its rest cutting plane; regions : end joint -> vertex indices of its tip
-    region; rest : (J, 3) joint positions on the rest mesh.
+    region; raised : raised section joint -> (its limb's next joint, the
+    distance of the joint beyond its cross-section's centroid); rest : (J,
+    3) joint positions on the rest mesh; centres : (J, 3) where each joint's
+    cross-section is centred (its own position but for raised joints), which
+    is where the cage puts its rings.
     """
 
     rig: Rig
@@ -52,7 +64,9 @@ class Skeleton:
     sections: dict[int, CrossSection]
     planes: dict[int, tuple[np.ndarray, np.ndarray]]
     regions: dict[int, np.ndarray]
+    raised: dict[int, tuple[int, float]]
     rest: np.ndarray
+    centres: np.ndarray
 
     def positions(self, vertices) -> np.ndarray:
         """Joint positions for one pose (n, 3) -> (J, 3), or for a sequence
@@ -63,6 +77,8 @@ class Skeleton:
             x[..., j, :] = section.centroid(v)
         for j, region in self.regions.items():
             x[..., j, :] = v[..., region, :].mean(axis=-2)
+        for j, (next_joint, distance) in self.raised.items():
+            x[..., j, :] = _raise(x[..., j, :], x[..., next_joint, :], distance)
         _place_derived(x, self.kinds, self.rig, self.rest)
         return x
 
@@ -99,6 +115,13 @@ def _kinds(rig: Rig) -> list[str]:
         kinds.append(VIRTUAL if rig.virtual[j] else
                      END if valence == 1 else SECTION if valence == 2 else BRANCH)
     return kinds
+
+
+def _raise(centroid: np.ndarray, next_joint: np.ndarray, distance: float) -> np.ndarray:
+    """A raised joint: `distance` beyond its cross-section's centroid along
+    the limb's axis, the line from its next joint through the centroid."""
+    axis = centroid - next_joint
+    return centroid + distance * axis / np.linalg.norm(axis, axis=-1, keepdims=True)
 
 
 def _place_derived(x: np.ndarray, kinds: list[str], rig: Rig, rest: np.ndarray) -> None:
@@ -179,6 +202,7 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     sections: dict[int, CrossSection] = {}
     planes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     regions: dict[int, np.ndarray] = {}
+    raised: dict[int, tuple[int, float]] = {}
     lean: dict[tuple[int, int], float] = {}  # how far a crossing pair's planes turn to their bone
     for round_ in range(ROUNDS + UNCROSS_ROUNDS):
         if round_ >= ROUNDS:
@@ -189,8 +213,12 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
                 lean[pair] = min(1.0, lean.get(pair, 0.0) + 1.0 / UNCROSS_ROUNDS)
         for j, kind in enumerate(kinds):
             if kind == SECTION:
-                sections[j], planes[j] = _section(v, f, rig, x, j, lean)
+                sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean)
                 x[j] = sections[j].centroid(v)
+                raised.pop(j, None)
+                if raise_by is not None:
+                    raised[j] = raise_by
+                    x[j] = _raise(x[j], x[raise_by[0]], raise_by[1])
         pieces = _pieces(v, f, sections)
         for j, kind in enumerate(kinds):
             if kind == END:
@@ -198,13 +226,22 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
                 x[j] = v[regions[j]].mean(axis=0)
         _place_derived(x, kinds, rig, x.copy())
     _check_same_limb(rig, sections, regions, pieces)
-    return Skeleton(rig, kinds, sections, planes, regions, x)
+    centres = x.copy()
+    for j in raised:
+        centres[j] = sections[j].centroid(v)
+    skeleton = Skeleton(rig, kinds, sections, planes, regions, raised, x, centres)
+    # Replayed once more, so the rest pose is what every frame's replay
+    # gives (a raised joint above followed its next joint's previous round).
+    skeleton.rest = skeleton.positions(v)
+    return skeleton
 
 
-def _section(v, f, rig: Rig, x: np.ndarray, j: int, lean: dict):
-    """Section joint j's cross-section and cutting plane: the plane through
-    its marker across the limb (its neighbours' direction), turned by
-    `lean` towards the bone to a neighbour whose cross-section it crossed."""
+def _section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int, lean: dict):
+    """Section joint j's cross-section, cutting plane and how it is raised
+    (None, or (next joint, distance); see the module docstring): the plane
+    through its marker across the limb (its neighbours' direction), turned
+    by `lean` towards the bone to a neighbour whose cross-section it
+    crossed, slid down the limb when it holds another limb."""
     a, b = neighbours(rig, j)
     normal = x[b] - x[a]
     if np.linalg.norm(normal) == 0:
@@ -224,7 +261,86 @@ def _section(v, f, rig: Rig, x: np.ndarray, j: int, lean: dict):
         raise RigError(f"joint {rig.names[j]!r}: the plane through its marker (vertex "
                        f"{rig.markers[j]}) across the limb {'misses' if section is None else 'only touches'}"
                        " the mesh; move the marker onto the side of the limb beside the joint")
-    return section, (origin, normal)
+    slid = _slid_section(v, f, rig, kinds, x, j, section, origin, normal)
+    if slid is None:
+        return section, (origin, normal), None
+    next_joint, section, moved = slid
+    centroid = section.centroid(v)
+    axis = centroid - x[next_joint]
+    axis /= np.linalg.norm(axis)
+    # As far along the axis as puts the joint back on its marker's plane.
+    distance = float((origin - centroid) @ normal / (axis @ normal))
+    return section, (moved, normal), (next_joint, max(distance, 0.0))
+
+
+def _slid_section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int,
+                  section: CrossSection, origin: np.ndarray, normal: np.ndarray):
+    """Where a limb leaves a branch inside the trunk (a person's hip: the
+    plane through its marker cuts the whole pelvis, round the other leg
+    too), the first cross-section down the limb, towards its next joint,
+    that holds no other limb: (next joint, that section, its plane's
+    origin). None when the section holds no other limb, or j is not where
+    a limb leaves a branch, or no such section is found within SLIDE_REACH."""
+    around = neighbours(rig, j)
+    branches = [k for k in around if kinds[k] == BRANCH]
+    if len(branches) != 1:
+        return None
+    branch = branches[0]
+    next_joint = next(k for k in around if k != branch)
+    others = _other_limbs(rig, x, branch, j)
+    if not _holds_any(section, v, origin, normal, others):
+        return None
+    down = normal if (x[next_joint] - origin) @ normal > 0 else -normal
+    reach = SLIDE_REACH * float((x[next_joint] - origin) @ down)
+    if not reach > 0:
+        return None
+    for s in np.arange(1, SLIDE_STEPS + 1) / SLIDE_STEPS:
+        moved = origin + s * reach * down
+        cut = plane_sections(v, f, moved, normal)
+        if not cut:
+            return None
+        candidate = nearest_section(cut, v, moved)
+        if candidate.closed and not _holds_any(candidate, v, moved, normal, others):
+            return next_joint, candidate, moved
+    return None
+
+
+def _other_limbs(rig: Rig, x: np.ndarray, branch: int, j: int) -> list[tuple]:
+    """The first two bones, as (start, end) points, of every limb leaving
+    `branch` other than joint j's."""
+    bones = []
+    for k in neighbours(rig, branch):
+        if k == j:
+            continue
+        bones.append((x[branch], x[k]))
+        bones += [(x[k], x[m]) for m in neighbours(rig, k) if m != branch]
+    return bones
+
+
+def _holds_any(section: CrossSection, v: np.ndarray, origin: np.ndarray, normal: np.ndarray,
+               bones: list[tuple]) -> bool:
+    """Whether any of the bones passes through the plane inside the closed
+    loop `section` (its winding number about the crossing point, in the
+    plane, is not zero)."""
+    if not section.closed:
+        return False
+    n = normal / np.linalg.norm(normal)
+    e1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(n, e1)
+    loop = section.points(v) - origin
+    loop = np.stack([loop @ e1, loop @ e2], axis=1)
+    for a, b in bones:
+        da, db = (a - origin) @ n, (b - origin) @ n
+        if da * db > 0 or da == db:
+            continue
+        crossing = a + da / (da - db) * (b - a) - origin
+        p = loop - np.array([crossing @ e1, crossing @ e2])
+        angles = np.arctan2(p[:, 1], p[:, 0])
+        turn = np.mod(np.diff(np.append(angles, angles[0])) + np.pi, 2 * np.pi) - np.pi
+        if abs(turn.sum()) > np.pi:
+            return True
+    return False
 
 
 def _crossing_sections(v, rig: Rig, kinds: list[str], sections: dict, planes: dict,

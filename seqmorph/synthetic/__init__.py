@@ -7,7 +7,8 @@ size and grid spacing, so they have different vertex counts and
 connectivity. Quadrupeds (quadrupeds.py) have the standard 25-joint
 skeleton: tabby and hound, and the stress characters elephant (legs as
 thick as the gaps between them, ear flaps, a trunk) and sphinx (lying,
-limbs and tail touching the body). Chains (chains.py): worm and snake.
+limbs and tail touching the body). Bipeds (bipeds.py) have the standard
+22-joint skeleton: walker and brawler. Chains (chains.py): worm and snake.
 Animations are forward kinematics of procedural gaits, skinned with
 smooth distance weights (gaits.py); the joint positions of every frame are
 returned as the ground truth. `split_corners` gives a mesh as glTF and FBX
@@ -23,15 +24,17 @@ import numpy as np
 
 from ..skeleton.rig import Rig
 from .bodies import Character
+from .bipeds import BIPED_JOINTS, BIPEDS, make_biped
 from .chains import CHAIN_JOINTS, CHAINS, make_chain
 from .gaits import GAITS, animate, gait_pose
 from .quadrupeds import QUADRUPED_JOINTS, QUADRUPEDS, make_quadruped
 
-__all__ = ["Character", "QUADRUPED_JOINTS", "CHAIN_JOINTS", "CHARACTERS", "STRESS_CHARACTERS",
+__all__ = ["Character", "QUADRUPED_JOINTS", "BIPED_JOINTS", "CHAIN_JOINTS", "CHARACTERS",
+           "STRESS_CHARACTERS",
            "GAITS", "make_character", "character_bones", "gait_pose", "animate",
            "split_corners"]
 
-CHARACTERS = (*QUADRUPEDS, *CHAINS)
+CHARACTERS = (*QUADRUPEDS, *BIPEDS, *CHAINS)
 STRESS_CHARACTERS = ("elephant", "sphinx", "worm", "snake")
 
 
@@ -42,7 +45,9 @@ def make_character(name: str, detail: float = 1.0) -> Character:
         raise ValueError(f"unknown character {name!r}; choose from {sorted(CHARACTERS)}")
     if not detail > 0:
         raise ValueError(f"detail must be positive, got {detail!r}")
-    return make_quadruped(name, detail) if name in QUADRUPEDS else make_chain(name, detail)
+    if name in QUADRUPEDS:
+        return make_quadruped(name, detail)
+    return make_biped(name, detail) if name in BIPEDS else make_chain(name, detail)
 
 
 def character_bones(character: Character) -> dict:

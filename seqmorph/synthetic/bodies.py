@@ -25,7 +25,7 @@ class Character:
 
     joints : (J, 3) true joint positions in the rig's order; radii : (J,)
     the capsule radius at each joint; weights : (n, J) skinning weights;
-    kind : "quadruped" or "chain", which gaits it walks.
+    kind : "quadruped", "biped" or "chain", which gaits it walks.
     """
 
     name: str

@@ -4,7 +4,8 @@ positions of every frame are the ground truth).
 
 Quadrupeds walk and gallop (legs swing about the lateral axis, knees and
 elbows flex, the spine flexes, the tail wags); chains slither (a wave of
-turns about the up axis runs from head to tail).
+turns about the up axis runs from head to tail); bipeds stride (legs swing
+and knees flex in turn, the arms swing against them).
 """
 from __future__ import annotations
 
@@ -25,6 +26,8 @@ GAITS = {
                    phase={"hind_l": 0.0, "hind_r": 0.08, "front_l": 0.5, "front_r": 0.58}),
     # turn per joint, waves along the body, forward speed in body lengths per cycle
     "slither": dict(kind="chain", turn=0.35, waves=1.0, speed=0.5),
+    # leg swing, knee flex, arm swing (radians), forward speed in heights per cycle
+    "stride": dict(kind="biped", swing=0.45, flex=0.9, arms=0.4, speed=0.7, bob=0.01),
 }
 
 LATERAL, UP = np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 0.0])
@@ -49,6 +52,17 @@ def _quadruped_turns(g: dict, names: list[str], t: np.ndarray, local: np.ndarray
     local[names.index("spine")] = turn(LATERAL, flex)
     local[names.index("neck")] = turn(LATERAL, -flex * 0.5)
     local[names.index("tail_1")] = turn(UP, 0.3 * np.sin(2 * np.pi * t))
+
+
+def _biped_turns(g: dict, names: list[str], t: np.ndarray, local: np.ndarray) -> None:
+    for side, phase in (("l", 0.0), ("r", 0.5)):
+        angle = 2 * np.pi * (t + phase)
+        local[names.index(f"hip_{side}")] = turn(LATERAL, g["swing"] * np.sin(angle))
+        local[names.index(f"knee_{side}")] = turn(LATERAL, -g["flex"] * np.clip(np.cos(angle), 0,
+                                                                               None))
+        local[names.index(f"shoulder_{side}")] = turn(LATERAL, -g["arms"] * np.sin(angle))
+        local[names.index(f"elbow_{side}")] = turn(LATERAL, np.full_like(t, 0.3))
+    local[names.index("spine")] = turn(UP, 0.1 * np.sin(2 * np.pi * t))
 
 
 def _chain_turns(g: dict, names: list[str], rig, t: np.ndarray, local: np.ndarray) -> None:
@@ -78,6 +92,8 @@ def gait_pose(character: Character, gait: str = "walk", frame_count: int = 24,
     local = np.repeat(np.eye(3)[None, None], len(rig), axis=0).repeat(frame_count, axis=1)
     if character.kind == "quadruped":
         _quadruped_turns(g, rig.names, t, local)
+    elif character.kind == "biped":
+        _biped_turns(g, rig.names, t, local)
     else:
         _chain_turns(g, rig.names, rig, t, local)
     size = skeleton_size(rest, rig)

@@ -12,7 +12,7 @@ from seqmorph.geometry.triangles import edge_stretch
 from seqmorph.skeleton.rig import rig_from_dict
 from conftest import REPO, assert_regions_hold_the_mesh, shared_data
 
-GAIT = {"quadruped": "walk", "chain": "slither"}
+GAIT = {"quadruped": "walk", "biped": "stride", "chain": "slither"}
 
 
 @pytest.fixture(scope="module")

@@ -36,6 +36,31 @@ def test_section_joints_recovered_and_tracked(tabby):
     assert np.allclose(skeleton.positions(c.vertices), skeleton.rest)
 
 
+@pytest.mark.parametrize("name", ["walker", "brawler"])
+def test_hips_inside_the_pelvis_are_raised_from_below_the_crotch(name):
+    """A biped's hip markers sit on the pelvis, where a plane across the leg
+    cuts the whole pelvis (round the other leg too): the cross-section
+    slides down the leg and the joint goes back up the leg's axis, to its
+    true place, not the pelvis's middle."""
+    c = synthetic.make_character(name)
+    skeleton = seqmorph.locate_joints(c.vertices, c.faces, c.rig)
+    names = c.rig.names
+    hips = [names.index("hip_l"), names.index("hip_r")]
+    assert set(hips) <= set(skeleton.raised)
+    d = diagonal(c.vertices)
+    assert (np.linalg.norm(skeleton.rest[hips] - c.joints[hips], axis=1) / d < 0.015).all()
+    for hip in hips:
+        # the slid cross-section is round one leg: on that leg's side
+        centre = skeleton.centres[hip]
+        assert np.sign(centre[2]) == np.sign(c.joints[hip][2])
+        assert abs(centre[2]) > 0.5 * abs(c.joints[hip][2])
+        assert centre[1] < skeleton.rest[hip][1]
+    frames, truth = synthetic.animate(c, "stride", 8)
+    error = np.linalg.norm(skeleton.positions(frames) - truth, axis=2) / d
+    assert error[:, hips].max() < 0.03
+    assert np.allclose(skeleton.positions(c.vertices), skeleton.rest)
+
+
 def test_joints_move_with_a_rigid_motion(tabby):
     c, skeleton = tabby
     rotation = minimal_rotation(np.array([0, 1.0, 0]), np.array([0.6, 0.0, 0.8]))
