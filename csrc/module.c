@@ -431,6 +431,86 @@ static PyObject *py_cholesky_factor(PyObject *module, PyObject *args, PyObject *
     return result;
 }
 
+PyDoc_STRVAR(rows_times_doc,
+             "rows_times(starts, cols, values, col_count, x, out)\n\n"
+             "Write the sparse matrix given by rows (`starts` (rows + 1,) int32, `cols` and\n"
+             "`values` (entries,) int32 and float64) times `x` (col_count, k) float64 into\n"
+             "`out` (rows, k) float64.");
+
+static PyObject *py_rows_times(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"starts", "cols", "values", "col_count", "x", "out", NULL};
+    PyObject *objs[5];
+    Py_ssize_t col_count;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &col_count, &objs[3], &objs[4]))
+        return NULL;
+    if (col_count <= 0) {
+        PyErr_Format(PyExc_ValueError, "col_count: must be positive, got %zd", col_count);
+        return NULL;
+    }
+    Py_buffer v[5];
+    Py_ssize_t any[1] = {ANY};
+    if (get_array(objs[0], &v[0], "starts", 'i', 1, any, 0) < 0)
+        return NULL;
+    if (v[0].shape[0] < 2) {
+        PyErr_Format(PyExc_ValueError, "starts: needs at least 2 entries, got %zd", v[0].shape[0]);
+        release_all(v, 1);
+        return NULL;
+    }
+    if (get_array(objs[1], &v[1], "cols", 'i', 1, any, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    Py_ssize_t same[1] = {v[1].shape[0]};
+    if (get_array(objs[2], &v[2], "values", 'd', 1, same, 0) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    Py_ssize_t xshape[2] = {col_count, ANY};
+    if (get_array(objs[3], &v[3], "x", 'd', 2, xshape, 0) < 0) {
+        release_all(v, 3);
+        return NULL;
+    }
+    Py_ssize_t oshape[2] = {v[0].shape[0] - 1, v[3].shape[1]};
+    if (get_array(objs[4], &v[4], "out", 'd', 2, oshape, 1) < 0) {
+        release_all(v, 4);
+        return NULL;
+    }
+    const int32_t *starts = v[0].buf;
+    sm_rows a = {(size_t)v[0].shape[0] - 1, (size_t)col_count, starts, v[1].buf, v[2].buf};
+    PyObject *result = NULL;
+    if (starts[a.row_count] != v[1].shape[0]) {
+        PyErr_Format(PyExc_ValueError, "starts: the last start must be the number of entries "
+                     "(%zd), got %d", v[1].shape[0], (int)starts[a.row_count]);
+        release_all(v, 5);
+        return NULL;
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_rows_times(&a, v[3].buf, (size_t)v[3].shape[1], v[4].buf);
+    Py_END_ALLOW_THREADS
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else if (status == SM_ERR_NOT_FINITE && raise_if_not_finite(module, &v[3], "x",
+                                                                  (size_t)v[3].shape[1])) {
+        /* raised, naming the row of x */
+    } else {
+        size_t bad = (size_t)-1;
+        sm_check_rows(&a, &bad);
+        const char *name = status == SM_ERR_NOT_FINITE ? "values"
+                           : status == SM_ERR_INDEX_OUT_OF_RANGE ? "cols" : "starts";
+        if (bad == (size_t)-1)
+            PyErr_Format(PyExc_ValueError, "%s: %s", name, sm_status_message(status));
+        else
+            PyErr_Format(PyExc_ValueError, "%s: %s (entry %zu)", name, sm_status_message(status),
+                         bad);
+    }
+    release_all(v, 5);
+    return result;
+}
+
 PyDoc_STRVAR(lu_factor_doc,
              "lu_factor(rows, cols, values, n)\n\n"
              "Factor a square sparse matrix given as triplets with UMFPACK. Returns a capsule.");
@@ -874,6 +954,8 @@ static PyMethodDef methods[] = {
      timewarp_doc},
     {"cholesky_factor", (PyCFunction)(void (*)(void))py_cholesky_factor,
      METH_VARARGS | METH_KEYWORDS, cholesky_factor_doc},
+    {"rows_times", (PyCFunction)(void (*)(void))py_rows_times, METH_VARARGS | METH_KEYWORDS,
+     rows_times_doc},
     {"lu_factor", (PyCFunction)(void (*)(void))py_lu_factor, METH_VARARGS | METH_KEYWORDS,
      lu_factor_doc},
     {"factor_solve", (PyCFunction)(void (*)(void))py_factor_solve, METH_VARARGS | METH_KEYWORDS,

@@ -207,6 +207,23 @@ typedef struct sm_triplets {
 /* Checks counts, index ranges and finiteness of a triplet matrix. */
 sm_status sm_check_triplets(const sm_triplets *matrix, size_t *bad_index);
 
+/* A sparse matrix by rows (CSR): row r's entries are starts[r] to
+ * starts[r + 1] - 1 of cols and values; starts has row_count + 1 entries,
+ * the first 0, never decreasing. */
+typedef struct sm_rows {
+    size_t row_count, col_count;
+    const int32_t *starts, *cols;
+    const double *values;
+} sm_rows;
+
+/* Checks counts, the starts' order, column ranges and finiteness; `bad_index`
+ * receives the offending row (a decreasing start) or entry. */
+sm_status sm_check_rows(const sm_rows *matrix, size_t *bad_index);
+
+/* out (row_count x width, row-major) = A times x (col_count x width,
+ * row-major, finite). Runs in parallel over rows when built with OpenMP. */
+sm_status sm_rows_times(const sm_rows *a, const double *x, size_t width, double *out);
+
 /* A sparse Cholesky factorisation (CHOLMOD), factor once, solve many. */
 typedef struct sm_cholesky sm_cholesky;
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from . import __version__, io
 from .cage.binding import bind, bind_pair, extract_cages
+from .correspondence.refinement import face_correspondence, prepare_refinement, refined_frames
 from .correspondence.xparam import cross_parameterize, surface_quality
 from .geometry.triangles import edge_stretch
 from .motion.fidelity import pose_fidelity
@@ -142,15 +143,23 @@ def _transfer(args) -> None:
     else:
         source, target = bind_pair(source_mesh, target_mesh)
     prepared = time.perf_counter()
-    result = transfer(source, target, frames, refine=args.refine,
-                      compatible=pair.compatible.vertices if args.refine else None)
+    result = transfer(source, target, frames)
     done = time.perf_counter()
+    if args.refine:
+        faces = face_correspondence(source, target, pair.compatible.vertices)
+        refinement = prepare_refinement(source, target, faces)
+        factored = time.perf_counter()
+        result = refined_frames(refinement, frames, result)
+        refined = time.perf_counter()
     write_frames(args.out, result, target.input_faces)
     print(f"transferred {len(frames)} frames onto {len(target.vertices)} target vertices"
           + (", refined by the source's triangles" if args.refine else ""))
     print(f"time: {'preparing the pair' if args.refine else 'binding both meshes'} "
           f"{(prepared - start) * 1000:.0f} ms, transfer {(done - prepared) * 1000:.0f} ms "
           f"({(done - prepared) * 1000 / len(frames):.2f} ms per frame)")
+    if args.refine:
+        print(f"      refinement: {(factored - done) * 1000:.0f} ms once (correspondence and "
+              f"factorization), then {(refined - factored) * 1000 / len(frames):.2f} ms per frame")
     _print_weights("source", source)
     _print_weights("target", target)
     _print_stretch("source frames", source_mesh[0], source_mesh[1], frames)

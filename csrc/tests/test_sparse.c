@@ -1,4 +1,5 @@
-/* CHOLMOD and UMFPACK factorisations against known solutions. */
+/* CHOLMOD and UMFPACK factorisations against known solutions; a matrix by
+ * rows times a dense block against the same product from triplets. */
 #include "check.h"
 
 enum { N = 30 };
@@ -87,5 +88,31 @@ int main(void)
     rows[0] = N;
     CHECK(sm_lu_factor(&lu, &zero_row) == SM_ERR_INDEX_OUT_OF_RANGE);
     CHECK(sm_cholesky_factor_least_squares(&chol, &tall, -1.0) != SM_OK);
+
+    /* By rows: the Laplacian again, rows in order, two columns at once. */
+    rows[0] = 0;
+    nnz = laplacian(rows, cols, vals);
+    int32_t starts[N + 1] = {0};
+    for (size_t e = 0; e < nnz; e++)
+        starts[rows[e] + 1]++;
+    for (int r = 0; r < N; r++)
+        starts[r + 1] += starts[r];
+    sm_rows by_rows = {N, N, starts, cols, vals};
+    sm_triplets same = {N, N, nnz, rows, cols, vals};
+    multiply(&same, x, b, 2);
+    CHECK(sm_rows_times(&by_rows, x, 2, got) == SM_OK);
+    for (int i = 0; i < 2 * N; i++)
+        CHECK_CLOSE(got[i], b[i], 1e-14);
+    size_t bad = 0;
+    x[7] = NAN;
+    CHECK(sm_rows_times(&by_rows, x, 2, got) == SM_ERR_NOT_FINITE);
+    x[7] = 0.5;
+    cols[4] = N;
+    CHECK(sm_rows_times(&by_rows, x, 2, got) == SM_ERR_INDEX_OUT_OF_RANGE);
+    CHECK(sm_check_rows(&by_rows, &bad) == SM_ERR_INDEX_OUT_OF_RANGE && bad == 4);
+    cols[4] = 1;
+    starts[3] = starts[2] - 1;
+    CHECK(sm_check_rows(&by_rows, &bad) == SM_ERR_BAD_COUNT && bad == 2);
+    CHECK(sm_rows_times(&by_rows, x, 0, got) == SM_ERR_BAD_COUNT);
     return check_report("test_sparse");
 }

@@ -25,7 +25,7 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError
 from ..geometry.kernels import TriangleTree, cage_deform
 from ..geometry.weld import Weld, weld
-from ..skeleton.frames import joint_frames, region_frames, usable_markers
+from ..skeleton.frames import bone_frames, region_frames
 from ..skeleton.joints import VIRTUAL, Skeleton, locate_joints
 from ..skeleton.rig import Rig, bound_rig, check_same_tree
 from .build import Cage, check_compatible, initial_cage
@@ -65,7 +65,6 @@ class Binding:
     labels: np.ndarray
     weights: np.ndarray
     quality: WeightQuality
-    marker_usable: np.ndarray
     rest_pose: tuple[np.ndarray, np.ndarray]
     timings: dict[str, float]
 
@@ -173,11 +172,9 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
     start = time.perf_counter()
     weights, quality = region_weights(cage, v, labels)
     timings["mvc"] = time.perf_counter() - start
-    usable = usable_markers(skeleton.rest, skeleton.markers(v), rig)
     positions = skeleton.positions(v)
-    rest_pose = (positions, joint_frames(positions, skeleton.markers(v), rig, usable))
-    return Binding(v, f, welded, input_faces, skeleton, cage, labels, weights, quality, usable,
-                   rest_pose, timings)
+    return Binding(v, f, welded, input_faces, skeleton, cage, labels, weights, quality,
+                   (positions, bone_frames(positions, rig)), timings)
 
 
 def bind_pair(source: tuple, target: tuple) -> tuple[Binding, Binding]:

@@ -14,10 +14,17 @@ target triangle should do: the target's vertices X minimise
 where grad_t X is X's gradient on the rest triangle t and P_t projects onto
 its plane: a Poisson system whose matrix (the cotangent Laplacian plus the
 anchor) is the same for every frame, factored once (CHOLMOD), each frame
-one solve. The anchor holds the cage transfer's placement (Sumner pins a
-vertex; here every vertex is held lightly, by ANCHOR of the Laplacian's
-mean diagonal), so the result starts from and keeps the cage result's
-place and takes its shape, triangle by triangle, from the source.
+one solve; the right-hand side is a fixed sparse map of the source's
+positions and triangle normals (prepare_refinement), so a frame costs two
+sparse products and a solve.
+
+The anchor holds the cage transfer's placement (Sumner pins a vertex; here
+every vertex is held, by ANCHOR of the Laplacian's mean diagonal). It is
+kept just strong enough to fix the translation the gradients leave free:
+bending a long limb or a tail costs the gradient term little, so a heavier
+anchor (1e-3 was tried) holds the limbs near the cage result's bends and
+the refinement loses the very rotations it is for (a tail that should curl
+round the body stays out, a licked paw stays down).
 """
 from __future__ import annotations
 
@@ -28,28 +35,28 @@ import numpy as np
 from ..cage.binding import Binding
 from ..errors import MeshError
 from ..geometry.kernels import TriangleTree
-from ..geometry.sparse import CholeskyFactor
+from ..geometry.sparse import CholeskyFactor, SparseRows
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
-ANCHOR = 1e-3  # weight of the cage result, of the Laplacian's mean diagonal
+ANCHOR = 1e-5  # weight of the cage result, of the Laplacian's mean diagonal (see above)
 
 
 @dataclasses.dataclass
 class Refinement:
     """The per-pair part of the refinement of one output mesh driven by the
-    source: the source triangle driving each output triangle (m_o,); the
-    source rest triangles' frames, inverted (m_s, 3, 3); the output rest
-    triangles' hat-function gradients (m_o, 3 corners, 3), areas (m_o,) and
-    plane projectors (m_o, 3, 3); the factored system; the anchor's weight."""
+    source, everything that does not change from frame to frame: the
+    right-hand side of each frame is `edges` times the source's (welded)
+    positions plus `normals` times the scaled normals of the source
+    triangles `faces` (both sparse, rows by output vertex: see
+    refined_frames), plus the anchor's weight times the cage result; the
+    factored system."""
 
     source: Binding
     output: Binding
-    source_face: np.ndarray
-    source_inverse: np.ndarray
-    gradients: np.ndarray
-    areas: np.ndarray
-    projectors: np.ndarray
+    faces: np.ndarray
+    edges: SparseRows
+    normals: SparseRows
     factor: CholeskyFactor
     anchor: float
 
@@ -66,15 +73,16 @@ def face_correspondence(source: Binding, target: Binding, compatible_vertices) -
     return TriangleTree(g_c, source.faces).closest_points(centres).face
 
 
-def _frames(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Each triangle's two edges and its normal, scaled as Sumner's fourth
-    vertex is (so that it shrinks and grows with the triangle), as the
-    columns of (..., m, 3, 3), for positions (..., n, 3)."""
+def _scaled_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Each triangle's normal scaled by the square root of twice its area,
+    as Sumner's fourth vertex is (so that it grows with the triangle's
+    edges), (..., m, 3) for positions (..., n, 3)."""
     a, b, c = (vertices[..., faces[:, k], :] for k in range(3))
     e1, e2 = b - a, c - a
-    n = np.cross(e1, e2)
-    n = n / np.sqrt(np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-300))
-    return np.stack([e1, e2, n], axis=-1)
+    n = np.stack([e1[..., 1] * e2[..., 2] - e1[..., 2] * e2[..., 1],
+                  e1[..., 2] * e2[..., 0] - e1[..., 0] * e2[..., 2],
+                  e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]], axis=-1)
+    return n / np.sqrt(np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-300))
 
 
 def _vertex_gradients(vertices: np.ndarray, faces: np.ndarray):
@@ -96,25 +104,46 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     """The per-pair refinement of `output` (the target's binding, or the
     compatible mesh's, seqmorph.cage.binding.bind_on) driven by `source`,
     each output triangle by the source triangle `source_face` names
-    (face_correspondence; the same index for the compatible mesh)."""
+    (face_correspondence; the same index for the compatible mesh).
+
+    Each source triangle's gradient is S = E R^-1, E its frame's edges
+    and scaled normal as columns, R the same at rest; output triangle t
+    wants P_t S^T (P_t: onto its plane), and vertex v of t gets
+    area_t grad_v . P_t S^T on its right-hand side. That is K E^T with
+    K = area_t grad_v^T P_t R^-T fixed, so the edges' part is a fixed
+    sparse matrix of the source's positions and the normals' part one of
+    the source's normals."""
     ov, of = output.vertices, output.faces
-    rest = _frames(source.vertices, source.faces)
+    sv, sf = source.vertices, source.faces
+    used, face_of = np.unique(np.asarray(source_face), return_inverse=True)
+    corners = sf[used][face_of]                                         # (t, 3)
+    a, b, c = (sv[corners[:, k]] for k in range(3))
+    rest = np.stack([b - a, c - a, _scaled_normals(sv, corners.astype(np.int64))], axis=-1)
     keep = np.abs(np.linalg.det(rest)) > 0
     inverse = np.zeros_like(rest)
     inverse[keep] = np.linalg.inv(rest[keep])    # a degenerate source triangle tells nothing
     gradients, areas, projectors = _vertex_gradients(ov, of)
+    k = areas[:, None, None] * gradients @ projectors @ np.swapaxes(inverse, -1, -2)  # (t, 3, 3)
+    # Corner (t, i): K[t, i, 0] (x_b - x_a) + K[t, i, 1] (x_c - x_a) + K[t, i, 2] n.
+    # (t, output corner, source corner a, b, c): rows, columns and values.
+    rows = np.repeat(of[:, :, None], 3, axis=2)
+    columns = np.broadcast_to(corners[:, None, :], rows.shape)
+    values = np.stack([-(k[:, :, 0] + k[:, :, 1]), k[:, :, 0], k[:, :, 1]], axis=2)
+    edge_rows = SparseRows((rows.ravel(), columns.ravel(), values.ravel(), (len(ov), len(sv))))
+    normal_rows = SparseRows((of.ravel(), np.repeat(face_of, 3), k[:, :, 2].ravel(),
+                              (len(ov), len(used))))
     # The cotangent Laplacian: sum over triangles of area * grad_a . grad_b.
     block = areas[:, None, None] * np.einsum("tai,tbi->tab", gradients, gradients)
-    rows = np.repeat(of, 3, axis=1).ravel()
-    cols = np.tile(of, (1, 3)).ravel()
-    same = rows == cols
-    diagonal = np.bincount(rows[same], block.reshape(-1)[same], len(ov))
+    lap_rows = np.repeat(of, 3, axis=1).ravel()
+    lap_cols = np.tile(of, (1, 3)).ravel()
+    same = lap_rows == lap_cols
+    diagonal = np.bincount(lap_rows[same], block.reshape(-1)[same], len(ov))
     weight = anchor * float(diagonal.mean())
-    matrix = (np.concatenate([rows, np.arange(len(ov))]),
-              np.concatenate([cols, np.arange(len(ov))]),
+    matrix = (np.concatenate([lap_rows, np.arange(len(ov))]),
+              np.concatenate([lap_cols, np.arange(len(ov))]),
               np.concatenate([block.ravel(), np.full(len(ov), weight)]), (len(ov), len(ov)))
-    return Refinement(source, output, np.asarray(source_face), inverse, gradients, areas,
-                      projectors, CholeskyFactor.spd(matrix), weight)
+    return Refinement(source, output, sf[used], edge_rows, normal_rows,
+                      CholeskyFactor.spd(matrix), weight)
 
 
 def refined_frames(refinement: Refinement, source_frames, performed) -> np.ndarray:
@@ -125,16 +154,13 @@ def refined_frames(refinement: Refinement, source_frames, performed) -> np.ndarr
     r = refinement
     source = r.source.weld.merge(np.asarray(source_frames, dtype=np.float64))
     cage = r.output.weld.merge(np.asarray(performed, dtype=np.float64))
-    # Each source triangle's deformation gradient S = V_frame V_rest^-1, per frame.
-    s = _frames(source, r.source.faces) @ r.source_inverse                    # (F, m_s, 3, 3)
-    wanted = r.projectors @ np.swapaxes(s[:, r.source_face], -1, -2)         # P S^T, (F, t, 3, 3)
-    # G^T A B: each corner of each triangle gets area * its gradient . the wanted gradient,
-    # summed by vertex for every frame at once.
-    corner = (r.areas[:, None, None] * r.gradients) @ wanted                 # (F, t, 3, 3)
-    corner = corner.transpose(1, 2, 0, 3).reshape(-1, len(cage) * 3)
-    order = np.argsort(r.output.faces.ravel(), kind="stable")
-    starts = np.searchsorted(r.output.faces.ravel()[order], np.arange(len(r.output.vertices)))
-    rhs = np.add.reduceat(corner[order], starts, axis=0)                      # (n, 3F)
-    rhs += r.anchor * cage.transpose(1, 0, 2).reshape(len(r.output.vertices), -1)
-    solved = r.factor.solve(rhs).reshape(len(r.output.vertices), len(cage), 3)
+    count, n = len(cage), len(r.output.vertices)
+
+    def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
+        return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
+
+    rhs = (r.edges.times(side_by_side(source)) +
+           r.normals.times(side_by_side(_scaled_normals(source, r.faces))) +
+           r.anchor * side_by_side(cage))
+    solved = r.factor.solve(rhs).reshape(n, count, 3)
     return r.output.weld.spread(solved.transpose(1, 0, 2))

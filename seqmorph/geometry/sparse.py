@@ -1,11 +1,13 @@
-"""Sparse factorisations: factor once, solve for many right-hand sides.
+"""Sparse matrices: factor once, solve for many right-hand sides; multiply
+a fixed matrix with many columns.
 
 :class:`CholeskyFactor` (CHOLMOD) serves symmetric positive definite systems
 and regularised least squares (cage fitting, LS-mesh solves);
 :class:`LUFactor` (UMFPACK) serves square non-symmetric systems (mean value
-parameterization). A matrix is given as a scipy.sparse matrix (anything with
-``tocoo()``), a dense 2-D array, or a ``(rows, cols, values, shape)`` tuple of
-triplets whose duplicates are summed.
+parameterization); :class:`SparseRows` multiplies (the refinement's fixed
+maps from source positions to right-hand sides). A matrix is given as a
+scipy.sparse matrix (anything with ``tocoo()``), a dense 2-D array, or a
+``(rows, cols, values, shape)`` tuple of triplets whose duplicates are summed.
 """
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ import numpy as np
 from .. import _core
 from .._arrays import as_float64, as_int32
 
-__all__ = ["CholeskyFactor", "LUFactor"]
+__all__ = ["CholeskyFactor", "LUFactor", "SparseRows"]
 
 
 def _triplets(matrix):
@@ -95,3 +97,25 @@ class LUFactor(_Factor):
             raise ValueError(f"matrix: must be square, got shape {shape}")
         self._capsule = _core.lu_factor(rows, cols, values, shape[0])
         self.shape = shape
+
+
+class SparseRows:
+    """A sparse matrix stored by rows, for products with dense blocks of
+    many columns (every frame's coordinates side by side), in C, in
+    parallel and without the GIL."""
+
+    def __init__(self, matrix):
+        rows, cols, values, shape = _triplets(matrix)
+        key = rows.astype(np.int64) * shape[1] + cols
+        unique, inverse = np.unique(key, return_inverse=True)
+        self.values = np.bincount(inverse.ravel(), values, len(unique))
+        self.cols = (unique % shape[1]).astype(np.int32)
+        self.starts = np.searchsorted(unique // shape[1], np.arange(shape[0] + 1)).astype(np.int32)
+        self.shape = shape
+
+    def times(self, x) -> np.ndarray:
+        """This matrix times x (cols, k) -> (rows, k)."""
+        x = as_float64(x, "x")
+        out = np.empty((self.shape[0], x.shape[1] if x.ndim == 2 else 0))
+        _core.rows_times(self.starts, self.cols, self.values, self.shape[1], x, out)
+        return out

@@ -1,7 +1,19 @@
 """Local joint frames (DESIGN.md step 2).
 
 A frame is a 3x3 matrix whose rows are (u, v, w): u along the bone, v
-towards the joint's marker (projected to be orthogonal to u), w = u x v.
+across it, w = u x v.
+
+DESIGN.md takes v towards the joint's marker. Here the rest frames'
+v is carried from the root down the tree by rotation-minimizing transport
+instead (bone_frames), as the cage's partition frames are: a motion is
+read as each joint's turn in its own rest frame and played in another
+skeleton's, so the two skeletons' v must point the same way on the body,
+and markers put by different people (on the front of one character's arm,
+on the outside of another's, wherever an armature's bone heads put them)
+turned a raised arm into a sideways one (a dancer moved onto a biped:
+9.8 degrees mean pose fidelity with transported frames, 21 with the
+markers'). In a sequence, v follows the bone's own piece of the mesh
+(region_frames).
 """
 from __future__ import annotations
 
@@ -9,13 +21,8 @@ import numpy as np
 
 from .rig import Rig
 
-__all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "joint_frames", "region_frames",
-           "kabsch", "usable_markers", "partition_frames", "root_reference"]
-
-# A marker this close to the bone's line (relative to its distance from the
-# joint) gives no reliable v; the joint takes its parent's v instead.
-MARKER_ALONG_BONE = 0.3
-
+__all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "bone_frames", "region_frames",
+           "kabsch", "partition_frames", "root_reference"]
 
 def _unit(x: np.ndarray) -> np.ndarray:
     length = np.linalg.norm(x, axis=-1, keepdims=True)
@@ -79,33 +86,12 @@ def _assemble(u, v):
     return np.stack([u, v, np.cross(u, v)], axis=-2)
 
 
-def joint_frames(joints: np.ndarray, markers: np.ndarray, rig: Rig,
-                 marker_usable: np.ndarray | None = None) -> np.ndarray:
-    """Frames (..., J, 3, 3) for joint positions (..., J, 3) and marker
-    positions (..., J, 3) of one pose or a sequence.
-
-    v comes from the marker where `marker_usable[j]` (default: decided on the
-    first pose, so that a joint never switches rule between frames), else it
-    is transported from the parent's v (from the up axis for the root).
-    """
-    x = np.asarray(joints, float)
-    m = np.asarray(markers, float)
-    u = joint_axes(x, rig)
-    toward = m - x
-    if marker_usable is None:
-        marker_usable = usable_markers(x.reshape(-1, len(rig), 3)[0],
-                                       m.reshape(-1, len(rig), 3)[0], rig)
-    v = np.empty_like(u)
-    for j, parent in enumerate(rig.parents):
-        if marker_usable[j]:
-            d = toward[..., j, :]
-            v[..., j, :] = _unit(d - np.einsum("...i,...i->...", d, u[..., j, :])[..., None]
-                                 * u[..., j, :])
-        elif parent < 0:
-            v[..., j, :] = root_reference(u[..., j, :], x, rig, rig.up)
-        else:
-            v[..., j, :] = _transport(u[..., parent, :], v[..., parent, :], u[..., j, :])
-    return _assemble(u, v)
+def bone_frames(joints: np.ndarray, rig: Rig) -> np.ndarray:
+    """Rest frames (J, 3, 3) for joint positions (J, 3): u along each bone
+    (joint_axes), v carried from the root by rotation-minimizing transport
+    (partition_frames), so two skeletons of one tree in like rest poses get
+    frames that point the same way on their bodies whatever their markers."""
+    return partition_frames(joint_axes(joints, rig), joints, rig)
 
 
 def kabsch(rest: np.ndarray, moved: np.ndarray) -> np.ndarray:
@@ -161,20 +147,6 @@ def root_reference(u: np.ndarray, joints: np.ndarray, rig: Rig, up: np.ndarray) 
         return _unit(np.where(np.linalg.norm(v, axis=-1, keepdims=True) > 1e-9, v,
                               _any_orthogonal(u)))
     return _unit(np.cross(u, across[..., spread[0], :] - across[..., spread[1], :]))
-
-
-def usable_markers(joints: np.ndarray, markers: np.ndarray, rig: Rig) -> np.ndarray:
-    """(J,) bool: joints whose marker (in one pose) is far enough from the
-    bone's line to define v. Virtual joints without markers are not, nor
-    are end joints: their marker is the tip, on the bone's line, and the
-    tip vertex that happens to lie a little off it would turn the tip's
-    frame about the bone as the mesh moves."""
-    u = joint_axes(joints, rig)
-    d = markers - joints
-    along = np.abs(np.einsum("ji,ji->j", d, u))
-    across = np.linalg.norm(d - along[:, None] * u, axis=1)
-    ends = np.array([len(rig.children(j)) + (rig.parents[j] >= 0) == 1 for j in range(len(rig))])
-    return (rig.markers >= 0) & ~ends & (across > MARKER_ALONG_BONE * np.linalg.norm(d, axis=1))
 
 
 def partition_frames(axes: np.ndarray, joints: np.ndarray, rig: Rig,

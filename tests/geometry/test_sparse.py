@@ -98,3 +98,38 @@ def test_failures_raise_clear_errors():
         factor.solve(np.array([1.0, np.nan, 0.0, 0.0]))
     with pytest.raises(TypeError, match="factor: expected a factor"):
         seqmorph._core.factor_solve(object(), np.ones((2, 1)), np.ones((2, 1)))
+
+
+def test_sparse_rows_times_matches_dense(rng):
+    from seqmorph.geometry.sparse import SparseRows
+    dense = random_sparse(rng, 40, 25, 0.2)
+    dense[3] = 0.0                                  # an empty row
+    r, c, v, shape = as_triplets(dense)
+    # duplicates summed: each entry given as two halves
+    rows = SparseRows((np.concatenate([r, r]), np.concatenate([c, c]),
+                       np.concatenate([v, v]) / 2, shape))
+    x = rng.normal(size=(25, 7))
+    assert np.allclose(rows.times(x), dense @ x)
+
+
+def test_sparse_rows_refuse_bad_input():
+    from seqmorph.geometry.sparse import SparseRows
+    rows = SparseRows(np.eye(3))
+    with pytest.raises(ValueError, match="x: dimension 0 must be 3"):
+        rows.times(np.ones((2, 1)))
+    with pytest.raises(seqmorph.MeshError, match=r"x: value is NaN or infinite \(row 1\)"):
+        rows.times(np.array([[0.0], [np.inf], [1.0]]))
+    core = seqmorph._core
+    x, out = np.ones((3, 1)), np.empty((3, 1))
+    starts = np.array([0, 1, 2, 3], np.int32)
+    with pytest.raises(ValueError, match=r"cols: index out of range \(entry 2\)"):
+        core.rows_times(starts, np.array([0, 1, 3], np.int32), np.ones(3), 3, x, out)
+    with pytest.raises(ValueError, match=r"starts: .*\(entry 1\)"):
+        core.rows_times(np.array([0, 2, 1, 3], np.int32), np.zeros(3, np.int32), np.ones(3), 3,
+                        x, out)
+    with pytest.raises(ValueError, match="the last start must be the number of entries"):
+        core.rows_times(starts, np.zeros(2, np.int32), np.ones(2), 3, x, out)
+    with pytest.raises(ValueError, match="col_count: must be positive"):
+        core.rows_times(starts, np.zeros(3, np.int32), np.ones(3), 0, x, out)
+    with pytest.raises(ValueError, match=r"values: value is NaN or infinite \(entry 0\)"):
+        core.rows_times(starts, np.zeros(3, np.int32), np.array([np.nan, 1, 1]), 3, x, out)

@@ -1,11 +1,13 @@
 """Joints from markers, frames, on synthetic characters whose true joints are
 known."""
+import dataclasses
+
 import numpy as np
 import pytest
 
 import seqmorph
 from seqmorph import synthetic
-from seqmorph.skeleton.frames import joint_frames, minimal_rotation, partition_frames
+from seqmorph.skeleton.frames import minimal_rotation, partition_frames
 from seqmorph.skeleton.rig import rig_from_dict
 from seqmorph.skeleton.joints import SECTION
 
@@ -86,15 +88,36 @@ def test_minimal_rotation():
 
 
 def test_frames_are_right_handed_and_follow_the_pose(tabby):
-    c, skeleton = tabby
+    c, _ = tabby
+    binding = seqmorph.bind(c.vertices, c.faces, c.rig)
     frames, _ = synthetic.animate(c, "walk", 6)
-    f = joint_frames(skeleton.positions(frames), skeleton.markers(frames), c.rig)
+    _, f = binding.pose(frames)
     assert np.allclose(f @ f.transpose(0, 1, 3, 2), np.eye(3), atol=1e-12)
     assert np.allclose(np.linalg.det(f), 1)
+    # turned about the up axis, the frames turn with it
     rotation = minimal_rotation(np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))
-    turned = joint_frames(skeleton.positions(frames @ rotation.T),
-                          skeleton.markers(frames @ rotation.T), c.rig)
+    _, turned = binding.pose(frames @ rotation.T)
     assert np.allclose(turned, f @ rotation.T, atol=1e-9)
+
+
+def test_rest_frames_do_not_depend_on_where_markers_sit(tabby):
+    """Two rigs of one mesh, a limb's markers on its front in one and on its
+    outside in the other, give frames that agree: v is carried from the
+    root, not taken from the marker (a raised arm stays a raised arm
+    between rigs made by different people)."""
+    c, skeleton = tabby
+    names = c.rig.names
+    moved = c.rig.markers.copy()
+    for name in ("shoulder_l", "elbow_l", "wrist_l", "hip_r", "knee_r"):
+        j = names.index(name)
+        ends = np.unique(skeleton.sections[j].edges)
+        side = np.array([0.0, 0.0, -1.0 if name.endswith("_l") else 1.0])
+        moved[j] = ends[np.argmax(c.vertices[ends] @ side)]
+    other = dataclasses.replace(c.rig, markers=moved)
+    a = seqmorph.bind(c.vertices, c.faces, c.rig).rest_pose[1]
+    b = seqmorph.bind(c.vertices, c.faces, other).rest_pose[1]
+    cosines = np.einsum("ji,ji->j", a[:, 1], b[:, 1])
+    assert cosines.min() > np.cos(np.radians(5))
 
 
 def test_partition_frames_transport_without_twist(tabby):
