@@ -10,7 +10,8 @@ as the source's, root travel scaled by skeleton size), cage recovery (Eq. 2:
 the target cage's rest offsets turned with their joints plus the source's
 changes scaled to the target's local size), and mesh recovery (W_t Q_t, all
 frames in one product). Transferring a sequence onto its own rest mesh
-gives back its cage representation exactly.
+gives back its cage representation exactly; onto another, the source's
+cage changes are softly bounded (seqmorph.motion.motion.CHANGE_LIMIT).
 """
 from __future__ import annotations
 

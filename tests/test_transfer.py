@@ -6,6 +6,7 @@ import pytest
 import seqmorph
 from seqmorph import synthetic
 from seqmorph.cli import main as cli_main
+from seqmorph.motion import motion
 from seqmorph.skeleton.frames import axis_angle_rotation
 from seqmorph.transfer import transfer_skeleton
 from seqmorph.skeleton.rig import rig_from_dict
@@ -23,6 +24,19 @@ def test_transfer_onto_its_own_rest_mesh_gives_its_representation(pair):
     represented = b.reconstruct(seqmorph.extract_cages(b, frames))
     assert np.abs(result - represented).max() < 1e-9 * diagonal(c.vertices)
     assert (np.linalg.norm(result - frames, axis=2) / diagonal(c.vertices)).mean() < 0.003
+    # another binding of the same mesh gets the cage changes bounded: close, not equal
+    other = seqmorph.bind(c.vertices, c.faces, c.rig)
+    bounded = seqmorph.transfer(b, other, frames)
+    assert 1e-6 < np.abs(bounded - represented).max() < 0.005 * diagonal(c.vertices)
+
+
+def test_cage_changes_are_bounded():
+    change = np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 3.0, 4.0], [1e6, 0.0, 0.0]])
+    bounded = motion._bounded(change, 0.5)
+    length = np.linalg.norm(bounded, axis=1)
+    assert np.allclose(bounded[:2], change[:2], atol=1e-5)           # small ones kept
+    assert (length <= 0.5 + 1e-12).all() and length[3] > 0.499      # none past the limit
+    assert np.allclose(np.cross(bounded[2], change[2]), 0)            # directions kept
 
 
 @pytest.mark.parametrize("gait", ["walk", "gallop"])

@@ -16,8 +16,8 @@ A Motion holds, per frame:
   mean of its neighbours (a galloping horse's pelvis-to-spine distance
   varies by a third): a skeleton performing the motion stretches its own
   rest bones as much, which keeps its proportions (DESIGN.md says "keep the
-  target's bone lengths"; copying the stretch also gives a sequence back
-  exactly on its own mesh).
+  target's bone lengths"; copying the stretch also gives a sequence's
+  skeleton back exactly on its own mesh).
 - travel (F, 3): the root's displacement from rest in the ground frame
   (level forward, up, side; see ground_frame) over the skeleton size, so
   travel stays level, a bob vertical, and a bigger animal strides further.
@@ -28,7 +28,13 @@ A Motion holds, per frame:
   more. Over the ring's size, not the vertex's own distance from its
   joint: a root ring's inner vertex lies close to its branch joint, and a
   change over that small distance, times another character's, would throw
-  the vertex far.
+  the vertex far. Softly bounded by CHANGE_LIMIT ring sizes: a bulge is a
+  fraction of one (at most 0.5 on the synthetic characters), while cage
+  vertices that the mesh holds only weakly swing by up to seven in real
+  captures (a horse's gallop, a dancer's skirt); played on another
+  character, those swings were its flaps and sheets (horse -> lion: 1.3 %
+  of edges stretched past 2x unbounded, 0.3 % bounded). On the mesh the
+  motion was read off (Motion.origin) they play unbounded.
 
 motion_of() reads a Motion off a bound sequence, perform() plays it on a
 binding, sample()/mix() resample and blend Motions for time warping.
@@ -49,16 +55,21 @@ from ..skeleton.rig import Rig
 __all__ = ["Motion", "Pose", "motion_of", "pose_of", "cages_of", "perform", "ground_frames",
            "sample", "mix"]
 
+CHANGE_LIMIT = 0.5  # ring sizes a cage vertex's change is softly bounded by (see above)
+
 
 @dataclasses.dataclass
 class Motion:
     """turns (F, J, 3, 3), stretch (F, J), travel (F, 3), cage (F, c, 3):
-    see the module docstring."""
+    see the module docstring. origin: the Binding the motion was read off
+    (None for a mix of two); on its own mesh its cage changes play
+    unbounded, which gives the sequence's cage representation back."""
 
     turns: np.ndarray
     stretch: np.ndarray
     travel: np.ndarray
     cage: np.ndarray
+    origin: Binding | None = dataclasses.field(default=None, repr=False, compare=False)
 
     def __len__(self) -> int:
         return len(self.turns)
@@ -132,7 +143,15 @@ def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Moti
     rest_offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
     change = ((_cage_offsets(binding, cages, positions, joint_frames) - rest_offsets) /
               vertex_scales(binding.cage)[:, None])
-    return Motion(turns, stretch, travel, change)
+    return Motion(turns, stretch, travel, change, binding)
+
+
+def _bounded(change: np.ndarray, limit: float) -> np.ndarray:
+    """Each change vector (..., 3) shortened to limit tanh(|c| / limit):
+    small ones kept, none longer than `limit`."""
+    length = np.linalg.norm(change, axis=-1, keepdims=True)
+    scale = np.where(length > 0, limit * np.tanh(length / limit) / np.maximum(length, 1e-300), 1.0)
+    return change * scale
 
 
 def pose_of(binding: Binding, motion: Motion) -> Pose:
@@ -161,7 +180,8 @@ def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:
     frame and moves by the motion's relative change times its local size."""
     rest_positions, rest_frames = binding.rest_pose
     offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
-    local = offsets + vertex_scales(binding.cage)[:, None] * motion.cage
+    change = motion.cage if motion.origin is binding else _bounded(motion.cage, CHANGE_LIMIT)
+    local = offsets + vertex_scales(binding.cage)[:, None] * change
     j = binding.cage.joint
     return pose.positions[:, j] + np.einsum("fcba,fcb->fca", pose.frames[:, j], local)
 
@@ -184,7 +204,8 @@ def sample(motion: Motion, times) -> Motion:
     def linear(x):
         shape = (len(t),) + (1,) * (x.ndim - 1)
         return x[low] * (1 - f).reshape(shape) + x[high] * f.reshape(shape)
-    return Motion(matrices(q), linear(motion.stretch), linear(motion.travel), linear(motion.cage))
+    return Motion(matrices(q), linear(motion.stretch), linear(motion.travel), linear(motion.cage),
+                  motion.origin)
 
 
 def mix(a: Motion, b: Motion, weights) -> Motion:
@@ -197,5 +218,8 @@ def mix(a: Motion, b: Motion, weights) -> Motion:
     def linear(x, y):
         shape = (len(w),) + (1,) * (x.ndim - 1)
         return x * (1 - w).reshape(shape) + y * w.reshape(shape)
+    # a mix that is all one motion keeps its origin
+    origin = (a.origin if a.origin is b.origin or not w.any() else
+              b.origin if (w == 1).all() else None)
     return Motion(matrices(q), linear(a.stretch, b.stretch), linear(a.travel, b.travel),
-                  linear(a.cage, b.cage))
+                  linear(a.cage, b.cage), origin)

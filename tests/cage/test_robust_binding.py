@@ -90,7 +90,7 @@ def test_an_armature_style_root_bone_with_one_child_binds():
     assert_regions_hold_the_mesh(binding)
     plain = seqmorph.bind(c.vertices, c.faces, c.rig)
     frames, _ = synthetic.animate(c, "walk", 4)
-    assert np.allclose(seqmorph.transfer(plain, binding, frames),
+    assert np.allclose(seqmorph.transfer(binding, binding, frames),
                        seqmorph.transfer(plain, plain, frames))
 
 
@@ -104,13 +104,17 @@ def test_a_mesh_with_every_corner_its_own_vertex_binds_whole(bound, name):
     # (but for a vertex or two on a cross-section's plane, which may fall to either side
     # when the vertices come in another order).
     frames, _ = synthetic.animate(c, GAIT[c.kind], 6)
-    ours = seqmorph.transfer(welded, binding, frames)
-    assert ours.shape == (6, len(split), 3)
     close = 1e-3 * np.linalg.norm(np.ptp(c.vertices, axis=0))
+    # its own frames, split as it is, onto itself
+    ours = seqmorph.transfer(binding, binding, frames[:, source])
+    assert ours.shape == (6, len(split), 3)
     assert np.allclose(ours, seqmorph.transfer(welded, welded, frames)[:, source], atol=close)
-    # and it reads its own frames, split as it is
-    back = seqmorph.transfer(binding, welded, frames[:, source])
-    assert np.allclose(back, seqmorph.transfer(welded, welded, frames), atol=close)
+    # and to and from another binding of the welded mesh
+    other = seqmorph.bind(c.vertices, c.faces, c.rig)
+    assert np.allclose(seqmorph.transfer(welded, binding, frames),
+                       seqmorph.transfer(welded, other, frames)[:, source], atol=close)
+    assert np.allclose(seqmorph.transfer(binding, welded, frames[:, source]),
+                       seqmorph.transfer(other, welded, frames), atol=close)
 
 
 @pytest.mark.parametrize("name, gait", [("tabby", "walk"), ("hound", "gallop"),
