@@ -47,9 +47,10 @@ def run_morph(context, pc2_path: str | None = None):
     cache = (bpy.path.abspath("//seqmorph-cache") if bpy.data.filepath
              else os.path.join(bpy.app.tempdir or "/tmp", "seqmorph-cache"))
     pair = seqmorph.prepare(source_rest, source_faces, source_rig, target_rest, target_faces,
-                            target_rig, shapes=strategy in ("II", "IV"), cache=cache)
+                            target_rig, shapes=strategy in ("II", "IV") or settings.refine,
+                            cache=cache)
     result = seqmorph.morph(pair, source_frames, target_frames, strategy=strategy,
-                            shape_weight=shape, motion_weight=motion)
+                            shape_weight=shape, motion_weight=motion, refine=settings.refine)
     name = f"{source.name}.morph"
     like = target if strategy == "I" else source
     if settings.bake_shape_keys and pc2_path is None:

@@ -49,6 +49,11 @@ class SeqmorphSettings(bpy.types.PropertyGroup):
                                    "source's motion"),
                ("III", "III: motion", "The source performs the blend of both motions"),
                ("IV", "IV: shape and motion", "Both at once")])
+    refine: bpy.props.BoolProperty(
+        name="Refine", default=False,
+        description="Refine the result triangle by triangle so it deforms as the source does "
+                    "(deformation transfer through the pair's compatible mesh, built and cached "
+                    "on first use)")
     bake_shape_keys: bpy.props.BoolProperty(
         name="Bake into shape keys", default=False,
         description="Keep the result's frames in the .blend as shape keys instead of a point "

@@ -64,6 +64,7 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
         column = layout.column()
         column.prop(settings, "shape_weight")
         column.prop(settings, "motion_weight")
+        layout.prop(settings, "refine")
         layout.prop(settings, "bake_shape_keys")
         layout.operator("seqmorph.morph", icon="MOD_MESHDEFORM")
         layout.label(text=f"seqmorph {text}")

@@ -69,6 +69,31 @@ def test_strategies_one_and_three_are_transfer_and_blending(setup):
     assert set(three.timings) == {"cage extraction", "motion blending", "transfer"}
 
 
+def test_refined_strategies(setup):
+    tabby, hound, pair, walk, gallop, _ = setup
+    one = seqmorph.morph(pair, walk, strategy="I", refine=True)
+    assert np.allclose(one.frames, seqmorph.transfer(pair.source, pair.target, walk, refine=True,
+                                                     compatible=pair.compatible.vertices))
+    assert "refinement" in one.timings
+    # II at shape weight 0 is the source's own frames, at 1 the compatible
+    # mesh refined by them: it turns as the source does
+    two = seqmorph.morph(pair, walk, strategy="II", shape_weight="0:0,1:1", refine=True)
+    assert np.allclose(two.frames[0], walk[0])
+    with pytest.raises(ValueError, match="cannot read one off frames"):
+        seqmorph.pose_fidelity(pair.source, walk, pair.compatible, two.frames)
+    shaped = seqmorph.bind(pair.compatible.vertices, tabby.faces, tabby.rig)
+    fidelity = seqmorph.pose_fidelity(pair.source, walk[-1:], shaped, two.frames[-1:])
+    assert fidelity.mean < 1.5
+    # III is the source's own geometry performing the blend: the refinement's driver itself
+    three = [seqmorph.morph(pair, walk, gallop, strategy="III", refine=r) for r in (True, False)]
+    assert np.array_equal(three[0].frames, three[1].frames)
+    # IV refines the compatible mesh's part
+    refined, plain = (seqmorph.morph(pair, walk, gallop, strategy="IV", refine=r)
+                      for r in (True, False))
+    gap = np.linalg.norm(refined.frames - plain.frames, axis=2) / diagonal(tabby.vertices)
+    assert 0 < gap.mean() < 0.01
+
+
 def test_bindings_and_the_compatible_mesh_are_cached_and_a_damaged_cache_is_rebuilt(setup):
     tabby, hound, pair, walk, gallop, cache = setup
     again = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices, hound.faces,
@@ -141,6 +166,13 @@ def test_cli_morph_prints_the_table_four_columns(setup, tmp_path, capsys):
     assert "skeleton-driven cages" not in printed and "cross-parameterization" not in printed
     expected = seqmorph.morph(pair, walk, gallop, strategy="IV", shape_weight="0:0,1:1")
     written = seqmorph.io.read_pc2(tmp_path / "morph.pc2").frames
+    assert np.abs(written - expected.frames).max() < 1e-5 * diagonal(expected.frames[0])
+    refined = [a for a in args if a != "--stats"]
+    refined[-1] = str(tmp_path / "refined.pc2")
+    assert cli_main(refined + ["--refine"]) == 0
+    expected = seqmorph.morph(pair, walk, gallop, strategy="IV", shape_weight="0:0,1:1",
+                              refine=True)
+    written = seqmorph.io.read_pc2(tmp_path / "refined.pc2").frames
     assert np.abs(written - expected.frames).max() < 1e-5 * diagonal(expected.frames[0])
     no_target = [a for a in args if a not in (str(tmp_path / "hound.pc2"), "--target-frames")]
     no_target[-1] = str(tmp_path / "never.pc2")

@@ -10,7 +10,7 @@ from seqmorph.motion import motion
 from seqmorph.skeleton.frames import axis_angle_rotation
 from seqmorph.transfer import transfer_skeleton
 from seqmorph.skeleton.rig import rig_from_dict
-from conftest import shared_data
+from conftest import REPO, shared_data
 
 
 def diagonal(v):
@@ -132,6 +132,15 @@ def test_cli_transfer_writes_pc2_and_obj_frames(pair, tmp_path, capsys):
     assert sequence.frames.shape == expected.shape
     assert np.array_equal(sequence.faces, pair["hound"][0].faces)
     assert "per frame" in capsys.readouterr().out
+    # refined, with the pose fidelity per joint
+    assert cli_main(common + ["--refine", "--stats", "--out", str(tmp_path / "refined.pc2")]) == 0
+    printed = capsys.readouterr().out
+    assert "refined by the source's triangles" in printed
+    assert "refinement:" in printed and "ms per frame" in printed
+    assert "pose fidelity" in printed and "head" in printed
+    written = seqmorph.io.read_pc2(tmp_path / "refined.pc2").frames
+    expected = seqmorph.transfer(pair["tabby"][1], pair["hound"][1], frames, refine=True)
+    assert np.abs(written - expected).max() < 1e-5 * diagonal(expected[0])
     # a rig of another tree is named, nothing is written
     biped = {"format": "seqmorph-rig", "version": 1, "joints": [
         {"name": "pelvis", "parent": None, "marker": 0}, {"name": "spine", "parent": "pelvis",
@@ -147,9 +156,8 @@ def test_cli_transfer_writes_pc2_and_obj_frames(pair, tmp_path, capsys):
 # Real meshes (skipped without ../shared/data).
 
 def _bind_real(folder, mesh, rig):
-    from test_real_rigs import RIGS
     vertices, faces = seqmorph.io.read_obj(shared_data(folder, mesh))
-    return seqmorph.bind(vertices, faces, seqmorph.load_rig(RIGS / rig, len(vertices)))
+    return seqmorph.bind(vertices, faces, seqmorph.load_rig(REPO / "examples" / "rigs" / rig, len(vertices)))
 
 
 def test_horse_gallop_onto_its_own_rest_mesh_reproduces_it():
@@ -190,3 +198,18 @@ def test_cat_poses_on_the_lion_put_head_tail_and_feet_where_the_cat_has_them():
     scale = diagonal(lion.vertices) / diagonal(cat.vertices)
     ratio = np.array([diagonal(r) / (scale * diagonal(p)) for r, p in zip(result, poses)])
     assert ((ratio > 0.7) & (ratio < 1.4)).all()
+
+
+@pytest.mark.parametrize("folder, mesh, rig, pattern", [
+    ("cat-poses", "cat-reference.obj", "cat-reference.json", "cat-0*.obj"),
+    ("horse-gallop", "horse-gallop-01.obj", "horse-gallop-01.json", "*.obj")])
+def test_a_round_trip_through_the_lion_comes_back(folder, mesh, rig, pattern):
+    """cat -> lion -> cat and horse -> lion -> horse: within 1 % of the
+    diagonal of the original poses on average (0.88 and 0.62 % when this
+    test was written)."""
+    source = _bind_real(folder, mesh, rig)
+    lion = _bind_real("lion-reference", "lion-reference.obj", "lion-reference.json")
+    frames = seqmorph.io.read_sequence(str(shared_data(folder) / pattern)).frames
+    back = seqmorph.transfer(lion, source, seqmorph.transfer(source, lion, frames))
+    error = np.linalg.norm(back - frames, axis=2) / diagonal(source.vertices)
+    assert error.mean() < 0.01

@@ -67,6 +67,7 @@ class Binding:
     quality: WeightQuality
     rest_pose: tuple[np.ndarray, np.ndarray]
     timings: dict[str, float]
+    own_skeleton: bool = True  # False for bind_on's: its skeleton was found on another mesh
 
     @property
     def rig(self) -> Rig:
@@ -87,6 +88,10 @@ class Binding:
         of a pose or a sequence of the given mesh: the rest frames followed
         by each bone's own piece of the mesh, its region's vertices
         (seqmorph.skeleton.frames.region_frames)."""
+        if not self.own_skeleton:
+            raise ValueError("this binding lies on another mesh's skeleton (a compatible mesh): "
+                             "it performs motions but cannot read one off frames; bind the mesh "
+                             "itself (seqmorph.bind) to measure its frames")
         merged = self.weld.merge(frames)
         sequence = merged[None] if merged.ndim == 2 else merged
         positions = self.skeleton.positions(sequence)
@@ -205,7 +210,8 @@ def bind_on(binding: Binding, vertices, faces, like: Binding) -> Binding:
     weights, quality = region_weights(binding.cage, v, labels)
     return dataclasses.replace(binding, vertices=v, faces=f, weld=like.weld,
                                input_faces=like.input_faces, labels=labels, weights=weights,
-                               quality=quality, timings={"mvc": time.perf_counter() - start})
+                               quality=quality, timings={"mvc": time.perf_counter() - start},
+                               own_skeleton=False)
 
 
 def carried_cages(binding: Binding, frames: np.ndarray) -> np.ndarray:

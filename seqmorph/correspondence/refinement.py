@@ -19,12 +19,13 @@ positions and triangle normals (prepare_refinement), so a frame costs two
 sparse products and a solve.
 
 The anchor holds the cage transfer's placement (Sumner pins a vertex; here
-every vertex is held, by ANCHOR of the Laplacian's mean diagonal). It is
-kept just strong enough to fix the translation the gradients leave free:
-bending a long limb or a tail costs the gradient term little, so a heavier
-anchor (1e-3 was tried) holds the limbs near the cage result's bends and
-the refinement loses the very rotations it is for (a tail that should curl
-round the body stays out, a licked paw stays down).
+every vertex is held, by ANCHOR of the Laplacian's mean diagonal). It only
+has to fix the translation the gradients leave free, and it is kept that
+weak: bending a long limb or a tail costs the gradient term little, so a
+heavier anchor (1e-3 was tried) held the limbs near the cage result's
+bends and the refinement lost the very rotations it is for (a tail that
+should curl round the body stayed out). At ANCHOR a source turned and
+scaled as a whole gives the output turned and scaled to 3e-5 of its size.
 """
 from __future__ import annotations
 
@@ -39,7 +40,7 @@ from ..geometry.sparse import CholeskyFactor, SparseRows
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
-ANCHOR = 1e-5  # weight of the cage result, of the Laplacian's mean diagonal (see above)
+ANCHOR = 1e-8  # weight of the cage result, of the Laplacian's mean diagonal (see above)
 
 
 @dataclasses.dataclass

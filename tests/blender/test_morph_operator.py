@@ -138,6 +138,22 @@ def test_every_strategy_on_armatures_equals_seqmorph(scene, strategy):
     assert np.abs(evaluated(result, 3) - expected[2]).max() < 1e-4
 
 
+def test_refine_checkbox_refines_strategy_one(scene):
+    settings = bpy.context.scene.seqmorph
+    settings.strategy, settings.refine = "I", True
+    try:
+        assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+    finally:
+        settings.refine = False
+    _, written = the_result()
+    pair = cached_pair(bone_rig(CHARACTERS["tabby"]), bone_rig(CHARACTERS["hound"]), shapes=True)
+    source = bpy.data.objects["tabby"]
+    frames = frames_of(source, 12)
+    expected = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
+    assert np.abs(written - expected).max() < 1e-4
+    assert np.abs(expected - seqmorph.morph(pair, frames, strategy="I").frames).max() > 1e-4
+
+
 def test_bones_without_a_pair_are_left_out(scene):
     # a whisker on the tabby's armature only (like fingers or facial bones on one rig)
     armature = bpy.data.objects["tabby.rig"]

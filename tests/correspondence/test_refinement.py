@@ -1,0 +1,147 @@
+"""Deformation-gradient refinement: exact on deformations a triangle field
+can take, faithful on the synthetic pairs, errors for pairs without a
+compatible mesh, and the real pairs' figures."""
+import glob
+
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph import io, synthetic
+from seqmorph.correspondence.refinement import (face_correspondence, prepare_refinement,
+                                                refined_frames)
+from seqmorph.correspondence.xparam import cross_parameterize
+from seqmorph.errors import MeshError
+from seqmorph.geometry.triangles import edge_stretch
+from seqmorph.skeleton.frames import axis_angle_rotation
+from conftest import REPO, shared_data
+
+
+def diagonal(v):
+    return np.linalg.norm(np.ptp(v, axis=0))
+
+
+def test_a_turned_and_scaled_source_gives_the_output_turned_and_scaled(pair):
+    """Every triangle of the source turned by R and scaled by s: the output
+    (here the same mesh) is s R of its rest shape, placed where the cage
+    result's centroid is, whatever that cage result's shape."""
+    c, b = pair["tabby"]
+    turn = axis_angle_rotation(np.array([0.3, 1.0, 0.2]) / np.linalg.norm([0.3, 1.0, 0.2]), 0.9)
+    moved = 1.3 * c.vertices @ turn.T + [0.5, -0.2, 0.1]
+    refinement = prepare_refinement(b, b, np.arange(len(b.faces)))
+    cage_result = c.vertices + 0.05 * np.sin(7 * c.vertices)       # any placement
+    out = refined_frames(refinement, moved[None], cage_result[None])[0]
+    expected = (1.3 * (c.vertices - c.vertices.mean(axis=0)) @ turn.T +
+                cage_result.mean(axis=0))
+    assert np.abs(out - expected).max() < 1e-4 * diagonal(c.vertices)
+
+
+def test_refining_onto_its_own_mesh_gives_the_frames_back(pair):
+    c, b = pair["hound"]
+    frames, _ = synthetic.animate(c, "gallop", 8)
+    cage_result = seqmorph.transfer(b, b, frames)
+    refined = seqmorph.transfer(b, b, frames, refine=True, compatible=b.vertices)
+    d = diagonal(c.vertices)
+    cage_error = np.linalg.norm(cage_result - frames, axis=2) / d
+    refined_error = np.linalg.norm(refined - frames, axis=2) / d
+    assert refined_error.max() < 2e-3 < cage_error.max()
+    assert refined_error.mean() < 0.2 * cage_error.mean()
+
+
+@pytest.fixture(scope="module")
+def refined_pairs(pair):
+    """(source, target, gait) -> (source frames, truth, cage result, refined)."""
+    out = {}
+    for a, b, gait in (("tabby", "hound", "walk"), ("walker", "brawler", "stride")):
+        (ca, sa), (cb, sb) = pair[a], pair[b]
+        frames, _ = synthetic.animate(ca, gait, 10)
+        truth, _ = synthetic.animate(cb, gait, 10)
+        compatible = cross_parameterize(sa, sb).vertices
+        out[a, b] = (frames, truth, seqmorph.transfer(sa, sb, frames),
+                     seqmorph.transfer(sa, sb, frames, refine=True, compatible=compatible))
+    return out
+
+
+@pytest.mark.parametrize("source, target", [("tabby", "hound"), ("walker", "brawler")])
+def test_refinement_is_faithful_on_the_synthetic_pairs(pair, refined_pairs, source, target):
+    (_, sa), (cb, sb) = pair[source], pair[target]
+    frames, truth, cage_result, refined = refined_pairs[source, target]
+    d = diagonal(cb.vertices)
+    # near the target's own gait (skinned, so not the same triangle deformations)
+    for out in (cage_result, refined):
+        error = np.linalg.norm(out - truth, axis=2) / d
+        assert error.mean() < 0.01 and error.max() < 0.045
+    # every joint turns as the source's: within a degree on average
+    fidelity = seqmorph.pose_fidelity(sa, frames, sb, refined)
+    assert fidelity.mean < 1.0 and fidelity.max < 8.0
+    assert fidelity.mean < seqmorph.pose_fidelity(sa, frames, sb, cage_result).mean
+    share, _ = edge_stretch(cb.vertices, cb.faces, refined)
+    assert share <= 0.002
+
+
+def test_refinement_needs_a_compatible_mesh(pair):
+    (ca, sa), (cb, sb) = pair["tabby"], pair["hound"]
+    plain = seqmorph.prepare(ca.vertices, ca.faces, ca.rig, cb.vertices, cb.faces, cb.rig,
+                             shapes=False)
+    frames, _ = synthetic.animate(ca, "walk", 3)
+    with pytest.raises(ValueError, match="no compatible mesh yet.*shapes=True"):
+        seqmorph.morph(plain, frames, strategy="I", refine=True)
+    with pytest.raises(MeshError, match="compatible mesh: .* vertices, the source has"):
+        face_correspondence(sa, sb, cb.vertices)
+    with pytest.raises(MeshError, match="compatible mesh"):
+        seqmorph.transfer(sa, sb, frames, refine=True, compatible=cb.vertices)
+
+
+def _real_pair(source: str):
+    data = shared_data()
+    rigs = REPO / "examples" / "rigs"
+    if source == "cat":
+        paths = sorted(glob.glob(str(data / "cat-poses" / "cat-0*.obj")))
+        rest, rig = io.read_obj(data / "cat-poses" / "cat-reference.obj"), "cat-reference"
+    else:
+        paths = sorted(glob.glob(str(data / "horse-gallop" / "*.obj")))
+        rest, rig = io.read_obj(paths[0]), "horse-gallop-01"
+    frames = np.array([io.read_obj(p)[0] for p in paths])
+    lion = io.read_obj(data / "lion-reference" / "lion-reference.obj")
+    pair = seqmorph.prepare(*rest[:2], seqmorph.load_rig(rigs / f"{rig}.json"), *lion[:2],
+                            seqmorph.load_rig(rigs / "lion-reference.json"), shapes=True)
+    return pair, frames
+
+
+@pytest.mark.parametrize("source", ["cat", "horse"])
+def test_real_pairs_refined(source):
+    """cat -> lion (9 poses) and horse -> lion (48 frames), refined: no more
+    stretched edges than the source's own poses have, the cat's licking
+    pose's head bent as the cat's, and the pose fidelity as measured when
+    this test was written (DESIGN notes in the issue: mean 7.3 and 3.7
+    degrees; a cat's own cage representation alone reads 4.2)."""
+    pair, frames = _real_pair(source)
+    s, t = pair.source, pair.target
+    out = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
+    own, _ = edge_stretch(s.vertices, s.faces, s.weld.merge(frames))
+    share, _ = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
+    assert share <= own
+    fidelity = seqmorph.pose_fidelity(s, frames, t, out)
+    assert fidelity.mean < {"cat": 8.0, "horse": 4.5}[source]
+    if source == "cat":
+        assert fidelity.angles[8, t.rig.index("head")] <= 5.0
+
+
+def test_a_dancer_onto_a_synthetic_biped():
+    """samba (60 frames, a woman in a skirt) onto the walker: the skirt's
+    cage swings stay off the walker's legs, and refined, the walker keeps
+    the dancer's turns within a few degrees (as measured when this test was
+    written: cage 10.1, refined 4.5 degrees mean)."""
+    paths = sorted(glob.glob(str(shared_data("samba") / "*.obj")))
+    frames = np.array([io.read_obj(p)[0] for p in paths])
+    vertices, faces = io.read_obj(paths[0])
+    rig = seqmorph.load_rig(REPO / "examples" / "rigs" / "samba-0000.json", len(vertices))
+    walker = synthetic.make_character("walker")
+    pair = seqmorph.prepare(vertices, faces, rig, walker.vertices, walker.faces, walker.rig,
+                            shapes=True)
+    cage_result = seqmorph.morph(pair, frames, strategy="I").frames
+    refined = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
+    for out, most, turn in ((cage_result, 0.01, 11.0), (refined, 0.002, 5.0)):
+        share, _ = edge_stretch(walker.vertices, walker.faces, out)
+        assert share <= most
+        assert seqmorph.pose_fidelity(pair.source, frames, pair.target, out).mean < turn
