@@ -10,6 +10,7 @@ BUILD_PACKAGES := gcc pkg-config meson ninja-build python3-dev python3-numpy pyt
 	libsuitesparse-dev libopenblas-dev
 TEST_PACKAGES := python3-pytest python3-scipy blender patchelf
 ADDON_PACKAGES := patchelf
+DEMO_PACKAGES := blender
 
 .PHONY: all deps test-deps build test test-c test-sanitize test-python test-blender demo bench \
 	addon clean
@@ -52,7 +53,9 @@ test-blender: build
 	blender -b --factory-startup --python-exit-code 1 --python-expr \
 		"import sys, pytest; sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', 'tests/blender']))"
 
+# Blender renders the demo's pictures and saves its scene.
 demo: deps build
+	@scripts/install-debian-packages $(DEMO_PACKAGES)
 	$(PYTHON) examples/demo.py --out demo-out
 
 # dist/seqmorph-addon-VERSION.zip (Blender 3.4+) and dist/seqmorph-extension-VERSION.zip (4.2+).

@@ -1,6 +1,8 @@
 """Runs inside `blender -b`: lays out the meshes of a contact-sheet spec
 (written by examples/render.py) in a grid, labels rows and columns, and
-renders one PNG with the Workbench engine and an orthographic camera."""
+renders one PNG with the Workbench engine and an orthographic camera; with
+`frame_count` in the spec (each layer's vertices then (frames, n, 3)), one
+PNG per frame, numbered into the `####` of its output path."""
 import json
 import sys
 
@@ -54,28 +56,37 @@ def main():
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
 
-    cells = {(r, c): [(data["v_" + layer["key"]], data["f_" + layer["key"]], layer["color"])
+    frame_count = spec.get("frame_count")
+    cells = {(r, c): [(data["v_" + layer["key"]].reshape(frame_count or 1, -1, 3),
+                       data["f_" + layer["key"]], layer["color"])
                       for layer in cell]
              for r, row in enumerate(spec["rows"]) for c, cell in enumerate(row["cells"])}
-    extent = np.max([np.vstack([v for v, _, _ in layers]).max(0) -
-                     np.vstack([v for v, _, _ in layers]).min(0)
+    extent = np.max([np.vstack([v.reshape(-1, 3) for v, _, _ in layers]).max(0) -
+                     np.vstack([v.reshape(-1, 3) for v, _, _ in layers]).min(0)
                      for layers in cells.values()], axis=0)
     cell_w, cell_h = extent[0] * 1.15, extent[2] * 1.15
-    label_w = 0.9 * cell_w if cell_w < 2 * cell_h else 0.45 * cell_w
+    if not any(row["label"] for row in spec["rows"]):
+        label_w = 0.0
+    else:
+        label_w = 0.9 * cell_w if cell_w < 2 * cell_h else 0.45 * cell_w
     header_h = 0.25 * cell_h if spec["column_labels"] else 0.0
     rows = len(spec["rows"])
     cols = max(len(row["cells"]) for row in spec["rows"])
     text_size = 0.12 * min(cell_w, cell_h) + 0.06 * cell_h
     ink = material("ink", (0.1, 0.1, 0.1))
 
+    meshes = []
     for r, row in enumerate(spec["rows"]):
         row_mat = material(f"row {r}", PALETTE[r % len(PALETTE)])
         z = -(r + 0.5) * cell_h
-        add_label(row["label"], (label_w / 2, 0, z), text_size, ink)
+        if row["label"]:
+            add_label(row["label"], (label_w / 2, 0, z), text_size, ink)
         for c in range(len(row["cells"])):
             for k, (v, f, color) in enumerate(cells[(r, c)]):
                 mat = row_mat if color is None else material(f"layer {r} {c} {k}", color)
-                add_mesh(f"mesh {r} {c} {k}", v, f, (label_w + (c + 0.5) * cell_w, 0, z), mat)
+                obj = add_mesh(f"mesh {r} {c} {k}", v[0], f,
+                               (label_w + (c + 0.5) * cell_w, 0, z), mat)
+                meshes.append((obj.data, v))
     for c, text in enumerate(spec["column_labels"]):
         add_label(text, (label_w + (c + 0.5) * cell_w, 0, header_h / 2), text_size, ink)
 
@@ -108,8 +119,12 @@ def main():
     scene.render.resolution_y = int(scene.render.resolution_x * total_h / total_w)
     scene.render.resolution_percentage = 100
     scene.render.image_settings.file_format = "PNG"
-    scene.render.filepath = spec["out"]
-    bpy.ops.render.render(write_still=True)
+    for t in range(frame_count or 1):
+        for mesh, frames in meshes:
+            mesh.vertices.foreach_set("co", frames[t].astype(np.float32).ravel())
+            mesh.update()
+        scene.render.filepath = spec["out"].replace("####", f"{t:04d}")
+        bpy.ops.render.render(write_still=True)
 
 
 main()

@@ -11,7 +11,8 @@ the compatible mesh G_c (the source's connectivity on the target's shape,
 seqmorph.correspondence.xparam) perform the same motion, the source through its own
 skeleton-driven cage and G_c through the target's, on whose surface it
 lies, and are mixed linearly with the shape weight (0: the source's shape,
-1: the target's). Output connectivity: the target's for I, the
+1: the target's), G_c first stood where the source stands, facing its way
+(seqmorph.motion.placement). Output connectivity: the target's for I, the
 source's otherwise.
 
 Everything computed once per pair (the two bindings, G_c and its binding)
@@ -36,9 +37,11 @@ from .cage.store import load_binding, save_binding
 from .correspondence.refinement import (Refinement, face_correspondence, prepare_refinement,
                                         refined_frames)
 from .correspondence.xparam import cross_parameterize
+from .geometry.similarity import Similarity
 from .io.atomic import atomic_file
 from .motion.blend import blended_motion, weight_curve
 from .motion.motion import motion_of, perform
+from .motion.placement import placement
 from .skeleton.rig import Rig
 
 __all__ = ["STRATEGIES", "MorphPair", "MorphResult", "prepare", "morph", "TABLE4_COLUMNS"]
@@ -54,12 +57,15 @@ class MorphPair:
     """source, target: the two rest meshes' bindings; compatible: the
     binding of G_c (None until a shape-interpolating strategy or a
     refinement needs it); timings: seconds spent preparing, by Table 4
-    column; refinements: those made so far (see `refinement`)."""
+    column; placement: the similarity standing the target (and G_c) where
+    the source stands (seqmorph.motion.placement); refinements: those made
+    so far (see `refinement`)."""
 
     source: Binding
     target: Binding
     compatible: Binding | None
     timings: dict[str, float]
+    placement: Similarity
     refinements: dict[str, Refinement] = dataclasses.field(default_factory=dict, repr=False)
 
     def refinement(self, onto: str) -> Refinement:
@@ -77,7 +83,8 @@ class MorphPair:
                 output = self.target
             else:
                 faces, output = np.arange(len(self.source.faces)), self.compatible
-            self.refinements[onto] = prepare_refinement(self.source, output, faces)
+            self.refinements[onto] = prepare_refinement(self.source, output, faces,
+                                                        placement=self.placement)
             _add(self.timings, "refinement", time.perf_counter() - start)
         return self.refinements[onto]
 
@@ -190,7 +197,7 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
         # would change the result).
         compatible = bind_on(target, vertices, source.faces, like=source)
         _add(timings, "MVC", compatible.timings["mvc"])
-    return MorphPair(source, target, compatible, timings)
+    return MorphPair(source, target, compatible, timings, placement(source, target))
 
 
 def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str = "IV",
@@ -259,8 +266,10 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     if shapes:
         start = time.perf_counter()
         s = shape(np.linspace(0.0, 1.0, len(frames)) if len(frames) > 1 else np.zeros(1))
+        shaped = pair.placement.apply(shaped)
         frames = frames * (1.0 - s)[:, None, None] + shaped * s[:, None, None]
-        shaped_rest = pair.compatible.reconstruct(pair.compatible.cage.vertices)
+        shaped_rest = pair.placement.apply(
+            pair.compatible.reconstruct(pair.compatible.cage.vertices))
         rest = rest * (1.0 - s)[:, None, None] + shaped_rest * s[:, None, None]
         _add(timings, "shape interpolation", time.perf_counter() - start)
     return MorphResult(frames, faces.copy(), rest, timings)

@@ -21,6 +21,7 @@ from .cage.binding import Binding, check_pair, checked_frames
 from .correspondence.refinement import face_correspondence, prepare_refinement, refined_frames
 from .correspondence.xparam import cross_parameterize
 from .motion.motion import Pose, motion_of, perform, pose_of
+from .motion.placement import placement
 
 __all__ = ["transfer", "transfer_skeleton"]
 
@@ -54,4 +55,5 @@ def transfer(source: Binding, target: Binding, frames, *, refine: bool = False,
     if compatible is None:
         compatible = cross_parameterize(source, target).vertices
     faces = face_correspondence(source, target, np.asarray(compatible, dtype=np.float64))
-    return refined_frames(prepare_refinement(source, target, faces), q, performed)
+    refinement = prepare_refinement(source, target, faces, placement=placement(source, target))
+    return refined_frames(refinement, q, performed)

@@ -31,7 +31,7 @@ def test_strategy_two_goes_from_the_source_to_the_compatible_mesh_smoothly(setup
     zero = seqmorph.morph(pair, walk, strategy="II", shape_weight=0.0)
     assert (np.linalg.norm(zero.frames - walk, axis=2) / d).mean() < 0.01
     one = seqmorph.morph(pair, walk, strategy="II", shape_weight=1.0)
-    carried = perform(pair.compatible, motion_of(pair.source, walk))
+    carried = pair.placement.apply(perform(pair.compatible, motion_of(pair.source, walk)))
     assert np.allclose(one.frames, carried)
     ramp = seqmorph.morph(pair, walk, strategy="II", shape_weight="0:0,1:1")
     assert np.allclose(ramp.frames[0], zero.frames[0]) and np.allclose(ramp.frames[-1],
@@ -53,8 +53,10 @@ def test_strategy_four_meets_the_sources_and_the_targets_ground_truth(setup):
     # fully the target: the tabby's connectivity on the galloping hound, frame by frame
     target = seqmorph.morph(pair, walk, gallop, strategy="IV", shape_weight=1, motion_weight=1)
     assert len(target.frames) == len(gallop)
+    # (stood where the tabby stands: pair.placement)
+    placed = pair.placement.apply(gallop)
     gaps = np.array([closest_points(f, hound.faces, g).distance
-                     for f, g in zip(gallop, target.frames)]) / diagonal(hound.vertices)
+                     for f, g in zip(placed, target.frames)]) / diagonal(hound.vertices)
     # measured: mean 0.07 %, 99th percentile 0.66 %, max 1.3 %
     assert gaps.mean() < 0.005 and np.quantile(gaps, 0.99) < 0.02 and gaps.max() < 0.03
 
@@ -67,6 +69,50 @@ def test_strategies_one_and_three_are_transfer_and_blending(setup):
     three = seqmorph.morph(pair, walk, gallop, strategy="III", motion_weight=0.3)
     assert np.allclose(three.frames, seqmorph.blend(pair.source, walk, pair.target, gallop, 0.3))
     assert set(three.timings) == {"cage extraction", "motion blending", "transfer"}
+
+
+def _turned(points, degrees, scale, shift):
+    """Points turned about y (the synthetic characters' up), scaled, moved."""
+    a = np.radians(degrees)
+    turn = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    return scale * np.asarray(points) @ turn.T + shift
+
+
+@pytest.mark.parametrize("degrees, scale", [(90, 1.0), (-135, 100.0), (180, 0.01)])
+def test_a_target_standing_elsewhere_morphs_as_if_it_stood_with_the_source(setup, degrees,
+                                                                           scale):
+    """II and IV stand the target where the source stands (a turn or another
+    place changes nothing; other units are taken for the source's, the hound
+    then morphing at the size it has beside the tabby); I performs where the
+    target stands, facing its way; the refinement follows both."""
+    tabby, hound, pair, walk, gallop, _ = setup
+    shift = np.array([3.0, 0.5, -2.0]) * scale
+    moved = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig,
+                             _turned(hound.vertices, degrees, scale, shift), hound.faces,
+                             hound.rig)
+    moved_gallop = _turned(gallop, degrees, scale, shift)
+    assert abs(moved.placement.degrees - abs(degrees)) < 1.0
+    sized, sized_gallop = pair, gallop
+    if scale != 1.0:
+        units = moved.placement.scale * scale
+        assert 0.5 < units < 2  # the hound back at about the tabby's size
+        sized_gallop = units * gallop
+        sized = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, units * hound.vertices,
+                                 hound.faces, hound.rig)
+    d = diagonal(tabby.vertices)
+    for strategy in ("II", "IV"):
+        for refine in (False, True):
+            plain, turned = (seqmorph.morph(p, walk, g, strategy=strategy, shape_weight=0.8,
+                                            refine=refine)
+                             for p, g in ((sized, sized_gallop), (moved, moved_gallop)))
+            gap = np.linalg.norm(turned.frames - plain.frames, axis=2).max() / d
+            assert gap < 0.005, (strategy, refine, gap)
+    for refine in (False, True):
+        plain, turned = (seqmorph.morph(p, walk, strategy="I", refine=refine)
+                         for p in (pair, moved))
+        expected = _turned(plain.frames, degrees, scale, shift)
+        gap = np.linalg.norm(turned.frames - expected, axis=2).max() / (scale * d)
+        assert gap < 0.005, (refine, gap)
 
 
 def test_refined_strategies(setup):

@@ -26,6 +26,11 @@ heavier anchor (1e-3 was tried) held the limbs near the cage result's
 bends and the refinement lost the very rotations it is for (a tail that
 should curl round the body stayed out). At ANCHOR a source turned and
 scaled as a whole gives the output turned and scaled to 3e-5 of its size.
+
+A source gradient is a turn in the source's world: the output triangles
+take it where they stand in the source's frame, so an output that faces
+another way (or is in other units) is refined placed into the source's
+frame (`placement`, seqmorph.motion.placement) and given back in its own.
 """
 from __future__ import annotations
 
@@ -36,6 +41,7 @@ import numpy as np
 from ..cage.binding import Binding
 from ..errors import MeshError
 from ..geometry.kernels import TriangleTree
+from ..geometry.similarity import Similarity
 from ..geometry.sparse import CholeskyFactor, SparseRows
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
@@ -51,7 +57,7 @@ class Refinement:
     positions plus `normals` times the scaled normals of the source
     triangles `faces` (both sparse, rows by output vertex: see
     refined_frames), plus the anchor's weight times the cage result; the
-    factored system."""
+    factored system; the placement of the output's frame in the source's."""
 
     source: Binding
     output: Binding
@@ -60,6 +66,7 @@ class Refinement:
     normals: SparseRows
     factor: CholeskyFactor
     anchor: float
+    placement: Similarity
 
 
 def face_correspondence(source: Binding, target: Binding, compatible_vertices) -> np.ndarray:
@@ -101,11 +108,14 @@ def _vertex_gradients(vertices: np.ndarray, faces: np.ndarray):
 
 
 def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray,
-                       anchor: float = ANCHOR) -> Refinement:
+                       anchor: float = ANCHOR, placement: Similarity | None = None
+                       ) -> Refinement:
     """The per-pair refinement of `output` (the target's binding, or the
     compatible mesh's, seqmorph.cage.binding.bind_on) driven by `source`,
     each output triangle by the source triangle `source_face` names
-    (face_correspondence; the same index for the compatible mesh).
+    (face_correspondence; the same index for the compatible mesh), the
+    output placed into the source's frame by `placement` (none: it stands
+    in it already).
 
     Each source triangle's gradient is S = E R^-1, E its frame's edges
     and scaled normal as columns, R the same at rest; output triangle t
@@ -114,7 +124,8 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     K = area_t grad_v^T P_t R^-T fixed, so the edges' part is a fixed
     sparse matrix of the source's positions and the normals' part one of
     the source's normals."""
-    ov, of = output.vertices, output.faces
+    placement = Similarity.identity() if placement is None else placement
+    ov, of = placement.apply(output.vertices), output.faces
     sv, sf = source.vertices, source.faces
     used, face_of = np.unique(np.asarray(source_face), return_inverse=True)
     corners = sf[used][face_of]                                         # (t, 3)
@@ -144,7 +155,7 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
               np.concatenate([lap_cols, np.arange(len(ov))]),
               np.concatenate([block.ravel(), np.full(len(ov), weight)]), (len(ov), len(ov)))
     return Refinement(source, output, sf[used], edge_rows, normal_rows,
-                      CholeskyFactor.spd(matrix), weight)
+                      CholeskyFactor.spd(matrix), weight, placement)
 
 
 def refined_frames(refinement: Refinement, source_frames, performed) -> np.ndarray:
@@ -154,7 +165,7 @@ def refined_frames(refinement: Refinement, source_frames, performed) -> np.ndarr
     performing the same motion (see the module docstring)."""
     r = refinement
     source = r.source.weld.merge(np.asarray(source_frames, dtype=np.float64))
-    cage = r.output.weld.merge(np.asarray(performed, dtype=np.float64))
+    cage = r.placement.apply(r.output.weld.merge(np.asarray(performed, dtype=np.float64)))
     count, n = len(cage), len(r.output.vertices)
 
     def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
@@ -163,5 +174,5 @@ def refined_frames(refinement: Refinement, source_frames, performed) -> np.ndarr
     rhs = (r.edges.times(side_by_side(source)) +
            r.normals.times(side_by_side(_scaled_normals(source, r.faces))) +
            r.anchor * side_by_side(cage))
-    solved = r.factor.solve(rhs).reshape(n, count, 3)
-    return r.output.weld.spread(solved.transpose(1, 0, 2))
+    solved = r.factor.solve(rhs).reshape(n, count, 3).transpose(1, 0, 2)
+    return r.output.weld.spread(r.placement.inverse().apply(solved))
