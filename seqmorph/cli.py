@@ -16,7 +16,7 @@ from .correspondence.xparam import cross_parameterize, surface_quality
 from .geometry.triangles import edge_stretch
 from .motion.fidelity import pose_fidelity
 from .errors import MeshError, SeqmorphError
-from .io.atomic import atomic_directory
+from .io.atomic import atomic_directory, check_output
 from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
 from .motion.blend import blend, weight_curve
 from .skeleton.rig import check_same_tree, load_rig
@@ -147,7 +147,7 @@ def _transfer(args) -> None:
     done = time.perf_counter()
     if args.refine:
         faces = face_correspondence(source, target, pair.compatible.vertices)
-        refinement = prepare_refinement(source, target, faces)
+        refinement = prepare_refinement(source, target, faces, placement=pair.placement)
         factored = time.perf_counter()
         result = refined_frames(refinement, frames, result)
         refined = time.perf_counter()
@@ -358,9 +358,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+INPUT_ARGUMENTS = ("source", "faces", "rest", "rig", "frames", "cache", "source_rest",
+                   "source_rig", "source_frames", "target_rest", "target_rig", "target_frames")
+
+
+def _check_out(args) -> None:
+    """Refuse a bad --out before any work (seqmorph.io.atomic.check_output):
+    a directory for bind, and for OUT not ending in .pc2/.mdd (OBJ frames);
+    an OBJ file for xparam."""
+    cache = args.out.lower().endswith((".pc2", ".mdd"))
+    directory = args.command == "bind" or (args.command != "xparam" and not cache)
+    inputs = [getattr(args, name, None) for name in INPUT_ARGUMENTS]
+    check_output(args.out, directory=directory, inputs=inputs)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        _check_out(args)
         args.run(args)
     except (SeqmorphError, OSError, ValueError) as exc:
         print(f"seqmorph {args.command}: error: {exc}", file=sys.stderr)

@@ -40,6 +40,37 @@ def test_obj_polygons_negative_indices_and_slashes(tmp_path):
     np.testing.assert_array_equal(f, [[0, 1, 2], [0, 2, 3], [0, 2, 3]])
 
 
+TETRA = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 2/5/1 4//2 3\n"
+
+
+@pytest.mark.parametrize("variant", [
+    lambda t: t, lambda t: "\ufeff" + t, lambda t: t.replace("\n", "\r\n"),
+    lambda t: t.replace("v ", "v\t"), lambda t: t.replace("v 0 0 1", "  v 0 0 1"),
+    lambda t: t.replace("f 1 3 4", "\tf 1 3 4"), lambda t: t.replace("v 1 0 0", "v  1 0  0 "),
+    lambda t: "# exported\n\n" + t.replace("\nf", "\n# a face\nf"),
+])
+def test_obj_variants_read_alike(tmp_path, variant):
+    """A byte-order mark, CRLF, tabs, indented and spaced lines all read as
+    the plain file does (none may be skipped: later indices would point at
+    other vertices)."""
+    expected = io.read_obj(write_text(tmp_path / "plain.obj", TETRA))
+    got = io.read_obj(write_text(tmp_path / "variant.obj", variant(TETRA)))
+    np.testing.assert_array_equal(got[0], expected[0])
+    np.testing.assert_array_equal(got[1], expected[1])
+    assert expected[0].shape == (4, 3) and expected[1].shape == (3, 3)
+
+
+def test_obj_fast_and_line_by_line_readers_agree_on_a_real_mesh(tmp_path):
+    """The horse read whole by numpy, and line by line (one vertex line
+    moved after the faces sends it there) give the same mesh."""
+    data = shared_data("horse-gallop", "horse-gallop-01.obj")
+    fast = io.read_obj(data)
+    text = data.read_text()
+    slow = io.read_obj(write_text(tmp_path / "slow.obj", text + "v 9 9 9\n"))
+    np.testing.assert_array_equal(slow[0][:-1], fast[0])
+    np.testing.assert_array_equal(slow[1], fast[1])
+
+
 @pytest.mark.parametrize("text, line, message", [
     ("v 0 0 0\nv 1 x 0\n", 2, "not a number"),
     ("v 0 0\n", 1, "needs 3 coordinates"),
