@@ -165,6 +165,9 @@ def write_obj(path: str | os.PathLike, vertices, faces) -> None:
     check_shape(f, "faces", (None, 3))
     if f.size and (f.min() < 0 or f.max() >= len(v)):
         raise ValueError("faces: index out of range")
+    if not np.isfinite(v).all():
+        raise ValueError("vertices: coordinates are NaN or infinite (an OBJ reader refuses "
+                         "them)")
     with atomic_file(path, "w") as handle:
         np.savetxt(handle, v, fmt="v %.17g %.17g %.17g")
         np.savetxt(handle, f + 1, fmt="f %d %d %d")

@@ -21,6 +21,7 @@ from .atomic import atomic_file
 __all__ = ["PointCache", "read_pc2", "write_pc2", "read_mdd", "write_mdd"]
 
 _PC2_HEADER = struct.Struct("<12siiffi")
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 _PC2_SIGNATURE = b"POINTCACHE2\0"
 _MDD_HEADER = struct.Struct(">ii")
 
@@ -94,6 +95,9 @@ def _frames_argument(frames) -> np.ndarray:
         raise ValueError("frames: a point cache needs at least one point")
     if not np.isfinite(array).all():
         raise ValueError("frames: coordinates are NaN or infinite")
+    if np.abs(array).max() > FLOAT32_MAX:
+        raise ValueError(f"frames: coordinates reach {np.abs(array).max():.3g}, past what a point "
+                         "cache's 32-bit floats hold (it would read back as infinite)")
     return array
 
 
@@ -101,6 +105,11 @@ def write_pc2(path: str | os.PathLike, frames, start_frame: float = 0.0,
               sample_rate: float = 1.0) -> None:
     """Write frames (F, n, 3) as a PC2 file, atomically."""
     array = _frames_argument(frames)
+    for name, value in (("start_frame", start_frame), ("sample_rate", sample_rate)):
+        if not (np.isfinite(value) and abs(value) <= FLOAT32_MAX):
+            raise ValueError(f"{name}: must be a finite 32-bit number, got {value!r}")
+    if not sample_rate > 0:
+        raise ValueError(f"sample_rate: must be positive, got {sample_rate!r}")
     header = _PC2_HEADER.pack(_PC2_SIGNATURE, 1, array.shape[1], start_frame, sample_rate,
                               array.shape[0])
     with atomic_file(path) as handle:
@@ -133,8 +142,12 @@ def write_mdd(path: str | os.PathLike, frames, fps: float = 25.0, times=None) ->
     `times` (seconds) when given, else frame / fps."""
     array = _frames_argument(frames)
     count = array.shape[0]
+    if times is None and not (np.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps: must be a positive number of frames per second, got {fps!r}")
     stamps = (np.arange(count) / float(fps)) if times is None else as_float64(times, "times")
     check_shape(stamps, "times", (count,))
+    if not (np.isfinite(stamps).all() and np.abs(stamps).max(initial=0) <= FLOAT32_MAX):
+        raise ValueError("times: frame times must be finite 32-bit numbers")
     with atomic_file(path) as handle:
         handle.write(_MDD_HEADER.pack(count, array.shape[1]))
         handle.write(stamps.astype(">f4").tobytes())

@@ -28,12 +28,21 @@ from .timewarp import timewarp
 __all__ = ["weight_curve", "blend_motions", "blended_motion", "blend"]
 
 
+def _checked_weights(values: np.ndarray, spec) -> np.ndarray:
+    if not (np.isfinite(values).all() and (values >= 0).all() and (values <= 1).all()):
+        raise ValueError(f"weight {spec!r}: weights must lie in [0, 1] (0: the source, "
+                         "1: the target); extrapolating past them is not offered")
+    return values
+
+
 def weight_curve(spec) -> Callable[[np.ndarray], np.ndarray]:
     """A weight over output time fraction s in [0, 1] from a number, a
     string "s:w,s:w,..." (piecewise linear, constant beyond its ends, e.g.
-    "0:0,0.5:0,1:1"), a sequence of (s, w) pairs, or a callable."""
+    "0:0,0.5:0,1:1"), a sequence of (s, w) pairs, or a callable. Weights
+    lie in [0, 1]; others are refused (a callable's when it is called)."""
     if callable(spec):
-        return lambda s: np.asarray(spec(np.asarray(s, dtype=np.float64)), dtype=np.float64)
+        return lambda s: _checked_weights(
+            np.asarray(spec(np.asarray(s, dtype=np.float64)), dtype=np.float64), spec)
     if isinstance(spec, str):
         try:
             points = [tuple(float(x) for x in part.split(":")) for part in spec.split(",")]
@@ -41,17 +50,22 @@ def weight_curve(spec) -> Callable[[np.ndarray], np.ndarray]:
             raise ValueError(f"weight {spec!r}: expected a number or 's:w,s:w,...'") from None
         if len(points) == 1 and len(points[0]) == 1:
             return weight_curve(points[0][0])
+        if any(len(point) != 2 for point in points):
+            raise ValueError(f"weight {spec!r}: expected a number or 's:w,s:w,...' (every "
+                             "part a time fraction and a weight)")
         spec = points
-    if np.ndim(spec) == 0:
-        value = float(spec)
-        if not np.isfinite(value):
-            raise ValueError(f"weight {spec!r}: must be finite")
+    try:
+        points = np.asarray(spec, dtype=np.float64)
+    except (TypeError, ValueError):  # ragged pairs
+        points = np.empty((0, 0))
+    if points.ndim == 0:
+        value = _checked_weights(points[None], spec)[0]
         return lambda s: np.full(np.shape(s), value)
-    points = np.asarray(spec, dtype=np.float64)
     if points.ndim != 2 or points.shape[1] != 2 or not np.isfinite(points).all():
         raise ValueError(f"weight {spec!r}: expected (time fraction, weight) pairs")
     if np.any(np.diff(points[:, 0]) < 0):
         raise ValueError(f"weight {spec!r}: time fractions must not decrease")
+    _checked_weights(points[:, 1], spec)
     return lambda s: np.interp(s, points[:, 0], points[:, 1])
 
 

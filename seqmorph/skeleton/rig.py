@@ -96,6 +96,9 @@ def _number_triple(value, what: str) -> np.ndarray | None:
     return np.array(value, dtype=np.float64)
 
 
+MAX_MARKER = 2**31 - 1  # markers are int32 vertex indices
+
+
 def rig_from_dict(data, source: str = "rig", vertex_count: int | None = None) -> Rig:
     """Validate a rig given as parsed JSON. Errors are RigError naming
     `source` and the joint. With `vertex_count`, markers are checked too."""
@@ -104,8 +107,9 @@ def rig_from_dict(data, source: str = "rig", vertex_count: int | None = None) ->
     if data.get("version") != VERSION:
         raise RigError(f"{source}: unsupported rig version {data.get('version')!r}")
     up = _number_triple(data.get("up", [0, 1, 0]), "up")
-    if up is None or np.linalg.norm(up) == 0:
+    if up is None or not np.abs(up).max() > 0:
         raise RigError(f"{source}: \"up\" must be three finite numbers, not all zero")
+    up = up / np.abs(up).max()  # [1e308, 1e308, 0] has no finite length
     joints = data.get("joints")
     if not isinstance(joints, list) or not joints:
         raise RigError(f"{source}: \"joints\" must be a non-empty list")
@@ -125,9 +129,10 @@ def rig_from_dict(data, source: str = "rig", vertex_count: int | None = None) ->
             raise RigError(f"{source}: joint {name!r}: \"virtual\" must be true or false")
         marker = joint.get("marker")
         if marker is not None and (not isinstance(marker, int) or isinstance(marker, bool)
-                                   or marker < 0):
-            raise RigError(f"{source}: joint {name!r}: marker must be a vertex index >= 0, "
-                           f"got {marker!r}")
+                                   or not 0 <= marker <= MAX_MARKER):
+            shown = repr(marker) if len(repr(marker)) < 40 else repr(marker)[:30] + "..."
+            raise RigError(f"{source}: joint {name!r}: marker must be a vertex index from 0 to "
+                           f"{MAX_MARKER}, got {shown}")
         if marker is None and not virtual:
             raise RigError(f"{source}: joint {name!r}: needs a marker (only virtual joints may "
                            "omit it)")
@@ -148,15 +153,6 @@ def rig_from_dict(data, source: str = "rig", vertex_count: int | None = None) ->
         parent = joint.get("parent")
         if parent is not None and parent not in by_name:
             raise RigError(f"{source}: joint {name!r}: unknown parent {parent!r}")
-    for name in by_name:  # every chain must reach the root
-        chain, current = [name], by_name[name].get("parent")
-        while current is not None:
-            if current in chain:
-                loop = " -> ".join(chain[chain.index(current):] + [current])
-                raise RigError(f"{source}: joint {current!r}: parents form a cycle ({loop})")
-            chain.append(current)
-            current = by_name[current].get("parent")
-
     children: dict[str, list[str]] = {name: [] for name in by_name}
     for name, joint in by_name.items():
         if joint.get("parent") is not None:
@@ -167,6 +163,14 @@ def rig_from_dict(data, source: str = "rig", vertex_count: int | None = None) ->
         order.append(name)
         stack.extend(reversed(children[name]))
     index = {name: i for i, name in enumerate(order)}
+    if len(order) < len(by_name):  # what the root does not reach hangs in a cycle
+        chain = [next(name for name in by_name if name not in index)]
+        seen = {chain[0]}
+        while (current := by_name[chain[-1]]["parent"]) not in seen:
+            chain.append(current)
+            seen.add(current)
+        loop = " -> ".join(chain[chain.index(current):] + [current])
+        raise RigError(f"{source}: joint {current!r}: parents form a cycle ({loop})")
 
     rig = Rig(
         names=order,
@@ -196,6 +200,13 @@ def load_rig(path: str | os.PathLike, vertex_count: int | None = None) -> Rig:
         raise RigError(f"{path}: {exc.strerror or exc}") from None
     except json.JSONDecodeError as exc:
         raise RigError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    except UnicodeDecodeError as exc:
+        raise RigError(f"{path}: byte {exc.start}: not UTF-8 text (save the rig as UTF-8 "
+                       "JSON)") from None
+    except ValueError as exc:  # a number of thousands of digits
+        raise RigError(f"{path}: not a rig ({exc})") from None
+    except RecursionError:
+        raise RigError(f"{path}: not a rig (its JSON is nested thousands deep)") from None
     return rig_from_dict(data, source=path, vertex_count=vertex_count)
 
 

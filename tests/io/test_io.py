@@ -240,3 +240,20 @@ def test_reads_horse_gallop_as_48_frames():
     assert np.isfinite(seq.frames).all()
     # the gallop moves: consecutive frames differ, the first and last are close
     assert np.abs(seq.frames[1] - seq.frames[0]).max() > 1e-3
+
+
+def test_writers_refuse_what_could_not_be_read_back(tmp_path):
+    """Past float32, a point cache would hold infinities; NaN would make an
+    OBJ no reader takes; fps 0 would give NaN frame times (issue 19 item 7)."""
+    huge = np.full((1, 2, 3), 1e300)
+    for write in (io.write_pc2, io.write_mdd):
+        with pytest.raises(ValueError, match="32-bit"):
+            write(tmp_path / "huge.cache", huge)
+    with pytest.raises(ValueError, match="NaN or infinite"):
+        io.write_obj(tmp_path / "nan.obj", np.array([[0, 0, np.nan]] * 3), [[0, 1, 2]])
+    for fps in (0, -1, float("nan")):
+        with pytest.raises(ValueError, match="fps"):
+            io.write_mdd(tmp_path / "zero.mdd", np.zeros((2, 1, 3)), fps=fps)
+    with pytest.raises(ValueError, match="sample_rate"):
+        io.write_pc2(tmp_path / "rate.pc2", np.zeros((2, 1, 3)), sample_rate=0)
+    assert not list(tmp_path.iterdir())  # nothing written, not even a temporary

@@ -142,9 +142,17 @@ def test_weight_curves():
     ramp = weight_curve("0:0,0.5:0,1:1")
     assert np.allclose(ramp(np.array([0, 0.25, 0.5, 0.75, 1])), [0, 0, 0, 0.5, 1])
     assert np.allclose(weight_curve(lambda s: s ** 2)(np.array([0.5])), 0.25)
-    for bad in ("fast", "0:0,x:1", "1:0,0:1", [[0, 1, 2]], float("nan")):
+    for bad in ("fast", "0:0,x:1", "1:0,0:1", [[0, 1, 2]], float("nan"), "0:0,1",
+                [[0, 0], [1]]):
         with pytest.raises(ValueError, match="weight"):
             weight_curve(bad)
+    # weights outside [0, 1] would extrapolate past either input: refused, for a callable
+    # when it is called
+    for bad in (1e300, -0.1, "0:0,1:1.5", [[0, -1], [1, 0]]):
+        with pytest.raises(ValueError, match=r"in \[0, 1\]"):
+            weight_curve(bad)
+    with pytest.raises(ValueError, match=r"in \[0, 1\]"):
+        weight_curve(lambda s: 2 * s)(np.array([0.0, 1.0]))
 
 
 def test_blend_refuses_an_unknown_geometry(pair):

@@ -57,6 +57,11 @@ def test_round_trip(tmp_path):
     (lambda d: joint(d, "spine").update(parent="neck"), "parents form a cycle (spine -> neck -> chest -> spine)"),
     (lambda d: joint(d, "hip_l").update(marker=-3), "joint 'hip_l': marker must be a vertex index"),
     (lambda d: joint(d, "hip_l").update(marker=2.5), "joint 'hip_l': marker must be a vertex index"),
+    # int32 indices: none may wrap (2**32 + 186 used to bind as vertex 186, 2**32 - 1 as none)
+    (lambda d: joint(d, "hip_l").update(marker=2**31), "joint 'hip_l': marker must be a vertex index"),
+    (lambda d: joint(d, "hip_l").update(marker=2**32 + 186), "from 0 to 2147483647, got 4294967482"),
+    (lambda d: joint(d, "hip_l").update(marker=2**32 - 1), "joint 'hip_l': marker must be a vertex index"),
+    (lambda d: joint(d, "hip_l").update(marker=2**63), "joint 'hip_l': marker must be a vertex index"),
     (lambda d: joint(d, "hip_l").pop("marker"), "joint 'hip_l': needs a marker"),
     (lambda d: joint(d, "hip_l").update(position=[0, 0, 0]), "joint 'hip_l': only virtual joints"),
     (lambda d: joint(d, "chest").update(position=[0, float("nan"), 0]), "joint 'chest': position"),
@@ -91,6 +96,34 @@ def test_unreadable_files(tmp_path):
     (tmp_path / "bad.json").write_text('{"format": "seqmorph-rig",\n "version": }')
     with pytest.raises(RigError, match=r"bad.json:2: not valid JSON"):
         load_rig(tmp_path / "bad.json")
+
+
+def test_hostile_rig_files_name_the_file(tmp_path):
+    (tmp_path / "latin1.json").write_bytes(b'{"format": "seqmorph-rig", "name": "\xe9"}')
+    with pytest.raises(RigError, match=r"latin1.json: byte \d+: not UTF-8"):
+        load_rig(tmp_path / "latin1.json")
+    (tmp_path / "digits.json").write_text(json.dumps(RIG).replace('"marker": 10', '"marker": ' +
+                                                                  "9" * 5000))
+    with pytest.raises(RigError, match="digits.json: not a rig"):
+        load_rig(tmp_path / "digits.json")
+    (tmp_path / "deep.json").write_text("[" * 100000 + "]" * 100000)
+    with pytest.raises(RigError, match="deep.json: not a rig .its JSON is nested"):
+        load_rig(tmp_path / "deep.json")
+
+
+def test_an_up_too_long_to_measure_is_still_a_direction():
+    rig = rig_from_dict(edited(lambda d: d.update(up=[1e308, 1e308, 0])))
+    np.testing.assert_allclose(rig.up, [2 ** -0.5, 2 ** -0.5, 0])
+
+
+def test_a_long_chain_loads_in_linear_time():
+    """4,000 joints in a chain (the cycle check used to be cubic: 66 s)."""
+    import time
+    joints = [{"name": "j0", "parent": None, "marker": 0}] + [
+        {"name": f"j{k}", "parent": f"j{k - 1}", "marker": k} for k in range(1, 4000)]
+    start = time.perf_counter()
+    rig = rig_from_dict({"format": "seqmorph-rig", "version": 1, "joints": joints})
+    assert len(rig) == 4000 and time.perf_counter() - start < 5.0
 
 
 def test_tree_comparison_names_first_difference():
