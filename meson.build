@@ -105,6 +105,7 @@ py.install_sources(
   'seqmorph/geometry/weld.py',
   'seqmorph/io/__init__.py',
   'seqmorph/io/atomic.py',
+  'seqmorph/io/cache_file.py',
   'seqmorph/io/obj.py',
   'seqmorph/io/pointcache.py',
   'seqmorph/io/sequence.py',

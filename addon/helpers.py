@@ -29,11 +29,73 @@ def rest_mesh(obj) -> tuple[np.ndarray, np.ndarray]:
 
 
 def check_objects(settings) -> None:
-    """ValueError unless the settings name two different objects."""
+    """ValueError unless the settings name two different mesh objects."""
     if settings.source is None or settings.target is None:
         raise ValueError("choose a source and a target object")
     if settings.source == settings.target:
         raise ValueError("the source and the target must be two objects")
+    for side in ("source", "target"):
+        obj = getattr(settings, side)
+        if obj.type != "MESH":
+            meshes = [o.name for o in bpy.data.objects
+                      if o.type == "MESH" and o.find_armature() == obj]
+            hint = (f"choose the mesh it deforms ({', '.join(meshes[:3])})" if meshes
+                    else "choose a mesh object")
+            raise ValueError(f"{side} {obj.name}: is {'an' if obj.type[0] in 'AEIOU' else 'a'} "
+                             f"{obj.type.lower()}, not a mesh; {hint}")
+
+
+def _animated(id_data) -> list:
+    """What animates `id_data`: its active action and its NLA tracks, as
+    (what, frame range, muted) triples."""
+    animation = getattr(id_data, "animation_data", None)
+    if animation is None:
+        return []
+    found = []
+    if animation.action is not None:
+        found.append((f"action {animation.action.name}", tuple(animation.action.frame_range),
+                      False))
+    for track in animation.nla_tracks:
+        for strip in track.strips:
+            found.append((f"NLA track {track.name} (strip {strip.name})",
+                          (strip.frame_start, strip.frame_end), track.mute or strip.mute))
+    return found
+
+
+def animation_sources(obj) -> list:
+    """What animates `obj`'s mesh: (what, frame range, muted) for the
+    object, its shape keys and the armature deforming it."""
+    armature = obj.find_armature()
+    owners = [obj, obj.data.shape_keys] + ([armature] if armature is not None else [])
+    return [(f"{owner.name}: {what}", span, muted)
+            for owner in owners if owner is not None for what, span, muted in _animated(owner)]
+
+
+def why_still(obj, start: int, end: int) -> str:
+    """What to do about `obj` not moving over start..end, in Blender terms."""
+    sources = animation_sources(obj)
+    muted = [what for what, _, is_muted in sources if is_muted]
+    playing = [(what, span) for what, span, is_muted in sources if not is_muted]
+    if muted and not playing:
+        return (f"its animation is in muted NLA tracks ({'; '.join(muted[:3])}): unmute one in "
+                "the NLA editor (the importer mutes them), or make its action the active one")
+    if playing:
+        spans = "; ".join(f"{what} plays frames {a:.0f}-{b:.0f}" for what, (a, b) in playing[:3])
+        return f"{spans}: choose a frame range inside it"
+    return "animate it (armature, shape keys, a mesh cache) or choose its frame range"
+
+
+def past_animation(obj, start: int, end: int) -> str | None:
+    """A note when start..end runs past everything animating `obj` (the
+    frames after it hold its last pose), else None."""
+    spans = [span for _, span, muted in animation_sources(obj) if not muted]
+    if not spans:
+        return None
+    last = max(b for _, b in spans)
+    if end <= last + 0.5:
+        return None
+    return (f"{obj.name}: frames {int(last) + 1}-{end} hold its last pose: its animation ends at "
+            f"frame {last:.0f}")
 
 
 def rest_meshes(settings) -> dict:

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Operators: morph the scene's source and target objects."""
 import os
+import warnings
 
 import bpy
 import numpy as np
@@ -8,24 +9,32 @@ import numpy as np
 from . import helpers, skeletons
 
 
-def _moving_frames(context, ranges: dict) -> list:
+def _moving_frames(context, ranges: dict, notes: list) -> list:
     """The objects' evaluated frames (helpers.evaluated_frames), in the
-    order of `ranges`; an object that does not move is refused."""
+    order of `ranges`; an object that does not move is refused, saying why
+    in Blender's terms; a range past its animation is noted."""
+    for obj, (start, end) in ranges.items():
+        note = helpers.past_animation(obj, start, end)
+        if note is not None:
+            notes.append(note)
     frames = helpers.evaluated_frames(context, ranges)
     for obj, (start, end) in ranges.items():
         if len(frames[obj]) > 1 and not np.ptp(frames[obj], axis=0).any():
-            raise ValueError(f"{obj.name}: does not move over frames {start}-{end}; animate it "
-                             "(armature, shape keys, a mesh cache) or choose its frame range")
+            raise ValueError(f"{obj.name}: does not move over frames {start}-{end}; "
+                             f"{helpers.why_still(obj, start, end)}")
     return [frames[obj] for obj in ranges]
 
 
 def run_morph(context, pc2_path: str | None = None):
-    """Morph as the scene's settings say; returns the result object, which
-    plays a PC2 (`pc2_path`, by default beside the .blend) or, when the
-    settings say so and no path is given, holds the frames as shape keys.
-    Raises ValueError (or a seqmorph error, also a ValueError) on bad
+    """Morph as the scene's settings say; returns (the result object, notes
+    for the user). The result plays a PC2 (`pc2_path`, by default beside
+    the .blend) or, when the settings say so and no path is given, holds
+    the frames as shape keys; the scene's end frame is extended to play it
+    all. Raises ValueError (or a seqmorph error, also a ValueError) on bad
     settings or input, before anything is written."""
     import seqmorph  # here, so the add-on registers (and reports) without it
+
+    notes = []
 
     settings = context.scene.seqmorph
     meshes = helpers.rest_meshes(settings)
@@ -37,7 +46,7 @@ def run_morph(context, pc2_path: str | None = None):
     ranges = {source: (settings.source_start, settings.source_end)}
     if strategy in ("III", "IV"):
         ranges[target] = (settings.target_start, settings.target_end)
-    frames = _moving_frames(context, ranges)
+    frames = _moving_frames(context, ranges, notes)
     source_frames = frames[0]
     target_frames = frames[1] if len(frames) > 1 else None
     scene = context.scene
@@ -46,22 +55,43 @@ def run_morph(context, pc2_path: str | None = None):
                                   settings.source_end)
     cache = (bpy.path.abspath("//seqmorph-cache") if bpy.data.filepath
              else os.path.join(bpy.app.tempdir or "/tmp", "seqmorph-cache"))
-    pair = seqmorph.prepare(source_rest, source_faces, source_rig, target_rest, target_faces,
-                            target_rig, shapes=strategy in ("II", "IV") or settings.refine,
-                            cache=cache)
+    name = f"{source.name}.morph"
+    bake = settings.bake_shape_keys and pc2_path is None
+    path = None if bake else (pc2_path or helpers.result_path(name))
+    if path is not None:
+        from seqmorph.io.atomic import OutputError, check_output
+        try:
+            check_output(bpy.path.abspath(path), directory=False)
+        except OutputError as exc:
+            raise ValueError(f"{exc}: tick \"Bake into shape keys\", or save the .blend in a "
+                             "folder you can write") from None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", seqmorph.CacheWarning)
+        pair = seqmorph.prepare(source_rest, source_faces, source_rig, target_rest,
+                                target_faces, target_rig,
+                                shapes=strategy in ("II", "IV") or settings.refine, cache=cache)
+    notes += [str(w.message) for w in caught if issubclass(w.category, seqmorph.CacheWarning)]
+    if strategy in ("II", "IV") and (pair.placement.degrees > 10 or pair.placement.scale != 1):
+        notes.append(f"{target.name} stood where {source.name} stands for the shapes: turned "
+                     f"{pair.placement.degrees:.0f} degrees"
+                     + (f", scaled {pair.placement.scale:.3g}x (other units)"
+                        if pair.placement.scale != 1 else ""))
     result = seqmorph.morph(pair, source_frames, target_frames, strategy=strategy,
                             shape_weight=shape, motion_weight=motion, refine=settings.refine)
-    name = f"{source.name}.morph"
     like = target if strategy == "I" else source
-    if settings.bake_shape_keys and pc2_path is None:
+    if bake:
         made = helpers.new_result(context, name, like)
         helpers.bake_shape_keys(made, result.frames, scene.frame_start)
-        return made
-    path = pc2_path or helpers.result_path(name)
-    seqmorph.io.write_pc2(bpy.path.abspath(path), result.frames)
-    made = helpers.new_result(context, name, like)
-    helpers.play_cache(made, path, scene.frame_start)
-    return made
+    else:
+        seqmorph.io.write_pc2(bpy.path.abspath(path), result.frames)
+        made = helpers.new_result(context, name, like)
+        helpers.play_cache(made, path, scene.frame_start)
+    last = scene.frame_start + len(result.frames) - 1
+    if last > scene.frame_end:
+        notes.append(f"the scene's end frame moved from {scene.frame_end} to {last} to play all "
+                     f"{len(result.frames)} frames of {made.name}")
+        scene.frame_end = last
+    return made, notes
 
 
 class SEQMORPH_OT_morph(bpy.types.Operator):
@@ -73,10 +103,12 @@ class SEQMORPH_OT_morph(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            result = run_morph(context)
+            result, notes = run_morph(context)
         except (ValueError, OSError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
+        for note in notes:
+            self.report({"WARNING"}, f"seqmorph: {note}")
         shown = (result.modifiers["seqmorph"].filepath if "seqmorph" in result.modifiers
                  else "its shape keys")
         self.report({"INFO"}, f"seqmorph: {result.name} plays {shown}")

@@ -106,10 +106,12 @@ def main() -> None:
     scene = bpy.context.scene
     apply(scene.seqmorph, args)
     try:
-        result = addon.operators.run_morph(bpy.context, pc2_path=args.out)
+        result, notes = addon.operators.run_morph(bpy.context, pc2_path=args.out)
     except (ValueError, OSError) as exc:
         print(f"blender_morph.py: error: {exc}", file=sys.stderr)
         sys.exit(1)
+    for note in notes:
+        print(f"blender_morph.py: note: {note}")
     print(f"{result.name} plays {args.out}")
     if bpy.data.filepath:
         bpy.ops.wm.save_mainfile()

@@ -76,12 +76,14 @@ def main() -> None:
     if args.morph:
         settings.strategy = args.morph
         try:
-            result = addon.operators.run_morph(bpy.context)
+            result, notes = addon.operators.run_morph(bpy.context)
         except (ValueError, OSError) as exc:
             print(f"blender_synthetic_scene.py: error: {exc}", file=sys.stderr)
             sys.exit(1)
         # The result is made in the source's place; stand it beside the source instead.
         result.location.y = PLACES["morph"] - PLACES["tabby"]
+        for note in notes:
+            print(f"note: {note}")
         print(f"{result.name} plays {result.modifiers['seqmorph'].filepath}")
         bpy.ops.wm.save_mainfile()
     print(f"wrote {out}")

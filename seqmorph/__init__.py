@@ -5,7 +5,8 @@ numpy in, numpy out. The kernels run in C (seqmorph._core) without the GIL.
 from . import io
 from .cage.binding import Binding, bind, bind_pair, build_cage, extract_cages
 from .cage.build import Cage, check_compatible
-from .errors import FormatError, MeshError, RigError, SeqmorphError, SolverError
+from .errors import (CacheWarning, FormatError, MeshError, RigError, SeqmorphError,
+                     SolverError)
 from .geometry.kernels import cage_deform, mvc_weights, winding_numbers
 from .geometry.sparse import CholeskyFactor, LUFactor
 from .morph import MorphPair, MorphResult, morph, prepare
@@ -25,4 +26,4 @@ __all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFacto
            "transfer", "pose_fidelity", "PoseFidelity", "timewarp", "blend", "weight_curve",
            "prepare", "morph", "MorphPair",
            "MorphResult",
-           "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError"]
+           "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError", "CacheWarning"]

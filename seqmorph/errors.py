@@ -11,7 +11,8 @@ import os
 
 from ._core import MeshError, SeqmorphError, SolverError
 
-__all__ = ["SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError"]
+__all__ = ["SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError",
+           "CacheWarning"]
 
 
 class FormatError(SeqmorphError, ValueError):
@@ -33,3 +34,8 @@ class FormatError(SeqmorphError, ValueError):
 
 class RigError(SeqmorphError, ValueError):
     """A rig is invalid or two rigs do not match; the message names the joint."""
+
+
+class CacheWarning(UserWarning):
+    """A cache could not be written (a read-only folder, a full disk): the
+    work goes on without it, only a later run is not faster."""

@@ -29,6 +29,7 @@ import json
 import os
 import pathlib
 import time
+import warnings
 
 import numpy as np
 
@@ -38,7 +39,8 @@ from .correspondence.refinement import (Refinement, face_correspondence, prepare
                                         refined_frames)
 from .correspondence.xparam import cross_parameterize
 from .geometry.similarity import Similarity
-from .io.atomic import atomic_file
+from .errors import CacheWarning
+from .io.cache_file import load_entry, save_entry
 from .motion.blend import blended_motion, weight_curve
 from .motion.motion import motion_of, perform
 from .motion.placement import placement
@@ -127,9 +129,19 @@ def _bind_cached(vertices, faces, rig: Rig, timings: dict, cache: str | None,
     _add(timings, "skeleton-driven cages", binding.timings["skeleton"] + binding.timings["cage"])
     _add(timings, "MVC", binding.timings["mvc"])
     if path is not None:
-        os.makedirs(cache, exist_ok=True)
-        save_binding(path, binding)
+        _keep(path, lambda: save_binding(path, binding))
     return binding
+
+
+def _keep(path: str, write) -> None:
+    """Write a cache entry with `write()`; where the cache cannot be written
+    (read-only, full), warn (CacheWarning) and go on without it."""
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        write()
+    except OSError as exc:
+        warnings.warn(f"cache {os.path.dirname(path)}: not written ({exc.strerror or exc}); "
+                      "going on without caching", CacheWarning, stacklevel=3)
 
 
 @functools.lru_cache(maxsize=1)
@@ -156,21 +168,16 @@ def _compatible_vertices(source: Binding, target: Binding, cache: str | None,
                          timings: dict) -> np.ndarray:
     path = None
     if cache is not None:
-        path = os.path.join(cache, f"compatible-{_cache_key(source, target)}.npy")
-        try:
-            stored = np.load(path, allow_pickle=False)
-        except (OSError, ValueError):  # absent or damaged: build it again
-            stored = None
+        path = os.path.join(cache, f"compatible-{_cache_key(source, target)}.npz")
+        stored = (load_entry(path) or {}).get("vertices")  # absent or damaged: build it again
         if stored is not None and stored.shape == source.vertices.shape and \
-                np.isfinite(stored).all():
+                stored.dtype == np.float64 and np.isfinite(stored).all():
             return stored
     start = time.perf_counter()
     vertices = cross_parameterize(source, target).vertices
     _add(timings, "cross-parameterization", time.perf_counter() - start)
     if path is not None:
-        os.makedirs(cache, exist_ok=True)
-        with atomic_file(path) as handle:
-            np.save(handle, vertices, allow_pickle=False)
+        _keep(path, lambda: save_entry(path, {"vertices": vertices}))
     return vertices
 
 

@@ -1,5 +1,9 @@
 """Mesh sequence morphing, strategies I-IV, on the synthetic pair whose
 ground truth is known; the cache and the CLI."""
+import errno
+import os
+import sys
+
 import numpy as np
 import pytest
 
@@ -162,17 +166,65 @@ def test_bindings_and_the_compatible_mesh_are_cached_and_a_damaged_cache_is_rebu
 
 def test_a_binding_file_can_only_name_binding_types(tmp_path, setup):
     from seqmorph.cage.store import load_binding, save_binding
+    from seqmorph.io.cache_file import load_entry, save_entry
     pair = setup[2]
     save_binding(tmp_path / "b.npz", pair.source)
     loaded = load_binding(tmp_path / "b.npz")
     assert np.array_equal(loaded.weights, pair.source.weights)
     assert loaded.skeleton.sections.keys() == pair.source.skeleton.sections.keys()
-    with np.load(tmp_path / "b.npz") as stored:
-        arrays = {k: stored[k] for k in stored.files}
-    arrays["manifest"] = np.array(str(arrays["manifest"]).replace('"Skeleton"', '"Popen"'))
-    np.savez(tmp_path / "evil.npz", **arrays)
-    assert load_binding(tmp_path / "evil.npz") is None
+    arrays = load_entry(tmp_path / "b.npz")
+    manifest = arrays["manifest"].tobytes().decode()
+
+    def stored_with(text, name):  # an entry with a valid digest: only the manifest decides
+        save_entry(tmp_path / name, {**arrays, "manifest": np.frombuffer(text.encode(), np.uint8)})
+        return load_binding(tmp_path / name)
+
+    assert stored_with(manifest.replace('"Skeleton"', '"Popen"'), "evil.npz") is None
+    assert stored_with(manifest.replace('"fields": {"vertices"', '"fields": {"vertices": 3, '
+                                        '"x"', 1), "typed.npz") is None
+    assert stored_with('{"format": "seqmorph-binding-3", "binding": ' + '{"list": [' * 50000 +
+                       ']}' * 50000 + '}', "deep.npz") is None
     assert load_binding(tmp_path / "absent.npz") is None
+
+
+def test_a_changed_cache_entry_is_not_used(setup, tmp_path):
+    """A compatible mesh shifted in the cache (a valid file, not what
+    seqmorph wrote) is built again, not used."""
+    tabby, hound, pair, walk, gallop, cache = setup
+    entry = next(cache.glob("compatible-*.npz"))
+    with np.load(entry) as stored:
+        arrays = dict(stored)
+    np.savez(entry, vertices=arrays["vertices"] + 0.76, sha256=arrays["sha256"])
+    again = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices,
+                             hound.faces, hound.rig, cache=cache)
+    assert "cross-parameterization" in again.timings
+    assert np.allclose(again.compatible.vertices, pair.compatible.vertices)
+
+
+def test_a_cache_that_cannot_be_written_warns_and_the_morph_goes_on(setup, tmp_path,
+                                                                    monkeypatch):
+    tabby, hound, pair, walk, gallop, _ = setup
+    locked = tmp_path / "locked"
+    locked.mkdir()
+
+    def full_disk(*_args, **_kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    module = sys.modules["seqmorph.morph"]  # (seqmorph.morph is also the function)
+    monkeypatch.setattr(module, "save_entry", full_disk)
+    monkeypatch.setattr(module, "save_binding", full_disk)
+    with pytest.warns(seqmorph.CacheWarning, match="No space left"):
+        made = seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices,
+                                hound.faces, hound.rig, cache=locked)
+    assert np.allclose(seqmorph.morph(made, walk, gallop).frames,
+                       seqmorph.morph(pair, walk, gallop).frames)
+    assert not list(locked.iterdir())
+    monkeypatch.undo()
+    if os.geteuid() != 0:  # root writes anywhere
+        locked.chmod(0o500)
+        with pytest.warns(seqmorph.CacheWarning, match="not written"):
+            seqmorph.prepare(tabby.vertices, tabby.faces, tabby.rig, hound.vertices,
+                             hound.faces, hound.rig, cache=locked)
 
 
 def test_morph_refuses_what_it_cannot_do(setup):

@@ -4,21 +4,21 @@ binding and a JSON manifest of how they nest.
 
 No pickle: a cache file beside a .blend may come from anywhere, and loading
 one must never run code. The manifest can only name the dataclasses listed
-in _TYPES; anything else, or a damaged file, reads as absent (None), and the
-binding is computed again.
+in _TYPES; anything else, a damaged or changed file (seqmorph.io.cache_file
+checks its digest), reads as absent (None), and the binding is computed
+again.
 """
 from __future__ import annotations
 
 import dataclasses
 import json
 import os
-import zipfile
 
 import numpy as np
 
 from ..geometry.cross_section import CrossSection
 from ..geometry.weld import Weld
-from ..io.atomic import atomic_file
+from ..io.cache_file import load_entry, save_entry
 from ..skeleton.joints import Skeleton
 from ..skeleton.rig import Rig
 from .binding import Binding
@@ -29,7 +29,7 @@ __all__ = ["save_binding", "load_binding"]
 
 _TYPES = {cls.__name__: cls for cls in (Binding, Skeleton, CrossSection, Cage, CageRegion,
                                         WeightQuality, Weld, Rig)}
-_FORMAT = "seqmorph-binding-2"
+_FORMAT = "seqmorph-binding-3"
 
 
 def _encode(value, arrays: dict):
@@ -71,21 +71,20 @@ def save_binding(path: str | os.PathLike, binding: Binding) -> None:
     """Write `binding` to `path` (.npz), atomically."""
     arrays: dict[str, np.ndarray] = {}
     manifest = json.dumps({"format": _FORMAT, "binding": _encode(binding, arrays)})
-    with atomic_file(path) as handle:
-        np.savez(handle, manifest=np.array(manifest), **arrays)
+    save_entry(path, {"manifest": np.frombuffer(manifest.encode(), dtype=np.uint8), **arrays})
 
 
 def load_binding(path: str | os.PathLike) -> Binding | None:
     """The binding stored at `path`, or None when it is absent, damaged or
     not a binding file."""
+    arrays = load_entry(path)
+    if arrays is None or "manifest" not in arrays:
+        return None
     try:
-        with np.load(path, allow_pickle=False) as stored:
-            arrays = {key: stored[key] for key in stored.files}
-        manifest = json.loads(str(arrays.pop("manifest")))
+        manifest = json.loads(arrays.pop("manifest").tobytes().decode("utf-8"))
         if manifest.get("format") != _FORMAT:
             return None
         binding = _decode(manifest["binding"], arrays)
-    except (OSError, ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile,
-            json.JSONDecodeError):
+    except (ValueError, KeyError, TypeError, AttributeError, RecursionError):
         return None
     return binding if isinstance(binding, Binding) else None

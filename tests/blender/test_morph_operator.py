@@ -297,3 +297,35 @@ def test_bad_input_is_reported_and_leaves_the_scene_unchanged(scene):
     refused("marker")
     settings.target = settings.source
     refused("two objects")
+
+
+def test_blender_mistakes_are_explained_in_blender_terms(scene):
+    """An armature chosen as the object, animation left in muted NLA tracks
+    (the glTF importer's default), a range past the animation, a result
+    longer than the scene."""
+    settings = bpy.context.scene.seqmorph
+    settings.strategy = "I"
+    rig = bpy.data.objects["tabby.rig"]
+    settings.source = rig
+    refused("source tabby.rig: is an armature, not a mesh; choose the mesh it deforms .tabby.")
+    settings.source = bpy.data.objects["tabby"]
+    # the walk pushed down into a muted NLA track, no active action
+    action = rig.animation_data.action
+    track = rig.animation_data.nla_tracks.new()
+    track.name = "Walk"
+    track.strips.new("Walk", 1, action)
+    track.mute = True
+    rig.animation_data.action = None
+    refused("tabby: does not move over frames 1-12; its animation is in muted NLA tracks "
+            ".*Walk.*unmute one in the NLA editor")
+    track.mute = False
+    # a range past the walk's 12 frames, in a scene 5 frames long
+    settings.source_end = 20
+    scene_ = bpy.context.scene
+    scene_.frame_start, scene_.frame_end = 1, 5
+    result, notes = addon.operators.run_morph(bpy.context)
+    assert any("frames 13-20 hold its last pose: its animation ends at frame 12" in n
+               for n in notes), notes
+    assert any("end frame moved from 5 to 20" in n for n in notes), notes
+    assert scene_.frame_end == 20
+    assert bpy.ops.seqmorph.morph() == {"FINISHED"}
