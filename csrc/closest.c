@@ -146,8 +146,29 @@ static void split(sm_triangle_tree *t, size_t at, const double *centre, keyed *s
     split(t, right, centre, scratch, depth + 1);
 }
 
+#define DOT(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
+
+/* Squared distance from p to segment (a, b), the closest point in out; a
+ * zero-length segment is its point. */
+static double closest_on_segment(double out[3], const double p[3], const double a[3],
+                                 const double b[3])
+{
+    double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+    double length2 = DOT(ab, ab), s = length2 > 0 ? DOT(ab, ap) / length2 : 0.0;
+    s = s < 0 ? 0 : (s > 1 ? 1 : s);
+    double gap = 0.0;
+    for (int d = 0; d < 3; d++) {
+        out[d] = a[d] + s * ab[d];
+        gap += (p[d] - out[d]) * (p[d] - out[d]);
+    }
+    return gap;
+}
+
 /* Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision
- * Detection, 5.1.5). */
+ * Detection, 5.1.5). A triangle without area (its corners on one line or
+ * point; fuzzing found them, and xparam passes such answers back as hints)
+ * is its three edges: Ericson's ratios would divide zero by zero there. */
 static void closest_on_triangle(double out[3], const double p[3], const double a[3],
                                 const double b[3], const double c[3])
 {
@@ -157,7 +178,20 @@ static void closest_on_triangle(double out[3], const double p[3], const double a
         ac[d] = c[d] - a[d];
         ap[d] = p[d] - a[d];
     }
-#define DOT(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
+    double normal[3] = {ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+                        ab[0] * ac[1] - ab[1] * ac[0]};
+    if (!(DOT(normal, normal) > 1e-24 * DOT(ab, ab) * DOT(ac, ac))) {
+        double candidate[3], best = closest_on_segment(out, p, a, b);
+        const double *ends[2][2] = {{b, c}, {c, a}};
+        for (int e = 0; e < 2; e++) {
+            double gap = closest_on_segment(candidate, p, ends[e][0], ends[e][1]);
+            if (gap < best) {
+                best = gap;
+                memcpy(out, candidate, sizeof candidate);
+            }
+        }
+        return;
+    }
     double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
     if (d1 <= 0 && d2 <= 0) {
         memcpy(out, a, 3 * sizeof *out);
@@ -204,8 +238,8 @@ static void closest_on_triangle(double out[3], const double p[3], const double a
     double sv = vb / denominator, sw = vc / denominator;
     for (int d = 0; d < 3; d++)
         out[d] = a[d] + sv * ab[d] + sw * ac[d];
-#undef DOT
 }
+#undef DOT
 
 static double box_distance2(const node *n, const double p[3])
 {

@@ -19,14 +19,18 @@ def as_float64(value, name: str) -> np.ndarray:
 
 
 def as_int32(value, name: str) -> np.ndarray:
-    """A C-contiguous int32 array of integer-valued input; values that do not
-    fit int32 are refused rather than wrapped."""
+    """A C-contiguous int32 copy of integer-valued input; values that do not
+    fit int32 are refused rather than wrapped. Always a private copy: the
+    kernels index vertices with it after checking it, without the GIL, and
+    another thread changing the caller's array in between must not send an
+    index out of range."""
     array = np.asarray(value)
     if array.dtype.kind not in "iu":
         raise ValueError(f"{name}: expected integers, got dtype {array.dtype}")
-    if array.size and (array.min() < _INT32.min or array.max() > _INT32.max):
+    copied = np.array(array, order="C")
+    if copied.size and (int(copied.min()) < _INT32.min or int(copied.max()) > _INT32.max):
         raise ValueError(f"{name}: values do not fit in int32")
-    return np.ascontiguousarray(array, dtype=np.int32)
+    return copied.astype(np.int32, copy=copied.dtype != np.int32)
 
 
 def check_shape(array: np.ndarray, name: str, shape: tuple) -> None:

@@ -3,6 +3,7 @@ closest points, connected components and plane untangling (numpy in, numpy
 out)."""
 from __future__ import annotations
 
+import threading
 from typing import NamedTuple
 
 import numpy as np
@@ -186,17 +187,21 @@ class TriangleTree:
     """A bounding-volume hierarchy over a triangle mesh (vertices (v, 3),
     faces (m, 3); open and non-manifold meshes are fine), in C: build it
     once, then ask for closest points as often as needed, and refit it with
-    :meth:`move` when the same mesh moves (rounds of a fit)."""
+    :meth:`move` when the same mesh moves (rounds of a fit). Threads may
+    share a tree: a move waits for the queries running, and queries wait
+    for a move, so every answer is of one pose."""
 
     def __init__(self, vertices, faces):
         v, f = _coordinates(vertices, "vertices"), _triangles(faces)
         self._capsule = _core.triangle_tree(v, f)
         self.vertex_count = len(v)
+        self._lock = threading.Lock()
 
     def move(self, vertices) -> None:
         """New positions (v, 3) of the same vertices."""
-        _core.triangle_tree_move(self._capsule, _coordinates(vertices, "vertices",
-                                                             self.vertex_count))
+        moved = _coordinates(vertices, "vertices", self.vertex_count)
+        with self._lock:
+            _core.triangle_tree_move(self._capsule, moved)
 
     def closest_points(self, queries, hints=None) -> ClosestPoints:
         """The closest surface point of each query (k, 3), in parallel,
@@ -207,7 +212,8 @@ class TriangleTree:
         if h is not None:
             check_shape(h, "hints", (len(q),))
         out = ClosestPoints(np.empty((len(q), 3)), np.empty(len(q), np.int32), np.empty(len(q)))
-        _core.triangle_tree_closest(self._capsule, q, h, *out)
+        with self._lock:
+            _core.triangle_tree_closest(self._capsule, q, h, *out)
         return out
 
 

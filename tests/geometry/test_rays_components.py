@@ -128,6 +128,33 @@ def test_a_triangle_tree_answers_like_a_new_one_after_moving_and_with_any_hints(
     np.testing.assert_allclose(again.points, fresh.points, atol=1e-12)
 
 
+def _segment_distance(p, a, b):
+    ab = b - a
+    s = np.clip(((p - a) @ ab) / max(ab @ ab, 1e-300), 0, 1)
+    return np.linalg.norm(p - (a + s * ab))
+
+
+def test_triangles_without_area_are_their_edges_even_as_hints(rng):
+    """Corners on one line, two corners on one point, all on one point: the
+    closest point is on the edges, never NaN, also when the hint names such
+    a triangle (issue 19 item 5)."""
+    from seqmorph.geometry.kernels import TriangleTree
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [3, 0, 0], [0, 2, 0], [0, 2, 0], [5, 5, 5],
+                         [10, 0, 0], [10, 1, 0], [10, 0, 1]], float)
+    faces = np.array([[0, 1, 2], [3, 4, 1], [5, 5, 5], [6, 7, 8]])
+    queries = rng.normal(size=(200, 3)) * 4 + [3, 1, 1]
+    tree = TriangleTree(vertices, faces)
+    for hint in (None, 0, 1, 2):
+        got = tree.closest_points(queries, None if hint is None else np.full(len(queries), hint))
+        assert np.isfinite(got.distance).all() and np.isfinite(got.points).all()
+        for q, d in zip(queries, got.distance):
+            edges = [_segment_distance(q, vertices[f[i]], vertices[f[(i + 1) % 3]])
+                     for f in faces[:3] for i in range(3)]
+            real = seqmorph.geometry.kernels.closest_points(vertices[6:], [[0, 1, 2]],
+                                                            q[None]).distance[0]
+            assert abs(d - min(min(edges), real)) < 1e-9
+
+
 def test_a_triangle_tree_refuses_bad_input_naming_it():
     from seqmorph.geometry.kernels import TriangleTree
     vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=float)

@@ -1,0 +1,79 @@
+"""Kernels run without the GIL: another Python thread changing the arrays
+passed in meanwhile must not crash the interpreter (issue 19 item 3), and a
+shared triangle tree answers each query of one pose."""
+import pathlib
+import subprocess
+import sys
+import threading
+
+import numpy as np
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+
+MUTATE_WHILE_RUNNING = """
+import sys, threading
+import numpy as np
+sys.path.insert(0, {repo!r})
+sys.path.insert(0, {tests!r})
+import seqmorph
+from seqmorph.geometry.kernels import ray_hits
+from conftest import icosphere
+vertices, faces = icosphere(3)
+faces = faces.astype(np.int32)
+points = np.random.default_rng(0).normal(size=(20000, 3)) * 0.5
+stop = threading.Event()
+good = faces.copy()
+bad = np.random.default_rng(1).integers(-10**9, 10**9, size=faces.shape).astype(np.int32)
+def vandal():  # valid faces when a kernel checks them, others while it runs
+    while not stop.is_set():
+        faces[:] = bad
+        faces[:] = good
+threading.Thread(target=vandal, daemon=True).start()
+outcomes = set()
+for _ in range(30):
+    for kernel in (lambda: seqmorph.winding_numbers(vertices, faces, points),
+                   lambda: seqmorph.mvc_weights(vertices, faces, points[:2000]),
+                   lambda: ray_hits(vertices, faces, points, points)):
+        try:
+            kernel()
+            outcomes.add("ran")
+        except ValueError as exc:
+            outcomes.add("refused")
+stop.set()
+print(sorted(outcomes))
+"""
+
+
+def test_a_thread_changing_faces_while_a_kernel_runs_does_not_crash_it():
+    script = MUTATE_WHILE_RUNNING.format(repo=str(REPO), tests=str(REPO / "tests"))
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]  # SIGSEGV was -11
+    assert run.stdout.strip().startswith("[")  # every call ran or refused the faces by name
+
+
+def test_a_shared_tree_answers_of_one_pose_while_another_thread_moves_it(rng):
+    from seqmorph.geometry.kernels import TriangleTree
+    from conftest import icosphere
+    vertices, faces = icosphere(3)
+    poses = [vertices, vertices * 2.0]
+    tree = TriangleTree(vertices, faces)
+    queries = rng.normal(size=(5000, 3)) * 3
+    expected = [TriangleTree(p, faces).closest_points(queries).distance for p in poses]
+    stop = threading.Event()
+
+    def mover():
+        k = 0
+        while not stop.is_set():
+            k += 1
+            tree.move(poses[k % 2])
+
+    thread = threading.Thread(target=mover)
+    thread.start()
+    try:
+        for _ in range(40):
+            got = tree.closest_points(queries).distance
+            assert any(np.allclose(got, e, atol=1e-12) for e in expected)
+    finally:
+        stop.set()
+        thread.join()
