@@ -110,9 +110,14 @@ def evaluated_frames(context, ranges: dict) -> dict:
     world space: object -> (F, n, 3). Each scene frame is evaluated once for
     all the objects that need it. Refuses an object whose vertex count
     changes over its range. Restores the current frame."""
+    from seqmorph._memory import check_fits
+
     for obj, (start, end) in ranges.items():
         if end < start:
             raise ValueError(f"{obj.name}: frame range {start}-{end} is empty")
+        check_fits(24.0 * (end - start + 1) * len(obj.data.vertices),
+                   f"{obj.name}: frames {start}-{end} of {len(obj.data.vertices)} vertices",
+                   "choose a shorter frame range (the Start and End of its box)")
     scene = context.scene
     current = scene.frame_current
     frames = {obj: np.empty((end - start + 1, len(obj.data.vertices), 3))

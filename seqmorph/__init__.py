@@ -5,7 +5,7 @@ numpy in, numpy out. The kernels run in C (seqmorph._core) without the GIL.
 from . import io
 from .cage.binding import Binding, bind, bind_pair, build_cage, extract_cages
 from .cage.build import Cage, check_compatible
-from .errors import (CacheWarning, FormatError, MeshError, RigError, SeqmorphError,
+from .errors import (CacheWarning, FormatError, MeshError, RigError, SeqmorphError, SizeError,
                      SolverError)
 from .geometry.kernels import cage_deform, mvc_weights, winding_numbers
 from .geometry.sparse import CholeskyFactor, LUFactor
@@ -26,4 +26,5 @@ __all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFacto
            "transfer", "pose_fidelity", "PoseFidelity", "timewarp", "blend", "weight_curve",
            "prepare", "morph", "MorphPair",
            "MorphResult",
-           "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError", "CacheWarning"]
+           "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError", "SizeError",
+           "CacheWarning"]

@@ -58,6 +58,11 @@ def write_frames(out: str, frames, faces) -> None:
 
 
 def _convert(args) -> None:
+    caches = (".pc2", ".mdd")
+    if args.source.lower().endswith(caches) and args.out.lower().endswith(caches):
+        count, points = io.pointcache.convert_cache(args.source, args.out)  # streamed
+        print(f"wrote {count} frames of {points} vertices to {args.out}")
+        return
     frames, faces = _read_frames(args.source, args.faces)
     if faces is None and not args.out.lower().endswith((".pc2", ".mdd")):
         raise SystemExit("seqmorph convert: writing OBJ frames from a cache needs --faces MESH.obj")
@@ -379,5 +384,9 @@ def main(argv: list[str] | None = None) -> int:
         args.run(args)
     except (SeqmorphError, OSError, ValueError) as exc:
         print(f"seqmorph {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except MemoryError:
+        print(f"seqmorph {args.command}: error: out of memory; give it fewer frames or vertices "
+              "at a time", file=sys.stderr)
         return 1
     return 0

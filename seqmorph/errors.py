@@ -12,7 +12,7 @@ import os
 from ._core import MeshError, SeqmorphError, SolverError
 
 __all__ = ["SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError",
-           "CacheWarning"]
+           "SizeError", "CacheWarning"]
 
 
 class FormatError(SeqmorphError, ValueError):
@@ -39,3 +39,8 @@ class RigError(SeqmorphError, ValueError):
 class CacheWarning(UserWarning):
     """A cache could not be written (a read-only folder, a full disk): the
     work goes on without it, only a later run is not faster."""
+
+
+class SizeError(SeqmorphError, ValueError):
+    """An input whose work would not fit in this machine's memory; the
+    message says how much it needs, how much there is, and what to do."""

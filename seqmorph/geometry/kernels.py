@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import _core
 from .._arrays import as_float64, as_int32, check_shape
+from .._memory import check_fits
 
 __all__ = ["mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
@@ -87,6 +88,8 @@ def cage_deform(weights, cages) -> np.ndarray:
     if single:
         q = q[np.newaxis]
     check_shape(q, "cages", (None, w.shape[1], 3))
+    check_fits(24.0 * q.shape[0] * w.shape[0], f"deforming {w.shape[0]} points over "
+               f"{q.shape[0]} frames", "deform fewer frames at a time")
     out = np.empty((q.shape[0], w.shape[0], 3), dtype=np.float64)
     _core.cage_deform(w, q, out)
     return out[0] if single else out

@@ -5,20 +5,29 @@ int32 point count, float32 start frame, float32 sample rate, int32 sample
 count, then samples x points x 3 float32.
 MDD: big-endian int32 frame count and point count, frame times in seconds
 (float32), then frames x points x 3 float32.
+
+Files are read block by block (positioned reads, so a file another
+program shortens meanwhile gives an error, never a crash), so reading one
+costs its float64 frames only, and convert_cache streams one format into
+the other in a few megabytes whatever the file's size.
 """
 from __future__ import annotations
 
 import dataclasses
 import os
+import stat
 import struct
 
 import numpy as np
 
 from .._arrays import as_float64, check_shape
+from .._memory import check_fits
 from ..errors import FormatError
 from .atomic import atomic_file
 
-__all__ = ["PointCache", "read_pc2", "write_pc2", "read_mdd", "write_mdd"]
+__all__ = ["PointCache", "read_pc2", "write_pc2", "read_mdd", "write_mdd", "convert_cache"]
+
+BLOCK_VALUES = 1 << 20  # float32 values decoded (checked, converted, written) at a time
 
 _PC2_HEADER = struct.Struct("<12siiffi")
 FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -37,41 +46,100 @@ class PointCache:
     times: np.ndarray | None = None
 
 
-def _read_bytes(path) -> bytes:
-    try:
-        with open(path, "rb") as handle:
-            return handle.read()
-    except OSError as exc:
-        raise FormatError(path, exc.strerror or str(exc)) from None
+class _Source:
+    """A cache file open for positioned reads (a pipe or other stream is read
+    whole first); len() is its size."""
+
+    def __init__(self, path):
+        self.path = path
+        try:
+            self._handle = open(path, "rb")
+            info = os.fstat(self._handle.fileno())
+            self._whole = None if stat.S_ISREG(info.st_mode) else self._handle.read()
+        except OSError as exc:
+            raise FormatError(path, exc.strerror or str(exc)) from None
+        self._size = info.st_size if self._whole is None else len(self._whole)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *_exc):
+        self._handle.close()
+
+    def __len__(self) -> int:
+        return self._size
+
+    def read(self, offset: int, count: int) -> bytes:
+        if self._whole is not None:
+            data = self._whole[offset:offset + count]
+        else:
+            try:
+                data = os.pread(self._handle.fileno(), count, offset)
+            except OSError as exc:
+                raise FormatError(self.path, exc.strerror or str(exc), offset=offset) from None
+        if len(data) != count:
+            raise FormatError(self.path, "the file ended early (did it change while it was "
+                                         "read?)", offset=offset + len(data))
+        return data
 
 
-def _check_size(path, data: bytes, expected: int, what: str) -> None:
-    if len(data) < expected:
+def _check_size(path, size: int, expected: int, what: str) -> None:
+    if size < expected:
         raise FormatError(path, f"truncated: {what} needs {expected} bytes, file ends",
-                          offset=len(data))
-    if len(data) > expected:
-        raise FormatError(path, f"{len(data) - expected} bytes after the end of {what}",
+                          offset=size)
+    if size > expected:
+        raise FormatError(path, f"{size - expected} bytes after the end of {what}",
                           offset=expected)
 
 
-def _decode_frames(path, data: bytes, offset: int, frames: int, points: int,
-                   dtype: str) -> np.ndarray:
-    """Decode frames x points x 3 float32 at `offset`; a NaN or infinite
-    value is reported with its byte offset."""
-    raw = np.frombuffer(data, dtype=dtype, count=frames * points * 3, offset=offset)
-    bad = np.flatnonzero(~np.isfinite(raw))
-    if bad.size:
-        raise FormatError(path, "coordinate is NaN or infinite", offset=offset + 4 * int(bad[0]))
-    return raw.astype(np.float64).reshape(frames, points, 3)
+@dataclasses.dataclass
+class _Layout:
+    """Where a cache file's frames are: `frames` x `points` x 3 float32 of
+    `dtype` from byte `offset`, with the file's timing."""
+
+    frames: int
+    points: int
+    offset: int
+    dtype: str
+    start_frame: float = 0.0
+    sample_rate: float = 1.0
+    times: np.ndarray | None = None
 
 
-def read_pc2(path: str | os.PathLike) -> PointCache:
-    """Read a PC2 file; malformed files raise FormatError with a byte offset."""
-    data = _read_bytes(path)
-    if len(data) < _PC2_HEADER.size:
+def _blocks(source: _Source, at: _Layout):
+    """(first value, block) over the frames' float32 values, BLOCK_VALUES at
+    a time, each block checked: a NaN or infinite value is reported with its
+    byte offset."""
+    count = at.frames * at.points * 3
+    for start in range(0, count, BLOCK_VALUES):
+        size = min(BLOCK_VALUES, count - start)
+        block = np.frombuffer(source.read(at.offset + 4 * start, 4 * size), dtype=at.dtype)
+        bad = np.flatnonzero(~np.isfinite(block))
+        if bad.size:
+            raise FormatError(source.path, "coordinate is NaN or infinite",
+                              offset=at.offset + 4 * (start + int(bad[0])))
+        yield start, block
+
+
+def _decode_frames(source: _Source, at: _Layout) -> np.ndarray:
+    """The frames as float64 (frames, points, 3)."""
+    count = at.frames * at.points * 3
+    check_fits(8 * count, f"{source.path}: {at.frames} frames of {at.points} points",
+               "read fewer frames at a time (seqmorph convert streams a cache without "
+               "reading it whole)")
+    out = np.empty(count, dtype=np.float64)
+    for start, block in _blocks(source, at):
+        out[start:start + len(block)] = block
+    return out.reshape(at.frames, at.points, 3)
+
+
+def _pc2_layout(source: _Source) -> _Layout:
+    path = source.path
+    if len(source) < _PC2_HEADER.size:
         raise FormatError(path, f"truncated: header needs {_PC2_HEADER.size} bytes",
-                          offset=len(data))
-    signature, version, points, start, rate, samples = _PC2_HEADER.unpack_from(data)
+                          offset=len(source))
+    signature, version, points, start, rate, samples = _PC2_HEADER.unpack(
+        source.read(0, _PC2_HEADER.size))
     if signature != _PC2_SIGNATURE:
         raise FormatError(path, "not a PC2 file (no POINTCACHE2 signature)", offset=0)
     if version != 1:
@@ -82,10 +150,17 @@ def read_pc2(path: str | os.PathLike) -> PointCache:
         raise FormatError(path, f"sample count {samples} is negative", offset=28)
     if not (np.isfinite(start) and np.isfinite(rate)):
         raise FormatError(path, "start frame or sample rate is NaN or infinite", offset=20)
-    _check_size(path, data, _PC2_HEADER.size + 12 * points * samples,
+    _check_size(path, len(source), _PC2_HEADER.size + 12 * points * samples,
                 f"{samples} samples of {points} points")
-    frames = _decode_frames(path, data, _PC2_HEADER.size, samples, points, "<f4")
-    return PointCache(frames, start_frame=float(start), sample_rate=float(rate))
+    return _Layout(samples, points, _PC2_HEADER.size, "<f4", float(start), float(rate))
+
+
+def read_pc2(path: str | os.PathLike) -> PointCache:
+    """Read a PC2 file; malformed files raise FormatError with a byte offset."""
+    with _Source(path) as source:
+        at = _pc2_layout(source)
+        return PointCache(_decode_frames(source, at), start_frame=at.start_frame,
+                          sample_rate=at.sample_rate)
 
 
 def _frames_argument(frames) -> np.ndarray:
@@ -117,24 +192,29 @@ def write_pc2(path: str | os.PathLike, frames, start_frame: float = 0.0,
         handle.write(array.astype("<f4").tobytes())
 
 
-def read_mdd(path: str | os.PathLike) -> PointCache:
-    """Read an MDD file; malformed files raise FormatError with a byte offset."""
-    data = _read_bytes(path)
-    if len(data) < _MDD_HEADER.size:
-        raise FormatError(path, "truncated: header needs 8 bytes", offset=len(data))
-    frames, points = _MDD_HEADER.unpack_from(data)
+def _mdd_layout(source: _Source) -> _Layout:
+    path = source.path
+    if len(source) < _MDD_HEADER.size:
+        raise FormatError(path, "truncated: header needs 8 bytes", offset=len(source))
+    frames, points = _MDD_HEADER.unpack(source.read(0, _MDD_HEADER.size))
     if frames < 0:
         raise FormatError(path, f"frame count {frames} is negative", offset=0)
     if points <= 0:
         raise FormatError(path, f"point count {points} must be positive", offset=4)
-    _check_size(path, data, 8 + 4 * frames + 12 * points * frames,
+    _check_size(path, len(source), 8 + 4 * frames + 12 * points * frames,
                 f"{frames} frames of {points} points")
-    times = np.frombuffer(data, dtype=">f4", count=frames, offset=8).astype(np.float64)
+    times = np.frombuffer(source.read(8, 4 * frames), dtype=">f4").astype(np.float64)
     if not np.isfinite(times).all():
         raise FormatError(path, "frame time is NaN or infinite",
                           offset=8 + 4 * int(np.flatnonzero(~np.isfinite(times))[0]))
-    positions = _decode_frames(path, data, 8 + 4 * frames, frames, points, ">f4")
-    return PointCache(positions, times=times)
+    return _Layout(frames, points, 8 + 4 * frames, ">f4", times=times)
+
+
+def read_mdd(path: str | os.PathLike) -> PointCache:
+    """Read an MDD file; malformed files raise FormatError with a byte offset."""
+    with _Source(path) as source:
+        at = _mdd_layout(source)
+        return PointCache(_decode_frames(source, at), times=at.times)
 
 
 def write_mdd(path: str | os.PathLike, frames, fps: float = 25.0, times=None) -> None:
@@ -152,3 +232,33 @@ def write_mdd(path: str | os.PathLike, frames, fps: float = 25.0, times=None) ->
         handle.write(_MDD_HEADER.pack(count, array.shape[1]))
         handle.write(stamps.astype(">f4").tobytes())
         handle.write(array.astype(">f4").tobytes())
+
+
+def convert_cache(source: str | os.PathLike, out: str | os.PathLike, fps: float = 25.0) -> tuple:
+    """Convert a .pc2 or .mdd point cache into another (by `out`'s ending),
+    streaming: block by block, atomically, never holding the file in memory.
+    MDD's frame times become PC2's start frame and sample rate (times
+    `fps`), PC2's frames MDD times at `fps`. Returns (frames, points)."""
+    source, out = os.fspath(source), os.fspath(out)
+    if not (np.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps: must be a positive number of frames per second, got {fps!r}")
+    with _Source(source) as reading:
+        at = (_pc2_layout if source.lower().endswith(".pc2") else _mdd_layout)(reading)
+        if out.lower().endswith(".pc2"):
+            start, rate = at.start_frame, at.sample_rate
+            if at.times is not None and len(at.times):
+                start = float(at.times[0] * fps)
+                rate = float((at.times[1] - at.times[0]) * fps) if len(at.times) > 1 else 1.0
+            header = _PC2_HEADER.pack(_PC2_SIGNATURE, 1, at.points, start,
+                                      rate if rate > 0 else 1.0, at.frames)
+            dtype = "<f4"
+        else:
+            stamps = ((at.start_frame + at.sample_rate * np.arange(at.frames)) / fps
+                      if at.times is None else at.times)
+            header = _MDD_HEADER.pack(at.frames, at.points) + stamps.astype(">f4").tobytes()
+            dtype = ">f4"
+        with atomic_file(out) as handle:
+            handle.write(header)
+            for _, block in _blocks(reading, at):
+                handle.write(block.astype(dtype).tobytes())
+    return at.frames, at.points

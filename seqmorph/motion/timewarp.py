@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import _core
 from .._arrays import as_float64, check_shape
+from .._memory import check_fits
 from ..skeleton.joints import skeleton_size
 from ..skeleton.rig import Rig
 from .motion import joint_ground_frames
@@ -50,6 +51,18 @@ def timewarp(joints_a, joints_b, rig: Rig, *, rig_b: Rig | None = None, max_stal
         raise ValueError("joints: a sequence has no frames")
     if not 0 <= int(max_stall) <= 64:
         raise ValueError("max_stall: must be 0..64")
+    shorter, longer = sorted((len(a), len(b)))
+    if longer > shorter * (int(max_stall) + 1):
+        # Each frame of the shorter one can wait at most max_stall frames of the other.
+        raise ValueError(f"time warping: {len(a)} frames against {len(b)}: with max_stall "
+                         f"{max_stall} each frame of the shorter sequence may hold for at most "
+                         f"{max_stall} frames of the longer, so it needs at least "
+                         f"{-(-longer // (int(max_stall) + 1))} frames (give it a longer frame "
+                         "range, or raise max_stall)")
+    states = 2 * int(max_stall) + 1
+    check_fits(len(a) * len(b) * (8.0 + 9.0 * states),
+               f"time warping {len(a)} x {len(b)} frames ({8 + 9 * states} bytes per frame pair)",
+               "shorten the sequences, or blend them in parts")
     pairs = np.empty((len(a) + len(b) - 1, 2), dtype=np.int32)
     count = _core.timewarp(np.ascontiguousarray(a), np.ascontiguousarray(b), int(max_stall),
                            0.0 if window is None else float(window), pairs)

@@ -257,3 +257,24 @@ def test_writers_refuse_what_could_not_be_read_back(tmp_path):
     with pytest.raises(ValueError, match="sample_rate"):
         io.write_pc2(tmp_path / "rate.pc2", np.zeros((2, 1, 3)), sample_rate=0)
     assert not list(tmp_path.iterdir())  # nothing written, not even a temporary
+
+
+def test_convert_streams_a_cache_block_by_block(tmp_path, rng, monkeypatch):
+    """pc2 -> mdd -> pc2 block by block (blocks far smaller than the file)
+    gives the frames back; a NaN deep in the file is found with its offset."""
+    from seqmorph.io import pointcache
+    monkeypatch.setattr(pointcache, "BLOCK_VALUES", 7)
+    frames = rng.normal(size=(5, 11, 3)).astype(np.float32).astype(np.float64)
+    io.write_pc2(tmp_path / "a.pc2", frames, start_frame=3, sample_rate=2)
+    assert cli_main(["convert", str(tmp_path / "a.pc2"), str(tmp_path / "b.mdd")]) == 0
+    assert cli_main(["convert", str(tmp_path / "b.mdd"), str(tmp_path / "c.pc2")]) == 0
+    back = io.read_pc2(tmp_path / "c.pc2")
+    np.testing.assert_array_equal(back.frames, frames)
+    assert (back.start_frame, back.sample_rate) == pytest.approx((3.0, 2.0), rel=1e-6)
+    np.testing.assert_allclose(io.read_mdd(tmp_path / "b.mdd").times, (3 + 2 * np.arange(5)) / 25)
+    data = bytearray((tmp_path / "a.pc2").read_bytes())
+    data[32 + 4 * 100:32 + 4 * 101] = np.float32(np.nan).tobytes()
+    (tmp_path / "nan.pc2").write_bytes(bytes(data))
+    with pytest.raises(seqmorph.FormatError, match="NaN") as info:
+        pointcache.convert_cache(tmp_path / "nan.pc2", tmp_path / "d.mdd")
+    assert info.value.offset == 32 + 400 and not (tmp_path / "d.mdd").exists()

@@ -52,10 +52,16 @@ def test_stalls_are_limited_and_impossible_limits_are_refused(pair):
                 run = run + 1 if standing else 0
                 longest = max(longest, run)
             assert longest <= limit
-    with pytest.raises(seqmorph.SeqmorphError, match="no time warp"):
+    # too few frames for the stall limit: said before any work, with the frames it needs
+    with pytest.raises(ValueError, match="with max_stall 0 .* needs at least 40 frames"):
         timewarp(a, b, c.rig, max_stall=0)
-    with pytest.raises(seqmorph.SeqmorphError, match="no time warp"):
+    with pytest.raises(ValueError, match="40 frames against 3: .* at least 20 frames"):
         timewarp(a, b[:3], c.rig, max_stall=1)
+    timewarp(a, b[:10], c.rig, max_stall=3)  # 10 frames hold 4 each: 40
+    with pytest.raises(ValueError, match="at least 10 frames"):
+        timewarp(a, b[:9], c.rig, max_stall=3)
+    with pytest.raises(seqmorph.SeqmorphError, match="no time warp"):  # the window's limit
+        timewarp(a, b[:10], c.rig, max_stall=3, window=0.01)
     banded = timewarp(a, a[::-1].copy(), c.rig, window=0.1)
     assert np.all(np.abs(banded[:, 0] / 39 - banded[:, 1] / 39) <= 0.1 + 1e-12)
 
