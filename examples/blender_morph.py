@@ -17,6 +17,7 @@ import argparse
 import math
 import pathlib
 import sys
+import traceback
 
 import bpy
 import numpy as np
@@ -121,4 +122,16 @@ def main() -> None:
               f"{scene.frame_start}-{scene.frame_end} into {args.render}")
 
 
-main()
+def run() -> None:
+    """main(), exiting non-zero after any error: Blender itself would exit 0
+    after a script's traceback unless started with --python-exit-code."""
+    try:
+        main()
+    except SystemExit:
+        raise
+    except BaseException:
+        traceback.print_exc()
+        sys.exit(1)
+
+
+run()

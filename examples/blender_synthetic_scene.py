@@ -18,6 +18,7 @@ import argparse
 import math
 import pathlib
 import sys
+import traceback
 
 import bpy
 from mathutils import Matrix
@@ -90,4 +91,10 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except SystemExit:
+        raise
+    except BaseException:  # Blender would exit 0 after a traceback without --python-exit-code
+        traceback.print_exc()
+        sys.exit(1)

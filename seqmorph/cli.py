@@ -39,6 +39,8 @@ def _read_frames(source: str, faces_path: str | None):
 
 def _sequence_of(frames_arg: str, rest_arg: str, vertex_count: int):
     frames, _ = _read_frames(frames_arg, None)
+    if len(frames) == 0:
+        raise MeshError(f"{frames_arg}: holds no frames")
     if frames.shape[1] != vertex_count:
         raise MeshError(f"{frames_arg}: frames have {frames.shape[1]} vertices, the rest mesh "
                         f"{rest_arg} has {vertex_count}")

@@ -90,3 +90,13 @@ def test_the_demo_leaves_a_contact_sheet_an_animated_preview_and_a_scene(tmp_pat
     opened = blender(str(tmp_path / "morph.blend"), "--python-exit-code", "1", "--python-expr",
                      CHECK_DEMO_SCENE)
     assert opened.returncode == 0, opened.stderr[-2000:]
+
+
+def test_the_morph_script_exits_non_zero_after_a_traceback(tmp_path):
+    """Blender exits 0 after a script's traceback unless told otherwise;
+    blender_morph.py promises non-zero (issue 19 item 11)."""
+    broken = (f"import sys; sys.path.insert(0, {str(REPO)!r}); import addon; "
+              "addon.operators.run_morph = lambda *args, **kwargs: 1 / 0")
+    run = blender("--python-expr", broken, "--python", str(REPO / "examples" / "blender_morph.py"),
+                  "--", "--out", str(tmp_path / "never.pc2"))
+    assert run.returncode != 0 and "ZeroDivisionError" in run.stderr

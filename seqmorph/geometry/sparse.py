@@ -81,6 +81,9 @@ class CholeskyFactor(_Factor):
     def least_squares(cls, matrix, regularization: float = 0.0) -> "CholeskyFactor":
         """Factor A^T A + regularization * I; :meth:`solve` then minimises
         ||A x - b||^2 + regularization ||x||^2 for b with A's row count."""
+        if not (np.isfinite(regularization) and regularization >= 0):
+            raise ValueError(f"regularization: must be a finite number >= 0, got "
+                             f"{regularization!r}")
         rows, cols, values, shape = _triplets(matrix)
         capsule = _core.cholesky_factor(rows, cols, values, shape[0], shape[1], True,
                                         float(regularization))

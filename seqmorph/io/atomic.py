@@ -143,9 +143,11 @@ def atomic_file(path: str | os.PathLike, mode: str = "wb"):
         with os.fdopen(fd, mode) as handle:
             yield handle
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and exc.filename in (None, tmp):  # name the destination
+            raise OSError(exc.errno, exc.strerror, path) from None
         raise
 
 

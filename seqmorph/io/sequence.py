@@ -27,7 +27,8 @@ class MeshSequence:
 
 def natural_key(text: str) -> list:
     """Sort key that orders embedded numbers by value: frame-2 < frame-10."""
-    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", text)]
+    return [int(part) if part.isascii() and part.isdigit() else part
+            for part in re.split(r"([0-9]+)", text)]
 
 
 def sequence_paths(pattern: str | os.PathLike) -> list[str]:

@@ -1,0 +1,63 @@
+"""Errors that say what is wrong and where, before the work (issue 19 item
+12): frame names with other digits, a zero-frame cache, bad solver
+arguments, outputs checked first, write errors naming the destination."""
+import errno
+import os
+
+import numpy as np
+import pytest
+
+import seqmorph
+from seqmorph import io, synthetic
+from seqmorph.cli import main as cli_main
+from seqmorph.io.atomic import atomic_file
+
+
+def test_frame_names_with_other_digits_sort(tmp_path):
+    for name in ("take1\u00b22.obj", "take10.obj", "take2.obj", "take\u0663.obj"):
+        io.write_obj(tmp_path / name, np.eye(3), [[0, 1, 2]])
+    names = [os.path.basename(p) for p in io.read_sequence(tmp_path).paths]
+    assert names == ["take1\u00b22.obj", "take2.obj", "take10.obj", "take\u0663.obj"]
+
+
+def test_solver_arguments_are_named():
+    with pytest.raises(ValueError, match="regularization: must be a finite number >= 0, got -1"):
+        seqmorph.CholeskyFactor.least_squares(np.eye(3), regularization=-1)
+
+
+@pytest.fixture(scope="module")
+def tabby_files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("tabby")
+    tabby = synthetic.make_character("tabby")
+    io.write_obj(folder / "rest.obj", tabby.vertices, tabby.faces)
+    seqmorph.save_rig(folder / "rig.json", tabby.rig)
+    return folder, tabby
+
+
+def test_a_cache_without_frames_is_refused_before_binding(tabby_files, tmp_path, capsys):
+    folder, tabby = tabby_files
+    with open(tmp_path / "empty.pc2", "wb") as handle:  # a valid PC2 header, zero samples
+        import struct
+        handle.write(struct.pack("<12siiffi", b"POINTCACHE2\0", 1, len(tabby.vertices), 0, 1, 0))
+    assert cli_main(["bind", "--rest", str(folder / "rest.obj"), "--rig", str(folder / "rig.json"),
+                     "--frames", str(tmp_path / "empty.pc2"), "--out", str(tmp_path / "b")]) == 1
+    assert "empty.pc2: holds no frames" in capsys.readouterr().err
+
+
+def test_output_paths_are_checked_before_the_work(tabby_files, tmp_path, capsys):
+    folder, _ = tabby_files
+    pair = ["--source-rest", str(folder / "rest.obj"), "--source-rig", str(folder / "rig.json"),
+            "--target-rest", str(folder / "rest.obj"), "--target-rig", str(folder / "rig.json")]
+    assert cli_main(["xparam", *pair, "--out", str(tmp_path)]) == 1
+    assert "is a directory; name a file" in capsys.readouterr().err
+    assert cli_main(["morph", *pair, "--source-frames", str(folder / "rest.obj"),
+                     "--strategy", "II", "--out", str(tmp_path / "no" / "x.pc2")]) == 1
+    assert "does not exist" in capsys.readouterr().err
+
+
+def test_write_errors_name_the_destination_not_the_temporary(tmp_path, monkeypatch):
+    target = tmp_path / "out.pc2"
+    with pytest.raises(OSError) as info:
+        with atomic_file(target) as handle:
+            raise OSError(errno.ENOSPC, "No space left on device")
+    assert info.value.filename == str(target) and not list(tmp_path.iterdir())
