@@ -329,3 +329,17 @@ def test_blender_mistakes_are_explained_in_blender_terms(scene):
     assert any("end frame moved from 5 to 20" in n for n in notes), notes
     assert scene_.frame_end == 20
     assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+
+
+def test_a_cache_folder_that_cannot_be_made_only_warns(scene):
+    """Beside a .blend whose folder holds a file named like the cache, the
+    cache cannot be written: the morph still bakes, with a note."""
+    folder = scene / "shot"
+    folder.mkdir()
+    bpy.ops.wm.save_as_mainfile(filepath=str(folder / "shot.blend"))
+    (folder / "seqmorph-cache").write_text("not a folder")
+    settings = bpy.context.scene.seqmorph
+    settings.strategy, settings.bake_shape_keys = "I", True
+    result, notes = addon.operators.run_morph(bpy.context)
+    assert any("not written" in note and "going on without caching" in note for note in notes)
+    assert len(result.data.shape_keys.key_blocks) == 12

@@ -1,0 +1,200 @@
+/* Random calls of every kernel with hostile input (a fixed seed, a few
+ * seconds): meshes of 0-24 vertices with indices past either end, repeated
+ * corners, NaN, infinities, huge and tiny coordinates, random hints and
+ * triplets. Run under AddressSanitizer and UndefinedBehaviorSanitizer by
+ * `make test-sanitize`, where any memory error or undefined behaviour
+ * aborts. Besides that, every call must return a known status, and where
+ * it succeeds on finite input its outputs must be finite: a closest point
+ * or a winding number that is NaN fails here. */
+#include <string.h>
+#include <time.h>
+
+#include "check.h"
+
+#define MAX_VERTICES 24
+#define MAX_FACES 40
+#define MAX_POINTS 16
+#define SECONDS 3.0
+
+static unsigned state = 20261214u;
+
+static unsigned next(unsigned bound)
+{
+    state = state * 1103515245u + 12345u;
+    return bound ? (state >> 8) % bound : 0;
+}
+
+/* A coordinate: mostly ordinary, sometimes hostile. */
+static double coordinate(int hostile)
+{
+    if (hostile) {
+        switch (next(8)) {
+        case 0: return NAN;
+        case 1: return INFINITY;
+        case 2: return -1e300;
+        case 3: return 1e-300;
+        default: break;
+        }
+    }
+    switch (next(6)) {
+    case 0: return 0.0; /* coincident corners and flat triangles */
+    case 1: return (double)next(3);
+    default: return uniform(&state, -2.0, 2.0);
+    }
+}
+
+static int known(sm_status status)
+{
+    return status >= SM_OK && status < SM_STATUS_COUNT;
+}
+
+static int all_finite(const double *x, size_t count)
+{
+    for (size_t k = 0; k < count; k++)
+        if (!isfinite(x[k]))
+            return 0;
+    return 1;
+}
+
+/* Finite and small enough that squared distances do not overflow. */
+static int all_ordinary(const double *x, size_t count)
+{
+    for (size_t k = 0; k < count; k++)
+        if (!(fabs(x[k]) < 1e100))
+            return 0;
+    return 1;
+}
+
+int main(void)
+{
+    double vertices[3 * MAX_VERTICES], points[3 * MAX_POINTS], directions[3 * MAX_POINTS];
+    int32_t faces[3 * MAX_FACES], hints[MAX_POINTS], labels[MAX_VERTICES];
+    double weights[MAX_POINTS * MAX_VERTICES], out[3 * MAX_POINTS * MAX_VERTICES];
+    double t_first[MAX_POINTS], t_last[MAX_POINTS], distance[MAX_POINTS];
+    int32_t face_first[MAX_POINTS], face_last[MAX_POINTS], face_of[MAX_POINTS];
+    long calls = 0;
+    clock_t start = clock();
+    while ((double)(clock() - start) / CLOCKS_PER_SEC < SECONDS) {
+        int hostile = next(4) == 0;
+        size_t nv = next(MAX_VERTICES + 1), nf = next(MAX_FACES + 1), np = 1 + next(MAX_POINTS);
+        for (size_t k = 0; k < 3 * nv; k++)
+            vertices[k] = coordinate(hostile);
+        for (size_t k = 0; k < 3 * nf; k++) /* mostly in range, sometimes one past either end */
+            faces[k] = next(10) ? (int32_t)next((unsigned)nv + 1) - (nv == 0)
+                                : (int32_t)next(7) - 3 + (next(2) ? (int32_t)nv : 0);
+        for (size_t k = 0; k < 3 * np; k++) {
+            points[k] = coordinate(hostile && next(2));
+            directions[k] = coordinate(0);
+        }
+        for (size_t k = 0; k < np; k++)
+            hints[k] = (int32_t)next((unsigned)nf + 4) - 2;
+        int finite = all_ordinary(vertices, 3 * nv) && all_ordinary(points, 3 * np);
+        memset(weights, 0, sizeof weights);
+
+        size_t bad = 0;
+        sm_status s = sm_mvc_weights(weights, vertices, nv, faces, nf, points, np, &bad);
+        CHECK(known(s));
+        if (s == SM_OK)
+            CHECK(all_finite(weights, np * nv));
+
+        s = sm_winding_numbers(distance, vertices, nv, faces, nf, points, np);
+        CHECK(known(s));
+        if (s == SM_OK && finite)
+            CHECK(all_finite(distance, np));
+
+        s = sm_ray_hits(face_first, t_first, face_last, t_last, vertices, nv, faces, nf,
+                        points, directions, np, next(2) ? INFINITY : 3.0);
+        CHECK(known(s));
+
+        sm_triangle_tree *tree = NULL;
+        s = sm_triangle_tree_build(&tree, vertices, nv, faces, nf);
+        CHECK(known(s));
+        if (s == SM_OK) {
+            for (int round = 0; round < 2; round++) {
+                s = sm_triangle_tree_closest(tree, out, face_of, distance, points, np,
+                                             next(2) ? hints : NULL);
+                CHECK(known(s));
+                if (s == SM_OK && finite && nf > 0) {
+                    CHECK(all_finite(distance, np) && all_finite(out, 3 * np));
+                    for (size_t k = 0; k < np; k++)
+                        CHECK(face_of[k] >= 0 && (size_t)face_of[k] < nf);
+                }
+                for (size_t k = 0; k < 3 * nv; k++)
+                    vertices[k] += uniform(&state, -0.5, 0.5);
+                CHECK(known(sm_triangle_tree_move(tree, vertices)));
+            }
+            sm_triangle_tree_free(tree);
+        }
+
+        size_t components = 0;
+        s = sm_connected_components(labels, &components, nv, faces, (3 * nf) / 2);
+        CHECK(known(s));
+        if (s == SM_OK)
+            CHECK(components <= nv);
+
+        if (nv) {
+            double uv[2 * MAX_VERTICES];
+            int32_t movable[MAX_VERTICES];
+            size_t folded = 0;
+            for (size_t k = 0; k < nv; k++) {
+                uv[2 * k] = vertices[3 * k];
+                uv[2 * k + 1] = vertices[3 * k + 1];
+                movable[k] = (int32_t)next(2);
+            }
+            s = sm_untangle_plane(uv, nv, faces, nf, movable, next(2) ? 1e-3 : -1.0,
+                                  next(4) ? 1e-4 : 0.0, 1 + next(5), &folded);
+            CHECK(known(s));
+            if (s == SM_OK)
+                CHECK(folded <= nf);
+        }
+
+        size_t frames_a = next(6), frames_b = next(6), joints = 1 + next(3), pair_count = 0;
+        int32_t pairs[2 * 12];
+        s = sm_timewarp(pairs, &pair_count, vertices, frames_a, points, frames_b,
+                        joints * 3 * frames_a <= 3 * nv && joints * 3 * frames_b <= 3 * np
+                            ? joints : 0,
+                        next(4), next(3) ? 0.0 : uniform(&state, 0.0, 1.0));
+        CHECK(known(s));
+        if (s == SM_OK)
+            CHECK(pair_count >= 1 && pair_count <= frames_a + frames_b - 1);
+
+        if (nv) {
+            size_t cage = nv < 8 ? nv : 8, frames = 1 + next(2);
+            s = sm_cage_deform(out, weights, np, cage, vertices, frames * cage <= nv ? frames : 1);
+            CHECK(known(s));
+        }
+
+        /* Sparse: random triplets over a small square matrix. */
+        size_t n = 1 + next(5), entries = next(12);
+        int32_t rows[12], cols[12];
+        double values[12], rhs[5], x[5];
+        for (size_t k = 0; k < entries; k++) {
+            rows[k] = (int32_t)next((unsigned)n + 2) - 1;
+            cols[k] = (int32_t)next((unsigned)n + 2) - 1;
+            values[k] = coordinate(hostile);
+        }
+        for (size_t k = 0; k < n; k++)
+            rhs[k] = uniform(&state, -1, 1);
+        sm_triplets matrix = {n, n, entries, rows, cols, values};
+        CHECK(known(sm_check_triplets(&matrix, &bad)));
+        sm_cholesky *cholesky = NULL;
+        s = next(2) ? sm_cholesky_factor_spd(&cholesky, &matrix)
+                    : sm_cholesky_factor_least_squares(&cholesky, &matrix,
+                                                       next(2) ? 1e-3 : -1.0);
+        CHECK(known(s));
+        if (s == SM_OK) {
+            CHECK(known(sm_cholesky_solve(cholesky, x, rhs, 1)));
+            sm_cholesky_free(cholesky);
+        }
+        sm_lu *lu = NULL;
+        s = sm_lu_factor(&lu, &matrix);
+        CHECK(known(s));
+        if (s == SM_OK) {
+            CHECK(known(sm_lu_solve(lu, x, rhs, 1)));
+            sm_lu_free(lu);
+        }
+        calls += 14;
+    }
+    printf("fuzz_kernels: %ld calls\n", calls);
+    return check_report("fuzz_kernels");
+}
