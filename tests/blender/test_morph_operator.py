@@ -308,7 +308,14 @@ def test_blender_mistakes_are_explained_in_blender_terms(scene):
     rig = bpy.data.objects["tabby.rig"]
     settings.source = rig
     refused("source tabby.rig: is an armature, not a mesh; choose the mesh it deforms .tabby.")
+    with pytest.raises(RuntimeError, match="is an armature, not a mesh"):
+        bpy.ops.seqmorph.show_markers()
     settings.source = bpy.data.objects["tabby"]
+    # a range of two million frames is refused before a frame is read
+    settings.source_end = 2_000_000
+    refused("tabby: frames 1-2000000 of .* vertices needs .* GB, more than the .* choose a "
+            "shorter frame range")
+    settings.source_end = 12
     # the walk pushed down into a muted NLA track, no active action
     action = rig.animation_data.action
     track = rig.animation_data.nla_tracks.new()
