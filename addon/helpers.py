@@ -9,6 +9,7 @@ import numpy as np
 
 RESULT_MARK = "seqmorph_result"  # on objects this add-on made: the name they were made for
 MARKERS_MARK = "seqmorph_markers"  # on marker collections it made: the object they mark
+MARKER_JOINT = "seqmorph_joint"  # on a marker empty: its joint
 
 
 def _world(obj, local: np.ndarray) -> np.ndarray:
@@ -241,6 +242,25 @@ def bake_shape_keys(result, frames: np.ndarray, start: int) -> None:
             point.interpolation = "LINEAR"
 
 
+def marker_empties(obj) -> dict[str, int]:
+    """Joint name -> the vertex of `obj` its Show-markers empty is parented
+    to: where seqmorph put it, or where the user moved it (select the
+    empty, then the object, pick a vertex in Edit Mode, Ctrl P, Make Vertex
+    Parent)."""
+    found = {}
+    for collection in bpy.data.collections:
+        if collection.get(MARKERS_MARK) != obj.name:
+            continue
+        for empty in collection.objects:
+            joint = empty.get(MARKER_JOINT)
+            if joint is None or empty.parent != obj or empty.parent_type != "VERTEX":
+                continue
+            vertex = int(empty.parent_vertices[0])
+            if 0 <= vertex < len(obj.data.vertices):
+                found[joint] = vertex
+    return found
+
+
 def show_markers(context, obj, rig) -> None:
     """Empties named after the rig's joints on their marker vertices of
     `obj` (vertex-parented, so they follow its animation), in a collection
@@ -260,4 +280,5 @@ def show_markers(context, obj, rig) -> None:
         empty.empty_display_type, empty.empty_display_size = "SPHERE", size
         empty.parent, empty.parent_type = obj, "VERTEX"
         empty.parent_vertices[0] = int(marker)
+        empty[MARKER_JOINT] = name
         collection.objects.link(empty)

@@ -116,7 +116,7 @@ class SEQMORPH_OT_morph(bpy.types.Operator):
 
 
 class SEQMORPH_OT_fill_bone_map(bpy.types.Operator):
-    """Pair every deform bone of the source's armature with the target's bone of the same name (edit the pairs below; a bone left without a pair is left out)"""
+    """Pair the source armature's bones with the target's by structure (chains, sides, positions; names as a hint), whatever their names and facing; edit the pairs below (a bone left without a pair is left out)"""
 
     bl_idname = "seqmorph.fill_bone_map"
     bl_label = "Fill bone map"
@@ -126,17 +126,21 @@ class SEQMORPH_OT_fill_bone_map(bpy.types.Operator):
         settings = context.scene.seqmorph
         try:
             helpers.check_objects(settings)
-            source, target = (skeletons.armature_bones(o)["names"]
+            source, target = (skeletons.armature_bones(o)
                               for o in (settings.source, settings.target))
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
         mapping = skeletons.default_bone_map(source, target)
         settings.bone_map.clear()
-        for bone in source:
+        for bone in source["names"]:
             pair = settings.bone_map.add()
-            pair.source_bone, pair.target_bone = bone, mapping.get(bone, "")
-        self.report({"INFO"}, f"seqmorph: {len(mapping)} of {len(source)} bones paired by name")
+            pair.source_bone = bone
+            pair.target_bone, how = mapping.get(bone, ("", "left_out"))
+            pair.found = how.upper()  # after target_bone, whose update marks it as set by hand
+        by_name = sum(how == "name" for _, how in mapping.values())
+        self.report({"INFO"}, f"seqmorph: {len(mapping)} of {len(source['names'])} bones paired "
+                              f"({by_name} by name, {len(mapping) - by_name} by structure)")
         return {"FINISHED"}
 
 

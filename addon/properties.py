@@ -9,12 +9,23 @@ def _is_mesh(_settings, obj) -> bool:
     return obj.type == "MESH"
 
 
+def _set_by_hand(pair, _context) -> None:
+    pair.found = "USER"
+
+
 class SeqmorphBonePair(bpy.types.PropertyGroup):
     """One line of the bone map: a source bone and the target bone it pairs
     with (empty: the source bone is left out of both skeletons)."""
 
     source_bone: bpy.props.StringProperty(name="Source bone")
-    target_bone: bpy.props.StringProperty(name="Target bone")
+    target_bone: bpy.props.StringProperty(name="Target bone", update=_set_by_hand)
+    found: bpy.props.EnumProperty(
+        name="Found", default="USER",
+        items=[("NAME", "By name", "Fill paired them: the same name, side and place"),
+               ("STRUCTURE", "By structure", "Fill paired them by where they sit in the tree and "
+                                             "on the body (their names differ)"),
+               ("LEFT_OUT", "Left out", "Fill found no counterpart (fingers, face, helpers)"),
+               ("USER", "Set by hand", "Typed or chosen in the list")])
 
 
 class SeqmorphSettings(bpy.types.PropertyGroup):

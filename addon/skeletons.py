@@ -1,9 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The two objects' seqmorph rigs, from what the panel names for each:
 
-- ARMATURE: the armature that deforms the object; its deform bones become
-  joints (seqmorph.skeleton.armature.rig_from_bones places the markers). The target's
-  bones are paired with the source's through the bone map; bones left
+- ARMATURE: the armature that deforms the object; its deform bones that
+  hold vertices become joints (seqmorph.skeleton.armature.rig_from_bones
+  places the markers, among each bone's own vertices). The target's bones
+  are paired with the source's through the bone map (filled by
+  seqmorph.skeleton.pairing: structure first, names as a hint); bones left
   unmapped are left out of both skeletons.
 - VERTEX_GROUPS: a vertex group per joint, named after it, marks the joint's
   marker (its highest-weighted vertex). The joint tree (and up axis) is the
@@ -15,10 +17,11 @@ Everything is read in world space, so a rig's up axis is Blender's Z unless a
 rig file says otherwise (turned as its object is).
 """
 import dataclasses
-import re
 
 import bpy
 import numpy as np
+
+from . import helpers
 
 SOURCES = [("ARMATURE", "Armature", "The armature deforming the object: its bones become joints"),
            ("VERTEX_GROUPS", "Vertex groups", "A vertex group named after each joint marks it"),
@@ -35,20 +38,48 @@ def deforming_armature(obj):
     return armature
 
 
+def _owners(obj, bone_names: list[str]) -> np.ndarray:
+    """(n,) the bone (index into `bone_names`) whose vertex group holds each
+    vertex of `obj` with the largest weight, -1 where none does."""
+    column = {group.index: bone_names.index(group.name) for group in obj.vertex_groups
+              if group.name in bone_names}
+    owners = np.full(len(obj.data.vertices), -1, dtype=np.int64)
+    for vertex in obj.data.vertices:
+        best = 0.0
+        for element in vertex.groups:
+            if element.group in column and element.weight > best:
+                best, owners[vertex.index] = element.weight, column[element.group]
+    return owners
+
+
 def armature_bones(obj) -> dict:
-    """The deform bones of the armature deforming `obj`, at rest in world
-    space: names, parents (the nearest deform bone above, or None), heads,
-    tails, z_axes."""
+    """The bones of the armature deforming `obj` that move its vertices, at
+    rest in world space: names, parents (the nearest such bone above, or
+    None), heads, tails, z_axes, and owners (n,): the bone each vertex
+    belongs to most (vertex-group weights), or None when `obj` has no
+    groups of its bones. Non-deforming bones, bones of zero length and, with
+    skinning, bones that hold no vertex (a glTF `_rootJoint`, IK targets)
+    are left out."""
     armature = deforming_armature(obj)
-    bones = [b for b in armature.data.bones if b.use_deform]
-    if not bones:
+    deform = [b for b in armature.data.bones if b.use_deform and b.length > 0]
+    if not deform:
         raise ValueError(f"{armature.name}: the armature has no deform bones")
+    owners = _owners(obj, [b.name for b in deform])
+    if (owners >= 0).any():
+        holding = sorted(set(np.unique(owners[owners >= 0]).tolist()))
+        bones = [deform[k] for k in holding]
+        remap = np.full(len(deform) + 1, -1)
+        remap[holding] = np.arange(len(holding))
+        owners = remap[owners]
+    else:
+        bones, owners = deform, None
     matrix = np.array(armature.matrix_world)
     names = [b.name for b in bones]
+    kept = set(names)
 
-    def deforming_parent(bone):
+    def kept_parent(bone):
         parent = bone.parent
-        while parent is not None and not parent.use_deform:
+        while parent is not None and parent.name not in kept:
             parent = parent.parent
         return None if parent is None else parent.name
 
@@ -56,31 +87,20 @@ def armature_bones(obj) -> dict:
         return np.array(points, dtype=np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
 
     z_local = np.array([np.array(b.matrix_local)[:3, 2] for b in bones])
-    return {"names": names, "parents": [deforming_parent(b) for b in bones],
+    return {"names": names, "parents": [kept_parent(b) for b in bones],
             "heads": world([b.head_local for b in bones]),
             "tails": world([b.tail_local for b in bones]),
-            "z_axes": z_local @ matrix[:3, :3].T}
+            "z_axes": z_local @ matrix[:3, :3].T, "owners": owners}
 
 
-def _plain(name: str) -> str:
-    """A bone name without case, separators and rig prefixes, for matching
-    two armatures' bones ("DEF-thigh.L", "mixamorig:LeftUpLeg")."""
-    name = re.sub(r"^(def|org|mch|mixamorig\d*)[-_.:]", "", name.lower())
-    return re.sub(r"[^a-z0-9]", "", name)
+def default_bone_map(source: dict, target: dict) -> dict[str, tuple[str, str]]:
+    """Source bone -> (target bone, how it was found: "name" or
+    "structure"), by seqmorph.skeleton.pairing (tree structure, chain
+    lengths, sides and positions, names as a hint); bones without a
+    counterpart are left out."""
+    from seqmorph.skeleton.pairing import pair_bones
 
-
-def default_bone_map(source_bones: list[str], target_bones: list[str]) -> dict[str, str]:
-    """Source bone -> target bone of the same name, or else of the same
-    plain name; source bones without a match are left out."""
-    plain = {}
-    for name in target_bones:
-        plain.setdefault(_plain(name), name)
-    mapping = {}
-    for name in source_bones:
-        match = name if name in target_bones else plain.get(_plain(name))
-        if match is not None:
-            mapping[name] = match
-    return mapping
+    return pair_bones(source, target, up=WORLD_UP)
 
 
 def marker_groups(obj) -> dict[str, int]:
@@ -130,12 +150,13 @@ def _file_rig(seqmorph, path: str, obj, label: str):
     return dataclasses.replace(rig, up=up / np.linalg.norm(up))
 
 
-def bone_map(settings, source: list[str], target: list[str]) -> dict[str, str]:
+def bone_map(settings, source_bones: dict, target_bones: dict) -> dict[str, str]:
     """The panel's bone map (source bone -> target bone; entries without a
-    target left out) between the deform bones named `source` and `target`,
-    or, while it is empty, the default map by name."""
+    target left out) between two armatures' bones (armature_bones), or,
+    while it is empty, the default map."""
     if not len(settings.bone_map):
-        return default_bone_map(source, target)
+        return {s: t for s, (t, _) in default_bone_map(source_bones, target_bones).items()}
+    source, target = source_bones["names"], target_bones["names"]
     mapping = {}
     for item in settings.bone_map:
         if not item.target_bone:
@@ -144,7 +165,7 @@ def bone_map(settings, source: list[str], target: list[str]) -> dict[str, str]:
                                   (item.target_bone, target, "target")):
             if bone not in names:
                 raise ValueError(f"bone map: the {side} armature has no deform bone {bone!r} "
-                                 "(fill the map again)")
+                                 "holding vertices (fill the map again)")
         mapping[item.source_bone] = item.target_bone
     return mapping
 
@@ -159,7 +180,7 @@ def rigs(seqmorph, settings, meshes: dict):
              if kinds[side] == "ARMATURE"}
     mapping = None
     if len(bones) == 2:
-        mapping = bone_map(settings, bones["source"]["names"], bones["target"]["names"])
+        mapping = bone_map(settings, bones["source"], bones["target"])
         if not mapping:
             raise ValueError("bone map: no source bone is paired with a target bone")
     for side in ("source", "target"):
@@ -175,7 +196,8 @@ def rigs(seqmorph, settings, meshes: dict):
             own = bones[side]
             made[side] = seqmorph.rig_from_bones(
                 own["names"], own["parents"], own["heads"], own["tails"], own["z_axes"],
-                vertices, faces, joint_names=joint_names, up=WORLD_UP, source=obj.name)
+                vertices, faces, joint_names=joint_names, up=WORLD_UP, owners=own["owners"],
+                source=obj.name)
     for side, other in (("source", "target"), ("target", "source")):
         if kinds[side] != "VERTEX_GROUPS":
             continue
@@ -186,4 +208,10 @@ def rigs(seqmorph, settings, meshes: dict):
         else:
             tree, up = _standard_tree(seqmorph, markers, obj), WORLD_UP
         made[side] = _tree_rig(seqmorph, tree, markers, obj, [float(x) for x in up])
+    for side in ("source", "target"):  # markers the user moved with Show markers' empties
+        rig, markers = made[side], made[side].markers.copy()
+        for joint, vertex in helpers.marker_empties(getattr(settings, side)).items():
+            if joint in rig.names and rig.markers[rig.index(joint)] >= 0:
+                markers[rig.index(joint)] = vertex
+        made[side] = dataclasses.replace(rig, markers=markers)
     return made["source"], made["target"]

@@ -2,6 +2,8 @@
 """The sidebar panel (3D view, tab "Morph")."""
 import bpy
 
+from . import helpers
+
 
 def seqmorph_status() -> tuple[bool, str]:
     """(True, version) when the seqmorph module loads here, else (False, why)."""
@@ -15,16 +17,19 @@ def seqmorph_status() -> tuple[bool, str]:
 class SEQMORPH_UL_bone_map(bpy.types.UIList):
     """The bone map: each source bone and the target bone it pairs with."""
 
+    FOUND_ICONS = {"NAME": "SORTALPHA", "STRUCTURE": "OUTLINER_DATA_ARMATURE",
+                   "LEFT_OUT": "X", "USER": "GREASEPENCIL"}
+
     def draw_item(self, context, layout, _data, item, _icon, _active_data, _active_property,
                   _index=0, _flt_flag=0):
-        row = layout.row(align=True)
-        row.label(text=item.source_bone, icon="BONE_DATA")
+        split = layout.split(factor=0.5, align=True)
+        split.label(text=item.source_bone, icon=self.FOUND_ICONS.get(item.found, "BONE_DATA"))
         target = context.scene.seqmorph.target
         armature = target.find_armature() if target is not None else None
         if armature is None:
-            row.prop(item, "target_bone", text="")
+            split.prop(item, "target_bone", text="")
         else:
-            row.prop_search(item, "target_bone", armature.data, "bones", text="")
+            split.prop_search(item, "target_bone", armature.data, "bones", text="")
 
 
 class VIEW3D_PT_seqmorph(bpy.types.Panel):
@@ -56,10 +61,22 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
             row.label(text="Bone map")
             row.operator("seqmorph.fill_bone_map", text="Fill", icon="FILE_REFRESH")
             box.template_list("SEQMORPH_UL_bone_map", "", settings, "bone_map", settings,
-                              "bone_map_index", rows=4)
+                              "bone_map_index", rows=8)
             if not len(settings.bone_map):
-                box.label(text="Empty: bones pair by name", icon="INFO")
+                box.label(text="Empty: bones pair as Fill would", icon="INFO")
+            else:
+                paired = [p for p in settings.bone_map if p.target_bone]
+                box.label(text=f"{len(paired)} of {len(settings.bone_map)} paired; icons: by "
+                               "name, by structure, left out, by hand", icon="INFO")
         layout.operator("seqmorph.show_markers", icon="EMPTY_SINGLE_ARROW")
+        shown = [o.name for o in (settings.source, settings.target) if o is not None and any(
+            c.get(helpers.MARKERS_MARK) == o.name for c in bpy.data.collections)]
+        if shown:
+            column = layout.column(align=True)
+            column.label(text=f"Morph uses the marker empties of {' and '.join(shown)}:",
+                         icon="INFO")
+            column.label(text="vertex-parent one elsewhere to move its marker,")
+            column.label(text="delete its collection to go back")
         layout.prop(settings, "strategy", text="")
         column = layout.column()
         column.prop(settings, "shape_weight")

@@ -21,6 +21,15 @@ joint instead of running down the limb (an ankle's foot bone points
 forward, its Z up the leg). An end joint's marker is where the bone,
 continued beyond its tail, leaves the mesh (the tip). Where a ray finds no
 surface (a joint outside the mesh), the vertex nearest the joint is taken.
+
+With the skinning (`owners`: the bone each vertex belongs to most, as an
+armature's vertex-group weights say), a marker is chosen among the
+vertices of the bones at its joint only: a joint's among those of its bone
+and its parent bone, nearest the ray's line ahead of the joint; an end
+joint's the vertex of its bone farthest along it. A ray through a thin
+limb can leave through another limb (a fox's upper arm, the neck above
+it); the skinning keeps each marker on its own body part. A bone left out
+hands its vertices to the nearest kept bone above it.
 """
 from __future__ import annotations
 
@@ -82,15 +91,34 @@ def _markers(vertices, faces, origins, directions) -> list[int]:
     return [int(np.argmin(np.linalg.norm(vertices - p, axis=1))) for p in points]
 
 
+def _owned_marker(vertices, owned: np.ndarray, origin, direction, end: bool) -> int | None:
+    """The marker among the vertices `owned` (indices; see the module
+    docstring), or None when there are none."""
+    if not len(owned):
+        return None
+    d = direction / max(float(np.linalg.norm(direction)), 1e-300)
+    offsets = vertices[owned] - origin
+    along = offsets @ d
+    if end:
+        return int(owned[np.argmax(along)])
+    ahead = along > 0
+    if not ahead.any():
+        return int(owned[np.argmin(np.linalg.norm(offsets, axis=1))])
+    off_line = np.linalg.norm(offsets - along[:, None] * d, axis=1)
+    return int(owned[ahead][np.argmin(off_line[ahead])])
+
+
 def rig_from_bones(names, parents, heads, tails, z_axes, vertices, faces, *,
                    joint_names: dict[str, str] | None = None, up=(0.0, 0.0, 1.0),
-                   source: str = "armature") -> Rig:
+                   owners=None, source: str = "armature") -> Rig:
     """A rig for the mesh (vertices (n, 3), faces (m, 3)) from bones: names
     (B,), parents (B,) the parent bone's name or None, heads, tails and Z
     axes (B, 3) in the mesh's coordinates. `joint_names` maps each bone to
     keep to its joint name (a target armature's bones to the source's
     names); None keeps every bone under its own name. `up`: the
-    character's up axis. RigError names the bone at fault."""
+    character's up axis. `owners`: None, or (n,) the bone (index into
+    `names`, -1 for none) each vertex belongs to most. RigError names the
+    bone at fault."""
     names = [str(n) for n in names]
     count = len(names)
     if len(set(names)) != count:
@@ -128,7 +156,8 @@ def rig_from_bones(names, parents, heads, tails, z_axes, vertices, faces, *,
             continue
         joint_of[b] = mapping[names[b]]
         joints[joint_of[b]] = {"parent": None if a < 0 else joint_of[a], "origin": heads[b],
-                               "direction": z_axes[b], "bone": tails[b] - heads[b], "end": False}
+                               "direction": z_axes[b], "bone": tails[b] - heads[b], "end": False,
+                               "bones": {b} | ({a} if a >= 0 else set())}
     roots = [n for n, j in joints.items() if j["parent"] is None]
     if len(roots) > 1:
         raise RigError(f"{source}: bones {roots[0]!r} and {roots[1]!r} both have no kept bone "
@@ -141,7 +170,8 @@ def rig_from_bones(names, parents, heads, tails, z_axes, vertices, faces, *,
             raise RigError(f"{source}: bone {names[b]!r}: its tip joint {end!r} would take the "
                            "name of another joint")
         bone = tails[b] - heads[b]
-        joints[end] = {"parent": joint_of[b], "origin": tails[b], "direction": bone, "end": True}
+        joints[end] = {"parent": joint_of[b], "origin": tails[b], "direction": bone, "end": True,
+                       "bones": {b}}
     for name, j in joints.items():
         below = [k for k in joints.values() if k["parent"] == name]
         if j["parent"] is not None and len(below) == 1 and not j["end"]:
@@ -149,6 +179,21 @@ def rig_from_bones(names, parents, heads, tails, z_axes, vertices, faces, *,
             j["direction"] = _across(limb, j["direction"], j["bone"])
     markers = _markers(v, faces, np.array([j["origin"] for j in joints.values()]),
                        np.array([j["direction"] for j in joints.values()]))
+    if owners is not None:
+        owner = np.asarray(owners)
+        if owner.shape != (len(v),) or owner.dtype.kind not in "iu":
+            raise RigError(f"{source}: owners must be one bone index per vertex ({len(v)})")
+        if owner.size and (owner.min() < -1 or owner.max() >= count):
+            raise RigError(f"{source}: owners name bones outside 0..{count - 1}")
+        # a bone left out hands its vertices to the nearest kept bone above it
+        responsible = np.array([b if b in kept else _kept_ancestor(b, parent_of, kept)
+                                for b in range(count)] + [-1])
+        owner = responsible[owner]
+        for k, j in enumerate(joints.values()):
+            owned = np.flatnonzero(np.isin(owner, list(j["bones"])))
+            chosen = _owned_marker(v, owned, j["origin"], j["direction"], j["end"])
+            if chosen is not None:
+                markers[k] = chosen
     entries = [{"name": name, "parent": j["parent"], "marker": marker}
                for (name, j), marker in zip(joints.items(), markers)]
     return rig_from_dict({"format": FORMAT, "version": VERSION, "up": [float(x) for x in up],

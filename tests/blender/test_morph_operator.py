@@ -63,10 +63,15 @@ def frames_of(obj, count):
 
 
 def bone_rig(character):
+    """The rig the add-on should make from the character's armature: its
+    bones, each vertex owned by the bone its skinning weights favour."""
     bones = synthetic.character_bones(character)
+    columns = [character.rig.index(b) for b in bones["names"]]
+    weights = character.weights[:, columns]
+    owners = np.where(weights.max(axis=1) > 1e-7, weights.argmax(axis=1), -1)
     return seqmorph.rig_from_bones(bones["names"], bones["parents"], bones["heads"],
                                    bones["tails"], bones["z_axes"], character.vertices,
-                                   character.faces)
+                                   character.faces, owners=owners)
 
 
 def the_result():
@@ -163,9 +168,15 @@ def test_bones_without_a_pair_are_left_out(scene):
     head = armature.data.edit_bones["head"]
     whisker.head, whisker.tail, whisker.parent = head.tail, head.tail + (head.tail - head.head), head
     bpy.ops.object.mode_set(mode="OBJECT")
+    # it holds a few of the head's vertices (a helper bone holding none is not even listed)
+    tabby = CHARACTERS["tabby"]
+    on_head = np.flatnonzero(tabby.weights.argmax(axis=1) == tabby.rig.index("head"))[:20]
+    bpy.data.objects["tabby"].vertex_groups.new(name="whisker").add(on_head.tolist(), 1.0,
+                                                                    "REPLACE")
     bpy.ops.seqmorph.fill_bone_map()
-    pairs = {p.source_bone: p.target_bone for p in bpy.context.scene.seqmorph.bone_map}
-    assert pairs["whisker"] == "" and len(pairs) == 20
+    found = {p.source_bone: (p.target_bone, p.found) for p in bpy.context.scene.seqmorph.bone_map}
+    assert found["whisker"] == ("", "LEFT_OUT") and len(found) == 20
+    assert all(how == "NAME" for bone, (_, how) in found.items() if bone != "whisker")
     bpy.context.scene.seqmorph.strategy = "I"
     assert bpy.ops.seqmorph.morph() == {"FINISHED"}
     _, written = the_result()

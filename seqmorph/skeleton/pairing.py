@@ -1,0 +1,275 @@
+"""Pairing two armatures' bones by structure, for rigs made from bones
+(seqmorph.skeleton.armature): a fox's `b_LeftLeg01_015` with a hound's
+`hip_l`, Mixamo's `mixamorig:LeftUpLeg` with Rigify's `DEF-thigh.L`.
+
+Each bone tree is cut into chains: runs of bones with one child each,
+from a branching bone (or the root) down to the next branching bone or
+leaf. Two trees are matched from their roots down: the chains leaving two
+matched bones are paired by where they go (their start, middle and end
+positions, the skeleton put at its root and divided by its size), with
+names as a hint (the same plain name lowers the cost a little; opposite
+sides, `.L` against `Right`, raise it a lot), and a chain left without a
+partner costs its length, so legs are always paired and fingers, face
+bones and helpers are left out when the other armature has none. Facing
+does not matter: the target is tried turned about the up axis in 16 steps
+and the cheapest turn wins. Two paired chains of different lengths (a
+4-bone leg against a 3-bone one) pair their first and last bones and the
+bones between by the nearest fraction of the chain's length, in order; the
+longer chain's extra bones are merged into their neighbours (left out).
+
+Bones whose head sits on their parent's head add no joint
+(seqmorph.skeleton.armature) and are not paired.
+"""
+from __future__ import annotations
+
+import itertools
+import re
+
+import numpy as np
+
+__all__ = ["pair_bones", "plain_name", "side_of"]
+
+TURNS = 16             # facings of the target tried about the up axis
+LEAVE_OUT = 2.0        # cost of leaving a chain out, per skeleton size of its subtree
+NAME_BONUS = 0.05      # cost taken off per bone pair of the same plain name
+SIDE_CLASH = 1.0       # cost added per bone pair named for opposite sides
+MAX_BRUTE = 6          # chains leaving a bone paired by trying every assignment up to this
+
+_PREFIX = re.compile(r"^(mixamorig\d*[:_]|def[-_.]|org[-_.]|mch[-_.]|b_|bip\d*[ _]?|bn_)", re.I)
+# A side: the words Left/Right (also inside camel case: LeftUpLeg), or a lone
+# l/r between separators (thigh.L, hand_r, Bip01 R Thigh), or a capital L/R
+# ending a word (ShoulderR).
+_SIDE = re.compile(r"(?i:left|right)(?=$|[^a-z]|[A-Z])|(?<![A-Za-z])[LlRr](?![A-Za-z])"
+                   r"|(?<=[a-z])[LR]$")
+
+
+def side_of(name: str) -> str | None:
+    """'l', 'r' or None: the side a bone's name says (`.L`, `_l`, `Left`,
+    `LeftUpLeg`, `thigh_R`...)."""
+    base = _PREFIX.sub("", name)
+    found = None
+    for match in _SIDE.finditer(base):
+        found = match.group(0)[0].lower()
+    return found
+
+
+def plain_name(name: str) -> str:
+    """A bone name without prefixes, side, numbering, case and separators:
+    `b_LeftLeg01_015` -> `leg`, `DEF-thigh.L` -> `thigh`."""
+    base = _PREFIX.sub("", name)
+    base = _SIDE.sub("", base)
+    base = re.sub(r"[_.\-: ]*\d+$", "", base)       # b_..._NN numbering, .001
+    return re.sub(r"[^a-z]", "", re.sub(r"\d+", "", base.lower()))
+
+
+class _Tree:
+    """One armature's bones as chains, positions normalised."""
+
+    def __init__(self, bones: dict):
+        names = list(bones["names"])
+        index = {n: i for i, n in enumerate(names)}
+        parents = [-1 if p is None else index[p] for p in bones["parents"]]
+        heads = np.asarray(bones["heads"], dtype=np.float64)
+        tails = np.asarray(bones["tails"], dtype=np.float64)
+        points = np.vstack([heads, tails])
+        size = max(float(np.linalg.norm(np.ptp(points, axis=0))), 1e-300)
+        # bones adding no joint (their head on their parent's) hand their children up
+        kept = [i for i in range(len(names)) if parents[i] < 0 or
+                np.linalg.norm(heads[i] - heads[parents[i]]) > 1e-4 * size]
+        keep = set(kept)
+
+        def up_to_kept(i):
+            i = parents[i]
+            while i >= 0 and i not in keep:
+                i = parents[i]
+            return i
+
+        self.names = names
+        self.parent = {i: up_to_kept(i) for i in kept}
+        roots = [i for i in kept if self.parent[i] < 0]
+        self.root = roots[0]  # an armature whose deform bones have two roots keeps the first
+        self.children = {i: [] for i in kept}
+        for i in kept:
+            if self.parent[i] >= 0:
+                self.children[self.parent[i]].append(i)
+        origin = heads[self.root]
+        self.heads = (heads - origin) / size
+        self.tails = (tails - origin) / size
+        self.lengths = np.linalg.norm(self.tails - self.heads, axis=1)
+        self.subtree = {}
+        for i in sorted(kept, key=self._depth, reverse=True):
+            self.subtree[i] = self.lengths[i] + sum(self.subtree[c] for c in self.children[i])
+
+    def _depth(self, i: int) -> int:
+        depth = 0
+        while self.parent.get(i, -1) >= 0:
+            i, depth = self.parent[i], depth + 1
+        return depth
+
+    def chains(self, bone: int) -> list[list[int]]:
+        """The chains leaving `bone`: runs of one-child bones down to the
+        next branching bone or leaf (included)."""
+        found = []
+        for child in self.children[bone]:
+            chain = [child]
+            while len(self.children[chain[-1]]) == 1:
+                chain.append(self.children[chain[-1]][0])
+            found.append(chain)
+        return found
+
+    def fractions(self, chain: list[int]) -> np.ndarray:
+        """Where each bone's head lies along the chain, 0 (first) to 1 (tip)."""
+        lengths = self.lengths[chain]
+        total = max(float(lengths.sum()), 1e-300)
+        return np.concatenate([[0.0], np.cumsum(lengths)[:-1]]) / total
+
+    def point(self, chain: list[int], fraction: float, turn: np.ndarray) -> np.ndarray:
+        """The point `fraction` along the chain (its heads and last tail)."""
+        path = np.vstack([self.heads[chain], self.tails[chain[-1]]])
+        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+        at = fraction * along[-1]
+        k = min(int(np.searchsorted(along, at, side="right")) - 1, len(path) - 2)
+        share = (at - along[k]) / max(along[k + 1] - along[k], 1e-300)
+        return turn @ ((1 - share) * path[k] + share * path[k + 1])
+
+
+def _names_cost(a: str, b: str) -> float:
+    cost = -NAME_BONUS if plain_name(a) and plain_name(a) == plain_name(b) else 0.0
+    sides = side_of(a), side_of(b)
+    if None not in sides and sides[0] != sides[1]:
+        cost += SIDE_CLASH
+    return cost
+
+
+def _in_order(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int]]:
+    """Pairs (i, j) of positions along two chains (fractions `a`, `b`),
+    increasing in both, as many as the shorter has, of the nearest
+    fractions (a small dynamic programme); 1-based, as the caller skips
+    the chains' first bones."""
+    if len(a) > len(b):
+        return [(i, j) for j, i in _in_order(b, a)]
+    m, n = len(a), len(b)
+    if m == 0:
+        return []
+    best = np.full((m + 1, n + 1), np.inf)
+    best[0, :] = 0.0
+    for i in range(1, m + 1):
+        for j in range(i, n + 1):
+            best[i, j] = min(best[i, j - 1], best[i - 1, j - 1] + abs(a[i - 1] - b[j - 1]))
+    pairs, i, j = [], m, n
+    while i > 0:
+        if j > i and best[i, j] == best[i, j - 1]:
+            j -= 1
+        else:
+            pairs.append((i, j))
+            i, j = i - 1, j - 1
+    return [(i, j) for i, j in reversed(pairs)]
+
+
+class _Matcher:
+    def __init__(self, source: _Tree, target: _Tree, turn: np.ndarray):
+        self.s, self.t, self.turn = source, target, turn
+        self.identity = np.eye(3)
+        self.memo: dict[tuple[int, int], tuple[float, list]] = {}
+
+    def chain_pairs(self, cs: list[int], ct: list[int]) -> list[tuple[int, int]]:
+        """The first bones paired; a chain ending where others branch off
+        pairs its last bones too (the chains below hang from them); the
+        bones between (and the last of two leaf chains: a head against a
+        head and a jaw) by their place along the chain."""
+        fs, ft = self.s.fractions(cs), self.t.fractions(ct)
+        branching = bool(self.s.children[cs[-1]] or self.t.children[ct[-1]])
+        if branching and len(cs) > 1 and len(ct) > 1:
+            inner = _in_order(fs[1:-1], ft[1:-1])
+            tail = [(cs[-1], ct[-1])]
+        else:
+            inner, tail = _in_order(fs[1:], ft[1:]), []
+        return [(cs[0], ct[0])] + [(cs[i], ct[j]) for i, j in inner] + tail
+
+    def chain_cost(self, cs: list[int], ct: list[int]) -> float:
+        cost = sum(float(np.sum((self.s.point(cs, f, self.identity) -
+                                 self.t.point(ct, f, self.turn)) ** 2)) for f in (0.0, 0.5, 1.0))
+        return cost + sum(_names_cost(self.s.names[a], self.t.names[b])
+                          for a, b in self.chain_pairs(cs, ct))
+
+    def match(self, bs: int, bt: int) -> tuple[float, list]:
+        """(cost, bone pairs) of the subtrees below two paired bones."""
+        key = (bs, bt)
+        if key in self.memo:
+            return self.memo[key]
+        chains_s, chains_t = self.s.chains(bs), self.t.chains(bt)
+        costs = np.zeros((len(chains_s), len(chains_t)))
+        below = {}
+        for i, cs in enumerate(chains_s):
+            for j, ct in enumerate(chains_t):
+                deeper, pairs = self.match(cs[-1], ct[-1])
+                costs[i, j] = self.chain_cost(cs, ct) + deeper
+                below[i, j] = pairs
+        alone_s = [LEAVE_OUT * self.s.subtree[c[0]] for c in chains_s]
+        alone_t = [LEAVE_OUT * self.t.subtree[c[0]] for c in chains_t]
+        assignment = self._assign(costs, alone_s, alone_t)
+        total = sum(alone_s) + sum(alone_t)
+        pairs = []
+        for i, j in assignment:
+            total += costs[i, j] - alone_s[i] - alone_t[j]
+            pairs += self.chain_pairs(chains_s[i], chains_t[j]) + below[i, j]
+        self.memo[key] = (total, pairs)
+        return total, pairs
+
+    @staticmethod
+    def _assign(costs, alone_s, alone_t) -> list[tuple[int, int]]:
+        """The pairs (i, j) lowering the total most: every assignment where
+        few chains leave the bones, else greedily."""
+        gain = costs - np.add.outer(alone_s, alone_t)
+        m, n = gain.shape
+        if max(m, n) <= MAX_BRUTE:
+            best, chosen = 0.0, []
+            small, large = (m, n) if m <= n else (n, m)
+            for picked in itertools.permutations(range(large), small):
+                for size in range(small, -1, -1):
+                    for rows in itertools.combinations(range(small), size):
+                        pairs = [(r, picked[r]) if m <= n else (picked[r], r) for r in rows]
+                        value = sum(gain[i, j] for i, j in pairs)
+                        if value < best - 1e-12:
+                            best, chosen = value, pairs
+            return chosen
+        chosen, used_i, used_j = [], set(), set()
+        for flat in np.argsort(gain, axis=None):
+            i, j = divmod(int(flat), n)
+            if gain[i, j] >= 0:
+                break
+            if i not in used_i and j not in used_j:
+                chosen.append((i, j))
+                used_i.add(i)
+                used_j.add(j)
+        return chosen
+
+
+def _turn(angle: float, up: np.ndarray) -> np.ndarray:
+    """The rotation by `angle` about `up` (Rodrigues)."""
+    k = np.array([[0, -up[2], up[1]], [up[2], 0, -up[0]], [-up[1], up[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+def pair_bones(source: dict, target: dict, up=(0.0, 0.0, 1.0)) -> dict[str, tuple[str, str]]:
+    """Source bone -> (target bone, how: "name" where the plain names agree,
+    else "structure"), for the bones two armatures share; the rest are left
+    out. `source`, `target`: dicts of names, parents (names or None), heads
+    and tails (B, 3), in one world (`up`: its up axis). The paired bones
+    form the same tree on both sides, so rigs made from them
+    (rig_from_bones with the pairs as joint names) have the same joints."""
+    up = np.asarray(up, dtype=np.float64) / np.linalg.norm(up)
+    s, t = _Tree(source), _Tree(target)
+    best = None
+    for k in range(TURNS):
+        matcher = _Matcher(s, t, _turn(2 * np.pi * k / TURNS, up))
+        root_cost = float(np.sum((s.tails[s.root] - matcher.turn @ t.tails[t.root]) ** 2))
+        cost, pairs = matcher.match(s.root, t.root)
+        if best is None or cost + root_cost < best[0]:
+            best = (cost + root_cost, [(s.root, t.root)] + pairs)
+    mapping = {}
+    for a, b in best[1]:
+        sa, tb = s.names[a], t.names[b]
+        same = plain_name(sa) == plain_name(tb) and side_of(sa) == side_of(tb)
+        mapping[sa] = (tb, "name" if same else "structure")
+    return mapping
