@@ -8,6 +8,8 @@ import numpy as np
 
 from . import helpers, skeletons
 
+QUALITY_MARK = "seqmorph_stretched_edges"  # on a result: the share of its edges stretched
+
 
 def _moving_frames(context, ranges: dict, notes: list) -> list:
     """The objects' evaluated frames (helpers.evaluated_frames), in the
@@ -86,6 +88,11 @@ def run_morph(context, pc2_path: str | None = None):
         seqmorph.io.write_pc2(bpy.path.abspath(path), result.frames)
         made = helpers.new_result(context, name, like)
         helpers.play_cache(made, path, scene.frame_start)
+    from seqmorph.geometry.triangles import edge_stretch
+    share, worst = edge_stretch(result.rest, result.faces, result.frames)
+    made[QUALITY_MARK] = float(share)
+    notes.append(f"{made.name}: {100 * share:.3f} % of edges stretched past 2x or shrunk below "
+                 f"0.5x (largest {worst:.2f}x)")
     last = scene.frame_start + len(result.frames) - 1
     if last > scene.frame_end:
         notes.append(f"the scene's end frame moved from {scene.frame_end} to {last} to play all "

@@ -30,42 +30,76 @@ def _mesh_object(name, character, turn):
     return obj
 
 
-def armature_character(name, character, gait, frame_count, turn=Matrix()):
+def armature_character(name, character, gait, frame_count, turn=Matrix(), *, bone_name=None,
+                       split=(), ground_root=None, roll_seed=None, auto_weights=False):
     """The mesh object, deformed by a new armature object (`name`.rig) whose
     bones are synthetic.character_bones; scene frames 1..frame_count play
-    synthetic.animate(character, gait, frame_count)."""
+    synthetic.animate(character, gait, frame_count).
+
+    Armatures as users bring them: `bone_name` renames the bones (a callable
+    of the seqmorph joint name: Mixamo, Rigify, game styles); the bones in
+    `split` are cut in two (the second half, "<name>_twin", holds its
+    children and does not turn of its own); `ground_root` adds a root bone of
+    that name at the ground under the pelvis (deforming and holding no
+    vertex, as glTF's `_rootJoint`, unless auto weights make it
+    non-deforming); `roll_seed` rolls every bone at random; `auto_weights`
+    skins with Blender's automatic weights instead of the gait's own."""
     bones = synthetic.character_bones(character)
+    rename = bone_name or (lambda joint: joint)
+    rng = np.random.default_rng(roll_seed)
     armature = bpy.data.objects.new(f"{name}.rig", bpy.data.armatures.new(f"{name}.rig"))
     armature.matrix_world = turn
     bpy.context.scene.collection.objects.link(armature)
     bpy.context.view_layer.objects.active = armature
     bpy.ops.object.mode_set(mode="EDIT")
-    edit = {}
+    edit, holder = {}, {}  # joint -> its bone, and the bone its children hang from
+    root = None
+    if ground_root is not None:
+        pelvis = bones["heads"][0]
+        ground = np.array([pelvis[0], character.vertices[:, 1].min(), pelvis[2]])
+        root = armature.data.edit_bones.new(ground_root)
+        root.head, root.tail = ground, ground + [0.0, 0.1 * (pelvis[1] - ground[1]), 0.0]
+        root.use_deform = not auto_weights
     for bone, parent, head, tail, z in zip(bones["names"], bones["parents"], bones["heads"],
                                            bones["tails"], bones["z_axes"]):
-        edit[bone] = armature.data.edit_bones.new(bone)
-        edit[bone].head, edit[bone].tail = head, tail
-        edit[bone].align_roll(z)
-        if parent is not None:
-            edit[bone].parent = edit[parent]
+        roll_to = z if roll_seed is None else rng.normal(size=3)
+        pieces = [(rename(bone), head, tail)]
+        if bone in split:
+            middle = (head + tail) / 2
+            pieces = [(rename(bone), head, middle), (rename(bone) + "_twin", middle, tail)]
+        above = holder[parent] if parent is not None else root
+        for piece, start, end in pieces:
+            made = armature.data.edit_bones.new(piece)
+            made.head, made.tail = start, end
+            made.align_roll(roll_to)
+            made.parent = above
+            above = made
+        edit[bone], holder[bone] = armature.data.edit_bones[rename(bone)], above
     bpy.ops.object.mode_set(mode="OBJECT")
 
     obj = _mesh_object(name, character, turn)
-    for bone in bones["names"]:
-        group = obj.vertex_groups.new(name=bone)
-        column = character.weights[:, character.rig.index(bone)]
-        for vertex in np.flatnonzero(column > 1e-7):
-            group.add([int(vertex)], float(column[vertex]), "REPLACE")
-    modifier = obj.modifiers.new("armature", "ARMATURE")
-    modifier.object = armature
+    if auto_weights:
+        bpy.ops.object.select_all(action="DESELECT")
+        obj.select_set(True)
+        armature.select_set(True)
+        bpy.context.view_layer.objects.active = armature
+        bpy.ops.object.parent_set(type="ARMATURE_AUTO")
+    else:
+        for bone in bones["names"]:
+            group = obj.vertex_groups.new(name=rename(bone))
+            column = character.weights[:, character.rig.index(bone)]
+            for vertex in np.flatnonzero(column > 1e-7):
+                group.add([int(vertex)], float(column[vertex]), "REPLACE")
+        modifier = obj.modifiers.new("armature", "ARMATURE")
+        modifier.object = armature
 
     # A pose bone's turn is given in its own rest axes: R^T L R for the turn L in the
     # armature's; the root's travel likewise.
     local, travel = synthetic.gait_pose(character, gait, frame_count)
     for bone in bones["names"]:
         j = character.rig.index(bone)
-        rest = np.array(armature.data.bones[bone].matrix_local)[:3, :3]
-        pose = armature.pose.bones[bone]
+        rest = np.array(armature.data.bones[rename(bone)].matrix_local)[:3, :3]
+        pose = armature.pose.bones[rename(bone)]
         pose.rotation_mode = "QUATERNION"
         for f in range(frame_count):
             pose.rotation_quaternion = Matrix((rest.T @ local[f, j] @ rest).tolist()).to_quaternion()
