@@ -71,7 +71,7 @@ bench: deps build
 	$(PYTHON) bench/bench_blend.py
 	$(PYTHON) bench/bench_morph.py
 	@if command -v blender >/dev/null; then \
-		blender -b --factory-startup --python bench/bench_addon.py 2>&1 | grep -E "^(reading|Strategy)"; fi
+		blender -b --factory-startup --python bench/bench_addon.py 2>&1 | grep -E "^(reading|Strategy|Live)"; fi
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE_BUILD) $(EXTENSION) demo-out dist

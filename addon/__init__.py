@@ -6,7 +6,8 @@ every geometry algorithm lives in the seqmorph package. The 3D view's
 sidebar (tab "Morph", ui.py) holds the scene's settings (properties.py) and
 the operators (operators.py: morph, fill the bone map, show markers);
 skeletons.py makes the two rigs from armatures, vertex groups or rig files;
-helpers.py reads and writes the rest of the Blender data.
+live.py morphs again when a weight changes; helpers.py reads and writes
+the rest of the Blender data.
 """
 
 bl_info = {
@@ -30,10 +31,10 @@ if os.path.isdir(_VENDOR) and _VENDOR not in sys.path:
 if "bpy" in locals():
     import importlib
 
-    for module in (skeletons, helpers, properties, operators, ui):  # noqa: F821
+    for module in (helpers, skeletons, live, properties, operators, ui):  # noqa: F821
         importlib.reload(module)
 else:
-    from . import helpers, operators, properties, skeletons, ui
+    from . import helpers, live, operators, properties, skeletons, ui
 
 import bpy  # noqa: E402
 
@@ -44,9 +45,11 @@ def register():
     for cls in classes:
         bpy.utils.register_class(cls)
     bpy.types.Scene.seqmorph = bpy.props.PointerProperty(type=properties.SeqmorphSettings)
+    live.register()
 
 
 def unregister():
+    live.unregister()
     del bpy.types.Scene.seqmorph
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -261,6 +261,13 @@ def marker_empties(obj) -> dict[str, int]:
     return found
 
 
+def replace_shape_keys(result, frames: np.ndarray, start: int) -> None:
+    """The result's shape keys made again for new frames (their count may
+    differ)."""
+    result.shape_key_clear()
+    bake_shape_keys(result, frames, start)
+
+
 def show_markers(context, obj, rig) -> None:
     """Empties named after the rig's joints on their marker vertices of
     `obj` (vertex-parented, so they follow its animation), in a collection

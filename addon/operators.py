@@ -6,7 +6,7 @@ import warnings
 import bpy
 import numpy as np
 
-from . import helpers, skeletons
+from . import helpers, live, skeletons
 
 QUALITY_MARK = "seqmorph_stretched_edges"  # on a result: the share of its edges stretched
 
@@ -78,8 +78,8 @@ def run_morph(context, pc2_path: str | None = None):
                      f"{pair.placement.degrees:.0f} degrees"
                      + (f", scaled {pair.placement.scale:.3g}x (other units)"
                         if pair.placement.scale != 1 else ""))
-    result = seqmorph.morph(pair, source_frames, target_frames, strategy=strategy,
-                            shape_weight=shape, motion_weight=motion, refine=settings.refine)
+    session = seqmorph.MorphSession(pair, source_frames, target_frames)
+    result = session.morph(strategy, shape, motion, settings.refine)
     like = target if strategy == "I" else source
     if bake:
         made = helpers.new_result(context, name, like)
@@ -93,6 +93,8 @@ def run_morph(context, pc2_path: str | None = None):
     made[QUALITY_MARK] = float(share)
     notes.append(f"{made.name}: {100 * share:.3f} % of edges stretched past 2x or shrunk below "
                  f"0.5x (largest {worst:.2f}x)")
+    live.keep(scene, session, made, None if bake else bpy.path.abspath(path), strategy,
+              settings.refine)
     last = scene.frame_start + len(result.frames) - 1
     if last > scene.frame_end:
         notes.append(f"the scene's end frame moved from {scene.frame_end} to {last} to play all "

@@ -2,6 +2,7 @@
 """The morph settings of a scene (Scene.seqmorph)."""
 import bpy
 
+from . import live
 from .skeletons import SOURCES
 
 
@@ -71,12 +72,16 @@ class SeqmorphSettings(bpy.types.PropertyGroup):
                     "cache file beside it")
     # Animatable: keyframe them over the output's frames; the morph samples the curves.
     shape_weight: bpy.props.FloatProperty(
-        name="Shape weight", default=0.5, min=0.0, max=1.0,
+        name="Shape weight", default=0.5, min=0.0, max=1.0, update=live.weight_changed,
         description="0: the source's shape, 1: the target's (keyframe it for a curve)")
     motion_weight: bpy.props.FloatProperty(
-        name="Motion weight", default=0.5, min=0.0, max=1.0,
+        name="Motion weight", default=0.5, min=0.0, max=1.0, update=live.weight_changed,
         description="0: the source's motion and timing, 1: the target's (keyframe it for a "
                     "curve)")
+    live: bpy.props.BoolProperty(
+        name="Live", default=True,
+        description="After a Morph, changing a weight (or its keyframes) morphs again at once "
+                    "from what the Morph kept, and rewrites the result")
 
 
 classes = (SeqmorphBonePair, SeqmorphSettings)

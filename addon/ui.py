@@ -83,7 +83,9 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
         column.prop(settings, "motion_weight")
         layout.prop(settings, "refine")
         layout.prop(settings, "bake_shape_keys")
-        layout.operator("seqmorph.morph", icon="MOD_MESHDEFORM")
+        row = layout.row(align=True)
+        row.operator("seqmorph.morph", icon="MOD_MESHDEFORM")
+        row.prop(settings, "live", toggle=True, icon="PLAY")
         layout.label(text=f"seqmorph {text}")
 
 

@@ -8,7 +8,10 @@ synthetic tabby meshed finer, walking), and the add-on's overhead over
 seqmorph alone for the same morph (Strategy III on the armature-driven
 synthetic pair, skeletons from the armatures): reading the frames and bones
 and writing and hooking up the result, against the morph itself; and the
-same morph run again, its bindings read from the add-on's cache.
+same morph run again, its bindings read from the add-on's cache. Live
+re-weighting on the synthetic pair meshed to 10,000 vertices each
+(Strategy IV): the time from a changed shape weight, and from a changed
+motion weight, to the result rewritten (goal: 0.3 s each).
 """
 import pathlib
 import sys
@@ -70,5 +73,33 @@ def main() -> None:
           f"(again, bindings cached: {cached * 1000:.0f} ms); "
           f"step by step: reading meshes, bones and frames {reading * 1000:.0f} ms, seqmorph "
           f"{alone * 1000:.0f} ms, writing the result {writing * 1000:.0f} ms")
+    live_reweighting(folder)
+
+
+def live_reweighting(folder: pathlib.Path) -> None:
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    source = armature_character("tabby", synthetic.make_character("tabby", detail=1.27),
+                                "walk", 48)
+    target = armature_character("hound", synthetic.make_character("hound", detail=1.27),
+                                "gallop", 32)
+    settings = bpy.context.scene.seqmorph
+    settings.source, settings.target, settings.strategy = source, target, "IV"
+    settings.source_start, settings.source_end = 1, 48
+    settings.target_start, settings.target_end = 1, 32
+    settings.shape_weight, settings.motion_weight, settings.live = 0.3, 0.3, True
+    addon.operators.run_morph(bpy.context, pc2_path=str(folder / "live.pc2"))
+    figures = []
+    for name in ("shape_weight", "motion_weight"):
+        spent = []
+        for value in (0.5, 0.7, 0.9):
+            start = time.perf_counter()
+            setattr(settings, name, value)  # its update callback morphs again and rewrites
+            spent.append(time.perf_counter() - start)
+        figures.append(f"{name.replace('_', ' ')} {min(spent) * 1000:.0f}-"
+                       f"{max(spent) * 1000:.0f} ms")
+    print(f"Live re-weighting, Strategy IV, {len(source.data.vertices)} + "
+          f"{len(target.data.vertices)} vertices, 48 + 32 frames: " + ", ".join(figures) +
+          " per change (goal 300 ms)")
 
 main()

@@ -9,7 +9,7 @@ from .errors import (CacheWarning, FormatError, MeshError, RigError, SeqmorphErr
                      SolverError)
 from .geometry.kernels import cage_deform, mvc_weights, winding_numbers
 from .geometry.sparse import CholeskyFactor, LUFactor
-from .morph import MorphPair, MorphResult, morph, prepare
+from .morph import MorphPair, MorphResult, MorphSession, morph, prepare
 from .motion.blend import blend, weight_curve
 from .motion.fidelity import PoseFidelity, pose_fidelity
 from .motion.timewarp import timewarp
@@ -24,7 +24,7 @@ __all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFacto
            "Rig", "load_rig", "save_rig", "check_same_tree", "rig_from_bones", "Skeleton", "locate_joints",
            "Cage", "build_cage", "check_compatible", "Binding", "bind", "bind_pair", "extract_cages",
            "transfer", "pose_fidelity", "PoseFidelity", "timewarp", "blend", "weight_curve",
-           "prepare", "morph", "MorphPair",
+           "prepare", "morph", "MorphPair", "MorphSession",
            "MorphResult",
            "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError", "SizeError",
            "CacheWarning"]

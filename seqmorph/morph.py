@@ -33,7 +33,7 @@ import warnings
 
 import numpy as np
 
-from .cage.binding import Binding, bind, bind_on, check_pair, checked_frames, extract_cages
+from .cage.binding import Binding, bind, bind_on, check_pair, checked_frames
 from .cage.store import load_binding, save_binding
 from .correspondence.refinement import (Refinement, face_correspondence, prepare_refinement,
                                         refined_frames)
@@ -41,12 +41,14 @@ from .correspondence.xparam import cross_parameterize
 from .geometry.similarity import Similarity
 from .errors import CacheWarning
 from .io.cache_file import load_entry, save_entry
-from .motion.blend import blended_motion, weight_curve
+from .motion.blend import blend_motions, weight_curve
 from .motion.motion import motion_of, perform
+from .motion.timewarp import timewarp
 from .motion.placement import placement
 from .skeleton.rig import Rig
 
-__all__ = ["STRATEGIES", "MorphPair", "MorphResult", "prepare", "morph", "TABLE4_COLUMNS"]
+__all__ = ["STRATEGIES", "MorphPair", "MorphResult", "MorphSession", "prepare", "morph",
+           "TABLE4_COLUMNS"]
 
 STRATEGIES = ("I", "II", "III", "IV")
 # The columns of the paper's Table 4, in its order.
@@ -207,6 +209,115 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
     return MorphPair(source, target, compatible, timings, placement(source, target))
 
 
+def _curve_key(curve) -> bytes:
+    """A weight curve told apart by its values (it may be any callable)."""
+    return np.ascontiguousarray(curve(np.linspace(0.0, 1.0, 1025)), dtype=np.float64).tobytes()
+
+
+class MorphSession:
+    """A pair and its two sequences, morphed again and again with other
+    weights (the add-on's Live re-weighting). What no weight changes is
+    computed once: the checked frames, their cage sequences and motions, the
+    time warp; the performances are kept for the last motion weight of each
+    strategy, so another shape weight costs a mix, another motion weight a
+    blend and the performances. `timings` holds the once-only part's seconds
+    (Table 4 columns); the first morph reports them with its own."""
+
+    def __init__(self, pair: MorphPair, source_frames, target_frames=None, *,
+                 max_stall: int = 3):
+        self.pair, self.max_stall = pair, max_stall
+        self.timings: dict[str, float] = {}
+        start = time.perf_counter()
+        self.a = checked_frames(pair.source, source_frames, "source_frames")
+        self.source_motion = motion_of(pair.source, self.a)
+        self.b = self._target_motion = None
+        if target_frames is not None:
+            self.b = checked_frames(pair.target, target_frames, "target_frames")
+        _add(self.timings, "cage extraction", time.perf_counter() - start)
+        self._warp = None
+        self._performed: dict[tuple, tuple] = {}
+        self._reported = False
+
+    def _motion(self, blends: bool, motion_weight, timings: dict):
+        if not blends:
+            return self.source_motion
+        if self._target_motion is None:  # only blending needs it
+            start = time.perf_counter()
+            self._target_motion = motion_of(self.pair.target, self.b)
+            _add(timings, "cage extraction", time.perf_counter() - start)
+        start = time.perf_counter()
+        if self._warp is None:
+            pair = self.pair
+            self._warp = timewarp(pair.source.joints(self.a), pair.target.joints(self.b),
+                                  pair.source.rig, rig_b=pair.target.rig,
+                                  max_stall=self.max_stall)
+        motion = blend_motions(self.source_motion, self._target_motion, self._warp,
+                               motion_weight)
+        _add(timings, "motion blending", time.perf_counter() - start)
+        return motion
+
+    def _perform(self, strategy: str, motion_weight, refine: bool, timings: dict) -> tuple:
+        """(frames, shaped or None, rest) of the strategy at this motion
+        weight: the performances before the shapes are mixed."""
+        blends, shapes = strategy in ("III", "IV"), strategy in ("II", "IV")
+        key = (strategy, refine, _curve_key(motion_weight) if blends else b"")
+        kept = self._performed.get((strategy, refine))
+        if kept is not None and kept[0] == key:
+            return kept[1]
+        pair, a = self.pair, self.a
+        motion = self._motion(blends, motion_weight, timings)
+        start = time.perf_counter()
+        performer = pair.target if strategy == "I" else pair.source
+        frames = perform(performer, motion)
+        rest = performer.reconstruct(performer.cage.vertices)
+        shaped = perform(pair.compatible, motion) if shapes else None
+        _add(timings, "transfer", time.perf_counter() - start)
+        if refine:
+            start = time.perf_counter()
+            driver = perform(pair.source, motion) if blends else a
+            if strategy == "I":
+                frames = refined_frames(pair.refinement("target"), driver, frames)
+            elif not blends:
+                frames = a.copy()  # the source performing its own motion: its own frames
+            if shapes:
+                shaped = refined_frames(pair.refinement("compatible"), driver, shaped)
+            _add(timings, "refinement", time.perf_counter() - start)
+        if shapes:
+            shaped = pair.placement.apply(shaped)
+        self._performed[(strategy, refine)] = (key, (frames, shaped, rest))
+        return frames, shaped, rest
+
+    def morph(self, strategy: str = "IV", shape_weight=0.5, motion_weight=0.5,
+              refine: bool = False) -> MorphResult:
+        """The morph with these weights (see seqmorph.morph)."""
+        if strategy not in STRATEGIES:
+            raise ValueError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
+        blends, shapes = strategy in ("III", "IV"), strategy in ("II", "IV")
+        if blends and self.b is None:
+            raise ValueError(f"target_frames: strategy {strategy} blends the two motions and "
+                             "needs the target's sequence")
+        if shapes and self.pair.compatible is None:
+            raise ValueError(f"strategy {strategy} interpolates shapes: prepare the pair with "
+                             "shapes=True")
+        shape = weight_curve(shape_weight)
+        motion_weight = weight_curve(motion_weight)
+        timings = {} if self._reported else dict(self.timings)
+        self._reported = True
+        frames, shaped, rest = self._perform(strategy, motion_weight, refine, timings)
+        performer = self.pair.target if strategy == "I" else self.pair.source
+        rest = np.broadcast_to(rest, frames.shape)
+        if shapes:
+            start = time.perf_counter()
+            s = shape(np.linspace(0.0, 1.0, len(frames)) if len(frames) > 1 else np.zeros(1))
+            frames = frames * (1.0 - s)[:, None, None] + shaped * s[:, None, None]
+            compatible = self.pair.compatible
+            shaped_rest = self.pair.placement.apply(compatible.reconstruct(compatible.cage.vertices))
+            rest = rest * (1.0 - s)[:, None, None] + shaped_rest * s[:, None, None]
+            _add(timings, "shape interpolation", time.perf_counter() - start)
+        return MorphResult(np.array(frames), performer.input_faces.copy(), np.array(rest),
+                           timings)
+
+
 def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str = "IV",
           shape_weight=0.5, motion_weight=0.5, max_stall: int = 3,
           refine: bool = False) -> MorphResult:
@@ -214,7 +325,8 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     `source_frames` (Fs, ns, 3) is the source sequence; `target_frames`
     (Ft, nt, 3) the target's, needed by III and IV. `shape_weight` and
     `motion_weight` are numbers or curves over the output time fraction
-    (seqmorph.weight_curve).
+    (seqmorph.weight_curve). To morph the same sequences with other
+    weights, keep a MorphSession: it does the weight-free part once.
 
     `refine`: each cage result is refined so its triangles deform as the
     source's do (seqmorph.correspondence.refinement), the pair's compatible
@@ -225,58 +337,11 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     then its own frames, or as performed."""
     if strategy not in STRATEGIES:
         raise ValueError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
-    blends, shapes = strategy in ("III", "IV"), strategy in ("II", "IV")
-    if blends and target_frames is None:
+    if strategy in ("III", "IV") and target_frames is None:
         raise ValueError(f"target_frames: strategy {strategy} blends the two motions and needs "
                          "the target's sequence")
-    if shapes and pair.compatible is None:
+    if strategy in ("II", "IV") and pair.compatible is None:
         raise ValueError(f"strategy {strategy} interpolates shapes: prepare the pair with "
                          "shapes=True")
-    shape = weight_curve(shape_weight)
-    timings: dict[str, float] = {}
-    source, target = pair.source, pair.target
-    start = time.perf_counter()
-    a = checked_frames(source, source_frames, "source_frames")
-    source_cages = extract_cages(source, a)
-    if blends:
-        b = checked_frames(target, target_frames, "target_frames")
-        target_cages = extract_cages(target, b)
-    _add(timings, "cage extraction", time.perf_counter() - start)
-
-    start = time.perf_counter()
-    if blends:
-        motion = blended_motion(source, a, target, b, motion_weight, max_stall=max_stall,
-                                cages=(source_cages, target_cages))
-    else:
-        motion = motion_of(source, a, source_cages)
-    _add(timings, "motion blending", time.perf_counter() - start)
-
-    start = time.perf_counter()
-    performer = target if strategy == "I" else source
-    frames, faces = perform(performer, motion), performer.input_faces
-    rest = np.broadcast_to(performer.reconstruct(performer.cage.vertices), frames.shape)
-    if shapes:
-        shaped = perform(pair.compatible, motion)
-    _add(timings, "transfer", time.perf_counter() - start)
-
-    if refine:
-        start = time.perf_counter()
-        driver = perform(source, motion) if blends else a
-        if strategy == "I":
-            frames = refined_frames(pair.refinement("target"), driver, frames)
-        elif not blends:
-            frames = a.copy()  # the source performing its own motion: its own frames
-        if shapes:
-            shaped = refined_frames(pair.refinement("compatible"), driver, shaped)
-        _add(timings, "refinement", time.perf_counter() - start)
-
-    if shapes:
-        start = time.perf_counter()
-        s = shape(np.linspace(0.0, 1.0, len(frames)) if len(frames) > 1 else np.zeros(1))
-        shaped = pair.placement.apply(shaped)
-        frames = frames * (1.0 - s)[:, None, None] + shaped * s[:, None, None]
-        shaped_rest = pair.placement.apply(
-            pair.compatible.reconstruct(pair.compatible.cage.vertices))
-        rest = rest * (1.0 - s)[:, None, None] + shaped_rest * s[:, None, None]
-        _add(timings, "shape interpolation", time.perf_counter() - start)
-    return MorphResult(frames, faces.copy(), rest, timings)
+    session = MorphSession(pair, source_frames, target_frames, max_stall=max_stall)
+    return session.morph(strategy, shape_weight, motion_weight, refine)

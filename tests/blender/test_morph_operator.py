@@ -361,3 +361,37 @@ def test_a_cache_folder_that_cannot_be_made_only_warns(scene):
     result, notes = addon.operators.run_morph(bpy.context)
     assert any("not written" in note and "going on without caching" in note for note in notes)
     assert len(result.data.shape_keys.key_blocks) == 12
+
+
+def test_live_reweighting_rewrites_the_result_from_the_kept_morph(scene):
+    """After one Morph, a new weight (a value, or keyframes) gives what a new
+    Morph would, without reading Blender's data again."""
+    settings = bpy.context.scene.seqmorph
+    settings.strategy, settings.shape_weight, settings.motion_weight = "IV", 0.2, 0.3
+    assert settings.live and bpy.ops.seqmorph.morph() == {"FINISHED"}
+    pair = cached_pair(bone_rig(CHARACTERS["tabby"]), bone_rig(CHARACTERS["hound"]))
+    frames = frames_of(bpy.data.objects["tabby"], 12), frames_of(bpy.data.objects["hound"], 10)
+    read = addon.helpers.evaluated_frames
+    try:
+        addon.helpers.evaluated_frames = None  # Live must not read the scene again
+        settings.shape_weight = 0.9
+        _, written = the_result()
+        expected = seqmorph.morph(pair, *frames, strategy="IV", shape_weight=0.9,
+                                  motion_weight=0.3).frames
+        assert written.shape == expected.shape and np.abs(written - expected).max() < 1e-4
+        # keyframes: the motion weight ramps; a depsgraph update notices
+        for frame, weight in ((1, 0.0), (12, 1.0)):
+            settings.motion_weight = weight
+            bpy.context.scene.keyframe_insert("seqmorph.motion_weight", frame=frame)
+        bpy.context.view_layer.update()
+        _, written = the_result()
+    finally:
+        addon.helpers.evaluated_frames = read
+    curve = addon.helpers.weight_curve(bpy.context.scene, "motion_weight", 1, 12)
+    expected = seqmorph.morph(pair, *frames, strategy="IV", shape_weight=0.9,
+                              motion_weight=curve).frames
+    assert written.shape == expected.shape and np.abs(written - expected).max() < 1e-4
+    # switched off, a change waits for Morph
+    settings.live = False
+    settings.shape_weight = 0.1
+    assert np.array_equal(the_result()[1], written)
