@@ -14,22 +14,20 @@ def seqmorph_status() -> tuple[bool, str]:
     return True, seqmorph.__version__
 
 
+FOUND_ICONS = {"NAME": "SORTALPHA", "STRUCTURE": "OUTLINER_DATA_ARMATURE", "LEFT_OUT": "X",
+               "USER": "GREASEPENCIL"}
+
+
 class SEQMORPH_UL_bone_map(bpy.types.UIList):
-    """The bone map: each source bone and the target bone it pairs with."""
+    """The bone map: each source bone, the target bone it pairs with, and
+    how the pair was found (the icon); the selected pair is edited below
+    the list, so the rows have the width to show whole names."""
 
-    FOUND_ICONS = {"NAME": "SORTALPHA", "STRUCTURE": "OUTLINER_DATA_ARMATURE",
-                   "LEFT_OUT": "X", "USER": "GREASEPENCIL"}
-
-    def draw_item(self, context, layout, _data, item, _icon, _active_data, _active_property,
+    def draw_item(self, _context, layout, _data, item, _icon, _active_data, _active_property,
                   _index=0, _flt_flag=0):
-        split = layout.split(factor=0.5, align=True)
-        split.label(text=item.source_bone, icon=self.FOUND_ICONS.get(item.found, "BONE_DATA"))
-        target = context.scene.seqmorph.target
-        armature = target.find_armature() if target is not None else None
-        if armature is None:
-            split.prop(item, "target_bone", text="")
-        else:
-            split.prop_search(item, "target_bone", armature.data, "bones", text="")
+        split = layout.split(factor=0.5)
+        split.label(text=item.source_bone, icon=FOUND_ICONS.get(item.found, "BONE_DATA"))
+        split.label(text=item.target_bone or "(left out)")
 
 
 class VIEW3D_PT_seqmorph(bpy.types.Panel):
@@ -65,9 +63,7 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
             if not len(settings.bone_map):
                 box.label(text="Empty: bones pair as Fill would", icon="INFO")
             else:
-                paired = [p for p in settings.bone_map if p.target_bone]
-                box.label(text=f"{len(paired)} of {len(settings.bone_map)} paired; icons: by "
-                               "name, by structure, left out, by hand", icon="INFO")
+                self.draw_selected_pair(box, settings)
         layout.operator("seqmorph.show_markers", icon="EMPTY_SINGLE_ARROW")
         shown = [o.name for o in (settings.source, settings.target) if o is not None and any(
             c.get(helpers.MARKERS_MARK) == o.name for c in bpy.data.collections)]
@@ -87,6 +83,23 @@ class VIEW3D_PT_seqmorph(bpy.types.Panel):
         row.operator("seqmorph.morph", icon="MOD_MESHDEFORM")
         row.prop(settings, "live", toggle=True, icon="PLAY")
         layout.label(text=f"seqmorph {text}")
+
+    @staticmethod
+    def draw_selected_pair(box, settings) -> None:
+        paired = sum(1 for p in settings.bone_map if p.target_bone)
+        box.label(text=f"{paired} of {len(settings.bone_map)} bones paired")
+        if not 0 <= settings.bone_map_index < len(settings.bone_map):
+            return
+        item = settings.bone_map[settings.bone_map_index]
+        row = box.row(align=True)
+        row.label(text=f"{item.source_bone}:", icon=FOUND_ICONS.get(item.found, "BONE_DATA"))
+        armature = settings.target.find_armature() if settings.target is not None else None
+        if armature is None:
+            row.prop(item, "target_bone", text="")
+        else:
+            row.prop_search(item, "target_bone", armature.data, "bones", text="")
+        found = item.bl_rna.properties["found"].enum_items[item.found].name
+        box.label(text=f"Found: {found.lower()}")
 
 
 classes = (SEQMORPH_UL_bone_map, VIEW3D_PT_seqmorph)

@@ -3,6 +3,10 @@
     xvfb-run -a -s "-screen 0 1600x1000x24" blender --factory-startup \\
         --python examples/blender_panel_screenshot.py -- SCENE.blend OUT.png
 
+OUT "-" leaves the window open for a screenshot taken from outside (under
+Xvfb, Blender 5's own screenshot reads back a black buffer):
+scripts/panel-screenshot does that with xwd.
+
 SCENE.blend is, say, what examples/blender_synthetic_scene.py makes.
 Blender 3.4 has no Python API to pick a sidebar tab, so the other 3D-view
 sidebar panels are unregistered in this session, and no object is left
@@ -25,7 +29,7 @@ def only_the_morph_tab() -> None:
     for cls in list(bpy.types.Panel.__subclasses__()):
         if (getattr(cls, "bl_space_type", "") == "VIEW_3D" and
                 getattr(cls, "bl_region_type", "") == "UI" and
-                getattr(cls, "bl_category", "") in ("Tool", "View", "Item")):
+                getattr(cls, "bl_category", "") in ("Tool", "View", "Item", "Animation")):
             try:
                 bpy.utils.unregister_class(cls)
             except RuntimeError:  # a panel Blender keeps
@@ -44,6 +48,8 @@ def show_the_sidebar():
 
 def shoot():
     with bpy.context.temp_override(window=bpy.context.window_manager.windows[0]):
+        # drawn now: under Xvfb newer Blenders read back an undrawn (black) buffer otherwise
+        bpy.ops.wm.redraw_timer(type="DRAW_WIN_SWAP", iterations=1)
         bpy.ops.screen.screenshot(filepath=str(pathlib.Path(OUT).resolve()))
     bpy.ops.wm.quit_blender()
 
@@ -53,4 +59,5 @@ bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(SCENE).resolve()))
 only_the_morph_tab()
 bpy.context.view_layer.objects.active = None
 bpy.app.timers.register(show_the_sidebar, first_interval=1.0)
-bpy.app.timers.register(shoot, first_interval=4.0)
+if OUT != "-":
+    bpy.app.timers.register(shoot, first_interval=4.0)

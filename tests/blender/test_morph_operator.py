@@ -336,7 +336,8 @@ def test_blender_mistakes_are_explained_in_blender_terms(scene):
     rig.animation_data.action = None
     refused("tabby: does not move over frames 1-12; its animation is in muted NLA tracks "
             ".*Walk.*unmute one in the NLA editor")
-    track.mute = False
+    rig.animation_data.nla_tracks.remove(track)  # the other way out: the action made active
+    rig.animation_data.action = action
     # a range past the walk's 12 frames, in a scene 5 frames long
     settings.source_end = 20
     scene_ = bpy.context.scene
