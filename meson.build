@@ -51,6 +51,7 @@ libseqmorph = static_library('seqmorph',
   'csrc/sparse_rows.c',
   'csrc/sparse_cholesky.c',
   'csrc/sparse_lu.c',
+  'csrc/threads.c',
   dependencies: kernel_deps,
   pic: true)
 

@@ -37,6 +37,8 @@ def run_morph(context, pc2_path: str | None = None):
     import seqmorph  # here, so the add-on registers (and reports) without it
 
     notes = []
+    render = context.scene.render  # Blender's own thread setting holds for seqmorph's too
+    seqmorph.set_threads(render.threads if render.threads_mode == "FIXED" else os.cpu_count() or 1)
 
     settings = context.scene.seqmorph
     meshes = helpers.rest_meshes(settings)

@@ -259,6 +259,12 @@ size_t sm_lu_unknown_count(const sm_lu *factor);
 sm_status sm_lu_solve(const sm_lu *factor, double *x, const double *b, size_t rhs_count);
 void sm_lu_free(sm_lu *factor);
 
+/* ---- threads ---- */
+/* The threads kernels started from the calling thread use from now on
+ * (OpenMP, and OpenBLAS's pool when OpenBLAS is the BLAS); count >= 1. */
+sm_status sm_set_thread_count(int count);
+int sm_thread_count(void);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,13 +1,23 @@
 """seqmorph: morph one animated mesh into another.
 
 numpy in, numpy out. The kernels run in C (seqmorph._core) without the GIL.
+
+Threads: the kernels' OpenMP threads wait passively (OMP_WAIT_POLICY, unless
+set): spinning ones took the core a Blender session, a render or another
+job needed, and made the compatible mesh twice as slow with one core busy
+(3.1 s quiet, 6.2 s busy; passive: 3.5 s busy). SEQMORPH_THREADS=N, or
+seqmorph.set_threads(N), sets how many threads they and OpenBLAS use.
 """
-from . import io
+import os as _os
+
+_os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read when _core loads OpenMP
+
+from . import io  # noqa: E402
 from .cage.binding import Binding, bind, bind_pair, build_cage, extract_cages
 from .cage.build import Cage, check_compatible
 from .errors import (CacheWarning, FormatError, MeshError, RigError, SeqmorphError, SizeError,
                      SolverError)
-from .geometry.kernels import cage_deform, mvc_weights, winding_numbers
+from .geometry.kernels import cage_deform, mvc_weights, set_threads, winding_numbers
 from .geometry.sparse import CholeskyFactor, LUFactor
 from .morph import MorphPair, MorphResult, MorphSession, morph, prepare
 from .motion.blend import blend, weight_curve
@@ -20,7 +30,16 @@ from .transfer import transfer
 
 __version__ = "0.1.0"
 
-__all__ = ["io", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor", "LUFactor",
+if _os.environ.get("SEQMORPH_THREADS"):
+    try:
+        set_threads(int(_os.environ["SEQMORPH_THREADS"]))
+    except ValueError:
+        import warnings as _warnings
+
+        _warnings.warn(f"SEQMORPH_THREADS={_os.environ['SEQMORPH_THREADS']!r}: not a count of "
+                       "threads from 1; left as it was", RuntimeWarning, stacklevel=2)
+
+__all__ = ["io", "set_threads", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor", "LUFactor",
            "Rig", "load_rig", "save_rig", "check_same_tree", "rig_from_bones", "Skeleton", "locate_joints",
            "Cage", "build_cage", "check_compatible", "Binding", "bind", "bind_pair", "extract_cages",
            "transfer", "pose_fidelity", "PoseFidelity", "timewarp", "blend", "weight_curve",

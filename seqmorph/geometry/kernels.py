@@ -12,9 +12,15 @@ from .. import _core
 from .._arrays import as_float64, as_int32, check_shape
 from .._memory import check_fits
 
-__all__ = ["mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
+__all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
            "untangle_plane"]
+
+
+def set_threads(count: int) -> int:
+    """Use `count` threads (>= 1) in the kernels started from this thread,
+    OpenMP's and OpenBLAS's; returns the count before."""
+    return _core.set_threads(int(count))
 
 
 def _coordinates(value, name: str, rows: int | None = None) -> np.ndarray:

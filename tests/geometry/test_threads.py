@@ -1,12 +1,15 @@
 """Kernels run without the GIL: another Python thread changing the arrays
 passed in meanwhile must not crash the interpreter (issue 19 item 3), and a
-shared triangle tree answers each query of one pose."""
+shared triangle tree answers each query of one pose; the thread count is a
+knob (SEQMORPH_THREADS, seqmorph.set_threads) and threads wait passively."""
+import os
 import pathlib
 import subprocess
 import sys
 import threading
 
 import numpy as np
+import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 
@@ -77,3 +80,27 @@ def test_a_shared_tree_answers_of_one_pose_while_another_thread_moves_it(rng):
     finally:
         stop.set()
         thread.join()
+
+
+def test_the_thread_count_is_a_knob(rng):
+    import seqmorph
+    from conftest import icosphere
+    vertices, faces = icosphere(2)
+    points = rng.normal(size=(500, 3)) * 0.5
+    before = seqmorph.set_threads(1)
+    try:
+        one = seqmorph.mvc_weights(vertices, faces, points)
+        assert seqmorph.set_threads(2) == 1
+        np.testing.assert_allclose(seqmorph.mvc_weights(vertices, faces, points), one, atol=1e-12)
+        for bad in (0, -3):
+            with pytest.raises(ValueError, match="threads: must be 1"):
+                seqmorph.set_threads(bad)
+    finally:
+        seqmorph.set_threads(before)
+    run = subprocess.run([sys.executable, "-c", f"import sys; sys.path.insert(0, {str(REPO)!r}); "
+                          "import os, seqmorph; print(seqmorph.set_threads(2), "
+                          "os.environ['OMP_WAIT_POLICY'])"],
+                         capture_output=True, text=True,
+                         env={**{k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"},
+                              "SEQMORPH_THREADS": "1"})
+    assert run.stdout.split() == ["1", "PASSIVE"], run.stderr
