@@ -24,27 +24,32 @@
  * so in the plane of both faces beside it). */
 #define COLLINEAR_EPS 1e-14
 
-/* Per-point scratch: unit directions and distances to cage vertices, and the
- * projected arc length (angle) of every cage edge with its half-angle sine
- * and cosine. */
+/* Per-point scratch: unit directions and distances (and their inverses) to
+ * cage vertices, and for every cage edge its projected arc length (angle)
+ * theta, with the half-angle sine and cosine, sin and cos of theta, and
+ * 1 / sin theta: per edge once rather than per face corner twice. */
 typedef struct mvc_scratch {
-    double *unit, *dist;
-    double *theta, *half_sin, *half_cos;
+    double *unit, *dist, *inv_dist;
+    double *theta, *half_sin, *half_cos, *sin_theta, *cos_theta, *inv_sin;
 } mvc_scratch;
 
 static int scratch_alloc(mvc_scratch *s, size_t vertex_count, size_t edge_count)
 {
     s->unit = malloc(3 * vertex_count * sizeof(double));
-    s->dist = malloc(vertex_count * sizeof(double));
-    s->theta = malloc(3 * edge_count * sizeof(double));
+    s->dist = malloc(2 * vertex_count * sizeof(double));
+    s->theta = malloc(6 * edge_count * sizeof(double));
     if (!s->unit || !s->dist || !s->theta) {
         free(s->unit);
         free(s->dist);
         free(s->theta);
         return 0;
     }
+    s->inv_dist = s->dist + vertex_count;
     s->half_sin = s->theta + edge_count;
     s->half_cos = s->theta + 2 * edge_count;
+    s->sin_theta = s->theta + 3 * edge_count;
+    s->cos_theta = s->theta + 4 * edge_count;
+    s->inv_sin = s->theta + 5 * edge_count;
     return 1;
 }
 
@@ -53,6 +58,32 @@ static void scratch_free(mvc_scratch *s)
     free(s->unit);
     free(s->dist);
     free(s->theta);
+}
+
+/* atan(y / x) for y, x >= 0, not both zero: an angle in [0, pi/2], to
+ * about an ulp, inline and branch-light where libm's atan2 was a third of
+ * the kernel's time. Reduced to |t| <= tan(pi/8) (t = y / x or x / y, then
+ * (t - 1) / (t + 1) above tan(pi/8)) and evaluated by Cephes' rational
+ * approximation of atan (S. Moshier). */
+static inline double quadrant_atan(double y, double x)
+{
+    static const double p[5] = {-8.750608600031904122785e-1, -1.615753718733365076637e1,
+                                -7.500855792314704667340e1, -1.228866684490136173410e2,
+                                -6.485021904942025371773e1};
+    static const double q[5] = {2.485846490142306297962e1, 1.650270098316988542046e2,
+                                4.328810604912902668951e2, 4.853903996359136964868e2,
+                                1.945506571482613964425e2};
+    int swapped = y > x;
+    double t = swapped ? x / y : y / x, base = 0.0;
+    if (t > 0.41421356237309504880) { /* tan(pi/8) */
+        base = 0.25 * SM_PI;
+        t = (t - 1.0) / (t + 1.0);
+    }
+    double z = t * t;
+    double num = (((p[0] * z + p[1]) * z + p[2]) * z + p[3]) * z + p[4];
+    double den = ((((z + q[0]) * z + q[1]) * z + q[2]) * z + q[3]) * z + q[4];
+    double angle = base + (t + t * z * num / den);
+    return swapped ? 0.5 * SM_PI - angle : angle;
 }
 
 static double cage_diagonal(const double *v, size_t n)
@@ -83,10 +114,12 @@ static int point_weights(double *row, const double *x, const double *cage,
             row[j] = 1.0;
             return 1;
         }
+        double inv = 1.0 / d;
         s->dist[j] = d;
-        s->unit[3 * j] = dx / d;
-        s->unit[3 * j + 1] = dy / d;
-        s->unit[3 * j + 2] = dz / d;
+        s->inv_dist[j] = inv;
+        s->unit[3 * j] = dx * inv;
+        s->unit[3 * j + 1] = dy * inv;
+        s->unit[3 * j + 2] = dz * inv;
     }
 
     /* Each edge's angle theta seen from x, shared by its two faces, kept as
@@ -101,22 +134,26 @@ static int point_weights(double *row, const double *x, const double *cage,
         double px = a[0] + b[0], py = a[1] + b[1], pz = a[2] + b[2];
         double half_sin = 0.5 * sqrt(dx * dx + dy * dy + dz * dz);
         double half_cos = 0.5 * sqrt(px * px + py * py + pz * pz);
-        s->theta[e] = 2.0 * atan2(half_sin, half_cos);
+        s->theta[e] = 2.0 * quadrant_atan(half_sin, half_cos);
         s->half_sin[e] = half_sin;
         s->half_cos[e] = half_cos;
+        s->sin_theta[e] = 2.0 * half_sin * half_cos;
+        s->cos_theta[e] = half_cos * half_cos - half_sin * half_sin;
+        s->inv_sin[e] = 1.0 / s->sin_theta[e]; /* infinite on an edge's line: skipped below */
     }
 
     for (size_t f = 0; f < face_count; f++) {
         const int32_t *vid = faces + 3 * f;
-        double th[3], sn[3], cs[3], hs[3], hc[3], d[3];
+        double th[3], sn[3], cs[3], hs[3], hc[3], inv_sn[3], d[3];
         for (int i = 0; i < 3; i++) {
             /* theta_i is the arc opposite corner i: edge (i+1 -> i+2). */
             int32_t e = edges->face_edges[3 * f + (i + 1) % 3];
             th[i] = s->theta[e];
             hs[i] = s->half_sin[e];
             hc[i] = s->half_cos[e];
-            sn[i] = 2.0 * hs[i] * hc[i];
-            cs[i] = hc[i] * hc[i] - hs[i] * hs[i];
+            sn[i] = s->sin_theta[e];
+            cs[i] = s->cos_theta[e];
+            inv_sn[i] = s->inv_sin[e];
             d[i] = s->dist[vid[i]];
         }
         double h = 0.5 * (th[0] + th[1] + th[2]);
@@ -153,7 +190,7 @@ static int point_weights(double *row, const double *x, const double *cage,
             int ip = (i + 1) % 3, im = (i + 2) % 3;
             /* sin(h - theta_i) expanded so no further sine is evaluated. */
             double sin_h_minus = sin_h * cs[i] - cos_h * sn[i];
-            c[i] = 2.0 * sin_h * sin_h_minus / (sn[ip] * sn[im]) - 1.0;
+            c[i] = 2.0 * sin_h * sin_h_minus * inv_sn[ip] * inv_sn[im] - 1.0;
             c[i] = c[i] < -1.0 ? -1.0 : (c[i] > 1.0 ? 1.0 : c[i]);
             sgn_s[i] = sign * sqrt(1.0 - c[i] * c[i]);
             if (fabs(sgn_s[i]) <= COPLANAR_EPS)
@@ -163,7 +200,8 @@ static int point_weights(double *row, const double *x, const double *cage,
             continue;
         for (int i = 0; i < 3; i++) {
             int ip = (i + 1) % 3, im = (i + 2) % 3;
-            row[vid[i]] += (th[i] - c[ip] * th[im] - c[im] * th[ip]) / (d[i] * sn[ip] * sgn_s[im]);
+            row[vid[i]] += (th[i] - c[ip] * th[im] - c[im] * th[ip]) * s->inv_dist[vid[i]] *
+                           inv_sn[ip] / sgn_s[im];
         }
     }
 
@@ -202,7 +240,7 @@ sm_status sm_mvc_weights(double *weights,
 
 #pragma omp parallel
     {
-        mvc_scratch scratch;
+        mvc_scratch scratch = {0};
         int ok = scratch_alloc(&scratch, cage_vertex_count, edges.edge_count);
         if (!ok) {
 #pragma omp atomic write
