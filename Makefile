@@ -70,6 +70,7 @@ bench: deps build
 	$(PYTHON) bench/bench_transfer.py
 	$(PYTHON) bench/bench_blend.py
 	$(PYTHON) bench/bench_morph.py
+	$(PYTHON) bench/bench_goals.py
 	@if command -v blender >/dev/null; then \
 		blender -b --factory-startup --python bench/bench_addon.py 2>&1 | grep -E "^(reading|Strategy|Live)"; fi
 
