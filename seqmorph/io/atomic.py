@@ -146,7 +146,8 @@ def atomic_file(path: str | os.PathLike, mode: str = "wb"):
     except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        if isinstance(exc, OSError) and exc.filename in (None, tmp):  # name the destination
+        if isinstance(exc, OSError) and exc.errno is not None and exc.filename in (None, tmp):
+            # name the destination, not the temporary
             raise OSError(exc.errno, exc.strerror, path) from None
         raise
 
