@@ -58,6 +58,6 @@ def test_output_paths_are_checked_before_the_work(tabby_files, tmp_path, capsys)
 def test_write_errors_name_the_destination_not_the_temporary(tmp_path, monkeypatch):
     target = tmp_path / "out.pc2"
     with pytest.raises(OSError) as info:
-        with atomic_file(target) as handle:
+        with atomic_file(target):
             raise OSError(errno.ENOSPC, "No space left on device")
     assert info.value.filename == str(target) and not list(tmp_path.iterdir())

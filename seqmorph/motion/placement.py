@@ -14,8 +14,6 @@ fox and a 1-metre hound), not of animal.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from ..cage.binding import Binding
 from ..geometry.similarity import Similarity
 from ..skeleton.joints import skeleton_size
