@@ -91,10 +91,7 @@ def run_morph(context, pc2_path: str | None = None):
         made = helpers.new_result(context, name, like)
         helpers.play_cache(made, path, scene.frame_start)
     from seqmorph.geometry.triangles import edge_stretch
-    share, worst = edge_stretch(result.rest, result.faces, result.frames)
-    made[QUALITY_MARK] = float(share)
-    notes.append(f"{made.name}: {100 * share:.3f} % of edges stretched past 2x or shrunk below "
-                 f"0.5x (largest {worst:.2f}x)")
+    made[QUALITY_MARK] = float(edge_stretch(result.rest, result.faces, result.frames)[0])
     live.keep(scene, session, made, None if bake else bpy.path.abspath(path), strategy,
               settings.refine)
     last = scene.frame_start + len(result.frames) - 1
@@ -103,6 +100,14 @@ def run_morph(context, pc2_path: str | None = None):
                      f"{len(result.frames)} frames of {made.name}")
         scene.frame_end = last
     return made, notes
+
+
+def describe(result) -> str:
+    """What a result plays and its quality measure, for the user."""
+    shown = (result.modifiers["seqmorph"].filepath if "seqmorph" in result.modifiers
+             else "its shape keys")
+    return (f"{result.name} plays {shown}; {100 * result[QUALITY_MARK]:.3f} % of its edges "
+            "stretched past 2x or shrunk below 0.5x")
 
 
 class SEQMORPH_OT_morph(bpy.types.Operator):
@@ -120,9 +125,7 @@ class SEQMORPH_OT_morph(bpy.types.Operator):
             return {"CANCELLED"}
         for note in notes:
             self.report({"WARNING"}, f"seqmorph: {note}")
-        shown = (result.modifiers["seqmorph"].filepath if "seqmorph" in result.modifiers
-                 else "its shape keys")
-        self.report({"INFO"}, f"seqmorph: {result.name} plays {shown}")
+        self.report({"INFO"}, f"seqmorph: {describe(result)}")
         return {"FINISHED"}
 
 

@@ -113,7 +113,7 @@ def main() -> None:
         sys.exit(1)
     for note in notes:
         print(f"blender_morph.py: note: {note}")
-    print(f"{result.name} plays {args.out}")
+    print(addon.operators.describe(result))
     if bpy.data.filepath:
         bpy.ops.wm.save_mainfile()
     if args.render:
