@@ -91,7 +91,10 @@ def plane_sections(vertices, faces, origin, normal) -> list[CrossSection]:
     corners = np.stack([tri, np.roll(tri, -1, axis=1)], axis=-1)  # (c, 3, 2)
     cut = side[crossed] != np.roll(side[crossed], -1, axis=1)    # (c, 3), two per face
     pairs = np.sort(corners[cut].reshape(-1, 2, 2), axis=-1)      # (c, 2 edges, 2)
-    keys, node = np.unique(pairs.reshape(-1, 2), axis=0, return_inverse=True)
+    # Edges as single integers a * n + b: unique in the (a, b) order, without axis=0's sort.
+    flat = pairs.reshape(-1, 2).astype(np.int64)
+    unique, node = np.unique(flat[:, 0] * len(v) + flat[:, 1], return_inverse=True)
+    keys = np.stack([unique // len(v), unique % len(v)], axis=1)
     node = node.reshape(-1, 2)  # segment s joins nodes node[s, 0] and node[s, 1]
 
     sections = []
@@ -105,11 +108,12 @@ def plane_sections(vertices, faces, origin, normal) -> list[CrossSection]:
 def _walk_segments(segments: np.ndarray, node_count: int):
     """Split segments (pairs of node ids) into chains of nodes: first the
     open ones, from nodes that end a chain (odd degree), then the loops."""
+    segments = segments.tolist()  # plain ints: this walk is Python, per segment
     incident: list[list[int]] = [[] for _ in range(node_count)]
     for s, (a, b) in enumerate(segments):
         incident[a].append(s)
         incident[b].append(s)
-    used = np.zeros(len(segments), dtype=bool)
+    used = [False] * len(segments)
     starts = [i for i in range(node_count) if len(incident[i]) % 2 == 1]
     starts += [i for i in range(node_count) if len(incident[i]) % 2 == 0]
     for start in starts:
