@@ -92,8 +92,11 @@ def run_morph(context, pc2_path: str | None = None):
         helpers.play_cache(made, path, scene.frame_start)
     from seqmorph.geometry.triangles import edge_stretch
     made[QUALITY_MARK] = float(edge_stretch(result.rest, result.faces, result.frames)[0])
-    live.keep(scene, session, made, None if bake else bpy.path.abspath(path), strategy,
-              settings.refine)
+    if settings.live:  # what a session keeps is a few times the frames read: only when wanted
+        live.keep(scene, session, made, None if bake else bpy.path.abspath(path), strategy,
+                  settings.refine)
+    else:
+        live.forget(scene)
     last = scene.frame_start + len(result.frames) - 1
     if last > scene.frame_end:
         notes.append(f"the scene's end frame moved from {scene.frame_end} to {last} to play all "
