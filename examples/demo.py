@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import time
@@ -34,6 +35,7 @@ import numpy as np  # noqa: E402
 
 import seqmorph  # noqa: E402
 from seqmorph import io, synthetic  # noqa: E402
+from seqmorph.io.atomic import OUTPUT_MARK  # noqa: E402
 from render import (blender_available, render_animation, render_contact_sheet,  # noqa: E402
                     view_rotation)
 
@@ -41,6 +43,15 @@ COLUMNS = 8
 RAMP = "0:0,0.15:0,0.85:1,1:1"  # as examples/blender_synthetic_scene.py --ramp keyframes it
 PREVIEW_STEP = 2  # every other frame, played at 12 frames a second
 VIEW = view_rotation(up=(0, 1, 0), front=(1, 0, 0), azimuth=-70, elevation=10)
+
+
+def forget_unmarked_frames(folder: pathlib.Path) -> None:
+    """Remove an earlier demo's frames/ written before seqmorph marked its
+    outputs (seqmorph.io.atomic.OUTPUT_MARK): seqmorph would rightly refuse
+    to replace a folder it cannot tell is its own."""
+    if folder.is_dir() and not (folder / OUTPUT_MARK).exists() and all(
+            p.name.startswith("frame-") and p.suffix == ".obj" for p in folder.iterdir()):
+        shutil.rmtree(folder)
 
 
 def at(sequence, fraction: float):
@@ -106,6 +117,7 @@ def main() -> None:
 
     io.write_obj(out / "rest.obj", tabby.vertices, tabby.faces)
     io.write_pc2(out / "morph.pc2", result.frames)
+    forget_unmarked_frames(out / "frames")
     io.write_sequence(out / "frames", result.frames, result.faces)
 
     print(f"tabby {len(tabby.vertices)} vertices walking 48 frames, hound "
