@@ -13,9 +13,11 @@ partner costs its length, so legs are always paired and fingers, face
 bones and helpers are left out when the other armature has none. Facing
 does not matter: the target is tried turned about the up axis in 16 steps
 and the cheapest turn wins. Two paired chains of different lengths (a
-4-bone leg against a 3-bone one) pair their first and last bones and the
-bones between by the nearest fraction of the chain's length, in order; the
-longer chain's extra bones are merged into their neighbours (left out).
+4-bone leg against a 3-bone one) pair their last bones where chains branch
+off below them, and their other bones in order, as many as the shorter
+chain has, by their fraction of the chain's length and where their heads
+sit on the body; the longer chain's extra bones are merged into their
+neighbours (left out): a Mixamo arm's clavicle against an arm without one.
 
 Bones whose head sits on their parent's head add no joint
 (seqmorph.skeleton.armature) and are not paired.
@@ -34,6 +36,7 @@ LEAVE_OUT = 2.0        # cost of leaving a chain out, per skeleton size of its s
 NAME_BONUS = 0.05      # cost taken off per bone pair of the same plain name
 SIDE_CLASH = 1.0       # cost added per bone pair named for opposite sides
 MAX_BRUTE = 6          # chains leaving a bone paired by trying every assignment up to this
+PLACE_WEIGHT = 4.0     # in pairing a chain's bones: skeleton sizes between heads, against fractions
 
 _PREFIX = re.compile(r"^(mixamorig\d*[:_]|def[-_.]|org[-_.]|mch[-_.]|b_|bip\d*[ _]?|bn_)", re.I)
 # A side: the words Left/Right (also inside camel case: LeftUpLeg), or a lone
@@ -118,10 +121,15 @@ class _Tree:
         return found
 
     def fractions(self, chain: list[int]) -> np.ndarray:
-        """Where each bone's head lies along the chain, 0 (first) to 1 (tip)."""
-        lengths = self.lengths[chain]
-        total = max(float(lengths.sum()), 1e-300)
-        return np.concatenate([[0.0], np.cumsum(lengths)[:-1]]) / total
+        """Where each bone's head lies along the path from the head of the
+        bone the chain hangs from to the chain's tip, 0 to 1: a clavicle
+        starts near 0, the arm after it about where another character's
+        shoulder does."""
+        above = self.parent.get(chain[0], -1)
+        lead = float(np.linalg.norm(self.heads[chain[0]] - self.heads[above])) if above >= 0 \
+            else 0.0
+        along = lead + np.concatenate([[0.0], np.cumsum(self.lengths[chain])[:-1]])
+        return along / max(lead + float(self.lengths[chain].sum()), 1e-300)
 
     def point(self, chain: list[int], fraction: float, turn: np.ndarray) -> np.ndarray:
         """The point `fraction` along the chain (its heads and last tail)."""
@@ -141,29 +149,28 @@ def _names_cost(a: str, b: str) -> float:
     return cost
 
 
-def _in_order(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int]]:
-    """Pairs (i, j) of positions along two chains (fractions `a`, `b`),
-    increasing in both, as many as the shorter has, of the nearest
-    fractions (a small dynamic programme); 1-based, as the caller skips
-    the chains' first bones."""
-    if len(a) > len(b):
-        return [(i, j) for j, i in _in_order(b, a)]
-    m, n = len(a), len(b)
+def _in_order(cost: np.ndarray) -> list[tuple[int, int]]:
+    """Pairs (i, j) of the bones of two chains, increasing in both, as many
+    as the shorter chain has, of the least total `cost` (i, j) (a small
+    dynamic programme)."""
+    m, n = cost.shape
+    if m > n:
+        return [(i, j) for j, i in _in_order(cost.T)]
     if m == 0:
         return []
     best = np.full((m + 1, n + 1), np.inf)
     best[0, :] = 0.0
     for i in range(1, m + 1):
         for j in range(i, n + 1):
-            best[i, j] = min(best[i, j - 1], best[i - 1, j - 1] + abs(a[i - 1] - b[j - 1]))
+            best[i, j] = min(best[i, j - 1], best[i - 1, j - 1] + cost[i - 1, j - 1])
     pairs, i, j = [], m, n
     while i > 0:
         if j > i and best[i, j] == best[i, j - 1]:
             j -= 1
         else:
-            pairs.append((i, j))
+            pairs.append((i - 1, j - 1))
             i, j = i - 1, j - 1
-    return [(i, j) for i, j in reversed(pairs)]
+    return pairs[::-1]
 
 
 class _Matcher:
@@ -173,18 +180,20 @@ class _Matcher:
         self.memo: dict[tuple[int, int], tuple[float, list]] = {}
 
     def chain_pairs(self, cs: list[int], ct: list[int]) -> list[tuple[int, int]]:
-        """The first bones paired; a chain ending where others branch off
-        pairs its last bones too (the chains below hang from them); the
-        bones between (and the last of two leaf chains: a head against a
-        head and a jaw) by their place along the chain."""
-        fs, ft = self.s.fractions(cs), self.t.fractions(ct)
+        """A chain ending where others branch off pairs its last bones (the
+        chains below hang from them); the other bones pair in order, as many
+        as the shorter chain has, by their place along the chain and on the
+        body (their heads): a clavicle the other arm lacks is left out, and
+        of two leaf chains a head pairs with a head, not a jaw."""
         branching = bool(self.s.children[cs[-1]] or self.t.children[ct[-1]])
-        if branching and len(cs) > 1 and len(ct) > 1:
-            inner = _in_order(fs[1:-1], ft[1:-1])
-            tail = [(cs[-1], ct[-1])]
-        else:
-            inner, tail = _in_order(fs[1:], ft[1:]), []
-        return [(cs[0], ct[0])] + [(cs[i], ct[j]) for i, j in inner] + tail
+        tail = [(cs[-1], ct[-1])] if branching else []
+        free_s, free_t = (cs[:-1], ct[:-1]) if branching else (cs, ct)
+        fs, ft = self.s.fractions(cs)[:len(free_s)], self.t.fractions(ct)[:len(free_t)]
+        heads_s = self.s.heads[free_s]
+        heads_t = self.t.heads[free_t] @ self.turn.T
+        cost = (np.abs(fs[:, None] - ft[None, :]) +
+                PLACE_WEIGHT * np.linalg.norm(heads_s[:, None] - heads_t[None, :], axis=2))
+        return [(free_s[i], free_t[j]) for i, j in _in_order(cost)] + tail
 
     def chain_cost(self, cs: list[int], ct: list[int]) -> float:
         cost = sum(float(np.sum((self.s.point(cs, f, self.identity) -

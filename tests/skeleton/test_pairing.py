@@ -131,3 +131,42 @@ def test_a_quadruped_and_a_biped_pair_their_shared_parts():
     ("upper_arm.R", "r", "upperarm")])
 def test_names_give_side_and_plain_name(name, side, plain):
     assert side_of(name) == side and plain_name(name) == plain
+
+
+def with_clavicles_and_fingers(bones, scale=1.0):
+    """A Mixamo-like arm: a clavicle between the chest and each shoulder,
+    and five 3-bone fingers on each hand."""
+    names, parents = list(bones["names"]), list(bones["parents"])
+    heads, tails = [np.array(h) for h in bones["heads"]], [np.array(t) for t in bones["tails"]]
+    for side in ("Left", "Right"):
+        arm = names.index(f"mixamorig:{side}Arm")
+        chest = parents[arm]
+        start = heads[names.index(chest)] * 0.75 + heads[arm] * 0.25  # near the spine
+        names.append(f"mixamorig:{side}Shoulder"), parents.append(chest)
+        heads.append(start), tails.append(heads[arm].copy())
+        parents[arm] = f"mixamorig:{side}Shoulder"
+        hand = names.index(f"mixamorig:{side}Hand")
+        length = np.linalg.norm(tails[hand] - heads[hand])
+        for finger in range(5):
+            parent, at = names[hand], tails[hand].copy()
+            for joint in range(3):
+                name = f"mixamorig:{side}Hand{'Thumb Index Middle Ring Pinky'.split()[finger]}{joint + 1}"
+                step = 0.25 * length * np.array([0.0, 0.0, -1.0]) + \
+                    0.05 * scale * (finger - 2) * np.array([1.0, 0.0, 0.0]) * (joint == 0)
+                names.append(name), parents.append(parent), heads.append(at), tails.append(at + step)
+                parent, at = name, at + step
+    return {"names": names, "parents": parents, "heads": np.array(heads),
+            "tails": np.array(tails)}
+
+
+def test_a_clavicle_and_fingers_the_other_arm_lacks_are_left_out():
+    walker, brawler = (synthetic.make_character(n) for n in ("walker", "brawler"))
+    a = bones_of(walker)
+    b = with_clavicles_and_fingers(bones_of(brawler, "mixamo", 90, 100.0), 100.0)
+    mapping = pair_bones(a, b)
+    check_same_tree(a, b, mapping)
+    got = {s: t for s, (t, _) in mapping.items()}
+    for side, word in (("l", "Left"), ("r", "Right")):
+        assert got[f"shoulder_{side}"] == f"mixamorig:{word}Arm"      # not the clavicle
+        assert got[f"wrist_{side}"] == f"mixamorig:{word}Hand"
+    assert not any("Thumb" in t or t.endswith("Shoulder") for t in got.values())
