@@ -15,8 +15,8 @@ does not matter: the target is tried turned about the up axis in 16 steps
 and the cheapest turn wins. Two paired chains of different lengths (a
 4-bone leg against a 3-bone one) pair their last bones where chains branch
 off below them, and their other bones in order, as many as the shorter
-chain has, by their fraction of the chain's length and where their heads
-sit on the body; the longer chain's extra bones are merged into their
+chain has, by their place along the path from the bone the chain hangs
+from (as fractions of it); the longer chain's extra bones are merged into their
 neighbours (left out): a Mixamo arm's clavicle against an arm without one.
 
 Bones whose head sits on their parent's head add no joint
@@ -36,7 +36,6 @@ LEAVE_OUT = 2.0        # cost of leaving a chain out, per skeleton size of its s
 NAME_BONUS = 0.05      # cost taken off per bone pair of the same plain name
 SIDE_CLASH = 1.0       # cost added per bone pair named for opposite sides
 MAX_BRUTE = 6          # chains leaving a bone paired by trying every assignment up to this
-PLACE_WEIGHT = 4.0     # in pairing a chain's bones: skeleton sizes between heads, against fractions
 
 _PREFIX = re.compile(r"^(mixamorig\d*[:_]|def[-_.]|org[-_.]|mch[-_.]|b_|bip\d*[ _]?|bn_)", re.I)
 # A side: the words Left/Right (also inside camel case: LeftUpLeg), or a lone
@@ -182,17 +181,15 @@ class _Matcher:
     def chain_pairs(self, cs: list[int], ct: list[int]) -> list[tuple[int, int]]:
         """A chain ending where others branch off pairs its last bones (the
         chains below hang from them); the other bones pair in order, as many
-        as the shorter chain has, by their place along the chain and on the
-        body (their heads): a clavicle the other arm lacks is left out, and
-        of two leaf chains a head pairs with a head, not a jaw."""
+        as the shorter chain has, by their place along the path from the
+        bone the chain hangs from (fractions): a clavicle the other arm
+        lacks is left out, and of two leaf chains a head pairs with a head,
+        not a jaw."""
         branching = bool(self.s.children[cs[-1]] or self.t.children[ct[-1]])
         tail = [(cs[-1], ct[-1])] if branching else []
         free_s, free_t = (cs[:-1], ct[:-1]) if branching else (cs, ct)
         fs, ft = self.s.fractions(cs)[:len(free_s)], self.t.fractions(ct)[:len(free_t)]
-        heads_s = self.s.heads[free_s]
-        heads_t = self.t.heads[free_t] @ self.turn.T
-        cost = (np.abs(fs[:, None] - ft[None, :]) +
-                PLACE_WEIGHT * np.linalg.norm(heads_s[:, None] - heads_t[None, :], axis=2))
+        cost = np.abs(fs[:, None] - ft[None, :])
         return [(free_s[i], free_t[j]) for i, j in _in_order(cost)] + tail
 
     def chain_cost(self, cs: list[int], ct: list[int]) -> float:
