@@ -87,7 +87,10 @@ def gltf_round_trip(obj, folder: pathlib.Path):
     bpy.ops.export_scene.gltf(filepath=path, use_selection=True)
     before = set(bpy.data.objects)
     bpy.ops.import_scene.gltf(filepath=path)
-    return next(o for o in set(bpy.data.objects) - before if o.type == "MESH")
+    # newer importers also bring an icosphere for the bones' display shape: the skinned mesh
+    return max((o for o in set(bpy.data.objects) - before
+                if o.type == "MESH" and o.find_armature() is not None),
+               key=lambda o: len(o.data.vertices))
 
 
 @pytest.fixture
