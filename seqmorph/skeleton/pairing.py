@@ -24,7 +24,7 @@ Bones whose head sits on their parent's head add no joint
 """
 from __future__ import annotations
 
-import itertools
+import functools
 import re
 
 import numpy as np
@@ -35,7 +35,7 @@ TURNS = 16             # facings of the target tried about the up axis
 LEAVE_OUT = 2.0        # cost of leaving a chain out, per skeleton size of its subtree
 NAME_BONUS = 0.05      # cost taken off per bone pair of the same plain name
 SIDE_CLASH = 1.0       # cost added per bone pair named for opposite sides
-MAX_BRUTE = 6          # chains leaving a bone paired by trying every assignment up to this
+MAX_EXACT = 10         # chains leaving a bone (on the side with fewer) paired exactly up to this
 
 _PREFIX = re.compile(r"^(mixamorig\d*[:_]|def[-_.]|org[-_.]|mch[-_.]|b_|bip\d*[ _]?|bn_)", re.I)
 # A side: the words Left/Right (also inside camel case: LeftUpLeg), or a lone
@@ -45,6 +45,7 @@ _SIDE = re.compile(r"(?i:left|right)(?=$|[^a-z]|[A-Z])|(?<![A-Za-z])[LlRr](?![A-
                    r"|(?<=[a-z])[LR]$")
 
 
+@functools.lru_cache(maxsize=4096)
 def side_of(name: str) -> str | None:
     """'l', 'r' or None: the side a bone's name says (`.L`, `_l`, `Left`,
     `LeftUpLeg`, `thigh_R`...)."""
@@ -55,6 +56,7 @@ def side_of(name: str) -> str | None:
     return found
 
 
+@functools.lru_cache(maxsize=4096)
 def plain_name(name: str) -> str:
     """A bone name without prefixes, side, numbering, case and separators:
     `b_LeftLeg01_015` -> `leg`, `DEF-thigh.L` -> `thigh`."""
@@ -98,6 +100,8 @@ class _Tree:
         self.heads = (heads - origin) / size
         self.tails = (tails - origin) / size
         self.lengths = np.linalg.norm(self.tails - self.heads, axis=1)
+        self._landmarks: dict[tuple[int, ...], np.ndarray] = {}  # per chain, asked per facing
+        self._fractions: dict[tuple[int, ...], np.ndarray] = {}
         self.subtree = {}
         for i in sorted(kept, key=self._depth, reverse=True):
             self.subtree[i] = self.lengths[i] + sum(self.subtree[c] for c in self.children[i])
@@ -124,20 +128,31 @@ class _Tree:
         bone the chain hangs from to the chain's tip, 0 to 1: a clavicle
         starts near 0, the arm after it about where another character's
         shoulder does."""
+        key = tuple(chain)
+        if key in self._fractions:
+            return self._fractions[key]
         above = self.parent.get(chain[0], -1)
         lead = float(np.linalg.norm(self.heads[chain[0]] - self.heads[above])) if above >= 0 \
             else 0.0
         along = lead + np.concatenate([[0.0], np.cumsum(self.lengths[chain])[:-1]])
-        return along / max(lead + float(self.lengths[chain].sum()), 1e-300)
+        self._fractions[key] = along / max(lead + float(self.lengths[chain].sum()), 1e-300)
+        return self._fractions[key]
 
-    def point(self, chain: list[int], fraction: float, turn: np.ndarray) -> np.ndarray:
-        """The point `fraction` along the chain (its heads and last tail)."""
-        path = np.vstack([self.heads[chain], self.tails[chain[-1]]])
+    def landmarks(self, chain: tuple[int, ...]) -> np.ndarray:
+        """The chain's start, middle and end (3, 3): the points at 0, 1/2
+        and 1 of the way along its heads and last tail."""
+        if chain in self._landmarks:
+            return self._landmarks[chain]
+        path = np.vstack([self.heads[list(chain)], self.tails[chain[-1]]])
         along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-        at = fraction * along[-1]
-        k = min(int(np.searchsorted(along, at, side="right")) - 1, len(path) - 2)
-        share = (at - along[k]) / max(along[k + 1] - along[k], 1e-300)
-        return turn @ ((1 - share) * path[k] + share * path[k + 1])
+        points = []
+        for fraction in (0.0, 0.5, 1.0):
+            at = fraction * along[-1]
+            k = min(int(np.searchsorted(along, at, side="right")) - 1, len(path) - 2)
+            share = (at - along[k]) / max(along[k + 1] - along[k], 1e-300)
+            points.append((1 - share) * path[k] + share * path[k + 1])
+        self._landmarks[chain] = np.array(points)
+        return self._landmarks[chain]
 
 
 def _names_cost(a: str, b: str) -> float:
@@ -175,7 +190,6 @@ def _in_order(cost: np.ndarray) -> list[tuple[int, int]]:
 class _Matcher:
     def __init__(self, source: _Tree, target: _Tree, turn: np.ndarray):
         self.s, self.t, self.turn = source, target, turn
-        self.identity = np.eye(3)
         self.memo: dict[tuple[int, int], tuple[float, list]] = {}
 
     def chain_pairs(self, cs: list[int], ct: list[int]) -> list[tuple[int, int]]:
@@ -193,8 +207,8 @@ class _Matcher:
         return [(free_s[i], free_t[j]) for i, j in _in_order(cost)] + tail
 
     def chain_cost(self, cs: list[int], ct: list[int]) -> float:
-        cost = sum(float(np.sum((self.s.point(cs, f, self.identity) -
-                                 self.t.point(ct, f, self.turn)) ** 2)) for f in (0.0, 0.5, 1.0))
+        gaps = self.s.landmarks(tuple(cs)) - self.t.landmarks(tuple(ct)) @ self.turn.T
+        cost = float(np.sum(gaps ** 2))
         return cost + sum(_names_cost(self.s.names[a], self.t.names[b])
                           for a, b in self.chain_pairs(cs, ct))
 
@@ -224,21 +238,29 @@ class _Matcher:
 
     @staticmethod
     def _assign(costs, alone_s, alone_t) -> list[tuple[int, int]]:
-        """The pairs (i, j) lowering the total most: every assignment where
-        few chains leave the bones, else greedily."""
+        """The pairs (i, j) lowering the total most: exactly (a dynamic
+        programme over which chains of the smaller side are taken) where
+        one side has at most MAX_EXACT chains, else greedily."""
         gain = costs - np.add.outer(alone_s, alone_t)
-        m, n = gain.shape
-        if max(m, n) <= MAX_BRUTE:
-            best, chosen = 0.0, []
-            small, large = (m, n) if m <= n else (n, m)
-            for picked in itertools.permutations(range(large), small):
-                for size in range(small, -1, -1):
-                    for rows in itertools.combinations(range(small), size):
-                        pairs = [(r, picked[r]) if m <= n else (picked[r], r) for r in rows]
-                        value = sum(gain[i, j] for i, j in pairs)
-                        if value < best - 1e-12:
-                            best, chosen = value, pairs
-            return chosen
+        if gain.shape[1] > gain.shape[0]:
+            return [(i, j) for j, i in _Matcher._assign_rows(gain.T)]
+        return _Matcher._assign_rows(gain)
+
+    @staticmethod
+    def _assign_rows(gain: np.ndarray) -> list[tuple[int, int]]:
+        m, n = gain.shape  # n <= m: masks over the columns
+        if n <= MAX_EXACT:
+            best = {0: (0.0, ())}  # columns taken -> (total gain, pairs)
+            for i in range(m):
+                following = dict(best)  # row i left out
+                for taken, (total, pairs) in best.items():
+                    for j in np.flatnonzero(gain[i] < 0):
+                        if not taken >> j & 1:
+                            key, value = taken | 1 << int(j), total + gain[i, j]
+                            if key not in following or value < following[key][0] - 1e-12:
+                                following[key] = (value, pairs + ((i, int(j)),))
+                best = following
+            return list(min(best.values(), key=lambda kept: kept[0])[1])
         chosen, used_i, used_j = [], set(), set()
         for flat in np.argsort(gain, axis=None):
             i, j = divmod(int(flat), n)
