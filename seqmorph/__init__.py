@@ -39,7 +39,8 @@ if _os.environ.get("SEQMORPH_THREADS"):
         _warnings.warn(f"SEQMORPH_THREADS={_os.environ['SEQMORPH_THREADS']!r}: not a count of "
                        "threads from 1; left as it was", RuntimeWarning, stacklevel=2)
 
-__all__ = ["io", "set_threads", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor", "LUFactor",
+__all__ = ["io", "set_threads", "mvc_weights", "cage_deform", "winding_numbers", "CholeskyFactor",
+           "LUFactor",
            "Rig", "load_rig", "save_rig", "check_same_tree", "rig_from_bones", "Skeleton", "locate_joints",
            "Cage", "build_cage", "check_compatible", "Binding", "bind", "bind_pair", "extract_cages",
            "transfer", "pose_fidelity", "PoseFidelity", "timewarp", "blend", "weight_curve",

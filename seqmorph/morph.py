@@ -311,7 +311,8 @@ class MorphSession:
             s = shape(np.linspace(0.0, 1.0, len(frames)) if len(frames) > 1 else np.zeros(1))
             frames = frames * (1.0 - s)[:, None, None] + shaped * s[:, None, None]
             compatible = self.pair.compatible
-            shaped_rest = self.pair.placement.apply(compatible.reconstruct(compatible.cage.vertices))
+            shaped_rest = self.pair.placement.apply(
+                compatible.reconstruct(compatible.cage.vertices))
             rest = rest * (1.0 - s)[:, None, None] + shaped_rest * s[:, None, None]
             _add(timings, "shape interpolation", time.perf_counter() - start)
         return MorphResult(np.array(frames), performer.input_faces.copy(), np.array(rest),

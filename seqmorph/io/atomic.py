@@ -121,7 +121,8 @@ def check_output(path: str | os.PathLike, *, directory: bool, inputs=()) -> None
     others = sorted(entries - written - {OUTPUT_MARK})
     if others:
         shown = ", ".join(others[:5]) + (" ..." if len(others) > 5 else "")
-        made = "holds files seqmorph did not write" if written else "is a folder seqmorph did not make"
+        made = ("holds files seqmorph did not write" if written
+                else "is a folder seqmorph did not make")
         raise OutputError(f"{path}: {made} ({shown}); seqmorph replaces only its own outputs, "
                           "so name a new or empty folder")
 
