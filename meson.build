@@ -128,6 +128,7 @@ py.install_sources(
   'seqmorph/synthetic/__init__.py',
   'seqmorph/synthetic/bipeds.py',
   'seqmorph/synthetic/bodies.py',
+  'seqmorph/synthetic/bone_names.py',
   'seqmorph/synthetic/chains.py',
   'seqmorph/synthetic/gaits.py',
   'seqmorph/synthetic/quadrupeds.py',

@@ -12,7 +12,8 @@ limbs and tail touching the body). Bipeds (bipeds.py) have the standard
 Animations are forward kinematics of procedural gaits, skinned with
 smooth distance weights (gaits.py); the joint positions of every frame are
 returned as the ground truth. `split_corners` gives a mesh as glTF and FBX
-importers do, every triangle corner its own vertex.
+importers do, every triangle corner its own vertex; `styled_bone_name`
+(bone_names.py) names their bones as Mixamo, Rigify or game rigs do.
 
 Coordinates: y is up, a character faces +x, its left is -z.
 
@@ -24,6 +25,7 @@ import numpy as np
 
 from ..skeleton.rig import Rig
 from .bodies import Character
+from .bone_names import styled_bone_name
 from .bipeds import BIPED_JOINTS, BIPEDS, make_biped
 from .chains import CHAIN_JOINTS, CHAINS, make_chain
 from .gaits import GAITS, animate, gait_pose
@@ -32,7 +34,7 @@ from .quadrupeds import QUADRUPED_JOINTS, QUADRUPEDS, make_quadruped
 __all__ = ["Character", "QUADRUPED_JOINTS", "BIPED_JOINTS", "CHAIN_JOINTS", "CHARACTERS",
            "STRESS_CHARACTERS",
            "GAITS", "make_character", "character_bones", "gait_pose", "animate",
-           "split_corners"]
+           "split_corners", "styled_bone_name"]
 
 CHARACTERS = (*QUADRUPEDS, *BIPEDS, *CHAINS)
 STRESS_CHARACTERS = ("elephant", "sphinx", "worm", "snake")

@@ -25,36 +25,16 @@ import addon  # noqa: E402
 from blender_characters import armature_character  # noqa: E402
 from seqmorph import synthetic  # noqa: E402
 
-SIDES = {"l": "Left", "r": "Right"}
-MIXAMO = {"pelvis": "Hips", "spine": "Spine1", "chest": "Spine2", "neck": "Neck", "head": "Head",
-          "shoulder": "{S}Arm", "elbow": "{S}ForeArm", "wrist": "{S}Hand", "hip": "{S}UpLeg",
-          "knee": "{S}Leg", "ankle": "{S}Foot", "tail_1": "Tail", "tail_2": "Tail1"}
-RIGIFY = {"pelvis": "spine", "spine": "spine.001", "chest": "spine.002", "neck": "spine.004",
-          "head": "spine.006", "shoulder": "upper_arm.{s}", "elbow": "forearm.{s}",
-          "wrist": "hand.{s}", "hip": "thigh.{s}", "knee": "shin.{s}", "ankle": "foot.{s}",
-          "tail_1": "tail.001", "tail_2": "tail.002"}
-
-
-def _parts(joint: str):
-    if joint[-2:] in ("_l", "_r"):
-        return joint[:-2], joint[-1]
-    return joint, ""
-
-
 def mixamo(joint: str) -> str:
-    base, side = _parts(joint)
-    return "mixamorig:" + MIXAMO[base].format(S=SIDES.get(side, ""))
+    return synthetic.styled_bone_name(joint, "mixamo")
 
 
 def rigify(joint: str) -> str:
-    base, side = _parts(joint)
-    return "DEF-" + RIGIFY[base].format(s=side.upper())
+    return synthetic.styled_bone_name(joint, "rigify")
 
 
 def game(joint: str) -> str:
-    base, side = _parts(joint)
-    words = "".join(w.capitalize() for w in base.split("_"))
-    return f"b_{SIDES.get(side, '')}{words}_{sorted(MIXAMO).index(base):02d}"
+    return synthetic.styled_bone_name(joint, "game")
 
 
 def placed(degrees: float, scale: float) -> Matrix:
@@ -63,16 +43,11 @@ def placed(degrees: float, scale: float) -> Matrix:
             Matrix.Rotation(math.pi / 2, 4, "X"))
 
 
-def centre(obj, frame: int) -> np.ndarray:
-    bpy.context.scene.frame_set(frame)
-    shown = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
-    mesh = shown.to_mesh()
-    co = np.empty(3 * len(mesh.vertices), dtype=np.float32)
-    mesh.vertices.foreach_get("co", co)
-    shown.to_mesh_clear()
-    world = co.reshape(-1, 3) @ np.array(shown.matrix_world)[:3, :3].T + \
-        np.array(shown.matrix_world)[:3, 3]
-    return (world.min(0) + world.max(0)) / 2, np.linalg.norm(np.ptp(world, axis=0))
+def centre(obj, frame: int) -> tuple[np.ndarray, float]:
+    """The centre of the object's box at `frame`, in world space, and its
+    diagonal."""
+    world = addon.helpers.evaluated_frames(bpy.context, {obj: (frame, frame)})[obj][0]
+    return (world.min(0) + world.max(0)) / 2, float(np.linalg.norm(np.ptp(world, axis=0)))
 
 
 def gltf_round_trip(obj, folder: pathlib.Path):

@@ -9,25 +9,7 @@ from seqmorph.skeleton.pairing import pair_bones, plain_name, side_of
 
 Z_UP = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], float)  # synthetic y up -> Blender z up
 
-MIXAMO = {"pelvis": "Hips", "spine": "Spine1", "chest": "Spine2", "neck": "Neck", "head": "Head",
-          "shoulder": "{S}Arm", "elbow": "{S}ForeArm", "wrist": "{S}Hand", "hip": "{S}UpLeg",
-          "knee": "{S}Leg", "ankle": "{S}Foot", "tail_1": "Tail", "tail_2": "Tail1"}
-RIGIFY = {"pelvis": "spine", "spine": "spine.001", "chest": "spine.002", "neck": "spine.004",
-          "head": "spine.006", "shoulder": "upper_arm.{s}", "elbow": "forearm.{s}",
-          "wrist": "hand.{s}", "hip": "thigh.{s}", "knee": "shin.{s}", "ankle": "foot.{s}",
-          "tail_1": "tail.001", "tail_2": "tail.002"}
-
-
-def styled(name: str, style: str) -> str:
-    base, _, side = name.rpartition("_") if name[-2:] in ("_l", "_r") else (name, "", "")
-    if style == "mixamo":
-        return "mixamorig:" + MIXAMO[base].format(S={"l": "Left", "r": "Right"}.get(side, ""))
-    if style == "rigify":
-        return "DEF-" + RIGIFY[base].format(s=side.upper())
-    if style == "game":
-        words = "".join(w.capitalize() for w in base.split("_"))
-        return f"b_{ {'l': 'Left', 'r': 'Right'}.get(side, '') }{words}_{len(name):02d}".replace(" ", "")
-    return name
+styled = synthetic.styled_bone_name
 
 
 def bones_of(character, style="plain", degrees=0.0, scale=1.0, split=(), extra=False):
