@@ -238,6 +238,13 @@ class MorphSession:
         self._performed: dict[tuple, tuple] = {}
         self._reported = False
 
+    @functools.cached_property
+    def _shaped_rest(self) -> np.ndarray:
+        """The compatible mesh's rest shape stood where the source stands
+        (once: every shape weight mixes with it)."""
+        compatible = self.pair.compatible
+        return self.pair.placement.apply(compatible.reconstruct(compatible.cage.vertices))
+
     def _motion(self, blends: bool, motion_weight, timings: dict):
         if not blends:
             return self.source_motion
@@ -310,10 +317,7 @@ class MorphSession:
             start = time.perf_counter()
             s = shape(np.linspace(0.0, 1.0, len(frames)) if len(frames) > 1 else np.zeros(1))
             frames = frames * (1.0 - s)[:, None, None] + shaped * s[:, None, None]
-            compatible = self.pair.compatible
-            shaped_rest = self.pair.placement.apply(
-                compatible.reconstruct(compatible.cage.vertices))
-            rest = rest * (1.0 - s)[:, None, None] + shaped_rest * s[:, None, None]
+            rest = rest * (1.0 - s)[:, None, None] + self._shaped_rest * s[:, None, None]
             _add(timings, "shape interpolation", time.perf_counter() - start)
         return MorphResult(np.array(frames), performer.input_faces.copy(), np.array(rest),
                            timings)

@@ -21,7 +21,7 @@ def test_large_work_is_refused_with_its_size(little_memory, tmp_path):
         seqmorph.cage_deform(np.full((1000, 4), 0.25), np.zeros((2, 4, 3)))
     tabby = synthetic.make_character("tabby")
     walk, _ = synthetic.animate(tabby, "walk", 20)
-    joints = np.repeat(walk[:, :len(tabby.rig)], 1, axis=0)
+    joints = walk[:, :len(tabby.rig)]  # any (F, J, 3) will do: the size is refused first
     with pytest.raises(seqmorph.SizeError, match="time warping 20 x 20 frames .* shorten"):
         timewarp(joints, joints, tabby.rig)
     with pytest.MonkeyPatch.context() as plenty:

@@ -52,7 +52,11 @@ def _alive(pid: int) -> bool:
 
 
 def sweep_leftovers(directory: str) -> None:
-    """Remove what killed seqmorph runs on this host left in `directory`."""
+    """Remove what killed seqmorph runs on this host left in `directory`
+    (nothing to do inside a temporary folder of a run still writing: the
+    frames of a sequence are written there one by one)."""
+    if os.path.basename(os.path.abspath(directory)).startswith(_TMP):
+        return
     host = socket.gethostname()
     for entry in glob.glob(os.path.join(glob.escape(directory), f"{_TMP}{glob.escape(host)}-*")):
         pid = os.path.basename(entry)[len(_TMP) + len(host) + 1:].split("-", 1)[0]
