@@ -2,16 +2,18 @@
 Sec. 3.5, Eq. 2, Fig. 7): the motion of a source mesh sequence performed by
 a target rest mesh whose rig has the same joint tree.
 
-The source sequence is read as a Motion (seqmorph.motion.motion: each joint's turn
-relative to its rest frame, each bone's stretch, the root's travel, each
-cage vertex's relative change in its joint frame) and the target performs
-it: skeleton recovery (frames D = B A^T C, the target's own bones stretched
-as the source's, root travel scaled by skeleton size), cage recovery (Eq. 2:
-the target cage's rest offsets turned with their joints plus the source's
-changes scaled to the target's local size), and mesh recovery (W_t Q_t, all
-frames in one product). Transferring a sequence onto its own rest mesh
-gives back its cage representation exactly; onto another, the source's
-cage changes are softly bounded (seqmorph.motion.motion.CHANGE_LIMIT).
+The source sequence is read as a Motion (seqmorph.motion.motion: each
+joint's turn from its rest frame in the character's ground frame, each
+bone's stretch, the root's travel, each cage vertex's relative change in
+its joint frame) and the target performs it: skeleton recovery (each target
+joint turned about its body's axes as the source's is, the target's own
+bones stretched as the source's, root travel scaled by skeleton size), cage
+recovery (Eq. 2: the target cage's rest offsets turned with their joints
+plus the source's changes scaled to the target's local size), and mesh
+recovery (W_t Q_t, all frames in one product). Transferring a sequence onto
+its own rest mesh gives back its cage representation exactly; onto another,
+the source's cage changes are softly bounded
+(seqmorph.motion.motion.CHANGE_LIMIT).
 """
 from __future__ import annotations
 

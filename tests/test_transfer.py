@@ -7,6 +7,7 @@ import seqmorph
 from seqmorph import synthetic
 from seqmorph.cli import main as cli_main
 from seqmorph.motion import motion
+from seqmorph.motion.motion import ground_frames
 from seqmorph.skeleton.frames import axis_angle_rotation
 from seqmorph.transfer import transfer_skeleton
 from seqmorph.skeleton.rig import rig_from_dict
@@ -67,11 +68,16 @@ def test_transferred_skeleton_keeps_target_proportions_and_source_turns(pair):
                 np.linalg.norm(rest[child] - rest[rig.parents[child]], axis=-1))
     # every target bone stretches as its source bone does
     assert np.allclose(lengths(pose.positions, target_rest), lengths(positions, source_rest))
-    # and turns as the source frame does: D_i = B_i A_i^T C_i
+    # and every target joint turns from its rest frame as the source joint
+    # does, in the world of each one's ground frame: G_t D^T C G_t^T = G_s B^T A G_s^T
     _, a = bs.pose(bs.vertices)
-    _, cframes = bt.pose(bt.vertices)
-    expected = np.einsum("fjab,jcb,jcd->fjad", joint_frames, a, cframes)
-    assert np.allclose(pose.frames, expected)
+    _, c = bt.pose(bt.vertices)
+    g_s = ground_frames(a[bs.rig.root], bs.rig.up)
+    g_t = ground_frames(c[rig.root], rig.up)
+    source_turns = g_s @ np.swapaxes(joint_frames, -1, -2) @ a @ g_s.T
+    target_turns = g_t @ np.swapaxes(pose.frames, -1, -2) @ c @ g_t.T
+    assert np.allclose(target_turns, source_turns)
+    assert not np.allclose(pose.frames, np.einsum("fjab,jcb,jcd->fjad", joint_frames, a, c))
 
 
 def test_a_target_turned_about_up_performs_the_turned_motion(pair):

@@ -6,11 +6,19 @@ world vector p, F.T @ c the world vector of local coordinates c.
 
 A Motion holds, per frame:
 
-- turns (F, J, 3, 3): each joint's deformed frame B_i in its rest frame
-  A_i's coordinates, B_i A_i^T. A skeleton with rest frames C_i performs it
-  with frames D_i = (B_i A_i^T) C_i: the same turn relative to its own rest
-  frame (the paper's R_u R_v when both rest poses face the same way, and the
-  same motion when one rest pose is the other turned).
+- turns (F, J, 3, 3): each joint's rotation from its rest frame A_i to its
+  deformed frame B_i in the world, B_i^T A_i (DESIGN.md step 6's R_i),
+  written in the coordinates of the character's rest ground frame G (root
+  forward, up, side: ground_frames): G B_i^T A_i G^T. A skeleton with rest
+  frames C_i and ground frame H performs it with the same world rotation in
+  its own ground frame, R = H^T turns H, D_i = C_i R^T: every bone turns
+  about the same body axes by the same angle as the source's, as
+  deformation transfer copies each triangle's rotation, and a character
+  facing another way turns about its own axes. (Turns taken relative to
+  each joint's own rest frame, B_i A_i^T C_i, differ from these wherever
+  the two rest poses hold a bone differently, and lost cat -> lion 9 of
+  every 18 degrees of pose fidelity: `seqmorph.pose_fidelity` 9.0 -> 3.9
+  degrees mean, horse -> lion 8.2 -> 3.6.)
 - stretch (F, J): each bone's length over its rest length. Joints are
   centroids of cross-sections, not rigid bones, and a branch joint is the
   mean of its neighbours (a galloping horse's pelvis-to-spine distance
@@ -130,14 +138,15 @@ def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Moti
     rest_positions, rest_frames = binding.rest_pose
     rig = binding.rig
     bones = _bones(rig)
-    turns = np.einsum("fjab,jcb->fjac", joint_frames, rest_frames)      # B A^T
+    root = rig.root
+    ground = ground_frames(rest_frames[root], rig.up)
+    world = np.swapaxes(joint_frames, -1, -2) @ rest_frames             # B^T A
+    turns = ground @ world @ ground.T
     stretch = np.ones(positions.shape[:2])
     stretch[:, bones] = (np.linalg.norm(positions[:, bones] - positions[:, rig.parents[bones]],
                                         axis=-1) /
                          np.linalg.norm(rest_positions[bones] -
                                         rest_positions[rig.parents[bones]], axis=-1))
-    root = rig.root
-    ground = ground_frames(rest_frames[root], rig.up)
     travel = ((positions[:, root] - rest_positions[root]) @ ground.T /
               skeleton_size(rest_positions, rig))
     rest_offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
@@ -155,15 +164,16 @@ def _bounded(change: np.ndarray, limit: float) -> np.ndarray:
 
 
 def pose_of(binding: Binding, motion: Motion) -> Pose:
-    """The bound mesh's own skeleton performing `motion`: frames D = M C,
-    bones laid from the root down with the bound skeleton's rest lengths
+    """The bound mesh's own skeleton performing `motion`: frames D = C R^T
+    (R the motion's turns in this skeleton's ground frame), bones laid from the root down with the bound skeleton's rest lengths
     stretched as in the motion, the root carried along its ground frame."""
     rig = binding.rig
     rest_positions, rest_frames = binding.rest_pose
-    frames = np.einsum("fjab,jbc->fjac", motion.turns, rest_frames)
-    positions = np.empty((len(motion), len(rig), 3))
     root = rig.root
     ground = ground_frames(rest_frames[root], rig.up)
+    world = ground.T @ motion.turns @ ground
+    frames = rest_frames @ np.swapaxes(world, -1, -2)
+    positions = np.empty((len(motion), len(rig), 3))
     positions[:, root] = (rest_positions[root] +
                           skeleton_size(rest_positions, rig) * motion.travel @ ground)
     for j, parent in enumerate(rig.parents):  # parents come before children

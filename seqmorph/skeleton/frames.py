@@ -5,8 +5,8 @@ across it, w = u x v.
 
 DESIGN.md takes v towards the joint's marker. Here the rest frames'
 v is carried from the root down the tree by rotation-minimizing transport
-instead (bone_frames), as the cage's partition frames are: a motion is
-read as each joint's turn in its own rest frame and played in another
+instead (bone_frames), as the cage's partition frames are: a motion's
+cage changes are read in each joint's frame and played in another
 skeleton's, so the two skeletons' v must point the same way on the body,
 and markers put by different people (on the front of one character's arm,
 on the outside of another's, wherever an armature's bone heads put them)

@@ -110,28 +110,36 @@ def _real_pair(source: str):
 
 @pytest.mark.parametrize("source", ["cat", "horse"])
 def test_real_pairs_refined(source):
-    """cat -> lion (9 poses) and horse -> lion (48 frames), refined: no more
-    stretched edges than the source's own poses have, the cat's licking
-    pose's head bent as the cat's, and the pose fidelity as measured when
-    this test was written (DESIGN notes in the issue: mean 7.3 and 3.7
-    degrees; a cat's own cage representation alone reads 4.2)."""
+    """cat -> lion (9 poses) and horse -> lion (48 frames): the cage result
+    turns every joint as the source's within a few degrees on average (each
+    joint's world rotation copied: 3.9 and 3.6 degrees when this test was
+    written; with turns relative to each joint's own rest frame 9.0 and
+    8.2), the cat's licking pose's head bent as the cat's; refined, no more
+    stretched edges than the source's own poses have and the fidelity as
+    measured when this test was written (7.5 and 3.8 degrees; a cat's own
+    cage representation alone reads 4.2)."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
+    head = t.rig.index("head")
+    cage_result = seqmorph.morph(pair, frames, strategy="I").frames
+    fidelity = seqmorph.pose_fidelity(s, frames, t, cage_result)
+    assert fidelity.mean < 4.5
     out = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
     own, _ = edge_stretch(s.vertices, s.faces, s.weld.merge(frames))
     share, _ = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
     assert share <= own
-    fidelity = seqmorph.pose_fidelity(s, frames, t, out)
-    assert fidelity.mean < {"cat": 8.0, "horse": 4.5}[source]
+    refined = seqmorph.pose_fidelity(s, frames, t, out)
+    assert refined.mean < {"cat": 8.0, "horse": 4.5}[source]
     if source == "cat":
-        assert fidelity.angles[8, t.rig.index("head")] <= 5.0
+        assert fidelity.angles[8, head] <= 5.0 and refined.angles[8, head] <= 5.0
 
 
 def test_a_dancer_onto_a_synthetic_biped():
     """samba (60 frames, a woman in a skirt) onto the walker: the skirt's
     cage swings stay off the walker's legs, and refined, the walker keeps
     the dancer's turns within a few degrees (as measured when this test was
-    written: cage 10.1, refined 4.5 degrees mean)."""
+    written: cage 4.6 (10.1 with turns relative to each joint's own rest
+    frame), refined 4.9 degrees mean)."""
     paths = sorted(glob.glob(str(shared_data("samba") / "*.obj")))
     frames = np.array([io.read_obj(p)[0] for p in paths])
     vertices, faces = io.read_obj(paths[0])
@@ -141,7 +149,7 @@ def test_a_dancer_onto_a_synthetic_biped():
                             shapes=True)
     cage_result = seqmorph.morph(pair, frames, strategy="I").frames
     refined = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
-    for out, most, turn in ((cage_result, 0.01, 11.0), (refined, 0.002, 5.0)):
+    for out, most, turn in ((cage_result, 0.01, 6.0), (refined, 0.002, 5.0)):
         share, _ = edge_stretch(walker.vertices, walker.faces, out)
         assert share <= most
         assert seqmorph.pose_fidelity(pair.source, frames, pair.target, out).mean < turn
