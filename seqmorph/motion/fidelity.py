@@ -1,8 +1,11 @@
 """How faithfully an output performs a source's poses: for every joint and
 frame, the angle between the source joint's rotation from its rest frame
 and the output's, both read off the meshes with their own rigs (the
-output's skeleton found with the target's rig, as any sequence's is). A
-faithful transfer turns every bone as the source turns it."""
+output's skeleton found with the target's rig, as any sequence's is) and
+written in each character's rest ground frame (forward, up, side), so an
+output that faces another way or stands elsewhere is measured by how its
+bones turn about its own body's axes. A faithful transfer turns every bone
+as the source turns it."""
 from __future__ import annotations
 
 import dataclasses
@@ -10,6 +13,7 @@ import dataclasses
 import numpy as np
 
 from ..cage.binding import Binding, checked_frames
+from .motion import ground_frames
 
 __all__ = ["PoseFidelity", "pose_fidelity"]
 
@@ -39,10 +43,13 @@ class PoseFidelity:
 
 def _turns(binding: Binding, frames: np.ndarray) -> np.ndarray:
     """Each joint's rotation (F, J, 3, 3) from its rest frame to its frame
-    in `frames` (world coordinates): frames hold rows (u, v, w), so the
-    rotation is F_frame^T F_rest."""
+    in `frames`, in the coordinates of the binding's rest ground frame G:
+    frames hold rows (u, v, w), so the world rotation is F_frame^T F_rest,
+    and G F_frame^T F_rest G^T in the ground frame's coordinates."""
     _, moving = binding.pose(frames)
-    return np.swapaxes(moving, -1, -2) @ binding.rest_pose[1]
+    rest = binding.rest_pose[1]
+    ground = ground_frames(rest[binding.rig.root], binding.rig.up)
+    return ground @ np.swapaxes(moving, -1, -2) @ rest @ ground.T
 
 
 def pose_fidelity(source: Binding, source_frames, output: Binding, output_frames) -> PoseFidelity:

@@ -16,9 +16,9 @@ A Motion holds, per frame:
   deformation transfer copies each triangle's rotation, and a character
   facing another way turns about its own axes. (Turns taken relative to
   each joint's own rest frame, B_i A_i^T C_i, differ from these wherever
-  the two rest poses hold a bone differently, and lost cat -> lion 9 of
-  every 18 degrees of pose fidelity: `seqmorph.pose_fidelity` 9.0 -> 3.9
-  degrees mean, horse -> lion 8.2 -> 3.6.)
+  the two rest poses hold a bone differently: `seqmorph.pose_fidelity`
+  cat -> lion 9.0 degrees mean with those, 3.8 with these; horse -> lion
+  8.2 and 3.5.)
 - stretch (F, J): each bone's length over its rest length. Joints are
   centroids of cross-sections, not rigid bones, and a branch joint is the
   mean of its neighbours (a galloping horse's pelvis-to-spine distance

@@ -112,7 +112,7 @@ def _real_pair(source: str):
 def test_real_pairs_refined(source):
     """cat -> lion (9 poses) and horse -> lion (48 frames): the cage result
     turns every joint as the source's within a few degrees on average (each
-    joint's world rotation copied: 3.9 and 3.6 degrees when this test was
+    joint's world rotation copied: 3.8 and 3.5 degrees when this test was
     written; with turns relative to each joint's own rest frame 9.0 and
     8.2), the cat's licking pose's head bent as the cat's; refined, no more
     stretched edges than the source's own poses have and the fidelity as

@@ -28,6 +28,25 @@ def test_a_whole_body_turn_shows_on_every_joint(pair):
     assert fidelity.per_joint()["head"] == pytest.approx((30.0, 30.0), abs=0.05)
 
 
+def test_an_output_facing_another_way_is_measured_about_its_own_body(pair):
+    """The hound turned 120 degrees about up, moved and made 50 times bigger
+    performs the tabby's walk as the hound does where it stands: its bones
+    turn about its own body's axes, so it reads as faithful as the hound
+    standing with the tabby (in the world its turns are about other axes)."""
+    (ct, a), (ch, _) = pair["tabby"], pair["hound"]
+    frames, _ = synthetic.animate(ct, "walk", 4)
+    turn = axis_angle_rotation(np.array([0.0, 1.0, 0.0]), np.radians(120))
+    moved = 50 * ch.vertices @ turn.T + [4.0, 0.0, -9.0]
+    fidelity = []
+    for vertices in (ch.vertices, moved):
+        source, target = seqmorph.bind_pair((ct.vertices, ct.faces, ct.rig),
+                                            (vertices, ch.faces, ch.rig))
+        fidelity.append(seqmorph.pose_fidelity(source, frames, target,
+                                               seqmorph.transfer(source, target, frames)))
+    assert fidelity[0].mean < 2.0
+    assert np.allclose(fidelity[1].angles, fidelity[0].angles, atol=0.05)
+
+
 def test_a_bent_head_is_seen_on_the_head(pair):
     """The same gait twice, the output's head (the regions beyond the neck's
     cross-section) turned 20 degrees more about the neck joint: the head's
