@@ -33,7 +33,7 @@ def test_an_output_facing_another_way_is_measured_about_its_own_body(pair):
     performs the tabby's walk as the hound does where it stands: its bones
     turn about its own body's axes, so it reads as faithful as the hound
     standing with the tabby (in the world its turns are about other axes)."""
-    (ct, a), (ch, _) = pair["tabby"], pair["hound"]
+    (ct, _), (ch, _) = pair["tabby"], pair["hound"]
     frames, _ = synthetic.animate(ct, "walk", 4)
     turn = axis_angle_rotation(np.array([0.0, 1.0, 0.0]), np.radians(120))
     moved = 50 * ch.vertices @ turn.T + [4.0, 0.0, -9.0]
