@@ -165,8 +165,9 @@ def _bounded(change: np.ndarray, limit: float) -> np.ndarray:
 
 def pose_of(binding: Binding, motion: Motion) -> Pose:
     """The bound mesh's own skeleton performing `motion`: frames D = C R^T
-    (R the motion's turns in this skeleton's ground frame), bones laid from the root down with the bound skeleton's rest lengths
-    stretched as in the motion, the root carried along its ground frame."""
+    (R the motion's turns in this skeleton's ground frame), bones laid from
+    the root down with the bound skeleton's rest lengths stretched as in
+    the motion, the root carried along its ground frame."""
     rig = binding.rig
     rest_positions, rest_frames = binding.rest_pose
     root = rig.root
