@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 
 from ..cage.binding import Binding, checked_frames
-from .motion import ground_frames
+from .motion import ground_turns
 
 __all__ = ["PoseFidelity", "pose_fidelity"]
 
@@ -41,17 +41,6 @@ class PoseFidelity:
                 for j, name in enumerate(self.names)}
 
 
-def _turns(binding: Binding, frames: np.ndarray) -> np.ndarray:
-    """Each joint's rotation (F, J, 3, 3) from its rest frame to its frame
-    in `frames`, in the coordinates of the binding's rest ground frame G:
-    frames hold rows (u, v, w), so the world rotation is F_frame^T F_rest,
-    and G F_frame^T F_rest G^T in the ground frame's coordinates."""
-    _, moving = binding.pose(frames)
-    rest = binding.rest_pose[1]
-    ground = ground_frames(rest[binding.rig.root], binding.rig.up)
-    return ground @ np.swapaxes(moving, -1, -2) @ rest @ ground.T
-
-
 def pose_fidelity(source: Binding, source_frames, output: Binding, output_frames) -> PoseFidelity:
     """The pose fidelity (see the module docstring) of `output_frames`
     (F, n_output, 3) of the mesh bound by `output` performing
@@ -63,6 +52,7 @@ def pose_fidelity(source: Binding, source_frames, output: Binding, output_frames
         raise ValueError(f"output_frames: {len(b)} frames for {len(a)} source frames")
     if source.rig.names != output.rig.names:
         raise ValueError("the two bindings' rigs differ; bind them together (bind_pair)")
-    difference = np.swapaxes(_turns(source, a), -1, -2) @ _turns(output, b)
+    difference = (np.swapaxes(ground_turns(source, source.pose(a)[1]), -1, -2) @
+                  ground_turns(output, output.pose(b)[1]))
     cosine = np.clip((np.trace(difference, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     return PoseFidelity(list(output.rig.names), np.degrees(np.arccos(cosine)))

@@ -61,7 +61,7 @@ from ..skeleton.joints import skeleton_size
 from ..skeleton.rig import Rig
 
 __all__ = ["Motion", "Pose", "motion_of", "pose_of", "cages_of", "perform", "ground_frames",
-           "sample", "mix"]
+           "rest_ground_frame", "ground_turns", "sample", "mix"]
 
 CHANGE_LIMIT = 0.5  # ring sizes a cage vertex's change is softly bounded by (see above)
 
@@ -124,6 +124,21 @@ def _bones(rig: Rig) -> np.ndarray:
     return np.flatnonzero(rig.parents >= 0)
 
 
+def rest_ground_frame(binding: Binding) -> np.ndarray:
+    """The bound mesh's ground frame (3, 3) at rest (ground_frames of its
+    root's rest frame): the coordinates turns are written in."""
+    return ground_frames(binding.rest_pose[1][binding.rig.root], binding.rig.up)
+
+
+def ground_turns(binding: Binding, joint_frames: np.ndarray) -> np.ndarray:
+    """Each joint's rotation (..., J, 3, 3) from its rest frame A to its
+    frame B in `joint_frames` (..., J, 3, 3), in the world, B^T A, written
+    in the rest ground frame G's coordinates: G B^T A G^T (see the module
+    docstring)."""
+    ground = rest_ground_frame(binding)
+    return ground @ np.swapaxes(joint_frames, -1, -2) @ binding.rest_pose[1] @ ground.T
+
+
 def _cage_offsets(binding: Binding, cages, positions, frames) -> np.ndarray:
     """Each cage vertex's offset from its joint in that joint's frame."""
     j = binding.cage.joint
@@ -139,9 +154,8 @@ def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Moti
     rig = binding.rig
     bones = _bones(rig)
     root = rig.root
-    ground = ground_frames(rest_frames[root], rig.up)
-    world = np.swapaxes(joint_frames, -1, -2) @ rest_frames             # B^T A
-    turns = ground @ world @ ground.T
+    ground = rest_ground_frame(binding)
+    turns = ground_turns(binding, joint_frames)
     stretch = np.ones(positions.shape[:2])
     stretch[:, bones] = (np.linalg.norm(positions[:, bones] - positions[:, rig.parents[bones]],
                                         axis=-1) /
@@ -171,7 +185,7 @@ def pose_of(binding: Binding, motion: Motion) -> Pose:
     rig = binding.rig
     rest_positions, rest_frames = binding.rest_pose
     root = rig.root
-    ground = ground_frames(rest_frames[root], rig.up)
+    ground = rest_ground_frame(binding)
     world = ground.T @ motion.turns @ ground
     frames = rest_frames @ np.swapaxes(world, -1, -2)
     positions = np.empty((len(motion), len(rig), 3))
