@@ -828,6 +828,68 @@ static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObj
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(plane_sections_doc,
+             "plane_sections(distance, faces, point_edges, point_t, chain_ends, chain_closed)\n"
+             "-> (points, chains)\n\n"
+             "The cut of the mesh `faces` (m, 3) int32 by the plane at signed `distance` (n,)\n"
+             "float64 from each vertex, as chains of points on edges: written into\n"
+             "point_edges (2m, 2) int32, point_t (2m,) float64, and per chain its end\n"
+             "chain_ends (m,) int32 and chain_closed (m,) int32; returns how many points and\n"
+             "chains were written.");
+
+static PyObject *py_plane_sections(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"distance", "faces", "point_edges", "point_t", "chain_ends",
+                               "chain_closed", NULL};
+    PyObject *objs[6];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &objs[4], &objs[5]))
+        return NULL;
+    Py_buffer v[6];
+    int held = 0;
+    Py_ssize_t dshape[1] = {ANY}, fshape[2] = {ANY, 3};
+    if (get_array(objs[0], &v[0], "distance", 'd', 1, dshape, 0) < 0)
+        return NULL;
+    held = 1;
+    if (get_array(objs[1], &v[1], "faces", 'i', 2, fshape, 0) < 0)
+        goto fail;
+    held = 2;
+    Py_ssize_t m = v[1].shape[0];
+    Py_ssize_t eshape[2] = {2 * m, 2}, tshape[1] = {2 * m}, cshape[1] = {m};
+    if (get_array(objs[2], &v[2], "point_edges", 'i', 2, eshape, 1) < 0)
+        goto fail;
+    held = 3;
+    if (get_array(objs[3], &v[3], "point_t", 'd', 1, tshape, 1) < 0)
+        goto fail;
+    held = 4;
+    if (get_array(objs[4], &v[4], "chain_ends", 'i', 1, cshape, 1) < 0)
+        goto fail;
+    held = 5;
+    if (get_array(objs[5], &v[5], "chain_closed", 'i', 1, cshape, 1) < 0)
+        goto fail;
+    held = 6;
+    size_t points = 0, chains = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_plane_sections(v[2].buf, v[3].buf, v[4].buf, v[5].buf, &points, &chains,
+                               v[0].buf, (size_t)v[0].shape[0], v[1].buf, (size_t)m);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK)
+        result = Py_BuildValue("nn", (Py_ssize_t)points, (Py_ssize_t)chains);
+    else
+        raise_status(module, status,
+                     status == SM_ERR_INDEX_OUT_OF_RANGE ? "faces"
+                     : status == SM_ERR_NO_MEMORY        ? "plane_sections"
+                                                         : "distance",
+                     (size_t)-1);
+    release_all(v, held);
+    return result;
+fail:
+    release_all(v, held);
+    return NULL;
+}
+
 PyDoc_STRVAR(untangle_plane_doc,
              "untangle_plane(uv, faces, movable, min_area, smoothing, sweeps) -> int\n\n"
              "Move the vertices of the plane mesh uv (n, 2) float64 (in place) whose\n"
@@ -970,6 +1032,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, triangle_tree_closest_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
+    {"plane_sections", (PyCFunction)(void (*)(void))py_plane_sections,
+     METH_VARARGS | METH_KEYWORDS, plane_sections_doc},
     {"untangle_plane", (PyCFunction)(void (*)(void))py_untangle_plane,
      METH_VARARGS | METH_KEYWORDS, untangle_plane_doc},
     {"timewarp", (PyCFunction)(void (*)(void))py_timewarp, METH_VARARGS | METH_KEYWORDS,

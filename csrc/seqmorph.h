@@ -163,6 +163,24 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
 sm_status sm_connected_components(int32_t *labels, size_t *component_count, size_t vertex_count,
                                   const int32_t *edges, size_t edge_count);
 
+/* ---- plane cross-sections ---- */
+/*
+ * The cut of the triangle mesh (faces, face_count * 3, indices below
+ * vertex_count) by a plane, given each vertex's signed distance to it
+ * (distance, vertex_count; a vertex at 0 counts as on the positive side).
+ * Writes the cut as chains of points, each on an edge (low, high) crossing
+ * the plane at (1 - t) V[low] + t V[high], t in [0, 1]: point_edges
+ * (2 per point) and point_t, chain i ending (exclusive) at chain_ends[i],
+ * chain_closed[i] != 0 when its last point joins its first. Open chains
+ * (through holes) come first. Buffers: point_edges 4 * face_count int32,
+ * point_t 2 * face_count, chain_ends and chain_closed face_count each.
+ * point_count, chain_count: out, what was written.
+ */
+sm_status sm_plane_sections(int32_t *point_edges, double *point_t, int32_t *chain_ends,
+                            int32_t *chain_closed, size_t *point_count, size_t *chain_count,
+                            const double *distance, size_t vertex_count, const int32_t *faces,
+                            size_t face_count);
+
 /* ---- untangling a plane mesh ---- */
 /*
  * uv: in/out, vertex_count * 2, a plane triangle mesh (faces, face_count *

@@ -132,6 +132,25 @@ int main(void)
         if (s == SM_OK)
             CHECK(components <= nv);
 
+        {
+            int32_t point_edges[4 * MAX_FACES], chain_ends[MAX_FACES], chain_closed[MAX_FACES];
+            double point_t[2 * MAX_FACES];
+            size_t cut_points = 0, chains = 0;
+            s = sm_plane_sections(point_edges, point_t, chain_ends, chain_closed, &cut_points,
+                                  &chains, vertices, nv, faces, nf);
+            CHECK(known(s));
+            if (s == SM_OK) {
+                CHECK(cut_points <= 2 * nf && chains <= nf);
+                for (size_t k = 0; k < cut_points; k++)
+                    CHECK(point_edges[2 * k] < point_edges[2 * k + 1] &&
+                          (size_t)point_edges[2 * k + 1] < nv && point_t[k] >= 0.0 &&
+                          point_t[k] <= 1.0);
+                for (size_t k = 0; k < chains; k++)
+                    CHECK(chain_ends[k] > (k ? chain_ends[k - 1] : 0) &&
+                          (size_t)chain_ends[k] <= cut_points);
+            }
+        }
+
         if (nv) {
             double uv[2 * MAX_VERTICES];
             int32_t movable[MAX_VERTICES];

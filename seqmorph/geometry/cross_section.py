@@ -14,6 +14,7 @@ import dataclasses
 
 import numpy as np
 
+from .. import _core
 from .._arrays import as_float64, as_int32, check_shape
 
 __all__ = ["CrossSection", "plane_sections", "nearest_section"]
@@ -77,59 +78,21 @@ def plane_sections(vertices, faces, origin, normal) -> list[CrossSection]:
     length = np.linalg.norm(n)
     if n.shape != (3,) or not np.isfinite(length) or length == 0:
         raise ValueError("normal: must be a non-zero 3-vector")
-    if f.size and (f.min() < 0 or f.max() >= len(v)):
-        raise ValueError("faces: index out of range")
     distance = (v - as_float64(origin, "origin")) @ (n / length)
-    positive = distance >= 0
-
-    side = positive[f]
-    crossed = np.flatnonzero(side.any(axis=1) & ~side.all(axis=1))
-    if crossed.size == 0:
+    if not np.isfinite(distance).all():
+        raise ValueError("vertices and origin: must be finite")
+    if len(f) == 0:
         return []
-    # The two crossed edges of each crossed face, as sorted vertex pairs.
-    tri = f[crossed]
-    corners = np.stack([tri, np.roll(tri, -1, axis=1)], axis=-1)  # (c, 3, 2)
-    cut = side[crossed] != np.roll(side[crossed], -1, axis=1)    # (c, 3), two per face
-    pairs = np.sort(corners[cut].reshape(-1, 2, 2), axis=-1)      # (c, 2 edges, 2)
-    # Edges as single integers a * n + b: unique in the (a, b) order, without axis=0's sort.
-    flat = pairs.reshape(-1, 2).astype(np.int64)
-    unique, node = np.unique(flat[:, 0] * len(v) + flat[:, 1], return_inverse=True)
-    keys = np.stack([unique // len(v), unique % len(v)], axis=1)
-    node = node.reshape(-1, 2)  # segment s joins nodes node[s, 0] and node[s, 1]
-
-    sections = []
-    for chain, closed in _walk_segments(node, len(keys)):
-        e = keys[chain]
-        da, db = distance[e[:, 0]], distance[e[:, 1]]
-        sections.append(CrossSection(e.astype(np.int32), da / (da - db), closed))
-    return sections
-
-
-def _walk_segments(segments: np.ndarray, node_count: int):
-    """Split segments (pairs of node ids) into chains of nodes: first the
-    open ones, from nodes that end a chain (odd degree), then the loops."""
-    segments = segments.tolist()  # plain ints: this walk is Python, per segment
-    incident: list[list[int]] = [[] for _ in range(node_count)]
-    for s, (a, b) in enumerate(segments):
-        incident[a].append(s)
-        incident[b].append(s)
-    used = [False] * len(segments)
-    starts = [i for i in range(node_count) if len(incident[i]) % 2 == 1]
-    starts += [i for i in range(node_count) if len(incident[i]) % 2 == 0]
-    for start in starts:
-        while any(not used[s] for s in incident[start]):
-            chain, current = [start], start
-            while True:
-                step = next((s for s in incident[current] if not used[s]), None)
-                if step is None:
-                    break
-                used[step] = True
-                a, b = segments[step]
-                current = b if a == current else a
-                if current == start:
-                    break
-                chain.append(current)
-            yield np.array(chain), current == start and len(chain) > 2
+    # The walk over the crossed faces is C's (csrc/plane_cut.c): 2 points a
+    # crossed face at most, a chain a crossed face.
+    edges = np.empty((2 * len(f), 2), dtype=np.int32)
+    t = np.empty(2 * len(f))
+    ends = np.empty(len(f), dtype=np.int32)
+    closed = np.empty(len(f), dtype=np.int32)
+    _, chains = _core.plane_sections(distance, f, edges, t, ends, closed)
+    starts = np.concatenate([[0], ends[:chains - 1]]) if chains else ends[:0]
+    return [CrossSection(edges[a:b].copy(), t[a:b].copy(), bool(c))
+            for a, b, c in zip(starts.tolist(), ends[:chains].tolist(), closed[:chains].tolist())]
 
 
 def nearest_section(sections: list[CrossSection], vertices, point) -> CrossSection:

@@ -104,6 +104,8 @@ def test_misses_and_bad_arguments(tube):
         plane_sections(v, f, [0, 0, 0], [0, 0, 0])
     with pytest.raises(ValueError, match="faces: index out of range"):
         plane_sections(v, f + 1000, [0, 0, 0], [1, 0, 0])
+    with pytest.raises(ValueError, match="vertices and origin: must be finite"):
+        plane_sections(v, f, [np.nan, 0, 0], [1, 0, 0])
 
 
 def test_horse_leg_section_and_its_gallop():
