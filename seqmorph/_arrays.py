@@ -28,9 +28,11 @@ def as_int32(value, name: str) -> np.ndarray:
     if array.dtype.kind not in "iu":
         raise ValueError(f"{name}: expected integers, got dtype {array.dtype}")
     copied = np.array(array, order="C")
-    if copied.size and (int(copied.min()) < _INT32.min or int(copied.max()) > _INT32.max):
+    every_value_fits = np.can_cast(copied.dtype, np.int32)  # int8-int32, uint8, uint16
+    if not every_value_fits and copied.size and (int(copied.min()) < _INT32.min or
+                                                 int(copied.max()) > _INT32.max):
         raise ValueError(f"{name}: values do not fit in int32")
-    return copied.astype(np.int32, copy=copied.dtype != np.int32)
+    return copied.astype(np.int32, copy=False)
 
 
 def check_shape(array: np.ndarray, name: str, shape: tuple) -> None:

@@ -10,9 +10,9 @@ doubts, is read line by line, which accepts the rest of the format and
 names the line of an error."""
 from __future__ import annotations
 
+import functools
 import math
 import os
-import re
 import warnings
 
 import numpy as np
@@ -24,7 +24,7 @@ from .atomic import atomic_file
 __all__ = ["read_obj", "write_obj"]
 
 _BOM = b"\xef\xbb\xbf"
-_CORNER_TAIL = re.compile(rb"/[^\s]*")  # the /vt/vn of a face corner
+_SLASH_TO_SPACE = bytes.maketrans(b"/", b" ")
 _TWO_NEWLINES = np.frombuffer(b"\n\n", np.uint8)
 
 
@@ -54,6 +54,36 @@ def _block(data: bytes, starts: np.ndarray, ends: np.ndarray, lines: np.ndarray,
     return b" " + block.replace(b"\n" + key, b"\n ")[len(key):]
 
 
+@functools.lru_cache(maxsize=4)
+def _corner_vertices(face_text: bytes, count: int) -> np.ndarray | None:
+    """The vertex index of each of the `count` corners `v`, `v/vt`, `v//vn`
+    or `v/vt/vn` of the face lines' text (without their `f`), or None where
+    a corner is none of these. The frames of a sequence share their faces'
+    text, so the last few are kept: a frame's faces cost one comparison."""
+    if b"/" not in face_text:
+        return _kept(_numbers(face_text, np.int64, count))
+    raw = np.frombuffer(face_text, np.uint8)
+    blank, slash = raw <= ord(" "), raw == ord("/")
+    after_blank = np.concatenate([[True], blank[:-1]])
+    after_slash = np.concatenate([[False], slash[:-1]])
+    # Fields are the numbers between slashes; each corner's first is its vertex.
+    field_starts = np.flatnonzero(~blank & ~slash & (after_blank | after_slash))
+    corner_starts = np.flatnonzero(~blank & after_blank)
+    if len(corner_starts) != count or slash[corner_starts].any():
+        return None
+    numbers = _numbers(face_text.translate(_SLASH_TO_SPACE), np.int64, len(field_starts))
+    if numbers is None:
+        return None
+    return _kept(numbers[np.searchsorted(field_starts, corner_starts)])
+
+
+def _kept(array: np.ndarray | None) -> np.ndarray | None:
+    """`array` made read-only, as the cache hands it to every caller."""
+    if array is not None:
+        array.flags.writeable = False
+    return array
+
+
 def _read_well_formed(data: bytes) -> tuple[np.ndarray, np.ndarray] | None:
     """(vertices, faces) of a well-formed OBJ file's bytes (see the module
     docstring), or None: the line-by-line reader decides."""
@@ -77,9 +107,7 @@ def _read_well_formed(data: bytes) -> tuple[np.ndarray, np.ndarray] | None:
     vertices = _numbers(vertex_text, np.float64, 3 * len(vertex_lines))
     if vertices is None or not np.isfinite(vertices).all():
         return None
-    if b"/" in face_text:
-        face_text = _CORNER_TAIL.sub(b"", face_text)
-    corners = _numbers(face_text, np.int64, 3 * len(face_lines))
+    corners = _corner_vertices(face_text, 3 * len(face_lines))
     if corners is None or (corners.size and (corners.min() < 1 or
                                              corners.max() > len(vertex_lines))):
         return None

@@ -160,7 +160,18 @@ def partition_frames(axes: np.ndarray, joints: np.ndarray, rig: Rig,
     up = rig.up if up is None else np.asarray(up, float)
     v = np.empty_like(u)
     x = np.asarray(joints, float)
-    for j, parent in enumerate(rig.parents):
-        v[j] = (root_reference(u[j], x, rig, up) if parent < 0
-                else _transport(u[parent], v[parent], u[j]))
+    v[rig.root] = root_reference(u[rig.root], x, rig, up)
+    for level in _below_root_by_depth(rig):  # a level at once: each joint after its parent
+        parents = rig.parents[level]
+        v[level] = _transport(u[parents], v[parents], u[level])
     return _assemble(u, v)
+
+
+def _below_root_by_depth(rig: Rig) -> list[np.ndarray]:
+    """The joints below the root, one array per depth (1, 2, ...)."""
+    depth = [0] * len(rig)
+    for j, parent in enumerate(rig.parents.tolist()):  # depth-first: a parent comes first
+        if parent >= 0:
+            depth[j] = depth[parent] + 1
+    depth = np.array(depth)
+    return [np.flatnonzero(depth == d) for d in range(1, int(depth.max(initial=0)) + 1)]

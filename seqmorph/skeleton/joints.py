@@ -433,5 +433,15 @@ def _pieces(v: np.ndarray, f: np.ndarray, sections: dict) -> np.ndarray:
     mesh_edges = mesh_edges.astype(np.int64)
     cut = np.concatenate([s.edges for s in sections.values()] + [np.empty((0, 2), np.int32)])
     cut = np.sort(cut, axis=1).astype(np.int64)
-    kept = ~np.isin(mesh_edges[:, 0] * len(v) + mesh_edges[:, 1], cut[:, 0] * len(v) + cut[:, 1])
-    return connected_components(len(v), mesh_edges[kept])
+    return connected_components(len(v), mesh_edges[~_among(
+        mesh_edges[:, 0] * len(v) + mesh_edges[:, 1], cut[:, 0] * len(v) + cut[:, 1])])
+
+
+def _among(keys: np.ndarray, few: np.ndarray) -> np.ndarray:
+    """np.isin(keys, few) for `few` much shorter than `keys`: a binary search
+    of each key among the few sorted, instead of a sort of both together."""
+    few = np.sort(few)
+    if few.size == 0:
+        return np.zeros(len(keys), dtype=bool)
+    at = np.minimum(np.searchsorted(few, keys), len(few) - 1)
+    return few[at] == keys

@@ -71,6 +71,27 @@ def test_obj_fast_and_line_by_line_readers_agree_on_a_real_mesh(tmp_path):
     np.testing.assert_array_equal(slow[1], fast[1])
 
 
+def test_every_corner_form_reads_alike_on_both_paths(tmp_path):
+    """v, v/vt, v//vn and v/vt/vn corners, mixed within a face and across
+    faces, give the same vertex indices read whole and line by line (a
+    vertex line after the faces sends a file there)."""
+    faces = "f 1/4/2 2//3 3\nf 4 1/1 3/2/1\nf 2/9/9 4//4 3/3/3\n"
+    text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\n" + faces
+    fast = io.read_obj(write_text(tmp_path / "fast.obj", text))
+    slow = io.read_obj(write_text(tmp_path / "slow.obj", text + "v 9 9 9\n"))
+    np.testing.assert_array_equal(fast[1], [[0, 1, 2], [3, 0, 2], [1, 3, 2]])
+    np.testing.assert_array_equal(slow[1], fast[1])
+
+
+def test_frames_sharing_their_faces_get_faces_of_their_own(tmp_path):
+    """Frames with the same face lines parse them once, yet each read gives
+    its own writable faces: changing one frame's leaves the next read's."""
+    first = io.read_obj(write_text(tmp_path / "a.obj", TETRA))[1]
+    first[:] = 0
+    second = io.read_obj(write_text(tmp_path / "b.obj", TETRA.replace("v 1 0 0", "v 2 0 0")))[1]
+    np.testing.assert_array_equal(second, [[0, 1, 2], [0, 2, 3], [1, 3, 2]])
+
+
 @pytest.mark.parametrize("text, line, message", [
     ("v 0 0 0\nv 1 x 0\n", 2, "not a number"),
     ("v 0 0\n", 1, "needs 3 coordinates"),
