@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "parallel.h"
 #include "seqmorph.h"
 
 sm_status sm_cage_deform(double *out, const double *weights, size_t point_count,
@@ -42,7 +43,8 @@ sm_status sm_cage_deform(double *out, const double *weights, size_t point_count,
     cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, n, cols, c, 1.0, weights, c,
                 side_by_side, cols, 0.0, product, cols);
     ptrdiff_t rows = (ptrdiff_t)point_count;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) \
+    if ((double)rows * (double)frame_count >= SM_PARALLEL_WORK)
     for (ptrdiff_t i = 0; i < rows; i++)
         for (size_t f = 0; f < frame_count; f++)
             memcpy(out + (f * point_count + (size_t)i) * 3, product + (size_t)i * cols + 3 * f,

@@ -7,10 +7,16 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "parallel.h"
 #include "seqmorph.h"
 
 #define LEAF_SIZE 4
 #define MAX_DEPTH 64
+
+/* max and min of two finite values, inline: libm's fmax and fmin handle NaN
+ * and so are calls, six per box tested, which took half a query's time. */
+static inline double larger(double a, double b) { return a > b ? a : b; }
+static inline double smaller(double a, double b) { return a < b ? a : b; }
 
 typedef struct node {
     double lo[3], hi[3];
@@ -82,8 +88,8 @@ static void bound(node *n, const sm_triangle_tree *t)
     if (n->count == 0) {
         const node *l = &t->nodes[n->left], *r = &t->nodes[n->right];
         for (int d = 0; d < 3; d++) {
-            n->lo[d] = fmin(l->lo[d], r->lo[d]);
-            n->hi[d] = fmax(l->hi[d], r->hi[d]);
+            n->lo[d] = smaller(l->lo[d], r->lo[d]);
+            n->hi[d] = larger(l->hi[d], r->hi[d]);
         }
         return;
     }
@@ -95,8 +101,8 @@ static void bound(node *n, const sm_triangle_tree *t)
         for (int c = 0; c < 3; c++) {
             const double *p = t->vertices + 3 * (size_t)t->faces[3 * t->order[k] + c];
             for (int d = 0; d < 3; d++) {
-                n->lo[d] = fmin(n->lo[d], p[d]);
-                n->hi[d] = fmax(n->hi[d], p[d]);
+                n->lo[d] = smaller(n->lo[d], p[d]);
+                n->hi[d] = larger(n->hi[d], p[d]);
             }
         }
 }
@@ -122,8 +128,8 @@ static void split(sm_triangle_tree *t, size_t at, const double *centre, keyed *s
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t k = first; k < first + count; k++)
         for (int d = 0; d < 3; d++) {
-            lo[d] = fmin(lo[d], centre[3 * t->order[k] + d]);
-            hi[d] = fmax(hi[d], centre[3 * t->order[k] + d]);
+            lo[d] = smaller(lo[d], centre[3 * t->order[k] + d]);
+            hi[d] = larger(hi[d], centre[3 * t->order[k] + d]);
         }
     int axis = 0;
     for (int d = 1; d < 3; d++)
@@ -245,7 +251,7 @@ static double box_distance2(const node *n, const double p[3])
 {
     double total = 0.0;
     for (int d = 0; d < 3; d++) {
-        double gap = fmax(fmax(n->lo[d] - p[d], p[d] - n->hi[d]), 0.0);
+        double gap = larger(larger(n->lo[d] - p[d], p[d] - n->hi[d]), 0.0);
         total += gap * gap;
     }
     return total;
@@ -338,7 +344,8 @@ sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, in
     if (status != SM_OK)
         return status;
     ptrdiff_t n = (ptrdiff_t)query_count;
-#pragma omp parallel for schedule(dynamic, 64)
+/* A query visits some 256 boxes and triangles of a tree of thousands. */
+#pragma omp parallel for schedule(dynamic, 64) if (256.0 * (double)n >= SM_PARALLEL_WORK)
     for (ptrdiff_t q = 0; q < n; q++) {
         const double *p = queries + 3 * q;
         double best = INFINITY, best_point[3] = {0, 0, 0};
@@ -349,11 +356,15 @@ sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, in
             best = triangle_distance2(best_point, t, (size_t)hints[q], p);
             best_face = hints[q];
         }
+        /* The answer is the least (distance, face index) over all faces:
+         * boxes are pruned only when strictly farther, and a tie goes to the
+         * lower face. So it does not depend on the hint or the order of the
+         * search: a hinted query answers as an unhinted one does. */
         size_t stack[2 * MAX_DEPTH + 2], top = 0;
         stack[top++] = 0;
         while (top) {
             const node *at = &t->nodes[stack[--top]];
-            if (box_distance2(at, p) >= best)
+            if (box_distance2(at, p) > best)
                 continue;
             if (at->count == 0) { /* visit the nearer child first */
                 size_t near = at->left, far = at->right;
@@ -367,7 +378,7 @@ sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, in
             }
             for (size_t k = at->first; k < at->first + at->count; k++) {
                 double c[3], d2 = triangle_distance2(c, t, t->order[k], p);
-                if (d2 < best) {
+                if (d2 < best || (d2 == best && (int32_t)t->order[k] < best_face)) {
                     best = d2;
                     best_face = (int32_t)t->order[k];
                     memcpy(best_point, c, sizeof best_point);

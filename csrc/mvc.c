@@ -7,6 +7,7 @@
 #include <stdlib.h>
 
 #include "edge_table.h"
+#include "parallel.h"
 #include "seqmorph.h"
 
 /* A point this close to a cage vertex (relative to the cage's size) takes
@@ -238,7 +239,7 @@ sm_status sm_mvc_weights(double *weights,
     size_t first_undefined = SIZE_MAX;
     ptrdiff_t count = (ptrdiff_t)point_count;
 
-#pragma omp parallel
+#pragma omp parallel if ((double)count * (double)cage_face_count >= SM_PARALLEL_WORK)
     {
         mvc_scratch scratch = {0};
         int ok = scratch_alloc(&scratch, cage_vertex_count, edges.edge_count);

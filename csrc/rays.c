@@ -3,6 +3,7 @@
  * face a mesh vertex leaves through. */
 #include <math.h>
 
+#include "parallel.h"
 #include "seqmorph.h"
 
 /* Barycentric slack: a ray through an edge or a vertex hits the triangles
@@ -56,7 +57,8 @@ sm_status sm_ray_hits(int32_t *first_face, double *first_t, int32_t *last_face, 
     if ((status = sm_check_face_indices(faces, face_count, vertex_count, NULL)) != SM_OK)
         return status;
     ptrdiff_t n = (ptrdiff_t)ray_count;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64) \
+    if ((double)n * (double)face_count >= SM_PARALLEL_WORK)
     for (ptrdiff_t i = 0; i < n; i++) {
         const double *o = origins + 3 * i, *d = directions + 3 * i;
         int32_t first = -1, last = -1;

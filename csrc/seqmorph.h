@@ -140,8 +140,10 @@ sm_status sm_triangle_tree_move(sm_triangle_tree *tree, const double *vertices);
  * (query_count * 3 doubles), face_of (query_count int32, the triangle it
  * lies on) and distance (query_count doubles), all out. hints: NULL, or
  * query_count int32, a triangle near each query (-1 or out of range: none),
- * which only speeds the search. Queries run in parallel; several threads
- * may query one tree at once.
+ * which only speeds the search: where several triangles are equally near
+ * (a query on an edge they share) the lowest-numbered is the answer, hint
+ * or not. Queries run in parallel; several threads may query one tree at
+ * once.
  */
 sm_status sm_triangle_tree_closest(const sm_triangle_tree *tree, double *points,
                                    int32_t *face_of, double *distance, const double *queries,

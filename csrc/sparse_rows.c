@@ -2,6 +2,7 @@
  * that turn each frame's source positions into a right-hand side. */
 #include <stdlib.h>
 
+#include "parallel.h"
 #include "seqmorph.h"
 
 sm_status sm_check_rows(const sm_rows *a, size_t *bad_index)
@@ -36,7 +37,8 @@ sm_status sm_rows_times(const sm_rows *a, const double *x, size_t width, double 
         (status = sm_check_finite(x, a->col_count * width, NULL)) != SM_OK)
         return status == SM_OK ? SM_ERR_BAD_COUNT : status;
     ptrdiff_t rows = (ptrdiff_t)a->row_count;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 256) \
+    if ((double)a->starts[a->row_count] * (double)width >= SM_PARALLEL_WORK)
     for (ptrdiff_t r = 0; r < rows; r++) {
         double *row = out + (size_t)r * width;
         for (size_t k = 0; k < width; k++)

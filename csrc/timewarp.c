@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "parallel.h"
 #include "seqmorph.h"
 
 /* Summed distance between corresponding joints of two frames. */
@@ -47,7 +48,8 @@ sm_status sm_timewarp(int32_t *pairs, size_t *pair_count, const double *a, size_
         return SM_ERR_NO_MEMORY;
     }
     ptrdiff_t na = (ptrdiff_t)frames_a;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 4) \
+    if ((double)na * (double)frames_b * (double)joint_count >= SM_PARALLEL_WORK)
     for (ptrdiff_t i = 0; i < na; i++)
         for (size_t j = 0; j < frames_b; j++)
             distance[(size_t)i * frames_b + j] =

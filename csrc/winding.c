@@ -3,6 +3,7 @@
  * cage encloses its mesh. */
 #include <math.h>
 
+#include "parallel.h"
 #include "seqmorph.h"
 
 #define SM_FOUR_PI 12.566370614359172954
@@ -36,7 +37,8 @@ sm_status sm_winding_numbers(double *winding, const double *vertices, size_t ver
         (status = sm_check_triangles(faces, face_count, vertex_count, NULL)) != SM_OK)
         return status;
     ptrdiff_t n = (ptrdiff_t)point_count;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64) \
+    if ((double)n * (double)face_count >= SM_PARALLEL_WORK)
     for (ptrdiff_t i = 0; i < n; i++) {
         const double *p = points + 3 * i;
         double total = 0.0;

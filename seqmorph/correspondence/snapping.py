@@ -34,14 +34,16 @@ SWEEPS = 3
 
 def _fewest_flips(points: np.ndarray, star: np.ndarray, vertex: int, spots: np.ndarray,
                   target_tree: TriangleTree, target_normals: np.ndarray,
-                  tiny_area: float) -> tuple[int, int]:
+                  tiny_area: float, near_face: int) -> tuple[int, int]:
     """(which of `spots` (k, 3) flips fewest of the triangles `star` (s, 3)
     around `vertex`, spot 0 being where it is now; how many fewer than now),
-    a placing that leaves a triangle degenerate never chosen."""
+    a placing that leaves a triangle degenerate never chosen. near_face: the
+    target face under the vertex, a hint for the search."""
     corners = np.broadcast_to(points[star], (len(spots),) + star.shape + (3,)).copy()
     corners[:, star == vertex] = spots[:, None]
     normals = np.cross(corners[:, :, 1] - corners[:, :, 0], corners[:, :, 2] - corners[:, :, 0])
-    under = target_tree.closest_points(corners.mean(axis=2).reshape(-1, 3))
+    under = target_tree.closest_points(corners.mean(axis=2).reshape(-1, 3),
+                                       np.full(corners.shape[0] * corners.shape[1], near_face))
     against = (np.einsum("ij,ij->i", normals.reshape(-1, 3), target_normals[under.face]) < 0)
     flips = against.reshape(len(spots), -1).sum(axis=1)
     flips[(np.linalg.norm(normals, axis=2) < 2 * tiny_area).any(axis=1)] = len(star) + 1
@@ -61,7 +63,8 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
     start, around = faces_around(faces, len(out.points))
     target_start, target_around = faces_around(target_faces, len(target_vertices))
     for _ in range(SWEEPS):
-        flipped = flipped_against(out.points, faces, target_tree, target_normals)
+        flipped = flipped_against(out.points, faces, target_tree, target_normals,
+                                  out.face[faces[:, 0]])
         corners = np.unique(faces[flipped])
         removed = 0
         for vertex in corners[~held[corners]]:
@@ -69,7 +72,7 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
             options = np.unique(target_faces[out.face[np.unique(star)]])
             spots = np.vstack([out.points[vertex][None], target_vertices[options]])
             best, fewer = _fewest_flips(out.points, star, vertex, spots, target_tree,
-                                        target_normals, tiny_area)
+                                        target_normals, tiny_area, int(out.face[vertex]))
             if best == 0:
                 continue
             removed += fewer

@@ -304,10 +304,11 @@ def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
 
 
 def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: TriangleTree,
-                    target_normals: np.ndarray) -> np.ndarray:
+                    target_normals: np.ndarray, hints: np.ndarray | None = None) -> np.ndarray:
     """Which triangles (m,) face against the target's normal at the point
-    of the target nearest their centre."""
-    under = target_tree.closest_points(vertices[faces].mean(axis=1))
+    of the target nearest their centre. hints: (m,) target faces near the
+    centres (those under a corner), which only make it faster."""
+    under = target_tree.closest_points(vertices[faces].mean(axis=1), hints)
     return np.einsum("ij,ij->i", face_normals(vertices, faces), target_normals[under.face]) < 0
 
 
@@ -318,10 +319,13 @@ class _Coverage:
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, reach: float):
         self.tree, self.reach = TriangleTree(vertices, faces), reach
+        self.last_faces = {}  # id of a points array -> its last answer, to hint the next
 
     def uncovered(self, vertices: np.ndarray, points: np.ndarray) -> int:
         self.tree.move(vertices)
-        return int((self.tree.closest_points(points).distance > self.reach).sum())
+        found = self.tree.closest_points(points, self.last_faces.get(id(points)))
+        self.last_faces[id(points)] = found.face
+        return int((found.distance > self.reach).sum())
 
 
 def _judge(out: ClosestPoints, faces: np.ndarray, moved: np.ndarray, positions: np.ndarray,
@@ -333,12 +337,13 @@ def _judge(out: ClosestPoints, faces: np.ndarray, moved: np.ndarray, positions: 
     `covered_as_well(points)` is False for the compatible mesh with them
     moved (asked last: it costs the most)."""
     back = target_tree.closest_points(positions, out.face[moved])
-    candidate = out.points.copy()
-    candidate[moved] = back.points
+    candidate, under = out.points.copy(), out.face.copy()
+    candidate[moved], under[moved] = back.points, back.face
     is_moved = np.zeros(len(candidate), dtype=bool)
     is_moved[moved] = True
     near = np.flatnonzero(is_moved[faces].any(axis=1))
-    now = flipped_against(candidate, faces[near], target_tree, target_normals)
+    now = flipped_against(candidate, faces[near], target_tree, target_normals,
+                          under[faces[near, 0]])
     gain = int(flipped[near].sum() - now.sum())
     if gain <= to_beat or not covered_as_well(candidate):
         return None
@@ -416,7 +421,8 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     vertex may lie from the compatible surface and still count as covered."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
     target_normals = face_normals(target.vertices, target.faces)
-    flipped = flipped_against(out.points, faces, target_tree, target_normals)
+    flipped = flipped_against(out.points, faces, target_tree, target_normals,
+                              out.face[faces[:, 0]])
     coverage = _Coverage(out.points, faces, reach)
     pieces = _pieces(segment(target.skeleton, target.vertices, target.faces).labels,
                      target.faces)

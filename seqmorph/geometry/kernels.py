@@ -215,7 +215,9 @@ class TriangleTree:
     def closest_points(self, queries, hints=None) -> ClosestPoints:
         """The closest surface point of each query (k, 3), in parallel,
         without the GIL. hints: None or (k,) triangles near the queries (the
-        faces of an earlier answer, say), which only make the search faster."""
+        faces of an earlier answer, say), which only make the search faster:
+        of equally near triangles the lowest-numbered is the answer either
+        way."""
         q = _coordinates(queries, "queries")
         h = None if hints is None else as_int32(hints, "hints")
         if h is not None:

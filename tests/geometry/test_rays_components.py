@@ -128,6 +128,22 @@ def test_a_triangle_tree_answers_like_a_new_one_after_moving_and_with_any_hints(
     np.testing.assert_allclose(again.points, fresh.points, atol=1e-12)
 
 
+def test_of_equally_near_triangles_the_lowest_numbered_answers_hint_or_not(rng):
+    """A query at a mesh vertex is as near every triangle round it: the
+    answer is the lowest-numbered of them, whatever triangle the hint names
+    (before, the first found won, so a hint could change the face)."""
+    from seqmorph.geometry.kernels import TriangleTree
+    vertices, faces = icosphere(2)
+    tree = TriangleTree(vertices, faces)
+    lowest = np.full(len(vertices), len(faces))
+    np.minimum.at(lowest, faces.ravel(), np.repeat(np.arange(len(faces)), 3))
+    plain = tree.closest_points(vertices)
+    np.testing.assert_array_equal(plain.face, lowest)
+    for _ in range(3):
+        hinted = tree.closest_points(vertices, rng.integers(0, len(faces), size=len(vertices)))
+        np.testing.assert_array_equal(hinted.face, lowest)
+
+
 def _segment_distance(p, a, b):
     ab = b - a
     s = np.clip(((p - a) @ ab) / max(ab @ ab, 1e-300), 0, 1)
