@@ -19,13 +19,14 @@ static int start_quiet(cholmod_common *common)
         return 0;
     common->print = 0;
     common->error_handler = NULL;
-    common->supernodal = CHOLMOD_SIMPLICIAL;
     common->final_ll = 1; /* LL^T: a non-positive pivot then fails instead of entering D */
-    /* Supernodal only for denser factors than CHOLMOD's default (40 flops
-     * per entry of L): on the LS-mesh matrices of 6-15k-vertex meshes
-     * (about 90-140) the simplicial factorization took 15-16 ms against
-     * 27-44 ms supernodal here, while at 25k vertices (about 190)
-     * supernodal was faster (106 against 180 ms). */
+    /* Supernodal (BLAS on dense blocks) only for denser factors than
+     * CHOLMOD's default switch (40 flops per entry of L): on the LS-mesh
+     * matrices of 6-15k-vertex meshes (about 90-140) the simplicial
+     * factorization took 15-16 ms against 27-44 ms supernodal here, while at
+     * 25k vertices (about 190) supernodal was faster (106 against 180 ms),
+     * and at 135k vertices 0.9 s against 2.9 s. */
+    common->supernodal = CHOLMOD_AUTO;
     common->supernodal_switch = 150;
     return 1;
 }
