@@ -6,7 +6,9 @@ reader line by line.
 
     make bench        or        /usr/bin/python3 bench/bench_goals.py
 
-Whole-process figures run the CLI cold in a new process, as a user would.
+Whole-process figures run the CLI cold in a new process, as a user would
+(no binding or compatible mesh kept; the modules compiled to bytecode, as
+an installed package has them).
 """
 from __future__ import annotations
 
@@ -28,6 +30,16 @@ from seqmorph import synthetic  # noqa: E402
 
 DATA = REPO.parent / "shared" / "data"
 RIGS = REPO / "examples" / "rigs"
+
+
+def compile_bytecode() -> None:
+    """Compile seqmorph's modules to bytecode beside them (__pycache__, not
+    tracked), as an installed package has them (pip and Debian compile them
+    on install): where PYTHONDONTWRITEBYTECODE is set, every run would
+    otherwise compile them again (some 50 ms). Nothing else is kept between
+    runs."""
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(REPO / "seqmorph")],
+                   check=True, capture_output=True)
 
 
 def cold(arguments: list[str]) -> float:
@@ -96,6 +108,7 @@ def main() -> None:
                 "Strategy I cat -> lion, 9 poses, cold, whole process": (
                     ["transfer", *pair, "--source-frames", str(DATA / "cat-poses/cat-0*.obj"),
                      "--out", f"{tmp}/t.pc2"], "<= 0.6 s")}
+            compile_bytecode()
             for name, (arguments, goal) in commands.items():
                 quiet = min(cold(arguments) for _ in range(2))
                 busy = with_a_busy_core(lambda: min(cold(arguments) for _ in range(2)))

@@ -11,27 +11,40 @@ import numpy as np
 __all__ = ["hull_polygons"]
 
 
+@functools.lru_cache(maxsize=8)
+def _triples(n: int) -> np.ndarray:
+    """Every triple of n point indices (t, 3), in lexicographic order."""
+    return np.array(list(itertools.combinations(range(n), 3)), dtype=np.int64).reshape(-1, 3)
+
+
 def _polygons(points: np.ndarray, tolerance: float) -> list[list[int]] | None:
-    n = len(points)
-    triples = np.array(list(itertools.combinations(range(n), 3)))
+    triples = _triples(len(points))
     a, b, c = points[triples[:, 0]], points[triples[:, 1]], points[triples[:, 2]]
     normal = np.cross(b - a, c - a)
     length = np.linalg.norm(normal, axis=1)
     keep = length > 1e-12
     normal = normal[keep] / length[keep, None]
     a = a[keep]
-    distance = np.einsum("tpk,tk->tp", points[None] - a[:, None], normal)  # (t, n)
+    distance = normal @ points.T - np.einsum("tk,tk->t", normal, a)[:, None]  # (t, n)
     below, above = (distance <= tolerance).all(axis=1), (distance >= -tolerance).all(axis=1)
-    facets: dict[frozenset, np.ndarray] = {}
-    for t in np.flatnonzero(below | above):
-        on = frozenset(np.flatnonzero(np.abs(distance[t]) <= tolerance).tolist())
-        facets.setdefault(on, normal[t] if below[t] else -normal[t])
-    # Keep maximal facets only (a subset is the same plane seen through fewer points).
-    maximal = [s for s in facets if not any(s < other for other in facets)]
+    # Each supporting plane's set of points on it, once (its first triple's
+    # normal, turned outward), in the order of the triples.
+    supporting = np.flatnonzero(below | above)
+    on = np.abs(distance[supporting]) <= tolerance                        # (k, n)
+    _, first = np.unique(np.packbits(on, axis=1), axis=0, return_index=True)
+    first = np.sort(first)
+    on, t = on[first], supporting[first]
+    outward = np.where(below[t, None], normal[t], -normal[t])
+    # Keep maximal facets only (a subset is the same plane seen through
+    # fewer points): facet i lies within j when all its points are j's.
+    count = on.astype(np.int64)
+    within = (count @ count.T) == count.sum(axis=1)[:, None]
+    np.fill_diagonal(within, False)
+    maximal = ~within.any(axis=1)
+    facets = [(np.flatnonzero(row), direction) for row, direction in
+              zip(on[maximal], outward[maximal])]
     polygons = []
-    for s in maximal:
-        ids = np.array(sorted(s))
-        outward = facets[s]
+    for ids, outward in facets:
         p = points[ids] - points[ids].mean(axis=0)
         e1 = p[0] / np.linalg.norm(p[0])
         e2 = np.cross(outward, e1)
