@@ -67,8 +67,6 @@ RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the piece, to be 
 # Measured from 0.02 to 0.3 each, flipped triangles moved within half a point.
 MIN_AREA = 0.1
 SMOOTHING = 0.1
-OPEN_RINGS = 6  # rings round the folds opened: 3 gave 0.27 / 0.32 / 0.21 % flipped
-#                 (cat -> lion, horse -> lion, lion -> cat), 6 as all (0.24 / 0.33 / 0.11)
 
 
 def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -265,18 +263,12 @@ def _untangle(lifted: _Lifted, place, rim: tuple[np.ndarray, np.ndarray] | None 
     scale = float(np.median(np.abs(areas))) if len(areas) else 0.0
     if (areas <= 0).any() and scale > 0:
         # Folds the placings left (held markers inside, a rim out of order)
-        # are opened vertex by vertex, the held ones kept, within OPEN_RINGS
-        # of the folds: elsewhere a triangle below MIN_AREA is one the disk
-        # map made small, not one to open, and on a fine mesh settling all
-        # of those cost more than the folds. Only the triangles round those
-        # vertices can change, so only they are handed over.
+        # are opened vertex by vertex, the held ones kept.
         movable = np.zeros(len(uv), dtype=bool)
-        movable[lifted.faces[areas <= 0].ravel()] = True
-        for _ in range(OPEN_RINGS):
-            movable[lifted.both[movable[lifted.both[:, 0]], 1]] = True
+        movable[lifted.faces.ravel()] = True
         movable &= ~fixed
-        opened, _ = untangle_plane(uv, lifted.faces[movable[lifted.faces].any(axis=1)], movable,
-                                   MIN_AREA * scale, SMOOTHING * scale)
+        opened, _ = untangle_plane(uv, lifted.faces, movable, MIN_AREA * scale,
+                                   SMOOTHING * scale)
         placed |= (opened != uv).any(axis=1)
         uv = opened
     moved = np.flatnonzero(placed | shifted)
