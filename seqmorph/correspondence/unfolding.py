@@ -225,13 +225,14 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     whole = member[faces].all(axis=1)
     fixed = held | ~member
     fixed[faces[~whole].ravel()] = True
-    both = np.concatenate([edges, edges[:, ::-1]])
+    kept = edges[member[edges].all(axis=1)]
     uv = np.zeros((len(landed.points), 2))
     ids = np.flatnonzero(inside)
     corners = disk.faces[piece_face[ids]]
     weights = barycentric(landed.points[ids], target_vertices[disk.corners[corners]])
     uv[ids] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
-    return _Lifted(uv, fixed, loose & ~fixed, faces[whole], both[member[both].all(axis=1)], disk)
+    return _Lifted(uv, fixed, loose & ~fixed, faces[whole],
+                   np.concatenate([kept, kept[:, ::-1]]), disk)
 
 
 def _untangle(lifted: _Lifted, place, rim: tuple[np.ndarray, np.ndarray] | None = None
