@@ -159,5 +159,6 @@ def region_weights(cage: Cage, points, labels) -> tuple[np.ndarray, WeightQualit
     for r in np.unique(labels[off]):
         ids = np.flatnonzero(off & (labels == r))
         weights[ids] = _made_exact(cage, int(r), points[ids], weights[ids])
-    return weights, WeightQuality(float(np.abs(weights).sum(axis=1).max(initial=0.0)),
-                                  int(wild.size))
+    changed = np.union1d(wild, np.flatnonzero(off))  # the rows changed since `total`
+    total[changed] = np.abs(weights[changed]).sum(axis=1)
+    return weights, WeightQuality(float(total.max(initial=0.0)), int(wild.size))
