@@ -846,28 +846,25 @@ static PyObject *py_plane_sections(PyObject *module, PyObject *args, PyObject *k
                                      &objs[2], &objs[3], &objs[4], &objs[5]))
         return NULL;
     Py_buffer v[6];
-    int held = 0;
     Py_ssize_t dshape[1] = {ANY}, fshape[2] = {ANY, 3};
     if (get_array(objs[0], &v[0], "distance", 'd', 1, dshape, 0) < 0)
         return NULL;
-    held = 1;
-    if (get_array(objs[1], &v[1], "faces", 'i', 2, fshape, 0) < 0)
-        goto fail;
-    held = 2;
+    if (get_array(objs[1], &v[1], "faces", 'i', 2, fshape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    /* The outputs: 2 points a face at most, a chain a face. */
     Py_ssize_t m = v[1].shape[0];
-    Py_ssize_t eshape[2] = {2 * m, 2}, tshape[1] = {2 * m}, cshape[1] = {m};
-    if (get_array(objs[2], &v[2], "point_edges", 'i', 2, eshape, 1) < 0)
-        goto fail;
-    held = 3;
-    if (get_array(objs[3], &v[3], "point_t", 'd', 1, tshape, 1) < 0)
-        goto fail;
-    held = 4;
-    if (get_array(objs[4], &v[4], "chain_ends", 'i', 1, cshape, 1) < 0)
-        goto fail;
-    held = 5;
-    if (get_array(objs[5], &v[5], "chain_closed", 'i', 1, cshape, 1) < 0)
-        goto fail;
-    held = 6;
+    Py_ssize_t shapes[4][2] = {{2 * m, 2}, {2 * m}, {m}, {m}};
+    static const char *names[] = {"point_edges", "point_t", "chain_ends", "chain_closed"};
+    static const char types[] = {'i', 'd', 'i', 'i'};
+    for (int a = 0; a < 4; a++) {
+        if (get_array(objs[2 + a], &v[2 + a], names[a], types[a], a == 0 ? 2 : 1, shapes[a],
+                      1) < 0) {
+            release_all(v, 2 + a);
+            return NULL;
+        }
+    }
     size_t points = 0, chains = 0;
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
@@ -883,11 +880,8 @@ static PyObject *py_plane_sections(PyObject *module, PyObject *args, PyObject *k
                      : status == SM_ERR_NO_MEMORY        ? "plane_sections"
                                                          : "distance",
                      (size_t)-1);
-    release_all(v, held);
+    release_all(v, 6);
     return result;
-fail:
-    release_all(v, held);
-    return NULL;
 }
 
 PyDoc_STRVAR(untangle_plane_doc,
