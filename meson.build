@@ -53,6 +53,9 @@ libseqmorph = static_library('seqmorph',
   'csrc/sparse_cholesky.c',
   'csrc/sparse_lu.c',
   'csrc/threads.c',
+  # No kernel reads errno; without it sqrt() is one instruction, which
+  # the vectorised MVC lanes need.
+  c_args: ['-fno-math-errno'],
   dependencies: kernel_deps,
   pic: true)
 

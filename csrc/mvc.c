@@ -66,14 +66,15 @@ static void scratch_free(mvc_scratch *s)
  * the kernel's time. Reduced to |t| <= tan(pi/8) (t = y / x or x / y, then
  * (t - 1) / (t + 1) above tan(pi/8)) and evaluated by Cephes' rational
  * approximation of atan (S. Moshier). */
+static const double ATAN_P[5] = {-8.750608600031904122785e-1, -1.615753718733365076637e1,
+                                 -7.500855792314704667340e1, -1.228866684490136173410e2,
+                                 -6.485021904942025371773e1};
+static const double ATAN_Q[5] = {2.485846490142306297962e1, 1.650270098316988542046e2,
+                                 4.328810604912902668951e2, 4.853903996359136964868e2,
+                                 1.945506571482613964425e2};
+
 static inline double quadrant_atan(double y, double x)
 {
-    static const double p[5] = {-8.750608600031904122785e-1, -1.615753718733365076637e1,
-                                -7.500855792314704667340e1, -1.228866684490136173410e2,
-                                -6.485021904942025371773e1};
-    static const double q[5] = {2.485846490142306297962e1, 1.650270098316988542046e2,
-                                4.328810604912902668951e2, 4.853903996359136964868e2,
-                                1.945506571482613964425e2};
     int swapped = y > x;
     double t = swapped ? x / y : y / x, base = 0.0;
     if (t > 0.41421356237309504880) { /* tan(pi/8) */
@@ -81,8 +82,8 @@ static inline double quadrant_atan(double y, double x)
         t = (t - 1.0) / (t + 1.0);
     }
     double z = t * t;
-    double num = (((p[0] * z + p[1]) * z + p[2]) * z + p[3]) * z + p[4];
-    double den = ((((z + q[0]) * z + q[1]) * z + q[2]) * z + q[3]) * z + q[4];
+    double num = (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z + ATAN_P[4];
+    double den = ((((z + ATAN_Q[0]) * z + ATAN_Q[1]) * z + ATAN_Q[2]) * z + ATAN_Q[3]) * z + ATAN_Q[4];
     double angle = base + (t + t * z * num / den);
     return swapped ? 0.5 * SM_PI - angle : angle;
 }
@@ -216,6 +217,199 @@ static int point_weights(double *row, const double *x, const double *cage,
     return 1;
 }
 
+
+/* ---- Four points at a time ----
+ *
+ * The general case of point_weights for LANES points at once, on GCC's
+ * vector types, so square roots, divisions and the arctangent run as SIMD
+ * instructions: AVX2 where the processor has it, chosen when the library
+ * loads (0.77 -> 0.28 s for 42k points in a 484-face cage), two SSE2 halves
+ * otherwise. The square roots vectorise because the library is built with
+ * -fno-math-errno. Every lane performs the same operations in the same
+ * order as point_weights, so a point gets the same coordinates either way.
+ * A lane that meets any degenerate case (a cage vertex within snap, the
+ * point on a face, on an edge's line or in a face's plane) is flagged and
+ * left to point_weights. */
+#define LANES 4
+typedef double lanes_d __attribute__((vector_size(LANES * sizeof(double))));
+typedef int64_t lanes_i __attribute__((vector_size(LANES * sizeof(double))));
+
+/* Vector values cross no function boundary that is not inlined, so the
+ * ABI note GCC gives for 32-byte vector arguments does not apply. */
+#pragma GCC diagnostic ignored "-Wpsabi"
+#define LANE_INLINE static inline __attribute__((always_inline))
+
+LANE_INLINE lanes_d lanes_sqrt(lanes_d x)
+{
+    lanes_d r;
+    for (int k = 0; k < LANES; k++)
+        r[k] = sqrt(x[k]);
+    return r;
+}
+
+LANE_INLINE lanes_d lanes_select(lanes_i mask, lanes_d yes, lanes_d no)
+{
+    return (lanes_d)(((lanes_i)yes & mask) | ((lanes_i)no & ~mask));
+}
+
+LANE_INLINE lanes_d lanes_splat(double x)
+{
+    return (lanes_d){x, x, x, x};
+}
+
+/* quadrant_atan on every lane: the two branches become selects. */
+LANE_INLINE lanes_d lanes_quadrant_atan(lanes_d y, lanes_d x)
+{
+    lanes_i swapped = y > x;
+    lanes_d t = lanes_select(swapped, x, y) / lanes_select(swapped, y, x);
+    lanes_i reduced = t > 0.41421356237309504880;
+    lanes_d base = lanes_select(reduced, lanes_splat(0.25 * SM_PI), lanes_splat(0.0));
+    t = lanes_select(reduced, (t - 1.0) / (t + 1.0), t);
+    lanes_d z = t * t;
+    lanes_d num = (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z + ATAN_P[4];
+    lanes_d den = ((((z + ATAN_Q[0]) * z + ATAN_Q[1]) * z + ATAN_Q[2]) * z + ATAN_Q[3]) * z +
+                  ATAN_Q[4];
+    lanes_d angle = base + (t + t * z * num / den);
+    return lanes_select(swapped, 0.5 * SM_PI - angle, angle);
+}
+
+LANE_INLINE lanes_d lanes_load(const double *p)
+{
+    lanes_d v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
+}
+
+/* Per-batch scratch, lane-interleaved: [vertex or edge][lane]. */
+typedef struct lanes_scratch {
+    lanes_d *unit, *inv_dist, *dist, *sum;
+    lanes_d *theta, *half_sin, *half_cos, *inv_sin;
+} lanes_scratch;
+
+static int lanes_scratch_alloc(lanes_scratch *s, size_t vertex_count, size_t edge_count)
+{
+    s->unit = aligned_alloc(sizeof(lanes_d), 6 * vertex_count * sizeof(lanes_d));
+    s->theta = aligned_alloc(sizeof(lanes_d), 4 * edge_count * sizeof(lanes_d));
+    if (!s->unit || !s->theta) {
+        free(s->unit);
+        free(s->theta);
+        return 0;
+    }
+    s->inv_dist = s->unit + 3 * vertex_count;
+    s->dist = s->unit + 4 * vertex_count;
+    s->sum = s->unit + 5 * vertex_count;
+    s->half_sin = s->theta + edge_count;
+    s->half_cos = s->theta + 2 * edge_count;
+    s->inv_sin = s->theta + 3 * edge_count;
+    return 1;
+}
+
+static void lanes_scratch_free(lanes_scratch *s)
+{
+    free(s->unit);
+    free(s->theta);
+}
+
+/* Coordinates of points x[0..LANES) into rows[0..LANES) of the weights.
+ * Returns a bit mask of the lanes left to point_weights. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static unsigned lanes_weights(double *weights, const double *x, const double *cage,
+                              size_t vertex_count, const int32_t *faces, size_t face_count,
+                              const sm_edge_table *edges, double snap, lanes_scratch *s)
+{
+    lanes_d px, py, pz;
+    for (int k = 0; k < LANES; k++) {
+        px[k] = x[3 * k];
+        py[k] = x[3 * k + 1];
+        pz[k] = x[3 * k + 2];
+    }
+    lanes_i flagged = {0};
+    for (size_t j = 0; j < vertex_count; j++) {
+        lanes_d dx = cage[3 * j] - px, dy = cage[3 * j + 1] - py, dz = cage[3 * j + 2] - pz;
+        lanes_d d = lanes_sqrt(dx * dx + dy * dy + dz * dz);
+        flagged |= d < snap;
+        lanes_d inv = 1.0 / d;
+        s->dist[j] = d;
+        s->inv_dist[j] = inv;
+        s->unit[3 * j] = dx * inv;
+        s->unit[3 * j + 1] = dy * inv;
+        s->unit[3 * j + 2] = dz * inv;
+        s->sum[j] = lanes_splat(0.0);
+    }
+
+    for (size_t e = 0; e < edges->edge_count; e++) {
+        const lanes_d *a = s->unit + 3 * edges->edge_vertices[2 * e];
+        const lanes_d *b = s->unit + 3 * edges->edge_vertices[2 * e + 1];
+        lanes_d dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        lanes_d qx = a[0] + b[0], qy = a[1] + b[1], qz = a[2] + b[2];
+        lanes_d half_sin = 0.5 * lanes_sqrt(dx * dx + dy * dy + dz * dz);
+        lanes_d half_cos = 0.5 * lanes_sqrt(qx * qx + qy * qy + qz * qz);
+        s->theta[e] = 2.0 * lanes_quadrant_atan(half_sin, half_cos);
+        s->half_sin[e] = half_sin;
+        s->half_cos[e] = half_cos;
+        s->inv_sin[e] = 1.0 / (2.0 * half_sin * half_cos);
+    }
+
+    for (size_t f = 0; f < face_count; f++) {
+        const int32_t *vid = faces + 3 * f;
+        lanes_d th[3], sn[3], cs[3], hs[3], hc[3], inv_sn[3];
+        for (int i = 0; i < 3; i++) {
+            int32_t e = edges->face_edges[3 * f + (i + 1) % 3];
+            th[i] = s->theta[e];
+            hs[i] = s->half_sin[e];
+            hc[i] = s->half_cos[e];
+            sn[i] = 2.0 * hs[i] * hc[i];
+            cs[i] = hc[i] * hc[i] - hs[i] * hs[i];
+            inv_sn[i] = s->inv_sin[e];
+        }
+        lanes_d h = 0.5 * (th[0] + th[1] + th[2]);
+        flagged |= SM_PI - h < ON_FACE_EPS;
+        flagged |= (sn[0] < COLLINEAR_EPS) | (sn[1] < COLLINEAR_EPS) | (sn[2] < COLLINEAR_EPS);
+
+        const lanes_d *u0 = s->unit + 3 * vid[0], *u1 = s->unit + 3 * vid[1],
+                      *u2 = s->unit + 3 * vid[2];
+        lanes_d det = u0[0] * (u1[1] * u2[2] - u1[2] * u2[1]) -
+                      u0[1] * (u1[0] * u2[2] - u1[2] * u2[0]) +
+                      u0[2] * (u1[0] * u2[1] - u1[1] * u2[0]);
+        lanes_d sign = lanes_select(det < 0.0, lanes_splat(-1.0), lanes_splat(1.0));
+        lanes_d sin01 = hs[0] * hc[1] + hc[0] * hs[1], cos01 = hc[0] * hc[1] - hs[0] * hs[1];
+        lanes_d sin_h = sin01 * hc[2] + cos01 * hs[2], cos_h = cos01 * hc[2] - sin01 * hs[2];
+        lanes_d c[3], sgn_s[3];
+        for (int i = 0; i < 3; i++) {
+            int ip = (i + 1) % 3, im = (i + 2) % 3;
+            lanes_d sin_h_minus = sin_h * cs[i] - cos_h * sn[i];
+            c[i] = 2.0 * sin_h * sin_h_minus * inv_sn[ip] * inv_sn[im] - 1.0;
+            c[i] = lanes_select(c[i] < -1.0, lanes_splat(-1.0),
+                                lanes_select(c[i] > 1.0, lanes_splat(1.0), c[i]));
+            sgn_s[i] = sign * lanes_sqrt(1.0 - c[i] * c[i]);
+            lanes_d magnitude = lanes_select(sgn_s[i] < 0.0, -sgn_s[i], sgn_s[i]);
+            flagged |= magnitude <= COPLANAR_EPS;
+        }
+        for (int i = 0; i < 3; i++) {
+            int ip = (i + 1) % 3, im = (i + 2) % 3;
+            s->sum[vid[i]] += (th[i] - c[ip] * th[im] - c[im] * th[ip]) * s->inv_dist[vid[i]] *
+                              inv_sn[ip] / sgn_s[im];
+        }
+    }
+
+    lanes_d total = lanes_splat(0.0);
+    for (size_t j = 0; j < vertex_count; j++)
+        total += s->sum[j];
+    unsigned left = 0;
+    for (int k = 0; k < LANES; k++) {
+        if (flagged[k] || !isfinite(total[k]) || fabs(total[k]) < 1e-300) {
+            left |= 1u << k;
+            continue;
+        }
+        double *row = weights + (size_t)k * vertex_count;
+        for (size_t j = 0; j < vertex_count; j++)
+            row[j] = s->sum[j][k] / total[k];
+    }
+    return left;
+}
+
 sm_status sm_mvc_weights(double *weights,
                          const double *cage_vertices, size_t cage_vertex_count,
                          const int32_t *cage_faces, size_t cage_face_count,
@@ -238,29 +432,48 @@ sm_status sm_mvc_weights(double *weights,
     int out_of_memory = 0;
     size_t first_undefined = SIZE_MAX;
     ptrdiff_t count = (ptrdiff_t)point_count;
+    ptrdiff_t batch_count = (count + LANES - 1) / LANES;
 
 #pragma omp parallel if ((double)count * (double)cage_face_count >= SM_PARALLEL_WORK)
     {
         mvc_scratch scratch = {0};
+        lanes_scratch lanes = {0};
         int ok = scratch_alloc(&scratch, cage_vertex_count, edges.edge_count);
+        if (ok && !lanes_scratch_alloc(&lanes, cage_vertex_count, edges.edge_count)) {
+            scratch_free(&scratch);
+            ok = 0;
+        }
         if (!ok) {
 #pragma omp atomic write
             out_of_memory = 1;
         }
-#pragma omp for schedule(dynamic, 64)
-        for (ptrdiff_t p = 0; p < count; p++) {
+#pragma omp for schedule(dynamic, 16)
+        for (ptrdiff_t b = 0; b < batch_count; b++) {
             if (!ok)
                 continue;
-            double *row = weights + (size_t)p * cage_vertex_count;
-            if (!point_weights(row, points + 3 * p, cage_vertices, cage_vertex_count,
-                               cage_faces, cage_face_count, &edges, snap, &scratch)) {
+            size_t first = (size_t)b * LANES;
+            size_t n = point_count - first < LANES ? point_count - first : LANES;
+            unsigned left = (1u << n) - 1;
+            if (n == LANES)
+                left = lanes_weights(weights + first * cage_vertex_count, points + 3 * first,
+                                     cage_vertices, cage_vertex_count, cage_faces,
+                                     cage_face_count, &edges, snap, &lanes);
+            for (size_t k = 0; k < n; k++) {
+                size_t p = first + k;
+                if (!(left >> k & 1u) ||
+                    point_weights(weights + p * cage_vertex_count, points + 3 * p, cage_vertices,
+                                  cage_vertex_count, cage_faces, cage_face_count, &edges, snap,
+                                  &scratch))
+                    continue;
 #pragma omp critical(sm_mvc_undefined)
-                if ((size_t)p < first_undefined)
-                    first_undefined = (size_t)p;
+                if (p < first_undefined)
+                    first_undefined = p;
             }
         }
-        if (ok)
+        if (ok) {
             scratch_free(&scratch);
+            lanes_scratch_free(&lanes);
+        }
     }
     sm_edge_table_free(&edges);
     if (out_of_memory)

@@ -102,6 +102,20 @@ def test_point_in_a_face_plane_outside_the_face():
     np.testing.assert_allclose(w @ cage, point, atol=1e-9)
 
 
+def test_points_computed_four_at_a_time_match_points_computed_alone(star_cage, rng):
+    # The kernel takes points four at a time in SIMD lanes and hands a lane
+    # that meets a degenerate case (at a vertex, on a face or an edge) to the
+    # one-point path; a call with fewer than four points takes that path only.
+    cage, faces, radii = star_cage
+    a, b = faces[5][0], faces[5][1]
+    special = np.array([cage[7], [0.2, 0.3, 0.5] @ cage[faces[17]], 0.3 * cage[a] + 0.7 * cage[b]])
+    points = np.vstack([points_around(radii, rng, 14), special])[rng.permutation(17)]
+    together = seqmorph.mvc_weights(cage, faces, points)
+    alone = np.array([seqmorph.mvc_weights(cage, faces, p[None])[0] for p in points])
+    np.testing.assert_allclose(together, alone, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(together @ cage, points, atol=1e-10)
+
+
 def test_orientation_does_not_change_the_coordinates(star_cage, rng):
     cage, faces, radii = star_cage
     points = points_around(radii, rng, 50)
