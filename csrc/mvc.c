@@ -7,13 +7,12 @@
 #include <stdlib.h>
 
 #include "edge_table.h"
+#include "fast_atan.h"
 #include "parallel.h"
 #include "seqmorph.h"
 
 /* A point this close to a cage vertex (relative to the cage's size) takes
  * that vertex's value. */
-#define SM_PI 3.14159265358979323846
-
 #define VERTEX_SNAP 1e-12
 /* pi - h below this: the point lies on the triangle (h is half the sum of
  * the triangle's three projected arc lengths, pi on the triangle). */
@@ -59,33 +58,6 @@ static void scratch_free(mvc_scratch *s)
     free(s->unit);
     free(s->dist);
     free(s->theta);
-}
-
-/* atan(y / x) for y, x >= 0, not both zero: an angle in [0, pi/2], to
- * about an ulp, inline and branch-light where libm's atan2 was a third of
- * the kernel's time. Reduced to |t| <= tan(pi/8) (t = y / x or x / y, then
- * (t - 1) / (t + 1) above tan(pi/8)) and evaluated by Cephes' rational
- * approximation of atan (S. Moshier). */
-static const double ATAN_P[5] = {-8.750608600031904122785e-1, -1.615753718733365076637e1,
-                                 -7.500855792314704667340e1, -1.228866684490136173410e2,
-                                 -6.485021904942025371773e1};
-static const double ATAN_Q[5] = {2.485846490142306297962e1, 1.650270098316988542046e2,
-                                 4.328810604912902668951e2, 4.853903996359136964868e2,
-                                 1.945506571482613964425e2};
-
-static inline double quadrant_atan(double y, double x)
-{
-    int swapped = y > x;
-    double t = swapped ? x / y : y / x, base = 0.0;
-    if (t > 0.41421356237309504880) { /* tan(pi/8) */
-        base = 0.25 * SM_PI;
-        t = (t - 1.0) / (t + 1.0);
-    }
-    double z = t * t;
-    double num = (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z + ATAN_P[4];
-    double den = ((((z + ATAN_Q[0]) * z + ATAN_Q[1]) * z + ATAN_Q[2]) * z + ATAN_Q[3]) * z + ATAN_Q[4];
-    double angle = base + (t + t * z * num / den);
-    return swapped ? 0.5 * SM_PI - angle : angle;
 }
 
 static double cage_diagonal(const double *v, size_t n)
@@ -136,7 +108,7 @@ static int point_weights(double *row, const double *x, const double *cage,
         double px = a[0] + b[0], py = a[1] + b[1], pz = a[2] + b[2];
         double half_sin = 0.5 * sqrt(dx * dx + dy * dy + dz * dz);
         double half_cos = 0.5 * sqrt(px * px + py * py + pz * pz);
-        s->theta[e] = 2.0 * quadrant_atan(half_sin, half_cos);
+        s->theta[e] = 2.0 * sm_quadrant_atan(half_sin, half_cos);
         s->half_sin[e] = half_sin;
         s->half_cos[e] = half_cos;
         s->sin_theta[e] = 2.0 * half_sin * half_cos;
@@ -257,18 +229,18 @@ LANE_INLINE lanes_d lanes_splat(double x)
     return (lanes_d){x, x, x, x};
 }
 
-/* quadrant_atan on every lane: the two branches become selects. */
+/* sm_quadrant_atan on every lane: the two branches become selects. */
 LANE_INLINE lanes_d lanes_quadrant_atan(lanes_d y, lanes_d x)
 {
     lanes_i swapped = y > x;
     lanes_d t = lanes_select(swapped, x, y) / lanes_select(swapped, y, x);
-    lanes_i reduced = t > 0.41421356237309504880;
+    lanes_i reduced = t > SM_TAN_PI_8;
     lanes_d base = lanes_select(reduced, lanes_splat(0.25 * SM_PI), lanes_splat(0.0));
     t = lanes_select(reduced, (t - 1.0) / (t + 1.0), t);
     lanes_d z = t * t;
-    lanes_d num = (((ATAN_P[0] * z + ATAN_P[1]) * z + ATAN_P[2]) * z + ATAN_P[3]) * z + ATAN_P[4];
-    lanes_d den = ((((z + ATAN_Q[0]) * z + ATAN_Q[1]) * z + ATAN_Q[2]) * z + ATAN_Q[3]) * z +
-                  ATAN_Q[4];
+    lanes_d num = (((SM_ATAN_P[0] * z + SM_ATAN_P[1]) * z + SM_ATAN_P[2]) * z + SM_ATAN_P[3]) * z + SM_ATAN_P[4];
+    lanes_d den = ((((z + SM_ATAN_Q[0]) * z + SM_ATAN_Q[1]) * z + SM_ATAN_Q[2]) * z + SM_ATAN_Q[3]) * z +
+                  SM_ATAN_Q[4];
     lanes_d angle = base + (t + t * z * num / den);
     return lanes_select(swapped, 0.5 * SM_PI - angle, angle);
 }
