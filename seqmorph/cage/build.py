@@ -369,6 +369,7 @@ def initial_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
     axes = _ring_axes(skeleton)
     frames = ring_frames(skeleton)
     tree = tree_regions(rig, skeleton.sections)
+    negligible = 1e-9 * np.linalg.norm(np.ptp(v, axis=0))  # a length, beside the mesh's size
 
     cage_vertices, joint, rings, apex = [], [], {}, {}
     for j, kind in enumerate(skeleton.kinds):
@@ -381,10 +382,10 @@ def initial_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
             # it is the root of a chain.
             outward = axes[j] if rig.parents[j] >= 0 else -axes[j]
             reach = max(float(((points - centre) @ outward).max()), 0.0)
-            apex_distance = APEX_REACH * MARGIN * reach + 1e-9 * np.linalg.norm(np.ptp(v, axis=0))
+            apex_distance = APEX_REACH * MARGIN * reach + negligible
             points = _cap_sizing_points(points, centre, outward, apex_distance)
         radii = _ring_radii(points, centre, frames[j])
-        if not np.isfinite(radii).all() or radii.max() <= 1e-9 * np.linalg.norm(np.ptp(v, axis=0)):
+        if not np.isfinite(radii).all() or radii.max() <= negligible:
             raise MeshError(f"joint {rig.names[j]!r}: the mesh around it has no extent across "
                             "its bone (is its marker on another limb than its neighbours'?)")
         rings[j] = np.arange(len(cage_vertices), len(cage_vertices) + RING_SIZE)

@@ -198,6 +198,7 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
         if np.isfinite(rig.positions[j]).all():
             x[j] = rig.positions[j]
     _place_derived(x, kinds, rig, x.copy())
+    negligible = 1e-9 * np.linalg.norm(np.ptp(v, axis=0))  # a section this long only touches
 
     sections: dict[int, CrossSection] = {}
     planes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -213,7 +214,8 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
                 lean[pair] = min(1.0, lean.get(pair, 0.0) + 1.0 / UNCROSS_ROUNDS)
         for j, kind in enumerate(kinds):
             if kind == SECTION:
-                sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean)
+                sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean,
+                                                              negligible)
                 x[j] = sections[j].centroid(v)
                 raised.pop(j, None)
                 if raise_by is not None:
@@ -236,12 +238,14 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     return skeleton
 
 
-def _section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int, lean: dict):
+def _section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int, lean: dict,
+             negligible: float):
     """Section joint j's cross-section, cutting plane and how it is raised
     (None, or (next joint, distance); see the module docstring): the plane
     through its marker across the limb (its neighbours' direction), turned
     by `lean` towards the bone to a neighbour whose cross-section it
-    crossed, slid down the limb when it holds another limb."""
+    crossed, slid down the limb when it holds another limb. `negligible`:
+    the length below which a section only touches the mesh."""
     a, b = neighbours(rig, j)
     normal = x[b] - x[a]
     if np.linalg.norm(normal) == 0:
@@ -257,7 +261,7 @@ def _section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int, lean: dict
     origin = v[rig.markers[j]]
     cut = plane_sections(v, f, origin, normal)
     section = nearest_section(cut, v, origin) if cut else None
-    if section is None or section.length(v) <= 1e-9 * np.linalg.norm(np.ptp(v, axis=0)):
+    if section is None or section.length(v) <= negligible:
         raise RigError(f"joint {rig.names[j]!r}: the plane through its marker (vertex "
                        f"{rig.markers[j]}) across the limb {'misses' if section is None else 'only touches'}"
                        " the mesh; move the marker onto the side of the limb beside the joint")
