@@ -189,7 +189,6 @@ static int point_weights(double *row, const double *x, const double *cage,
     return 1;
 }
 
-
 /* ---- Four points at a time ----
  *
  * The general case of point_weights for LANES points at once, on GCC's
@@ -238,29 +237,23 @@ LANE_INLINE lanes_d lanes_quadrant_atan(lanes_d y, lanes_d x)
     lanes_d base = lanes_select(reduced, lanes_splat(0.25 * SM_PI), lanes_splat(0.0));
     t = lanes_select(reduced, (t - 1.0) / (t + 1.0), t);
     lanes_d z = t * t;
-    lanes_d num = (((SM_ATAN_P[0] * z + SM_ATAN_P[1]) * z + SM_ATAN_P[2]) * z + SM_ATAN_P[3]) * z + SM_ATAN_P[4];
-    lanes_d den = ((((z + SM_ATAN_Q[0]) * z + SM_ATAN_Q[1]) * z + SM_ATAN_Q[2]) * z + SM_ATAN_Q[3]) * z +
-                  SM_ATAN_Q[4];
+    lanes_d num = (((SM_ATAN_P[0] * z + SM_ATAN_P[1]) * z + SM_ATAN_P[2]) * z + SM_ATAN_P[3]) * z +
+                  SM_ATAN_P[4];
+    lanes_d den = ((((z + SM_ATAN_Q[0]) * z + SM_ATAN_Q[1]) * z + SM_ATAN_Q[2]) * z +
+                   SM_ATAN_Q[3]) * z + SM_ATAN_Q[4];
     lanes_d angle = base + (t + t * z * num / den);
     return lanes_select(swapped, 0.5 * SM_PI - angle, angle);
 }
 
-LANE_INLINE lanes_d lanes_load(const double *p)
-{
-    lanes_d v;
-    __builtin_memcpy(&v, p, sizeof v);
-    return v;
-}
-
 /* Per-batch scratch, lane-interleaved: [vertex or edge][lane]. */
 typedef struct lanes_scratch {
-    lanes_d *unit, *inv_dist, *dist, *sum;
+    lanes_d *unit, *inv_dist, *sum; /* sum: each cage vertex's weight before normalising */
     lanes_d *theta, *half_sin, *half_cos, *inv_sin;
 } lanes_scratch;
 
 static int lanes_scratch_alloc(lanes_scratch *s, size_t vertex_count, size_t edge_count)
 {
-    s->unit = aligned_alloc(sizeof(lanes_d), 6 * vertex_count * sizeof(lanes_d));
+    s->unit = aligned_alloc(sizeof(lanes_d), 5 * vertex_count * sizeof(lanes_d));
     s->theta = aligned_alloc(sizeof(lanes_d), 4 * edge_count * sizeof(lanes_d));
     if (!s->unit || !s->theta) {
         free(s->unit);
@@ -268,8 +261,7 @@ static int lanes_scratch_alloc(lanes_scratch *s, size_t vertex_count, size_t edg
         return 0;
     }
     s->inv_dist = s->unit + 3 * vertex_count;
-    s->dist = s->unit + 4 * vertex_count;
-    s->sum = s->unit + 5 * vertex_count;
+    s->sum = s->unit + 4 * vertex_count;
     s->half_sin = s->theta + edge_count;
     s->half_cos = s->theta + 2 * edge_count;
     s->inv_sin = s->theta + 3 * edge_count;
@@ -282,7 +274,7 @@ static void lanes_scratch_free(lanes_scratch *s)
     free(s->theta);
 }
 
-/* Coordinates of points x[0..LANES) into rows[0..LANES) of the weights.
+/* Coordinates of the LANES points at x into the LANES rows from `weights` on.
  * Returns a bit mask of the lanes left to point_weights. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 __attribute__((target_clones("avx2", "default")))
@@ -303,7 +295,6 @@ static unsigned lanes_weights(double *weights, const double *x, const double *ca
         lanes_d d = lanes_sqrt(dx * dx + dy * dy + dz * dz);
         flagged |= d < snap;
         lanes_d inv = 1.0 / d;
-        s->dist[j] = d;
         s->inv_dist[j] = inv;
         s->unit[3 * j] = dx * inv;
         s->unit[3 * j + 1] = dy * inv;
