@@ -121,6 +121,7 @@ py.install_sources(
   'seqmorph/motion/fidelity.py',
   'seqmorph/motion/motion.py',
   'seqmorph/motion/placement.py',
+  'seqmorph/motion/seating.py',
   'seqmorph/motion/timewarp.py',
   'seqmorph/skeleton/__init__.py',
   'seqmorph/skeleton/armature.py',

@@ -20,7 +20,7 @@ from .io.atomic import atomic_directory, check_output
 from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
 from .motion.blend import blend, weight_curve
 from .skeleton.rig import check_same_tree, load_rig
-from .transfer import transfer
+from .transfer import transfer, transfer_skeleton
 
 
 def _read_frames(source: str, faces_path: str | None):
@@ -155,8 +155,9 @@ def _transfer(args) -> None:
     if args.refine:
         faces = face_correspondence(source, target, pair.compatible.vertices)
         refinement = prepare_refinement(source, target, faces, placement=pair.placement)
+        posed = transfer_skeleton(source, target, frames).positions
         factored = time.perf_counter()
-        result = refined_frames(refinement, frames, result)
+        result = refined_frames(refinement, frames, result, posed)
         refined = time.perf_counter()
     write_frames(args.out, result, target.input_faces)
     print(f"transferred {len(frames)} frames onto {len(target.vertices)} target vertices"

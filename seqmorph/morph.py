@@ -42,7 +42,7 @@ from .geometry.similarity import Similarity
 from .errors import CacheWarning
 from .io.cache_file import load_entry, save_entry
 from .motion.blend import blend_motions, weight_curve
-from .motion.motion import motion_of, perform
+from .motion.motion import motion_of, perform, pose_of
 from .motion.timewarp import timewarp
 from .motion.placement import placement
 from .skeleton.rig import Rig
@@ -277,13 +277,14 @@ class MorphSession:
         performer = pair.target if strategy == "I" else pair.source
         frames = perform(performer, motion)
         rest = performer.reconstruct(performer.cage.vertices)
-        shaped = perform(pair.compatible, motion) if shapes else None
+        shaped = perform(pair.compatible, motion, seat_on=pair.target) if shapes else None
         _add(timings, "transfer", time.perf_counter() - start)
         if refine:
             start = time.perf_counter()
             driver = perform(pair.source, motion) if blends else a
             if strategy == "I":
-                frames = refined_frames(pair.refinement("target"), driver, frames)
+                frames = refined_frames(pair.refinement("target"), driver, frames,
+                                        pose_of(pair.target, motion).positions)
             elif not blends:
                 frames = a.copy()  # the source performing its own motion: its own frames
             if shapes:

@@ -10,10 +10,11 @@ joint turned about its body's axes as the source's is, the target's own
 bones stretched as the source's, root travel scaled by skeleton size), cage
 recovery (Eq. 2: the target cage's rest offsets turned with their joints
 plus the source's changes scaled to the target's local size), and mesh
-recovery (W_t Q_t, all frames in one product). Transferring a sequence onto
-its own rest mesh gives back its cage representation exactly; onto another,
-the source's cage changes are softly bounded
-(seqmorph.motion.motion.CHANGE_LIMIT).
+recovery (W_t Q_t, all frames in one product, the cages seated so the
+mesh's joints sit on the posed skeleton: seqmorph.motion.seating).
+Transferring a sequence onto its own rest mesh gives back its cage
+representation exactly; onto another, the source's cage changes are
+softly bounded (seqmorph.motion.motion.CHANGE_LIMIT).
 """
 from __future__ import annotations
 
@@ -51,11 +52,12 @@ def transfer(source: Binding, target: Binding, frames, *, refine: bool = False,
     it is not given."""
     check_pair(source, target)
     q = checked_frames(source, frames)
-    performed = perform(target, motion_of(source, q))
+    motion = motion_of(source, q)
+    performed = perform(target, motion)
     if not refine:
         return performed
     if compatible is None:
         compatible = cross_parameterize(source, target).vertices
     faces = face_correspondence(source, target, np.asarray(compatible, dtype=np.float64))
     refinement = prepare_refinement(source, target, faces, placement=placement(source, target))
-    return refined_frames(refinement, q, performed)
+    return refined_frames(refinement, q, performed, pose_of(target, motion).positions)

@@ -35,7 +35,8 @@ def test_strategy_two_goes_from_the_source_to_the_compatible_mesh_smoothly(setup
     zero = seqmorph.morph(pair, walk, strategy="II", shape_weight=0.0)
     assert (np.linalg.norm(zero.frames - walk, axis=2) / d).mean() < 0.01
     one = seqmorph.morph(pair, walk, strategy="II", shape_weight=1.0)
-    carried = pair.placement.apply(perform(pair.compatible, motion_of(pair.source, walk)))
+    carried = pair.placement.apply(perform(pair.compatible, motion_of(pair.source, walk),
+                                           seat_on=pair.target))
     assert np.allclose(one.frames, carried)
     ramp = seqmorph.morph(pair, walk, strategy="II", shape_weight="0:0,1:1")
     assert np.allclose(ramp.frames[0], zero.frames[0]) and np.allclose(ramp.frames[-1],

@@ -26,7 +26,7 @@ def test_a_session_gives_what_fresh_morphs_give(pair_and_gaits, monkeypatch):
     module = sys.modules["seqmorph.morph"]
     performed = []
     real = module.perform
-    monkeypatch.setattr(module, "perform", lambda *a: performed.append(1) or real(*a))
+    monkeypatch.setattr(module, "perform", lambda *a, **k: performed.append(1) or real(*a, **k))
     for strategy, shape, motion in (("IV", 0.8, 0.3), ("IV", "0:0,1:1", 0.3), ("IV", 0.8, 0.9),
                                     ("II", 0.5, 0.0), ("III", 0.0, "0:1,1:0"), ("I", 0, 0)):
         before = len(performed)

@@ -25,10 +25,13 @@ def test_transfer_onto_its_own_rest_mesh_gives_its_representation(pair):
     represented = b.reconstruct(seqmorph.extract_cages(b, frames))
     assert np.abs(result - represented).max() < 1e-9 * diagonal(c.vertices)
     assert (np.linalg.norm(result - frames, axis=2) / diagonal(c.vertices)).mean() < 0.003
-    # another binding of the same mesh gets the cage changes bounded: close, not equal
+    # another binding of the same mesh plays it as another character would: the cage
+    # changes bounded and the joints seated on the frames' own (not on those of the
+    # representation), close to the frames, not equal to the representation
     other = seqmorph.bind(c.vertices, c.faces, c.rig)
     bounded = seqmorph.transfer(b, other, frames)
-    assert 1e-6 < np.abs(bounded - represented).max() < 0.005 * diagonal(c.vertices)
+    assert 1e-6 < np.abs(bounded - represented).max() < 0.01 * diagonal(c.vertices)
+    assert (np.linalg.norm(bounded - frames, axis=2) / diagonal(c.vertices)).mean() < 0.0015
 
 
 def test_cage_changes_are_bounded():
@@ -210,12 +213,13 @@ def test_cat_poses_on_the_lion_put_head_tail_and_feet_where_the_cat_has_them():
     ("cat-poses", "cat-reference.obj", "cat-reference.json", "cat-0*.obj"),
     ("horse-gallop", "horse-gallop-01.obj", "horse-gallop-01.json", "*.obj")])
 def test_a_round_trip_through_the_lion_comes_back(folder, mesh, rig, pattern):
-    """cat -> lion -> cat and horse -> lion -> horse: within 1 % of the
-    diagonal of the original poses on average (0.88 and 0.62 % when this
-    test was written)."""
+    """cat -> lion -> cat and horse -> lion -> horse: within 0.8 % of the
+    diagonal of the original poses on average (0.64 and 0.63 % when this
+    test was written; 0.86 and 0.69 % before the cages were seated on the
+    posed skeleton)."""
     source = _bind_real(folder, mesh, rig)
     lion = _bind_real("lion-reference", "lion-reference.obj", "lion-reference.json")
     frames = seqmorph.io.read_sequence(str(shared_data(folder) / pattern)).frames
     back = seqmorph.transfer(lion, source, seqmorph.transfer(source, lion, frames))
     error = np.linalg.norm(back - frames, axis=2) / diagonal(source.vertices)
-    assert error.mean() < 0.01
+    assert error.mean() < 0.008

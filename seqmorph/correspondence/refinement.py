@@ -27,6 +27,19 @@ bends and the refinement lost the very rotations it is for (a tail that
 should curl round the body stayed out). At ANCHOR a source turned and
 scaled as a whole gives the output turned and scaled to 3e-5 of its size.
 
+The gradients fix the shape but leave short bones free to drift: on a
+lion performing a cat's poses the joints read off the refined mesh turned
+7.5 degrees from the cat's on average. Given the posed skeleton, the
+refined mesh is seated on it: its joints read off the mesh (section
+centroids, tip-region means) are moved onto the posed ones by the least
+change of the solve's energy, X = X0 + Z (J Z)^-1 (x - read(X0)), J the
+reading as a linear map with the rest sections' length weights held
+(Skeleton.reading_rows), Z = M^-1 J^T, repeated SEAT_ROUNDS times as the
+lengths move. Z costs one solve per joint, once; a frame, (K, K) solves.
+Where the gradients already put the joints there (a sequence refined onto
+its own mesh) nothing moves. A compatible mesh (bound on another mesh's
+skeleton) is not seated.
+
 A source gradient is a turn in the source's world: the output triangles
 take it where they stand in the source's frame, so an output that faces
 another way (or is in other units) is refined placed into the source's
@@ -47,6 +60,7 @@ from ..geometry.sparse import CholeskyFactor, SparseRows
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
 ANCHOR = 1e-8  # weight of the cage result, of the Laplacian's mean diagonal (see above)
+SEAT_ROUNDS = 2  # seating steps per frame: the second settles the sections' lengths
 
 
 @dataclasses.dataclass
@@ -67,6 +81,7 @@ class Refinement:
     factor: CholeskyFactor
     anchor: float
     placement: Similarity
+    seat: tuple | None  # (joints (K,), Z (n, K), J Z (K, K)), None when not seated
 
 
 def face_correspondence(source: Binding, target: Binding, compatible_vertices) -> np.ndarray:
@@ -154,15 +169,34 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     matrix = (np.concatenate([lap_rows, np.arange(len(ov))]),
               np.concatenate([lap_cols, np.arange(len(ov))]),
               np.concatenate([block.ravel(), np.full(len(ov), weight)]), (len(ov), len(ov)))
-    return Refinement(source, output, sf[used], edge_rows, normal_rows,
-                      CholeskyFactor.spd(matrix), weight, placement)
+    factor = CholeskyFactor.spd(matrix)
+    return Refinement(source, output, sf[used], edge_rows, normal_rows, factor, weight, placement,
+                      _seat(output, factor))
 
 
-def refined_frames(refinement: Refinement, source_frames, performed) -> np.ndarray:
+def _seat(output: Binding, factor: CholeskyFactor) -> tuple | None:
+    """The joint map J, Z = M^-1 J^T and J Z of the module docstring, for an
+    output on its own skeleton; None otherwise."""
+    if not output.own_skeleton:
+        return None
+    (rows, cols, values, shape), joints = output.skeleton.reading_rows(output.vertices)
+    if shape[0] == 0:
+        return None
+    transposed = np.zeros((shape[1], shape[0]))
+    np.add.at(transposed, (cols, rows), values)
+    spread = factor.solve(transposed)
+    gram = SparseRows((rows, cols, values, shape)).times(spread)
+    return joints, spread, gram + 1e-12 * np.trace(gram) / len(gram) * np.eye(len(gram))
+
+
+def refined_frames(refinement: Refinement, source_frames, performed,
+                   skeleton_pose=None) -> np.ndarray:
     """The output's frames `performed` (F, n_output_input, 3: the cage
     result) refined so that each output triangle deforms as its source
     triangle does in `source_frames` (F, n_source_input, 3), the source
-    performing the same motion (see the module docstring)."""
+    performing the same motion, and seated on the output's posed joint
+    positions `skeleton_pose` (F, J, 3) when given (see the module
+    docstring)."""
     r = refinement
     source = r.source.weld.merge(np.asarray(source_frames, dtype=np.float64))
     cage = r.placement.apply(r.output.weld.merge(np.asarray(performed, dtype=np.float64)))
@@ -171,8 +205,19 @@ def refined_frames(refinement: Refinement, source_frames, performed) -> np.ndarr
     def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
         return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
 
+    def side_by_side_inverse(x: np.ndarray, frames: int) -> np.ndarray:  # (k, 3F) -> (F, k, 3)
+        return x.reshape(len(x), frames, 3).transpose(1, 0, 2)
+
     rhs = (r.edges.times(side_by_side(source)) +
            r.normals.times(side_by_side(_scaled_normals(source, r.faces))) +
            r.anchor * side_by_side(cage))
     solved = r.factor.solve(rhs).reshape(n, count, 3).transpose(1, 0, 2)
+    if r.seat is not None and skeleton_pose is not None:
+        joints, spread, gram = r.seat
+        skeleton = r.output.skeleton
+        wanted = skeleton.wanted_centres(r.placement.apply(np.asarray(skeleton_pose, float)),
+                                         joints)                              # (F, K, 3)
+        for _ in range(SEAT_ROUNDS):
+            miss = side_by_side(wanted - skeleton.read_centres(solved, joints))  # (K, 3F)
+            solved += side_by_side_inverse(spread @ np.linalg.solve(gram, miss), count)
     return r.output.weld.spread(r.placement.inverse().apply(solved))

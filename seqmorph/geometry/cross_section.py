@@ -17,7 +17,7 @@ import numpy as np
 from .. import _core
 from .._arrays import as_float64, as_int32, check_shape
 
-__all__ = ["CrossSection", "plane_sections", "nearest_section"]
+__all__ = ["CrossSection", "plane_sections", "nearest_section", "centroid_weights"]
 
 
 @dataclasses.dataclass
@@ -56,10 +56,41 @@ class CrossSection:
         # A section of zero length (all points coincide) is its first point.
         return np.where(total > 0, weighted / np.where(total > 0, total, 1), p[..., 0, :])
 
+    def centroid_weights(self, vertices: np.ndarray) -> np.ndarray:
+        """The weights of the section's points (k,) that give its centroid
+        for positions (n, 3), or (F, k) for a sequence (see
+        centroid_weights)."""
+        v = np.asarray(vertices, dtype=np.float64)
+        points = self.points(v[None] if v.ndim == 2 else v)
+        weights = centroid_weights(points, self.closed)
+        return weights[0] if v.ndim == 2 else weights
+
     def length(self, vertices: np.ndarray) -> float:
         """Total length of the polyline in one pose (n, 3)."""
         p, q = self._segments(vertices)
         return float(np.linalg.norm(q - p, axis=-1).sum())
+
+
+def centroid_weights(points: np.ndarray, closed: bool) -> np.ndarray:
+    """Weights (F, k) that give a polyline's length-weighted centroid
+    (CrossSection.centroid) from its points (F, k, 3): half of each
+    segment's length to either end, over the total; its first point alone
+    where it has no length. With the lengths held, the centroid is linear
+    in the points."""
+    if points.shape[1] == 1:
+        return np.ones(points.shape[:2])
+    ends = np.roll(points, -1, axis=1) if closed else points[:, 1:]
+    length = np.linalg.norm(ends - (points if closed else points[:, :-1]), axis=2)
+    weights = np.zeros(points.shape[:2])
+    if closed:
+        weights += 0.5 * (length + np.roll(length, 1, axis=1))
+    else:
+        weights[:, :-1] += 0.5 * length
+        weights[:, 1:] += 0.5 * length
+    total = weights.sum(axis=1, keepdims=True)
+    first = np.zeros_like(weights)
+    first[:, 0] = 1.0
+    return np.where(total > 0, weights / np.where(total > 0, total, 1.0), first)
 
 
 def plane_sections(vertices, faces, origin, normal) -> list[CrossSection]:

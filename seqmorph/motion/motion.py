@@ -18,7 +18,7 @@ A Motion holds, per frame:
   each joint's own rest frame, B_i A_i^T C_i, differ from these wherever
   the two rest poses hold a bone differently: `seqmorph.pose_fidelity`
   cat -> lion 9.0 degrees mean with those, 3.8 with these; horse -> lion
-  8.2 and 3.5.)
+  8.2 and 3.5; 2.2 and 2.4 with the cages seated as well.)
 - stretch (F, J): each bone's length over its rest length. Joints are
   centroids of cross-sections, not rigid bones, and a branch joint is the
   mean of its neighbours (a galloping horse's pelvis-to-spine distance
@@ -45,7 +45,9 @@ A Motion holds, per frame:
   motion was read off (Motion.origin) they play unbounded.
 
 motion_of() reads a Motion off a bound sequence, perform() plays it on a
-binding, sample()/mix() resample and blend Motions for time warping.
+binding (its cages seated so the mesh's joints sit on the posed skeleton,
+seqmorph.motion.seating), sample()/mix() resample and blend Motions for
+time warping.
 """
 from __future__ import annotations
 
@@ -59,6 +61,7 @@ from ..geometry.rotations import matrices, quaternions, slerp
 from ..skeleton.frames import root_reference
 from ..skeleton.joints import skeleton_size
 from ..skeleton.rig import Rig
+from .seating import seat_cages
 
 __all__ = ["Motion", "Pose", "motion_of", "pose_of", "cages_of", "perform", "ground_frames",
            "rest_ground_frame", "ground_turns", "sample", "mix"]
@@ -211,9 +214,20 @@ def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:
     return pose.positions[:, j] + np.einsum("fcba,fcb->fca", pose.frames[:, j], local)
 
 
-def perform(binding: Binding, motion: Motion) -> np.ndarray:
-    """The bound mesh performing `motion`: frames (F, n, 3)."""
-    return binding.reconstruct(cages_of(binding, motion, pose_of(binding, motion)))
+def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None) -> np.ndarray:
+    """The bound mesh performing `motion`: frames (F, n, 3). A motion read
+    off another mesh has its cages seated (seqmorph.motion.seating) so that
+    the joints of `seat_on`'s mesh, by default the binding's own, sit on
+    the posed skeleton; a binding on another mesh's skeleton (bind_on) is
+    seated only on a `seat_on` with its cage, the binding it lies on."""
+    pose = pose_of(binding, motion)
+    cages = cages_of(binding, motion, pose)
+    seat = seat_on if seat_on is not None else binding if binding.own_skeleton else None
+    if seat is not None and motion.origin is not binding:
+        if len(seat.cage.vertices) != len(binding.cage.vertices):
+            raise ValueError("seat_on: its cage is not the performing binding's")
+        cages = seat_cages(seat, pose.positions, cages)
+    return binding.reconstruct(cages)
 
 
 def sample(motion: Motion, times) -> Motion:

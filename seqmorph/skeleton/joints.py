@@ -82,6 +82,55 @@ class Skeleton:
         _place_derived(x, self.kinds, self.rig, self.rest)
         return x
 
+    def reading_rows(self, vertices) -> tuple[tuple, list[int]]:
+        """The section and end joints as a linear map of mesh positions:
+        triplets (rows, columns, values, (K, n)) with the sections' length
+        weights of `vertices` (n, 3) held (CrossSection.centroid_weights),
+        and the joints (K,) in row order; a raised joint's row gives its
+        section's centroid. Branch and virtual joints are not in it."""
+        v = np.asarray(vertices, dtype=np.float64)
+        rows, cols, values, joints = [], [], [], []
+        for j, section in self.sections.items():
+            weights = section.centroid_weights(v)
+            rows.append(np.full(2 * len(weights), len(joints)))
+            cols += [section.edges[:, 0], section.edges[:, 1]]
+            values += [(1 - section.t) * weights, section.t * weights]
+            joints.append(j)
+        for j, region in self.regions.items():
+            rows.append(np.full(len(region), len(joints)))
+            cols.append(region)
+            values.append(np.full(len(region), 1.0 / len(region)))
+            joints.append(j)
+        empty = [np.empty(0, dtype=np.int64)]
+        return ((np.concatenate(rows + empty).astype(np.int64),
+                 np.concatenate(cols + empty).astype(np.int64),
+                 np.concatenate(values + [np.empty(0)]), (len(joints), len(v))), joints)
+
+    def read_centres(self, vertices, joints: list[int]) -> np.ndarray:
+        """What the joints `joints` (section or end joints) are read from on
+        positions (..., n, 3): each section's centroid (before a raise),
+        each tip region's mean: (..., K, 3)."""
+        v = np.asarray(vertices, dtype=np.float64)
+        return np.stack([self.sections[j].centroid(v) if j in self.sections else
+                         v[..., self.regions[j], :].mean(axis=-2) for j in joints], axis=-2)
+
+    def wanted_centres(self, positions, joints: list[int]) -> np.ndarray:
+        """Where read_centres must be for the joints read off a mesh to sit
+        at `positions` (..., J, 3): the joint itself, or for a raised joint
+        the point its raise carries onto it; (..., K, 3)."""
+        x = np.asarray(positions, dtype=np.float64)
+        out = []
+        for j in joints:
+            if j not in self.raised:
+                out.append(x[..., j, :])
+                continue
+            next_joint, distance = self.raised[j]
+            axis = x[..., j, :] - x[..., next_joint, :]
+            length = np.linalg.norm(axis, axis=-1, keepdims=True)
+            out.append(x[..., next_joint, :] +
+                       (length - distance) * axis / np.maximum(length, 1e-300))
+        return np.stack(out, axis=-2)
+
     def markers(self, vertices) -> np.ndarray:
         """Marker positions (..., J, 3); a virtual joint without a marker
         gives its own position."""

@@ -92,7 +92,8 @@ def test_refinement_needs_a_compatible_mesh(pair):
         seqmorph.transfer(sa, sb, frames, refine=True, compatible=cb.vertices)
 
 
-def _real_pair(source: str):
+def _real_meshes(source: str):
+    """(source mesh and rig, lion mesh and rig, the source's frames)."""
     data = shared_data()
     rigs = REPO / "examples" / "rigs"
     if source == "cat":
@@ -103,35 +104,54 @@ def _real_pair(source: str):
         rest, rig = io.read_obj(paths[0]), "horse-gallop-01"
     frames = np.array([io.read_obj(p)[0] for p in paths])
     lion = io.read_obj(data / "lion-reference" / "lion-reference.obj")
-    pair = seqmorph.prepare(*rest[:2], seqmorph.load_rig(rigs / f"{rig}.json"), *lion[:2],
-                            seqmorph.load_rig(rigs / "lion-reference.json"), shapes=True)
-    return pair, frames
+    return ((*rest[:2], seqmorph.load_rig(rigs / f"{rig}.json")),
+            (*lion[:2], seqmorph.load_rig(rigs / "lion-reference.json")), frames)
+
+
+def _real_pair(source: str):
+    mesh, lion, frames = _real_meshes(source)
+    return seqmorph.prepare(*mesh, *lion, shapes=True), frames
 
 
 @pytest.mark.parametrize("source", ["cat", "horse"])
 def test_real_pairs_refined(source):
     """cat -> lion (9 poses) and horse -> lion (48 frames): the cage result
-    turns every joint as the source's within a few degrees on average (each
-    joint's world rotation copied: 3.8 and 3.5 degrees when this test was
-    written; with turns relative to each joint's own rest frame 9.0 and
-    8.2), the cat's licking pose's head bent as the cat's; refined, no more
-    stretched edges than the source's own poses have and the fidelity as
-    measured when this test was written (7.5 and 3.8 degrees; a cat's own
-    cage representation alone reads 4.2)."""
+    turns every joint as the source's within a few degrees on average (2.2
+    and 2.4 degrees when this test was written; before the cages were seated
+    on the posed skeleton 3.8 and 3.5, and with turns relative to each
+    joint's own rest frame 9.0 and 8.2), the cat's licking pose's head bent
+    as the cat's; refined, no more stretched edges than the source's own
+    poses have and the fidelity as measured when this test was written (2.7
+    and 2.2 degrees; 7.5 and 3.8 before the refined mesh was seated)."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
     head = t.rig.index("head")
     cage_result = seqmorph.morph(pair, frames, strategy="I").frames
     fidelity = seqmorph.pose_fidelity(s, frames, t, cage_result)
-    assert fidelity.mean < 4.5
+    assert fidelity.mean < 3.0
     out = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
     own, _ = edge_stretch(s.vertices, s.faces, s.weld.merge(frames))
     share, _ = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
     assert share <= own
     refined = seqmorph.pose_fidelity(s, frames, t, out)
-    assert refined.mean < {"cat": 8.0, "horse": 4.5}[source]
+    assert refined.mean < 3.5
     if source == "cat":
         assert fidelity.angles[8, head] <= 5.0 and refined.angles[8, head] <= 5.0
+
+
+@pytest.mark.parametrize("source", ["cat", "horse"])
+def test_a_refined_round_trip_through_the_lion_comes_back(source):
+    """cat -> lion -> cat and horse -> lion -> horse, refined both ways:
+    within 0.6 % of the diagonal of the original poses on average (0.48 and
+    0.54 % when this test was written; 1.28 and 1.15 % before the refined
+    mesh was seated on the posed skeleton)."""
+    mesh, lion, frames = _real_meshes(source)
+    there = seqmorph.morph(seqmorph.prepare(*mesh, *lion, shapes=True), frames, strategy="I",
+                           refine=True).frames
+    back = seqmorph.morph(seqmorph.prepare(*lion, *mesh, shapes=True), there, strategy="I",
+                          refine=True).frames
+    error = np.linalg.norm(back - frames, axis=2) / diagonal(mesh[0])
+    assert error.mean() < 0.006
 
 
 def test_a_dancer_onto_a_synthetic_biped():

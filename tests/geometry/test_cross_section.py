@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from seqmorph import io
-from seqmorph.geometry.cross_section import nearest_section, plane_sections
+from seqmorph.geometry.cross_section import CrossSection, nearest_section, plane_sections
 from seqmorph.geometry.shapes import tube_surface
 from conftest import shared_data
 
@@ -93,6 +93,22 @@ def test_same_edges_follow_a_sequence(tube, rng):
     assert centroids.shape == (3, 3)
     np.testing.assert_allclose(centroids[1], [1.1, 0, 0] @ rotation.T + [1, 2, 3], atol=1e-12)
     np.testing.assert_allclose(centroids[2], [2.2, 0, 0], atol=1e-12)
+
+
+def test_centroid_weights_give_the_centroid_of_a_loop_a_chain_and_a_point(tube, rng):
+    v, f = tube
+    loop = plane_sections(v, f, [0.73, 0, 0], [1, 0.2, 0.1])[0]
+    chain = CrossSection(loop.edges[:9], loop.t[:9], False)
+    point = CrossSection(loop.edges[:1], loop.t[:1], False)
+    frames = v[None] + rng.normal(scale=0.05, size=(3,) + v.shape)
+    for section in (loop, chain, point):
+        for x in (v, frames):
+            weights = section.centroid_weights(x)
+            np.testing.assert_allclose(np.einsum("...k,...kd->...d", weights, section.points(x)),
+                                       section.centroid(x), atol=1e-12)
+    # no length: its first point
+    flat = np.repeat(v[:1], len(v), axis=0)
+    np.testing.assert_array_equal(loop.centroid_weights(flat), np.eye(len(loop.t))[0])
 
 
 def test_misses_and_bad_arguments(tube):

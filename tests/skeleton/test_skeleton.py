@@ -63,6 +63,27 @@ def test_hips_inside_the_pelvis_are_raised_from_below_the_crotch(name):
     assert np.allclose(skeleton.positions(c.vertices), skeleton.rest)
 
 
+@pytest.mark.parametrize("name", ["tabby", "walker"])
+def test_joints_read_as_a_linear_map_and_where_a_raised_joints_centroid_must_be(name):
+    """reading_rows is the reading at rest as a linear map (the sections'
+    rest length weights held); read_centres and wanted_centres agree with
+    positions, raised joints included (the walker's hips)."""
+    c = synthetic.make_character(name)
+    skeleton = seqmorph.locate_joints(c.vertices, c.faces, c.rig)
+    (rows, cols, values, shape), joints = skeleton.reading_rows(c.vertices)
+    assert shape == (len(skeleton.sections) + len(skeleton.regions), len(c.vertices))
+    linear = np.zeros(shape)
+    np.add.at(linear, (rows, cols), values)
+    np.testing.assert_allclose(linear @ c.vertices, skeleton.read_centres(c.vertices, joints),
+                               atol=1e-12)
+    frames, _ = synthetic.animate(c, "walk" if name == "tabby" else "stride", 4)
+    read = skeleton.read_centres(frames, joints)
+    wanted = skeleton.wanted_centres(skeleton.positions(frames), joints)
+    np.testing.assert_allclose(read, wanted, atol=1e-9 * diagonal(c.vertices))
+    # with the lengths held the map is close to, not the same as, the reading of a pose
+    assert 0 < np.abs(np.einsum("kn,fnd->fkd", linear, frames) - read).max() < 0.01
+
+
 def test_joints_move_with_a_rigid_motion(tabby):
     c, skeleton = tabby
     rotation = minimal_rotation(np.array([0, 1.0, 0]), np.array([0.6, 0.0, 0.8]))
