@@ -51,6 +51,7 @@ import dataclasses
 
 import numpy as np
 
+from .._arrays import as_float64, check_shape
 from ..cage.binding import Binding
 from ..errors import MeshError
 from ..geometry.kernels import TriangleTree
@@ -213,10 +214,13 @@ def refined_frames(refinement: Refinement, source_frames, performed,
            r.anchor * side_by_side(cage))
     solved = r.factor.solve(rhs).reshape(n, count, 3).transpose(1, 0, 2)
     if r.seat is not None and skeleton_pose is not None:
+        pose = as_float64(skeleton_pose, "skeleton_pose")
+        check_shape(pose, "skeleton_pose", (count, len(r.output.rig), 3))
+        if not np.isfinite(pose).all():
+            raise ValueError("skeleton_pose: contains NaN or infinite coordinates")
         joints, spread, gram = r.seat
         skeleton = r.output.skeleton
-        wanted = skeleton.wanted_centres(r.placement.apply(np.asarray(skeleton_pose, float)),
-                                         joints)                              # (F, K, 3)
+        wanted = skeleton.wanted_centres(r.placement.apply(pose), joints)    # (F, K, 3)
         for _ in range(SEAT_ROUNDS):
             miss = side_by_side(wanted - skeleton.read_centres(solved, joints))  # (K, 3F)
             solved += side_by_side_inverse(spread @ np.linalg.solve(gram, miss), count)

@@ -31,8 +31,8 @@ from ..geometry.cross_section import centroid_weights
 
 __all__ = ["seat_cages"]
 
-SEATING_ROUNDS = 2        # the second round settles the length weights (0.03 % of the diagonal left)
-SEATING_RIDGE = 1e-9      # of the mean diagonal of A A^T: two joints with one row stay solvable
+SEATING_ROUNDS = 2    # the second round settles the length weights (0.03 % of the diagonal left)
+SEATING_RIDGE = 1e-9  # of the mean diagonal of A A^T: two joints with one row stay solvable
 
 
 def _joint_rows(binding: Binding):

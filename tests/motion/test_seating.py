@@ -53,6 +53,19 @@ def test_the_refined_result_sits_on_the_posed_skeleton(gallop):
     assert np.linalg.norm(seated - free, axis=2).mean() < 0.01 * diagonal
 
 
+def test_a_skeleton_pose_that_does_not_fit_is_refused(gallop):
+    source, target, frames, motion, pose = gallop
+    any_faces = np.arange(len(target.faces)) % len(source.faces)
+    refinement = prepare_refinement(source, target, any_faces)
+    performed = perform(target, motion)
+    with pytest.raises(ValueError, match="skeleton_pose: expected shape"):
+        refined_frames(refinement, frames, performed, pose.positions[:, :3])
+    broken = pose.positions.copy()
+    broken[2, 4, 1] = np.nan
+    with pytest.raises(ValueError, match="skeleton_pose: contains NaN"):
+        refined_frames(refinement, frames, performed, broken)
+
+
 def test_a_seat_on_another_cage_is_refused(pair, gallop):
     _, target, _, motion, _ = gallop
     walker = pair["walker"][1]
