@@ -33,6 +33,7 @@ __all__ = ["seat_cages"]
 
 SEATING_ROUNDS = 2    # the second round settles the length weights (0.03 % of the diagonal left)
 SEATING_RIDGE = 1e-9  # of the mean diagonal of A A^T: two joints with one row stay solvable
+SEATING_CHUNK = 256   # frames seated at once: bounds the (frames, joints, cage) rows' memory
 
 
 def _joint_rows(binding: Binding):
@@ -62,6 +63,15 @@ def seat_cages(binding: Binding, positions, cages) -> np.ndarray:
     if not joints:
         return out
     wanted = binding.skeleton.wanted_centres(positions, joints)            # (F, K, 3)
+    for start in range(0, len(out), SEATING_CHUNK):
+        block = slice(start, start + SEATING_CHUNK)
+        out[block] = _seated(points, slices, ends, wanted[block], out[block])
+    return out
+
+
+def _seated(points, slices, ends, wanted, cages) -> np.ndarray:
+    """seat_cages for a block of frames: cages (F, c, 3) to wanted (F, K, 3)."""
+    out = cages.copy()
     end_rows = np.broadcast_to(ends, (len(out),) + ends.shape)
     for _ in range(SEATING_ROUNDS):
         at = points @ out                                                   # (F, k_all, 3)

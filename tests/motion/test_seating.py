@@ -9,6 +9,7 @@ from seqmorph import synthetic
 from seqmorph.correspondence.refinement import face_correspondence, prepare_refinement, \
     refined_frames
 from seqmorph.correspondence.xparam import cross_parameterize
+from seqmorph.motion import seating
 from seqmorph.motion.motion import cages_of, motion_of, perform, pose_of
 
 
@@ -37,6 +38,15 @@ def test_the_cage_result_sits_on_the_posed_skeleton(gallop):
     seated = perform(target, motion)
     before, after = (_off_skeleton(target, x, pose.positions) for x in (unseated, seated))
     assert after < 5e-4 < before and after < 0.1 * before
+
+
+def test_frames_seated_in_blocks_are_seated_as_all_at_once(gallop, monkeypatch):
+    _, target, _, motion, pose = gallop
+    cages = cages_of(target, motion, pose)
+    whole = seating.seat_cages(target, pose.positions, cages)
+    monkeypatch.setattr(seating, "SEATING_CHUNK", 3)
+    np.testing.assert_allclose(seating.seat_cages(target, pose.positions, cages), whole,
+                               rtol=0, atol=1e-12)
 
 
 def test_the_refined_result_sits_on_the_posed_skeleton(gallop):
