@@ -20,7 +20,7 @@ from .io.atomic import atomic_directory, check_output
 from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
 from .motion.blend import blend, weight_curve
 from .skeleton.rig import check_same_tree, load_rig
-from .transfer import transfer, transfer_skeleton
+from .transfer import cage_transfer
 
 
 def _read_frames(source: str, faces_path: str | None):
@@ -150,14 +150,13 @@ def _transfer(args) -> None:
     else:
         source, target = bind_pair(source_mesh, target_mesh)
     prepared = time.perf_counter()
-    result = transfer(source, target, frames)
+    result, pose = cage_transfer(source, target, frames)
     done = time.perf_counter()
     if args.refine:
         faces = face_correspondence(source, target, pair.compatible.vertices)
         refinement = prepare_refinement(source, target, faces, placement=pair.placement)
-        posed = transfer_skeleton(source, target, frames).positions
         factored = time.perf_counter()
-        result = refined_frames(refinement, frames, result, posed)
+        result = refined_frames(refinement, frames, result, pose.positions)
         refined = time.perf_counter()
     write_frames(args.out, result, target.input_faces)
     print(f"transferred {len(frames)} frames onto {len(target.vertices)} target vertices"

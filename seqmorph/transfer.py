@@ -26,13 +26,22 @@ from .correspondence.xparam import cross_parameterize
 from .motion.motion import Pose, motion_of, perform, pose_of
 from .motion.placement import placement
 
-__all__ = ["transfer", "transfer_skeleton"]
+__all__ = ["transfer", "transfer_skeleton", "cage_transfer"]
 
 
 def transfer_skeleton(source: Binding, target: Binding, frames) -> Pose:
     """The target skeleton posed like the source sequence `frames`."""
     check_pair(source, target)
     return pose_of(target, motion_of(source, checked_frames(source, frames)))
+
+
+def cage_transfer(source: Binding, target: Binding, frames) -> tuple[np.ndarray, Pose]:
+    """transfer without refinement, (F, n_target, 3), and the posed target
+    skeleton its cages are seated on (what a refinement is seated on too),
+    from one reading of the source's motion."""
+    check_pair(source, target)
+    motion = motion_of(source, checked_frames(source, frames))
+    return perform(target, motion), pose_of(target, motion)
 
 
 def transfer(source: Binding, target: Binding, frames, *, refine: bool = False,
@@ -50,14 +59,11 @@ def transfer(source: Binding, target: Binding, frames, *, refine: bool = False,
     vertices (seqmorph.MorphPair.compatible.vertices, kept in a cache by
     seqmorph.prepare), or made here (seqmorph.correspondence.xparam) when
     it is not given."""
-    check_pair(source, target)
-    q = checked_frames(source, frames)
-    motion = motion_of(source, q)
-    performed = perform(target, motion)
+    performed, pose = cage_transfer(source, target, frames)
     if not refine:
         return performed
     if compatible is None:
         compatible = cross_parameterize(source, target).vertices
     faces = face_correspondence(source, target, np.asarray(compatible, dtype=np.float64))
     refinement = prepare_refinement(source, target, faces, placement=placement(source, target))
-    return refined_frames(refinement, q, performed, pose_of(target, motion).positions)
+    return refined_frames(refinement, frames, performed, pose.positions)

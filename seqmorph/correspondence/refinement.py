@@ -201,7 +201,7 @@ def refined_frames(refinement: Refinement, source_frames, performed,
     r = refinement
     source = r.source.weld.merge(np.asarray(source_frames, dtype=np.float64))
     cage = r.placement.apply(r.output.weld.merge(np.asarray(performed, dtype=np.float64)))
-    count, n = len(cage), len(r.output.vertices)
+    count = len(cage)
 
     def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
         return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
@@ -212,7 +212,7 @@ def refined_frames(refinement: Refinement, source_frames, performed,
     rhs = (r.edges.times(side_by_side(source)) +
            r.normals.times(side_by_side(_scaled_normals(source, r.faces))) +
            r.anchor * side_by_side(cage))
-    solved = r.factor.solve(rhs).reshape(n, count, 3).transpose(1, 0, 2)
+    solved = side_by_side_inverse(r.factor.solve(rhs), count)
     if r.seat is not None and skeleton_pose is not None:
         pose = as_float64(skeleton_pose, "skeleton_pose")
         check_shape(pose, "skeleton_pose", (count, len(r.output.rig), 3))
