@@ -9,6 +9,7 @@ from seqmorph.cli import main as cli_main
 from seqmorph.motion import motion
 from seqmorph.motion.motion import ground_frames
 from seqmorph.skeleton.frames import axis_angle_rotation
+from seqmorph.skeleton.joints import BRANCH
 from seqmorph.transfer import transfer_skeleton
 from seqmorph.skeleton.rig import rig_from_dict
 from conftest import REPO, shared_data
@@ -69,8 +70,15 @@ def test_transferred_skeleton_keeps_target_proportions_and_source_turns(pair):
     def lengths(x, rest):
         return (np.linalg.norm(x[..., child, :] - x[..., rig.parents[child], :], axis=-1) /
                 np.linalg.norm(rest[child] - rest[rig.parents[child]], axis=-1))
-    # every target bone stretches as its source bone does
-    assert np.allclose(lengths(pose.positions, target_rest), lengths(positions, source_rest))
+    # every target bone stretches as its source bone does; a bone at a branch
+    # joint a little more or less, so that the branch meets at the mean of
+    # its neighbours (seqmorph.motion.motion._meet_at_branches)
+    kinds = bt.skeleton.kinds
+    at_branch = np.array([BRANCH in (kinds[j], kinds[rig.parents[j]]) for j in child])
+    target_stretch, source_stretch = lengths(pose.positions, target_rest), lengths(positions,
+                                                                                   source_rest)
+    assert np.allclose(target_stretch[:, ~at_branch], source_stretch[:, ~at_branch])
+    assert np.allclose(target_stretch[:, at_branch], source_stretch[:, at_branch], rtol=1e-3)
     # and every target joint turns from its rest frame as the source joint
     # does, in the world of each one's ground frame: G_t D^T C G_t^T = G_s B^T A G_s^T
     _, a = bs.pose(bs.vertices)

@@ -18,14 +18,22 @@ A Motion holds, per frame:
   each joint's own rest frame, B_i A_i^T C_i, differ from these wherever
   the two rest poses hold a bone differently: `seqmorph.pose_fidelity`
   cat -> lion 9.0 degrees mean with those, 3.8 with these; horse -> lion
-  8.2 and 3.5; 2.2 and 2.4 with the cages seated as well.)
+  8.2 and 3.5; 2.2 and 2.4 with the cages seated as well; 1.9 and 2.2 with
+  the bones meeting at the branches too, below, and the lion's knee
+  marker lowered.)
 - stretch (F, J): each bone's length over its rest length. Joints are
   centroids of cross-sections, not rigid bones, and a branch joint is the
   mean of its neighbours (a galloping horse's pelvis-to-spine distance
   varies by a third): a skeleton performing the motion stretches its own
   rest bones as much, which keeps its proportions (DESIGN.md says "keep the
   target's bone lengths"; copying the stretch also gives a sequence's
-  skeleton back exactly on its own mesh).
+  skeleton back exactly on its own mesh). At a branch joint, which a mesh
+  gives as the mean of its neighbours, bones of other proportions turned
+  as the source's do not meet at that mean: what is left over is spread
+  over the branch's bones, a change along a bone costing
+  BRANCH_LENGTH_COST of one across it (_meet_at_branches), so each bone
+  keeps its direction and the joints read off the performing mesh turn
+  as the source's.
 - travel (F, 3): the root's displacement from rest in the ground frame
   (level forward, up, side; see ground_frame) over the skeleton size, so
   travel stays level, a bob vertical, and a bigger animal strides further.
@@ -59,7 +67,7 @@ from ..cage.binding import Binding, extract_cages
 from ..cage.build import vertex_scales
 from ..geometry.rotations import matrices, quaternions, slerp
 from ..skeleton.frames import root_reference
-from ..skeleton.joints import skeleton_size
+from ..skeleton.joints import BRANCH, END, SECTION, neighbours, skeleton_size
 from ..skeleton.rig import Rig
 from .seating import seat_cages
 
@@ -67,6 +75,13 @@ __all__ = ["Motion", "Pose", "motion_of", "pose_of", "cages_of", "perform", "gro
            "rest_ground_frame", "ground_turns", "sample", "mix"]
 
 CHANGE_LIMIT = 0.5  # ring sizes a cage vertex's change is softly bounded by (see above)
+# What a bone's change of length costs beside a change across it, where a
+# branch's bones are made to meet at its mean (_meet_at_branches). Measured
+# (pose fidelity mean, cat / horse -> lion, cage result; horse round trip via
+# the lion): 1.0 (spread evenly) 2.02 / 2.32 deg, 0.60 %; 0.5: 1.94 / 2.22,
+# 0.62 %; 0.1: 1.83 / 2.06, 0.73 %: lengths changed that much come back
+# changed again on the way home.
+BRANCH_LENGTH_COST = 0.5
 
 
 @dataclasses.dataclass
@@ -191,15 +206,45 @@ def pose_of(binding: Binding, motion: Motion) -> Pose:
     ground = rest_ground_frame(binding)
     world = ground.T @ motion.turns @ ground
     frames = rest_frames @ np.swapaxes(world, -1, -2)
+    bones = np.zeros((len(motion), len(rig), 3))
+    for j, parent in enumerate(rig.parents):
+        if parent >= 0:
+            length = np.linalg.norm(rest_positions[j] - rest_positions[parent])
+            bones[:, j] = (length * motion.stretch[:, j])[:, None] * frames[:, j, 0]
+    bones = _meet_at_branches(binding, bones)
     positions = np.empty((len(motion), len(rig), 3))
     positions[:, root] = (rest_positions[root] +
                           skeleton_size(rest_positions, rig) * motion.travel @ ground)
     for j, parent in enumerate(rig.parents):  # parents come before children
         if parent >= 0:
-            bone = np.linalg.norm(rest_positions[j] - rest_positions[parent])
-            positions[:, j] = (positions[:, parent] +
-                               (bone * motion.stretch[:, j])[:, None] * frames[:, j, 0])
+            positions[:, j] = positions[:, parent] + bones[:, j]
     return Pose(positions, frames)
+
+
+def _meet_at_branches(binding: Binding, bones: np.ndarray) -> np.ndarray:
+    """Bone vectors (F, J, 3) (joint j's from its parent) changed so that
+    each branch joint lies at the mean of its section and end neighbours,
+    as a mesh gives it: the changes d_k of the branch's bones (as vectors
+    from the branch, o_k) minimise sum d_k^T W_k d_k with sum (o_k + d_k)
+    = 0, W_k = BRANCH_LENGTH_COST along o_k and 1 across it, so
+    d_k = -W_k^-1 (sum_i W_i^-1)^-1 sum_i o_i."""
+    rig, kinds = binding.rig, binding.skeleton.kinds
+    out = bones.copy()
+    for b, kind in enumerate(kinds):
+        if kind != BRANCH:
+            continue
+        around = [k for k in neighbours(rig, b) if kinds[k] in (SECTION, END)]
+        bone_of = [b if k == rig.parents[b] else k for k in around]  # the bone to each
+        sign = np.array([-1.0 if k == rig.parents[b] else 1.0 for k in around])[:, None]
+        outward = sign * bones[:, bone_of]                                     # (F, K, 3)
+        length = np.linalg.norm(outward, axis=-1, keepdims=True)
+        unit = outward / np.maximum(length, 1e-300)
+        along = unit[..., :, None] * unit[..., None, :]                        # (F, K, 3, 3)
+        inverse_cost = along / BRANCH_LENGTH_COST + (np.eye(3) - along)
+        left_over = np.linalg.solve(inverse_cost.sum(axis=1), outward.sum(axis=1)[..., None])
+        change = -np.einsum("fkab,fbx->fka", inverse_cost, left_over)
+        out[:, bone_of] += sign * change
+    return out
 
 
 def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:

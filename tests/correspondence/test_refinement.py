@@ -116,25 +116,26 @@ def _real_pair(source: str):
 @pytest.mark.parametrize("source", ["cat", "horse"])
 def test_real_pairs_refined(source):
     """cat -> lion (9 poses) and horse -> lion (48 frames): the cage result
-    turns every joint as the source's within a few degrees on average (2.2
-    and 2.4 degrees when this test was written; before the cages were seated
-    on the posed skeleton 3.8 and 3.5, and with turns relative to each
-    joint's own rest frame 9.0 and 8.2), the cat's licking pose's head bent
-    as the cat's; refined, no more stretched edges than the source's own
-    poses have and the fidelity as measured when this test was written (2.7
-    and 2.2 degrees; 7.5 and 3.8 before the refined mesh was seated)."""
+    turns every joint as the source's within a few degrees on average (1.9
+    and 2.2 degrees now; 2.2 and 2.4 before the lion's knee marker was
+    lowered and the posed bones made to meet at the branch joints, 3.8 and
+    3.5 before the cages were seated on the posed skeleton, and with turns
+    relative to each joint's own rest frame 9.0 and 8.2), the cat's licking
+    pose's head bent as the cat's; refined, no more stretched edges than
+    the source's own poses have and the fidelity as measured (2.65 and 2.05
+    degrees now; 7.5 and 3.8 before the refined mesh was seated)."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
     head = t.rig.index("head")
     cage_result = seqmorph.morph(pair, frames, strategy="I").frames
     fidelity = seqmorph.pose_fidelity(s, frames, t, cage_result)
-    assert fidelity.mean < 3.0
+    assert fidelity.mean < 2.5
     out = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
     own, _ = edge_stretch(s.vertices, s.faces, s.weld.merge(frames))
     share, _ = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
     assert share <= own
     refined = seqmorph.pose_fidelity(s, frames, t, out)
-    assert refined.mean < 3.5
+    assert refined.mean < 3.0
     if source == "cat":
         assert fidelity.angles[8, head] <= 5.0 and refined.angles[8, head] <= 5.0
 
