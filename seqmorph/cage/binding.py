@@ -103,18 +103,28 @@ class Binding:
         """Each joint's bone's piece of the welded mesh at rest and in a
         sequence (F, n, 3): up to BONE_PIECE of the vertices of the region
         holding the bone from its parent (from its first child for the
-        root); None for a virtual joint, whose marker and region the rig
-        does not give."""
+        root). None for a virtual joint, whose marker and region the rig
+        does not give, and for a bone in its parent's region (a limb's
+        first bone in a branch region, the spine's in the pelvis's), which
+        has no piece of its own: the region's turn is the parent's, and
+        read again for the child it took in every limb root's swing
+        (horse -> lion pose fidelity 2.22 -> 2.04 degrees mean)."""
         tree = tree_regions(self.rig, self.skeleton.sections)
+        rig = self.rig
+
+        def region(j: int) -> int:
+            parent = int(rig.parents[j])
+            return tree.region_of(parent if parent >= 0 else rig.children(j)[0], j, rig)
+
         rest_points, points = [], []
         for j, kind in enumerate(self.skeleton.kinds):
-            if kind == VIRTUAL:
+            parent = int(rig.parents[j])
+            if kind == VIRTUAL or (parent >= 0 and self.skeleton.kinds[parent] != VIRTUAL and
+                                   region(j) == region(parent)):
                 rest_points.append(None)
                 points.append(None)
                 continue
-            parent = int(self.rig.parents[j])
-            other = parent if parent >= 0 else self.rig.children(j)[0]
-            ids = np.flatnonzero(self.labels == tree.region_of(other, j, self.rig))
+            ids = np.flatnonzero(self.labels == region(j))
             ids = ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)]
             rest_points.append(self.vertices[ids])
             points.append(sequence[:, ids])

@@ -112,19 +112,26 @@ def region_frames(rest_frames: np.ndarray, rig: Rig, rest_points: list, points: 
     (J, 3, 3): u along each bone of `joints` (F, J, 3), as ever; v the rest
     v turned as the bone's own piece of the mesh turns, rest_points[j]
     (k, 3) to points[j] (F, k, 3) (kabsch), made orthogonal to u; a joint
-    without points (None) takes its parent's turn. Hundreds of points turn
-    a frame surely where one marker on sliding skin would not (a bent
-    knee's marker slides round it, a tail twisted half round turns its
-    frame with it)."""
-    turn = np.repeat(np.eye(3)[None, None], len(rig), axis=1).repeat(len(joints), axis=0)
-    for j, parent in enumerate(rig.parents):
-        if rest_points[j] is not None:
-            turn[:, j] = kabsch(rest_points[j], points[j])
-        elif parent >= 0:
-            turn[:, j] = turn[:, parent]
+    without points (None) turns as its parent's frame turns and then by the
+    least rotation that lays its rest u on its bone (horse -> lion pose
+    fidelity max 12.9 -> 11.2 degrees beside making v orthogonal). Hundreds
+    of points turn a frame surely where one marker on sliding skin would
+    not (a bent knee's marker slides round it, a tail twisted half round
+    turns its frame with it)."""
     u = joint_axes(np.asarray(joints, float), rig)
-    v = np.einsum("fjab,jb->fja", turn, rest_frames[:, 1])
-    return _assemble(u, _unit(v - np.einsum("...i,...i->...", v, u)[..., None] * u))
+    frames = np.empty(u.shape[:-1] + (3, 3))
+    for j, parent in enumerate(rig.parents):  # parents come before children
+        if rest_points[j] is not None:
+            turn = kabsch(rest_points[j], points[j])
+        elif parent >= 0:  # the parent's turn, then the least swing onto the bone
+            turn = np.swapaxes(frames[:, parent], -1, -2) @ rest_frames[parent]
+            turn = minimal_rotation(turn @ rest_frames[j, 0], u[:, j]) @ turn
+        else:
+            turn = np.broadcast_to(np.eye(3), (len(u), 3, 3))
+        v = turn @ rest_frames[j, 1]
+        along = u[:, j]
+        frames[:, j] = _assemble(along, _unit(v - np.einsum("fi,fi->f", v, along)[:, None] * along))
+    return frames
 
 
 def root_reference(u: np.ndarray, joints: np.ndarray, rig: Rig, up: np.ndarray) -> np.ndarray:

@@ -121,6 +121,31 @@ def test_frames_are_right_handed_and_follow_the_pose(tabby):
     assert np.allclose(turned, f @ rotation.T, atol=1e-9)
 
 
+def test_a_bone_in_its_parents_region_turns_as_its_parent_then_swings(tabby):
+    """The tabby's shoulders and hips lie in the chest's and pelvis's
+    regions: each turns as its parent's frame turns, then by the least
+    rotation onto its bone, with no twist of its own about the bone."""
+    c, _ = tabby
+    binding = seqmorph.bind(c.vertices, c.faces, c.rig)
+    frames, _ = synthetic.animate(c, "gallop", 6)
+    rig = binding.rig
+    rest_points, _ = binding._bone_pieces(frames)
+    shared = [j for j, p in enumerate(rig.parents) if p >= 0 and rest_points[j] is None]
+    assert {"shoulder_l", "shoulder_r", "hip_l", "hip_r"} <= {rig.names[j] for j in shared}
+    _, f = binding.pose(frames)
+    rest = binding.rest_pose[1]
+    swing = 0.0
+    for j in shared:
+        p = int(rig.parents[j])
+        parent_turn = np.swapaxes(f[:, p], -1, -2) @ rest[p]
+        relative = np.swapaxes(parent_turn, -1, -2) @ np.swapaxes(f[:, j], -1, -2) @ rest[j]
+        axis = np.stack([relative[:, 2, 1] - relative[:, 1, 2], relative[:, 0, 2] -
+                         relative[:, 2, 0], relative[:, 1, 0] - relative[:, 0, 1]], axis=-1)
+        assert np.abs(axis @ rest[j, 0]).max() < 1e-9
+        swing = max(swing, float(np.linalg.norm(axis, axis=-1).max()))
+    assert swing > 1e-3  # the limbs do swing off their parents
+
+
 def test_rest_frames_do_not_depend_on_where_markers_sit(tabby):
     """Two rigs of one mesh, a limb's markers on its front in one and on its
     outside in the other, give frames that agree: v is carried from the
