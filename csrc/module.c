@@ -989,8 +989,8 @@ static PyObject *py_timewarp(PyObject *module, PyObject *args, PyObject *kwargs)
 
 PyDoc_STRVAR(set_threads_doc,
              "set_threads(count)\n\n"
-             "The threads the kernels started from this thread use from now on (OpenMP and\n"
-             "OpenBLAS); count >= 1. Returns the count in force before.");
+             "The threads the kernels started from this thread use from now on (OpenMP);\n"
+             "count >= 1. Returns the count in force before.");
 
 static PyObject *py_set_threads(PyObject *module, PyObject *arg)
 {
@@ -1006,10 +1006,31 @@ static PyObject *py_set_threads(PyObject *module, PyObject *arg)
     return PyLong_FromLong(before);
 }
 
+PyDoc_STRVAR(set_blas_threads_doc,
+             "set_blas_threads(count)\n\n"
+             "The threads of OpenBLAS's pool from now on, where OpenBLAS is the BLAS\n"
+             "(otherwise nothing is done); count >= 1. Returns the count in force before,\n"
+             "-1 where the BLAS is not OpenBLAS.");
+
+static PyObject *py_set_blas_threads(PyObject *module, PyObject *arg)
+{
+    long count = PyLong_AsLong(arg);
+    if (count == -1 && PyErr_Occurred())
+        return NULL;
+    int before = sm_blas_thread_count();
+    if (count < 1 || count > 4096 || sm_set_blas_thread_count((int)count) != SM_OK) {
+        PyErr_Format(PyExc_ValueError, "BLAS threads: must be 1 to 4096, got %ld", count);
+        return NULL;
+    }
+    (void)module;
+    return PyLong_FromLong(before);
+}
+
 /* ---- module ---- */
 
 static PyMethodDef methods[] = {
     {"set_threads", py_set_threads, METH_O, set_threads_doc},
+    {"set_blas_threads", py_set_blas_threads, METH_O, set_blas_threads_doc},
     {"mvc_weights", (PyCFunction)(void (*)(void))py_mvc_weights, METH_VARARGS | METH_KEYWORDS,
      mvc_weights_doc},
     {"cage_deform", (PyCFunction)(void (*)(void))py_cage_deform, METH_VARARGS | METH_KEYWORDS,

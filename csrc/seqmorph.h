@@ -281,9 +281,14 @@ void sm_lu_free(sm_lu *factor);
 
 /* ---- threads ---- */
 /* The threads kernels started from the calling thread use from now on
- * (OpenMP, and OpenBLAS's pool when OpenBLAS is the BLAS); count >= 1. */
+ * (OpenMP's team); count >= 1. */
 sm_status sm_set_thread_count(int count);
 int sm_thread_count(void);
+/* The threads of OpenBLAS's pool (the dense products numpy and LAPACK run),
+ * where OpenBLAS is the BLAS, else nothing is done; count >= 1. The count
+ * in force, or -1 where the BLAS is not OpenBLAS. */
+sm_status sm_set_blas_thread_count(int count);
+int sm_blas_thread_count(void);
 
 #ifdef __cplusplus
 }

@@ -1,6 +1,6 @@
-/* How many threads the kernels use: OpenMP's team size and OpenBLAS's pool
- * (where OpenBLAS is the BLAS; its setter is looked up weakly, so the
- * reference BLAS links too). */
+/* How many threads the kernels use (OpenMP's team size), and OpenBLAS's
+ * pool apart from them (where OpenBLAS is the BLAS; its functions are
+ * looked up weakly, so the reference BLAS links too). */
 #include "seqmorph.h"
 
 #ifdef _OPENMP
@@ -8,6 +8,7 @@
 #endif
 
 extern void openblas_set_num_threads(int count) __attribute__((weak));
+extern int openblas_get_num_threads(void) __attribute__((weak));
 
 sm_status sm_set_thread_count(int count)
 {
@@ -16,8 +17,6 @@ sm_status sm_set_thread_count(int count)
 #ifdef _OPENMP
     omp_set_num_threads(count);
 #endif
-    if (openblas_set_num_threads)
-        openblas_set_num_threads(count);
     return SM_OK;
 }
 
@@ -28,4 +27,18 @@ int sm_thread_count(void)
 #else
     return 1;
 #endif
+}
+
+sm_status sm_set_blas_thread_count(int count)
+{
+    if (count < 1)
+        return SM_ERR_BAD_COUNT;
+    if (openblas_set_num_threads)
+        openblas_set_num_threads(count);
+    return SM_OK;
+}
+
+int sm_blas_thread_count(void)
+{
+    return openblas_get_num_threads ? openblas_get_num_threads() : -1;
 }

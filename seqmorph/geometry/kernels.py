@@ -18,8 +18,9 @@ __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayH
 
 
 def set_threads(count: int) -> int:
-    """Use `count` threads (>= 1) in the kernels started from this thread,
-    OpenMP's and OpenBLAS's; returns the count before."""
+    """Use `count` threads (>= 1) in the kernels started from this thread
+    (OpenMP's); returns the count before. OpenBLAS's pool is left at one
+    thread (see seqmorph's package docstring)."""
     return _core.set_threads(int(count))
 
 

@@ -104,3 +104,22 @@ def test_the_thread_count_is_a_knob(rng):
                          env={**{k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"},
                               "SEQMORPH_THREADS": "1"})
     assert run.stdout.split() == ["1", "PASSIVE"], run.stderr
+
+
+BLAS_POOL = ("import sys; sys.path.insert(0, {repo!r}); import numpy; import seqmorph; "
+             "from seqmorph import _core; print(_core.set_blas_threads(1))")
+
+
+@pytest.mark.parametrize("user_setting, pool", [(None, "1"), ("2", "2")])
+def test_openblas_runs_one_thread_unless_the_user_says_otherwise(user_setting, pool):
+    """numpy loaded first (as in Blender): seqmorph sets its OpenBLAS pool to
+    one thread, unless OPENBLAS_NUM_THREADS was set."""
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    if user_setting is not None:
+        env["OPENBLAS_NUM_THREADS"] = user_setting
+    run = subprocess.run([sys.executable, "-c", BLAS_POOL.format(repo=str(REPO))],
+                         capture_output=True, text=True, env=env)
+    assert run.returncode == 0, run.stderr
+    if run.stdout.strip() == "-1":
+        pytest.skip("the BLAS is not OpenBLAS")
+    assert run.stdout.strip() == pool
