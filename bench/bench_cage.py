@@ -30,7 +30,10 @@ REAL = [("horse-gallop", "horse-gallop", "horse-gallop-01.json"),
 def cases():
     for name in synthetic.CHARACTERS:
         c = synthetic.make_character(name)
-        frames, _ = synthetic.animate(c, "gallop", 48)
+        # the gallop for quadrupeds, the first gait of their kind for the others
+        gait = "gallop" if c.kind == "quadruped" else next(
+            g for g, spec in synthetic.GAITS.items() if spec["kind"] == c.kind)
+        frames, _ = synthetic.animate(c, gait, 48)
         yield f"synthetic {name}", c.vertices, c.faces, c.rig, frames
     for label, folder, rig_file in REAL:
         if (DATA / folder).is_dir():
