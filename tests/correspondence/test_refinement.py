@@ -116,13 +116,14 @@ def _real_pair(source: str):
 @pytest.mark.parametrize("source", ["cat", "horse"])
 def test_real_pairs_refined(source):
     """cat -> lion (9 poses) and horse -> lion (48 frames): the cage result
-    turns every joint as the source's within a few degrees on average (1.9
-    and 2.2 degrees now; 2.2 and 2.4 before the lion's knee marker was
-    lowered and the posed bones made to meet at the branch joints, 3.8 and
+    turns every joint as the source's within a few degrees on average (1.8
+    and 2.0 degrees now; 2.2 and 2.4 before the lion's knee marker was
+    lowered, the posed bones made to meet at the branch joints and a bone
+    in its parent's region turned as its parent, 3.8 and
     3.5 before the cages were seated on the posed skeleton, and with turns
     relative to each joint's own rest frame 9.0 and 8.2), the cat's licking
     pose's head bent as the cat's; refined, no more stretched edges than
-    the source's own poses have and the fidelity as measured (2.65 and 2.05
+    the source's own poses have and the fidelity as measured (2.4 and 1.9
     degrees now; 7.5 and 3.8 before the refined mesh was seated)."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
