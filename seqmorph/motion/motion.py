@@ -18,9 +18,10 @@ A Motion holds, per frame:
   each joint's own rest frame, B_i A_i^T C_i, differ from these wherever
   the two rest poses hold a bone differently: `seqmorph.pose_fidelity`
   cat -> lion 9.0 degrees mean with those, 3.8 with these; horse -> lion
-  8.2 and 3.5; 2.2 and 2.4 with the cages seated as well; 1.9 and 2.2 with
-  the bones meeting at the branches too, below, and the lion's knee
-  marker lowered.)
+  8.2 and 3.5; 2.2 and 2.4 with the cages seated as well; 1.8 and 2.0 with
+  the bones meeting at the branches too (below), a bone in its parent's
+  region turning as its parent (seqmorph.skeleton.frames.region_frames)
+  and the lion's knee marker lowered.)
 - stretch (F, J): each bone's length over its rest length. Joints are
   centroids of cross-sections, not rigid bones, and a branch joint is the
   mean of its neighbours (a galloping horse's pelvis-to-spine distance
