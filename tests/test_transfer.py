@@ -127,6 +127,8 @@ def test_bad_frames_are_refused(pair):
     broken[1, 5, 0] = np.nan
     with pytest.raises(seqmorph.MeshError, match="frame 1"):
         seqmorph.transfer(bs, bt, broken)
+    with pytest.raises(seqmorph.MeshError, match="frame 1"):  # read before the cages
+        motion.motion_of(bs, broken)
 
 
 def test_cli_transfer_writes_pc2_and_obj_frames(pair, tmp_path, capsys):

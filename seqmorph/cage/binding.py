@@ -224,24 +224,25 @@ def bind_on(binding: Binding, vertices, faces, like: Binding) -> Binding:
                                own_skeleton=False)
 
 
-def carried_cages(binding: Binding, frames: np.ndarray) -> np.ndarray:
-    """The rest cage carried rigidly by each joint's frame: (F, c, 3)."""
+def carried_cages(binding: Binding, frames: np.ndarray, pose=None) -> np.ndarray:
+    """The rest cage carried rigidly by each joint's frame: (F, c, 3).
+    pose: the sequence's (positions, frames), binding.pose(frames), where
+    the caller has it already."""
     x0, rest = binding.rest_pose                            # (J, 3), (J, 3, 3)
-    x, moving = binding.pose(frames)                        # (F, J, 3), (F, J, 3, 3)
+    x, moving = binding.pose(frames) if pose is None else pose  # (F, J, 3), (F, J, 3, 3)
     j = binding.cage.joint
     local = np.einsum("cab,cb->ca", rest[j], binding.cage.vertices - x0[j])  # (c, 3)
     return x[:, j] + np.einsum("fcba,cb->fca", moving[:, j], local)
 
 
-def extract_cages(binding: Binding, frames) -> np.ndarray:
+def extract_cages(binding: Binding, frames, pose=None) -> np.ndarray:
     """Cages (F, c, 3) for a sequence (F, n_input, 3) of the bound mesh, by
-    regularized least squares with one factorization."""
+    regularized least squares with one factorization; `pose` as for
+    carried_cages."""
     q = as_float64(frames, "frames")
     check_shape(q, "frames", (None, binding.input_count, 3))
-    if not np.isfinite(q).all():
-        bad = int(np.flatnonzero(~np.isfinite(q).all(axis=(1, 2)))[0])
-        raise MeshError(f"frames: frame {bad} contains NaN or infinite coordinates")
-    prior = carried_cages(binding, q)                                   # (F, c, 3)
+    _check_finite(q, "frames")
+    prior = carried_cages(binding, q, pose)                             # (F, c, 3)
     q = binding.weld.merge(q)
     w = binding.weights
     normal = w.T @ w
@@ -262,12 +263,21 @@ def check_pair(source: Binding, target: Binding) -> None:
     check_compatible(source.cage, target.cage, source.rig)
 
 
+def _check_finite(q: np.ndarray, name: str) -> None:
+    """MeshError naming the first frame of `q` (F, n, 3) with a NaN or
+    infinite coordinate."""
+    if not np.isfinite(q).all():
+        bad = int(np.flatnonzero(~np.isfinite(q).all(axis=(1, 2)))[0])
+        raise MeshError(f"{name}: frame {bad} contains NaN or infinite coordinates")
+
+
 def checked_frames(binding: Binding, frames, name: str = "frames"):
     """A sequence (F, n_input, 3) of the bound mesh as float64, refused
-    (naming `name`) when its shape does not fit or it has no frames; NaN is
-    caught by the cage extraction, which names the frame."""
+    (naming `name`, and the frame) when its shape does not fit, it has no
+    frames or a frame holds NaN or infinite coordinates."""
     q = as_float64(frames, name)
     check_shape(q, name, (None, binding.input_count, 3))
     if len(q) == 0:
         raise MeshError(f"{name}: the sequence has no frames")
+    _check_finite(q, name)
     return q

@@ -64,7 +64,7 @@ import dataclasses
 
 import numpy as np
 
-from ..cage.binding import Binding, extract_cages
+from ..cage.binding import Binding, checked_frames, extract_cages
 from ..cage.build import vertex_scales
 from ..geometry.rotations import matrices, quaternions, slerp
 from ..skeleton.frames import root_reference
@@ -167,8 +167,10 @@ def _cage_offsets(binding: Binding, cages, positions, frames) -> np.ndarray:
 def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Motion:
     """The Motion of a sequence `frames` (F, n, 3) of the bound mesh; its
     cage sequence is extracted unless given."""
-    cages = extract_cages(binding, frames) if cages is None else cages
+    frames = checked_frames(binding, frames)
     positions, joint_frames = binding.pose(frames)
+    if cages is None:
+        cages = extract_cages(binding, frames, (positions, joint_frames))
     rest_positions, rest_frames = binding.rest_pose
     rig = binding.rig
     bones = _bones(rig)
