@@ -73,12 +73,13 @@ def test_only_the_bones_at_a_branch_change(gallop, monkeypatch):
     met = pose_of(target, motion)
     monkeypatch.setattr(motion_module, "_meet_at_branches", lambda binding, bones: bones)
     laid = pose_of(target, motion)
-    bone = lambda pose, j: pose.positions[:, j] - pose.positions[:, rig.parents[j]]  # noqa: E731
-    at_branch = {j for j in range(len(rig)) if rig.parents[j] >= 0 and
-                 BRANCH in (kinds[j], kinds[rig.parents[j]])}
-    for j in range(len(rig)):
-        if rig.parents[j] >= 0 and j not in at_branch:
-            np.testing.assert_allclose(bone(met, j), bone(laid, j), rtol=0, atol=1e-12)
+    bones = np.flatnonzero(rig.parents >= 0)
+    away = [j for j in bones if BRANCH not in (kinds[j], kinds[rig.parents[j]])]
+
+    def vectors(pose):
+        return pose.positions[:, away] - pose.positions[:, rig.parents[away]]
+
+    np.testing.assert_allclose(vectors(met), vectors(laid), rtol=0, atol=1e-12)
 
 
 def test_a_motion_on_its_own_mesh_gives_its_skeleton_back(gallop):
