@@ -16,6 +16,18 @@ static const double SM_ATAN_Q[5] = {2.485846490142306297962e1, 1.650270098316988
                                     4.328810604912902668951e2, 4.853903996359136964868e2,
                                     1.945506571482613964425e2};
 
+/* atan(t) for |t| <= tan(pi/8), z = t * t, by the rational approximation:
+ * a macro so that the one-point path (double) and mvc.c's lanes (GCC
+ * vectors) evaluate it with the same operations in the same order. */
+#define SM_ATAN_NUM(z)                                                                         \
+    ((((SM_ATAN_P[0] * (z) + SM_ATAN_P[1]) * (z) + SM_ATAN_P[2]) * (z) + SM_ATAN_P[3]) * (z) +     \
+     SM_ATAN_P[4])
+#define SM_ATAN_DEN(z)                                                                         \
+    ((((((z) + SM_ATAN_Q[0]) * (z) + SM_ATAN_Q[1]) * (z) + SM_ATAN_Q[2]) * (z) + SM_ATAN_Q[3]) *   \
+         (z) +                                                                                 \
+     SM_ATAN_Q[4])
+#define SM_ATAN_REDUCED(t, z) ((t) + (t) * (z) * SM_ATAN_NUM(z) / SM_ATAN_DEN(z))
+
 /* atan(y / x) for y, x >= 0, not both zero: an angle in [0, pi/2]. */
 static inline double sm_quadrant_atan(double y, double x)
 {
@@ -26,11 +38,7 @@ static inline double sm_quadrant_atan(double y, double x)
         t = (t - 1.0) / (t + 1.0);
     }
     double z = t * t;
-    double num = (((SM_ATAN_P[0] * z + SM_ATAN_P[1]) * z + SM_ATAN_P[2]) * z + SM_ATAN_P[3]) * z +
-                 SM_ATAN_P[4];
-    double den = ((((z + SM_ATAN_Q[0]) * z + SM_ATAN_Q[1]) * z + SM_ATAN_Q[2]) * z +
-                  SM_ATAN_Q[3]) * z + SM_ATAN_Q[4];
-    double angle = base + (t + t * z * num / den);
+    double angle = base + SM_ATAN_REDUCED(t, z);
     return swapped ? 0.5 * SM_PI - angle : angle;
 }
 

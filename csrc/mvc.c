@@ -237,11 +237,7 @@ LANE_INLINE lanes_d lanes_quadrant_atan(lanes_d y, lanes_d x)
     lanes_d base = lanes_select(reduced, lanes_splat(0.25 * SM_PI), lanes_splat(0.0));
     t = lanes_select(reduced, (t - 1.0) / (t + 1.0), t);
     lanes_d z = t * t;
-    lanes_d num = (((SM_ATAN_P[0] * z + SM_ATAN_P[1]) * z + SM_ATAN_P[2]) * z + SM_ATAN_P[3]) * z +
-                  SM_ATAN_P[4];
-    lanes_d den = ((((z + SM_ATAN_Q[0]) * z + SM_ATAN_Q[1]) * z + SM_ATAN_Q[2]) * z +
-                   SM_ATAN_Q[3]) * z + SM_ATAN_Q[4];
-    lanes_d angle = base + (t + t * z * num / den);
+    lanes_d angle = base + SM_ATAN_REDUCED(t, z);
     return lanes_select(swapped, 0.5 * SM_PI - angle, angle);
 }
 
