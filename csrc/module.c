@@ -992,18 +992,26 @@ PyDoc_STRVAR(set_threads_doc,
              "The threads the kernels started from this thread use from now on (OpenMP);\n"
              "count >= 1. Returns the count in force before.");
 
-static PyObject *py_set_threads(PyObject *module, PyObject *arg)
+/* The body of set_threads and set_blas_threads: `what` names the count in
+ * the error, `get` and `set` read and change it. */
+static PyObject *set_count(PyObject *arg, const char *what, int (*get)(void),
+                           sm_status (*set)(int))
 {
     long count = PyLong_AsLong(arg);
     if (count == -1 && PyErr_Occurred())
         return NULL;
-    int before = sm_thread_count();
-    if (count < 1 || count > 4096 || sm_set_thread_count((int)count) != SM_OK) {
-        PyErr_Format(PyExc_ValueError, "threads: must be 1 to 4096, got %ld", count);
+    int before = get();
+    if (count < 1 || count > 4096 || set((int)count) != SM_OK) {
+        PyErr_Format(PyExc_ValueError, "%s: must be 1 to 4096, got %ld", what, count);
         return NULL;
     }
-    (void)module;
     return PyLong_FromLong(before);
+}
+
+static PyObject *py_set_threads(PyObject *module, PyObject *arg)
+{
+    (void)module;
+    return set_count(arg, "threads", sm_thread_count, sm_set_thread_count);
 }
 
 PyDoc_STRVAR(set_blas_threads_doc,
@@ -1014,16 +1022,8 @@ PyDoc_STRVAR(set_blas_threads_doc,
 
 static PyObject *py_set_blas_threads(PyObject *module, PyObject *arg)
 {
-    long count = PyLong_AsLong(arg);
-    if (count == -1 && PyErr_Occurred())
-        return NULL;
-    int before = sm_blas_thread_count();
-    if (count < 1 || count > 4096 || sm_set_blas_thread_count((int)count) != SM_OK) {
-        PyErr_Format(PyExc_ValueError, "BLAS threads: must be 1 to 4096, got %ld", count);
-        return NULL;
-    }
     (void)module;
-    return PyLong_FromLong(before);
+    return set_count(arg, "BLAS threads", sm_blas_thread_count, sm_set_blas_thread_count);
 }
 
 /* ---- module ---- */
