@@ -395,25 +395,44 @@ static PyObject *raise_factor_error(PyObject *module, sm_status status, const sm
 
 PyDoc_STRVAR(cholesky_factor_doc,
              "cholesky_factor(rows, cols, values, row_count, col_count, least_squares, "
-             "regularization)\n\n"
+             "regularization, like=None)\n\n"
              "Factor a sparse matrix given as triplets: the SPD matrix itself (upper triangle\n"
-             "read), or with `least_squares` A^T A + regularization * I. Returns a capsule.");
+             "read), or with `least_squares` A^T A + regularization * I, in the fill-reducing\n"
+             "order of the least-squares factor `like` when given. Returns a capsule.");
 
 static PyObject *py_cholesky_factor(PyObject *module, PyObject *args, PyObject *kwargs)
 {
     static char *keywords[] = {"rows", "cols", "values", "row_count", "col_count",
-                               "least_squares", "regularization", NULL};
-    PyObject *rows, *cols, *values;
+                               "least_squares", "regularization", "like", NULL};
+    PyObject *rows, *cols, *values, *like_capsule = Py_None;
     Py_ssize_t row_count, col_count;
     int least_squares;
     double regularization;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnnpd", keywords, &rows, &cols, &values,
-                                     &row_count, &col_count, &least_squares, &regularization))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnnpd|O", keywords, &rows, &cols, &values,
+                                     &row_count, &col_count, &least_squares, &regularization,
+                                     &like_capsule))
         return NULL;
     if (!least_squares && row_count != col_count) {
         PyErr_Format(PyExc_ValueError, "shape: an SPD matrix must be square, got (%zd, %zd)",
                      row_count, col_count);
         return NULL;
+    }
+    const sm_cholesky *like = NULL;
+    if (like_capsule != Py_None) {
+        if (!PyCapsule_IsValid(like_capsule, CHOLESKY_CAPSULE)) {
+            PyErr_SetString(PyExc_TypeError, "like: expected a factor from cholesky_factor");
+            return NULL;
+        }
+        like = PyCapsule_GetPointer(like_capsule, CHOLESKY_CAPSULE);
+        if (!least_squares) {
+            PyErr_SetString(PyExc_ValueError, "like: only a least-squares factor takes an order");
+            return NULL;
+        }
+        if ((Py_ssize_t)sm_cholesky_unknown_count(like) != col_count) {
+            PyErr_Format(PyExc_ValueError, "like: a factor of %zu unknowns for %zd columns",
+                         sm_cholesky_unknown_count(like), col_count);
+            return NULL;
+        }
     }
     Py_buffer v[3];
     sm_triplets t;
@@ -422,7 +441,7 @@ static PyObject *py_cholesky_factor(PyObject *module, PyObject *args, PyObject *
     sm_cholesky *factor = NULL;
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
-    status = least_squares ? sm_cholesky_factor_least_squares(&factor, &t, regularization)
+    status = least_squares ? sm_cholesky_factor_least_squares_like(&factor, &t, regularization, like)
                            : sm_cholesky_factor_spd(&factor, &t);
     Py_END_ALLOW_THREADS
     PyObject *result =

@@ -256,6 +256,15 @@ sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a);
 sm_status sm_cholesky_factor_least_squares(sm_cholesky **out, const sm_triplets *a,
                                            double regularization);
 
+/* The same, in the fill-reducing order of `like` (NULL: one of its own),
+ * a factor with as many unknowns: for a sequence of matrices of one
+ * pattern, as the rounds of an iteration, the ordering is found once (it
+ * is most of the analysis: 10 ms at 6k unknowns, 2 ms with the order
+ * given; 270 and 90 ms at 135k). Any pattern is factored correctly; a very
+ * different one only fills in more. */
+sm_status sm_cholesky_factor_least_squares_like(sm_cholesky **out, const sm_triplets *a,
+                                                double regularization, const sm_cholesky *like);
+
 /* Number of unknowns n (the columns of A) and, for a least-squares factor,
  * the number of rows of A that a right-hand side must have (else n). */
 size_t sm_cholesky_unknown_count(const sm_cholesky *factor);

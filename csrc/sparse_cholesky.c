@@ -72,13 +72,20 @@ static sm_status status_of(const cholmod_common *common)
 }
 
 /* Factors beta I + `a` (symmetric), or beta I + a a^T (unsymmetric `a`,
- * the transpose of a least-squares matrix). Takes ownership of `a`: keeps
- * it in the factor when `keep_matrix`, else frees it. */
-static sm_status factor(sm_cholesky **out, cholmod_sparse *a, double beta,
+ * the transpose of a least-squares matrix), in the fill-reducing order
+ * `ordering` (a->nrow entries) when given, else in one CHOLMOD chooses.
+ * Takes ownership of `a`: keeps it in the factor when `keep_matrix`, else
+ * frees it. */
+static sm_status factor(sm_cholesky **out, cholmod_sparse *a, double beta, const int *ordering,
                         size_t rhs_row_count, int keep_matrix, cholmod_common *common)
 {
     sm_status status = SM_OK;
-    cholmod_factor *l = cholmod_analyze(a, common);
+    if (ordering) {
+        common->nmethods = 1;
+        common->method[0].ordering = CHOLMOD_GIVEN;
+    }
+    /* the cast: CHOLMOD only reads the order, its prototype lacks the const */
+    cholmod_factor *l = cholmod_analyze_p(a, (int *)ordering, NULL, 0, common);
     double beta2[2] = {beta, 0.0};
     if (!l || !cholmod_factorize_p(a, beta2, NULL, 0, l, common) ||
         common->status != CHOLMOD_OK || l->minor < l->n) {
@@ -115,7 +122,7 @@ sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a)
     if (!start_quiet(&common))
         return SM_ERR_NO_MEMORY;
     cholmod_sparse *s = to_sparse(a, 0, 1, &common);
-    status = s ? factor(out, s, 0.0, a->row_count, 0, &common) : status_of(&common);
+    status = s ? factor(out, s, 0.0, NULL, a->row_count, 0, &common) : status_of(&common);
     cholmod_finish(&common);
     return status;
 }
@@ -123,18 +130,28 @@ sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a)
 sm_status sm_cholesky_factor_least_squares(sm_cholesky **out, const sm_triplets *a,
                                            double regularization)
 {
+    return sm_cholesky_factor_least_squares_like(out, a, regularization, NULL);
+}
+
+sm_status sm_cholesky_factor_least_squares_like(sm_cholesky **out, const sm_triplets *a,
+                                                double regularization, const sm_cholesky *like)
+{
     sm_status status = sm_check_triplets(a, NULL);
     if (status != SM_OK)
         return status;
     if (!(regularization >= 0.0) || !isfinite(regularization))
         return SM_ERR_NOT_FINITE;
+    if (like && like->unknown_count != a->col_count)
+        return SM_ERR_BAD_COUNT;
     cholmod_common common;
     if (!start_quiet(&common))
         return SM_ERR_NO_MEMORY;
     /* CHOLMOD factors M M^T + beta I of an unsymmetric M: with M = A^T
      * that is the normal matrix A^T A + beta I. */
     cholmod_sparse *at = to_sparse(a, 1, 0, &common);
-    status = at ? factor(out, at, regularization, a->row_count, 1, &common) : status_of(&common);
+    const int *ordering = like ? (const int *)like->factor->Perm : NULL;
+    status = at ? factor(out, at, regularization, ordering, a->row_count, 1, &common)
+                : status_of(&common);
     cholmod_finish(&common);
     return status;
 }

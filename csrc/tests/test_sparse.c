@@ -72,6 +72,30 @@ int main(void)
     CHECK(sm_cholesky_solve(chol, got, tall_b, 1) == SM_OK);
     for (int i = 0; i < N; i++)
         CHECK_CLOSE(got[i], x[i], 1e-10);
+    /* In another factor's order: the same solution, for this matrix and for
+     * one of another pattern (the identity scaled by 2); a factor of
+     * another unknown count is refused. */
+    sm_cholesky *again = NULL;
+    CHECK(sm_cholesky_factor_least_squares_like(&again, &tall, 0.0, chol) == SM_OK);
+    CHECK(sm_cholesky_solve(again, got, tall_b, 1) == SM_OK);
+    for (int i = 0; i < N; i++)
+        CHECK_CLOSE(got[i], x[i], 1e-10);
+    sm_cholesky_free(again);
+    int32_t diagonal[N];
+    double twos[N], twice_x[N];
+    for (int i = 0; i < N; i++)
+        diagonal[i] = i, twos[i] = 2.0, twice_x[i] = 2.0 * x[i];
+    sm_triplets scaled_identity = {N, N, N, diagonal, diagonal, twos};
+    again = NULL;
+    CHECK(sm_cholesky_factor_least_squares_like(&again, &scaled_identity, 0.0, chol) == SM_OK);
+    CHECK(sm_cholesky_solve(again, got, twice_x, 1) == SM_OK);
+    for (int i = 0; i < N; i++)
+        CHECK_CLOSE(got[i], x[i], 1e-12);
+    sm_cholesky_free(again);
+    sm_triplets narrow = {2 * N, N - 1, 0, rows, cols, vals};
+    again = NULL;
+    CHECK(sm_cholesky_factor_least_squares_like(&again, &narrow, 0.0, chol) == SM_ERR_BAD_COUNT &&
+          again == NULL);
     sm_cholesky_free(chol);
 
     /* Failures: not positive definite, singular, bad input. */

@@ -363,15 +363,19 @@ def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
     ends = np.sort(corner, axis=1)
     pairs = np.unique(np.concatenate([ends[:, [0, 1]], ends[:, [1, 2]]]), axis=0)
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    for rings in SEAM_BANDS:
-        for pair in pairs:
-            allowed = np.isin(corner, pair).all(axis=1)
-            band = allowed & ~one
-            for _ in range(rings):
-                near = np.zeros(len(labels), dtype=bool)
-                near[faces[band]] = True
-                band = allowed & near[faces].any(axis=1)
-            pieces.append(band)
+    # Each seam's band is grown once, over the two regions' faces only, and
+    # each face keeps the ring it joined at; the bands of every width are
+    # then cut from that (growing each width over the whole mesh cost 4x).
+    rings_of = np.full((len(pairs), len(faces)), np.iinfo(np.int16).max, dtype=np.int16)
+    for k, pair in enumerate(pairs):
+        allowed = np.flatnonzero(np.isin(corner, pair).all(axis=1))
+        ring = np.where(one[allowed], -1, 0)
+        near = np.zeros(len(labels), dtype=bool)
+        for step in range(1, max(SEAM_BANDS) + 1):
+            near[faces[allowed[ring >= 0]]] = True
+            ring[(ring < 0) & near[faces[allowed]].any(axis=1)] = step
+        rings_of[k, allowed[ring >= 0]] = ring[ring >= 0]
+    pieces += [rings_of[k] <= rings for rings in SEAM_BANDS for k in range(len(pairs))]
     return pieces
 
 
@@ -433,10 +437,11 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     for _ in range(PASSES):
         folds_before = int(flipped.sum())
         for index, in_piece in enumerate(pieces):
-            here = in_piece[out.face]
-            if not flipped[here[faces].any(axis=1)].any():
+            # where the folded triangles' corners landed: a few faces to
+            # look up, not every vertex of the mesh
+            if not in_piece[out.face[faces[flipped]]].any():
                 continue  # nothing folded landed here
-            if index in tried_at and moved_at[here].max(initial=0) < tried_at[index]:
+            if index in tried_at and moved_at[in_piece[out.face]].max(initial=0) < tried_at[index]:
                 continue  # tried in vain, and nothing there has moved since
             if index not in disks:
                 disks[index] = _lay_in_disk(target.vertices, target.faces, in_piece)

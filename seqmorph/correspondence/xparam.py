@@ -159,7 +159,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     # Both trees live through the rounds: the target's as it is, the fitted
     # mesh's refitted as it moves; each query starts from its last answer.
     target_tree, fitted_tree = TriangleTree(tv, tf), TriangleTree(current, faces)
-    forward_faces = backward_faces = None
+    forward_faces = backward_faces = factor = None
     for weight in WEIGHTS:
         rows, cols, values, rhs = [lap_rows], [lap_cols], [lap_values], [detail]
         next_row = n
@@ -198,7 +198,11 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         next_row += len(marker_rows)
         matrix = (np.concatenate(rows), np.concatenate(cols), np.concatenate(values),
                   (next_row, n))
-        current = CholeskyFactor.least_squares(matrix).solve(np.concatenate(rhs))
+        # Every round's normal matrix has the pattern of the Laplacian's
+        # square (the closest-point rows couple a triangle's corners, which
+        # it couples already): its ordering is found in the first round only.
+        factor = CholeskyFactor.least_squares(matrix, like=factor)
+        current = factor.solve(np.concatenate(rhs))
     timings["template fitting"] = time.perf_counter() - start
     start = time.perf_counter()
     projected = target_tree.closest_points(current, forward_faces)

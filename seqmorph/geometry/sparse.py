@@ -78,15 +78,23 @@ class CholeskyFactor(_Factor):
         return cls(capsule, shape)
 
     @classmethod
-    def least_squares(cls, matrix, regularization: float = 0.0) -> "CholeskyFactor":
+    def least_squares(cls, matrix, regularization: float = 0.0,
+                      like: "CholeskyFactor | None" = None) -> "CholeskyFactor":
         """Factor A^T A + regularization * I; :meth:`solve` then minimises
-        ||A x - b||^2 + regularization ||x||^2 for b with A's row count."""
+        ||A x - b||^2 + regularization ||x||^2 for b with A's row count.
+        `like`: a factor of a matrix with as many columns and (nearly) the
+        same pattern, such as the last round's of an iteration, whose
+        fill-reducing ordering is taken instead of finding one (most of the
+        analysis); the factor is exact whatever the pattern."""
         if not (np.isfinite(regularization) and regularization >= 0):
             raise ValueError(f"regularization: must be a finite number >= 0, got "
                              f"{regularization!r}")
+        if like is not None and not isinstance(like, CholeskyFactor):
+            raise TypeError(f"like: expected a CholeskyFactor, got {type(like).__name__}")
         rows, cols, values, shape = _triplets(matrix)
         capsule = _core.cholesky_factor(rows, cols, values, shape[0], shape[1], True,
-                                        float(regularization))
+                                        float(regularization),
+                                        None if like is None else like._capsule)
         return cls(capsule, shape)
 
 

@@ -38,6 +38,25 @@ def test_least_squares_matches_dense_normal_equations(rng):
     np.testing.assert_allclose(plain.solve(rhs), np.linalg.lstsq(a, rhs, rcond=None)[0], atol=1e-9)
 
 
+def test_least_squares_in_another_factors_order_is_exact(rng):
+    # `like` lends only its fill-reducing order: a matrix of the same
+    # pattern and one of another (more entries, other rows) both solve
+    # exactly; a factor of another width or kind is refused
+    a = random_sparse(rng, 300, 80, 0.05) + np.eye(300, 80)
+    first = seqmorph.CholeskyFactor.least_squares(a)
+    for b in (2.0 * a, a + random_sparse(rng, 300, 80, 0.05)):
+        rhs = rng.normal(size=(300, 3))
+        factor = seqmorph.CholeskyFactor.least_squares(as_triplets(b), 0.1, like=first)
+        expected = np.linalg.solve(b.T @ b + 0.1 * np.eye(80), b.T @ rhs)
+        np.testing.assert_allclose(factor.solve(rhs), expected, atol=1e-9)
+    with pytest.raises(ValueError, match="like: a factor of 80 unknowns for 79 columns"):
+        seqmorph.CholeskyFactor.least_squares(a[:, :79], like=first)
+    with pytest.raises(TypeError, match="like: expected a CholeskyFactor"):
+        seqmorph.CholeskyFactor.least_squares(a, like=seqmorph.LUFactor(np.eye(80)))
+    with pytest.raises(TypeError, match="like: expected a factor from cholesky_factor"):
+        seqmorph._core.cholesky_factor([0], [0], [1.0], 1, 1, True, 0.0, object())
+
+
 def test_lu_solve_matches_dense(rng):
     n = 150
     a = random_sparse(rng, n, n, 0.05) + 4 * np.eye(n)
