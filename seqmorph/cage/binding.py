@@ -99,32 +99,46 @@ class Binding:
         turned = region_frames(self.rest_pose[1], self.rig, rest_points, points, positions)
         return (positions[0], turned[0]) if merged.ndim == 2 else (positions, turned)
 
-    def _bone_pieces(self, sequence: np.ndarray) -> tuple[list, list]:
-        """Each joint's bone's piece of the welded mesh at rest and in a
-        sequence (F, n, 3): up to BONE_PIECE of the vertices of the region
-        holding the bone from its parent (from its first child for the
-        root). None for a virtual joint, whose marker and region the rig
-        does not give, and for a bone in its parent's region (a limb's
-        first bone in a branch region, the spine's in the pelvis's), which
-        has no piece of its own: the region's turn is the parent's, and
-        read again for the child it took in every limb root's swing
-        (horse -> lion pose fidelity 2.22 -> 2.04 degrees mean)."""
+    def _bone_regions(self) -> list[int | None]:
+        """The region (tree_regions) of each joint's bone's own piece of the
+        mesh: the region holding the bone from its parent (from its first
+        child for the root). None for a virtual joint, whose marker and
+        region the rig does not give, and for a bone in its parent's region
+        (a limb's first bone in a branch region, the spine's in the
+        pelvis's), which has no piece of its own: the region's turn is the
+        parent's, and read again for the child it took in every limb root's
+        swing (horse -> lion pose fidelity 2.22 -> 2.04 degrees mean, every
+        joint read frame to frame). Such
+        a bone shows its direction, never a twist of its own."""
         tree = tree_regions(self.rig, self.skeleton.sections)
-        rig = self.rig
+        rig, kinds = self.rig, self.skeleton.kinds
 
         def region(j: int) -> int:
             parent = int(rig.parents[j])
             return tree.region_of(parent if parent >= 0 else rig.children(j)[0], j, rig)
 
+        return [None if kind == VIRTUAL or (int(rig.parents[j]) >= 0 and
+                                            kinds[rig.parents[j]] != VIRTUAL and
+                                            region(j) == region(int(rig.parents[j])))
+                else region(j) for j, kind in enumerate(kinds)]
+
+    @property
+    def own_pieces(self) -> np.ndarray:
+        """(J,) bool: which joints' bones have a piece of the mesh of their
+        own, which turns their frame about the bone (see _bone_regions)."""
+        return np.array([r is not None for r in self._bone_regions()])
+
+    def _bone_pieces(self, sequence: np.ndarray) -> tuple[list, list]:
+        """Each joint's bone's piece of the welded mesh at rest and in a
+        sequence (F, n, 3): up to BONE_PIECE of the vertices of its region
+        (_bone_regions), None where it has none."""
         rest_points, points = [], []
-        for j, kind in enumerate(self.skeleton.kinds):
-            parent = int(rig.parents[j])
-            if kind == VIRTUAL or (parent >= 0 and self.skeleton.kinds[parent] != VIRTUAL and
-                                   region(j) == region(parent)):
+        for r in self._bone_regions():
+            if r is None:
                 rest_points.append(None)
                 points.append(None)
                 continue
-            ids = np.flatnonzero(self.labels == region(j))
+            ids = np.flatnonzero(self.labels == r)
             ids = ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)]
             rest_points.append(self.vertices[ids])
             points.append(sequence[:, ids])

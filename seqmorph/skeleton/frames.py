@@ -113,11 +113,11 @@ def region_frames(rest_frames: np.ndarray, rig: Rig, rest_points: list, points: 
     v turned as the bone's own piece of the mesh turns, rest_points[j]
     (k, 3) to points[j] (F, k, 3) (kabsch), made orthogonal to u; a joint
     without points (None) turns as its parent's frame turns and then by the
-    least rotation that lays its rest u on its bone (horse -> lion pose
-    fidelity max 12.9 -> 11.2 degrees beside making v orthogonal). Hundreds
-    of points turn a frame surely where one marker on sliding skin would
-    not (a bent knee's marker slides round it, a tail twisted half round
-    turns its frame with it)."""
+    least rotation that lays its rest u on its bone (pose fidelity max on
+    cat -> lion 12.0 degrees, 13.0 making v orthogonal instead; horse ->
+    lion 9.1 and 8.6). Hundreds of points turn a frame surely where one
+    marker on sliding skin would not (a bent knee's marker slides round
+    it, a tail twisted half round turns its frame with it)."""
     u = joint_axes(np.asarray(joints, float), rig)
     frames = np.empty(u.shape[:-1] + (3, 3))
     for j, parent in enumerate(rig.parents):  # parents come before children

@@ -68,6 +68,48 @@ def test_a_bent_head_is_seen_on_the_head(pair):
     assert per_joint["knee_l"][1] < 1.0 and per_joint["tail_2"][1] < 1.0
 
 
+def test_a_skeleton_posed_as_the_transfer_poses_it_reads_faithful(pair, monkeypatch):
+    """A motion whose shoulder bones swing in the chest (as a horse's
+    shoulder blade swings its leg), performed by a skeleton of other
+    proportions exactly as pose_of poses it (the branches' meeting left
+    out, which moves bones on purpose): every joint reads 0, though the
+    shoulder bones, which have no piece of the mesh of their own, point
+    elsewhere at rest, and read frame to frame they would be degrees off."""
+    from seqmorph.motion import motion as motion_module
+    from seqmorph.motion.fidelity import turn_angles
+    from seqmorph.skeleton.frames import joint_axes, minimal_rotation
+    monkeypatch.setattr(motion_module, "_meet_at_branches", lambda binding, bones: bones)
+    tabby, hound = pair["tabby"][0], pair["hound"][0]
+    source, target = seqmorph.bind_pair((tabby.vertices, tabby.faces, tabby.rig),
+                                        (hound.vertices * [1.6, 0.7, 1.0], hound.faces, hound.rig))
+    frames, _ = synthetic.animate(tabby, "gallop", 6)
+    motion = motion_module.motion_of(source, frames)
+    rig = target.rig
+    shoulders = [rig.index("shoulder_l"), rig.index("shoulder_r")]
+    assert not target.own_pieces[shoulders].any() and target.own_pieces[rig.index("elbow_r")]
+    swing = axis_angle_rotation(np.array([1.0, 0.0, 0.0]), np.radians(np.linspace(0, 35, 6)))
+    motion.turns[:, shoulders] = swing[:, None] @ motion.turns[:, shoulders]
+    posed = motion_module.pose_of(target, motion)
+    # the frames a mesh shows for bones without a piece: the parent's turn,
+    # then the least swing onto the bone (seqmorph.skeleton.frames.region_frames)
+    shown, rest = posed.frames.copy(), target.rest_pose[1]
+    axes = joint_axes(posed.positions, rig)
+    for j in np.flatnonzero(~target.own_pieces):
+        parent = rig.parents[j]
+        turn = np.swapaxes(shown[:, parent], -1, -2) @ rest[parent]
+        turn = minimal_rotation(turn @ rest[j, 0], axes[:, j]) @ turn
+        shown[:, j] = np.swapaxes(turn @ rest[j].T, -1, -2)
+    source_frames = motion_module.pose_of(source, motion).frames
+    angles = turn_angles(source, source_frames, target, (posed.positions, shown))
+    assert angles.max() < 1e-5
+    source_turns = motion_module.ground_turns(source, source_frames)
+    target_turns = motion_module.ground_turns(target, shown)
+    cosine = (np.trace(np.swapaxes(source_turns, -1, -2) @ target_turns, axis1=-2,
+                       axis2=-1) - 1) / 2
+    frame_to_frame = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+    assert frame_to_frame[:, shoulders].max() > 3.0
+
+
 def test_sequences_that_do_not_fit_are_refused(pair):
     (ca, a), (cb, b) = pair["tabby"], pair["walker"]
     frames, _ = synthetic.animate(ca, "walk", 3)
