@@ -5,11 +5,13 @@ a target rest mesh whose rig has the same joint tree.
 The source sequence is read as a Motion (seqmorph.motion.motion: each
 joint's turn from its rest frame in the character's ground frame, each
 bone's stretch, the root's travel, each cage vertex's relative change in
-its joint frame) and the target performs it: skeleton recovery (each target
-joint turned about its body's axes as the source's is, the target's own
-bones stretched as the source's, root travel scaled by skeleton size), cage
-recovery (Eq. 2: the target cage's rest offsets turned with their joints
-plus the source's changes scaled to the target's local size), and mesh
+its joint frame, the turns of the rings where limbs leave the trunk) and
+the target performs it: skeleton recovery (each target joint turned about
+its body's axes as the source's is, the target's own bones stretched as the
+source's, root travel scaled by skeleton size), cage recovery (Eq. 2: the
+target cage's rest offsets turned with their joints, those rings turned as
+the source's, plus the source's changes scaled to the target's local
+size), and mesh
 recovery (W_t Q_t, all frames in one product, the cages seated so the
 mesh's joints sit on the posed skeleton: seqmorph.motion.seating).
 Transferring a sequence onto its own rest mesh gives back its cage

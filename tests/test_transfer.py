@@ -9,6 +9,7 @@ from seqmorph.cli import main as cli_main
 from seqmorph.motion import motion
 from seqmorph.motion.motion import ground_frames
 from seqmorph.skeleton.frames import axis_angle_rotation
+from seqmorph.synthetic.gaits import pose_mesh
 from seqmorph.skeleton.joints import BRANCH
 from seqmorph.transfer import transfer_skeleton
 from seqmorph.skeleton.rig import rig_from_dict
@@ -33,6 +34,33 @@ def test_transfer_onto_its_own_rest_mesh_gives_its_representation(pair):
     bounded = seqmorph.transfer(b, other, frames)
     assert 1e-6 < np.abs(bounded - represented).max() < 0.01 * diagonal(c.vertices)
     assert (np.linalg.norm(bounded - frames, axis=2) / diagonal(c.vertices)).mean() < 0.0015
+
+
+def test_a_raised_arm_tilts_the_shoulder_ring_on_another_character(pair, monkeypatch):
+    """The walker raises its left arm 90 degrees; on the brawler the arm
+    follows closer with the shoulder ring's turn carried as a turn than
+    read as a change of offset, which the bound on changes cuts. The turn
+    lies between none and the upper arm's turn relative to the shoulder."""
+    (cs, bs), bt = pair["walker"], pair["brawler"][1]
+    frames_count = 6
+    local = np.broadcast_to(np.eye(3), (frames_count, len(cs.rig), 3, 3)).copy()
+    shoulder = cs.rig.index("shoulder_l")
+    local[:, shoulder] = axis_angle_rotation(np.array([0.0, 0.0, 1.0]),
+                                             np.radians(np.linspace(0, 90, frames_count)))
+    frames, _ = pose_mesh(cs, local, np.zeros((frames_count, 3)))
+    read = motion.motion_of(bs, frames)
+    shoulder = bs.rig.index("shoulder_l")
+    ring_angle = np.degrees(np.arccos(np.clip((np.trace(read.ring_turns[:, shoulder], axis1=1,
+                                                        axis2=2) - 1) / 2, -1, 1)))
+    assert 15.0 < ring_angle[-1] < 90.0
+    assert np.allclose(read.ring_turns[:, bs.rig.index("elbow_l")], np.eye(3))  # has its piece
+    carried = seqmorph.pose_fidelity(bs, frames, bt, seqmorph.transfer(bs, bt, frames))
+    monkeypatch.setattr(motion, "_ring_turns",
+                        lambda binding, joint_frames, *offsets: np.broadcast_to(
+                            np.eye(3), joint_frames.shape).copy())
+    as_offsets = seqmorph.pose_fidelity(bs, frames, bt, seqmorph.transfer(bs, bt, frames))
+    elbow = bs.rig.index("elbow_l")
+    assert carried.angles[:, elbow].max() < 0.75 * as_offsets.angles[:, elbow].max()
 
 
 def test_cage_changes_are_bounded():

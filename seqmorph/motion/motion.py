@@ -52,6 +52,26 @@ A Motion holds, per frame:
   character, those swings were its flaps and sheets (horse -> lion: 1.3 %
   of edges stretched past 2x unbounded, 0.3 % bounded). On the mesh the
   motion was read off (Motion.origin) they play unbounded.
+- ring_turns (F, J, 3, 3): the turn of each joint's cage ring about its
+  centre, in the joint's frame, for a joint whose bone has no piece of the
+  mesh of its own (Binding.own_pieces: a shoulder, a hip, the neck, the
+  tail's root), the identity elsewhere; the cage changes of those rings are
+  what is left beside the turn. Such a joint's frame follows the trunk, and
+  its ring, at the cross-section where the limb leaves the trunk, tilts
+  part of the way the limb turns: a raised arm tilts the shoulder's ring
+  by tens of degrees. Read as a change of offset, that tilt was most of a
+  ring size and the bound above cut it, so the limb turned less on
+  another character (samba -> walker: the raised left arm's elbow_l 41
+  degrees off). A turn is carried whole, as a turn: it cannot throw a
+  vertex far. The turn is the Kabsch fit of the ring's vertices, laid on
+  the path from no turn to the limb's turn relative to the joint at the
+  fraction it reaches (between 0 and 1), which keeps a ring that the mesh
+  holds only loosely (a thin tail's root) from reading a wild turn (the
+  fit alone: cat -> lion tail_2 30 degrees off). Measured (cage result,
+  pose fidelity mean / max degrees): cat -> lion 1.72 / 12.0 -> 1.70 / 9.6,
+  horse -> lion 1.58 / 9.1 -> 1.32 / 8.2, samba -> walker 2.04 / 41.1 ->
+  1.68 / 15.8; every ring turned so, instead of these only: cat -> lion
+  1.84 / 19.1.
 
 motion_of() reads a Motion off a bound sequence, perform() plays it on a
 binding (its cages seated so the mesh's joints sit on the posed skeleton,
@@ -67,7 +87,7 @@ import numpy as np
 from ..cage.binding import Binding, checked_frames, extract_cages
 from ..cage.build import vertex_scales
 from ..geometry.rotations import matrices, quaternions, slerp
-from ..skeleton.frames import root_reference
+from ..skeleton.frames import kabsch, root_reference
 from ..skeleton.joints import BRANCH, END, SECTION, neighbours, skeleton_size
 from ..skeleton.rig import Rig
 from .seating import seat_cages
@@ -87,15 +107,17 @@ BRANCH_LENGTH_COST = 0.5
 
 @dataclasses.dataclass
 class Motion:
-    """turns (F, J, 3, 3), stretch (F, J), travel (F, 3), cage (F, c, 3):
-    see the module docstring. origin: the Binding the motion was read off
-    (None for a mix of two); on its own mesh its cage changes play
-    unbounded, which gives the sequence's cage representation back."""
+    """turns (F, J, 3, 3), stretch (F, J), travel (F, 3), cage (F, c, 3),
+    ring_turns (F, J, 3, 3): see the module docstring. origin: the Binding
+    the motion was read off (None for a mix of two); on its own mesh its
+    cage changes play unbounded, which gives the sequence's cage
+    representation back."""
 
     turns: np.ndarray
     stretch: np.ndarray
     travel: np.ndarray
     cage: np.ndarray
+    ring_turns: np.ndarray
     origin: Binding | None = dataclasses.field(default=None, repr=False, compare=False)
 
     def __len__(self) -> int:
@@ -185,9 +207,48 @@ def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Moti
     travel = ((positions[:, root] - rest_positions[root]) @ ground.T /
               skeleton_size(rest_positions, rig))
     rest_offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
-    change = ((_cage_offsets(binding, cages, positions, joint_frames) - rest_offsets) /
+    offsets = _cage_offsets(binding, cages, positions, joint_frames)
+    ring_turns = _ring_turns(binding, joint_frames, rest_offsets, offsets)
+    change = ((offsets - rest_offsets - _ring_shifts(binding.cage, rest_offsets, ring_turns)) /
               vertex_scales(binding.cage)[:, None])
-    return Motion(turns, stretch, travel, change, binding)
+    return Motion(turns, stretch, travel, change, ring_turns, binding)
+
+
+def _ring_turns(binding: Binding, joint_frames: np.ndarray, rest_offsets: np.ndarray,
+                offsets: np.ndarray) -> np.ndarray:
+    """ring_turns (F, J, 3, 3) of a sequence (see the module docstring):
+    joint frames (F, J, 3, 3), the cage's offsets in them at rest (c, 3)
+    and in every frame (F, c, 3)."""
+    rig, rest_frames = binding.rig, binding.rest_pose[1]
+    out = np.broadcast_to(np.eye(3), joint_frames.shape).copy()
+    own = binding.own_pieces
+    for j, ring in binding.cage.rings.items():
+        children = rig.children(j)
+        if own[j] or len(children) != 1:
+            continue
+        fitted = quaternions(kabsch(rest_offsets[ring], offsets[:, ring]))
+        # the child's turn relative to the joint, in the joint's frame
+        turn = np.swapaxes(joint_frames[:, j], -1, -2) @ rest_frames[j]
+        child = np.swapaxes(joint_frames[:, children[0]], -1, -2) @ rest_frames[children[0]]
+        limb = quaternions(rest_frames[j] @ np.swapaxes(turn, -1, -2) @ child @ rest_frames[j].T)
+        fitted, limb = (q * np.where(q[..., :1] < 0, -1.0, 1.0) for q in (fitted, limb))
+        half_angle = np.arccos(np.clip(limb[..., 0], -1.0, 1.0))
+        axis = limb[..., 1:] / np.maximum(np.sin(half_angle), 1e-12)[..., None]
+        reached = np.arctan2(np.einsum("fi,fi->f", fitted[..., 1:], axis), fitted[..., 0])
+        along = np.clip(reached / np.maximum(half_angle, 1e-12), 0.0, 1.0) * half_angle
+        out[:, j] = matrices(np.concatenate([np.cos(along)[:, None],
+                                             np.sin(along)[:, None] * axis], axis=-1))
+    return out
+
+
+def _ring_shifts(cage, rest_offsets: np.ndarray, ring_turns: np.ndarray) -> np.ndarray:
+    """How far (F, c, 3) each ring vertex moves in its joint's frame as its
+    ring turns about its centre by ring_turns (F, J, 3, 3); 0 elsewhere."""
+    shifts = np.zeros(ring_turns.shape[:1] + rest_offsets.shape)
+    for j, ring in cage.rings.items():
+        spokes = rest_offsets[ring] - rest_offsets[ring].mean(axis=0)
+        shifts[:, ring] = np.einsum("fab,kb->fka", ring_turns[:, j], spokes) - spokes
+    return shifts
 
 
 def _bounded(change: np.ndarray, limit: float) -> np.ndarray:
@@ -257,7 +318,8 @@ def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:
     rest_positions, rest_frames = binding.rest_pose
     offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
     change = motion.cage if motion.origin is binding else _bounded(motion.cage, CHANGE_LIMIT)
-    local = offsets + vertex_scales(binding.cage)[:, None] * change
+    local = (offsets + _ring_shifts(binding.cage, offsets, motion.ring_turns) +
+             vertex_scales(binding.cage)[:, None] * change)
     j = binding.cage.joint
     return pose.positions[:, j] + np.einsum("fcba,fcb->fca", pose.frames[:, j], local)
 
@@ -285,22 +347,26 @@ def sample(motion: Motion, times) -> Motion:
     low = np.floor(t).astype(int)
     high = np.minimum(low + 1, len(motion) - 1)
     f = t - low
-    q = slerp(quaternions(motion.turns[low]), quaternions(motion.turns[high]),
-              np.broadcast_to(f[:, None], (len(t), motion.turns.shape[1])))
+
+    def turned(x):
+        return matrices(slerp(quaternions(x[low]), quaternions(x[high]),
+                              np.broadcast_to(f[:, None], (len(t), x.shape[1]))))
 
     def linear(x):
         shape = (len(t),) + (1,) * (x.ndim - 1)
         return x[low] * (1 - f).reshape(shape) + x[high] * f.reshape(shape)
-    return Motion(matrices(q), linear(motion.stretch), linear(motion.travel), linear(motion.cage),
-                  motion.origin)
+    return Motion(turned(motion.turns), linear(motion.stretch), linear(motion.travel),
+                  linear(motion.cage), turned(motion.ring_turns), motion.origin)
 
 
 def mix(a: Motion, b: Motion, weights) -> Motion:
     """Frame by frame blend of two motions of equal length: weights (K,) of
     b (0 gives a, 1 gives b); turns by slerp, the rest linearly."""
     w = np.asarray(weights, dtype=np.float64)
-    q = slerp(quaternions(a.turns), quaternions(b.turns),
-              np.broadcast_to(w[:, None], a.turns.shape[:2]))
+
+    def turned(x, y):
+        return matrices(slerp(quaternions(x), quaternions(y),
+                              np.broadcast_to(w[:, None], x.shape[:2])))
 
     def linear(x, y):
         shape = (len(w),) + (1,) * (x.ndim - 1)
@@ -308,5 +374,6 @@ def mix(a: Motion, b: Motion, weights) -> Motion:
     # a mix that is all one motion keeps its origin
     origin = (a.origin if a.origin is b.origin or not w.any() else
               b.origin if (w == 1).all() else None)
-    return Motion(matrices(q), linear(a.stretch, b.stretch), linear(a.travel, b.travel),
-                  linear(a.cage, b.cage), origin)
+    return Motion(turned(a.turns, b.turns), linear(a.stretch, b.stretch),
+                  linear(a.travel, b.travel), linear(a.cage, b.cage),
+                  turned(a.ring_turns, b.ring_turns), origin)
