@@ -9,15 +9,18 @@ flipped on lion -> cat have corners on target faces whose normals are more
 than 90 degrees apart). The target's own vertices lie on its creases, so a
 corner moved onto one lets its triangles lie along the crease, not across.
 
-Each free corner of a flipped triangle, in turn, may move to any corner of
-the target triangles where it and its neighbours landed. It takes the one
+Each free corner of a flipped triangle may move to any corner of the
+target triangles where it and its neighbours landed. It takes the one
 where fewest of its own triangles face against the target, if that is
-fewer than now and none of them becomes degenerate. Sweeps repeat while
-they remove flips, at most SWEEPS times (three were as good as six).
-Measured (bench/bench_xparam.py): flipped triangles 0.46 -> 0.19 % for
-cat -> lion, 0.66 -> 0.25 % for horse -> lion and 0.78 -> 0.20 % for
-lion -> cat, for 100-200 ms; target vertices beyond 1 % of the diagonal
-from the compatible surface rose to 0.03-0.18 %.
+fewer than now and none of them becomes degenerate. The corners go in
+sets none of whose members share a triangle, a set at once, its every
+placing judged in one batch of closest-point queries (one corner at a
+time, a query each, the Python loop cost 6.4 s on a 135k-vertex source).
+Sweeps repeat while they remove flips, at most SWEEPS times (three were
+as good as six). Measured (bench/bench_xparam.py): flipped triangles
+0.58 -> 0.15 % for cat -> lion, 0.68 -> 0.26 % for horse -> lion and
+0.65 -> 0.20 % for lion -> cat (0.19 % one corner at a time), in 65-90 ms
+(100-150 ms one at a time).
 """
 from __future__ import annotations
 
@@ -32,23 +35,78 @@ __all__ = ["snap_to_target_vertices"]
 SWEEPS = 3
 
 
-def _fewest_flips(points: np.ndarray, star: np.ndarray, vertex: int, spots: np.ndarray,
+def _ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """The indices starts[i] .. starts[i] + counts[i] - 1 of every i, in order."""
+    total = int(counts.sum())
+    offsets = np.repeat(np.cumsum(counts) - counts, counts)
+    return np.repeat(starts, counts) + np.arange(total) - offsets
+
+
+def _apart(corners: np.ndarray, faces: np.ndarray, start: np.ndarray,
+           around: np.ndarray) -> list[np.ndarray]:
+    """`corners` split into sets, in order, none of whose members share a
+    triangle (greedily, each corner into the first set it fits): moving one
+    member of a set changes no other's triangles, so a set moves at once
+    as one after the other would."""
+    sets, taken = [], []  # per set: its corners, the vertices of their triangles
+    for vertex in corners.tolist():
+        star = set(faces[around[start[vertex]:start[vertex + 1]]].ravel().tolist())
+        for members, touched in zip(sets, taken):
+            if vertex not in touched:  # else it shares a triangle with a member
+                members.append(vertex)
+                touched |= star
+                break
+        else:
+            sets.append([vertex])
+            taken.append(star)
+    return [np.array(members, dtype=np.int64) for members in sets]
+
+
+def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
+                  start: np.ndarray, around: np.ndarray, landed_face: np.ndarray,
+                  target_vertices: np.ndarray, target_faces: np.ndarray,
                   target_tree: TriangleTree, target_normals: np.ndarray,
-                  tiny_area: float, near_face: int) -> tuple[int, int]:
-    """(which of `spots` (k, 3) flips fewest of the triangles `star` (s, 3)
-    around `vertex`, spot 0 being where it is now; how many fewer than now),
-    a placing that leaves a triangle degenerate never chosen. near_face: the
-    target face under the vertex, a hint for the search."""
-    corners = np.broadcast_to(points[star], (len(spots),) + star.shape + (3,)).copy()
-    corners[:, star == vertex] = spots[:, None]
-    normals = np.cross(corners[:, :, 1] - corners[:, :, 0], corners[:, :, 2] - corners[:, :, 0])
-    under = target_tree.closest_points(corners.mean(axis=2).reshape(-1, 3),
-                                       np.full(corners.shape[0] * corners.shape[1], near_face))
-    against = (np.einsum("ij,ij->i", normals.reshape(-1, 3), target_normals[under.face]) < 0)
-    flips = against.reshape(len(spots), -1).sum(axis=1)
-    flips[(np.linalg.norm(normals, axis=2) < 2 * tiny_area).any(axis=1)] = len(star) + 1
-    best = int(np.argmin(flips))  # the first of equals: where it is, unless another is better
-    return best, int(flips[0] - flips[best])
+                  tiny_area: float) -> tuple[np.ndarray, np.ndarray]:
+    """For corners `vertices` (k,) that share no triangle: each one's spots
+    are where it is now and the corners of the target triangles under its
+    own triangles' corners. (the chosen target vertex (k,), -1 to stay;
+    how many fewer of its triangles face against the target than now (k,)),
+    placings that leave a triangle degenerate never chosen, in one batch of
+    closest-point queries."""
+    star_count = start[vertices + 1] - start[vertices]
+    star_faces = around[_ranges(start[vertices], star_count)]           # (S,)
+    star_owner = np.repeat(np.arange(len(vertices)), star_count)
+    # spots: the target triangles' corners under the star's corners, per vertex
+    under = target_faces[landed_face[faces[star_faces]]].reshape(len(star_faces), -1)
+    pairs = np.unique(np.column_stack([np.repeat(star_owner, under.shape[1]), under.ravel()]),
+                      axis=0)
+    spot_count = np.bincount(pairs[:, 0], minlength=len(vertices)) + 1  # + where it is
+    spot_first = np.cumsum(spot_count) - spot_count
+    spot_vertex = np.full(int(spot_count.sum()), -1)
+    spot_vertex[_ranges(spot_first + 1, spot_count - 1)] = pairs[:, 1]
+    spot_owner = np.repeat(np.arange(len(vertices)), spot_count)
+    spots = np.where((spot_vertex >= 0)[:, None], target_vertices[spot_vertex],
+                     points[vertices[spot_owner]])
+    # every (spot, star triangle) of each vertex: the triangle with the vertex at the spot
+    combos = star_count[spot_owner]
+    combo_first = np.cumsum(combos) - combos
+    combo_spot = np.repeat(np.arange(len(spot_owner)), combos)
+    combo_vertex = vertices[spot_owner[combo_spot]]
+    combo_face = star_faces[_ranges((np.cumsum(star_count) - star_count)[spot_owner], combos)]
+    corners = points[faces[combo_face]]
+    corners[faces[combo_face] == combo_vertex[:, None]] = spots[combo_spot]
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    found = target_tree.closest_points(corners.mean(axis=1), landed_face[combo_vertex])
+    against = np.einsum("ij,ij->i", normals, target_normals[found.face]) < 0
+    flips = np.add.reduceat(against.astype(np.int64), combo_first)
+    degenerate = np.add.reduceat((np.linalg.norm(normals, axis=1) < 2 * tiny_area)
+                                 .astype(np.int64), combo_first) > 0
+    flips[degenerate] = combos[degenerate] + 1
+    # the first of equals wins: where it is, unless another spot is better
+    fewest = np.minimum.reduceat(flips, spot_first)
+    at_fewest = np.flatnonzero(flips == fewest[spot_owner])
+    _, first = np.unique(spot_owner[at_fewest], return_index=True)
+    return spot_vertex[at_fewest[first]], flips[spot_first] - fewest
 
 
 def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.ndarray,
@@ -67,16 +125,13 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
                                   out.face[faces[:, 0]])
         corners = np.unique(faces[flipped])
         removed = 0
-        for vertex in corners[~held[corners]]:
-            star = faces[around[start[vertex]:start[vertex + 1]]]
-            options = np.unique(target_faces[out.face[np.unique(star)]])
-            spots = np.vstack([out.points[vertex][None], target_vertices[options]])
-            best, fewer = _fewest_flips(out.points, star, vertex, spots, target_tree,
-                                        target_normals, tiny_area, int(out.face[vertex]))
-            if best == 0:
-                continue
-            removed += fewer
-            chosen = options[best - 1]
+        for batch in _apart(corners[~held[corners]], faces, start, around):
+            chosen, fewer = _fewest_flips(out.points, faces, batch, start, around, out.face,
+                                             target_vertices, target_faces, target_tree,
+                                             target_normals, tiny_area)
+            moves = chosen >= 0
+            removed += int(fewer[moves].sum())
+            vertex, chosen = batch[moves], chosen[moves]
             out.points[vertex] = target_vertices[chosen]
             out.face[vertex] = target_around[target_start[chosen]]
             out.distance[vertex] = 0.0
