@@ -67,6 +67,7 @@ bench: deps build
 	$(PYTHON) bench/bench_kernels.py
 	$(PYTHON) bench/bench_cage.py
 	$(PYTHON) bench/bench_xparam.py
+	$(PYTHON) bench/bench_scaling.py
 	$(PYTHON) bench/bench_transfer.py
 	$(PYTHON) bench/bench_blend.py
 	$(PYTHON) bench/bench_morph.py
