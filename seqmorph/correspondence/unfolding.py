@@ -52,12 +52,20 @@ from ..cage.segmentation import segment
 from ..errors import MeshError
 from ..geometry.kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
 from ..geometry.triangles import barycentric, boundary_edges, face_normals
+from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
 
 __all__ = ["unfold", "flipped_against"]
 
 RINGS = 3            # placed afresh around the folds (as good as growing 2 x 2, one solve less)
+# ... for a compatible mesh with up to FINE_SOURCE edges per target edge;
+# a finer one places proportionally more rings, so the placed neighbourhood
+# spans as much of the target (folds are the target's features' size).
+# Measured (horse split 1-to-4 onto the lion, flipped triangles): 34k
+# vertices 0.38 % with 3 rings, 0.24 % with 5; 135k 1.08 % and 0.34 % with
+# 10, in the same time; at 5-8k, 4 or 5 rings flipped more than 3.
+FINE_SOURCE = 1.5
 SEAM_BANDS = (2, 4, 6)  # rings on either side of a seam, in its bands
 PASSES = 2           # times over every piece, while folds are removed
 ISLAND_FRACTION = 0.1  # an enclosed part is smaller than this fraction of the lifted mesh
@@ -235,13 +243,26 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
                    np.concatenate([kept, kept[:, ::-1]]), disk)
 
 
-def _untangle(lifted: _Lifted, place, rim: tuple[np.ndarray, np.ndarray] | None = None
+def _fold_rings(points: np.ndarray, edges: np.ndarray, target) -> int:
+    """How many rings around the folds are placed afresh (RINGS, grown by
+    how much finer than the target the compatible mesh, at `points` with
+    `edges`, lies on it: see FINE_SOURCE)."""
+    def median_edge(vertices, pairs):
+        return float(np.median(np.linalg.norm(vertices[pairs[:, 0]] - vertices[pairs[:, 1]],
+                                              axis=1)))
+    finer = (median_edge(target.vertices, unique_edges(target.faces, len(target.vertices))) /
+             max(median_edge(points, edges), 1e-300))
+    return int(round(RINGS * max(1.0, finer / FINE_SOURCE)))
+
+
+def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndarray] | None = None
               ) -> tuple[np.ndarray, np.ndarray] | None:
     """Vertex ids and their new 3-D positions (off the target where they fell
     into a closed hole), or None when nothing could move. `place(uv,
-    placed)` re-places the `placed` vertices with the others held; `rim`:
-    (ids, uv) of rim vertices to lay first (see _ordered_rims), their
-    neighbours then placed."""
+    placed)` re-places the `placed` vertices with the others held, the
+    folded triangles' corners and `rings` rings around them; `rim`: (ids,
+    uv) of rim vertices to lay first (see _ordered_rims), their neighbours
+    then placed."""
     uv, fixed = lifted.uv.copy(), lifted.fixed.copy()
     placed = lifted.loose.copy()
     shifted = np.zeros(len(uv), dtype=bool)
@@ -256,7 +277,7 @@ def _untangle(lifted: _Lifted, place, rim: tuple[np.ndarray, np.ndarray] | None 
     folded = _signed_areas(uv, lifted.faces) <= 0
     if folded.any():
         placed[lifted.faces[folded].ravel()] = True
-        for _ in range(RINGS):
+        for _ in range(rings):
             placed[lifted.both[placed[lifted.both[:, 0]], 1]] = True
         placed &= ~fixed
         uv = place(uv, placed)
@@ -381,7 +402,7 @@ def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
 
 def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flipped: np.ndarray,
                   held: np.ndarray, source_vertices: np.ndarray, target_vertices: np.ndarray,
-                  target_tree: TriangleTree, target_normals: np.ndarray,
+                  target_tree: TriangleTree, target_normals: np.ndarray, rings: int,
                   covered_as_well) -> tuple | None:
     """The judged placing (see _judge) that removes the most folds, or None.
     Uniform weights (Tutte) suit most pieces; the source's own mean value
@@ -403,7 +424,7 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flippe
         place = functools.partial(place_by_weights,
                                   **dict(zip(("rows", "cols", "weights"), weights())))
         try:
-            result = _untangle(lifted, place, rim)
+            result = _untangle(lifted, place, rings, rim)
         except MeshError:
             continue  # a piece of the mesh with nothing held around it: no unique placing
         if result is None:
@@ -429,6 +450,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     flipped = flipped_against(out.points, faces, target_tree, target_normals,
                               out.face[faces[:, 0]])
     coverage = _Coverage(out.points, faces, reach)
+    rings = _fold_rings(out.points, edges, target)
     pieces = _pieces(segment(target.skeleton, target.vertices, target.faces).labels,
                      target.faces)
     disks, tried_at = {}, {}
@@ -457,7 +479,8 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
                 return coverage.uncovered(points, disk.points) <= uncovered_now()
 
             best = _best_placing(lifted, out, faces, flipped, held, source_vertices,
-                                 target.vertices, target_tree, target_normals, covered_as_well)
+                                 target.vertices, target_tree, target_normals, rings,
+                                 covered_as_well)
             if best is not None:
                 _, moved, back, near, now = best
                 out.points[moved], out.face[moved], out.distance[moved] = back

@@ -184,7 +184,7 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     from seqmorph.geometry.kernels import TriangleTree
     from seqmorph.geometry.triangles import edges
     from seqmorph.correspondence.parameterization import mean_value_weights, place_by_weights
-    from seqmorph.correspondence.unfolding import _lay_in_disk, _lift, _untangle
+    from seqmorph.correspondence.unfolding import RINGS, _lay_in_disk, _lift, _untangle
     hound = pair["hound"][1]
     v, f = hound.vertices, hound.faces
     head_end = list(hound.rig.names).index("head_end")
@@ -204,9 +204,23 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool),
                    _lay_in_disk(v, f, in_cap), v)
     weights = mean_value_weights(v, lifted.faces)
-    moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights))
+    moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights),
+                                 RINGS)
     assert set(snout[[20, 60, 100]]) <= set(moved)
     np.testing.assert_allclose(positions, v[moved], atol=1e-9 * np.ptp(v))
+
+
+def test_a_finer_compatible_mesh_places_more_rings_around_its_folds(pair):
+    # as many rings as RINGS up to FINE_SOURCE compatible edges per target edge,
+    # then as many more as it is finer, so the neighbourhood spans as much target
+    from seqmorph.geometry.triangles import edges
+    from seqmorph.correspondence.unfolding import FINE_SOURCE, RINGS, _fold_rings
+    hound = pair["hound"][1]
+    own = edges(hound.faces, len(hound.vertices))
+    assert _fold_rings(hound.vertices, own, hound) == RINGS
+    assert _fold_rings(hound.vertices / FINE_SOURCE, own, hound) == RINGS
+    assert _fold_rings(hound.vertices / (2 * FINE_SOURCE), own, hound) == 2 * RINGS
+    assert _fold_rings(hound.vertices / (4 * FINE_SOURCE), own, hound) == 4 * RINGS
 
 
 def test_a_folded_piece_with_nothing_held_around_it_is_left_as_it_is(pair):
