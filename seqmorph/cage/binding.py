@@ -108,8 +108,8 @@ class Binding:
         pelvis's), which has no piece of its own: the region's turn is the
         parent's, and read again for the child it took in every limb root's
         swing (horse -> lion pose fidelity 2.22 -> 2.04 degrees mean, every
-        joint read frame to frame). Such
-        a bone shows its direction, never a twist of its own."""
+        joint read frame to frame). Such a bone shows its direction, never
+        a twist of its own."""
         tree = tree_regions(self.rig, self.skeleton.sections)
         rig, kinds = self.rig, self.skeleton.kinds
 
@@ -117,10 +117,12 @@ class Binding:
             parent = int(rig.parents[j])
             return tree.region_of(parent if parent >= 0 else rig.children(j)[0], j, rig)
 
-        return [None if kind == VIRTUAL or (int(rig.parents[j]) >= 0 and
-                                            kinds[rig.parents[j]] != VIRTUAL and
-                                            region(j) == region(int(rig.parents[j])))
-                else region(j) for j, kind in enumerate(kinds)]
+        regions = []
+        for j, kind in enumerate(kinds):
+            parent = int(rig.parents[j])
+            in_parents = parent >= 0 and kinds[parent] != VIRTUAL and region(j) == region(parent)
+            regions.append(None if kind == VIRTUAL or in_parents else region(j))
+        return regions
 
     @property
     def own_pieces(self) -> np.ndarray:

@@ -76,7 +76,7 @@ def test_a_skeleton_posed_as_the_transfer_poses_it_reads_faithful(pair, monkeypa
     shoulder bones, which have no piece of the mesh of their own, point
     elsewhere at rest, and read frame to frame they would be degrees off."""
     from seqmorph.motion import motion as motion_module
-    from seqmorph.motion.fidelity import turn_angles
+    from seqmorph.motion.fidelity import _angles, turn_angles
     from seqmorph.skeleton.frames import joint_axes, minimal_rotation
     monkeypatch.setattr(motion_module, "_meet_at_branches", lambda binding, bones: bones)
     tabby, hound = pair["tabby"][0], pair["hound"][0]
@@ -102,11 +102,8 @@ def test_a_skeleton_posed_as_the_transfer_poses_it_reads_faithful(pair, monkeypa
     source_frames = motion_module.pose_of(source, motion).frames
     angles = turn_angles(source, source_frames, target, (posed.positions, shown))
     assert angles.max() < 1e-5
-    source_turns = motion_module.ground_turns(source, source_frames)
-    target_turns = motion_module.ground_turns(target, shown)
-    cosine = (np.trace(np.swapaxes(source_turns, -1, -2) @ target_turns, axis1=-2,
-                       axis2=-1) - 1) / 2
-    frame_to_frame = np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
+    frame_to_frame = _angles(motion_module.ground_turns(source, source_frames),
+                             motion_module.ground_turns(target, shown))
     assert frame_to_frame[:, shoulders].max() > 3.0
 
 
