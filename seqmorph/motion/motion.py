@@ -235,9 +235,9 @@ def _ring_turns(binding: Binding, joint_frames: np.ndarray, rest_offsets: np.nda
         half_angle = np.arccos(np.clip(limb[..., 0], -1.0, 1.0))
         axis = limb[..., 1:] / np.maximum(np.sin(half_angle), 1e-12)[..., None]
         reached = np.arctan2(np.einsum("fi,fi->f", fitted[..., 1:], axis), fitted[..., 0])
-        along = np.clip(reached / np.maximum(half_angle, 1e-12), 0.0, 1.0) * half_angle
-        out[:, j] = matrices(np.concatenate([np.cos(along)[:, None],
-                                             np.sin(along)[:, None] * axis], axis=-1))
+        fraction = np.clip(reached / np.maximum(half_angle, 1e-12), 0.0, 1.0)
+        out[:, j] = matrices(slerp(np.broadcast_to([1.0, 0.0, 0.0, 0.0], limb.shape), limb,
+                                   fraction))
     return out
 
 
