@@ -156,7 +156,7 @@ def _transfer(args) -> None:
         faces = face_correspondence(source, target, pair.compatible.vertices)
         refinement = prepare_refinement(source, target, faces, placement=pair.placement)
         factored = time.perf_counter()
-        result = refined_frames(refinement, frames, result, pose.positions)
+        result = refined_frames(refinement, frames, result, pose)
         refined = time.perf_counter()
     write_frames(args.out, result, target.input_faces)
     print(f"transferred {len(frames)} frames onto {len(target.vertices)} target vertices"

@@ -284,7 +284,7 @@ class MorphSession:
             driver = perform(pair.source, motion) if blends else a
             if strategy == "I":
                 frames = refined_frames(pair.refinement("target"), driver, frames,
-                                        pose_of(pair.target, motion).positions)
+                                        pose_of(pair.target, motion))
             elif not blends:
                 frames = a.copy()  # the source performing its own motion: its own frames
             if shapes:

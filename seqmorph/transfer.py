@@ -68,4 +68,4 @@ def transfer(source: Binding, target: Binding, frames, *, refine: bool = False,
         compatible = cross_parameterize(source, target).vertices
     faces = face_correspondence(source, target, np.asarray(compatible, dtype=np.float64))
     refinement = prepare_refinement(source, target, faces, placement=placement(source, target))
-    return refined_frames(refinement, frames, performed, pose.positions)
+    return refined_frames(refinement, frames, performed, pose)

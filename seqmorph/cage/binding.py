@@ -130,21 +130,24 @@ class Binding:
         own, which turns their frame about the bone (see _bone_regions)."""
         return np.array([r is not None for r in self._bone_regions()])
 
-    def _bone_pieces(self, sequence: np.ndarray) -> tuple[list, list]:
-        """Each joint's bone's piece of the welded mesh at rest and in a
-        sequence (F, n, 3): up to BONE_PIECE of the vertices of its region
-        (_bone_regions), None where it has none."""
-        rest_points, points = [], []
+    def bone_pieces(self) -> list[np.ndarray | None]:
+        """Each joint's bone's piece of the welded mesh: up to BONE_PIECE of
+        the vertex indices of its region (_bone_regions), None where it has
+        none. A pose's frames turn as these pieces turn."""
+        pieces = []
         for r in self._bone_regions():
             if r is None:
-                rest_points.append(None)
-                points.append(None)
+                pieces.append(None)
                 continue
             ids = np.flatnonzero(self.labels == r)
-            ids = ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)]
-            rest_points.append(self.vertices[ids])
-            points.append(sequence[:, ids])
-        return rest_points, points
+            pieces.append(ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)])
+        return pieces
+
+    def _bone_pieces(self, sequence: np.ndarray) -> tuple[list, list]:
+        """bone_pieces' points at rest and in a sequence (F, n, 3)."""
+        pieces = self.bone_pieces()
+        return ([None if ids is None else self.vertices[ids] for ids in pieces],
+                [None if ids is None else sequence[:, ids] for ids in pieces])
 
     def reconstruct(self, cages) -> np.ndarray:
         """The given mesh for a cage (c, 3) or cage sequence (F, c, 3)."""

@@ -31,14 +31,34 @@ The gradients fix the shape but leave short bones free to drift: on a
 lion performing a cat's poses the joints read off the refined mesh turned
 7.5 degrees from the cat's on average. Given the posed skeleton, the
 refined mesh is seated on it: its joints read off the mesh (section
-centroids, tip-region means) are moved onto the posed ones by the least
-change of the solve's energy, X = X0 + Z (J Z)^-1 (x - read(X0)), J the
-reading as a linear map with the rest sections' length weights held
-(Skeleton.reading_rows), Z = M^-1 J^T, repeated SEAT_ROUNDS times as the
-lengths move. Z costs one solve per joint, once; a frame, (K, K) solves.
-Where the gradients already put the joints there (a sequence refined onto
-its own mesh) nothing moves. A compatible mesh (bound on another mesh's
-skeleton) is not seated.
+centroids, tip-region means) are moved onto the posed ones, and every
+bone's own piece of the mesh is turned about its bone as the posed frame
+is (seqmorph.skeleton.frames.twist_past: the twist Binding.pose reads), by
+the least change of the solve's energy, X = X0 + M^-1 A^T (A M^-1 A^T)^-1
+(goal - A X0), A the joints' reading as a linear map with the rest
+sections' length weights held (Skeleton.reading_rows) and the twists'
+gradients, repeated SEAT_ROUNDS times as the lengths and turns move.
+M^-1 of the joints' rows costs one solve per joint, once; a twist's
+gradient is a fixed field (the piece's rest points) turned by a per-frame
+3x3, so its M^-1 is three solves per piece, once (Seat); a frame, one
+small dense system. Where the gradients already put the joints there (a
+sequence refined onto its own mesh) nothing moves. A compatible mesh
+(bound on another mesh's skeleton) is not seated. With the twists seated,
+pose fidelity (seqmorph.pose_fidelity) cat -> lion 2.33 / 15.2 degrees
+(mean / max over joints and frames) -> 0.33 / 4.3, horse -> lion
+1.44 / 15.5 -> 0.60 / 4.0.
+
+What a source triangle can lend: a sliver (shape quality below SLIVER)
+lends nothing, its gradient being its tiny height's noise
+(face_correspondence takes the nearest other); one that stretches past
+STRETCH_LIMIT in a frame (or shrinks below its inverse) lends its turn
+with its stretch bounded (_bounded_stretch). Captured sequences have
+such triangles where the skin folds (the horse's armpits stretch 26x in
+its gallop, hidden between leg and chest), and played on a lion with
+other proportions they were sheets sticking out of its chest: horse ->
+lion edges past 2x 0.72 -> 0.24 %, round trip through the lion 0.573 ->
+0.493 % of the diagonal; cat -> lion 1.92 -> 1.28 % (the cat's own poses:
+2.55 %).
 
 A source gradient is a turn in the source's world: the output triangles
 take it where they stand in the source's frame, so an output that faces
@@ -57,10 +77,14 @@ from ..errors import MeshError
 from ..geometry.kernels import TriangleTree
 from ..geometry.similarity import Similarity
 from ..geometry.sparse import CholeskyFactor, SparseRows
+from ..geometry.triangles import shape_quality
+from ..skeleton.frames import joint_axes, twist_past
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
 ANCHOR = 1e-8  # weight of the cage result, of the Laplacian's mean diagonal (see above)
+SLIVER = 0.05  # shape quality below which a source triangle lends no gradient
+STRETCH_LIMIT = 2.0  # a source triangle's stretch past which only its turn is taken (see above)
 SEAT_ROUNDS = 2  # seating steps per frame: the second settles the sections' lengths
 
 
@@ -82,19 +106,27 @@ class Refinement:
     factor: CholeskyFactor
     anchor: float
     placement: Similarity
-    seat: tuple | None  # (joints (K,), Z (n, K), J Z (K, K)), None when not seated
+    seat: Seat | None  # None when the output is not seated
+    stretch_check: tuple  # (R^-1 (u, 3, 3), the faces' rest edge lengths (u, 3), each output
+    #                       triangle's face (t,), area grad P (t, 3, 3)): see _bounded_stretch
 
 
 def face_correspondence(source: Binding, target: Binding, compatible_vertices) -> np.ndarray:
     """The source triangle (m_target,) of each target triangle: the one of
     the compatible mesh (the source's welded faces on the target's surface)
-    under its centre."""
+    under its centre, among the source triangles that are not slivers
+    (shape_quality below SLIVER at rest: a sliver's gradient is its tiny
+    height's noise, and taken by a whole target triangle it threw that
+    triangle across the body, horse -> lion 54x the rest length)."""
     g_c = np.asarray(compatible_vertices, dtype=np.float64)
     if g_c.shape != source.vertices.shape:
         raise MeshError(f"compatible mesh: {len(g_c)} vertices, the source has "
                         f"{len(source.vertices)}; make it for this pair")
     centres = target.vertices[target.faces].mean(axis=1)
-    return TriangleTree(g_c, source.faces).closest_points(centres).face
+    shaped = np.flatnonzero(shape_quality(source.vertices, source.faces) >= SLIVER)
+    if not len(shaped):
+        shaped = np.arange(len(source.faces))
+    return shaped[TriangleTree(g_c, source.faces[shaped]).closest_points(centres).face]
 
 
 def _scaled_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -144,14 +176,14 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     ov, of = placement.apply(output.vertices), output.faces
     sv, sf = source.vertices, source.faces
     used, face_of = np.unique(np.asarray(source_face), return_inverse=True)
-    corners = sf[used][face_of]                                         # (t, 3)
-    a, b, c = (sv[corners[:, k]] for k in range(3))
-    rest = np.stack([b - a, c - a, _scaled_normals(sv, corners.astype(np.int64))], axis=-1)
+    a, b, c = (sv[sf[used][:, k]] for k in range(3))
+    rest = np.stack([b - a, c - a, _scaled_normals(sv, sf[used].astype(np.int64))], axis=-1)
     keep = np.abs(np.linalg.det(rest)) > 0
-    inverse = np.zeros_like(rest)
+    inverse = np.zeros_like(rest)                                        # (u, 3, 3)
     inverse[keep] = np.linalg.inv(rest[keep])    # a degenerate source triangle tells nothing
+    corners = sf[used][face_of]                                          # (t, 3)
     gradients, areas, projectors = _vertex_gradients(ov, of)
-    k = areas[:, None, None] * gradients @ projectors @ np.swapaxes(inverse, -1, -2)  # (t, 3, 3)
+    k = areas[:, None, None] * gradients @ projectors @ np.swapaxes(inverse[face_of], -1, -2)
     # Corner (t, i): K[t, i, 0] (x_b - x_a) + K[t, i, 1] (x_c - x_a) + K[t, i, 2] n.
     # (t, output corner, source corner a, b, c): rows, columns and values.
     rows = np.repeat(of[:, :, None], 3, axis=2)
@@ -171,33 +203,159 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
               np.concatenate([lap_cols, np.arange(len(ov))]),
               np.concatenate([block.ravel(), np.full(len(ov), weight)]), (len(ov), len(ov)))
     factor = CholeskyFactor.spd(matrix)
+    taken = sv[sf[used]]
+    rest_lengths = np.linalg.norm(taken[:, [1, 2, 0]] - taken, axis=-1)
     return Refinement(source, output, sf[used], edge_rows, normal_rows, factor, weight, placement,
-                      _seat(output, factor))
+                      _seat(output, factor, placement),
+                      (inverse, rest_lengths, face_of, areas[:, None, None] * gradients @ projectors))
 
 
-def _seat(output: Binding, factor: CholeskyFactor) -> tuple | None:
-    """The joint map J, Z = M^-1 J^T and J Z of the module docstring, for an
-    output on its own skeleton; None otherwise."""
+@dataclasses.dataclass
+class Seat:
+    """What seating a refined output on its posed skeleton needs, fixed for
+    the pair (see the module docstring), in the placed output's frame:
+    the section and end joints of J's rows, Z = M^-1 J^T (n, K) and J Z
+    (K, K); for each bone with a piece of the mesh of its own (Binding.
+    bone_pieces), its joint, its vertices, their rest positions about
+    their centroid a (k, 3), the joint's rest v, and Y = M^-1 of the
+    three fields a_x, a_y, a_z on the piece (n, 3), with J Y (K, 3) and
+    the pieces' products P_st = a_s^T Y_t[piece s] (T, T, 3, 3): a twist's
+    gradient is the field C_t a on its piece (seqmorph.skeleton.frames.
+    twist_past), so M^-1 of it is Y_t C_t^T and every product of the
+    frame's system follows from these."""
+
+    joints: list[int]
+    spread: np.ndarray
+    gram: np.ndarray
+    twisting: list[int]
+    pieces: list[np.ndarray]
+    rests: list[np.ndarray]
+    rest_v: np.ndarray
+    twist_spread: np.ndarray   # (n, T, 3)
+    twist_cross: np.ndarray    # (K, T, 3)
+    twist_gram: np.ndarray     # (T, T, 3, 3)
+
+
+def _seat(output: Binding, factor: CholeskyFactor, placement: Similarity) -> Seat | None:
+    """The Seat of an output on its own skeleton; None otherwise."""
     if not output.own_skeleton:
         return None
-    (rows, cols, values, shape), joints = output.skeleton.reading_rows(output.vertices)
+    placed = placement.apply(output.vertices)
+    (rows, cols, values, shape), joints = output.skeleton.reading_rows(placed)
     if shape[0] == 0:
         return None
+    reading = SparseRows((rows, cols, values, shape))
     transposed = np.zeros((shape[1], shape[0]))
     np.add.at(transposed, (cols, rows), values)
     spread = factor.solve(transposed)
-    gram = SparseRows((rows, cols, values, shape)).times(spread)
-    return joints, spread, gram + 1e-12 * np.trace(gram) / len(gram) * np.eye(len(gram))
+    gram = reading.times(spread)
+    twisting, pieces, rests = [], [], []
+    for j, ids in enumerate(output.bone_pieces()):
+        if ids is not None and len(ids) >= 3:
+            twisting.append(j)
+            pieces.append(ids)
+            rests.append(placed[ids] - placed[ids].mean(axis=0))
+    fields = np.zeros((len(placed), len(pieces), 3))
+    for t, (ids, rest) in enumerate(zip(pieces, rests)):
+        fields[ids, t] = rest
+    twist_spread = factor.solve(fields.reshape(len(placed), -1)).reshape(fields.shape)
+    products = np.array([[rest.T @ twist_spread[ids, t] for t in range(len(pieces))]
+                         for ids, rest in zip(pieces, rests)]).reshape(len(pieces), len(pieces),
+                                                                        3, 3)
+    rest_v = placement.rotation @ output.rest_pose[1][twisting, 1].T
+    return Seat(joints, spread, gram + 1e-12 * np.trace(gram) / len(gram) * np.eye(len(gram)),
+                twisting, pieces, rests, rest_v.T,
+                twist_spread, reading.times(twist_spread.reshape(len(placed), -1)).reshape(
+                    len(joints), len(pieces), 3), products)
 
 
-def refined_frames(refinement: Refinement, source_frames, performed,
-                   skeleton_pose=None) -> np.ndarray:
+def _seated(seat: Seat, skeleton, solved: np.ndarray, positions: np.ndarray,
+            frames: np.ndarray) -> np.ndarray:
+    """Refined frames `solved` (F, n, 3), placed, moved by the least change
+    of the solve's energy that puts their section and end joints on the
+    posed `positions` (F, J, 3) and turns every bone's piece about its
+    bone as the posed `frames` (F, J, 3, 3) do, all placed; SEAT_ROUNDS
+    times, as the section lengths and the pieces' turns move."""
+    count, k, t = len(solved), len(seat.joints), len(seat.twisting)
+    wanted = skeleton.wanted_centres(positions, seat.joints)                   # (F, K, 3)
+    bones = joint_axes(positions, skeleton.rig)[:, seat.twisting]             # (F, T, 3)
+    goals = frames[:, seat.twisting, 1]                                       # (F, T, 3)
+    eye = np.eye(3)
+    for _ in range(SEAT_ROUNDS):
+        miss = wanted - skeleton.read_centres(solved, seat.joints)             # (F, K, 3)
+        excess, couplings = np.zeros((count, t)), np.zeros((count, t, 3, 3))
+        for i, (ids, rest) in enumerate(zip(seat.pieces, seat.rests)):
+            excess[:, i], couplings[:, i] = twist_past(rest, solved[:, ids], seat.rest_v[i],
+                                                       bones[:, i], goals[:, i])
+        # J M^-1 G_t = (J Y_t) C_t^T; <G_s, M^-1 G_t> = trace(C_s P_st C_t^T)
+        cross = np.einsum("ktp,ftdp->fkdt", seat.twist_cross, couplings).reshape(count, 3 * k, t)
+        system = np.zeros((count, 3 * k + t, 3 * k + t))
+        system[:, :3 * k, :3 * k] = np.kron(seat.gram, eye)
+        system[:, :3 * k, 3 * k:] = cross
+        system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
+        twist_gram = np.einsum("fsdp,stpq,ftdq->fst", couplings, seat.twist_gram, couplings)
+        diagonal = np.arange(t)
+        twist_gram[:, diagonal, diagonal] += (1e-12 * np.trace(twist_gram, axis1=1, axis2=2) /
+                                              max(t, 1))[:, None]
+        system[:, 3 * k:, 3 * k:] = twist_gram
+        rhs = np.concatenate([miss.reshape(count, 3 * k), -excess], axis=1)
+        multipliers = np.linalg.solve(system, rhs[..., None])[..., 0]
+        # the change Z L + sum_t Y_t C_t^T m_t
+        turned = (couplings * multipliers[:, 3 * k:, None, None]).transpose(0, 1, 3, 2)
+        solved = solved + (seat.spread @ multipliers[:, :3 * k].reshape(count, k, 3) +
+                           seat.twist_spread.reshape(len(seat.spread), 3 * t) @
+                           turned.reshape(count, 3 * t, 3))
+    return solved
+
+
+def _bounded_stretch(r: Refinement, source: np.ndarray) -> np.ndarray:
+    """What bounding the source's stretch adds to each frame's right-hand
+    side, (n_output, 3F) (see STRETCH_LIMIT): for every source triangle
+    whose edges stretch past STRETCH_LIMIT or shrink below its inverse in a
+    frame (F, n_source, 3), both times the frame's median stretch (its
+    size), the gradient S = U s V^T that each output triangle t taking it
+    wants is replaced by U clip(s) V^T, which keeps its turn: t's corners
+    get area_t grad P_t (S' - S)^T more."""
+    inverse, rest_lengths, face_of, weighted = r.stretch_check
+    corners = source[:, r.faces]                                          # (F, u, 3, 3)
+    ratio = (np.linalg.norm(corners[:, :, [1, 2, 0]] - corners, axis=-1) /
+             np.maximum(rest_lengths, 1e-300))
+    # stretch beside the frame's own size: a source that grows as a whole is no shard
+    size = np.median(ratio.reshape(len(ratio), -1), axis=1)[:, None]
+    broken = ((ratio.max(axis=-1) > STRETCH_LIMIT * size) |
+              (ratio.min(axis=-1) < size / STRETCH_LIMIT))
+    out = np.zeros((len(r.output.vertices), 3 * len(source)))
+    if not broken.any():
+        return out
+    frame, face = np.nonzero(broken)
+    a, b, c = (corners[frame, face, k] for k in range(3))
+    normal = np.cross(b - a, c - a)
+    normal /= np.sqrt(np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-300))
+    gradient = np.stack([b - a, c - a, normal], axis=-1) @ inverse[face]  # (k, 3, 3)
+    left, spread, right = np.linalg.svd(gradient)
+    bounds = size[frame]
+    change = left @ (np.clip(spread, bounds / STRETCH_LIMIT, bounds * STRETCH_LIMIT)[..., None] *
+                     right) - gradient
+    # the output triangles of each broken (frame, face)
+    which = np.full(broken.shape, -1)
+    which[frame, face] = np.arange(len(frame))
+    frame, triangle = np.nonzero(broken[:, face_of])
+    added = np.einsum("tij,tdj->tid", weighted[triangle],
+                      change[which[frame, face_of[triangle]]])              # (k, corner, xyz)
+    rows = np.broadcast_to(r.output.faces[triangle][:, :, None], added.shape)
+    columns = np.broadcast_to(3 * frame[:, None, None] + np.arange(3), added.shape)
+    np.add.at(out, (rows.ravel(), columns.ravel()), added.ravel())
+    return out
+
+
+def refined_frames(refinement: Refinement, source_frames, performed, skeleton_pose=None
+                   ) -> np.ndarray:
     """The output's frames `performed` (F, n_output_input, 3: the cage
     result) refined so that each output triangle deforms as its source
     triangle does in `source_frames` (F, n_source_input, 3), the source
-    performing the same motion, and seated on the output's posed joint
-    positions `skeleton_pose` (F, J, 3) when given (see the module
-    docstring)."""
+    performing the same motion, and seated on the output's posed skeleton
+    `skeleton_pose` when given (a seqmorph.motion.motion.Pose: positions
+    (F, J, 3), frames (F, J, 3, 3); see the module docstring)."""
     r = refinement
     source = r.source.weld.merge(np.asarray(source_frames, dtype=np.float64))
     cage = r.placement.apply(r.output.weld.merge(np.asarray(performed, dtype=np.float64)))
@@ -206,22 +364,18 @@ def refined_frames(refinement: Refinement, source_frames, performed,
     def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
         return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
 
-    def side_by_side_inverse(x: np.ndarray, frames: int) -> np.ndarray:  # (k, 3F) -> (F, k, 3)
-        return x.reshape(len(x), frames, 3).transpose(1, 0, 2)
-
     rhs = (r.edges.times(side_by_side(source)) +
            r.normals.times(side_by_side(_scaled_normals(source, r.faces))) +
-           r.anchor * side_by_side(cage))
-    solved = side_by_side_inverse(r.factor.solve(rhs), count)
+           r.anchor * side_by_side(cage) + _bounded_stretch(r, source))
+    solved = r.factor.solve(rhs).reshape(len(rhs), count, 3).transpose(1, 0, 2)
     if r.seat is not None and skeleton_pose is not None:
-        pose = as_float64(skeleton_pose, "skeleton_pose")
-        check_shape(pose, "skeleton_pose", (count, len(r.output.rig), 3))
-        if not np.isfinite(pose).all():
-            raise ValueError("skeleton_pose: contains NaN or infinite coordinates")
-        joints, spread, gram = r.seat
-        skeleton = r.output.skeleton
-        wanted = skeleton.wanted_centres(r.placement.apply(pose), joints)    # (F, K, 3)
-        for _ in range(SEAT_ROUNDS):
-            miss = side_by_side(wanted - skeleton.read_centres(solved, joints))  # (K, 3F)
-            solved += side_by_side_inverse(spread @ np.linalg.solve(gram, miss), count)
+        shape = (count, len(r.output.rig))
+        positions = as_float64(skeleton_pose.positions, "skeleton_pose.positions")
+        frames = as_float64(skeleton_pose.frames, "skeleton_pose.frames")
+        check_shape(positions, "skeleton_pose.positions", shape + (3,))
+        check_shape(frames, "skeleton_pose.frames", shape + (3, 3))
+        if not (np.isfinite(positions).all() and np.isfinite(frames).all()):
+            raise ValueError("skeleton_pose: contains NaN or infinite values")
+        solved = _seated(r.seat, r.output.skeleton, solved, r.placement.apply(positions),
+                         frames @ r.placement.rotation.T)
     return r.output.weld.spread(r.placement.inverse().apply(solved))

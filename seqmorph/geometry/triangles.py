@@ -66,6 +66,14 @@ def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
 
 
+def shape_quality(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Each triangle's shape (m,): 4 sqrt(3) area over the sum of its
+    squared edges, 1 for an equilateral triangle, 0 for a degenerate one."""
+    p = np.asarray(vertices, dtype=np.float64)[np.asarray(faces)]
+    squares = (np.linalg.norm(p[:, [1, 2, 0]] - p, axis=-1) ** 2).sum(axis=1)
+    return 4 * np.sqrt(3) * areas(vertices, faces) / np.maximum(squares, 1e-300)
+
+
 def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Each triangle's unit normal (m, 3), by the right-hand rule."""
     tri = vertices[faces]

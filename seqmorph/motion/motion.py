@@ -336,7 +336,7 @@ def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None) ->
     if seat is not None and motion.origin is not binding:
         if len(seat.cage.vertices) != len(binding.cage.vertices):
             raise ValueError("seat_on: its cage is not the performing binding's")
-        cages = seat_cages(seat, pose.positions, cages)
+        cages = seat_cages(seat, pose, cages)
     return binding.reconstruct(cages)
 
 

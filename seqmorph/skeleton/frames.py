@@ -22,7 +22,7 @@ import numpy as np
 from .rig import Rig
 
 __all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "bone_frames", "region_frames",
-           "kabsch", "partition_frames", "root_reference"]
+           "kabsch", "twist_past", "partition_frames", "root_reference"]
 
 def _unit(x: np.ndarray) -> np.ndarray:
     length = np.linalg.norm(x, axis=-1, keepdims=True)
@@ -104,6 +104,37 @@ def kabsch(rest: np.ndarray, moved: np.ndarray) -> np.ndarray:
     flip = np.ones(left.shape[:-1])
     flip[:, -1] = np.sign(np.linalg.det(np.swapaxes(right, -1, -2) @ np.swapaxes(left, -1, -2)))
     return np.swapaxes(right, -1, -2) @ (flip[..., None] * np.swapaxes(left, -1, -2))
+
+
+def twist_past(rest: np.ndarray, moved: np.ndarray, rest_v: np.ndarray, axis: np.ndarray,
+               goal_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """How far a bone's piece of the mesh, rest points `rest` (k, 3) about
+    their centroid moved to `moved` (F, k, 3), turns a joint about its bone
+    `axis` (F, 3, unit) past the frame whose v is `goal_v` (F, 3), as
+    region_frames reads it (v = the Kabsch turn R of rest_v, made
+    orthogonal to the bone): (excess (F,) radians, C (F, 3, 3)). A small
+    move dp_i of the points changes the excess by sum_i (C a_i) . dp_i, a_i
+    the rest points. Kabsch's R is the polar factor of K = sum p_i a_i^T
+    = R S, so it turns by dw = H^-1 sum_i R a_i x dp_i with
+    H = R (tr(S) I - S) R^T; v = R rest_v turns by dw x v, and its angle
+    about the bone, v made orthogonal to it (v_o), by e . dw with
+    e = axis - (axis . v) v_o / |v_o|^2. So C = [H^-1 e]x R."""
+    turn = kabsch(rest, moved)
+    covariance = np.einsum("fki,kj->fij", moved - moved.mean(axis=1, keepdims=True), rest)
+    symmetric = np.swapaxes(turn, 1, 2) @ covariance
+    symmetric = 0.5 * (symmetric + np.swapaxes(symmetric, 1, 2))
+    h = turn @ (np.trace(symmetric, axis1=1, axis2=2)[:, None, None] * np.eye(3) - symmetric) \
+        @ np.swapaxes(turn, 1, 2)
+    shown = turn @ rest_v
+    along = np.einsum("fi,fi->f", shown, axis)[:, None]
+    across = shown - along * axis
+    effective = axis - along * across / np.maximum(np.einsum("fi,fi->f", across, across),
+                                                   1e-300)[:, None]
+    b = np.linalg.solve(h, effective[..., None])[..., 0]
+    goal = _unit(goal_v - np.einsum("fi,fi->f", goal_v, axis)[:, None] * axis)
+    excess = np.arctan2(np.einsum("fi,fi->f", across, np.cross(axis, goal)),
+                        np.einsum("fi,fi->f", across, goal))
+    return excess, np.cross(b[:, None, :], np.swapaxes(turn, 1, 2)).swapaxes(1, 2)
 
 
 def region_frames(rest_frames: np.ndarray, rig: Rig, rest_points: list, points: list,

@@ -43,7 +43,10 @@ def test_characters_with_one_tree_transfer_onto_each_other_cleanly(bound):
                 continue
             share, worst = edge_stretch(ct.vertices, ct.faces, seqmorph.transfer(bs, bt, frames))
             assert share <= 0.005, (source, target, share)
-            assert worst < 12.0, (source, target, worst)   # nothing explodes (it did 100x)
+            # Nothing explodes (it did 100x). The largest is one edge bridging the
+            # brawler's two thighs at the crotch, 13.5x: each thigh twists as the
+            # walker's does (seqmorph.motion.seating; 7.6x before they did).
+            assert worst < 15.0, (source, target, worst)
 
 
 def _rerooted(rig, root):

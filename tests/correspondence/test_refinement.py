@@ -2,6 +2,7 @@
 can take, faithful on the synthetic pairs, errors for pairs without a
 compatible mesh, and the real pairs' figures."""
 import glob
+import types
 
 import numpy as np
 import pytest
@@ -10,9 +11,10 @@ import seqmorph
 from seqmorph import io, synthetic
 from seqmorph.correspondence.refinement import (face_correspondence, prepare_refinement,
                                                 refined_frames)
+from seqmorph.correspondence import refinement as refinement_module
 from seqmorph.correspondence.xparam import cross_parameterize
 from seqmorph.errors import MeshError
-from seqmorph.geometry.triangles import edge_stretch
+from seqmorph.geometry.triangles import edge_stretch, shape_quality
 from seqmorph.skeleton.frames import axis_angle_rotation
 from conftest import REPO, shared_data
 
@@ -21,19 +23,61 @@ def diagonal(v):
     return np.linalg.norm(np.ptp(v, axis=0))
 
 
-def test_a_turned_and_scaled_source_gives_the_output_turned_and_scaled(pair):
+@pytest.mark.parametrize("scale", [1.3, 3.0])
+def test_a_turned_and_scaled_source_gives_the_output_turned_and_scaled(pair, scale):
     """Every triangle of the source turned by R and scaled by s: the output
     (here the same mesh) is s R of its rest shape, placed where the cage
-    result's centroid is, whatever that cage result's shape."""
+    result's centroid is, whatever that cage result's shape; a source grown
+    as a whole past STRETCH_LIMIT is not bounded."""
     c, b = pair["tabby"]
     turn = axis_angle_rotation(np.array([0.3, 1.0, 0.2]) / np.linalg.norm([0.3, 1.0, 0.2]), 0.9)
-    moved = 1.3 * c.vertices @ turn.T + [0.5, -0.2, 0.1]
+    moved = scale * c.vertices @ turn.T + [0.5, -0.2, 0.1]
     refinement = prepare_refinement(b, b, np.arange(len(b.faces)))
     cage_result = c.vertices + 0.05 * np.sin(7 * c.vertices)       # any placement
     out = refined_frames(refinement, moved[None], cage_result[None])[0]
-    expected = (1.3 * (c.vertices - c.vertices.mean(axis=0)) @ turn.T +
+    expected = (scale * (c.vertices - c.vertices.mean(axis=0)) @ turn.T +
                 cage_result.mean(axis=0))
-    assert np.abs(out - expected).max() < 1e-4 * diagonal(c.vertices)
+    assert np.abs(out - expected).max() < 1e-4 * scale * diagonal(c.vertices)
+
+
+def test_a_sliver_of_the_source_lends_no_triangle_its_gradient(monkeypatch):
+    """A flat grid onto itself: every triangle takes its own, but for the
+    sliver, which takes a neighbour's."""
+    side = np.arange(6, dtype=float)
+    x, y = np.meshgrid(side, side)
+    vertices = np.column_stack([x.ravel(), y.ravel(), np.zeros(36)])
+    corner = (np.arange(5)[:, None] * 6 + np.arange(5)).ravel()
+    faces = np.concatenate([np.column_stack([corner, corner + 1, corner + 7]),
+                            np.column_stack([corner, corner + 7, corner + 6])]).astype(np.int32)
+    vertices[14] = [2.0, 2.0 + 0.99, 0.0]  # close to the vertex above: slivers around it
+    mesh = types.SimpleNamespace(vertices=vertices, faces=faces)
+    quality = shape_quality(vertices, faces)
+    slivers = np.flatnonzero(quality < refinement_module.SLIVER)
+    assert len(slivers)
+    taken = face_correspondence(mesh, mesh, vertices)
+    assert not np.isin(taken, slivers).any()
+    kept = quality >= refinement_module.SLIVER
+    assert np.array_equal(taken[kept], np.flatnonzero(kept))
+    monkeypatch.setattr(refinement_module, "SLIVER", 0.0)
+    assert np.array_equal(face_correspondence(mesh, mesh, vertices), np.arange(len(faces)))
+
+
+def test_a_spike_in_the_source_is_no_shard_in_the_refined_output(pair, monkeypatch):
+    """One source vertex thrown a fifth of the body's size out (a capture's
+    glitch, a skin fold): the refined output takes the turns of the
+    triangles around it but not their stretch."""
+    (ca, sa), (cb, sb) = pair["tabby"], pair["hound"]
+    frames, _ = synthetic.animate(ca, "walk", 2)
+    frames[1, 500] += 0.2 * diagonal(ca.vertices) * np.array([0.0, 1.0, 0.0])
+    refinement = prepare_refinement(sa, sb, face_correspondence(
+        sa, sb, cross_parameterize(sa, sb).vertices))
+    performed = seqmorph.transfer(sa, sb, frames)
+    _, bounded = edge_stretch(cb.vertices, cb.faces, refined_frames(refinement, frames,
+                                                                    performed))
+    monkeypatch.setattr(refinement_module, "STRETCH_LIMIT", np.inf)
+    _, unbounded = edge_stretch(cb.vertices, cb.faces, refined_frames(refinement, frames,
+                                                                      performed))
+    assert bounded < 3.0 < unbounded
 
 
 def test_refining_onto_its_own_mesh_gives_the_frames_back(pair):
@@ -115,45 +159,42 @@ def _real_pair(source: str):
 
 @pytest.mark.parametrize("source", ["cat", "horse"])
 def test_real_pairs_refined(source):
-    """cat -> lion (9 poses) and horse -> lion (48 frames): the cage result
-    turns every joint as the source's within a few degrees on average (1.8
-    and 2.0 degrees now; 2.2 and 2.4 before the lion's knee marker was
-    lowered, the posed bones made to meet at the branch joints and a bone
-    in its parent's region turned as its parent, 3.8 and
-    3.5 before the cages were seated on the posed skeleton, and with turns
-    relative to each joint's own rest frame 9.0 and 8.2), the cat's licking
-    pose's head bent as the cat's; refined, no more stretched edges than
-    the source's own poses have and the fidelity as measured (2.4 and 1.9
-    degrees now; 7.5 and 3.8 before the refined mesh was seated)."""
+    """cat -> lion (9 poses) and horse -> lion (48 frames): cage result and
+    refined both turn every joint as the source's, within 1 degree on
+    average and 8 at worst (0.33 / 4.3 and 0.60 / 4.0 now; 1.7 / 9.6 and
+    1.3 / 8.2 before every bone's piece was seated on its posed twist; 3.8
+    and 3.5 mean before the cages were seated at all), the cat's licking
+    pose's head bent as the cat's; refined, no more stretched edges than the
+    source's own poses have."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
     head = t.rig.index("head")
     cage_result = seqmorph.morph(pair, frames, strategy="I").frames
-    fidelity = seqmorph.pose_fidelity(s, frames, t, cage_result)
-    assert fidelity.mean < 2.5
     out = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
     own, _ = edge_stretch(s.vertices, s.faces, s.weld.merge(frames))
     share, _ = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
     assert share <= own
-    refined = seqmorph.pose_fidelity(s, frames, t, out)
-    assert refined.mean < 3.0
-    if source == "cat":
-        assert fidelity.angles[8, head] <= 5.0 and refined.angles[8, head] <= 5.0
+    for result in (cage_result, out):
+        fidelity = seqmorph.pose_fidelity(s, frames, t, result)
+        assert fidelity.mean < 1.0 and fidelity.max <= 8.0
+        if source == "cat":
+            assert fidelity.angles[8, head] <= 5.0
 
 
 @pytest.mark.parametrize("source", ["cat", "horse"])
 def test_a_refined_round_trip_through_the_lion_comes_back(source):
     """cat -> lion -> cat and horse -> lion -> horse, refined both ways:
-    within 0.6 % of the diagonal of the original poses on average (0.48 and
-    0.54 % when this test was written; 1.28 and 1.15 % before the refined
-    mesh was seated on the posed skeleton)."""
+    within 0.5 % of the diagonal of the original poses on average (0.42 and
+    0.49 %; 0.39 and 0.57 % before source slivers and stretches past 2x
+    were kept from lending their gradients, 1.28 and 1.15 % before the
+    refined mesh was seated on the posed skeleton)."""
     mesh, lion, frames = _real_meshes(source)
     there = seqmorph.morph(seqmorph.prepare(*mesh, *lion, shapes=True), frames, strategy="I",
                            refine=True).frames
     back = seqmorph.morph(seqmorph.prepare(*lion, *mesh, shapes=True), there, strategy="I",
                           refine=True).frames
     error = np.linalg.norm(back - frames, axis=2) / diagonal(mesh[0])
-    assert error.mean() < 0.006
+    assert error.mean() < 0.005
 
 
 def test_a_dancer_onto_a_synthetic_biped():

@@ -1,6 +1,7 @@
 """Seating: a motion played on another mesh puts that mesh's joints, as
-they are read off it, on the skeleton that posed it, in the cage result
-and in the refined one; a seat on another cage is refused."""
+they are read off it, on the skeleton that posed it and twists each bone's
+piece of the mesh as that skeleton does, in the cage result and in the
+refined one; a seat on another cage is refused."""
 import numpy as np
 import pytest
 
@@ -10,7 +11,19 @@ from seqmorph.correspondence.refinement import face_correspondence, prepare_refi
     refined_frames
 from seqmorph.correspondence.xparam import cross_parameterize
 from seqmorph.motion import seating
-from seqmorph.motion.motion import cages_of, motion_of, perform, pose_of
+from seqmorph.motion.motion import Pose, cages_of, motion_of, perform, pose_of
+from seqmorph.skeleton.frames import twist_past
+
+
+def _twists_off(binding, frames, pose):
+    """Degrees (F, T) each bone with a piece of its own turns about its bone
+    past the posed frame, as the frames read off `frames` show it."""
+    read = binding.pose(frames)[1]
+    own = np.flatnonzero(binding.own_pieces)
+    u, v, goal = read[:, own, 0], read[:, own, 1], pose.frames[:, own, 1]
+    goal = goal - np.einsum("fti,fti->ft", goal, u)[..., None] * u
+    return np.degrees(np.abs(np.arctan2(np.einsum("fti,fti->ft", v, np.cross(u, goal)),
+                                        np.einsum("fti,fti->ft", v, goal))))
 
 
 def _off_skeleton(binding, frames, positions):
@@ -43,19 +56,26 @@ def test_the_cage_result_sits_on_the_posed_skeleton(gallop):
 def test_frames_seated_in_blocks_are_seated_as_all_at_once(gallop, monkeypatch):
     _, target, _, motion, pose = gallop
     cages = cages_of(target, motion, pose)
-    whole = seating.seat_cages(target, pose.positions, cages)
+    whole = seating.seat_cages(target, pose, cages)
     monkeypatch.setattr(seating, "SEATING_CHUNK", 3)
-    np.testing.assert_allclose(seating.seat_cages(target, pose.positions, cages), whole,
+    np.testing.assert_allclose(seating.seat_cages(target, pose, cages), whole,
                                rtol=0, atol=1e-12)
 
 
-def test_the_refined_result_sits_on_the_posed_skeleton(gallop):
+@pytest.fixture(scope="module")
+def refined(gallop):
+    """The gallop's refined result, free and seated on the posed skeleton."""
     source, target, frames, motion, pose = gallop
     faces = face_correspondence(source, target, cross_parameterize(source, target).vertices)
     refinement = prepare_refinement(source, target, faces)
     performed = perform(target, motion)
-    free = refined_frames(refinement, frames, performed)
-    seated = refined_frames(refinement, frames, performed, pose.positions)
+    return (refined_frames(refinement, frames, performed),
+            refined_frames(refinement, frames, performed, pose))
+
+
+def test_the_refined_result_sits_on_the_posed_skeleton(gallop, refined):
+    _, target, _, _, pose = gallop
+    free, seated = refined
     before, after = (_off_skeleton(target, x, pose.positions) for x in (free, seated))
     assert after < 5e-4 < before
     # the triangles' shapes are the gradients', the placement the skeleton's: a small change
@@ -68,12 +88,14 @@ def test_a_skeleton_pose_that_does_not_fit_is_refused(gallop):
     any_faces = np.arange(len(target.faces)) % len(source.faces)
     refinement = prepare_refinement(source, target, any_faces)
     performed = perform(target, motion)
-    with pytest.raises(ValueError, match="skeleton_pose: expected shape"):
-        refined_frames(refinement, frames, performed, pose.positions[:, :3])
-    broken = pose.positions.copy()
-    broken[2, 4, 1] = np.nan
+    with pytest.raises(ValueError, match="skeleton_pose.positions: expected shape"):
+        refined_frames(refinement, frames, performed, Pose(pose.positions[:, :3], pose.frames))
+    with pytest.raises(ValueError, match="skeleton_pose.frames: expected shape"):
+        refined_frames(refinement, frames, performed, Pose(pose.positions, pose.frames[1:]))
+    broken = pose.frames.copy()
+    broken[2, 4, 1, 0] = np.nan
     with pytest.raises(ValueError, match="skeleton_pose: contains NaN"):
-        refined_frames(refinement, frames, performed, broken)
+        refined_frames(refinement, frames, performed, Pose(pose.positions, broken))
 
 
 def test_a_seat_on_another_cage_is_refused(pair, gallop):
@@ -89,3 +111,33 @@ def test_seating_makes_the_measured_turns_the_sources(gallop):
     before = seqmorph.pose_fidelity(source, frames, target, unseated)
     after = seqmorph.pose_fidelity(source, frames, target, perform(target, motion))
     assert after.mean < 0.5 * before.mean
+
+
+def test_every_bone_of_the_cage_result_twists_as_the_posed_skeleton(gallop):
+    _, target, _, motion, pose = gallop
+    unseated = target.reconstruct(cages_of(target, motion, pose))
+    before, after = (_twists_off(target, x, pose) for x in (unseated, perform(target, motion)))
+    assert after.max() < 0.5 < before.max()
+
+
+def test_every_bone_of_the_refined_result_twists_as_the_posed_skeleton(gallop, refined):
+    _, target, _, _, pose = gallop
+    before, after = (_twists_off(target, x, pose) for x in refined)
+    assert after.max() < 0.5 < before.max()
+
+
+def test_a_pieces_twist_gradient_is_the_change_of_its_reading():
+    rng = np.random.default_rng(4)
+    rest = rng.normal(size=(40, 3)) * [3.0, 1.0, 0.5]
+    rest -= rest.mean(axis=0)
+    turn = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    turn *= np.sign(np.linalg.det(turn))
+    moved = (rest @ turn.T + 0.05 * rng.normal(size=rest.shape))[None]
+    axis = np.array([[0.6, 0.0, 0.8]])
+    goal = np.array([[0.0, 1.0, 0.0]])
+    rest_v = np.array([0.0, 0.0, 1.0])
+    excess, coupling = twist_past(rest, moved, rest_v, axis, goal)
+    step = 1e-6 * rng.normal(size=rest.shape)
+    moved_excess, _ = twist_past(rest, moved + step, rest_v, axis, goal)
+    predicted = np.sum((rest @ coupling[0].T) * step)
+    assert abs(moved_excess[0] - excess[0] - predicted) < 1e-3 * abs(predicted)
