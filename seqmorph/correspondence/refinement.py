@@ -312,16 +312,16 @@ def _bounded_stretch(r: Refinement, source: np.ndarray) -> np.ndarray:
     """What bounding the source's stretch adds to each frame's right-hand
     side, (n_output, 3F) (see STRETCH_LIMIT): for every source triangle
     whose edges stretch past STRETCH_LIMIT or shrink below its inverse in a
-    frame (F, n_source, 3), both times the frame's median stretch (its
-    size), the gradient S = U s V^T that each output triangle t taking it
+    frame (F, n_source, 3), both times the frame's size (its edges' total
+    length over the rest's), the gradient S = U s V^T that each output triangle t taking it
     wants is replaced by U clip(s) V^T, which keeps its turn: t's corners
     get area_t grad P_t (S' - S)^T more."""
     inverse, rest_lengths, face_of, weighted = r.stretch_check
     corners = source[:, r.faces]                                          # (F, u, 3, 3)
-    ratio = (np.linalg.norm(corners[:, :, [1, 2, 0]] - corners, axis=-1) /
-             np.maximum(rest_lengths, 1e-300))
+    lengths = np.linalg.norm(corners[:, :, [1, 2, 0]] - corners, axis=-1)   # (F, u, 3)
+    ratio = lengths / np.maximum(rest_lengths, 1e-300)
     # stretch beside the frame's own size: a source that grows as a whole is no shard
-    size = np.median(ratio.reshape(len(ratio), -1), axis=1)[:, None]
+    size = (lengths.sum(axis=(1, 2)) / max(rest_lengths.sum(), 1e-300))[:, None]
     broken = ((ratio.max(axis=-1) > STRETCH_LIMIT * size) |
               (ratio.min(axis=-1) < size / STRETCH_LIMIT))
     out = np.zeros((len(r.output.vertices), 3 * len(source)))
@@ -342,10 +342,9 @@ def _bounded_stretch(r: Refinement, source: np.ndarray) -> np.ndarray:
     frame, triangle = np.nonzero(broken[:, face_of])
     added = np.einsum("tij,tdj->tid", weighted[triangle],
                       change[which[frame, face_of[triangle]]])              # (k, corner, xyz)
-    rows = np.broadcast_to(r.output.faces[triangle][:, :, None], added.shape)
-    columns = np.broadcast_to(3 * frame[:, None, None] + np.arange(3), added.shape)
-    np.add.at(out, (rows.ravel(), columns.ravel()), added.ravel())
-    return out
+    rows = r.output.faces[triangle][:, :, None].astype(np.int64)
+    cells = rows * out.shape[1] + 3 * frame[:, None, None] + np.arange(3)
+    return np.bincount(cells.ravel(), added.ravel(), out.size).reshape(out.shape)
 
 
 def refined_frames(refinement: Refinement, source_frames, performed, skeleton_pose=None
