@@ -78,7 +78,7 @@ from ..geometry.kernels import TriangleTree
 from ..geometry.similarity import Similarity
 from ..geometry.sparse import CholeskyFactor, SparseRows
 from ..geometry.triangles import shape_quality
-from ..skeleton.frames import joint_axes, twist_past
+from ..skeleton.frames import joint_axes, shows_twist, twist_past
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
@@ -251,7 +251,7 @@ def _seat(output: Binding, factor: CholeskyFactor, placement: Similarity) -> Sea
     gram = reading.times(spread)
     twisting, pieces, rests = [], [], []
     for j, ids in enumerate(output.bone_pieces()):
-        if ids is not None and len(ids) >= 3:
+        if ids is not None and shows_twist(placed[ids]):
             twisting.append(j)
             pieces.append(ids)
             rests.append(placed[ids] - placed[ids].mean(axis=0))

@@ -22,7 +22,7 @@ import numpy as np
 from .rig import Rig
 
 __all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "bone_frames", "region_frames",
-           "kabsch", "twist_past", "partition_frames", "root_reference"]
+           "kabsch", "shows_twist", "twist_past", "partition_frames", "root_reference"]
 
 def _unit(x: np.ndarray) -> np.ndarray:
     length = np.linalg.norm(x, axis=-1, keepdims=True)
@@ -106,6 +106,15 @@ def kabsch(rest: np.ndarray, moved: np.ndarray) -> np.ndarray:
     return np.swapaxes(right, -1, -2) @ (flip[..., None] * np.swapaxes(left, -1, -2))
 
 
+def shows_twist(rest: np.ndarray) -> bool:
+    """Whether points (k, 3) can show a turn about any axis: at least
+    three, not all on one line (a line's turn about itself is unread)."""
+    if len(rest) < 3:
+        return False
+    spread = np.linalg.svd(rest - rest.mean(axis=0), compute_uv=False)
+    return bool(spread[1] > 1e-6 * spread[0])
+
+
 def twist_past(rest: np.ndarray, moved: np.ndarray, rest_v: np.ndarray, axis: np.ndarray,
                goal_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """How far a bone's piece of the mesh, rest points `rest` (k, 3) about
@@ -123,8 +132,10 @@ def twist_past(rest: np.ndarray, moved: np.ndarray, rest_v: np.ndarray, axis: np
     covariance = np.einsum("fki,kj->fij", moved - moved.mean(axis=1, keepdims=True), rest)
     symmetric = np.swapaxes(turn, 1, 2) @ covariance
     symmetric = 0.5 * (symmetric + np.swapaxes(symmetric, 1, 2))
-    h = turn @ (np.trace(symmetric, axis1=1, axis2=2)[:, None, None] * np.eye(3) - symmetric) \
-        @ np.swapaxes(turn, 1, 2)
+    trace = np.trace(symmetric, axis1=1, axis2=2)[:, None, None]
+    # a ridge of 1e-9 of the trace: points squashed onto a line in a frame stay solvable
+    h = turn @ ((1 + 1e-9) * trace * np.eye(3) - symmetric) @ np.swapaxes(turn, 1, 2) + \
+        1e-300 * np.eye(3)
     shown = turn @ rest_v
     along = np.einsum("fi,fi->f", shown, axis)[:, None]
     across = shown - along * axis

@@ -12,7 +12,7 @@ from seqmorph.correspondence.refinement import face_correspondence, prepare_refi
 from seqmorph.correspondence.xparam import cross_parameterize
 from seqmorph.motion import seating
 from seqmorph.motion.motion import Pose, cages_of, motion_of, perform, pose_of
-from seqmorph.skeleton.frames import twist_past
+from seqmorph.skeleton.frames import shows_twist, twist_past
 
 
 def _twists_off(binding, frames, pose):
@@ -141,3 +141,13 @@ def test_a_pieces_twist_gradient_is_the_change_of_its_reading():
     moved_excess, _ = twist_past(rest, moved + step, rest_v, axis, goal)
     predicted = np.sum((rest @ coupling[0].T) * step)
     assert abs(moved_excess[0] - excess[0] - predicted) < 1e-3 * abs(predicted)
+
+
+def test_a_piece_on_a_line_shows_no_twist_and_a_squashed_one_stays_finite():
+    line = np.outer(np.linspace(-1.0, 1.0, 9), [0.0, 1.0, 0.0])
+    assert not shows_twist(line) and not shows_twist(line[:2] + [[0.3, 0, 0], [0, 0, 0]])
+    rest = line + np.outer(np.cos(np.arange(9)), [0.2, 0.0, 0.0])
+    assert shows_twist(rest - rest.mean(axis=0))
+    excess, coupling = twist_past(rest - rest.mean(axis=0), line[None], np.array([1.0, 0, 0]),
+                                  np.array([[0.0, 1.0, 0.0]]), np.array([[1.0, 0.0, 0.0]]))
+    assert np.isfinite(excess).all() and np.isfinite(coupling).all()
