@@ -300,25 +300,29 @@ def _seated(seat: Seat, skeleton, solved: np.ndarray, positions: np.ndarray,
         system[:, 3 * k:, 3 * k:] = twist_gram
         rhs = np.concatenate([miss.reshape(count, 3 * k), -excess], axis=1)
         multipliers = np.linalg.solve(system, rhs[..., None])[..., 0]
-        # the change Z L + sum_t Y_t C_t^T m_t
-        turned = (couplings * multipliers[:, 3 * k:, None, None]).transpose(0, 1, 3, 2)
-        solved = solved + (seat.spread @ multipliers[:, :3 * k].reshape(count, k, 3) +
-                           seat.twist_spread.reshape(len(seat.spread), 3 * t) @
-                           turned.reshape(count, 3 * t, 3))
+        # the change Z L + sum_t Y_t C_t^T m_t, all frames side by side (n, 3F)
+        turned = (couplings * multipliers[:, 3 * k:, None, None]).transpose(1, 3, 0, 2)
+        change = (seat.spread @ multipliers[:, :3 * k].reshape(count, k, 3).transpose(1, 0, 2)
+                  .reshape(k, 3 * count) +
+                  seat.twist_spread.reshape(len(seat.spread), 3 * t) @
+                  turned.reshape(3 * t, 3 * count))
+        solved = solved + change.reshape(len(change), count, 3).transpose(1, 0, 2)
     return solved
 
 
-def _bounded_stretch(r: Refinement, source: np.ndarray) -> np.ndarray:
+def _bounded_stretch(r: Refinement, source: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """What bounding the source's stretch adds to each frame's right-hand
     side, (n_output, 3F) (see STRETCH_LIMIT): for every source triangle
     whose edges stretch past STRETCH_LIMIT or shrink below its inverse in a
-    frame (F, n_source, 3), both times the frame's size (its edges' total
-    length over the rest's), the gradient S = U s V^T that each output triangle t taking it
-    wants is replaced by U clip(s) V^T, which keeps its turn: t's corners
-    get area_t grad P_t (S' - S)^T more."""
+    frame (F, n_source, 3; `normals` its triangles' scaled normals), both
+    times the frame's size (its edges' total length over the rest's), the
+    gradient S = U s V^T that each output triangle t taking it wants is
+    replaced by U clip(s) V^T, which keeps its turn: t's corners get
+    area_t grad P_t (S' - S)^T more."""
     inverse, rest_lengths, face_of, weighted = r.stretch_check
-    corners = source[:, r.faces]                                          # (F, u, 3, 3)
-    lengths = np.linalg.norm(corners[:, :, [1, 2, 0]] - corners, axis=-1)   # (F, u, 3)
+    a, b, c = (source[:, r.faces[:, k]] for k in range(3))                # each (F, u, 3)
+    lengths = np.stack([np.linalg.norm(b - a, axis=-1), np.linalg.norm(c - b, axis=-1),
+                        np.linalg.norm(a - c, axis=-1)], axis=-1)          # (F, u, 3)
     ratio = lengths / np.maximum(rest_lengths, 1e-300)
     # stretch beside the frame's own size: a source that grows as a whole is no shard
     size = (lengths.sum(axis=(1, 2)) / max(rest_lengths.sum(), 1e-300))[:, None]
@@ -328,10 +332,9 @@ def _bounded_stretch(r: Refinement, source: np.ndarray) -> np.ndarray:
     if not broken.any():
         return out
     frame, face = np.nonzero(broken)
-    a, b, c = (corners[frame, face, k] for k in range(3))
-    normal = np.cross(b - a, c - a)
-    normal /= np.sqrt(np.maximum(np.linalg.norm(normal, axis=-1, keepdims=True), 1e-300))
-    gradient = np.stack([b - a, c - a, normal], axis=-1) @ inverse[face]  # (k, 3, 3)
+    edges = np.stack([b[frame, face] - a[frame, face], c[frame, face] - a[frame, face],
+                      normals[frame, face]], axis=-1)
+    gradient = edges @ inverse[face]                                      # (k, 3, 3)
     left, spread, right = np.linalg.svd(gradient)
     bounds = size[frame]
     change = left @ (np.clip(spread, bounds / STRETCH_LIMIT, bounds * STRETCH_LIMIT)[..., None] *
@@ -363,9 +366,9 @@ def refined_frames(refinement: Refinement, source_frames, performed, skeleton_po
     def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
         return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
 
-    rhs = (r.edges.times(side_by_side(source)) +
-           r.normals.times(side_by_side(_scaled_normals(source, r.faces))) +
-           r.anchor * side_by_side(cage) + _bounded_stretch(r, source))
+    normals = _scaled_normals(source, r.faces)
+    rhs = (r.edges.times(side_by_side(source)) + r.normals.times(side_by_side(normals)) +
+           r.anchor * side_by_side(cage) + _bounded_stretch(r, source, normals))
     solved = r.factor.solve(rhs).reshape(len(rhs), count, 3).transpose(1, 0, 2)
     if r.seat is not None and skeleton_pose is not None:
         shape = (count, len(r.output.rig))
