@@ -1,4 +1,4 @@
-"""The speed goals of issue 20, each figure printed beside its goal (timing
+"""The speed goals of issues 20 and 17, each figure printed beside its goal (timing
 is never pass/fail), quiet and with one core kept busy by another program,
 and beside the baselines this machine can compute itself: mean value
 coordinates in numpy, sparse solves in scipy (when installed), the OBJ
@@ -89,12 +89,33 @@ def numpy_mvc(cage, faces, points, chunk: int = 250) -> np.ndarray:
     return weights
 
 
+def refinement_per_frame() -> float:
+    """Seconds per frame of refining (seqmorph.correspondence.refinement,
+    seated on the posed skeleton) a synthetic walker's stride on the
+    samba dancer, a 10k-vertex target, after the one-time preparation."""
+    from seqmorph.correspondence.refinement import (face_correspondence, prepare_refinement,
+                                                    refined_frames)
+    from seqmorph.correspondence.xparam import cross_parameterize
+    from seqmorph.motion.placement import placement
+    from seqmorph.transfer import cage_transfer
+    dancer = seqmorph.io.read_sequence(DATA / "samba" / "samba-0000.obj")
+    target = seqmorph.bind(dancer.frames[0], dancer.faces, seqmorph.load_rig(
+        RIGS / "samba-0000.json", dancer.frames.shape[1]))
+    walker = synthetic.make_character("walker")
+    source = seqmorph.bind(walker.vertices, walker.faces, walker.rig)
+    frames, _ = synthetic.animate(walker, "stride", 48)
+    performed, pose = cage_transfer(source, target, frames)
+    faces = face_correspondence(source, target, cross_parameterize(source, target).vertices)
+    refinement = prepare_refinement(source, target, faces, placement=placement(source, target))
+    return best_of(lambda: refined_frames(refinement, frames, performed, pose)) / len(frames)
+
+
 def line(name: str, seconds: float, goal: str, note: str = "") -> None:
     print(f"{name:<58} {seconds:8.3f} s   goal {goal:<12} {note}")
 
 
 def main() -> None:
-    print(f"issue 20's goals on {os.cpu_count()} cores (s: seconds; busy: one core kept busy)\n")
+    print(f"issues 20 and 17's goals on {os.cpu_count()} cores (s: seconds; busy: one core kept busy)\n")
     real = (DATA / "cat-poses").is_dir() and (DATA / "lion-reference").is_dir()
     with tempfile.TemporaryDirectory(prefix="seqmorph-goals-") as tmp:
         if real:
@@ -107,7 +128,10 @@ def main() -> None:
                     ["xparam", *pair, "--out", f"{tmp}/c.obj"], "<= 0.5 s"),
                 "Strategy I cat -> lion, 9 poses, cold, whole process": (
                     ["transfer", *pair, "--source-frames", str(DATA / "cat-poses/cat-0*.obj"),
-                     "--out", f"{tmp}/t.pc2"], "<= 0.6 s")}
+                     "--out", f"{tmp}/t.pc2"], "<= 0.6 s"),
+                "the same refined (issue 17)": (
+                    ["transfer", *pair, "--source-frames", str(DATA / "cat-poses/cat-0*.obj"),
+                     "--refine", "--out", f"{tmp}/r.pc2"], "<= 1.5 s")}
             compile_bytecode()
             for name, (arguments, goal) in commands.items():
                 quiet = min(cold(arguments) for _ in range(2))
@@ -138,6 +162,10 @@ def main() -> None:
         line("OBJ read, a horse frame (8,431 vertices)", fast_s, ">= 5x faster",
              f"the line-by-line fallback {slow_s:.3f} s: {slow_s / fast_s:.1f}x (the reader "
              "before issue 20: 0.05 s)")
+
+    if (DATA / "samba").is_dir():
+        line("refinement per frame, 9,971-vertex target (walker -> samba)",
+             refinement_per_frame(), "<= 0.005 s", "issue 17: after the one-time factorization")
 
     spd = grid_laplacian(200)
     rhs = np.random.default_rng(3).normal(size=(spd[3][0], 3))
