@@ -84,7 +84,8 @@ __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_f
 
 ANCHOR = 1e-8  # weight of the cage result, of the Laplacian's mean diagonal (see above)
 SLIVER = 0.05  # shape quality below which a source triangle lends no gradient
-STRETCH_LIMIT = 2.0  # a source triangle's stretch past which only its turn is taken (see above)
+STRETCH_LIMIT = 2.0  # a source triangle's stretch past which it is bounded (see above)
+REFINE_CHUNK = 64  # frames refined at once: bounds the per-frame arrays' memory
 SEAT_ROUNDS = 2  # seating steps per frame: the second settles the sections' lengths
 
 
@@ -205,9 +206,10 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     factor = CholeskyFactor.spd(matrix)
     taken = sv[sf[used]]
     rest_lengths = np.linalg.norm(taken[:, [1, 2, 0]] - taken, axis=-1)
+    weighted = areas[:, None, None] * gradients @ projectors
     return Refinement(source, output, sf[used], edge_rows, normal_rows, factor, weight, placement,
                       _seat(output, factor, placement),
-                      (inverse, rest_lengths, face_of, areas[:, None, None] * gradients @ projectors))
+                      (inverse, rest_lengths, face_of, weighted))
 
 
 @dataclasses.dataclass
@@ -357,19 +359,13 @@ def refined_frames(refinement: Refinement, source_frames, performed, skeleton_po
     triangle does in `source_frames` (F, n_source_input, 3), the source
     performing the same motion, and seated on the output's posed skeleton
     `skeleton_pose` when given (a seqmorph.motion.motion.Pose: positions
-    (F, J, 3), frames (F, J, 3, 3); see the module docstring)."""
+    (F, J, 3), frames (F, J, 3, 3); see the module docstring). Frames are
+    refined REFINE_CHUNK at a time."""
     r = refinement
     source = r.source.weld.merge(np.asarray(source_frames, dtype=np.float64))
     cage = r.placement.apply(r.output.weld.merge(np.asarray(performed, dtype=np.float64)))
     count = len(cage)
-
-    def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
-        return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
-
-    normals = _scaled_normals(source, r.faces)
-    rhs = (r.edges.times(side_by_side(source)) + r.normals.times(side_by_side(normals)) +
-           r.anchor * side_by_side(cage) + _bounded_stretch(r, source, normals))
-    solved = r.factor.solve(rhs).reshape(len(rhs), count, 3).transpose(1, 0, 2)
+    pose = None
     if r.seat is not None and skeleton_pose is not None:
         shape = (count, len(r.output.rig))
         positions = as_float64(skeleton_pose.positions, "skeleton_pose.positions")
@@ -378,6 +374,24 @@ def refined_frames(refinement: Refinement, source_frames, performed, skeleton_po
         check_shape(frames, "skeleton_pose.frames", shape + (3, 3))
         if not (np.isfinite(positions).all() and np.isfinite(frames).all()):
             raise ValueError("skeleton_pose: contains NaN or infinite values")
-        solved = _seated(r.seat, r.output.skeleton, solved, r.placement.apply(positions),
-                         frames @ r.placement.rotation.T)
+        pose = (r.placement.apply(positions), frames @ r.placement.rotation.T)
+    solved = np.empty_like(cage)
+    for start in range(0, count, REFINE_CHUNK):
+        block = slice(start, start + REFINE_CHUNK)
+        solved[block] = _refined_block(r, source[block], cage[block],
+                                       None if pose is None else (pose[0][block], pose[1][block]))
     return r.output.weld.spread(r.placement.inverse().apply(solved))
+
+
+def _refined_block(r: Refinement, source: np.ndarray, cage: np.ndarray, pose) -> np.ndarray:
+    """refined_frames for a block of frames: the welded source (F, n_s, 3),
+    the placed cage result (F, n, 3) and the placed posed skeleton
+    (positions, frames) or None; placed, welded output frames."""
+    def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
+        return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
+
+    normals = _scaled_normals(source, r.faces)
+    rhs = (r.edges.times(side_by_side(source)) + r.normals.times(side_by_side(normals)) +
+           r.anchor * side_by_side(cage) + _bounded_stretch(r, source, normals))
+    solved = r.factor.solve(rhs).reshape(len(rhs), len(cage), 3).transpose(1, 0, 2)
+    return solved if pose is None else _seated(r.seat, r.output.skeleton, solved, *pose)

@@ -49,7 +49,7 @@ __all__ = ["seat_cages"]
 
 SEATING_ROUNDS = 2    # the second settles the length weights (0.03 % of the diagonal left)
 SEATING_RIDGE = 1e-9  # of the mean diagonal of A A^T: two joints with one row stay solvable
-SEATING_CHUNK = 256   # frames seated at once: bounds the (frames, joints, cage) rows' memory
+SEATING_CHUNK = 64    # frames seated at once: bounds the (frames, rows, cage) arrays' memory
 
 
 def _joint_rows(binding: Binding):

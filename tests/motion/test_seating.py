@@ -7,6 +7,7 @@ import pytest
 
 import seqmorph
 from seqmorph import synthetic
+from seqmorph.correspondence import refinement as refinement_module
 from seqmorph.correspondence.refinement import face_correspondence, prepare_refinement, \
     refined_frames
 from seqmorph.correspondence.xparam import cross_parameterize
@@ -71,6 +72,15 @@ def refined(gallop):
     performed = perform(target, motion)
     return (refined_frames(refinement, frames, performed),
             refined_frames(refinement, frames, performed, pose))
+
+
+def test_frames_refined_in_blocks_are_refined_as_all_at_once(gallop, refined, monkeypatch):
+    source, target, frames, motion, pose = gallop
+    faces = face_correspondence(source, target, cross_parameterize(source, target).vertices)
+    refinement = prepare_refinement(source, target, faces)
+    monkeypatch.setattr(refinement_module, "REFINE_CHUNK", 3)
+    np.testing.assert_allclose(refined_frames(refinement, frames, perform(target, motion), pose),
+                               refined[1], rtol=0, atol=1e-12)
 
 
 def test_the_refined_result_sits_on_the_posed_skeleton(gallop, refined):
