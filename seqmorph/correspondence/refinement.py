@@ -184,7 +184,8 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     inverse[keep] = np.linalg.inv(rest[keep])    # a degenerate source triangle tells nothing
     corners = sf[used][face_of]                                          # (t, 3)
     gradients, areas, projectors = _vertex_gradients(ov, of)
-    k = areas[:, None, None] * gradients @ projectors @ np.swapaxes(inverse[face_of], -1, -2)
+    weighted = areas[:, None, None] * gradients @ projectors             # (t, 3, 3)
+    k = weighted @ np.swapaxes(inverse[face_of], -1, -2)
     # Corner (t, i): K[t, i, 0] (x_b - x_a) + K[t, i, 1] (x_c - x_a) + K[t, i, 2] n.
     # (t, output corner, source corner a, b, c): rows, columns and values.
     rows = np.repeat(of[:, :, None], 3, axis=2)
@@ -206,7 +207,6 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     factor = CholeskyFactor.spd(matrix)
     taken = sv[sf[used]]
     rest_lengths = np.linalg.norm(taken[:, [1, 2, 0]] - taken, axis=-1)
-    weighted = areas[:, None, None] * gradients @ projectors
     return Refinement(source, output, sf[used], edge_rows, normal_rows, factor, weight, placement,
                       _seat(output, factor, placement),
                       (inverse, rest_lengths, face_of, weighted))
