@@ -78,7 +78,7 @@ from ..geometry.kernels import TriangleTree
 from ..geometry.similarity import Similarity
 from ..geometry.sparse import CholeskyFactor, SparseRows
 from ..geometry.triangles import shape_quality
-from ..skeleton.frames import joint_axes, shows_twist, twist_past
+from ..skeleton.frames import TWIST_STEP, joint_axes, shows_twist, twist_past
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
@@ -300,7 +300,8 @@ def _seated(seat: Seat, skeleton, solved: np.ndarray, positions: np.ndarray,
         twist_gram[:, diagonal, diagonal] += (1e-12 * np.trace(twist_gram, axis1=1, axis2=2) /
                                               max(t, 1))[:, None]
         system[:, 3 * k:, 3 * k:] = twist_gram
-        rhs = np.concatenate([miss.reshape(count, 3 * k), -excess], axis=1)
+        rhs = np.concatenate([miss.reshape(count, 3 * k),
+                              -np.clip(excess, -TWIST_STEP, TWIST_STEP)], axis=1)
         multipliers = np.linalg.solve(system, rhs[..., None])[..., 0]
         # the change Z L + sum_t Y_t C_t^T m_t, all frames side by side (n, 3F)
         turned = (couplings * multipliers[:, 3 * k:, None, None]).transpose(1, 3, 0, 2)

@@ -28,8 +28,8 @@ by the other character's proportions: pose fidelity cat -> lion
 1.71 / 9.6 degrees (mean / max; knee_l), horse -> lion 1.32 / 8.2
 (ankle_l), nearly all of it twist about the seated bones. The twist is
 linearised about the cage as it stands (twist_past: its gradient through
-the piece's weights), one row per bone beside the joints' rows, and found
-again every round: cat -> lion 0.33 / 4.3, horse -> lion 0.60 / 4.0, the
+the piece's weights), one row per bone beside the joints' rows, found
+again every round and taken at most TWIST_STEP a round: cat -> lion 0.33 / 4.3, horse -> lion 0.60 / 4.0, the
 rest at bones without a piece of their own (a shoulder, which the branch
 meeting moves on purpose). Edges stretched past 2x barely move (cat ->
 lion 1.28 -> 1.32 %, horse -> lion 0.40 -> 0.40 %).
@@ -43,7 +43,7 @@ import numpy as np
 
 from ..cage.binding import Binding
 from ..geometry.cross_section import centroid_weights
-from ..skeleton.frames import joint_axes, shows_twist, twist_past
+from ..skeleton.frames import TWIST_STEP, joint_axes, shows_twist, twist_past
 
 __all__ = ["seat_cages"]
 
@@ -148,7 +148,8 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
         system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
         system[:, 3 * k:, 3 * k:] = _ridged(g @ np.swapaxes(g, 1, 2))
         miss = (wanted - a @ out).reshape(frames, 3 * k)
-        rhs = np.concatenate([miss, -np.stack(excess, axis=1) if pieces else miss[:, :0]], axis=1)
+        turns = np.stack(excess, axis=1) if pieces else miss[:, :0]
+        rhs = np.concatenate([miss, -np.clip(turns, -TWIST_STEP, TWIST_STEP)], axis=1)
         solved = np.linalg.solve(system, rhs[..., None])[..., 0]
         out += (np.swapaxes(a, 1, 2) @ solved[:, :3 * k].reshape(frames, k, 3) +
                 (solved[:, None, 3 * k:] @ g).reshape(frames, c, 3))

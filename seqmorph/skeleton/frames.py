@@ -22,7 +22,8 @@ import numpy as np
 from .rig import Rig
 
 __all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "bone_frames", "region_frames",
-           "kabsch", "shows_twist", "twist_past", "partition_frames", "root_reference"]
+           "kabsch", "shows_twist", "twist_past", "TWIST_STEP", "partition_frames",
+           "root_reference"]
 
 def _unit(x: np.ndarray) -> np.ndarray:
     length = np.linalg.norm(x, axis=-1, keepdims=True)
@@ -104,6 +105,12 @@ def kabsch(rest: np.ndarray, moved: np.ndarray) -> np.ndarray:
     flip = np.ones(left.shape[:-1])
     flip[:, -1] = np.sign(np.linalg.det(np.swapaxes(right, -1, -2) @ np.swapaxes(left, -1, -2)))
     return np.swapaxes(right, -1, -2) @ (flip[..., None] * np.swapaxes(left, -1, -2))
+
+
+# The most a seating round turns a piece about its bone, radians: twist_past
+# is linear, and a step much past this would be unreliable (measured excesses
+# are a few degrees; a bigger one is taken over several rounds).
+TWIST_STEP = 0.5
 
 
 def shows_twist(rest: np.ndarray) -> bool:

@@ -13,7 +13,8 @@ from seqmorph.correspondence.refinement import face_correspondence, prepare_refi
 from seqmorph.correspondence.xparam import cross_parameterize
 from seqmorph.motion import seating
 from seqmorph.motion.motion import Pose, cages_of, motion_of, perform, pose_of
-from seqmorph.skeleton.frames import shows_twist, twist_past
+from seqmorph.geometry.triangles import edge_stretch
+from seqmorph.skeleton.frames import TWIST_STEP, shows_twist, twist_past
 
 
 def _twists_off(binding, frames, pose):
@@ -161,3 +162,19 @@ def test_a_piece_on_a_line_shows_no_twist_and_a_squashed_one_stays_finite():
     excess, coupling = twist_past(rest - rest.mean(axis=0), line[None], np.array([1.0, 0, 0]),
                                   np.array([[0.0, 1.0, 0.0]]), np.array([[1.0, 0.0, 0.0]]))
     assert np.isfinite(excess).all() and np.isfinite(coupling).all()
+
+
+def test_a_twist_far_from_the_mesh_is_taken_a_bounded_step_at_a_time(gallop):
+    """A posed frame turned half round its bone (as no motion asks): each
+    round turns the piece by at most TWIST_STEP, so the cage stays whole."""
+    _, target, _, motion, pose = gallop
+    knee = target.rig.index("knee_l")
+    frames = pose.frames.copy()
+    frames[:, knee, 1:] = -frames[:, knee, 1:]   # v and w turned by pi about u
+    cages = seating.seat_cages(target, Pose(pose.positions, frames),
+                               cages_of(target, motion, pose))
+    seated = target.reconstruct(cages)
+    turned = _twists_off(target, seated, pose)[:, list(np.flatnonzero(target.own_pieces)).index(knee)]
+    assert np.isfinite(seated).all()
+    assert (turned <= np.degrees(seating.SEATING_ROUNDS * TWIST_STEP) + 1.0).all()
+    assert edge_stretch(target.vertices, target.faces, seated)[0] < 0.01
