@@ -29,10 +29,11 @@ by the other character's proportions: pose fidelity cat -> lion
 (ankle_l), nearly all of it twist about the seated bones. The twist is
 linearised about the cage as it stands (twist_past: its gradient through
 the piece's weights), one row per bone beside the joints' rows, found
-again every round and taken at most TWIST_STEP a round: cat -> lion 0.33 / 4.3, horse -> lion 0.60 / 4.0, the
-rest at bones without a piece of their own (a shoulder, which the branch
-meeting moves on purpose). Edges stretched past 2x barely move (cat ->
-lion 1.28 -> 1.32 %, horse -> lion 0.40 -> 0.40 %).
+again every round and taken at most TWIST_STEP a round: cat -> lion
+0.33 / 4.3, horse -> lion 0.60 / 4.0, the rest at bones without a piece
+of their own (a shoulder, which the branch meeting moves on purpose).
+Edges stretched past 2x barely move (cat -> lion 1.28 -> 1.32 %, horse
+-> lion 0.40 -> 0.40 %).
 
 Only for a motion played on another mesh than the one it was read off: on
 its own mesh a sequence gets its cage representation back exactly.
@@ -73,9 +74,9 @@ def _joint_rows(binding: Binding):
 def _twist_pieces(binding: Binding) -> list[tuple]:
     """For each joint whose bone has a piece of the mesh of its own
     (Binding.bone_pieces) that can show a twist (shows_twist): the joint,
-    the piece's rows of the weights
-    (k, c), its rest points about their centroid (k, 3) and the joint's
-    rest v, whose turn about the bone the piece shows."""
+    the piece's rows of the weights (k, c), its rest points about their
+    centroid (k, 3) and the joint's rest v, whose turn about the bone the
+    piece shows."""
     rest_frames = binding.rest_pose[1]
     out = []
     for j, ids in enumerate(binding.bone_pieces()):
@@ -137,8 +138,10 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
             along = rest @ np.swapaxes(coupling, 1, 2)                        # (F, k, 3)
             gradients.append(weights.T @ along.transpose(1, 0, 2).reshape(len(rest), 3 * frames))
         k, t, c = a.shape[1], len(pieces), out.shape[1]
-        g = (np.stack(gradients).reshape(t, c, frames, 3).transpose(2, 0, 1, 3)
-             .reshape(frames, t, 3 * c))                                     # (F, T, 3c)
+        g = np.zeros((frames, 0, 3 * c))                                     # (F, T, 3c)
+        if pieces:
+            g = (np.stack(gradients).reshape(t, c, frames, 3).transpose(2, 0, 1, 3)
+                 .reshape(frames, t, 3 * c))
         a_g = a @ g.reshape(frames, t, c, 3).transpose(0, 2, 1, 3).reshape(frames, c, 3 * t)
         cross = a_g.reshape(frames, k, t, 3).transpose(0, 1, 3, 2).reshape(frames, 3 * k, t)
         system = np.zeros((frames, 3 * k + t, 3 * k + t))

@@ -178,3 +178,10 @@ def test_a_twist_far_from_the_mesh_is_taken_a_bounded_step_at_a_time(gallop):
     assert np.isfinite(seated).all()
     assert (turned <= np.degrees(seating.SEATING_ROUNDS * TWIST_STEP) + 1.0).all()
     assert edge_stretch(target.vertices, target.faces, seated)[0] < 0.01
+
+
+def test_a_binding_without_twisting_pieces_is_seated_on_its_joints(gallop, monkeypatch):
+    _, target, _, motion, pose = gallop
+    monkeypatch.setattr(seating, "_twist_pieces", lambda binding: [])
+    cages = seating.seat_cages(target, pose, cages_of(target, motion, pose))
+    assert _off_skeleton(target, target.reconstruct(cages), pose.positions) < 5e-4
