@@ -260,15 +260,18 @@ def _seat(output: Binding, factor: CholeskyFactor, placement: Similarity) -> Sea
     fields = np.zeros((len(placed), len(pieces), 3))
     for t, (ids, rest) in enumerate(zip(pieces, rests)):
         fields[ids, t] = rest
-    twist_spread = factor.solve(fields.reshape(len(placed), -1)).reshape(fields.shape)
+    twist_spread = fields.copy()                                      # nothing to solve for
+    if pieces:
+        twist_spread = factor.solve(fields.reshape(len(placed), -1)).reshape(fields.shape)
     products = np.array([[rest.T @ twist_spread[ids, t] for t in range(len(pieces))]
                          for ids, rest in zip(pieces, rests)]).reshape(len(pieces), len(pieces),
                                                                         3, 3)
+    cross = np.zeros((len(joints), len(pieces), 3))
+    if pieces:
+        cross = reading.times(twist_spread.reshape(len(placed), -1)).reshape(cross.shape)
     rest_v = placement.rotation @ output.rest_pose[1][twisting, 1].T
     return Seat(joints, spread, gram + 1e-12 * np.trace(gram) / len(gram) * np.eye(len(gram)),
-                twisting, pieces, rests, rest_v.T,
-                twist_spread, reading.times(twist_spread.reshape(len(placed), -1)).reshape(
-                    len(joints), len(pieces), 3), products)
+                twisting, pieces, rests, rest_v.T, twist_spread, cross, products)
 
 
 def _seated(seat: Seat, skeleton, solved: np.ndarray, positions: np.ndarray,

@@ -185,3 +185,12 @@ def test_a_binding_without_twisting_pieces_is_seated_on_its_joints(gallop, monke
     monkeypatch.setattr(seating, "_twist_pieces", lambda binding: [])
     cages = seating.seat_cages(target, pose, cages_of(target, motion, pose))
     assert _off_skeleton(target, target.reconstruct(cages), pose.positions) < 5e-4
+
+
+def test_a_refined_output_without_twisting_pieces_is_seated_on_its_joints(gallop, monkeypatch):
+    source, target, frames, motion, pose = gallop
+    monkeypatch.setattr(type(target), "bone_pieces", lambda binding: [None] * len(binding.rig))
+    faces = face_correspondence(source, target, cross_parameterize(source, target).vertices)
+    refinement = prepare_refinement(source, target, faces)
+    seated = refined_frames(refinement, frames, perform(target, motion), pose)
+    assert _off_skeleton(target, seated, pose.positions) < 5e-4
