@@ -174,7 +174,8 @@ def test_a_twist_far_from_the_mesh_is_taken_a_bounded_step_at_a_time(gallop):
     cages = seating.seat_cages(target, Pose(pose.positions, frames),
                                cages_of(target, motion, pose))
     seated = target.reconstruct(cages)
-    turned = _twists_off(target, seated, pose)[:, list(np.flatnonzero(target.own_pieces)).index(knee)]
+    column = list(np.flatnonzero(target.own_pieces)).index(knee)
+    turned = _twists_off(target, seated, pose)[:, column]
     assert np.isfinite(seated).all()
     assert (turned <= np.degrees(seating.SEATING_ROUNDS * TWIST_STEP) + 1.0).all()
     assert edge_stretch(target.vertices, target.faces, seated)[0] < 0.01
