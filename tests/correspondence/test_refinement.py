@@ -164,8 +164,8 @@ def test_real_pairs_refined(source):
     average and 8 at worst (0.33 / 4.3 and 0.60 / 4.0 now; 1.7 / 9.6 and
     1.3 / 8.2 before every bone's piece was seated on its posed twist; 3.8
     and 3.5 mean before the cages were seated at all), the cat's licking
-    pose's head bent as the cat's; refined, no more stretched edges than the
-    source's own poses have."""
+    pose's head bent as the cat's; refined, about half as many stretched
+    edges as the source's own poses have or fewer."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
     head = t.rig.index("head")
@@ -173,7 +173,9 @@ def test_real_pairs_refined(source):
     out = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
     own, _ = edge_stretch(s.vertices, s.faces, s.weld.merge(frames))
     share, _ = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
-    assert share <= own
+    # cat 1.29 of 2.55 %, horse 0.24 of 1.16 %; 1.91 and 0.72 % (sheets at the horse's
+    # armpits) while source slivers and stretches past 2x lent their gradients whole
+    assert share <= 0.55 * own
     for result in (cage_result, out):
         fidelity = seqmorph.pose_fidelity(s, frames, t, result)
         assert fidelity.mean < 1.0 and fidelity.max <= 8.0
