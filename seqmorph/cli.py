@@ -235,6 +235,9 @@ def _morph(args) -> None:
         _print_weights("compatible mesh", pair.compatible)
     _print_stretch("output", result.rest, result.faces, result.frames)
     if args.stats:
+        if args.strategy == "I":  # the target performing the source's motion, frame for frame
+            _print_fidelity(pose_fidelity(pair.source, source_frames, pair.target,
+                                          result.frames))
         timings = {**pair.timings, **result.timings}
         print("time per stage (the columns of the paper's Table 4):")
         for column in TABLE4_COLUMNS + ("refinement",):
@@ -350,7 +353,8 @@ def build_parser() -> argparse.ArgumentParser:
                                help="refine the result so its triangles deform as the source's "
                                     "do (builds the pair's compatible mesh for every strategy)")
     morph_command.add_argument("--stats", action="store_true",
-                               help="print the time per stage")
+                               help="print the time per stage (and, for strategy I, the pose "
+                                    "fidelity per joint)")
     morph_command.add_argument("--out", required=True, help="output .pc2/.mdd or directory")
     morph_command.set_defaults(run=_morph)
 

@@ -273,6 +273,15 @@ def test_cli_morph_prints_the_table_four_columns(setup, tmp_path, capsys):
                               refine=True)
     written = seqmorph.io.read_pc2(tmp_path / "refined.pc2").frames
     assert np.abs(written - expected.frames).max() < 1e-5 * diagonal(expected.frames[0])
+    assert "pose fidelity" not in printed  # strategy IV's output performs a blended motion
+    one = [a for a in args if a not in ("IV", "--shape-weight", "0:0,1:1")]
+    one[one.index("--strategy") + 1:one.index("--strategy") + 1] = ["I"]
+    one[-1] = str(tmp_path / "one.pc2")
+    assert cli_main(one) == 0
+    fidelity = seqmorph.pose_fidelity(pair.source, walk, pair.target,
+                                      seqmorph.morph(pair, walk, strategy="I").frames)
+    assert (f"pose fidelity (degrees between the source's joint turns and the output's): mean "
+            f"{fidelity.mean:.2f}, max {fidelity.max:.2f}") in capsys.readouterr().out
     no_target = [a for a in args if a not in (str(tmp_path / "hound.pc2"), "--target-frames")]
     no_target[-1] = str(tmp_path / "never.pc2")
     with pytest.raises(SystemExit, match="target-frames"):
