@@ -9,6 +9,7 @@ import numpy as np
 from . import helpers, live, skeletons
 
 QUALITY_MARK = "seqmorph_stretched_edges"  # on a result: the share of its edges stretched
+FIDELITY_MARK = "seqmorph_pose_fidelity"   # on a strategy I result: (mean, max) degrees
 
 
 def _moving_frames(context, ranges: dict, notes: list) -> list:
@@ -92,6 +93,11 @@ def run_morph(context, pc2_path: str | None = None):
         helpers.play_cache(made, path, scene.frame_start)
     from seqmorph.geometry.triangles import edge_stretch
     made[QUALITY_MARK] = float(edge_stretch(result.rest, result.faces, result.frames)[0])
+    if strategy == "I":  # the target performing the source's motion: how faithfully
+        fidelity = seqmorph.pose_fidelity(pair.source, source_frames, pair.target, result.frames)
+        made[FIDELITY_MARK] = (fidelity.mean, fidelity.max)
+    elif FIDELITY_MARK in made:
+        del made[FIDELITY_MARK]
     if settings.live:  # what a session keeps is a few times the frames read: only when wanted
         live.keep(scene, session, made, None if bake else bpy.path.abspath(path), strategy,
                   settings.refine)
@@ -106,11 +112,16 @@ def run_morph(context, pc2_path: str | None = None):
 
 
 def describe(result) -> str:
-    """What a result plays and its quality measure, for the user."""
+    """What a result plays and its quality measures, for the user."""
     shown = (result.modifiers["seqmorph"].filepath if "seqmorph" in result.modifiers
              else "its shape keys")
-    return (f"{result.name} plays {shown}; {100 * result[QUALITY_MARK]:.3f} % of its edges "
+    told = (f"{result.name} plays {shown}; {100 * result[QUALITY_MARK]:.3f} % of its edges "
             "stretched past 2x or shrunk below 0.5x")
+    if FIDELITY_MARK in result:
+        mean, worst = result[FIDELITY_MARK]
+        told += (f"; its joints turn as the source's within {worst:.1f} degrees "
+                 f"({mean:.2f} on average)")
+    return told
 
 
 class SEQMORPH_OT_morph(bpy.types.Operator):

@@ -157,6 +157,11 @@ def test_refine_checkbox_refines_strategy_one(scene):
     expected = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
     assert np.abs(written - expected).max() < 1e-4
     assert np.abs(expected - seqmorph.morph(pair, frames, strategy="I").frames).max() > 1e-4
+    # the report says how faithfully the hound turns its joints as the tabby does
+    fidelity = seqmorph.pose_fidelity(pair.source, frames, pair.target, expected)
+    result, _ = the_result()
+    assert f"within {fidelity.max:.1f} degrees ({fidelity.mean:.2f} on average)" in \
+        addon.operators.describe(result)
 
 
 def test_bones_without_a_pair_are_left_out(scene):
