@@ -25,7 +25,7 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError
 from ..geometry.kernels import TriangleTree, cage_deform
 from ..geometry.weld import Weld, weld
-from ..skeleton.frames import bone_frames, region_frames
+from ..skeleton.frames import bone_frames, region_frames, shows_twist
 from ..skeleton.joints import VIRTUAL, Skeleton, locate_joints
 from ..skeleton.rig import Rig, bound_rig, check_same_tree
 from .build import Cage, check_compatible, initial_cage
@@ -142,6 +142,13 @@ class Binding:
             ids = np.flatnonzero(self.labels == r)
             pieces.append(ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)])
         return pieces
+
+    def twisting_pieces(self) -> list[tuple[int, np.ndarray]]:
+        """(joint, vertex indices) of every bone_pieces piece that can show
+        its bone's twist (seqmorph.skeleton.frames.shows_twist): what
+        seating turns (seqmorph.motion.seating, the refinement's Seat)."""
+        return [(j, ids) for j, ids in enumerate(self.bone_pieces())
+                if ids is not None and shows_twist(self.vertices[ids])]
 
     def _bone_pieces(self, sequence: np.ndarray) -> tuple[list, list]:
         """bone_pieces' points at rest and in a sequence (F, n, 3)."""

@@ -78,7 +78,7 @@ from ..geometry.kernels import TriangleTree
 from ..geometry.similarity import Similarity
 from ..geometry.sparse import CholeskyFactor, SparseRows
 from ..geometry.triangles import shape_quality
-from ..skeleton.frames import TWIST_STEP, joint_axes, shows_twist, twist_past
+from ..skeleton.frames import TWIST_STEP, joint_axes, twist_past
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
@@ -130,11 +130,15 @@ def face_correspondence(source: Binding, target: Binding, compatible_vertices) -
     return shaped[TriangleTree(g_c, source.faces[shaped]).closest_points(centres).face]
 
 
-def _scaled_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Each triangle's normal scaled by the square root of twice its area,
-    as Sumner's fourth vertex is (so that it grows with the triangle's
-    edges), (..., m, 3) for positions (..., n, 3)."""
-    a, b, c = (vertices[..., faces[:, k], :] for k in range(3))
+def _corners(vertices: np.ndarray, faces: np.ndarray) -> tuple:
+    """The triangles' corners a, b, c, each (..., m, 3), of positions (..., n, 3)."""
+    return tuple(vertices[..., faces[:, k], :] for k in range(3))
+
+
+def _scaled_normals(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Each triangle's normal, of its corners (..., m, 3) (_corners), scaled
+    by the square root of twice its area, as Sumner's fourth vertex is (so
+    that it grows with the triangle's edges), (..., m, 3)."""
     e1, e2 = b - a, c - a
     n = np.stack([e1[..., 1] * e2[..., 2] - e1[..., 2] * e2[..., 1],
                   e1[..., 2] * e2[..., 0] - e1[..., 0] * e2[..., 2],
@@ -177,8 +181,8 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     ov, of = placement.apply(output.vertices), output.faces
     sv, sf = source.vertices, source.faces
     used, face_of = np.unique(np.asarray(source_face), return_inverse=True)
-    a, b, c = (sv[sf[used][:, k]] for k in range(3))
-    rest = np.stack([b - a, c - a, _scaled_normals(sv, sf[used].astype(np.int64))], axis=-1)
+    a, b, c = _corners(sv, sf[used])
+    rest = np.stack([b - a, c - a, _scaled_normals(a, b, c)], axis=-1)
     keep = np.abs(np.linalg.det(rest)) > 0
     inverse = np.zeros_like(rest)                                        # (u, 3, 3)
     inverse[keep] = np.linalg.inv(rest[keep])    # a degenerate source triangle tells nothing
@@ -251,12 +255,9 @@ def _seat(output: Binding, factor: CholeskyFactor, placement: Similarity) -> Sea
     np.add.at(transposed, (cols, rows), values)
     spread = factor.solve(transposed)
     gram = reading.times(spread)
-    twisting, pieces, rests = [], [], []
-    for j, ids in enumerate(output.bone_pieces()):
-        if ids is not None and shows_twist(placed[ids]):
-            twisting.append(j)
-            pieces.append(ids)
-            rests.append(placed[ids] - placed[ids].mean(axis=0))
+    found = output.twisting_pieces()
+    twisting, pieces = [j for j, _ in found], [ids for _, ids in found]
+    rests = [placed[ids] - placed[ids].mean(axis=0) for ids in pieces]
     fields = np.zeros((len(placed), len(pieces), 3))
     for t, (ids, rest) in enumerate(zip(pieces, rests)):
         fields[ids, t] = rest
@@ -316,17 +317,18 @@ def _seated(seat: Seat, skeleton, solved: np.ndarray, positions: np.ndarray,
     return solved
 
 
-def _bounded_stretch(r: Refinement, source: np.ndarray, normals: np.ndarray) -> np.ndarray:
+def _bounded_stretch(r: Refinement, corners: tuple, normals: np.ndarray) -> np.ndarray:
     """What bounding the source's stretch adds to each frame's right-hand
     side, (n_output, 3F) (see STRETCH_LIMIT): for every source triangle
     whose edges stretch past STRETCH_LIMIT or shrink below its inverse in a
-    frame (F, n_source, 3; `normals` its triangles' scaled normals), both
+    frame (`corners`: a, b, c (F, u, 3) of r.faces; `normals` their scaled
+    normals), both
     times the frame's size (its edges' total length over the rest's), the
     gradient S = U s V^T that each output triangle t taking it wants is
     replaced by U clip(s) V^T, which keeps its turn: t's corners get
     area_t grad P_t (S' - S)^T more."""
     inverse, rest_lengths, face_of, weighted = r.stretch_check
-    a, b, c = (source[:, r.faces[:, k]] for k in range(3))                # each (F, u, 3)
+    a, b, c = corners
     lengths = np.stack([np.linalg.norm(b - a, axis=-1), np.linalg.norm(c - b, axis=-1),
                         np.linalg.norm(a - c, axis=-1)], axis=-1)          # (F, u, 3)
     ratio = lengths / np.maximum(rest_lengths, 1e-300)
@@ -334,7 +336,7 @@ def _bounded_stretch(r: Refinement, source: np.ndarray, normals: np.ndarray) -> 
     size = (lengths.sum(axis=(1, 2)) / max(rest_lengths.sum(), 1e-300))[:, None]
     broken = ((ratio.max(axis=-1) > STRETCH_LIMIT * size) |
               (ratio.min(axis=-1) < size / STRETCH_LIMIT))
-    out = np.zeros((len(r.output.vertices), 3 * len(source)))
+    out = np.zeros((len(r.output.vertices), 3 * len(a)))
     if not broken.any():
         return out
     frame, face = np.nonzero(broken)
@@ -394,8 +396,9 @@ def _refined_block(r: Refinement, source: np.ndarray, cage: np.ndarray, pose) ->
     def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
         return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
 
-    normals = _scaled_normals(source, r.faces)
+    corners = _corners(source, r.faces)
+    normals = _scaled_normals(*corners)
     rhs = (r.edges.times(side_by_side(source)) + r.normals.times(side_by_side(normals)) +
-           r.anchor * side_by_side(cage) + _bounded_stretch(r, source, normals))
+           r.anchor * side_by_side(cage) + _bounded_stretch(r, corners, normals))
     solved = r.factor.solve(rhs).reshape(len(rhs), len(cage), 3).transpose(1, 0, 2)
     return solved if pose is None else _seated(r.seat, r.output.skeleton, solved, *pose)

@@ -44,7 +44,7 @@ import numpy as np
 
 from ..cage.binding import Binding
 from ..geometry.cross_section import centroid_weights
-from ..skeleton.frames import TWIST_STEP, joint_axes, shows_twist, twist_past
+from ..skeleton.frames import TWIST_STEP, joint_axes, twist_past
 
 __all__ = ["seat_cages"]
 
@@ -72,17 +72,15 @@ def _joint_rows(binding: Binding):
 
 
 def _twist_pieces(binding: Binding) -> list[tuple]:
-    """For each joint whose bone has a piece of the mesh of its own
-    (Binding.bone_pieces) that can show a twist (shows_twist): the joint,
-    the piece's rows of the weights (k, c), its rest points about their
-    centroid (k, 3) and the joint's rest v, whose turn about the bone the
-    piece shows."""
+    """For each piece of Binding.twisting_pieces: the joint, the piece's
+    rows of the weights (k, c), its rest points about their centroid
+    (k, 3) and the joint's rest v, whose turn about the bone the piece
+    shows."""
     rest_frames = binding.rest_pose[1]
     out = []
-    for j, ids in enumerate(binding.bone_pieces()):
-        if ids is not None and shows_twist(binding.vertices[ids]):
-            rest = binding.vertices[ids]
-            out.append((j, binding.weights[ids], rest - rest.mean(axis=0), rest_frames[j, 1]))
+    for j, ids in binding.twisting_pieces():
+        rest = binding.vertices[ids]
+        out.append((j, binding.weights[ids], rest - rest.mean(axis=0), rest_frames[j, 1]))
     return out
 
 
