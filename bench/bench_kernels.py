@@ -122,6 +122,22 @@ def main() -> None:
     rows.append(("triangle tree refit to moved vertices", best_of(lambda: tree.move(moved)),
                  "instead of a new build"))
 
+    sphere_edges = seqmorph.geometry.triangles.edges(sphere_faces, len(sphere))
+    along = sphere[sphere_edges[:, 1]] - sphere[sphere_edges[:, 0]]
+    rest_squares = np.einsum("ei,ei->e", along, along)
+    strained = sphere[:, None] * rng.uniform(0.7, 1.4, size=(len(sphere), 48, 3))
+    low, high = np.full(48, 0.25), np.full(48, 4.0)
+
+    def beyond_in_numpy():
+        moved = strained[sphere_edges[:, 1]] - strained[sphere_edges[:, 0]]
+        ratio = np.einsum("efi,efi->ef", moved, moved) / rest_squares[:, None]
+        return np.nonzero((ratio < low) | (ratio > high))
+
+    kernel = best_of(lambda: seqmorph.geometry.kernels.edges_beyond(strained, sphere_edges,
+                                                                    rest_squares, low, high))
+    rows.append((f"edges past 2x / below 0.5x, {len(sphere_edges):,} edges x 48 frames", kernel,
+                 f"numpy {best_of(beyond_in_numpy) / kernel:.1f}x slower (the refinement's guard)"))
+
     side = 60
     plane = np.stack(np.meshgrid(np.linspace(0, 1, side), np.linspace(0, 1, side)), -1)
     plane = plane.reshape(-1, 2)

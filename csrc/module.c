@@ -847,6 +847,65 @@ static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObj
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(edges_beyond_doc,
+             "edges_beyond(positions, edges, rest_squares, low, high, out_edges, out_frames)\n"
+             "-> int\n\n"
+             "The (edge, frame) pairs of `edges` (e, 2) int32 whose squared length in\n"
+             "`positions` (n, F, 3) float64 (each vertex's frames side by side) leaves\n"
+             "[low[f], high[f]] ((F,) float64 each) times `rest_squares` (e,) float64, or is\n"
+             "NaN: the first of them written into out_edges and out_frames (k,) int32, edge by\n"
+             "edge; returns how many there are in all.");
+
+static PyObject *py_edges_beyond(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"positions", "edges", "rest_squares", "low", "high",
+                               "out_edges", "out_frames", NULL};
+    PyObject *objs[7];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &objs[4], &objs[5], &objs[6]))
+        return NULL;
+    Py_buffer v[7];
+    Py_ssize_t pshape[3] = {ANY, ANY, 3}, eshape[2] = {ANY, 2};
+    if (get_array(objs[0], &v[0], "positions", 'd', 3, pshape, 0) < 0)
+        return NULL;
+    if (get_array(objs[1], &v[1], "edges", 'i', 2, eshape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    Py_ssize_t rshape[1] = {v[1].shape[0]}, fshape[1] = {v[0].shape[1]}, oshape[1] = {ANY};
+    const char *names[7] = {"positions", "edges", "rest_squares", "low", "high", "out_edges",
+                            "out_frames"};
+    for (int k = 2; k < 7; k++) {
+        int out = k >= 5;
+        if (get_array(objs[k], &v[k], names[k], out ? 'i' : 'd', 1,
+                      k == 2 ? rshape : out ? oshape : fshape, out) < 0) {
+            release_all(v, k);
+            return NULL;
+        }
+    }
+    if (v[5].shape[0] != v[6].shape[0]) {
+        PyErr_Format(PyExc_ValueError, "out_frames: must have the %zd entries of out_edges, "
+                     "got %zd", v[5].shape[0], v[6].shape[0]);
+        release_all(v, 7);
+        return NULL;
+    }
+    size_t found = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_edges_beyond(v[0].buf, (size_t)v[0].shape[0], (size_t)v[0].shape[1], v[1].buf,
+                             (size_t)v[1].shape[0], v[2].buf, v[3].buf, v[4].buf,
+                             (size_t)v[5].shape[0], v[5].buf, v[6].buf, &found);
+    Py_END_ALLOW_THREADS
+    release_all(v, 7);
+    if (status != SM_OK)
+        return raise_status(module, status,
+                            status == SM_ERR_INDEX_OUT_OF_RANGE ? "edges"
+                            : status == SM_ERR_NOT_FINITE ? "rest_squares, low or high"
+                                                          : "positions",
+                            (size_t)-1);
+    return PyLong_FromSize_t(found);
+}
+
 PyDoc_STRVAR(plane_sections_doc,
              "plane_sections(distance, faces, point_edges, point_t, chain_ends, chain_closed)\n"
              "-> (points, chains)\n\n"
@@ -1066,6 +1125,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, triangle_tree_closest_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
+    {"edges_beyond", (PyCFunction)(void (*)(void))py_edges_beyond, METH_VARARGS | METH_KEYWORDS,
+     edges_beyond_doc},
     {"plane_sections", (PyCFunction)(void (*)(void))py_plane_sections,
      METH_VARARGS | METH_KEYWORDS, plane_sections_doc},
     {"untangle_plane", (PyCFunction)(void (*)(void))py_untangle_plane,

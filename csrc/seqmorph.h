@@ -165,6 +165,21 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
 sm_status sm_connected_components(int32_t *labels, size_t *component_count, size_t vertex_count,
                                   const int32_t *edges, size_t edge_count);
 
+/* ---- edge strain ---- */
+/*
+ * The (edge, frame) pairs whose squared length leaves [low[f], high[f]]
+ * times the edge's rest square (or is NaN): positions holds each vertex's
+ * frames side by side (vertex_count x frame_count x 3, row-major), edges 2
+ * vertex indices per edge, rest_squares one per edge. The first `capacity`
+ * pairs, edge by edge and frame by frame within an edge, go to out_edges
+ * and out_frames; found: out, how many there are in all (call again with
+ * more room when it exceeds capacity).
+ */
+sm_status sm_edges_beyond(const double *positions, size_t vertex_count, size_t frame_count,
+                          const int32_t *edges, size_t edge_count, const double *rest_squares,
+                          const double *low, const double *high, size_t capacity,
+                          int32_t *out_edges, int32_t *out_frames, size_t *found);
+
 /* ---- plane cross-sections ---- */
 /*
  * The cut of the triangle mesh (faces, face_count * 3, indices below

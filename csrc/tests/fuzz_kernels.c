@@ -132,6 +132,19 @@ int main(void)
         if (s == SM_OK)
             CHECK(components <= nv);
 
+        {   /* the faces' first corners as edges; vertices as nv / 2 vertices x 2 frames */
+            double rest[MAX_FACES], low[2] = {0.25, 0.5}, high[2] = {4.0, 2.0};
+            int32_t beyond_edges[4], beyond_frames[4];
+            size_t found = 0, edge_count = (2 * nf) / 3;
+            for (size_t k = 0; k < edge_count; k++)
+                rest[k] = hostile && next(4) == 0 ? NAN : uniform(&state, 0.0, 2.0);
+            s = sm_edges_beyond(vertices, nv / 2, 2, faces, edge_count, rest, low, high,
+                                next(5), beyond_edges, beyond_frames, &found);
+            CHECK(known(s));
+            if (s == SM_OK)
+                CHECK(found <= 2 * edge_count);
+        }
+
         {
             int32_t point_edges[4 * MAX_FACES], chain_ends[MAX_FACES], chain_closed[MAX_FACES];
             double point_t[2 * MAX_FACES];

@@ -37,7 +37,8 @@ is (seqmorph.skeleton.frames.twist_past: the twist Binding.pose reads), by
 the least change of the solve's energy, X = X0 + M^-1 A^T (A M^-1 A^T)^-1
 (goal - A X0), A the joints' reading as a linear map with the rest
 sections' length weights held (Skeleton.reading_rows) and the twists'
-gradients, repeated SEAT_ROUNDS times as the lengths and turns move.
+gradients, twice as the lengths and turns move (the stretch guard, below,
+between the two).
 M^-1 of the joints' rows costs one solve per joint, once; a twist's
 gradient is a fixed field (the piece's rest points) turned by a per-frame
 3x3, so its M^-1 is three solves per piece, once (Seat); a frame, one
@@ -60,6 +61,27 @@ lion edges past 2x 0.72 -> 0.24 %, round trip through the lion 0.573 ->
 0.493 % of the diagonal; cat -> lion 1.92 -> 1.28 % (the cat's own poses:
 2.55 %).
 
+What the output may do: bounding what the source lends is not enough,
+for the least-squares blend of its neighbours' gradients can still fold an
+output triangle the source keeps whole (a thin lion triangle at the join
+of leg and chest, where the cat's are many and small, went to 0.05 of its
+length). The stretch guard (_guarded) finds the output triangles whose
+edges stretch past GUARD_LIMIT or shrink below its inverse, both times the
+frame's size, and moves each one's target gradient by GUARD_GAIN times
+what its nearest bounded gradient misses (keeping the turn, clipping the
+stretch), re-solving only the frames that have such triangles; GUARD_ROUNDS
+times, so a triangle its neighbours still hold out is asked for more. A
+frame's check is one pass over its edges (seqmorph.geometry.kernels.
+edges_beyond), a round a solve of the frames concerned. It runs between
+the two seating steps, so the joints it moves are seated again. Edges past
+2x / below 0.5x, cat -> lion 1.29 -> 0.058 % (its own poses: 2.55 %),
+horse -> lion 0.24 -> 0.008 %; the worst edge 13.8x -> 2.4x and 54x ->
+2.2x; pose fidelity and round trips as before (cat 0.414 -> 0.422 %,
+horse 0.493 -> 0.499 %: where the sources themselves fold, the lion
+folds less, so the returned source does too). Gain 2 because a triangle
+moves less than its target does, its neighbours holding it: with gain 1,
+three rounds left cat -> lion at 0.218 %.
+
 A source gradient is a turn in the source's world: the output triangles
 take it where they stand in the source's frame, so an output that faces
 another way (or is in other units) is refined placed into the source's
@@ -74,10 +96,10 @@ import numpy as np
 from .._arrays import as_float64, check_shape
 from ..cage.binding import Binding
 from ..errors import MeshError
-from ..geometry.kernels import TriangleTree
+from ..geometry.kernels import TriangleTree, edges_beyond
 from ..geometry.similarity import Similarity
 from ..geometry.sparse import CholeskyFactor, SparseRows
-from ..geometry.triangles import shape_quality
+from ..geometry.triangles import face_edges, faces_around, shape_quality
 from ..skeleton.frames import TWIST_STEP, joint_axes, twist_past
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
@@ -85,8 +107,10 @@ __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_f
 ANCHOR = 1e-8  # weight of the cage result, of the Laplacian's mean diagonal (see above)
 SLIVER = 0.05  # shape quality below which a source triangle lends no gradient
 STRETCH_LIMIT = 2.0  # a source triangle's stretch past which it is bounded (see above)
+GUARD_LIMIT = 1.9  # output stretch past which a triangle is pulled back (see above)
+GUARD_ROUNDS = 3  # the guard's rounds per seating step (see above)
+GUARD_GAIN = 2.0  # how much of a triangle's miss each guard round asks for (see above)
 REFINE_CHUNK = 64  # frames refined at once: bounds the per-frame arrays' memory
-SEAT_ROUNDS = 2  # seating steps per frame: the second settles the sections' lengths
 
 
 @dataclasses.dataclass
@@ -108,8 +132,7 @@ class Refinement:
     anchor: float
     placement: Similarity
     seat: Seat | None  # None when the output is not seated
-    stretch_check: tuple  # (R^-1 (u, 3, 3), the faces' rest edge lengths (u, 3), each output
-    #                       triangle's face (t,), area grad P (t, 3, 3)): see _bounded_stretch
+    strain: Strain
 
 
 def face_correspondence(source: Binding, target: Binding, compatible_vertices) -> np.ndarray:
@@ -209,11 +232,44 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
               np.concatenate([lap_cols, np.arange(len(ov))]),
               np.concatenate([block.ravel(), np.full(len(ov), weight)]), (len(ov), len(ov)))
     factor = CholeskyFactor.spd(matrix)
-    taken = sv[sf[used]]
-    rest_lengths = np.linalg.norm(taken[:, [1, 2, 0]] - taken, axis=-1)
     return Refinement(source, output, sf[used], edge_rows, normal_rows, factor, weight, placement,
                       _seat(output, factor, placement),
-                      (inverse, rest_lengths, face_of, weighted))
+                      Strain(inverse, _edge_lengths(*_corners(sv, sf[used])), face_of, weighted,
+                             gradients, *_sides(ov, of)))
+
+
+def _edge_lengths(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The lengths (..., m, 3) of the edges ab, bc, ca of triangles of corners (..., m, 3)."""
+    sides = np.stack([b - a, c - b, a - c], axis=-2)
+    return np.sqrt(np.einsum("...i,...i->...", sides, sides))
+
+
+def _sides(vertices: np.ndarray, faces: np.ndarray) -> tuple:
+    """The mesh's edges (e, 2) int32, each edge's triangles (faces_around
+    of the triangles' sides) and the edges' squared lengths (e,)."""
+    pairs, sides = face_edges(faces, len(vertices))
+    along = vertices[pairs[:, 1]] - vertices[pairs[:, 0]]
+    return (pairs.astype(np.int32), faces_around(sides, len(pairs)),
+            np.einsum("ei,ei->e", along, along))
+
+
+@dataclasses.dataclass
+class Strain:
+    """What bounding stretch needs, fixed for the pair: of the source
+    triangles r.faces, R^-1 (u, 3, 3) (their gradients' rest part) and rest
+    edge lengths (u, 3); of the output's triangles, each one's source
+    triangle (an index into r.faces, (t,)), area grad P (t, 3, 3) (a target
+    gradient's map onto its corners' right-hand side), its hat functions'
+    gradients (t, 3, 3) and its rest edge lengths (t, 3), placed."""
+
+    source_inverse: np.ndarray
+    source_lengths: np.ndarray
+    face_of: np.ndarray
+    weighted: np.ndarray
+    output_gradients: np.ndarray
+    edges: np.ndarray
+    edge_faces: tuple
+    edge_squares: np.ndarray
 
 
 @dataclasses.dataclass
@@ -280,82 +336,127 @@ def _seated(seat: Seat, skeleton, solved: np.ndarray, positions: np.ndarray,
     """Refined frames `solved` (F, n, 3), placed, moved by the least change
     of the solve's energy that puts their section and end joints on the
     posed `positions` (F, J, 3) and turns every bone's piece about its
-    bone as the posed `frames` (F, J, 3, 3) do, all placed; SEAT_ROUNDS
-    times, as the section lengths and the pieces' turns move."""
+    bone as the posed `frames` (F, J, 3, 3) do, all placed: one linearized
+    step (_refined_block takes two, as the section lengths and the pieces'
+    turns move)."""
     count, k, t = len(solved), len(seat.joints), len(seat.twisting)
     wanted = skeleton.wanted_centres(positions, seat.joints)                   # (F, K, 3)
     bones = joint_axes(positions, skeleton.rig)[:, seat.twisting]             # (F, T, 3)
     goals = frames[:, seat.twisting, 1]                                       # (F, T, 3)
     eye = np.eye(3)
-    for _ in range(SEAT_ROUNDS):
-        miss = wanted - skeleton.read_centres(solved, seat.joints)             # (F, K, 3)
-        excess, couplings = np.zeros((count, t)), np.zeros((count, t, 3, 3))
-        for i, (ids, rest) in enumerate(zip(seat.pieces, seat.rests)):
-            excess[:, i], couplings[:, i] = twist_past(rest, solved[:, ids], seat.rest_v[i],
-                                                       bones[:, i], goals[:, i])
-        # J M^-1 G_t = (J Y_t) C_t^T; <G_s, M^-1 G_t> = trace(C_s P_st C_t^T)
-        cross = np.einsum("ktp,ftdp->fkdt", seat.twist_cross, couplings).reshape(count, 3 * k, t)
-        system = np.zeros((count, 3 * k + t, 3 * k + t))
-        system[:, :3 * k, :3 * k] = np.kron(seat.gram, eye)
-        system[:, :3 * k, 3 * k:] = cross
-        system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
-        twist_gram = np.einsum("fsdp,stpq,ftdq->fst", couplings, seat.twist_gram, couplings)
-        diagonal = np.arange(t)
-        twist_gram[:, diagonal, diagonal] += (1e-12 * np.trace(twist_gram, axis1=1, axis2=2) /
-                                              max(t, 1))[:, None]
-        system[:, 3 * k:, 3 * k:] = twist_gram
-        rhs = np.concatenate([miss.reshape(count, 3 * k),
-                              -np.clip(excess, -TWIST_STEP, TWIST_STEP)], axis=1)
-        multipliers = np.linalg.solve(system, rhs[..., None])[..., 0]
-        # the change Z L + sum_t Y_t C_t^T m_t, all frames side by side (n, 3F)
-        turned = (couplings * multipliers[:, 3 * k:, None, None]).transpose(1, 3, 0, 2)
-        change = (seat.spread @ multipliers[:, :3 * k].reshape(count, k, 3).transpose(1, 0, 2)
-                  .reshape(k, 3 * count) +
-                  seat.twist_spread.reshape(len(seat.spread), 3 * t) @
-                  turned.reshape(3 * t, 3 * count))
-        solved = solved + change.reshape(len(change), count, 3).transpose(1, 0, 2)
-    return solved
+    miss = wanted - skeleton.read_centres(solved, seat.joints)                 # (F, K, 3)
+    excess, couplings = np.zeros((count, t)), np.zeros((count, t, 3, 3))
+    for i, (ids, rest) in enumerate(zip(seat.pieces, seat.rests)):
+        excess[:, i], couplings[:, i] = twist_past(rest, solved[:, ids], seat.rest_v[i],
+                                                   bones[:, i], goals[:, i])
+    # J M^-1 G_t = (J Y_t) C_t^T; <G_s, M^-1 G_t> = trace(C_s P_st C_t^T)
+    cross = np.einsum("ktp,ftdp->fkdt", seat.twist_cross, couplings).reshape(count, 3 * k, t)
+    system = np.zeros((count, 3 * k + t, 3 * k + t))
+    system[:, :3 * k, :3 * k] = np.kron(seat.gram, eye)
+    system[:, :3 * k, 3 * k:] = cross
+    system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
+    twist_gram = np.einsum("fsdp,stpq,ftdq->fst", couplings, seat.twist_gram, couplings)
+    diagonal = np.arange(t)
+    twist_gram[:, diagonal, diagonal] += (1e-12 * np.trace(twist_gram, axis1=1, axis2=2) /
+                                          max(t, 1))[:, None]
+    system[:, 3 * k:, 3 * k:] = twist_gram
+    rhs = np.concatenate([miss.reshape(count, 3 * k),
+                          -np.clip(excess, -TWIST_STEP, TWIST_STEP)], axis=1)
+    multipliers = np.linalg.solve(system, rhs[..., None])[..., 0]
+    # the change Z L + sum_t Y_t C_t^T m_t, all frames side by side (n, 3F)
+    turned = (couplings * multipliers[:, 3 * k:, None, None]).transpose(1, 3, 0, 2)
+    change = (seat.spread @ multipliers[:, :3 * k].reshape(count, k, 3).transpose(1, 0, 2)
+              .reshape(k, 3 * count) +
+              seat.twist_spread.reshape(len(seat.spread), 3 * t) @
+              turned.reshape(3 * t, 3 * count))
+    return solved + change.reshape(len(change), count, 3).transpose(1, 0, 2)
 
 
-def _bounded_stretch(r: Refinement, corners: tuple, normals: np.ndarray) -> np.ndarray:
+def _bounded(gradients: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Gradients U s V^T (k, 3, 3) as U clip(s, low, high) V^T: the same
+    turn with each singular value (stretch) within [low, high] (k,)."""
+    left, spread, right = np.linalg.svd(gradients)
+    return left @ (np.clip(spread, low[:, None], high[:, None])[..., None] * right)
+
+
+def _scattered(r: Refinement, count: int, frame: np.ndarray, triangle: np.ndarray,
+               change: np.ndarray) -> np.ndarray:
+    """The right-hand side (n_output, 3 count) that changes output triangle
+    triangle[i]'s target gradient by change[i] (k, 3, 3) in frame frame[i]:
+    its corners get area grad P change^T."""
+    added = np.einsum("tij,tdj->tid", r.strain.weighted[triangle], change)  # (k, corner, xyz)
+    rows = r.output.faces[triangle][:, :, None].astype(np.int64)
+    cells = rows * (3 * count) + 3 * frame[:, None, None] + np.arange(3)
+    return np.bincount(cells.ravel(), added.ravel(),
+                       len(r.output.vertices) * 3 * count).reshape(-1, 3 * count)
+
+
+def _bounded_stretch(r: Refinement, corners: tuple, normals: np.ndarray, lengths: np.ndarray,
+                     size: np.ndarray) -> np.ndarray:
     """What bounding the source's stretch adds to each frame's right-hand
     side, (n_output, 3F) (see STRETCH_LIMIT): for every source triangle
     whose edges stretch past STRETCH_LIMIT or shrink below its inverse in a
     frame (`corners`: a, b, c (F, u, 3) of r.faces; `normals` their scaled
-    normals), both
-    times the frame's size (its edges' total length over the rest's), the
-    gradient S = U s V^T that each output triangle t taking it wants is
-    replaced by U clip(s) V^T, which keeps its turn: t's corners get
-    area_t grad P_t (S' - S)^T more."""
-    inverse, rest_lengths, face_of, weighted = r.stretch_check
-    a, b, c = corners
-    lengths = np.stack([np.linalg.norm(b - a, axis=-1), np.linalg.norm(c - b, axis=-1),
-                        np.linalg.norm(a - c, axis=-1)], axis=-1)          # (F, u, 3)
-    ratio = lengths / np.maximum(rest_lengths, 1e-300)
-    # stretch beside the frame's own size: a source that grows as a whole is no shard
-    size = (lengths.sum(axis=(1, 2)) / max(rest_lengths.sum(), 1e-300))[:, None]
-    broken = ((ratio.max(axis=-1) > STRETCH_LIMIT * size) |
-              (ratio.min(axis=-1) < size / STRETCH_LIMIT))
-    out = np.zeros((len(r.output.vertices), 3 * len(a)))
+    normals, `lengths` their edges' (F, u, 3)), both times the frame's
+    `size` (F,), the gradient S = U s V^T
+    that each output triangle taking it wants is replaced by U clip(s) V^T,
+    which keeps its turn."""
+    strain, (a, b, c) = r.strain, corners
+    ratio = lengths / np.maximum(strain.source_lengths, 1e-300)
+    broken = ((ratio.max(axis=-1) > STRETCH_LIMIT * size[:, None]) |
+              (ratio.min(axis=-1) < size[:, None] / STRETCH_LIMIT))
     if not broken.any():
-        return out
+        return np.zeros((len(r.output.vertices), 3 * len(a)))
     frame, face = np.nonzero(broken)
     edges = np.stack([b[frame, face] - a[frame, face], c[frame, face] - a[frame, face],
                       normals[frame, face]], axis=-1)
-    gradient = edges @ inverse[face]                                      # (k, 3, 3)
-    left, spread, right = np.linalg.svd(gradient)
+    gradient = edges @ strain.source_inverse[face]                          # (k, 3, 3)
     bounds = size[frame]
-    change = left @ (np.clip(spread, bounds / STRETCH_LIMIT, bounds * STRETCH_LIMIT)[..., None] *
-                     right) - gradient
+    change = _bounded(gradient, bounds / STRETCH_LIMIT, bounds * STRETCH_LIMIT) - gradient
     # the output triangles of each broken (frame, face)
     which = np.full(broken.shape, -1)
     which[frame, face] = np.arange(len(frame))
-    frame, triangle = np.nonzero(broken[:, face_of])
-    added = np.einsum("tij,tdj->tid", weighted[triangle],
-                      change[which[frame, face_of[triangle]]])              # (k, corner, xyz)
-    rows = r.output.faces[triangle][:, :, None].astype(np.int64)
-    cells = rows * out.shape[1] + 3 * frame[:, None, None] + np.arange(3)
-    return np.bincount(cells.ravel(), added.ravel(), out.size).reshape(out.shape)
+    frame, triangle = np.nonzero(broken[:, strain.face_of])
+    return _scattered(r, len(a), frame, triangle, change[which[frame, strain.face_of[triangle]]])
+
+
+def _guarded(r: Refinement, solved: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """Refined frames `solved` (F, n, 3), placed, with the output triangles
+    whose edges stretch past GUARD_LIMIT times the frame's `size` (F,) (or
+    shrink below its inverse) pulled back within it: GUARD_ROUNDS times,
+    each such triangle's target gradient is moved by clip(D) - D, D its
+    gradient now (_bounded), and the solve's response added, so a triangle
+    that its neighbours hold out of bounds is asked again for more."""
+    strain, count = r.strain, len(solved)
+    positions = np.ascontiguousarray(solved.transpose(1, 0, 2))                 # (n, F, 3)
+    rest = np.maximum(strain.edge_squares, 1e-300)
+    start, faces_of = strain.edge_faces
+    moving = np.arange(count)                 # the frames that can have changed
+    for _ in range(GUARD_ROUNDS):
+        bound = size[moving] ** 2
+        edge, frame = edges_beyond(positions if len(moving) == count else positions[:, moving],
+                                   strain.edges, rest, bound / GUARD_LIMIT ** 2,
+                                   bound * GUARD_LIMIT ** 2)
+        if not len(edge):
+            break
+        # the triangles of those edges, once per frame
+        counts = start[edge + 1] - start[edge]
+        within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        keys = np.unique(np.repeat(frame, counts) * len(r.output.faces) +
+                         faces_of[np.repeat(start[edge], counts) + within])
+        frame, triangle = np.divmod(keys, len(r.output.faces))
+        gradient = np.einsum("kvd,kvj->kdj",
+                             positions[r.output.faces[triangle], moving[frame][:, None]],
+                             strain.output_gradients[triangle])               # (k, 3, 3)
+        bounds = size[moving[frame]]
+        change = GUARD_GAIN * (_bounded(gradient, bounds / GUARD_LIMIT, bounds * GUARD_LIMIT) -
+                               gradient)
+        which, frame = np.unique(frame, return_inverse=True)       # solve only those frames
+        moving = moving[which]
+        moved = r.factor.solve(_scattered(r, len(moving), frame, triangle, change))
+        for column, f in enumerate(moving):   # one frame at a time: a fancy += copies twice
+            positions[:, f] += moved[:, 3 * column:3 * column + 3]
+    return positions.transpose(1, 0, 2)
 
 
 def refined_frames(refinement: Refinement, source_frames, performed, skeleton_pose=None
@@ -398,7 +499,14 @@ def _refined_block(r: Refinement, source: np.ndarray, cage: np.ndarray, pose) ->
 
     corners = _corners(source, r.faces)
     normals = _scaled_normals(*corners)
+    lengths = _edge_lengths(*corners)
+    size = lengths.sum(axis=(1, 2)) / max(r.strain.source_lengths.sum(), 1e-300)  # the frame's
     rhs = (r.edges.times(side_by_side(source)) + r.normals.times(side_by_side(normals)) +
-           r.anchor * side_by_side(cage) + _bounded_stretch(r, corners, normals))
+           r.anchor * side_by_side(cage) + _bounded_stretch(r, corners, normals, lengths, size))
     solved = r.factor.solve(rhs).reshape(len(rhs), len(cage), 3).transpose(1, 0, 2)
-    return solved if pose is None else _seated(r.seat, r.output.skeleton, solved, *pose)
+    if pose is None:
+        return _guarded(r, solved, size)
+    # seated, guarded, seated again: the guard moves joints a little, and a seating
+    # round after it puts them back (it moves the mesh smoothly and strains few edges)
+    solved = _seated(r.seat, r.output.skeleton, solved, *pose)
+    return _seated(r.seat, r.output.skeleton, _guarded(r, solved, size), *pose)

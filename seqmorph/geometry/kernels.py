@@ -1,6 +1,6 @@
 """Mean value coordinates, cage deformation, winding numbers, ray crossings,
-closest points, connected components and plane untangling (numpy in, numpy
-out)."""
+closest points, connected components, edges past their bounds and plane
+untangling (numpy in, numpy out)."""
 from __future__ import annotations
 
 import threading
@@ -14,7 +14,7 @@ from .._memory import check_fits
 
 __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
-           "untangle_plane"]
+           "edges_beyond", "untangle_plane"]
 
 
 def set_threads(count: int) -> int:
@@ -161,6 +161,32 @@ def connected_components(vertex_count: int, edges) -> np.ndarray:
     labels = np.empty(int(vertex_count), dtype=np.int32)
     _core.connected_components(int(vertex_count), e, labels)
     return labels
+
+
+def edges_beyond(positions, edges, rest_squares, low, high) -> tuple[np.ndarray, np.ndarray]:
+    """(edge, frame) int32 arrays of the pairs whose squared length in
+    `positions` (n, F, 3: each vertex's frames side by side) leaves
+    [low[f], high[f]] ((F,) each) times the edge's `rest_squares` (e,), or
+    is NaN; `edges` (e, 2) vertex indices. In edge order, frames ascending
+    within an edge."""
+    p = as_float64(positions, "positions")
+    check_shape(p, "positions", (None, None, 3))
+    e = as_int32(edges, "edges")
+    check_shape(e, "edges", (None, 2))
+    squares = as_float64(rest_squares, "rest_squares")
+    check_shape(squares, "rest_squares", (len(e),))
+    bounds = []
+    for value, name in ((low, "low"), (high, "high")):
+        bound = as_float64(value, name)
+        check_shape(bound, name, (p.shape[1],))
+        bounds.append(bound)
+    room = 1024
+    while True:
+        found_edges, found_frames = np.empty(room, np.int32), np.empty(room, np.int32)
+        found = _core.edges_beyond(p, e, squares, *bounds, found_edges, found_frames)
+        if found <= room:
+            return found_edges[:found], found_frames[:found]
+        room = found
 
 
 def untangle_plane(uv, faces, movable, min_area: float, smoothing: float,

@@ -5,16 +5,23 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["edges", "boundary_edges", "edge_stretch", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
+__all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
            "barycentric"]
 
 
 def edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
     """The mesh's edges (e, 2), each once, lower vertex first."""
-    pairs = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]),
-                    axis=1).astype(np.int64)
-    keys = np.unique(pairs[:, 0] * vertex_count + pairs[:, 1])
-    return np.stack([keys // vertex_count, keys % vertex_count], axis=1)
+    return face_edges(faces, vertex_count)[0]
+
+
+def face_edges(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
+    """(edges, sides): the mesh's edges (e, 2), each once, lower vertex
+    first, and each face's sides ab, bc, ca as indices into them (m, 3)."""
+    faces = np.asarray(faces)
+    pairs = np.sort(np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1),
+                    axis=-1).astype(np.int64)                                  # (m, 3, 2)
+    keys, sides = np.unique(pairs[..., 0] * vertex_count + pairs[..., 1], return_inverse=True)
+    return np.stack([keys // vertex_count, keys % vertex_count], axis=1), sides.reshape(-1, 3)
 
 
 def boundary_edges(faces: np.ndarray) -> np.ndarray:

@@ -65,19 +65,24 @@ def test_a_sliver_of_the_source_lends_no_triangle_its_gradient(monkeypatch):
 def test_a_spike_in_the_source_is_no_shard_in_the_refined_output(pair, monkeypatch):
     """One source vertex thrown a fifth of the body's size out (a capture's
     glitch, a skin fold): the refined output takes the turns of the
-    triangles around it but not their stretch."""
+    triangles around it but not their stretch, bounded where the source
+    lends it (STRETCH_LIMIT) and, without that, by the output's own guard
+    (GUARD_ROUNDS); with neither, a shard."""
     (ca, sa), (cb, sb) = pair["tabby"], pair["hound"]
     frames, _ = synthetic.animate(ca, "walk", 2)
     frames[1, 500] += 0.2 * diagonal(ca.vertices) * np.array([0.0, 1.0, 0.0])
     refinement = prepare_refinement(sa, sb, face_correspondence(
         sa, sb, cross_parameterize(sa, sb).vertices))
     performed = seqmorph.transfer(sa, sb, frames)
-    _, bounded = edge_stretch(cb.vertices, cb.faces, refined_frames(refinement, frames,
-                                                                    performed))
+
+    def worst() -> float:
+        return edge_stretch(cb.vertices, cb.faces, refined_frames(refinement, frames,
+                                                                  performed))[1]
+    both = worst()
     monkeypatch.setattr(refinement_module, "STRETCH_LIMIT", np.inf)
-    _, unbounded = edge_stretch(cb.vertices, cb.faces, refined_frames(refinement, frames,
-                                                                      performed))
-    assert bounded < 3.0 < unbounded
+    guarded = worst()
+    monkeypatch.setattr(refinement_module, "GUARD_ROUNDS", 0)
+    assert max(both, guarded) < 2.5 and worst() > 3.0
 
 
 def test_refining_onto_its_own_mesh_gives_the_frames_back(pair):
@@ -164,18 +169,19 @@ def test_real_pairs_refined(source):
     average and 8 at worst (0.33 / 4.3 and 0.60 / 4.0 now; 1.7 / 9.6 and
     1.3 / 8.2 before every bone's piece was seated on its posed twist; 3.8
     and 3.5 mean before the cages were seated at all), the cat's licking
-    pose's head bent as the cat's; refined, about half as many stretched
-    edges as the source's own poses have or fewer."""
+    pose's head bent as the cat's; refined, at most 0.2 % of the edges
+    stretched past 2x or shrunk below 0.5x, none past 3x, where the
+    sources' own poses have 2.55 and 1.16 %."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
     head = t.rig.index("head")
     cage_result = seqmorph.morph(pair, frames, strategy="I").frames
     out = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
-    own, _ = edge_stretch(s.vertices, s.faces, s.weld.merge(frames))
-    share, _ = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
-    # cat 1.29 of 2.55 %, horse 0.24 of 1.16 %; 1.91 and 0.72 % (sheets at the horse's
-    # armpits) while source slivers and stretches past 2x lent their gradients whole
-    assert share <= 0.55 * own
+    share, worst = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
+    # cat 0.058 %, worst 2.4x; horse 0.008 %, 2.2x. Without the output's stretch guard
+    # 1.29 % (13.8x) and 0.24 % (54x); 1.91 and 0.72 % (sheets at the horse's armpits)
+    # while source slivers and stretches past 2x lent their gradients whole
+    assert share <= 0.002 and worst < 3.0
     for result in (cage_result, out):
         fidelity = seqmorph.pose_fidelity(s, frames, t, result)
         assert fidelity.mean < 1.0 and fidelity.max <= 8.0
@@ -186,10 +192,12 @@ def test_real_pairs_refined(source):
 @pytest.mark.parametrize("source", ["cat", "horse"])
 def test_a_refined_round_trip_through_the_lion_comes_back(source):
     """cat -> lion -> cat and horse -> lion -> horse, refined both ways:
-    within 0.5 % of the diagonal of the original poses on average (0.42 and
-    0.49 %; 0.39 and 0.57 % before source slivers and stretches past 2x
-    were kept from lending their gradients, 1.28 and 1.15 % before the
-    refined mesh was seated on the posed skeleton)."""
+    within 0.5 % of the diagonal of the original poses on average (0.422
+    and 0.499 %; 0.414 and 0.493 % before the output's stretch guard, which
+    lets the lion fold less where the sources fold; 0.39 and 0.57 % before
+    source slivers and stretches past 2x were kept from lending their
+    gradients, 1.28 and 1.15 % before the refined mesh was seated on the
+    posed skeleton)."""
     mesh, lion, frames = _real_meshes(source)
     there = seqmorph.morph(seqmorph.prepare(*mesh, *lion, shapes=True), frames, strategy="I",
                            refine=True).frames
