@@ -107,6 +107,7 @@ py.install_sources(
   'seqmorph/geometry/shapes.py',
   'seqmorph/geometry/similarity.py',
   'seqmorph/geometry/sparse.py',
+  'seqmorph/geometry/stretch_guard.py',
   'seqmorph/geometry/surface_nets.py',
   'seqmorph/geometry/triangles.py',
   'seqmorph/geometry/weld.py',

@@ -906,6 +906,44 @@ static PyObject *py_edges_beyond(PyObject *module, PyObject *args, PyObject *kwa
     return PyLong_FromSize_t(found);
 }
 
+PyDoc_STRVAR(edge_length_totals_doc,
+             "edge_length_totals(positions, edges, totals)\n\n"
+             "Write each frame's sum of the lengths of `edges` (e, 2) int32 in `positions`\n"
+             "(n, F, 3) float64 (each vertex's frames side by side) into `totals` (F,) float64.");
+
+static PyObject *py_edge_length_totals(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"positions", "edges", "totals", NULL};
+    PyObject *objs[3];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO", keywords, &objs[0], &objs[1],
+                                     &objs[2]))
+        return NULL;
+    Py_buffer v[3];
+    Py_ssize_t pshape[3] = {ANY, ANY, 3}, eshape[2] = {ANY, 2};
+    if (get_array(objs[0], &v[0], "positions", 'd', 3, pshape, 0) < 0)
+        return NULL;
+    if (get_array(objs[1], &v[1], "edges", 'i', 2, eshape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    Py_ssize_t tshape[1] = {v[0].shape[1]};
+    if (get_array(objs[2], &v[2], "totals", 'd', 1, tshape, 1) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_edge_length_totals(v[0].buf, (size_t)v[0].shape[0], (size_t)v[0].shape[1],
+                                   v[1].buf, (size_t)v[1].shape[0], v[2].buf);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status,
+                            status == SM_ERR_INDEX_OUT_OF_RANGE ? "edges" : "positions",
+                            (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(plane_sections_doc,
              "plane_sections(distance, faces, point_edges, point_t, chain_ends, chain_closed)\n"
              "-> (points, chains)\n\n"
@@ -1127,6 +1165,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"edges_beyond", (PyCFunction)(void (*)(void))py_edges_beyond, METH_VARARGS | METH_KEYWORDS,
      edges_beyond_doc},
+    {"edge_length_totals", (PyCFunction)(void (*)(void))py_edge_length_totals,
+     METH_VARARGS | METH_KEYWORDS, edge_length_totals_doc},
     {"plane_sections", (PyCFunction)(void (*)(void))py_plane_sections,
      METH_VARARGS | METH_KEYWORDS, plane_sections_doc},
     {"untangle_plane", (PyCFunction)(void (*)(void))py_untangle_plane,

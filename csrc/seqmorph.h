@@ -180,6 +180,11 @@ sm_status sm_edges_beyond(const double *positions, size_t vertex_count, size_t f
                           const double *low, const double *high, size_t capacity,
                           int32_t *out_edges, int32_t *out_frames, size_t *found);
 
+/* totals: out, frame_count, each frame's sum of its edges' lengths
+ * (positions and edges as for sm_edges_beyond). */
+sm_status sm_edge_length_totals(const double *positions, size_t vertex_count, size_t frame_count,
+                                const int32_t *edges, size_t edge_count, double *totals);
+
 /* ---- plane cross-sections ---- */
 /*
  * The cut of the triangle mesh (faces, face_count * 3, indices below

@@ -188,6 +188,23 @@ def test_a_binding_file_can_only_name_binding_types(tmp_path, setup):
     assert load_binding(tmp_path / "absent.npz") is None
 
 
+def test_a_binding_that_has_performed_saves_without_what_it_derived(tmp_path, setup):
+    """Performing another mesh's motion keeps the binding's stretch guard
+    and mesh seat with it (factored systems, not arrays: Binding.derived
+    and a cached property): saved, the binding is written without them
+    and makes them again."""
+    from seqmorph.cage.store import load_binding, save_binding
+    from seqmorph.motion.seating import own_mesh_seat
+    tabby, hound, pair, walk, _, _ = setup
+    played = perform(pair.target, motion_of(pair.source, walk[:4]))
+    assert own_mesh_seat(pair.target) is not None and "stretch_guard" in vars(pair.target)
+    save_binding(tmp_path / "used.npz", pair.target)
+    loaded = load_binding(tmp_path / "used.npz")
+    assert loaded.derived == {} and "stretch_guard" not in vars(loaded)
+    np.testing.assert_allclose(perform(loaded, motion_of(pair.source, walk[:4])), played,
+                               atol=1e-12)
+
+
 def test_a_changed_cache_entry_is_not_used(setup, tmp_path):
     """A compatible mesh shifted in the cache (a valid file, not what
     seqmorph wrote) is built again, not used."""

@@ -143,6 +143,11 @@ int main(void)
             CHECK(known(s));
             if (s == SM_OK)
                 CHECK(found <= 2 * edge_count);
+            double totals[2];
+            s = sm_edge_length_totals(vertices, nv / 2, 2, faces, edge_count, totals);
+            CHECK(known(s));
+            if (s == SM_OK && finite)
+                CHECK(all_finite(totals, 2));
         }
 
         {

@@ -42,8 +42,18 @@ int main(void)
                           out_frames, &found) == SM_OK);
     CHECK(found == 3 && out_edges[0] == 1 && out_edges[1] == 2 && out_edges[2] == 3);
 
+    const int32_t past[2] = {0, 4};
+    /* the totals: frame 0 has x edges 3 long, y edges 1; frame 1 x 1, y 0.3 */
+    double totals[2];
+    positions[6 * 2 + 3] = 1.0; /* vertex 2, frame 1 back in place */
+    CHECK(sm_edge_length_totals(positions, 4, 2, edges, 4, totals) == SM_OK);
+    CHECK_CLOSE(totals[0], 8.0, 1e-12);
+    CHECK_CLOSE(totals[1], 2.6, 1e-12);
+    CHECK(sm_edge_length_totals(positions, 4, 2, past, 1, totals) == SM_ERR_INDEX_OUT_OF_RANGE);
+    CHECK(sm_edge_length_totals(positions, 4, 0, edges, 4, totals) == SM_ERR_BAD_COUNT);
+
     /* bad input */
-    const int32_t past[2] = {0, 4}, negative[2] = {-1, 0};
+    const int32_t negative[2] = {-1, 0};
     const double nan_square[1] = {NAN};
     CHECK(sm_edges_beyond(positions, 4, 2, past, 1, squares, low, high, 4, out_edges,
                           out_frames, &found) == SM_ERR_INDEX_OUT_OF_RANGE);

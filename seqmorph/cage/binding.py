@@ -17,6 +17,7 @@ every frame is solved with it.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 
 import numpy as np
@@ -24,6 +25,7 @@ import numpy as np
 from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError
 from ..geometry.kernels import TriangleTree, cage_deform
+from ..geometry.stretch_guard import StretchGuard
 from ..geometry.weld import Weld, weld
 from ..skeleton.frames import bone_frames, region_frames, shows_twist
 from ..skeleton.joints import VIRTUAL, Skeleton, locate_joints
@@ -68,6 +70,10 @@ class Binding:
     rest_pose: tuple[np.ndarray, np.ndarray]
     timings: dict[str, float]
     own_skeleton: bool = True  # False for bind_on's: its skeleton was found on another mesh
+    # what other layers make of the binding once and keep with it (seqmorph.motion.
+    # seating.own_mesh_seat); never stored (seqmorph.cage.store)
+    derived: dict = dataclasses.field(default_factory=dict, repr=False, compare=False,
+                                      metadata={"stored": False})
 
     @property
     def rig(self) -> Rig:
@@ -155,6 +161,12 @@ class Binding:
         pieces = self.bone_pieces()
         return ([None if ids is None else self.vertices[ids] for ids in pieces],
                 [None if ids is None else sequence[:, ids] for ids in pieces])
+
+    @functools.cached_property
+    def stretch_guard(self) -> StretchGuard:
+        """The welded mesh's stretch guard (seqmorph.geometry.stretch_guard),
+        made the first time a motion from elsewhere is performed."""
+        return StretchGuard.build(self.vertices, self.faces)
 
     def reconstruct(self, cages) -> np.ndarray:
         """The given mesh for a cage (c, 3) or cage sequence (F, c, 3)."""
@@ -247,7 +259,7 @@ def bind_on(binding: Binding, vertices, faces, like: Binding) -> Binding:
     return dataclasses.replace(binding, vertices=v, faces=f, weld=like.weld,
                                input_faces=like.input_faces, labels=labels, weights=weights,
                                quality=quality, timings={"mvc": time.perf_counter() - start},
-                               own_skeleton=False)
+                               own_skeleton=False, derived={})
 
 
 def carried_cages(binding: Binding, frames: np.ndarray, pose=None) -> np.ndarray:

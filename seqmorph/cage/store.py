@@ -40,7 +40,7 @@ def _encode(value, arrays: dict):
     if dataclasses.is_dataclass(value):
         return {"dataclass": type(value).__name__,
                 "fields": {f.name: _encode(getattr(value, f.name), arrays)
-                           for f in dataclasses.fields(value)}}
+                           for f in dataclasses.fields(value) if f.metadata.get("stored", True)}}
     if isinstance(value, dict):
         return {"dict": [[_encode(k, arrays), _encode(v, arrays)] for k, v in value.items()]}
     if isinstance(value, (list, tuple)):

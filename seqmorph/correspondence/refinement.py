@@ -30,20 +30,12 @@ scaled as a whole gives the output turned and scaled to 3e-5 of its size.
 The gradients fix the shape but leave short bones free to drift: on a
 lion performing a cat's poses the joints read off the refined mesh turned
 7.5 degrees from the cat's on average. Given the posed skeleton, the
-refined mesh is seated on it: its joints read off the mesh (section
-centroids, tip-region means) are moved onto the posed ones, and every
-bone's own piece of the mesh is turned about its bone as the posed frame
-is (seqmorph.skeleton.frames.twist_past: the twist Binding.pose reads), by
-the least change of the solve's energy, X = X0 + M^-1 A^T (A M^-1 A^T)^-1
-(goal - A X0), A the joints' reading as a linear map with the rest
-sections' length weights held (Skeleton.reading_rows) and the twists'
-gradients, twice as the lengths and turns move (the stretch guard, below,
-between the two).
-M^-1 of the joints' rows costs one solve per joint, once; a twist's
-gradient is a fixed field (the piece's rest points) turned by a per-frame
-3x3, so its M^-1 is three solves per piece, once (Seat); a frame, one
-small dense system. Where the gradients already put the joints there (a
-sequence refined onto its own mesh) nothing moves. A compatible mesh
+refined mesh is seated on it by the least change of the solve's energy
+(seqmorph.motion.seating.seat_mesh: its joints read off the mesh moved
+onto the posed ones, every bone's own piece turned about its bone as the
+posed frame is), twice as the lengths and turns move, the stretch guard
+(below) between the two. Where the gradients already put the joints there
+(a sequence refined onto its own mesh) nothing moves. A compatible mesh
 (bound on another mesh's skeleton) is not seated. With the twists seated,
 pose fidelity (seqmorph.pose_fidelity) cat -> lion 2.33 / 15.2 degrees
 (mean / max over joints and frames) -> 0.33 / 4.3, horse -> lion
@@ -63,24 +55,14 @@ lion edges past 2x 0.72 -> 0.24 %, round trip through the lion 0.573 ->
 
 What the output may do: bounding what the source lends is not enough,
 for the least-squares blend of its neighbours' gradients can still fold an
-output triangle the source keeps whole (a thin lion triangle at the join
-of leg and chest, where the cat's are many and small, went to 0.05 of its
-length). The stretch guard (_guarded) finds the output triangles whose
-edges stretch past GUARD_LIMIT or shrink below its inverse, both times the
-frame's size, and moves each one's target gradient by GUARD_GAIN times
-what its nearest bounded gradient misses (keeping the turn, clipping the
-stretch), re-solving only the frames that have such triangles; GUARD_ROUNDS
-times, so a triangle its neighbours still hold out is asked for more. A
-frame's check is one pass over its edges (seqmorph.geometry.kernels.
-edges_beyond), a round a solve of the frames concerned. It runs between
-the two seating steps, so the joints it moves are seated again. Edges past
-2x / below 0.5x, cat -> lion 1.29 -> 0.058 % (its own poses: 2.55 %),
-horse -> lion 0.24 -> 0.008 %; the worst edge 13.8x -> 2.4x and 54x ->
-2.2x; pose fidelity and round trips as before (cat 0.414 -> 0.422 %,
-horse 0.493 -> 0.499 %: where the sources themselves fold, the lion
-folds less, so the returned source does too). Gain 2 because a triangle
-moves less than its target does, its neighbours holding it: with gain 1,
-three rounds left cat -> lion at 0.218 %.
+output triangle the source keeps whole. The refined frames are guarded
+(seqmorph.geometry.stretch_guard, on the same factored system) between
+the two seating steps, so the joints the guard moves are seated again.
+Edges past 2x / below 0.5x, cat -> lion 1.29 -> 0.058 % (its own poses:
+2.55 %), horse -> lion 0.24 -> 0.008 %; the worst edge 13.8x -> 2.4x and
+54x -> 2.2x; pose fidelity as before, round trips cat 0.414 -> 0.422 %,
+horse 0.493 -> 0.499 % (where the sources themselves fold, the lion folds
+less, so the returned source does too).
 
 A source gradient is a turn in the source's world: the output triangles
 take it where they stand in the source's frame, so an output that faces
@@ -96,20 +78,18 @@ import numpy as np
 from .._arrays import as_float64, check_shape
 from ..cage.binding import Binding
 from ..errors import MeshError
-from ..geometry.kernels import TriangleTree, edges_beyond
+from ..geometry.kernels import TriangleTree
 from ..geometry.similarity import Similarity
-from ..geometry.sparse import CholeskyFactor, SparseRows
-from ..geometry.triangles import face_edges, faces_around, shape_quality
-from ..skeleton.frames import TWIST_STEP, joint_axes, twist_past
+from ..geometry.sparse import SparseRows
+from ..geometry.stretch_guard import StretchGuard, bounded
+from ..geometry.triangles import shape_quality
+from ..motion.seating import MeshSeat, mesh_seat, seat_mesh
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
 ANCHOR = 1e-8  # weight of the cage result, of the Laplacian's mean diagonal (see above)
 SLIVER = 0.05  # shape quality below which a source triangle lends no gradient
 STRETCH_LIMIT = 2.0  # a source triangle's stretch past which it is bounded (see above)
-GUARD_LIMIT = 1.9  # output stretch past which a triangle is pulled back (see above)
-GUARD_ROUNDS = 3  # the guard's rounds per seating step (see above)
-GUARD_GAIN = 2.0  # how much of a triangle's miss each guard round asks for (see above)
 REFINE_CHUNK = 64  # frames refined at once: bounds the per-frame arrays' memory
 
 
@@ -121,18 +101,22 @@ class Refinement:
     positions plus `normals` times the scaled normals of the source
     triangles `faces` (both sparse, rows by output vertex: see
     refined_frames), plus the anchor's weight times the cage result; the
-    factored system; the placement of the output's frame in the source's."""
+    output's Poisson system, factored, with its stretch guard (`guard`,
+    seqmorph.geometry.stretch_guard, placed); the placement of the
+    output's frame in the source's; what bounding the source's stretch
+    needs (`lending`: R^-1 (u, 3, 3) and the rest edge lengths (u, 3) of
+    the source triangles `faces`, and the one each output triangle takes,
+    (t,) into them: see _bounded_stretch)."""
 
     source: Binding
     output: Binding
     faces: np.ndarray
     edges: SparseRows
     normals: SparseRows
-    factor: CholeskyFactor
-    anchor: float
+    guard: StretchGuard
     placement: Similarity
-    seat: Seat | None  # None when the output is not seated
-    strain: Strain
+    seat: MeshSeat | None  # None when the output is not seated
+    lending: tuple
 
 
 def face_correspondence(source: Binding, target: Binding, compatible_vertices) -> np.ndarray:
@@ -169,20 +153,6 @@ def _scaled_normals(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     return n / np.sqrt(np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-300))
 
 
-def _vertex_gradients(vertices: np.ndarray, faces: np.ndarray):
-    """Per triangle the gradients (m, 3 corners, 3) of its three hat
-    functions, its area (m,) and its plane's projector (m, 3, 3)."""
-    p = vertices[faces]                                      # (m, 3, 3)
-    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    double = np.linalg.norm(normal, axis=1)
-    unit = normal / np.maximum(double, 1e-300)[:, None]
-    # grad of corner k's hat = (unit x opposite edge) / (2 area)
-    opposite = np.stack([p[:, 2] - p[:, 1], p[:, 0] - p[:, 2], p[:, 1] - p[:, 0]], axis=1)
-    gradients = np.cross(unit[:, None], opposite) / np.maximum(double, 1e-300)[:, None, None]
-    projectors = np.eye(3) - unit[:, :, None] * unit[:, None, :]
-    return gradients, 0.5 * double, projectors
-
-
 def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray,
                        anchor: float = ANCHOR, placement: Similarity | None = None
                        ) -> Refinement:
@@ -210,9 +180,8 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     inverse = np.zeros_like(rest)                                        # (u, 3, 3)
     inverse[keep] = np.linalg.inv(rest[keep])    # a degenerate source triangle tells nothing
     corners = sf[used][face_of]                                          # (t, 3)
-    gradients, areas, projectors = _vertex_gradients(ov, of)
-    weighted = areas[:, None, None] * gradients @ projectors             # (t, 3, 3)
-    k = weighted @ np.swapaxes(inverse[face_of], -1, -2)
+    guard = StretchGuard.build(ov, of, anchor)
+    k = guard.weighted @ np.swapaxes(inverse[face_of], -1, -2)
     # Corner (t, i): K[t, i, 0] (x_b - x_a) + K[t, i, 1] (x_c - x_a) + K[t, i, 2] n.
     # (t, output corner, source corner a, b, c): rows, columns and values.
     rows = np.repeat(of[:, :, None], 3, axis=2)
@@ -221,174 +190,15 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
     edge_rows = SparseRows((rows.ravel(), columns.ravel(), values.ravel(), (len(ov), len(sv))))
     normal_rows = SparseRows((of.ravel(), np.repeat(face_of, 3), k[:, :, 2].ravel(),
                               (len(ov), len(used))))
-    # The cotangent Laplacian: sum over triangles of area * grad_a . grad_b.
-    block = areas[:, None, None] * np.einsum("tai,tbi->tab", gradients, gradients)
-    lap_rows = np.repeat(of, 3, axis=1).ravel()
-    lap_cols = np.tile(of, (1, 3)).ravel()
-    same = lap_rows == lap_cols
-    diagonal = np.bincount(lap_rows[same], block.reshape(-1)[same], len(ov))
-    weight = anchor * float(diagonal.mean())
-    matrix = (np.concatenate([lap_rows, np.arange(len(ov))]),
-              np.concatenate([lap_cols, np.arange(len(ov))]),
-              np.concatenate([block.ravel(), np.full(len(ov), weight)]), (len(ov), len(ov)))
-    factor = CholeskyFactor.spd(matrix)
-    return Refinement(source, output, sf[used], edge_rows, normal_rows, factor, weight, placement,
-                      _seat(output, factor, placement),
-                      Strain(inverse, _edge_lengths(*_corners(sv, sf[used])), face_of, weighted,
-                             gradients, *_sides(ov, of)))
+    return Refinement(source, output, sf[used], edge_rows, normal_rows, guard, placement,
+                      mesh_seat(output, guard.factor, placement),
+                      (inverse, _edge_lengths(*_corners(sv, sf[used])), face_of))
 
 
 def _edge_lengths(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """The lengths (..., m, 3) of the edges ab, bc, ca of triangles of corners (..., m, 3)."""
     sides = np.stack([b - a, c - b, a - c], axis=-2)
     return np.sqrt(np.einsum("...i,...i->...", sides, sides))
-
-
-def _sides(vertices: np.ndarray, faces: np.ndarray) -> tuple:
-    """The mesh's edges (e, 2) int32, each edge's triangles (faces_around
-    of the triangles' sides) and the edges' squared lengths (e,)."""
-    pairs, sides = face_edges(faces, len(vertices))
-    along = vertices[pairs[:, 1]] - vertices[pairs[:, 0]]
-    return (pairs.astype(np.int32), faces_around(sides, len(pairs)),
-            np.einsum("ei,ei->e", along, along))
-
-
-@dataclasses.dataclass
-class Strain:
-    """What bounding stretch needs, fixed for the pair: of the source
-    triangles r.faces, R^-1 (u, 3, 3) (their gradients' rest part) and rest
-    edge lengths (u, 3); of the output's triangles, each one's source
-    triangle (an index into r.faces, (t,)), area grad P (t, 3, 3) (a target
-    gradient's map onto its corners' right-hand side), its hat functions'
-    gradients (t, 3, 3) and its rest edge lengths (t, 3), placed."""
-
-    source_inverse: np.ndarray
-    source_lengths: np.ndarray
-    face_of: np.ndarray
-    weighted: np.ndarray
-    output_gradients: np.ndarray
-    edges: np.ndarray
-    edge_faces: tuple
-    edge_squares: np.ndarray
-
-
-@dataclasses.dataclass
-class Seat:
-    """What seating a refined output on its posed skeleton needs, fixed for
-    the pair (see the module docstring), in the placed output's frame:
-    the section and end joints of J's rows, Z = M^-1 J^T (n, K) and J Z
-    (K, K); for each bone with a piece of the mesh of its own (Binding.
-    bone_pieces), its joint, its vertices, their rest positions about
-    their centroid a (k, 3), the joint's rest v, and Y = M^-1 of the
-    three fields a_x, a_y, a_z on the piece (n, 3), with J Y (K, 3) and
-    the pieces' products P_st = a_s^T Y_t[piece s] (T, T, 3, 3): a twist's
-    gradient is the field C_t a on its piece (seqmorph.skeleton.frames.
-    twist_past), so M^-1 of it is Y_t C_t^T and every product of the
-    frame's system follows from these."""
-
-    joints: list[int]
-    spread: np.ndarray
-    gram: np.ndarray
-    twisting: list[int]
-    pieces: list[np.ndarray]
-    rests: list[np.ndarray]
-    rest_v: np.ndarray
-    twist_spread: np.ndarray   # (n, T, 3)
-    twist_cross: np.ndarray    # (K, T, 3)
-    twist_gram: np.ndarray     # (T, T, 3, 3)
-
-
-def _seat(output: Binding, factor: CholeskyFactor, placement: Similarity) -> Seat | None:
-    """The Seat of an output on its own skeleton; None otherwise."""
-    if not output.own_skeleton:
-        return None
-    placed = placement.apply(output.vertices)
-    (rows, cols, values, shape), joints = output.skeleton.reading_rows(placed)
-    if shape[0] == 0:
-        return None
-    reading = SparseRows((rows, cols, values, shape))
-    transposed = np.zeros((shape[1], shape[0]))
-    np.add.at(transposed, (cols, rows), values)
-    spread = factor.solve(transposed)
-    gram = reading.times(spread)
-    found = output.twisting_pieces()
-    twisting, pieces = [j for j, _ in found], [ids for _, ids in found]
-    rests = [placed[ids] - placed[ids].mean(axis=0) for ids in pieces]
-    fields = np.zeros((len(placed), len(pieces), 3))
-    for t, (ids, rest) in enumerate(zip(pieces, rests)):
-        fields[ids, t] = rest
-    twist_spread = fields.copy()                                      # nothing to solve for
-    if pieces:
-        twist_spread = factor.solve(fields.reshape(len(placed), -1)).reshape(fields.shape)
-    products = np.array([[rest.T @ twist_spread[ids, t] for t in range(len(pieces))]
-                         for ids, rest in zip(pieces, rests)]).reshape(len(pieces), len(pieces),
-                                                                        3, 3)
-    cross = np.zeros((len(joints), len(pieces), 3))
-    if pieces:
-        cross = reading.times(twist_spread.reshape(len(placed), -1)).reshape(cross.shape)
-    rest_v = placement.rotation @ output.rest_pose[1][twisting, 1].T
-    return Seat(joints, spread, gram + 1e-12 * np.trace(gram) / len(gram) * np.eye(len(gram)),
-                twisting, pieces, rests, rest_v.T, twist_spread, cross, products)
-
-
-def _seated(seat: Seat, skeleton, solved: np.ndarray, positions: np.ndarray,
-            frames: np.ndarray) -> np.ndarray:
-    """Refined frames `solved` (F, n, 3), placed, moved by the least change
-    of the solve's energy that puts their section and end joints on the
-    posed `positions` (F, J, 3) and turns every bone's piece about its
-    bone as the posed `frames` (F, J, 3, 3) do, all placed: one linearized
-    step (_refined_block takes two, as the section lengths and the pieces'
-    turns move)."""
-    count, k, t = len(solved), len(seat.joints), len(seat.twisting)
-    wanted = skeleton.wanted_centres(positions, seat.joints)                   # (F, K, 3)
-    bones = joint_axes(positions, skeleton.rig)[:, seat.twisting]             # (F, T, 3)
-    goals = frames[:, seat.twisting, 1]                                       # (F, T, 3)
-    eye = np.eye(3)
-    miss = wanted - skeleton.read_centres(solved, seat.joints)                 # (F, K, 3)
-    excess, couplings = np.zeros((count, t)), np.zeros((count, t, 3, 3))
-    for i, (ids, rest) in enumerate(zip(seat.pieces, seat.rests)):
-        excess[:, i], couplings[:, i] = twist_past(rest, solved[:, ids], seat.rest_v[i],
-                                                   bones[:, i], goals[:, i])
-    # J M^-1 G_t = (J Y_t) C_t^T; <G_s, M^-1 G_t> = trace(C_s P_st C_t^T)
-    cross = np.einsum("ktp,ftdp->fkdt", seat.twist_cross, couplings).reshape(count, 3 * k, t)
-    system = np.zeros((count, 3 * k + t, 3 * k + t))
-    system[:, :3 * k, :3 * k] = np.kron(seat.gram, eye)
-    system[:, :3 * k, 3 * k:] = cross
-    system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
-    twist_gram = np.einsum("fsdp,stpq,ftdq->fst", couplings, seat.twist_gram, couplings)
-    diagonal = np.arange(t)
-    twist_gram[:, diagonal, diagonal] += (1e-12 * np.trace(twist_gram, axis1=1, axis2=2) /
-                                          max(t, 1))[:, None]
-    system[:, 3 * k:, 3 * k:] = twist_gram
-    rhs = np.concatenate([miss.reshape(count, 3 * k),
-                          -np.clip(excess, -TWIST_STEP, TWIST_STEP)], axis=1)
-    multipliers = np.linalg.solve(system, rhs[..., None])[..., 0]
-    # the change Z L + sum_t Y_t C_t^T m_t, all frames side by side (n, 3F)
-    turned = (couplings * multipliers[:, 3 * k:, None, None]).transpose(1, 3, 0, 2)
-    change = (seat.spread @ multipliers[:, :3 * k].reshape(count, k, 3).transpose(1, 0, 2)
-              .reshape(k, 3 * count) +
-              seat.twist_spread.reshape(len(seat.spread), 3 * t) @
-              turned.reshape(3 * t, 3 * count))
-    return solved + change.reshape(len(change), count, 3).transpose(1, 0, 2)
-
-
-def _bounded(gradients: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """Gradients U s V^T (k, 3, 3) as U clip(s, low, high) V^T: the same
-    turn with each singular value (stretch) within [low, high] (k,)."""
-    left, spread, right = np.linalg.svd(gradients)
-    return left @ (np.clip(spread, low[:, None], high[:, None])[..., None] * right)
-
-
-def _scattered(r: Refinement, count: int, frame: np.ndarray, triangle: np.ndarray,
-               change: np.ndarray) -> np.ndarray:
-    """The right-hand side (n_output, 3 count) that changes output triangle
-    triangle[i]'s target gradient by change[i] (k, 3, 3) in frame frame[i]:
-    its corners get area grad P change^T."""
-    added = np.einsum("tij,tdj->tid", r.strain.weighted[triangle], change)  # (k, corner, xyz)
-    rows = r.output.faces[triangle][:, :, None].astype(np.int64)
-    cells = rows * (3 * count) + 3 * frame[:, None, None] + np.arange(3)
-    return np.bincount(cells.ravel(), added.ravel(),
-                       len(r.output.vertices) * 3 * count).reshape(-1, 3 * count)
 
 
 def _bounded_stretch(r: Refinement, corners: tuple, normals: np.ndarray, lengths: np.ndarray,
@@ -401,8 +211,8 @@ def _bounded_stretch(r: Refinement, corners: tuple, normals: np.ndarray, lengths
     `size` (F,), the gradient S = U s V^T
     that each output triangle taking it wants is replaced by U clip(s) V^T,
     which keeps its turn."""
-    strain, (a, b, c) = r.strain, corners
-    ratio = lengths / np.maximum(strain.source_lengths, 1e-300)
+    (inverse, rest_lengths, face_of), (a, b, c) = r.lending, corners
+    ratio = lengths / np.maximum(rest_lengths, 1e-300)
     broken = ((ratio.max(axis=-1) > STRETCH_LIMIT * size[:, None]) |
               (ratio.min(axis=-1) < size[:, None] / STRETCH_LIMIT))
     if not broken.any():
@@ -410,53 +220,15 @@ def _bounded_stretch(r: Refinement, corners: tuple, normals: np.ndarray, lengths
     frame, face = np.nonzero(broken)
     edges = np.stack([b[frame, face] - a[frame, face], c[frame, face] - a[frame, face],
                       normals[frame, face]], axis=-1)
-    gradient = edges @ strain.source_inverse[face]                          # (k, 3, 3)
+    gradient = edges @ inverse[face]                                        # (k, 3, 3)
     bounds = size[frame]
-    change = _bounded(gradient, bounds / STRETCH_LIMIT, bounds * STRETCH_LIMIT) - gradient
+    change = bounded(gradient, bounds / STRETCH_LIMIT, bounds * STRETCH_LIMIT) - gradient
     # the output triangles of each broken (frame, face)
     which = np.full(broken.shape, -1)
     which[frame, face] = np.arange(len(frame))
-    frame, triangle = np.nonzero(broken[:, strain.face_of])
-    return _scattered(r, len(a), frame, triangle, change[which[frame, strain.face_of[triangle]]])
-
-
-def _guarded(r: Refinement, solved: np.ndarray, size: np.ndarray) -> np.ndarray:
-    """Refined frames `solved` (F, n, 3), placed, with the output triangles
-    whose edges stretch past GUARD_LIMIT times the frame's `size` (F,) (or
-    shrink below its inverse) pulled back within it: GUARD_ROUNDS times,
-    each such triangle's target gradient is moved by clip(D) - D, D its
-    gradient now (_bounded), and the solve's response added, so a triangle
-    that its neighbours hold out of bounds is asked again for more."""
-    strain, count = r.strain, len(solved)
-    positions = np.ascontiguousarray(solved.transpose(1, 0, 2))                 # (n, F, 3)
-    rest = np.maximum(strain.edge_squares, 1e-300)
-    start, faces_of = strain.edge_faces
-    moving = np.arange(count)                 # the frames that can have changed
-    for _ in range(GUARD_ROUNDS):
-        bound = size[moving] ** 2
-        edge, frame = edges_beyond(positions if len(moving) == count else positions[:, moving],
-                                   strain.edges, rest, bound / GUARD_LIMIT ** 2,
-                                   bound * GUARD_LIMIT ** 2)
-        if not len(edge):
-            break
-        # the triangles of those edges, once per frame
-        counts = start[edge + 1] - start[edge]
-        within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-        keys = np.unique(np.repeat(frame, counts) * len(r.output.faces) +
-                         faces_of[np.repeat(start[edge], counts) + within])
-        frame, triangle = np.divmod(keys, len(r.output.faces))
-        gradient = np.einsum("kvd,kvj->kdj",
-                             positions[r.output.faces[triangle], moving[frame][:, None]],
-                             strain.output_gradients[triangle])               # (k, 3, 3)
-        bounds = size[moving[frame]]
-        change = GUARD_GAIN * (_bounded(gradient, bounds / GUARD_LIMIT, bounds * GUARD_LIMIT) -
-                               gradient)
-        which, frame = np.unique(frame, return_inverse=True)       # solve only those frames
-        moving = moving[which]
-        moved = r.factor.solve(_scattered(r, len(moving), frame, triangle, change))
-        for column, f in enumerate(moving):   # one frame at a time: a fancy += copies twice
-            positions[:, f] += moved[:, 3 * column:3 * column + 3]
-    return positions.transpose(1, 0, 2)
+    frame, triangle = np.nonzero(broken[:, face_of])
+    return r.guard.right_hand_side(len(a), frame, triangle,
+                                   change[which[frame, face_of[triangle]]])
 
 
 def refined_frames(refinement: Refinement, source_frames, performed, skeleton_pose=None
@@ -500,13 +272,14 @@ def _refined_block(r: Refinement, source: np.ndarray, cage: np.ndarray, pose) ->
     corners = _corners(source, r.faces)
     normals = _scaled_normals(*corners)
     lengths = _edge_lengths(*corners)
-    size = lengths.sum(axis=(1, 2)) / max(r.strain.source_lengths.sum(), 1e-300)  # the frame's
+    size = lengths.sum(axis=(1, 2)) / max(r.lending[1].sum(), 1e-300)  # the frame's
     rhs = (r.edges.times(side_by_side(source)) + r.normals.times(side_by_side(normals)) +
-           r.anchor * side_by_side(cage) + _bounded_stretch(r, corners, normals, lengths, size))
-    solved = r.factor.solve(rhs).reshape(len(rhs), len(cage), 3).transpose(1, 0, 2)
+           r.guard.anchor * side_by_side(cage) +
+           _bounded_stretch(r, corners, normals, lengths, size))
+    solved = r.guard.factor.solve(rhs).reshape(len(rhs), len(cage), 3).transpose(1, 0, 2)
     if pose is None:
-        return _guarded(r, solved, size)
+        return r.guard.guarded(solved, size)[0]
     # seated, guarded, seated again: the guard moves joints a little, and a seating
     # round after it puts them back (it moves the mesh smoothly and strains few edges)
-    solved = _seated(r.seat, r.output.skeleton, solved, *pose)
-    return _seated(r.seat, r.output.skeleton, _guarded(r, solved, size), *pose)
+    solved = seat_mesh(r.seat, r.output.skeleton, solved, *pose)
+    return seat_mesh(r.seat, r.output.skeleton, r.guard.guarded(solved, size)[0], *pose)

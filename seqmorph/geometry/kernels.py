@@ -1,6 +1,6 @@
 """Mean value coordinates, cage deformation, winding numbers, ray crossings,
-closest points, connected components, edges past their bounds and plane
-untangling (numpy in, numpy out)."""
+closest points, connected components, edges past their bounds, edge length
+totals and plane untangling (numpy in, numpy out)."""
 from __future__ import annotations
 
 import threading
@@ -14,7 +14,7 @@ from .._memory import check_fits
 
 __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
-           "edges_beyond", "untangle_plane"]
+           "edges_beyond", "edge_length_totals", "untangle_plane"]
 
 
 def set_threads(count: int) -> int:
@@ -163,16 +163,31 @@ def connected_components(vertex_count: int, edges) -> np.ndarray:
     return labels
 
 
+def _edge_frames(positions, edges) -> tuple[np.ndarray, np.ndarray]:
+    """positions as float64 (n, F, 3) and edges as int32 (e, 2), checked."""
+    p = as_float64(positions, "positions")
+    check_shape(p, "positions", (None, None, 3))
+    e = as_int32(edges, "edges")
+    check_shape(e, "edges", (None, 2))
+    return p, e
+
+
+def edge_length_totals(positions, edges) -> np.ndarray:
+    """Each frame's sum of the lengths of `edges` (e, 2) in `positions`
+    (n, F, 3: each vertex's frames side by side), (F,)."""
+    p, e = _edge_frames(positions, edges)
+    totals = np.empty(p.shape[1])
+    _core.edge_length_totals(p, e, totals)
+    return totals
+
+
 def edges_beyond(positions, edges, rest_squares, low, high) -> tuple[np.ndarray, np.ndarray]:
     """(edge, frame) int32 arrays of the pairs whose squared length in
     `positions` (n, F, 3: each vertex's frames side by side) leaves
     [low[f], high[f]] ((F,) each) times the edge's `rest_squares` (e,), or
     is NaN; `edges` (e, 2) vertex indices. In edge order, frames ascending
     within an edge."""
-    p = as_float64(positions, "positions")
-    check_shape(p, "positions", (None, None, 3))
-    e = as_int32(edges, "edges")
-    check_shape(e, "edges", (None, 2))
+    p, e = _edge_frames(positions, edges)
     squares = as_float64(rest_squares, "rest_squares")
     check_shape(squares, "rest_squares", (len(e),))
     bounds = []

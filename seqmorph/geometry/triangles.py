@@ -9,18 +9,23 @@ __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_aroun
            "barycentric"]
 
 
+def _edge_keys(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """Each face's sides ab, bc, ca (m, 3) as keys low * vertex_count + high."""
+    faces = np.asarray(faces).astype(np.int64)
+    following = np.roll(faces, -1, axis=1)
+    return np.minimum(faces, following) * vertex_count + np.maximum(faces, following)
+
+
 def edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
     """The mesh's edges (e, 2), each once, lower vertex first."""
-    return face_edges(faces, vertex_count)[0]
+    keys = np.unique(_edge_keys(faces, vertex_count))
+    return np.stack([keys // vertex_count, keys % vertex_count], axis=1)
 
 
 def face_edges(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
-    """(edges, sides): the mesh's edges (e, 2), each once, lower vertex
-    first, and each face's sides ab, bc, ca as indices into them (m, 3)."""
-    faces = np.asarray(faces)
-    pairs = np.sort(np.stack([faces, np.roll(faces, -1, axis=1)], axis=-1),
-                    axis=-1).astype(np.int64)                                  # (m, 3, 2)
-    keys, sides = np.unique(pairs[..., 0] * vertex_count + pairs[..., 1], return_inverse=True)
+    """(edges, sides): the mesh's edges (e, 2) as edges() gives them, and
+    each face's sides ab, bc, ca as indices into them (m, 3)."""
+    keys, sides = np.unique(_edge_keys(faces, vertex_count), return_inverse=True)
     return np.stack([keys // vertex_count, keys % vertex_count], axis=1), sides.reshape(-1, 3)
 
 

@@ -85,12 +85,13 @@ import dataclasses
 import numpy as np
 
 from ..cage.binding import Binding, checked_frames, extract_cages
+from ..geometry.kernels import cage_deform
 from ..cage.build import vertex_scales
 from ..geometry.rotations import matrices, quaternions, slerp
 from ..skeleton.frames import kabsch, root_reference
 from ..skeleton.joints import BRANCH, END, SECTION, neighbours, skeleton_size
 from ..skeleton.rig import Rig
-from .seating import seat_cages
+from .seating import own_mesh_seat, seat_cages, seat_mesh
 
 __all__ = ["Motion", "Pose", "motion_of", "pose_of", "cages_of", "perform", "ground_frames",
            "rest_ground_frame", "ground_turns", "sample", "mix"]
@@ -329,15 +330,31 @@ def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None) ->
     off another mesh has its cages seated (seqmorph.motion.seating) so that
     the joints of `seat_on`'s mesh, by default the binding's own, sit on
     the posed skeleton; a binding on another mesh's skeleton (bind_on) is
-    seated only on a `seat_on` with its cage, the binding it lies on."""
+    seated only on a `seat_on` with its cage, the binding it lies on. Its
+    frames are then stretch-guarded (seqmorph.geometry.stretch_guard) and,
+    on the binding's own skeleton, seated again on the mesh."""
     pose = pose_of(binding, motion)
     cages = cages_of(binding, motion, pose)
+    if motion.origin is binding:
+        return binding.reconstruct(cages)
     seat = seat_on if seat_on is not None else binding if binding.own_skeleton else None
-    if seat is not None and motion.origin is not binding:
+    if seat is not None:
         if len(seat.cage.vertices) != len(binding.cage.vertices):
             raise ValueError("seat_on: its cage is not the performing binding's")
         cages = seat_cages(seat, pose, cages)
-    return binding.reconstruct(cages)
+    # The cages of another mesh's motion can fold what the mesh's own never do:
+    # edges past 2x / below 0.5x cat -> lion 1.32 -> 0.34 %, horse -> lion 0.40 ->
+    # 0.09 %, samba -> brawler 1.00 -> 0.15 %. The guard moves joints (pose fidelity
+    # cat -> lion 0.33 -> 1.30 degrees mean, 18 at worst): the frames it changed are
+    # seated again on the mesh, in its Poisson metric (0.33 / 4.3 again), which
+    # strains fewer edges than seating the cage again did (0.40 % against 0.34 %).
+    welded = cage_deform(binding.weights, cages)
+    guarded, changed = binding.stretch_guard.guarded(welded)
+    mesh = own_mesh_seat(binding) if seat is binding and len(changed) else None
+    if mesh is not None:
+        guarded[changed] = seat_mesh(mesh, binding.skeleton, guarded[changed],
+                                     pose.positions[changed], pose.frames[changed])
+    return binding.weld.spread(guarded)
 
 
 def sample(motion: Motion, times) -> Motion:

@@ -37,16 +37,34 @@ Edges stretched past 2x barely move (cat -> lion 1.28 -> 1.32 %, horse
 
 Only for a motion played on another mesh than the one it was read off: on
 its own mesh a sequence gets its cage representation back exactly.
+
+seat_mesh seats a mesh itself rather than its cage, where the mesh has
+moved off what its cage makes (a refinement's solve, a stretch guard's
+change: seqmorph.geometry.stretch_guard), by the least change in the
+mesh's Poisson metric M, X = X0 + M^-1 A^T (A M^-1 A^T)^-1 (goal - A X0),
+A the joints' reading as a linear map with the rest sections' length
+weights held (Skeleton.reading_rows) and the twists' gradients; one step.
+M^-1 of the joints' rows costs one solve per joint, once; a twist's
+gradient is a fixed field (the piece's rest points) turned by a per-frame
+3x3, so its M^-1 is three solves per piece, once (MeshSeat); a frame,
+one small dense system. The least change in M moves the mesh smoothly:
+after a stretch guard, seating the cage again (the guard's change held)
+left cat -> lion 0.40 % of its edges past 2x / below 0.5x, seating the
+mesh 0.34 %.
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 
 from ..cage.binding import Binding
 from ..geometry.cross_section import centroid_weights
+from ..geometry.similarity import Similarity
+from ..geometry.sparse import SparseRows
 from ..skeleton.frames import TWIST_STEP, joint_axes, twist_past
 
-__all__ = ["seat_cages"]
+__all__ = ["seat_cages", "MeshSeat", "mesh_seat", "seat_mesh", "own_mesh_seat"]
 
 SEATING_ROUNDS = 2    # the second settles the length weights (0.03 % of the diagonal left)
 SEATING_RIDGE = 1e-9  # of the mean diagonal of A A^T: two joints with one row stay solvable
@@ -165,3 +183,113 @@ def _ridged(gram: np.ndarray) -> np.ndarray:
     out[:, diagonal, diagonal] += (SEATING_RIDGE * np.trace(gram, axis1=1, axis2=2) /
                                    max(gram.shape[1], 1))[:, None]
     return out
+
+
+@dataclasses.dataclass
+class MeshSeat:
+    """What seating a mesh on its posed skeleton in its Poisson metric M
+    needs (see the module docstring), fixed for the mesh, in its placed
+    frame:
+    the section and end joints of J's rows, Z = M^-1 J^T (n, K) and J Z
+    (K, K); for each bone with a piece of the mesh of its own (Binding.
+    bone_pieces), its joint, its vertices, their rest positions about
+    their centroid a (k, 3), the joint's rest v, and Y = M^-1 of the
+    three fields a_x, a_y, a_z on the piece (n, 3), with J Y (K, 3) and
+    the pieces' products P_st = a_s^T Y_t[piece s] (T, T, 3, 3): a twist's
+    gradient is the field C_t a on its piece (seqmorph.skeleton.frames.
+    twist_past), so M^-1 of it is Y_t C_t^T and every product of the
+    frame's system follows from these."""
+
+    joints: list[int]
+    spread: np.ndarray
+    gram: np.ndarray
+    twisting: list[int]
+    pieces: list[np.ndarray]
+    rests: list[np.ndarray]
+    rest_v: np.ndarray
+    twist_spread: np.ndarray   # (n, T, 3)
+    twist_cross: np.ndarray    # (K, T, 3)
+    twist_gram: np.ndarray     # (T, T, 3, 3)
+
+
+def mesh_seat(output: Binding, factor, placement: Similarity | None = None) -> MeshSeat | None:
+    """The MeshSeat of `output` on its own skeleton (None otherwise) in the
+    metric of `factor` (CholeskyFactor of M), the mesh placed by
+    `placement` (none: as it stands)."""
+    placement = Similarity.identity() if placement is None else placement
+    if not output.own_skeleton:
+        return None
+    placed = placement.apply(output.vertices)
+    (rows, cols, values, shape), joints = output.skeleton.reading_rows(placed)
+    if shape[0] == 0:
+        return None
+    reading = SparseRows((rows, cols, values, shape))
+    transposed = np.zeros((shape[1], shape[0]))
+    np.add.at(transposed, (cols, rows), values)
+    spread = factor.solve(transposed)
+    gram = reading.times(spread)
+    found = output.twisting_pieces()
+    twisting, pieces = [j for j, _ in found], [ids for _, ids in found]
+    rests = [placed[ids] - placed[ids].mean(axis=0) for ids in pieces]
+    fields = np.zeros((len(placed), len(pieces), 3))
+    for t, (ids, rest) in enumerate(zip(pieces, rests)):
+        fields[ids, t] = rest
+    twist_spread = fields.copy()                                      # nothing to solve for
+    if pieces:
+        twist_spread = factor.solve(fields.reshape(len(placed), -1)).reshape(fields.shape)
+    products = np.array([[rest.T @ twist_spread[ids, t] for t in range(len(pieces))]
+                         for ids, rest in zip(pieces, rests)]).reshape(len(pieces), len(pieces),
+                                                                        3, 3)
+    cross = np.zeros((len(joints), len(pieces), 3))
+    if pieces:
+        cross = reading.times(twist_spread.reshape(len(placed), -1)).reshape(cross.shape)
+    rest_v = placement.rotation @ output.rest_pose[1][twisting, 1].T
+    return MeshSeat(joints, spread, gram + 1e-12 * np.trace(gram) / len(gram) * np.eye(len(gram)),
+                twisting, pieces, rests, rest_v.T, twist_spread, cross, products)
+
+
+def seat_mesh(seat: MeshSeat, skeleton, solved: np.ndarray, positions: np.ndarray,
+              frames: np.ndarray) -> np.ndarray:
+    """Welded frames `solved` (F, n, 3), placed, moved by the least change
+    in M that puts their section and end joints on the posed `positions`
+    (F, J, 3) and turns every bone's piece about its bone as the posed
+    `frames` (F, J, 3, 3) do, all placed: one linearized step."""
+    count, k, t = len(solved), len(seat.joints), len(seat.twisting)
+    wanted = skeleton.wanted_centres(positions, seat.joints)                   # (F, K, 3)
+    bones = joint_axes(positions, skeleton.rig)[:, seat.twisting]             # (F, T, 3)
+    goals = frames[:, seat.twisting, 1]                                       # (F, T, 3)
+    eye = np.eye(3)
+    miss = wanted - skeleton.read_centres(solved, seat.joints)                 # (F, K, 3)
+    excess, couplings = np.zeros((count, t)), np.zeros((count, t, 3, 3))
+    for i, (ids, rest) in enumerate(zip(seat.pieces, seat.rests)):
+        excess[:, i], couplings[:, i] = twist_past(rest, solved[:, ids], seat.rest_v[i],
+                                                   bones[:, i], goals[:, i])
+    # J M^-1 G_t = (J Y_t) C_t^T; <G_s, M^-1 G_t> = trace(C_s P_st C_t^T)
+    cross = np.einsum("ktp,ftdp->fkdt", seat.twist_cross, couplings).reshape(count, 3 * k, t)
+    system = np.zeros((count, 3 * k + t, 3 * k + t))
+    system[:, :3 * k, :3 * k] = np.kron(seat.gram, eye)
+    system[:, :3 * k, 3 * k:] = cross
+    system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
+    twist_gram = np.einsum("fsdp,stpq,ftdq->fst", couplings, seat.twist_gram, couplings)
+    diagonal = np.arange(t)
+    twist_gram[:, diagonal, diagonal] += (1e-12 * np.trace(twist_gram, axis1=1, axis2=2) /
+                                          max(t, 1))[:, None]
+    system[:, 3 * k:, 3 * k:] = twist_gram
+    rhs = np.concatenate([miss.reshape(count, 3 * k),
+                          -np.clip(excess, -TWIST_STEP, TWIST_STEP)], axis=1)
+    multipliers = np.linalg.solve(system, rhs[..., None])[..., 0]
+    # the change Z L + sum_t Y_t C_t^T m_t, all frames side by side (n, 3F)
+    turned = (couplings * multipliers[:, 3 * k:, None, None]).transpose(1, 3, 0, 2)
+    change = (seat.spread @ multipliers[:, :3 * k].reshape(count, k, 3).transpose(1, 0, 2)
+              .reshape(k, 3 * count) +
+              seat.twist_spread.reshape(len(seat.spread), 3 * t) @
+              turned.reshape(3 * t, 3 * count))
+    return solved + change.reshape(len(change), count, 3).transpose(1, 0, 2)
+
+
+def own_mesh_seat(binding: Binding) -> MeshSeat | None:
+    """The binding's MeshSeat in its stretch guard's Poisson metric, made
+    once and kept with the binding (Binding.derived)."""
+    if "mesh seat" not in binding.derived:
+        binding.derived["mesh seat"] = mesh_seat(binding, binding.stretch_guard.factor)
+    return binding.derived["mesh seat"]

@@ -14,6 +14,7 @@ from seqmorph.correspondence.refinement import (face_correspondence, prepare_ref
 from seqmorph.correspondence import refinement as refinement_module
 from seqmorph.correspondence.xparam import cross_parameterize
 from seqmorph.errors import MeshError
+from seqmorph.geometry import stretch_guard
 from seqmorph.geometry.triangles import edge_stretch, shape_quality
 from seqmorph.skeleton.frames import axis_angle_rotation
 from conftest import REPO, shared_data
@@ -66,8 +67,8 @@ def test_a_spike_in_the_source_is_no_shard_in_the_refined_output(pair, monkeypat
     """One source vertex thrown a fifth of the body's size out (a capture's
     glitch, a skin fold): the refined output takes the turns of the
     triangles around it but not their stretch, bounded where the source
-    lends it (STRETCH_LIMIT) and, without that, by the output's own guard
-    (GUARD_ROUNDS); with neither, a shard."""
+    lends it (STRETCH_LIMIT) and, without that, by the output's own stretch
+    guard; with neither, a shard."""
     (ca, sa), (cb, sb) = pair["tabby"], pair["hound"]
     frames, _ = synthetic.animate(ca, "walk", 2)
     frames[1, 500] += 0.2 * diagonal(ca.vertices) * np.array([0.0, 1.0, 0.0])
@@ -81,7 +82,7 @@ def test_a_spike_in_the_source_is_no_shard_in_the_refined_output(pair, monkeypat
     both = worst()
     monkeypatch.setattr(refinement_module, "STRETCH_LIMIT", np.inf)
     guarded = worst()
-    monkeypatch.setattr(refinement_module, "GUARD_ROUNDS", 0)
+    monkeypatch.setattr(stretch_guard, "GUARD_ROUNDS", 0)
     assert max(both, guarded) < 2.5 and worst() > 3.0
 
 
@@ -170,8 +171,8 @@ def test_real_pairs_refined(source):
     1.3 / 8.2 before every bone's piece was seated on its posed twist; 3.8
     and 3.5 mean before the cages were seated at all), the cat's licking
     pose's head bent as the cat's; refined, at most 0.2 % of the edges
-    stretched past 2x or shrunk below 0.5x, none past 3x, where the
-    sources' own poses have 2.55 and 1.16 %."""
+    stretched past 2x or shrunk below 0.5x, none past 3x, the cage result
+    at most 0.5 %, where the sources' own poses have 2.55 and 1.16 %."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
     head = t.rig.index("head")
@@ -182,6 +183,8 @@ def test_real_pairs_refined(source):
     # 1.29 % (13.8x) and 0.24 % (54x); 1.91 and 0.72 % (sheets at the horse's armpits)
     # while source slivers and stretches past 2x lent their gradients whole
     assert share <= 0.002 and worst < 3.0
+    # the cage results' stretch guard: cat 1.32 -> 0.34 %, horse 0.40 -> 0.09 %
+    assert edge_stretch(t.vertices, t.faces, t.weld.merge(cage_result))[0] <= 0.005
     for result in (cage_result, out):
         fidelity = seqmorph.pose_fidelity(s, frames, t, result)
         assert fidelity.mean < 1.0 and fidelity.max <= 8.0
@@ -222,7 +225,7 @@ def test_a_dancer_onto_a_synthetic_biped():
                             shapes=True)
     cage_result = seqmorph.morph(pair, frames, strategy="I").frames
     refined = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
-    for out, most, turn in ((cage_result, 0.01, 6.0), (refined, 0.002, 5.0)):
+    for out, most, turn in ((cage_result, 0.005, 6.0), (refined, 0.002, 5.0)):
         share, _ = edge_stretch(walker.vertices, walker.faces, out)
         assert share <= most
         assert seqmorph.pose_fidelity(pair.source, frames, pair.target, out).mean < turn

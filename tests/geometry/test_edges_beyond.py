@@ -1,10 +1,11 @@
-"""The edges past their bounds against the same test in numpy, frame by
-frame; the search for room when there are many; argument errors."""
+"""The edges past their bounds and each frame's total edge length against
+the same in numpy; the search for room when there are many; argument
+errors."""
 import numpy as np
 import pytest
 
 import seqmorph
-from seqmorph.geometry.kernels import edges_beyond
+from seqmorph.geometry.kernels import edge_length_totals, edges_beyond
 from seqmorph.geometry.triangles import edges, face_edges
 from conftest import icosphere
 
@@ -66,3 +67,16 @@ def test_edges_beyond_refuses_bad_input_naming_it():
         edges_beyond(positions, pairs, [1.0, np.nan], bounds, bounds)
     with pytest.raises(ValueError, match="edges"):
         edges_beyond(positions, [[0.5, 1], [2, 3]], squares, bounds, bounds)
+
+
+def test_edge_length_totals_are_numpys(rng):
+    vertices, faces = icosphere(2)
+    pairs = edges(faces, len(vertices))
+    positions = vertices[:, None] * rng.uniform(0.5, 2.0, (len(vertices), 5, 3))
+    along = positions[pairs[:, 1]] - positions[pairs[:, 0]]
+    np.testing.assert_allclose(edge_length_totals(positions, pairs),
+                               np.linalg.norm(along, axis=2).sum(axis=0), rtol=1e-12)
+    with pytest.raises(seqmorph.MeshError, match="edges"):
+        edge_length_totals(positions, [[0, len(vertices)]])
+    with pytest.raises(ValueError, match="positions"):
+        edge_length_totals(positions[:, 0], pairs)

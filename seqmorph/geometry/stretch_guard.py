@@ -1,0 +1,175 @@
+"""The stretch guard: the triangles of a mesh sequence that stretch past
+GUARD_LIMIT times the frame's size, or shrink below its inverse, pulled
+back within it, each keeping its turn, by the least change of the mesh's
+Poisson energy (numpy in, numpy out).
+
+Whatever makes a frame, a cage deformation or a blend of gradients, it
+can fold a triangle its neighbours keep whole: a thin lion triangle at the
+join of leg and chest, where the cat's are many and small, went to 0.05 of
+its length in the cat's poses. The guard finds those triangles and moves
+each one's target gradient (its turn kept, its stretches s changed) by
+GUARD_GAIN times the way to its bound, never past the rest length, then
+adds the response of the mesh's Poisson system (the cotangent Laplacian
+with a weak anchor, factored once) to that change of right-hand side,
+solving only the frames that have such triangles; GUARD_ROUNDS times, so a
+triangle its neighbours still hold out is asked for more. The change of a
+triangle's target sums to nothing over its corners, so the anchor only
+keeps the system definite and the mesh moves where the triangles are.
+Gain 2 because a triangle moves less than its target does, its neighbours
+holding it: on cat -> lion refined, three rounds of gain 1 left 0.218 % of
+edges past 2x / below 0.5x, gain 2 0.058 %. Never past the rest length
+because a patch that moves as a whole does arrive where it is asked: a
+sphere told it grew 5x was asked for 5 + 2 (1.9 - 5) = -1.2, inverted.
+A frame's size is by default its edges' total length over the rest's,
+which does not change as a character bends (cat -> lion 0.98-1.02 over
+its poses, where the bones' total length, read off section centroids,
+went 0.86-1.02), so a character grown as a whole is left as it is. A
+frame's check is one pass over its edges in C (kernels.edges_beyond).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .kernels import edge_length_totals, edges_beyond
+from .sparse import CholeskyFactor
+from .triangles import face_edges, faces_around
+
+__all__ = ["StretchGuard", "vertex_gradients", "bounded", "GUARD_LIMIT"]
+
+GUARD_LIMIT = 1.9  # stretch past which (or shrink below whose inverse) a triangle is pulled back
+GUARD_ROUNDS = 3
+GUARD_GAIN = 2.0   # how far towards its bound, in the way to it, a round asks (see above)
+ANCHOR = 1e-8      # of the Laplacian's mean diagonal: only keeps the system definite
+
+
+def vertex_gradients(vertices: np.ndarray, faces: np.ndarray):
+    """Per triangle the gradients (m, 3 corners, 3) of its three hat
+    functions, its area (m,) and its plane's projector (m, 3, 3)."""
+    p = vertices[faces]                                      # (m, 3, 3)
+    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    double = np.linalg.norm(normal, axis=1)
+    unit = normal / np.maximum(double, 1e-300)[:, None]
+    # grad of corner k's hat = (unit x opposite edge) / (2 area)
+    opposite = np.stack([p[:, 2] - p[:, 1], p[:, 0] - p[:, 2], p[:, 1] - p[:, 0]], axis=1)
+    gradients = np.cross(unit[:, None], opposite) / np.maximum(double, 1e-300)[:, None, None]
+    projectors = np.eye(3) - unit[:, :, None] * unit[:, None, :]
+    return gradients, 0.5 * double, projectors
+
+
+def bounded(gradients: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Gradients U s V^T (k, 3, 3) as U clip(s, low, high) V^T: the same
+    turn with each singular value (stretch) within [low, high] (k,)."""
+    left, spread, right = np.linalg.svd(gradients)
+    return left @ (np.clip(spread, low[:, None], high[:, None])[..., None] * right)
+
+
+def _asked(gradients: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """What triangles of gradients U s V^T (k, 3, 3) are asked for: the same
+    turn, each stretch s moved GUARD_GAIN times as far as to its bound b
+    ([size / GUARD_LIMIT, size * GUARD_LIMIT], size (k,)), but never past
+    the rest length (size): where the neighbours move with a triangle (a
+    patch stretched as a whole) it arrives where it was asked, and twice
+    the way to its bound could be past the opposite one, or inverted."""
+    left, spread, right = np.linalg.svd(gradients)
+    scale = size[:, None]
+    bound = np.clip(spread, scale / GUARD_LIMIT, scale * GUARD_LIMIT)
+    asked = spread + GUARD_GAIN * (bound - spread)
+    asked = np.where(spread > bound, np.maximum(asked, scale),
+                     np.where(spread < bound, np.minimum(asked, scale), spread))
+    return left @ (asked[..., None] * right)
+
+
+@dataclasses.dataclass
+class StretchGuard:
+    """A mesh's Poisson system, factored (`factor`: the cotangent
+    Laplacian plus `anchor` times the identity), and what the guard needs
+    of its triangles `faces` (m, 3): area grad P (m, 3, 3) (how a change of
+    a target gradient enters its corners' right-hand side), its hat
+    functions' gradients (m, 3, 3); its edges (e, 2) int32, each edge's
+    triangles (faces_around of their sides) and squared rest lengths."""
+
+    faces: np.ndarray
+    factor: CholeskyFactor
+    anchor: float
+    weighted: np.ndarray
+    gradients: np.ndarray
+    edges: np.ndarray
+    edge_faces: tuple
+    edge_squares: np.ndarray
+
+    @classmethod
+    def build(cls, vertices: np.ndarray, faces: np.ndarray, anchor: float = ANCHOR
+              ) -> "StretchGuard":
+        """The guard of the rest mesh (vertices (n, 3), faces (m, 3)), its
+        anchor `anchor` times the Laplacian's mean diagonal."""
+        gradients, areas, projectors = vertex_gradients(vertices, faces)
+        # the cotangent Laplacian: sum over triangles of area * grad_a . grad_b
+        block = areas[:, None, None] * np.einsum("tai,tbi->tab", gradients, gradients)
+        rows, cols = np.repeat(faces, 3, axis=1).ravel(), np.tile(faces, (1, 3)).ravel()
+        same = rows == cols
+        diagonal = np.bincount(rows[same], block.reshape(-1)[same], len(vertices))
+        weight = anchor * float(diagonal.mean())
+        count = np.arange(len(vertices))
+        factor = CholeskyFactor.spd((np.concatenate([rows, count]), np.concatenate([cols, count]),
+                                     np.concatenate([block.ravel(), np.full(len(count), weight)]),
+                                     (len(vertices), len(vertices))))
+        pairs, sides = face_edges(faces, len(vertices))
+        along = vertices[pairs[:, 1]] - vertices[pairs[:, 0]]
+        return cls(np.asarray(faces), factor, weight,
+                   areas[:, None, None] * gradients @ projectors, gradients,
+                   pairs.astype(np.int32), faces_around(sides, len(pairs)),
+                   np.einsum("ei,ei->e", along, along))
+
+    def right_hand_side(self, count: int, frame: np.ndarray, triangle: np.ndarray,
+                        change: np.ndarray) -> np.ndarray:
+        """The right-hand side (n, 3 count) that changes triangle
+        triangle[i]'s target gradient by change[i] (k, 3, 3) in frame
+        frame[i]: its corners get area grad P change^T."""
+        added = np.einsum("tij,tdj->tid", self.weighted[triangle], change)  # (k, corner, xyz)
+        rows = self.faces[triangle][:, :, None].astype(np.int64)
+        cells = rows * (3 * count) + 3 * frame[:, None, None] + np.arange(3)
+        return np.bincount(cells.ravel(), added.ravel(),
+                           self.factor.shape[0] * 3 * count).reshape(-1, 3 * count)
+
+    def guarded(self, frames: np.ndarray, size: np.ndarray | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """Frames (F, n, 3) of the mesh with the triangles whose edges
+        stretch past GUARD_LIMIT times the frame's `size` (F,: its scale
+        beside the rest mesh's; by default its edges' total length over the
+        rest's) or shrink below its inverse pulled back within it (see the
+        module docstring), and which frames changed (ascending indices)."""
+        count = len(frames)
+        positions = np.ascontiguousarray(np.transpose(frames, (1, 0, 2)))        # (n, F, 3)
+        if size is None:
+            size = (edge_length_totals(positions, self.edges) /
+                    max(float(np.sqrt(self.edge_squares).sum()), 1e-300))
+        rest = np.maximum(self.edge_squares, 1e-300)
+        start, faces_of = self.edge_faces
+        moving = np.arange(count)                 # the frames that can have changed
+        changed = np.zeros(count, dtype=bool)
+        for _ in range(GUARD_ROUNDS):
+            bound = size[moving] ** 2
+            edge, frame = edges_beyond(positions if len(moving) == count else
+                                       positions[:, moving], self.edges, rest,
+                                       bound / GUARD_LIMIT ** 2, bound * GUARD_LIMIT ** 2)
+            if not len(edge):
+                break
+            # the triangles of those edges, once per frame
+            counts = start[edge + 1] - start[edge]
+            within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+            keys = np.unique(np.repeat(frame, counts) * len(self.faces) +
+                             faces_of[np.repeat(start[edge], counts) + within])
+            frame, triangle = np.divmod(keys, len(self.faces))
+            gradient = np.einsum("kvd,kvj->kdj", positions[self.faces[triangle],
+                                                           moving[frame][:, None]],
+                                 self.gradients[triangle])                        # (k, 3, 3)
+            change = _asked(gradient, size[moving[frame]]) - gradient
+            which, frame = np.unique(frame, return_inverse=True)   # solve only those frames
+            moving = moving[which]
+            changed[moving] = True
+            moved = self.factor.solve(self.right_hand_side(len(moving), frame, triangle, change))
+            for column, f in enumerate(moving):   # one frame at a time: a fancy += copies twice
+                positions[:, f] += moved[:, 3 * column:3 * column + 3]
+        return positions.transpose(1, 0, 2), np.flatnonzero(changed)
