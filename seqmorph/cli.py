@@ -150,7 +150,7 @@ def _transfer(args) -> None:
     else:
         source, target = bind_pair(source_mesh, target_mesh)
     prepared = time.perf_counter()
-    result, pose = cage_transfer(source, target, frames)
+    result, pose = cage_transfer(source, target, frames, guard=not args.refine)
     done = time.perf_counter()
     if args.refine:
         faces = face_correspondence(source, target, pair.compatible.vertices)

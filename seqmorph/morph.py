@@ -275,9 +275,11 @@ class MorphSession:
         motion = self._motion(blends, motion_weight, timings)
         start = time.perf_counter()
         performer = pair.target if strategy == "I" else pair.source
-        frames = perform(performer, motion)
+        # what a refinement remakes it guards itself (seqmorph.motion.motion.perform)
+        frames = perform(performer, motion, guard=not (refine and strategy == "I"))
         rest = performer.reconstruct(performer.cage.vertices)
-        shaped = perform(pair.compatible, motion, seat_on=pair.target) if shapes else None
+        shaped = (perform(pair.compatible, motion, seat_on=pair.target, guard=not refine)
+                  if shapes else None)
         _add(timings, "transfer", time.perf_counter() - start)
         if refine:
             start = time.perf_counter()

@@ -37,13 +37,14 @@ def transfer_skeleton(source: Binding, target: Binding, frames) -> Pose:
     return pose_of(target, motion_of(source, checked_frames(source, frames)))
 
 
-def cage_transfer(source: Binding, target: Binding, frames) -> tuple[np.ndarray, Pose]:
+def cage_transfer(source: Binding, target: Binding, frames, guard: bool = True
+                  ) -> tuple[np.ndarray, Pose]:
     """transfer without refinement, (F, n_target, 3), and the posed target
     skeleton its cages are seated on (what a refinement is seated on too),
-    from one reading of the source's motion."""
+    from one reading of the source's motion; `guard`: see motion.perform."""
     check_pair(source, target)
     motion = motion_of(source, checked_frames(source, frames))
-    return perform(target, motion), pose_of(target, motion)
+    return perform(target, motion, guard=guard), pose_of(target, motion)
 
 
 def transfer(source: Binding, target: Binding, frames, *, refine: bool = False,
@@ -61,7 +62,7 @@ def transfer(source: Binding, target: Binding, frames, *, refine: bool = False,
     vertices (seqmorph.MorphPair.compatible.vertices, kept in a cache by
     seqmorph.prepare), or made here (seqmorph.correspondence.xparam) when
     it is not given."""
-    performed, pose = cage_transfer(source, target, frames)
+    performed, pose = cage_transfer(source, target, frames, guard=not refine)
     if not refine:
         return performed
     if compatible is None:

@@ -325,14 +325,16 @@ def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:
     return pose.positions[:, j] + np.einsum("fcba,fcb->fca", pose.frames[:, j], local)
 
 
-def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None) -> np.ndarray:
+def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None,
+            guard: bool = True) -> np.ndarray:
     """The bound mesh performing `motion`: frames (F, n, 3). A motion read
     off another mesh has its cages seated (seqmorph.motion.seating) so that
     the joints of `seat_on`'s mesh, by default the binding's own, sit on
     the posed skeleton; a binding on another mesh's skeleton (bind_on) is
     seated only on a `seat_on` with its cage, the binding it lies on. Its
     frames are then stretch-guarded (seqmorph.geometry.stretch_guard) and,
-    on the binding's own skeleton, seated again on the mesh."""
+    on the binding's own skeleton, seated again on the mesh; not with
+    `guard` False (frames a refinement will remake, which guards its own)."""
     pose = pose_of(binding, motion)
     cages = cages_of(binding, motion, pose)
     if motion.origin is binding:
@@ -342,6 +344,8 @@ def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None) ->
         if len(seat.cage.vertices) != len(binding.cage.vertices):
             raise ValueError("seat_on: its cage is not the performing binding's")
         cages = seat_cages(seat, pose, cages)
+    if not guard:
+        return binding.reconstruct(cages)
     # The cages of another mesh's motion can fold what the mesh's own never do:
     # edges past 2x / below 0.5x cat -> lion 1.32 -> 0.34 %, horse -> lion 0.40 ->
     # 0.09 %, samba -> brawler 1.00 -> 0.15 %. The guard moves joints (pose fidelity
