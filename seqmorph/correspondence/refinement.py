@@ -58,10 +58,10 @@ for the least-squares blend of its neighbours' gradients can still fold an
 output triangle the source keeps whole. The refined frames are guarded
 (seqmorph.geometry.stretch_guard, on the same factored system) between
 the two seating steps, so the joints the guard moves are seated again.
-Edges past 2x / below 0.5x, cat -> lion 1.29 -> 0.058 % (its own poses:
-2.55 %), horse -> lion 0.24 -> 0.008 %; the worst edge 13.8x -> 2.4x and
+Edges past 2x / below 0.5x, cat -> lion 1.29 -> 0.056 % (its own poses:
+2.55 %), horse -> lion 0.24 -> 0.004 %; the worst edge 13.8x -> 2.4x and
 54x -> 2.2x; pose fidelity as before, round trips cat 0.414 -> 0.422 %,
-horse 0.493 -> 0.499 % (where the sources themselves fold, the lion folds
+horse 0.493 -> 0.498 % (where the sources themselves fold, the lion folds
 less, so the returned source does too).
 
 A source gradient is a turn in the source's world: the output triangles

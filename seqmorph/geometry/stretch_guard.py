@@ -10,14 +10,19 @@ its length in the cat's poses. The guard finds those triangles and moves
 each one's target gradient (its turn kept, its stretches s changed) by
 GUARD_GAIN times the way to its bound, never past the rest length, then
 adds the response of the mesh's Poisson system (the cotangent Laplacian
-with a weak anchor, factored once) to that change of right-hand side,
-solving only the frames that have such triangles; GUARD_ROUNDS times, so a
+with a weak anchor) to that change of right-hand side, on the patch of the
+round's triangles and PATCH_RINGS rings around them, the rest of the mesh
+held, for the frames that have such triangles; GUARD_ROUNDS times, so a
 triangle its neighbours still hold out is asked for more. The change of a
-triangle's target sums to nothing over its corners, so the anchor only
-keeps the system definite and the mesh moves where the triangles are.
+triangle's target sums to nothing over its corners, and its response
+fades within a few rings: solved on the whole mesh instead, edges past
+2x / below 0.5x came out the same or a little worse (cat -> lion cage
+0.341 % against 0.332 %, horse -> lion 0.090 against 0.079 %; 8 rings
+0.337 and 0.090 %), and a 135k-vertex horse's 48 frames took 5.3 s
+instead of 2.3 s, the solves being with the whole mesh's factor.
 Gain 2 because a triangle moves less than its target does, its neighbours
-holding it: on cat -> lion refined, three rounds of gain 1 left 0.218 % of
-edges past 2x / below 0.5x, gain 2 0.058 %. Never past the rest length
+holding it: on cat -> lion refined, three rounds of gain 1 left 0.210 % of
+edges past 2x / below 0.5x, gain 2 0.056 %. Never past the rest length
 because a patch that moves as a whole does arrive where it is asked: a
 sphere told it grew 5x was asked for 5 + 2 (1.9 - 5) = -1.2, inverted.
 A frame's size is by default its edges' total length over the rest's,
@@ -33,7 +38,7 @@ import dataclasses
 import numpy as np
 
 from .kernels import edge_length_totals, edges_beyond
-from .sparse import CholeskyFactor
+from .sparse import CholeskyFactor, SparseRows
 from .triangles import face_edges, faces_around
 
 __all__ = ["StretchGuard", "vertex_gradients", "bounded", "GUARD_LIMIT"]
@@ -42,6 +47,7 @@ GUARD_LIMIT = 1.9  # stretch past which (or shrink below whose inverse) a triang
 GUARD_ROUNDS = 3
 GUARD_GAIN = 2.0   # how far towards its bound, in the way to it, a round asks (see above)
 ANCHOR = 1e-8      # of the Laplacian's mean diagonal: only keeps the system definite
+PATCH_RINGS = 4    # rings around a round's triangles that move with them (see above)
 
 
 def vertex_gradients(vertices: np.ndarray, faces: np.ndarray):
@@ -65,6 +71,16 @@ def bounded(gradients: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndar
     return left @ (np.clip(spread, low[:, None], high[:, None])[..., None] * right)
 
 
+def _spans(starts: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Of a CSR-like layout (item i's entries starts[i] to starts[i + 1] - 1):
+    the entries of the items `which`, each with the position in `which` of
+    its item, (owner, entry)."""
+    counts = starts[which + 1] - starts[which]
+    owner = np.repeat(np.arange(len(which)), counts)
+    return owner, np.repeat(starts[which], counts) + np.arange(counts.sum()) - \
+        np.repeat(np.cumsum(counts) - counts, counts)
+
+
 def _asked(gradients: np.ndarray, size: np.ndarray) -> np.ndarray:
     """What triangles of gradients U s V^T (k, 3, 3) are asked for: the same
     turn, each stretch s moved GUARD_GAIN times as far as to its bound b
@@ -83,12 +99,14 @@ def _asked(gradients: np.ndarray, size: np.ndarray) -> np.ndarray:
 
 @dataclasses.dataclass
 class StretchGuard:
-    """A mesh's Poisson system, factored (`factor`: the cotangent
-    Laplacian plus `anchor` times the identity), and what the guard needs
-    of its triangles `faces` (m, 3): area grad P (m, 3, 3) (how a change of
-    a target gradient enters its corners' right-hand side), its hat
-    functions' gradients (m, 3, 3); its edges (e, 2) int32, each edge's
-    triangles (faces_around of their sides) and squared rest lengths."""
+    """A mesh's Poisson system M, the cotangent Laplacian plus `anchor`
+    times the identity (`system`, by rows, and `factor`, factored for
+    the solves of the whole mesh others make: a refinement's, a mesh's
+    seating), and what the guard needs of its triangles `faces` (m, 3):
+    area grad P (m, 3, 3) (how a change of a target gradient enters its
+    corners' right-hand side), its hat functions' gradients (m, 3, 3); its
+    edges (e, 2) int32, each edge's triangles (faces_around of their sides)
+    and squared rest lengths."""
 
     faces: np.ndarray
     factor: CholeskyFactor
@@ -98,6 +116,7 @@ class StretchGuard:
     edges: np.ndarray
     edge_faces: tuple
     edge_squares: np.ndarray
+    system: SparseRows
 
     @classmethod
     def build(cls, vertices: np.ndarray, faces: np.ndarray, anchor: float = ANCHOR
@@ -112,26 +131,50 @@ class StretchGuard:
         diagonal = np.bincount(rows[same], block.reshape(-1)[same], len(vertices))
         weight = anchor * float(diagonal.mean())
         count = np.arange(len(vertices))
-        factor = CholeskyFactor.spd((np.concatenate([rows, count]), np.concatenate([cols, count]),
-                                     np.concatenate([block.ravel(), np.full(len(count), weight)]),
-                                     (len(vertices), len(vertices))))
+        system = (np.concatenate([rows, count]), np.concatenate([cols, count]),
+                  np.concatenate([block.ravel(), np.full(len(count), weight)]),
+                  (len(vertices), len(vertices)))
         pairs, sides = face_edges(faces, len(vertices))
         along = vertices[pairs[:, 1]] - vertices[pairs[:, 0]]
-        return cls(np.asarray(faces), factor, weight,
+        return cls(np.asarray(faces), CholeskyFactor.spd(system), weight,
                    areas[:, None, None] * gradients @ projectors, gradients,
                    pairs.astype(np.int32), faces_around(sides, len(pairs)),
-                   np.einsum("ei,ei->e", along, along))
+                   np.einsum("ei,ei->e", along, along), SparseRows(system))
 
     def right_hand_side(self, count: int, frame: np.ndarray, triangle: np.ndarray,
-                        change: np.ndarray) -> np.ndarray:
+                        change: np.ndarray, local: np.ndarray | None = None) -> np.ndarray:
         """The right-hand side (n, 3 count) that changes triangle
         triangle[i]'s target gradient by change[i] (k, 3, 3) in frame
-        frame[i]: its corners get area grad P change^T."""
+        frame[i]: its corners get area grad P change^T. With `local` (n,:
+        each vertex's row, -1 for none), only those rows."""
         added = np.einsum("tij,tdj->tid", self.weighted[triangle], change)  # (k, corner, xyz)
-        rows = self.faces[triangle][:, :, None].astype(np.int64)
-        cells = rows * (3 * count) + 3 * frame[:, None, None] + np.arange(3)
+        corners = self.faces[triangle] if local is None else local[self.faces[triangle]]
+        row_count = self.factor.shape[0] if local is None else int(local.max()) + 1
+        cells = corners[:, :, None].astype(np.int64) * (3 * count) + 3 * frame[:, None, None] + \
+            np.arange(3)
         return np.bincount(cells.ravel(), added.ravel(),
-                           self.factor.shape[0] * 3 * count).reshape(-1, 3 * count)
+                           row_count * 3 * count).reshape(-1, 3 * count)
+
+    def _patch(self, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, CholeskyFactor]:
+        """The vertices (p,) within PATCH_RINGS rings of the corners of
+        `triangles`, each vertex's row among them (n,: -1 outside), and the
+        factored system on them with every other vertex held (see the
+        module docstring)."""
+        inside = np.zeros(self.factor.shape[0], dtype=bool)
+        inside[self.faces[triangles].ravel()] = True
+        first, second = self.edges[:, 0], self.edges[:, 1]
+        for _ in range(PATCH_RINGS):
+            reached = inside[first] | inside[second]
+            inside[first[reached]] = inside[second[reached]] = True
+        ids = np.flatnonzero(inside)
+        local = np.full(len(inside), -1)
+        local[ids] = np.arange(len(ids))
+        system = self.system
+        owner, entry = _spans(system.starts, ids)
+        column = local[system.cols[entry]]
+        kept = column >= 0
+        return ids, local, CholeskyFactor.spd((owner[kept], column[kept],
+                                               system.values[entry][kept], (len(ids), len(ids))))
 
     def guarded(self, frames: np.ndarray, size: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray]:
@@ -157,10 +200,8 @@ class StretchGuard:
             if not len(edge):
                 break
             # the triangles of those edges, once per frame
-            counts = start[edge + 1] - start[edge]
-            within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-            keys = np.unique(np.repeat(frame, counts) * len(self.faces) +
-                             faces_of[np.repeat(start[edge], counts) + within])
+            owner, entry = _spans(start, edge)
+            keys = np.unique(frame[owner] * len(self.faces) + faces_of[entry])
             frame, triangle = np.divmod(keys, len(self.faces))
             gradient = np.einsum("kvd,kvj->kdj", positions[self.faces[triangle],
                                                            moving[frame][:, None]],
@@ -169,7 +210,8 @@ class StretchGuard:
             which, frame = np.unique(frame, return_inverse=True)   # solve only those frames
             moving = moving[which]
             changed[moving] = True
-            moved = self.factor.solve(self.right_hand_side(len(moving), frame, triangle, change))
+            ids, local, factor = self._patch(triangle)
+            moved = factor.solve(self.right_hand_side(len(moving), frame, triangle, change, local))
             for column, f in enumerate(moving):   # one frame at a time: a fancy += copies twice
-                positions[:, f] += moved[:, 3 * column:3 * column + 3]
+                positions[ids, f] += moved[:, 3 * column:3 * column + 3]
         return positions.transpose(1, 0, 2), np.flatnonzero(changed)

@@ -347,11 +347,12 @@ def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None,
     if not guard:
         return binding.reconstruct(cages)
     # The cages of another mesh's motion can fold what the mesh's own never do:
-    # edges past 2x / below 0.5x cat -> lion 1.32 -> 0.34 %, horse -> lion 0.40 ->
-    # 0.09 %, samba -> brawler 1.00 -> 0.15 %. The guard moves joints (pose fidelity
-    # cat -> lion 0.33 -> 1.30 degrees mean, 18 at worst): the frames it changed are
+    # edges past 2x / below 0.5x cat -> lion 1.32 -> 0.33 %, horse -> lion 0.40 ->
+    # 0.08 %, samba -> brawler 1.00 -> 0.13 %. The guard moves joints (pose fidelity
+    # cat -> lion 0.33 -> 1.50 degrees mean, 18 at worst): the frames it changed are
     # seated again on the mesh, in its Poisson metric (0.33 / 4.3 again), which
-    # strains fewer edges than seating the cage again did (0.40 % against 0.34 %).
+    # strains fewer edges than seating the cage again did (0.40 % against 0.34 %,
+    # measured with the guard solved on the whole mesh).
     welded = cage_deform(binding.weights, cages)
     guarded, changed = binding.stretch_guard.guarded(welded)
     mesh = own_mesh_seat(binding) if seat is binding and len(changed) else None

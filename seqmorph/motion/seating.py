@@ -50,7 +50,7 @@ gradient is a fixed field (the piece's rest points) turned by a per-frame
 one small dense system. The least change in M moves the mesh smoothly:
 after a stretch guard, seating the cage again (the guard's change held)
 left cat -> lion 0.40 % of its edges past 2x / below 0.5x, seating the
-mesh 0.34 %.
+mesh 0.34 % (both with the guard solved on the whole mesh).
 """
 from __future__ import annotations
 

@@ -179,11 +179,11 @@ def test_real_pairs_refined(source):
     cage_result = seqmorph.morph(pair, frames, strategy="I").frames
     out = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
     share, worst = edge_stretch(t.vertices, t.faces, t.weld.merge(out))
-    # cat 0.058 %, worst 2.4x; horse 0.008 %, 2.2x. Without the output's stretch guard
+    # cat 0.056 %, worst 2.4x; horse 0.004 %, 2.2x. Without the output's stretch guard
     # 1.29 % (13.8x) and 0.24 % (54x); 1.91 and 0.72 % (sheets at the horse's armpits)
     # while source slivers and stretches past 2x lent their gradients whole
     assert share <= 0.002 and worst < 3.0
-    # the cage results' stretch guard: cat 1.32 -> 0.34 %, horse 0.40 -> 0.09 %
+    # the cage results' stretch guard: cat 1.32 -> 0.33 %, horse 0.40 -> 0.08 %
     assert edge_stretch(t.vertices, t.faces, t.weld.merge(cage_result))[0] <= 0.005
     for result in (cage_result, out):
         fidelity = seqmorph.pose_fidelity(s, frames, t, result)
@@ -196,7 +196,7 @@ def test_real_pairs_refined(source):
 def test_a_refined_round_trip_through_the_lion_comes_back(source):
     """cat -> lion -> cat and horse -> lion -> horse, refined both ways:
     within 0.5 % of the diagonal of the original poses on average (0.422
-    and 0.499 %; 0.414 and 0.493 % before the output's stretch guard, which
+    and 0.498 %; 0.414 and 0.493 % before the output's stretch guard, which
     lets the lion fold less where the sources fold; 0.39 and 0.57 % before
     source slivers and stretches past 2x were kept from lending their
     gradients, 1.28 and 1.15 % before the refined mesh was seated on the

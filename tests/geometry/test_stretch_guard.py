@@ -31,9 +31,9 @@ def test_a_squashed_cap_is_pulled_back_within_the_bounds():
     assert changed.tolist() == [0]
     share, worst = edge_stretch(vertices, faces, guarded[:1])
     assert share == 0 and worst < 2.0
-    # the rest of the sphere keeps its place and turn: the far side barely moves
+    # the change is local: the far side of the sphere keeps its place and turn
     far = vertices[:, 2] < -0.5
-    assert np.abs(guarded[0, far] - frames[0, far]).max() < 0.05
+    assert np.array_equal(guarded[0, far], frames[0, far])
     # a frame within the bounds is left exactly as it is
     assert np.array_equal(guarded[1], frames[1])
 
