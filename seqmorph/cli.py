@@ -17,7 +17,7 @@ from .geometry.triangles import edge_stretch
 from .motion.fidelity import pose_fidelity
 from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory, check_output
-from .morph import STRATEGIES, TABLE4_COLUMNS, morph, prepare
+from .morph import STRATEGIES, TABLE4_COLUMNS, compatible_vertices, morph, prepare
 from .motion.blend import blend, weight_curve
 from .skeleton.rig import check_same_tree, load_rig
 from .transfer import cage_transfer
@@ -145,15 +145,16 @@ def _transfer(args) -> None:
     start = time.perf_counter()
     if args.refine:
         _progress("binding both meshes and building the compatible mesh")
-        pair = prepare(*source_mesh, *target_mesh, shapes=True, cache=args.cache)
+        pair = prepare(*source_mesh, *target_mesh, shapes=False, cache=args.cache)
         source, target = pair.source, pair.target
+        compatible = compatible_vertices(source, target, args.cache)
     else:
         source, target = bind_pair(source_mesh, target_mesh)
     prepared = time.perf_counter()
     result, pose = cage_transfer(source, target, frames, guard=not args.refine)
     done = time.perf_counter()
     if args.refine:
-        faces = face_correspondence(source, target, pair.compatible.vertices)
+        faces = face_correspondence(source, target, compatible)
         refinement = prepare_refinement(source, target, faces, placement=pair.placement)
         factored = time.perf_counter()
         result = refined_frames(refinement, frames, result, pose)

@@ -48,7 +48,7 @@ from .motion.placement import placement
 from .skeleton.rig import Rig
 
 __all__ = ["STRATEGIES", "MorphPair", "MorphResult", "MorphSession", "prepare", "morph",
-           "TABLE4_COLUMNS"]
+           "compatible_vertices", "TABLE4_COLUMNS"]
 
 STRATEGIES = ("I", "II", "III", "IV")
 # The columns of the paper's Table 4, in its order.
@@ -166,8 +166,14 @@ def _cache_key(source: Binding, target: Binding) -> str:
     return digest.hexdigest()[:32]
 
 
-def _compatible_vertices(source: Binding, target: Binding, cache: str | None,
-                         timings: dict) -> np.ndarray:
+def compatible_vertices(source: Binding, target: Binding, cache: str | os.PathLike | None = None,
+                        timings: dict | None = None) -> np.ndarray:
+    """The vertices of the pair's compatible mesh (seqmorph.correspondence.
+    xparam), read from the directory `cache` while the bindings (and
+    seqmorph's code) are unchanged and written to it otherwise; its
+    seconds added to `timings` when it is made."""
+    cache = None if cache is None else os.fspath(cache)
+    timings = {} if timings is None else timings
     path = None
     if cache is not None:
         path = os.path.join(cache, f"compatible-{_cache_key(source, target)}.npz")
@@ -199,7 +205,7 @@ def prepare(source_rest, source_faces, source_rig: Rig, target_rest, target_face
     check_pair(source, target)
     compatible = None
     if shapes:
-        vertices = _compatible_vertices(source, target, cache, timings)
+        vertices = compatible_vertices(source, target, cache, timings)
         # G_c lies on the target's surface: it moves in the target's own cage, about the
         # target's own skeleton (binding it afresh would re-decide cross-sections and cage
         # on a surface whose vertices crowd onto the target's, and small changes of G_c
