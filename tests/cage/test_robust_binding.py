@@ -42,11 +42,12 @@ def test_characters_with_one_tree_transfer_onto_each_other_cleanly(bound):
             if source == target or cs.kind != ct.kind:
                 continue
             share, worst = edge_stretch(ct.vertices, ct.faces, seqmorph.transfer(bs, bt, frames))
-            assert share <= 0.005, (source, target, share)
-            # Nothing explodes (it did 100x). The largest is one edge bridging the
-            # brawler's two thighs at the crotch, 13.5x: each thigh twists as the
-            # walker's does (seqmorph.motion.seating; 7.6x before they did).
-            assert worst < 15.0, (source, target, worst)
+            assert share <= 0.001, (source, target, share)
+            # Nothing explodes (it did 100x): under 2x everywhere since the stretch
+            # guard (seqmorph.geometry.stretch_guard), where one edge bridging the
+            # brawler's thighs at the crotch went to 13.5x as each thigh twisted as
+            # the walker's does.
+            assert worst < 2.5, (source, target, worst)
 
 
 def _rerooted(rig, root):
