@@ -19,7 +19,7 @@ positions and triangle normals (prepare_refinement), so a frame costs two
 sparse products and a solve.
 
 The anchor holds the cage transfer's placement (Sumner pins a vertex; here
-every vertex is held, by ANCHOR of the Laplacian's mean diagonal). It only
+every vertex is held, by ANCHOR of the Laplacian's median diagonal). It only
 has to fix the translation the gradients leave free, and it is kept that
 weak: bending a long limb or a tail costs the gradient term little, so a
 heavier anchor (1e-3 was tried) held the limbs near the cage result's
@@ -87,7 +87,7 @@ from ..motion.seating import MeshSeat, mesh_seat, seat_mesh
 
 __all__ = ["Refinement", "prepare_refinement", "face_correspondence", "refined_frames", "ANCHOR"]
 
-ANCHOR = 1e-8  # weight of the cage result, of the Laplacian's mean diagonal (see above)
+ANCHOR = 1e-8  # weight of the cage result, of the Laplacian's median diagonal (see above)
 SLIVER = 0.05  # shape quality below which a source triangle lends no gradient
 STRETCH_LIMIT = 2.0  # a source triangle's stretch past which it is bounded (see above)
 REFINE_CHUNK = 64  # frames refined at once: bounds the per-frame arrays' memory

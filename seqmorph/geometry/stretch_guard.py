@@ -46,20 +46,27 @@ __all__ = ["StretchGuard", "vertex_gradients", "bounded", "GUARD_LIMIT"]
 GUARD_LIMIT = 1.9  # stretch past which (or shrink below whose inverse) a triangle is pulled back
 GUARD_ROUNDS = 3
 GUARD_GAIN = 2.0   # how far towards its bound, in the way to it, a round asks (see above)
-ANCHOR = 1e-8      # of the Laplacian's mean diagonal: only keeps the system definite
+ANCHOR = 1e-8      # of the Laplacian's median diagonal: only keeps the system definite
+SLIVER_HEIGHT = 1e-3  # a triangle's least height, of its longest edge, for its gradients
 PATCH_RINGS = 4    # rings around a round's triangles that move with them (see above)
 
 
 def vertex_gradients(vertices: np.ndarray, faces: np.ndarray):
     """Per triangle the gradients (m, 3 corners, 3) of its three hat
-    functions, its area (m,) and its plane's projector (m, 3, 3)."""
+    functions, its area (m,) and its plane's projector (m, 3, 3). A sliver's
+    gradients are bounded as a triangle's of height SLIVER_HEIGHT of its
+    longest edge would be: the exact ones grow without bound as it
+    flattens, and one sliver of a user's mesh made the Laplacian's entries
+    10^16 times its median, no longer positive definite in floating point."""
     p = vertices[faces]                                      # (m, 3, 3)
     normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     double = np.linalg.norm(normal, axis=1)
     unit = normal / np.maximum(double, 1e-300)[:, None]
     # grad of corner k's hat = (unit x opposite edge) / (2 area)
     opposite = np.stack([p[:, 2] - p[:, 1], p[:, 0] - p[:, 2], p[:, 1] - p[:, 0]], axis=1)
-    gradients = np.cross(unit[:, None], opposite) / np.maximum(double, 1e-300)[:, None, None]
+    longest = np.einsum("tki,tki->tk", opposite, opposite).max(axis=1)
+    scale = np.maximum(double, np.maximum(SLIVER_HEIGHT * longest, 1e-300))
+    gradients = np.cross(unit[:, None], opposite) / scale[:, None, None]
     projectors = np.eye(3) - unit[:, :, None] * unit[:, None, :]
     return gradients, 0.5 * double, projectors
 
@@ -122,14 +129,16 @@ class StretchGuard:
     def build(cls, vertices: np.ndarray, faces: np.ndarray, anchor: float = ANCHOR
               ) -> "StretchGuard":
         """The guard of the rest mesh (vertices (n, 3), faces (m, 3)), its
-        anchor `anchor` times the Laplacian's mean diagonal."""
+        anchor `anchor` times the Laplacian's median diagonal (not the mean:
+        one nearly degenerate triangle, whose cotangents are huge, made the
+        mean 10^5 times the median, and the anchor held the mesh still)."""
         gradients, areas, projectors = vertex_gradients(vertices, faces)
         # the cotangent Laplacian: sum over triangles of area * grad_a . grad_b
         block = areas[:, None, None] * np.einsum("tai,tbi->tab", gradients, gradients)
         rows, cols = np.repeat(faces, 3, axis=1).ravel(), np.tile(faces, (1, 3)).ravel()
         same = rows == cols
         diagonal = np.bincount(rows[same], block.reshape(-1)[same], len(vertices))
-        weight = anchor * float(diagonal.mean())
+        weight = anchor * float(np.median(diagonal))
         count = np.arange(len(vertices))
         system = (np.concatenate([rows, count]), np.concatenate([cols, count]),
                   np.concatenate([block.ravel(), np.full(len(count), weight)]),
@@ -184,7 +193,7 @@ class StretchGuard:
         rest's) or shrink below its inverse pulled back within it (see the
         module docstring), and which frames changed (ascending indices)."""
         count = len(frames)
-        positions = np.ascontiguousarray(np.transpose(frames, (1, 0, 2)))        # (n, F, 3)
+        positions = np.array(np.transpose(frames, (1, 0, 2)), order="C")   # (n, F, 3), a copy
         if size is None:
             size = (edge_length_totals(positions, self.edges) /
                     max(float(np.sqrt(self.edge_squares).sum()), 1e-300))

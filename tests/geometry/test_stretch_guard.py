@@ -53,3 +53,25 @@ def test_a_sphere_grown_as_a_whole_is_not_pulled_back():
         pulled = guard.guarded(grown, np.ones(1))[0]
         ratio = np.linalg.norm(pulled[0, pair[:, 0]] - pulled[0, pair[:, 1]], axis=1) / rest
         np.testing.assert_allclose(ratio, 1.0, atol=1e-3)
+
+
+def test_a_degenerate_triangle_and_an_open_mesh_are_guarded_without_harm():
+    """A triangle without area (its cotangents unbounded: the Laplacian was
+    no longer positive definite) and a mesh with a boundary are guarded as
+    any other; the frames given are left as they are."""
+    vertices, faces = icosphere(3)
+    flat = vertices.copy()
+    a, b, c = faces[0]
+    flat[c] = 0.5 * (flat[a] + flat[b])                     # a triangle without area
+    upper = faces[vertices[faces].mean(axis=1)[:, 2] > 0]    # an open patch: the upper half
+    used = np.unique(upper)
+    local = np.full(len(vertices), -1)
+    local[used] = np.arange(len(used))
+    for rest, triangles in ((flat, faces), (vertices[used], local[upper])):
+        squashed = _squashed(rest, 0.95)[None]
+        given = squashed.copy()
+        guarded, changed = StretchGuard.build(rest, triangles).guarded(squashed)
+        assert np.array_equal(squashed, given)       # one frame is not changed in place
+        assert np.isfinite(guarded).all() and changed.tolist() == [0]
+        assert edge_stretch(rest, triangles, guarded)[1] < 2.0 < \
+            edge_stretch(rest, triangles, squashed)[1]
