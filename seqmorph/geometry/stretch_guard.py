@@ -56,7 +56,7 @@ def vertex_gradients(vertices: np.ndarray, faces: np.ndarray):
     functions, its area (m,) and its plane's projector (m, 3, 3). A sliver's
     gradients are bounded as a triangle's of height SLIVER_HEIGHT of its
     longest edge would be: the exact ones grow without bound as it
-    flattens, and one sliver of a user's mesh made the Laplacian's entries
+    flattens: a triangle with a corner on its opposite edge made the Laplacian's entries
     10^16 times its median, no longer positive definite in floating point."""
     p = vertices[faces]                                      # (m, 3, 3)
     normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])

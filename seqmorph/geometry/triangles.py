@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "areas", "face_normals", "vertex_normals", "scatter_add",
-           "barycentric"]
+__all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "areas",
+           "face_normals", "vertex_normals", "scatter_add", "barycentric"]
 
 
 def _edge_keys(faces: np.ndarray, vertex_count: int) -> np.ndarray:
