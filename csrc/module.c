@@ -847,6 +847,21 @@ static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObj
     return PyLong_FromSize_t(count);
 }
 
+/* The positions (n, F, 3) float64 and edges (e, 2) int32 of objs[0] and
+ * objs[1] into v[0] and v[1], as the edge kernels take them; -1 (raised,
+ * nothing held) when either is refused. */
+static int get_positions_and_edges(PyObject *const *objs, Py_buffer *v)
+{
+    Py_ssize_t pshape[3] = {ANY, ANY, 3}, eshape[2] = {ANY, 2};
+    if (get_array(objs[0], &v[0], "positions", 'd', 3, pshape, 0) < 0)
+        return -1;
+    if (get_array(objs[1], &v[1], "edges", 'i', 2, eshape, 0) < 0) {
+        release_all(v, 1);
+        return -1;
+    }
+    return 0;
+}
+
 PyDoc_STRVAR(edges_beyond_doc,
              "edges_beyond(positions, edges, rest_squares, low, high, out_edges, out_frames)\n"
              "-> int\n\n"
@@ -865,13 +880,8 @@ static PyObject *py_edges_beyond(PyObject *module, PyObject *args, PyObject *kwa
                                      &objs[2], &objs[3], &objs[4], &objs[5], &objs[6]))
         return NULL;
     Py_buffer v[7];
-    Py_ssize_t pshape[3] = {ANY, ANY, 3}, eshape[2] = {ANY, 2};
-    if (get_array(objs[0], &v[0], "positions", 'd', 3, pshape, 0) < 0)
+    if (get_positions_and_edges(objs, v) < 0)
         return NULL;
-    if (get_array(objs[1], &v[1], "edges", 'i', 2, eshape, 0) < 0) {
-        release_all(v, 1);
-        return NULL;
-    }
     Py_ssize_t rshape[1] = {v[1].shape[0]}, fshape[1] = {v[0].shape[1]}, oshape[1] = {ANY};
     const char *names[7] = {"positions", "edges", "rest_squares", "low", "high", "out_edges",
                             "out_frames"};
@@ -919,13 +929,8 @@ static PyObject *py_edge_length_totals(PyObject *module, PyObject *args, PyObjec
                                      &objs[2]))
         return NULL;
     Py_buffer v[3];
-    Py_ssize_t pshape[3] = {ANY, ANY, 3}, eshape[2] = {ANY, 2};
-    if (get_array(objs[0], &v[0], "positions", 'd', 3, pshape, 0) < 0)
+    if (get_positions_and_edges(objs, v) < 0)
         return NULL;
-    if (get_array(objs[1], &v[1], "edges", 'i', 2, eshape, 0) < 0) {
-        release_all(v, 1);
-        return NULL;
-    }
     Py_ssize_t tshape[1] = {v[0].shape[1]};
     if (get_array(objs[2], &v[2], "totals", 'd', 1, tshape, 1) < 0) {
         release_all(v, 2);

@@ -27,19 +27,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.kernels import ClosestPoints, TriangleTree
-from ..geometry.triangles import faces_around
+from ..geometry.triangles import faces_around, ranges
 from .unfolding import flipped_against
 
 __all__ = ["snap_to_target_vertices"]
 
 SWEEPS = 3
-
-
-def _ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
-    """The indices starts[i] .. starts[i] + counts[i] - 1 of every i, in order."""
-    total = int(counts.sum())
-    offsets = np.repeat(np.cumsum(counts) - counts, counts)
-    return np.repeat(starts, counts) + np.arange(total) - offsets
 
 
 def _apart(corners: np.ndarray, faces: np.ndarray, start: np.ndarray,
@@ -74,7 +67,7 @@ def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
     placings that leave a triangle degenerate never chosen, in one batch of
     closest-point queries."""
     star_count = start[vertices + 1] - start[vertices]
-    star_faces = around[_ranges(start[vertices], star_count)]           # (S,)
+    star_faces = around[ranges(start[vertices], star_count)]           # (S,)
     star_owner = np.repeat(np.arange(len(vertices)), star_count)
     # spots: the target triangles' corners under the star's corners, per vertex
     under = target_faces[landed_face[faces[star_faces]]].reshape(len(star_faces), -1)
@@ -83,7 +76,7 @@ def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
     spot_count = np.bincount(pairs[:, 0], minlength=len(vertices)) + 1  # + where it is
     spot_first = np.cumsum(spot_count) - spot_count
     spot_vertex = np.full(int(spot_count.sum()), -1)
-    spot_vertex[_ranges(spot_first + 1, spot_count - 1)] = pairs[:, 1]
+    spot_vertex[ranges(spot_first + 1, spot_count - 1)] = pairs[:, 1]
     spot_owner = np.repeat(np.arange(len(vertices)), spot_count)
     spots = np.where((spot_vertex >= 0)[:, None], target_vertices[spot_vertex],
                      points[vertices[spot_owner]])
@@ -92,7 +85,7 @@ def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
     combo_first = np.cumsum(combos) - combos
     combo_spot = np.repeat(np.arange(len(spot_owner)), combos)
     combo_vertex = vertices[spot_owner[combo_spot]]
-    combo_face = star_faces[_ranges((np.cumsum(star_count) - star_count)[spot_owner], combos)]
+    combo_face = star_faces[ranges((np.cumsum(star_count) - star_count)[spot_owner], combos)]
     corners = points[faces[combo_face]]
     corners[faces[combo_face] == combo_vertex[:, None]] = spots[combo_spot]
     normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])

@@ -39,7 +39,7 @@ import numpy as np
 
 from .kernels import edge_length_totals, edges_beyond
 from .sparse import CholeskyFactor, SparseRows
-from .triangles import face_edges, faces_around
+from .triangles import face_edges, faces_around, ranges
 
 __all__ = ["StretchGuard", "vertex_gradients", "bounded", "GUARD_LIMIT"]
 
@@ -79,13 +79,11 @@ def bounded(gradients: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndar
 
 
 def _spans(starts: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Of a CSR-like layout (item i's entries starts[i] to starts[i + 1] - 1):
-    the entries of the items `which`, each with the position in `which` of
-    its item, (owner, entry)."""
+    """The entries (ranges) of the items `which` of a layout like
+    faces_around's, each with the position in `which` of its item:
+    (owner, entry)."""
     counts = starts[which + 1] - starts[which]
-    owner = np.repeat(np.arange(len(which)), counts)
-    return owner, np.repeat(starts[which], counts) + np.arange(counts.sum()) - \
-        np.repeat(np.cumsum(counts) - counts, counts)
+    return np.repeat(np.arange(len(which)), counts), ranges(starts[which], counts)
 
 
 def _asked(gradients: np.ndarray, size: np.ndarray) -> np.ndarray:

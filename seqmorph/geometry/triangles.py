@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "areas",
-           "face_normals", "vertex_normals", "scatter_add", "barycentric"]
+__all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
+           "areas", "face_normals", "vertex_normals", "scatter_add", "barycentric"]
 
 
 def _edge_keys(faces: np.ndarray, vertex_count: int) -> np.ndarray:
@@ -70,6 +70,14 @@ def faces_around(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.n
     corner_order = np.argsort(faces.ravel(), kind="stable")
     start = np.searchsorted(faces.ravel()[corner_order], np.arange(vertex_count + 1))
     return start, corner_order // 3
+
+
+def ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """The indices starts[i] .. starts[i] + counts[i] - 1 of every i, in
+    order: the entries of some items of a layout like faces_around's."""
+    total = int(counts.sum())
+    offsets = np.repeat(np.cumsum(counts) - counts, counts)
+    return np.repeat(starts, counts) + np.arange(total) - offsets
 
 
 def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
