@@ -360,20 +360,38 @@ sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, in
          * boxes are pruned only when strictly farther, and a tie goes to the
          * lower face. So it does not depend on the hint or the order of the
          * search: a hinted query answers as an unhinted one does. */
+        /* Each pending node keeps its box's distance, found once when its
+         * parent was opened; a node is opened only while that distance is
+         * within the best found so far. */
         size_t stack[2 * MAX_DEPTH + 2], top = 0;
-        stack[top++] = 0;
+        double stack_distance[2 * MAX_DEPTH + 2];
+        stack[top] = 0;
+        stack_distance[top++] = box_distance2(&t->nodes[0], p);
         while (top) {
-            const node *at = &t->nodes[stack[--top]];
-            if (box_distance2(at, p) > best)
+            top--;
+            if (stack_distance[top] > best)
                 continue;
+            const node *at = &t->nodes[stack[top]];
             if (at->count == 0) { /* visit the nearer child first */
                 size_t near = at->left, far = at->right;
-                if (box_distance2(&t->nodes[far], p) < box_distance2(&t->nodes[near], p)) {
-                    near = at->right;
-                    far = at->left;
+                double near_distance = box_distance2(&t->nodes[near], p);
+                double far_distance = box_distance2(&t->nodes[far], p);
+                if (far_distance < near_distance) {
+                    size_t swap = near;
+                    double swap_distance = near_distance;
+                    near = far;
+                    near_distance = far_distance;
+                    far = swap;
+                    far_distance = swap_distance;
                 }
-                stack[top++] = far;
-                stack[top++] = near;
+                if (far_distance <= best) {
+                    stack[top] = far;
+                    stack_distance[top++] = far_distance;
+                }
+                if (near_distance <= best) {
+                    stack[top] = near;
+                    stack_distance[top++] = near_distance;
+                }
                 continue;
             }
             for (size_t k = at->first; k < at->first + at->count; k++) {

@@ -16,9 +16,9 @@ The compatible vertices that landed in a piece are carried into its disk
 through their target triangles; the corners of folded triangles and three
 rings around them are placed afresh in one solve, the rest held; folds
 still left are opened vertex by vertex (kernels.untangle_plane); then the
-vertices are carried back onto the target. Two things stop a placing from undoing every fold (Tutte's
-guarantee needs a disk with its boundary held on a convex polygon), and
-each is met:
+vertices are carried back onto the target. Two things stop a placing from
+undoing every fold (Tutte's guarantee needs a disk with its boundary held
+on a convex polygon), and each is met:
 
 - A fold that dips out of the piece and back leaves a hole in the lifted
   mesh, its rim held where the fold put it. Such an enclosed part (one that
@@ -51,7 +51,8 @@ import numpy as np
 from ..cage.segmentation import segment
 from ..errors import MeshError
 from ..geometry.kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
-from ..geometry.triangles import barycentric, boundary_edges, face_normals
+from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, face_normals,
+                                  faces_around, ranges)
 from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
@@ -113,11 +114,13 @@ def _lay_in_disk(target_vertices: np.ndarray, target_faces: np.ndarray,
     corners, local = np.unique(target_faces[face_ids], return_inverse=True)
     local = local.reshape(-1, 3).astype(np.int32)
     try:
-        uv, closed_vertices, closed_faces = disk_parameterization(target_vertices[corners], local)
+        loops = boundary_loops(local)
+        uv, closed_vertices, closed_faces = disk_parameterization(target_vertices[corners], local,
+                                                                  loops)
     except MeshError:
         return None
     plane = TriangleTree(np.column_stack([uv, np.zeros(len(uv))]), closed_faces)
-    return _Disk(face_ids, corners, local, boundary_loops(local), uv, closed_vertices,
+    return _Disk(face_ids, corners, local, loops, uv, closed_vertices,
                  closed_faces, plane, target_vertices[np.unique(target_faces[in_piece])])
 
 
@@ -142,7 +145,7 @@ def _enclosed(inside: np.ndarray, edges: np.ndarray, held: np.ndarray) -> np.nda
     beside the inside, and holds no marker (every other part of the body,
     a paw beyond a leg's tube, has a joint's marker)."""
     outside = ~inside
-    part = connected_components(len(inside), edges[outside[edges].all(axis=1)])
+    part = connected_components(len(inside), edges[all_of(outside, edges)])
     size = np.bincount(part[outside], minlength=int(part.max(initial=0)) + 1)
     if not size.any():
         return np.zeros(len(inside), dtype=bool)
@@ -230,10 +233,12 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     inside = piece_face >= 0
     loose = _enclosed(inside, edges, held)
     member = inside | loose
-    whole = member[faces].all(axis=1)
+    whole = all_of(member, faces)
     fixed = held | ~member
-    fixed[faces[~whole].ravel()] = True
-    kept = edges[member[edges].all(axis=1)]
+    # the corners of the faces that leave the piece (the others are
+    # outside it, and fixed already)
+    fixed[faces[~whole & any_of(member, faces)].ravel()] = True
+    kept = edges[all_of(member, edges)]
     uv = np.zeros((len(landed.points), 2))
     ids = np.flatnonzero(inside)
     corners = disk.faces[piece_face[ids]]
@@ -330,8 +335,10 @@ def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: Triang
     """Which triangles (m,) face against the target's normal at the point
     of the target nearest their centre. hints: (m,) target faces near the
     centres (those under a corner), which only make it faster."""
-    under = target_tree.closest_points(vertices[faces].mean(axis=1), hints)
-    return np.einsum("ij,ij->i", face_normals(vertices, faces), target_normals[under.face]) < 0
+    a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
+    under = target_tree.closest_points((a + b + c) / 3.0, hints)
+    # only the sign is asked: the normal need not be of unit length
+    return np.einsum("ij,ij->i", np.cross(b - a, c - a), target_normals[under.face]) < 0
 
 
 class _Coverage:
@@ -350,20 +357,21 @@ class _Coverage:
         return int((found.distance > self.reach).sum())
 
 
-def _judge(out: ClosestPoints, faces: np.ndarray, moved: np.ndarray, positions: np.ndarray,
-           flipped: np.ndarray, target_tree: TriangleTree, target_normals: np.ndarray,
-           to_beat: int, covered_as_well) -> tuple | None:
+def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.ndarray],
+           moved: np.ndarray, positions: np.ndarray, flipped: np.ndarray,
+           target_tree: TriangleTree, target_normals: np.ndarray, to_beat: int,
+           covered_as_well) -> tuple | None:
     """(folds removed, moved, their new closest points, the triangles around
     them, which of those still face against the target) for re-placed
     vertices, or None when they remove no more than `to_beat` folds or
     `covered_as_well(points)` is False for the compatible mesh with them
-    moved (asked last: it costs the most)."""
+    moved (asked last: it costs the most). around: each compatible vertex's
+    triangles (triangles.faces_around)."""
     back = target_tree.closest_points(positions, out.face[moved])
     candidate, under = out.points.copy(), out.face.copy()
     candidate[moved], under[moved] = back.points, back.face
-    is_moved = np.zeros(len(candidate), dtype=bool)
-    is_moved[moved] = True
-    near = np.flatnonzero(is_moved[faces].any(axis=1))
+    start, face_ids = around
+    near = np.unique(face_ids[ranges(start[moved], start[moved + 1] - start[moved])])
     now = flipped_against(candidate, faces[near], target_tree, target_normals,
                           under[faces[near, 0]])
     gain = int(flipped[near].sum() - now.sum())
@@ -394,14 +402,15 @@ def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
         near = np.zeros(len(labels), dtype=bool)
         for step in range(1, max(SEAM_BANDS) + 1):
             near[faces[allowed[ring >= 0]]] = True
-            ring[(ring < 0) & near[faces[allowed]].any(axis=1)] = step
+            ring[(ring < 0) & any_of(near, faces[allowed])] = step
         rings_of[k, allowed[ring >= 0]] = ring[ring >= 0]
     pieces += [rings_of[k] <= rings for rings in SEAM_BANDS for k in range(len(pairs))]
     return pieces
 
 
-def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flipped: np.ndarray,
-                  held: np.ndarray, source_vertices: np.ndarray, target_vertices: np.ndarray,
+def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
+                  around: tuple[np.ndarray, np.ndarray], flipped: np.ndarray, held: np.ndarray,
+                  source_vertices: np.ndarray, target_vertices: np.ndarray,
                   target_tree: TriangleTree, target_normals: np.ndarray, rings: int,
                   covered_as_well) -> tuple | None:
     """The judged placing (see _judge) that removes the most folds, or None.
@@ -409,9 +418,11 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flippe
     weights keep folded detail of the source (a lion's mane strands) from
     being crushed; the rim is laid in order (uniform weights inside it) only
     when folds are left with it held where it landed."""
-    uniform = (lifted.both[:, 0], lifted.both[:, 1], np.ones(len(lifted.both)))
+    uniform = dict(rows=lifted.both[:, 0], cols=lifted.both[:, 1],
+                   weights=np.ones(len(lifted.both)), symmetric=True)
     ways = [(lambda: uniform, lambda: None),
-            (lambda: mean_value_weights(source_vertices, lifted.faces), lambda: None),
+            (lambda: dict(zip(("rows", "cols", "weights"),
+                              mean_value_weights(source_vertices, lifted.faces))), lambda: None),
             (lambda: uniform, lambda: _ordered_rims(out.points, lifted.faces, source_vertices,
                                                     lifted.disk, target_vertices, held))]
     best = None
@@ -421,15 +432,14 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray, flippe
         rim = laid_rim()
         if rim is not None and rim[0].size == 0:
             continue  # no rim runs along the piece's loops
-        place = functools.partial(place_by_weights,
-                                  **dict(zip(("rows", "cols", "weights"), weights())))
+        place = functools.partial(place_by_weights, **weights())
         try:
             result = _untangle(lifted, place, rings, rim)
         except MeshError:
             continue  # a piece of the mesh with nothing held around it: no unique placing
         if result is None:
             continue
-        judged = _judge(out, faces, *result, flipped, target_tree, target_normals,
+        judged = _judge(out, faces, around, *result, flipped, target_tree, target_normals,
                         0 if best is None else best[0], covered_as_well)
         if judged is not None:
             best = judged
@@ -450,6 +460,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     flipped = flipped_against(out.points, faces, target_tree, target_normals,
                               out.face[faces[:, 0]])
     coverage = _Coverage(out.points, faces, reach)
+    around = faces_around(faces, len(out.points))
     rings = _fold_rings(out.points, edges, target)
     pieces = _pieces(segment(target.skeleton, target.vertices, target.faces).labels,
                      target.faces)
@@ -478,7 +489,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
             def covered_as_well(points):
                 return coverage.uncovered(points, disk.points) <= uncovered_now()
 
-            best = _best_placing(lifted, out, faces, flipped, held, source_vertices,
+            best = _best_placing(lifted, out, faces, around, flipped, held, source_vertices,
                                  target.vertices, target_tree, target_normals, rings,
                                  covered_as_well)
             if best is not None:

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
-           "areas", "face_normals", "vertex_normals", "scatter_add", "barycentric"]
+           "all_of", "any_of", "areas", "face_normals", "vertex_normals", "scatter_add",
+           "barycentric"]
 
 
 def _edge_keys(faces: np.ndarray, vertex_count: int) -> np.ndarray:
@@ -36,8 +37,17 @@ def boundary_edges(faces: np.ndarray) -> np.ndarray:
     directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]],
                                faces[:, [2, 0]]]).astype(np.int64)
     width = int(faces.max(initial=0)) + 1
-    keys = directed[:, 0] * width + directed[:, 1]
-    return directed[~np.isin(keys, directed[:, 1] * width + directed[:, 0])]
+    # One sort, of the undirected edges (np.isin sorted three times): an
+    # edge is on the boundary when none of its group runs the other way (a
+    # degenerate face's edge from a vertex to itself runs both ways).
+    _, group = np.unique(directed.min(axis=1) * width + directed.max(axis=1),
+                         return_inverse=True)
+    group = group.ravel()
+    forward = directed[:, 0] < directed[:, 1]
+    ahead = np.bincount(group, forward)
+    behind = np.bincount(group) - ahead
+    alone = np.where(forward, behind[group], ahead[group]) == 0
+    return directed[alone & (directed[:, 0] != directed[:, 1])]
 
 
 def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
@@ -78,6 +88,24 @@ def ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
     total = int(counts.sum())
     offsets = np.repeat(np.cumsum(counts) - counts, counts)
     return np.repeat(starts, counts) + np.arange(total) - offsets
+
+
+def all_of(mask: np.ndarray, items: np.ndarray) -> np.ndarray:
+    """mask[items].all(axis=1) for items (k, w) of vertex ids (faces,
+    edges), taken column by column: numpy's reduction along a short axis is
+    some 7x slower."""
+    out = mask[items[:, 0]]
+    for column in range(1, items.shape[1]):
+        out &= mask[items[:, column]]
+    return out
+
+
+def any_of(mask: np.ndarray, items: np.ndarray) -> np.ndarray:
+    """mask[items].any(axis=1), column by column (see all_of)."""
+    out = mask[items[:, 0]]
+    for column in range(1, items.shape[1]):
+        out |= mask[items[:, column]]
+    return out
 
 
 def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -31,6 +31,7 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import RigError
 from ..geometry.cross_section import CrossSection, nearest_section, plane_sections
 from ..geometry.kernels import connected_components
+from ..geometry.triangles import all_of, any_of
 from .frames import joint_axes, minimal_rotation
 from .rig import Rig
 
@@ -198,9 +199,9 @@ def _region(faces: np.ndarray, allowed: np.ndarray, seed: int) -> np.ndarray:
     `allowed`."""
     inside = np.zeros(len(allowed), dtype=bool)
     inside[seed] = True
-    usable = faces[allowed[faces].all(axis=1)]
+    usable = faces[all_of(allowed, faces)]
     while True:
-        touching = usable[inside[usable].any(axis=1)]
+        touching = usable[any_of(inside, usable)]
         grown = inside.copy()
         grown[touching.ravel()] = True
         if grown.sum() == inside.sum():

@@ -92,3 +92,24 @@ def test_bad_input_is_refused_naming_the_argument(rng):
         mean_value_parameterization(nan, f, outer, v[outer, :2])
     with pytest.raises(ValueError, match="boundary_uv"):
         mean_value_parameterization(v, f, outer, np.full((len(outer), 2), np.inf))
+
+
+def test_symmetric_weights_are_placed_as_the_general_solve_places_them(rng):
+    """Uniform weights (the same both ways) solved by CHOLMOD as
+    symmetric give UMFPACK's placing; a part that reaches no held vertex is
+    refused either way."""
+    from seqmorph.correspondence.parameterization import place_by_weights
+    from seqmorph.geometry.triangles import edges
+    v, f = _grid(9, rng)
+    pairs = edges(f, len(v))
+    both = np.concatenate([pairs, pairs[:, ::-1]])
+    held = np.zeros(len(v), dtype=bool)
+    held[boundary_loops(f)[0]] = True
+    uv = np.where(held[:, None], v[:, :2], 0.0)
+    weights = (both[:, 0], both[:, 1], np.ones(len(both)))
+    general = place_by_weights(uv, ~held, *weights)
+    symmetric = place_by_weights(uv, ~held, *weights, symmetric=True)
+    np.testing.assert_allclose(symmetric, general, atol=1e-12)
+    assert (_areas(symmetric, f) > 0).all()
+    with pytest.raises(seqmorph.MeshError, match="reach its boundary"):
+        place_by_weights(uv, np.ones(len(v), dtype=bool), *weights, symmetric=True)

@@ -1,0 +1,44 @@
+"""The per-triangle helpers the unfolding leans on, against plain
+definitions: boundary edges (a directed edge no face runs the other way),
+and all_of / any_of (numpy's mask[items].all / .any along rows)."""
+import numpy as np
+
+from seqmorph.geometry.triangles import all_of, any_of, boundary_edges
+from conftest import icosphere
+
+
+def _reference_boundary(faces):
+    """In boundary_edges' order: every face's first sides, then second, then third."""
+    directed = [(int(f[k]), int(f[(k + 1) % 3])) for k in range(3) for f in faces]
+    present = set(directed)
+    return [edge for edge in directed if (edge[1], edge[0]) not in present]
+
+
+def test_boundary_edges_are_the_directed_edges_no_face_runs_back(rng):
+    v, f = icosphere(2)
+    assert boundary_edges(f).shape == (0, 2)  # closed
+    for _ in range(20):
+        patch = f[rng.random(len(f)) < rng.uniform(0.2, 0.9)]
+        if rng.random() < 0.3:  # a face the wrong way round: its edges count as boundary
+            patch[0] = patch[0, ::-1]
+        assert boundary_edges(patch).tolist() == [list(e) for e in _reference_boundary(patch)]
+
+
+def test_a_degenerate_faces_edge_from_a_vertex_to_itself_is_not_boundary():
+    faces = np.array([[0, 0, 1], [0, 1, 2]])
+    assert boundary_edges(faces).tolist() == [list(e) for e in _reference_boundary(faces)]
+    assert boundary_edges(faces).tolist() == [[1, 2], [2, 0]]
+    assert boundary_edges(np.zeros((0, 3), dtype=int)).shape == (0, 2)
+
+
+def test_all_of_and_any_of_are_numpys_row_reductions(rng):
+    mask = rng.random(50) < 0.7
+    for width in (2, 3):
+        items = rng.integers(0, 50, (200, width))
+        np.testing.assert_array_equal(all_of(mask, items), mask[items].all(axis=1))
+        np.testing.assert_array_equal(any_of(mask, items), mask[items].any(axis=1))
+    empty = np.zeros((0, 3), dtype=int)
+    assert all_of(mask, empty).shape == any_of(mask, empty).shape == (0,)
+    before = mask.copy()
+    all_of(mask, items), any_of(mask, items)
+    np.testing.assert_array_equal(mask, before)  # the mask is not written
