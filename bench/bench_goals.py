@@ -164,8 +164,9 @@ def main() -> None:
              "before issue 20: 0.05 s)")
 
     if (DATA / "samba").is_dir():
-        line("refinement per frame, 9,971-vertex target (walker -> samba)",
-             refinement_per_frame(), "<= 0.005 s", "issue 17: after the one-time factorization")
+        per_frame = refinement_per_frame()
+        line("refinement per frame, 9,971-vertex target (walker -> samba)", per_frame,
+             "<= 0.005 s", f"issue 17: {per_frame * 1000:.2f} ms after the one-time factorization")
 
     spd = grid_laplacian(200)
     rhs = np.random.default_rng(3).normal(size=(spd[3][0], 3))

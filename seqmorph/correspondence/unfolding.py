@@ -39,7 +39,7 @@ removes the most folds is kept, and only when no more of the piece's
 target vertices are left uncovered. The rig's markers are held. Measured
 (bench/bench_xparam.py), flipped triangles went 5.4 -> 0.46 % for
 cat -> lion, 7.3 -> 0.66 % for horse -> lion and 9.7 -> 0.78 % for
-lion -> cat, for 1.1-2.4 s on 2 cores (the regions alone: 0.25-0.5 s).
+lion -> cat, in 0.56-0.79 s on 2 cores.
 """
 from __future__ import annotations
 
