@@ -197,8 +197,11 @@ def prepare_refinement(source: Binding, output: Binding, source_face: np.ndarray
 
 def _edge_lengths(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """The lengths (..., m, 3) of the edges ab, bc, ca of triangles of corners (..., m, 3)."""
-    sides = np.stack([b - a, c - b, a - c], axis=-2)
-    return np.sqrt(np.einsum("...i,...i->...", sides, sides))
+    lengths = np.empty(a.shape)
+    for k, (start, end) in enumerate(((a, b), (b, c), (c, a))):
+        side = end - start
+        lengths[..., k] = np.sqrt(np.einsum("...i,...i->...", side, side))
+    return lengths
 
 
 def _bounded_stretch(r: Refinement, corners: tuple, normals: np.ndarray, lengths: np.ndarray,
@@ -213,8 +216,10 @@ def _bounded_stretch(r: Refinement, corners: tuple, normals: np.ndarray, lengths
     which keeps its turn."""
     (inverse, rest_lengths, face_of), (a, b, c) = r.lending, corners
     ratio = lengths / np.maximum(rest_lengths, 1e-300)
-    broken = ((ratio.max(axis=-1) > STRETCH_LIMIT * size[:, None]) |
-              (ratio.min(axis=-1) < size[:, None] / STRETCH_LIMIT))
+    high, low = STRETCH_LIMIT * size[:, None], size[:, None] / STRETCH_LIMIT
+    broken = np.zeros(ratio.shape[:-1], dtype=bool)
+    for side in range(3):   # side by side: numpy's max along a short axis is 15x slower
+        broken |= (ratio[..., side] > high) | (ratio[..., side] < low)
     if not broken.any():
         return np.zeros((len(r.output.vertices), 3 * len(a)))
     frame, face = np.nonzero(broken)

@@ -40,14 +40,15 @@ def boundary_edges(faces: np.ndarray) -> np.ndarray:
     # One sort, of the undirected edges (np.isin sorted three times): an
     # edge is on the boundary when none of its group runs the other way (a
     # degenerate face's edge from a vertex to itself runs both ways).
-    _, group = np.unique(directed.min(axis=1) * width + directed.max(axis=1),
+    start, end = directed[:, 0], directed[:, 1]
+    _, group = np.unique(np.minimum(start, end) * width + np.maximum(start, end),
                          return_inverse=True)
     group = group.ravel()
-    forward = directed[:, 0] < directed[:, 1]
+    forward = start < end
     ahead = np.bincount(group, forward)
     behind = np.bincount(group) - ahead
     alone = np.where(forward, behind[group], ahead[group]) == 0
-    return directed[alone & (directed[:, 0] != directed[:, 1])]
+    return directed[alone & (start != end)]
 
 
 def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
