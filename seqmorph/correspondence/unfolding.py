@@ -296,7 +296,7 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
         movable &= ~fixed
         opened, _ = untangle_plane(uv, lifted.faces, movable, MIN_AREA * scale,
                                    SMOOTHING * scale)
-        placed |= (opened != uv).any(axis=1)
+        placed |= (opened[:, 0] != uv[:, 0]) | (opened[:, 1] != uv[:, 1])
         uv = opened
     moved = np.flatnonzero(placed | shifted)
     if moved.size == 0:
