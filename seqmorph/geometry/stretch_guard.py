@@ -29,7 +29,18 @@ A frame's size is by default its edges' total length over the rest's,
 which does not change as a character bends (cat -> lion 0.98-1.02 over
 its poses, where the bones' total length, read off section centroids,
 went 0.86-1.02), so a character grown as a whole is left as it is. A
-frame's check is one pass over its edges in C (kernels.edges_beyond).
+frame's check is one pass over its edges in C (kernels.edges_beyond);
+after a round only the edges at the vertices it moved are checked again
+(a 135k-vertex horse performing 48 frames, guarded and seated three
+times: 5.8 -> 3.8 s).
+Then up to SPIKE_ROUNDS more rounds take what is still past SPIKE_LIMIT
+(asked towards GUARD_LIMIT as before): a triangle its neighbours hold out,
+such as one lion edge left at 0.25 of its length after three rounds by a
+compatible mesh that differed from today's only by rounding (refined cat
+-> lion's worst edge 4.0x -> 2.6x), while the triangles between the two
+limits are left as the first rounds leave them (three more rounds at
+GUARD_LIMIT moved the refined horse -> lion -> horse round trip 0.4985 ->
+0.4990 % of the diagonal).
 """
 from __future__ import annotations
 
@@ -45,6 +56,8 @@ __all__ = ["StretchGuard", "vertex_gradients", "bounded", "GUARD_LIMIT"]
 
 GUARD_LIMIT = 1.9  # stretch past which (or shrink below whose inverse) a triangle is pulled back
 GUARD_ROUNDS = 3
+SPIKE_LIMIT = 2.5  # then, up to SPIKE_ROUNDS more rounds on what still stretches past this
+SPIKE_ROUNDS = 3
 GUARD_GAIN = 2.0   # how far towards its bound, in the way to it, a round asks (see above)
 ANCHOR = 1e-8      # of the Laplacian's median diagonal: only keeps the system definite
 SLIVER_HEIGHT = 1e-3  # a triangle's least height, of its longest edge, for its gradients
@@ -199,11 +212,23 @@ class StretchGuard:
         start, faces_of = self.edge_faces
         moving = np.arange(count)                 # the frames that can have changed
         changed = np.zeros(count, dtype=bool)
-        for _ in range(GUARD_ROUNDS):
+        moved_last = None                         # the vertices the last round moved
+        for round_ in range(GUARD_ROUNDS + SPIKE_ROUNDS):
+            limit = GUARD_LIMIT if round_ < GUARD_ROUNDS else SPIKE_LIMIT
             bound = size[moving] ** 2
-            edge, frame = edges_beyond(positions if len(moving) == count else
-                                       positions[:, moving], self.edges, rest,
-                                       bound / GUARD_LIMIT ** 2, bound * GUARD_LIMIT ** 2)
+            low, high = bound / limit ** 2, bound * limit ** 2
+            if moved_last is None:
+                edge, frame = edges_beyond(positions if len(moving) == count else
+                                           positions[:, moving], self.edges, rest, low, high)
+            else:
+                # only edges at the vertices the last round moved can have left
+                # the bounds since they were checked (a looser limit takes none)
+                near = np.flatnonzero(moved_last[self.edges[:, 0]] |
+                                      moved_last[self.edges[:, 1]])
+                ends, pairs = np.unique(self.edges[near], return_inverse=True)
+                edge, frame = edges_beyond(positions[np.ix_(ends, moving)],
+                                           pairs.reshape(-1, 2), rest[near], low, high)
+                edge = near[edge]
             if not len(edge):
                 break
             # the triangles of those edges, once per frame
@@ -221,4 +246,6 @@ class StretchGuard:
             moved = factor.solve(self.right_hand_side(len(moving), frame, triangle, change, local))
             for column, f in enumerate(moving):   # one frame at a time: a fancy += copies twice
                 positions[ids, f] += moved[:, 3 * column:3 * column + 3]
+            moved_last = np.zeros(len(positions), dtype=bool)
+            moved_last[ids] = True
         return positions.transpose(1, 0, 2), np.flatnonzero(changed)

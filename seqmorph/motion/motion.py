@@ -104,6 +104,9 @@ CHANGE_LIMIT = 0.5  # ring sizes a cage vertex's change is softly bounded by (se
 # 0.62 %; 0.1: 1.83 / 2.06, 0.73 %: lengths changed that much come back
 # changed again on the way home.
 BRANCH_LENGTH_COST = 0.5
+# Times a performed frame the stretch guard changed is seated on the mesh,
+# each but the last guarded again after it (see perform).
+SEATINGS = 3
 
 
 @dataclasses.dataclass
@@ -333,8 +336,9 @@ def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None,
     the posed skeleton; a binding on another mesh's skeleton (bind_on) is
     seated only on a `seat_on` with its cage, the binding it lies on. Its
     frames are then stretch-guarded (seqmorph.geometry.stretch_guard) and,
-    on the binding's own skeleton, seated again on the mesh; not with
-    `guard` False (frames a refinement will remake, which guards its own)."""
+    on the binding's own skeleton, seated again on the mesh, guard and
+    seating in turn (SEATINGS); not with `guard` False (frames a
+    refinement will remake, which guards its own)."""
     pose = pose_of(binding, motion)
     cages = cages_of(binding, motion, pose)
     if motion.origin is binding:
@@ -347,18 +351,25 @@ def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None,
     if not guard:
         return binding.reconstruct(cages)
     # The cages of another mesh's motion can fold what the mesh's own never do:
-    # edges past 2x / below 0.5x cat -> lion 1.32 -> 0.33 %, horse -> lion 0.40 ->
-    # 0.08 %, samba -> brawler 1.00 -> 0.13 %. The guard moves joints (pose fidelity
-    # cat -> lion 0.33 -> 1.50 degrees mean, 18 at worst): the frames it changed are
-    # seated again on the mesh, in its Poisson metric (0.33 / 4.3 again), which
-    # strains fewer edges than seating the cage again did (0.40 % against 0.34 %,
-    # measured with the guard solved on the whole mesh).
+    # edges past 2x / below 0.5x cat -> lion 1.32 %, horse -> lion 0.40 %, samba ->
+    # brawler 1.00 %. The guard moves joints (pose fidelity cat -> lion 0.33 -> 1.50
+    # degrees mean, 18 at worst), so the frames it changed are seated again on the
+    # mesh, in its Poisson metric (0.33 / 4.3 again; seating the cage again strained
+    # more edges). A seating strains some edges again (after one: cat -> lion 0.33 %,
+    # worst 3.4x, samba -> walker 0.19 %), so guard and seating alternate, SEATINGS
+    # seatings: 0.05 %, 2.2x and 0.004 %, pose fidelity as after one (0.32 / 4.3).
     welded = cage_deform(binding.weights, cages)
     guarded, changed = binding.stretch_guard.guarded(welded)
     mesh = own_mesh_seat(binding) if seat is binding and len(changed) else None
-    if mesh is not None:
+    for seating in range(SEATINGS if mesh is not None else 0):
         guarded[changed] = seat_mesh(mesh, binding.skeleton, guarded[changed],
                                      pose.positions[changed], pose.frames[changed])
+        if seating == SEATINGS - 1:
+            break
+        guarded[changed], moved = binding.stretch_guard.guarded(guarded[changed])
+        changed = changed[moved]
+        if not len(changed):
+            break
     return binding.weld.spread(guarded)
 
 

@@ -83,6 +83,7 @@ def test_a_spike_in_the_source_is_no_shard_in_the_refined_output(pair, monkeypat
     monkeypatch.setattr(refinement_module, "STRETCH_LIMIT", np.inf)
     guarded = worst()
     monkeypatch.setattr(stretch_guard, "GUARD_ROUNDS", 0)
+    monkeypatch.setattr(stretch_guard, "SPIKE_ROUNDS", 0)
     assert max(both, guarded) < 2.5 and worst() > 3.0
 
 
@@ -172,7 +173,7 @@ def test_real_pairs_refined(source):
     and 3.5 mean before the cages were seated at all), the cat's licking
     pose's head bent as the cat's; refined, at most 0.2 % of the edges
     stretched past 2x or shrunk below 0.5x, none past 3x, the cage result
-    at most 0.5 %, where the sources' own poses have 2.55 and 1.16 %."""
+    at most 0.1 %, where the sources' own poses have 2.55 and 1.16 %."""
     pair, frames = _real_pair(source)
     s, t = pair.source, pair.target
     head = t.rig.index("head")
@@ -183,8 +184,9 @@ def test_real_pairs_refined(source):
     # 1.29 % (13.8x) and 0.24 % (54x); 1.91 and 0.72 % (sheets at the horse's armpits)
     # while source slivers and stretches past 2x lent their gradients whole
     assert share <= 0.002 and worst < 3.0
-    # the cage results' stretch guard: cat 1.32 -> 0.33 %, horse 0.40 -> 0.08 %
-    assert edge_stretch(t.vertices, t.faces, t.weld.merge(cage_result))[0] <= 0.005
+    # the cage results' stretch guard: cat 1.32 -> 0.33 %, horse 0.40 -> 0.08 % with one
+    # seating after it; 0.053 and 0.000 % as guard and seating alternate
+    assert edge_stretch(t.vertices, t.faces, t.weld.merge(cage_result))[0] <= 0.001
     for result in (cage_result, out):
         fidelity = seqmorph.pose_fidelity(s, frames, t, result)
         assert fidelity.mean < 1.0 and fidelity.max <= 8.0
@@ -225,7 +227,7 @@ def test_a_dancer_onto_a_synthetic_biped():
                             shapes=True)
     cage_result = seqmorph.morph(pair, frames, strategy="I").frames
     refined = seqmorph.morph(pair, frames, strategy="I", refine=True).frames
-    for out, most, turn in ((cage_result, 0.005, 6.0), (refined, 0.002, 5.0)):
+    for out, most, turn in ((cage_result, 0.001, 6.0), (refined, 0.002, 5.0)):
         share, _ = edge_stretch(walker.vertices, walker.faces, out)
         assert share <= most
         assert seqmorph.pose_fidelity(pair.source, frames, pair.target, out).mean < turn

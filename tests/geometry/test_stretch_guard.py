@@ -1,9 +1,10 @@
 """The stretch guard: a squashed patch of a sphere pulled back within the
 bounds, keeping its turn; frames within the bounds, and a sphere grown as a
 whole, left exactly as they are; a sphere told it grew too much pulled back
-to its rest size, not past it."""
+to its rest size, not past it; after the rounds, only spikes pulled on."""
 import numpy as np
 
+from seqmorph.geometry import stretch_guard
 from seqmorph.geometry.stretch_guard import StretchGuard
 from seqmorph.geometry.triangles import edge_stretch, edges
 from seqmorph.skeleton.frames import axis_angle_rotation
@@ -75,3 +76,19 @@ def test_a_degenerate_triangle_and_an_open_mesh_are_guarded_without_harm():
         assert np.isfinite(guarded).all() and changed.tolist() == [0]
         assert edge_stretch(rest, triangles, guarded)[1] < 2.0 < \
             edge_stretch(rest, triangles, squashed)[1]
+
+
+def test_after_its_rounds_the_guard_pulls_on_spikes_only(monkeypatch):
+    """The rounds past GUARD_ROUNDS (what a triangle's neighbours held out)
+    take only edges past SPIKE_LIMIT: without the first rounds, a sphere
+    stretched 2.2x along x is left as it is, a squashed cap is pulled back."""
+    vertices, faces = icosphere(3)
+    guard = StretchGuard.build(vertices, faces)
+    frames = np.stack([vertices * [2.2, 1.0, 1.0], _squashed(vertices, 0.95)])
+    assert 1.9 < edge_stretch(vertices, faces, frames[:1])[1] < stretch_guard.SPIKE_LIMIT
+    monkeypatch.setattr(stretch_guard, "GUARD_ROUNDS", 0)
+    guarded, changed = guard.guarded(frames, np.ones(2))
+    assert changed.tolist() == [1] and np.array_equal(guarded[0], frames[0])
+    assert edge_stretch(vertices, faces, guarded[1:])[1] < 2.0
+    monkeypatch.setattr(stretch_guard, "SPIKE_ROUNDS", 0)
+    assert not len(guard.guarded(frames, np.ones(2))[1])
