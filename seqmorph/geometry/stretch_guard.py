@@ -217,12 +217,12 @@ class StretchGuard:
             limit = GUARD_LIMIT if round_ < GUARD_ROUNDS else SPIKE_LIMIT
             bound = size[moving] ** 2
             low, high = bound / limit ** 2, bound * limit ** 2
-            if moved_last is None:
-                edge, frame = edges_beyond(positions if len(moving) == count else
-                                           positions[:, moving], self.edges, rest, low, high)
+            if moved_last is None:                # the first round: every frame, every edge
+                edge, frame = edges_beyond(positions, self.edges, rest, low, high)
             else:
                 # only edges at the vertices the last round moved can have left
-                # the bounds since they were checked (a looser limit takes none)
+                # the bounds since they were checked (nor does the looser spike
+                # limit find one the last check passed)
                 near = np.flatnonzero(moved_last[self.edges[:, 0]] |
                                       moved_last[self.edges[:, 1]])
                 ends, pairs = np.unique(self.edges[near], return_inverse=True)
