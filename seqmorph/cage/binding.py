@@ -152,7 +152,7 @@ class Binding:
     def twisting_pieces(self) -> list[tuple[int, np.ndarray]]:
         """(joint, vertex indices) of every bone_pieces piece that can show
         its bone's twist (seqmorph.skeleton.frames.shows_twist): what
-        seating turns (seqmorph.motion.seating, the refinement's Seat)."""
+        seating turns (seqmorph.motion.seating: a cage's and a mesh's)."""
         return [(j, ids) for j, ids in enumerate(self.bone_pieces())
                 if ids is not None and shows_twist(self.vertices[ids])]
 

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.kernels import ClosestPoints, TriangleTree
-from ..geometry.triangles import faces_around, ranges
+from ..geometry.triangles import faces_around, ranges, spans
 from .unfolding import flipped_against
 
 __all__ = ["snap_to_target_vertices"]
@@ -67,8 +67,8 @@ def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
     placings that leave a triangle degenerate never chosen, in one batch of
     closest-point queries."""
     star_count = start[vertices + 1] - start[vertices]
-    star_faces = around[ranges(start[vertices], star_count)]           # (S,)
-    star_owner = np.repeat(np.arange(len(vertices)), star_count)
+    star_owner, star_entries = spans(start, vertices)
+    star_faces = around[star_entries]                                   # (S,)
     # spots: the target triangles' corners under the star's corners, per vertex
     under = target_faces[landed_face[faces[star_faces]]].reshape(len(star_faces), -1)
     pairs = np.unique(np.column_stack([np.repeat(star_owner, under.shape[1]), under.ravel()]),

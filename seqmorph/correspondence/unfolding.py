@@ -52,7 +52,7 @@ from ..cage.segmentation import segment
 from ..errors import MeshError
 from ..geometry.kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
 from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, face_normals,
-                                  faces_around, ranges)
+                                  faces_around, spans)
 from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
@@ -371,7 +371,7 @@ def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.n
     candidate, under = out.points.copy(), out.face.copy()
     candidate[moved], under[moved] = back.points, back.face
     start, face_ids = around
-    near = np.unique(face_ids[ranges(start[moved], start[moved + 1] - start[moved])])
+    near = np.unique(face_ids[spans(start, moved)[1]])
     now = flipped_against(candidate, faces[near], target_tree, target_normals,
                           under[faces[near, 0]])
     gain = int(flipped[near].sum() - now.sum())

@@ -50,7 +50,7 @@ import numpy as np
 
 from .kernels import edge_length_totals, edges_beyond
 from .sparse import CholeskyFactor, SparseRows
-from .triangles import face_edges, faces_around, ranges
+from .triangles import face_edges, faces_around, spans
 
 __all__ = ["StretchGuard", "vertex_gradients", "bounded", "GUARD_LIMIT"]
 
@@ -89,14 +89,6 @@ def bounded(gradients: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndar
     turn with each singular value (stretch) within [low, high] (k,)."""
     left, spread, right = np.linalg.svd(gradients)
     return left @ (np.clip(spread, low[:, None], high[:, None])[..., None] * right)
-
-
-def _spans(starts: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The entries (ranges) of the items `which` of a layout like
-    faces_around's, each with the position in `which` of its item:
-    (owner, entry)."""
-    counts = starts[which + 1] - starts[which]
-    return np.repeat(np.arange(len(which)), counts), ranges(starts[which], counts)
 
 
 def _asked(gradients: np.ndarray, size: np.ndarray) -> np.ndarray:
@@ -190,7 +182,7 @@ class StretchGuard:
         local = np.full(len(inside), -1)
         local[ids] = np.arange(len(ids))
         system = self.system
-        owner, entry = _spans(system.starts, ids)
+        owner, entry = spans(system.starts, ids)
         column = local[system.cols[entry]]
         kept = column >= 0
         return ids, local, CholeskyFactor.spd((owner[kept], column[kept],
@@ -232,7 +224,7 @@ class StretchGuard:
             if not len(edge):
                 break
             # the triangles of those edges, once per frame
-            owner, entry = _spans(start, edge)
+            owner, entry = spans(start, edge)
             keys = np.unique(frame[owner] * len(self.faces) + faces_of[entry])
             frame, triangle = np.divmod(keys, len(self.faces))
             gradient = np.einsum("kvd,kvj->kdj", positions[self.faces[triangle],

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
-           "all_of", "any_of", "areas", "face_normals", "vertex_normals", "scatter_add",
+           "spans", "all_of", "any_of", "areas", "face_normals", "vertex_normals", "scatter_add",
            "barycentric"]
 
 
@@ -89,6 +89,14 @@ def ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
     total = int(counts.sum())
     offsets = np.repeat(np.cumsum(counts) - counts, counts)
     return np.repeat(starts, counts) + np.arange(total) - offsets
+
+
+def spans(starts: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The entries of the items `which` of a layout like faces_around's
+    (item i's being starts[i] .. starts[i + 1] - 1), each with the position
+    in `which` of its item: (owner, entry)."""
+    counts = starts[which + 1] - starts[which]
+    return np.repeat(np.arange(len(which)), counts), ranges(starts[which], counts)
 
 
 def all_of(mask: np.ndarray, items: np.ndarray) -> np.ndarray:

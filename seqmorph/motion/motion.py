@@ -85,8 +85,8 @@ import dataclasses
 import numpy as np
 
 from ..cage.binding import Binding, checked_frames, extract_cages
-from ..geometry.kernels import cage_deform
 from ..cage.build import vertex_scales
+from ..geometry.kernels import cage_deform
 from ..geometry.rotations import matrices, quaternions, slerp
 from ..skeleton.frames import kabsch, root_reference
 from ..skeleton.joints import BRANCH, END, SECTION, neighbours, skeleton_size

@@ -68,6 +68,7 @@ __all__ = ["seat_cages", "MeshSeat", "mesh_seat", "seat_mesh", "own_mesh_seat"]
 
 SEATING_ROUNDS = 2    # the second settles the length weights (0.03 % of the diagonal left)
 SEATING_RIDGE = 1e-9  # of the mean diagonal of A A^T: two joints with one row stay solvable
+MESH_SEAT_RIDGE = 1e-12  # the same, for seat_mesh's Gram matrices in the Poisson metric
 SEATING_CHUNK = 64    # frames seated at once: bounds the (frames, rows, cage) arrays' memory
 
 
@@ -175,12 +176,12 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
     return out
 
 
-def _ridged(gram: np.ndarray) -> np.ndarray:
-    """A stack of Gram matrices (F, K, K) with SEATING_RIDGE of their mean
+def _ridged(gram: np.ndarray, ridge: float = SEATING_RIDGE) -> np.ndarray:
+    """A stack of Gram matrices (F, K, K) with `ridge` of their mean
     diagonal added, so rows that say nearly the same stay solvable."""
     out = gram.copy()
     diagonal = np.arange(out.shape[1])
-    out[:, diagonal, diagonal] += (SEATING_RIDGE * np.trace(gram, axis1=1, axis2=2) /
+    out[:, diagonal, diagonal] += (ridge * np.trace(gram, axis1=1, axis2=2) /
                                    max(gram.shape[1], 1))[:, None]
     return out
 
@@ -244,8 +245,8 @@ def mesh_seat(output: Binding, factor, placement: Similarity | None = None) -> M
     if pieces:
         cross = reading.times(twist_spread.reshape(len(placed), -1)).reshape(cross.shape)
     rest_v = placement.rotation @ output.rest_pose[1][twisting, 1].T
-    return MeshSeat(joints, spread, gram + 1e-12 * np.trace(gram) / len(gram) * np.eye(len(gram)),
-                twisting, pieces, rests, rest_v.T, twist_spread, cross, products)
+    return MeshSeat(joints, spread, _ridged(gram[None], MESH_SEAT_RIDGE)[0], twisting, pieces,
+                    rests, rest_v.T, twist_spread, cross, products)
 
 
 def seat_mesh(seat: MeshSeat, skeleton, solved: np.ndarray, positions: np.ndarray,
@@ -270,11 +271,8 @@ def seat_mesh(seat: MeshSeat, skeleton, solved: np.ndarray, positions: np.ndarra
     system[:, :3 * k, :3 * k] = np.kron(seat.gram, eye)
     system[:, :3 * k, 3 * k:] = cross
     system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
-    twist_gram = np.einsum("fsdp,stpq,ftdq->fst", couplings, seat.twist_gram, couplings)
-    diagonal = np.arange(t)
-    twist_gram[:, diagonal, diagonal] += (1e-12 * np.trace(twist_gram, axis1=1, axis2=2) /
-                                          max(t, 1))[:, None]
-    system[:, 3 * k:, 3 * k:] = twist_gram
+    system[:, 3 * k:, 3 * k:] = _ridged(np.einsum("fsdp,stpq,ftdq->fst", couplings,
+                                                  seat.twist_gram, couplings), MESH_SEAT_RIDGE)
     rhs = np.concatenate([miss.reshape(count, 3 * k),
                           -np.clip(excess, -TWIST_STEP, TWIST_STEP)], axis=1)
     multipliers = np.linalg.solve(system, rhs[..., None])[..., 0]

@@ -1,9 +1,10 @@
 """The per-triangle helpers the unfolding leans on, against plain
 definitions: boundary edges (a directed edge no face runs the other way),
-and all_of / any_of (numpy's mask[items].all / .any along rows)."""
+all_of / any_of (numpy's mask[items].all / .any along rows), and spans
+(the entries of some items of a faces_around layout)."""
 import numpy as np
 
-from seqmorph.geometry.triangles import all_of, any_of, boundary_edges
+from seqmorph.geometry.triangles import all_of, any_of, boundary_edges, faces_around, spans
 from conftest import icosphere
 
 
@@ -42,3 +43,16 @@ def test_all_of_and_any_of_are_numpys_row_reductions(rng):
     before = mask.copy()
     all_of(mask, items), any_of(mask, items)
     np.testing.assert_array_equal(mask, before)  # the mask is not written
+
+
+def test_spans_are_each_chosen_vertexs_triangles_in_order(rng):
+    v, f = icosphere(2)
+    start, around = faces_around(f, len(v))
+    which = rng.choice(len(v), 30, replace=False)
+    owner, entry = spans(start, which)
+    for position, vertex in enumerate(which):
+        mine = around[entry[owner == position]]
+        assert sorted(mine.tolist()) == np.flatnonzero((f == vertex).any(axis=1)).tolist()
+    assert np.all(np.diff(owner) >= 0)  # item by item, in the order given
+    empty = spans(start, np.zeros(0, dtype=int))
+    assert empty[0].shape == empty[1].shape == (0,)
