@@ -32,6 +32,7 @@ from ..skeleton.joints import VIRTUAL, Skeleton, locate_joints
 from ..skeleton.rig import Rig, bound_rig, check_same_tree
 from .build import Cage, check_compatible, initial_cage
 from .enclosure import enclose
+from .limb_roots import LimbRoots, limb_roots
 from .segmentation import region_labels, segment, tree_regions
 from .weights import WeightQuality, region_weights
 
@@ -49,9 +50,10 @@ class Binding:
     (`vertices` (n, 3), `faces`: the given mesh with coincident vertices
     welded, `weld` saying which of the given vertices became which, and
     the given faces `input_faces`), its skeleton and cage, the region of
-    the cage each vertex is bound in (labels (n,)), the weights of its
-    vertices and their quality, and its rest pose (joint positions (J, 3),
-    frames (J, 3, 3)). timings: seconds per stage.
+    the cage each vertex is bound in (labels (n,)) and its share in a
+    limb's weights at the limbs' roots (seqmorph.cage.limb_roots), the
+    weights of its vertices and their quality, and its rest pose (joint
+    positions (J, 3), frames (J, 3, 3)). timings: seconds per stage.
 
     Frames go in, and meshes come out, in the given mesh's own vertex order
     and count (every method and function taking a Binding), so a mesh
@@ -65,6 +67,7 @@ class Binding:
     skeleton: Skeleton
     cage: Cage
     labels: np.ndarray
+    limb_roots: LimbRoots
     weights: np.ndarray
     quality: WeightQuality
     rest_pose: tuple[np.ndarray, np.ndarray]
@@ -223,10 +226,11 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
     cage, labels = fitted_cage(skeleton, v, f, layout)
     timings["cage"] = time.perf_counter() - start
     start = time.perf_counter()
-    weights, quality = region_weights(cage, v, labels)
+    roots = limb_roots(cage, skeleton, v, f, labels)
+    weights, quality = region_weights(cage, v, labels, roots)
     timings["mvc"] = time.perf_counter() - start
     positions = skeleton.positions(v)
-    return Binding(v, f, welded, input_faces, skeleton, cage, labels, weights, quality,
+    return Binding(v, f, welded, input_faces, skeleton, cage, labels, roots, weights, quality,
                    (positions, bone_frames(positions, rig)), timings)
 
 
@@ -244,10 +248,11 @@ def bind_on(binding: Binding, vertices, faces, like: Binding) -> Binding:
     """Another mesh lying on `binding`'s rest surface (a compatible mesh:
     the welded mesh of binding `like` with its vertices on another's shape)
     bound to that binding's skeleton and cage: each of its vertices in the
-    region of the bound mesh's vertex nearest it. It performs motions
-    exactly as the surface it lies on would, given back in `like`'s input
-    vertex order. Its skeleton is the other mesh's: it can perform a
-    motion but not read one off its own frames."""
+    region, and with the share in a limb at a limb's root, of the bound
+    mesh's vertex nearest it. It performs motions exactly as the surface
+    it lies on would, given back in `like`'s input vertex order. Its
+    skeleton is the other mesh's: it can perform a motion but not read one
+    off its own frames."""
     v, f = _check_mesh(vertices, faces)
     start = time.perf_counter()
     nearest = TriangleTree(binding.vertices, binding.faces).closest_points(v)
@@ -255,10 +260,12 @@ def bind_on(binding: Binding, vertices, faces, like: Binding) -> Binding:
     closest = corners[np.arange(len(v)), np.argmin(
         np.linalg.norm(binding.vertices[corners] - v[:, None], axis=2), axis=1)]
     labels = binding.labels[closest]
-    weights, quality = region_weights(binding.cage, v, labels)
+    roots = binding.limb_roots.of(closest)
+    weights, quality = region_weights(binding.cage, v, labels, roots)
     return dataclasses.replace(binding, vertices=v, faces=f, weld=like.weld,
-                               input_faces=like.input_faces, labels=labels, weights=weights,
-                               quality=quality, timings={"mvc": time.perf_counter() - start},
+                               input_faces=like.input_faces, labels=labels, limb_roots=roots,
+                               weights=weights, quality=quality,
+                               timings={"mvc": time.perf_counter() - start},
                                own_skeleton=False, derived={})
 
 

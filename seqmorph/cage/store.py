@@ -23,13 +23,14 @@ from ..skeleton.joints import Skeleton
 from ..skeleton.rig import Rig
 from .binding import Binding
 from .build import Cage, CageRegion
+from .limb_roots import LimbRoots
 from .weights import WeightQuality
 
 __all__ = ["save_binding", "load_binding"]
 
 _TYPES = {cls.__name__: cls for cls in (Binding, Skeleton, CrossSection, Cage, CageRegion,
-                                        WeightQuality, Weld, Rig)}
-_FORMAT = "seqmorph-binding-3"
+                                        LimbRoots, WeightQuality, Weld, Rig)}
+_FORMAT = "seqmorph-binding-4"
 
 
 def _encode(value, arrays: dict):

@@ -12,7 +12,10 @@ precision), built region by region.
    a vertex lies, whatever region it is in: C1 across the plane, so a bent
    knee bends smoothly and not along a crease. The band fades out beyond
    the ring (between 1 and BLEND_REACH ring radii from its centre), so the
-   plane of a shoulder's ring does not reach across the chest.
+   plane of a shoulder's ring does not reach across the chest. Where a
+   limb's skin folds against the branch it leaves, the vertices near the
+   crease then move towards the limb's weights by their share in it
+   (seqmorph.cage.limb_roots).
 3. A vertex whose weights are still large in sum of magnitudes (where a
    region's cage folds near it, or it lies outside its cage) takes, in
    part or whole, positive inverse-distance weights over its region's cage
@@ -30,6 +33,7 @@ import numpy as np
 
 from ..geometry.kernels import mvc_weights
 from .build import Cage
+from .limb_roots import LimbRoots
 
 __all__ = ["region_weights", "WeightQuality"]
 
@@ -39,6 +43,8 @@ SAFE_SUM = 2.0       # sum of |w| up to which mean value coordinates are kept as
 FALLBACK_SUM = 3.0   # sum of |w| from which the fallback weights are taken whole
 FALLBACK_POWER = 4   # inverse-distance power of the fallback
 EXACT = 1e-12        # a row reproducing its point worse than this (of the mesh's size) is mended
+LIFT = 0.2           # a limb's weights for its root's skin: of a point at least this far
+                     # (ring radii) inside the limb's cage
 
 
 @dataclasses.dataclass
@@ -134,9 +140,33 @@ def _fallback(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:
     return _made_exact(cage, region, points, out)
 
 
-def region_weights(cage: Cage, points, labels) -> tuple[np.ndarray, WeightQuality]:
+def _take_limb_roots(cage: Cage, points: np.ndarray, roots: LimbRoots,
+                     weights: np.ndarray) -> None:
+    """Step 2's limb roots, in place: each row moved towards its limb's
+    weights by its share, those of its point lifted to at least LIFT ring
+    radii inside the limb's cage (a point on the branch's side of the ring
+    lies outside it, where mean value coordinates extrapolate) and made
+    exact; continuous, as a lift of zero is no change."""
+    for branch, limb in roots.sections:
+        ids = np.flatnonzero((roots.region == limb) & (roots.share > 0))
+        if ids.size == 0:
+            continue
+        cap = int(np.flatnonzero(cage.regions[limb].across == branch)[0])
+        centre, into_limb, radius = _ring_plane(cage, int(limb), cap)
+        p = points[ids]
+        lift = np.maximum(LIFT * radius - (p - centre) @ into_limb, 0.0)
+        limb_weights = _made_exact(cage, int(limb), p,
+                                   _in_region(cage, int(limb), p + lift[:, None] * into_limb))
+        share = roots.share[ids, None]
+        weights[ids] = (1 - share) * weights[ids] + share * limb_weights
+
+
+def region_weights(cage: Cage, points, labels,
+                   roots: LimbRoots) -> tuple[np.ndarray, WeightQuality]:
     """Weights (n, c) of `points` (n, 3), each bound in the cage of its
-    region `labels` (n,), and their quality (see the module docstring)."""
+    region `labels` (n,), with the shares `roots` of the points at the
+    limbs' roots in their limbs (seqmorph.cage.limb_roots), and their
+    quality (see the module docstring)."""
     points = np.asarray(points, dtype=np.float64)
     labels = np.asarray(labels)
     weights = np.zeros((len(points), len(cage.vertices)))
@@ -145,6 +175,7 @@ def region_weights(cage: Cage, points, labels) -> tuple[np.ndarray, WeightQualit
         if ids.size:
             weights[ids] = _in_region(cage, r, points[ids])
     _blend_across_sections(cage, points, labels, weights)
+    _take_limb_roots(cage, points, roots, weights)
     total = np.abs(weights).sum(axis=1)
     wild = np.flatnonzero(total > SAFE_SUM)
     for r in np.unique(labels[wild]):

@@ -41,10 +41,11 @@ def test_quadruped_cages_have_identical_faces(bindings):
     seqmorph.check_compatible(cat.cage, lion.cage, cat.skeleton.rig)
 
 
-# Measured: horse mean 0.21 %, max 5.7 %; samba mean 0.26 %, max 4.6 % (issue 16 asked for
-# 3 % and 4 %: what is left sits in an armpit and under a skirt, where the skin slides).
+# Measured: horse mean 0.20 %, max 4.3 % (5.7 % before its armpits' leg skin followed the
+# legs: seqmorph.cage.limb_roots); samba mean 0.26 %, max 4.6 % (issue 16 asked for 3 % and
+# 4 %: what is left sits behind a horse's elbow and under a skirt, where the skin slides).
 @pytest.mark.parametrize("name, folder, mean_bound, max_bound",
-                         [("horse-gallop-01", "horse-gallop", 0.0025, 0.06),
+                         [("horse-gallop-01", "horse-gallop", 0.0025, 0.045),
                           ("samba-0000", "samba", 0.003, 0.05)])
 def test_cage_sequence_represents_the_real_sequence(bindings, name, folder, mean_bound,
                                                     max_bound):

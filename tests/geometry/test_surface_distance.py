@@ -1,0 +1,51 @@
+"""Distances along a mesh's edges, against scipy's Dijkstra (a test-only
+cross-check): from several seeds with their own start offsets, cut off at
+a limit, and infinite where no path leads."""
+import numpy as np
+import pytest
+
+from seqmorph.geometry.surface_distance import edge_path_distances
+from seqmorph.geometry.triangles import edges
+from conftest import icosphere
+
+csgraph = pytest.importorskip("scipy.sparse.csgraph")
+sparse = pytest.importorskip("scipy.sparse")
+
+
+def _reference(vertices, mesh_edges, seeds, start):
+    """Dijkstra from a virtual source joined to each seed by its start."""
+    n = len(vertices)
+    length = np.linalg.norm(vertices[mesh_edges[:, 0]] - vertices[mesh_edges[:, 1]], axis=1)
+    rows = np.concatenate([mesh_edges[:, 0], mesh_edges[:, 1], np.full(len(seeds), n)])
+    cols = np.concatenate([mesh_edges[:, 1], mesh_edges[:, 0], seeds])
+    # a zero start would be a missing entry to scipy: every start is shifted by 1
+    graph = sparse.coo_matrix((np.concatenate([length, length, start + 1.0]), (rows, cols)),
+                              shape=(n + 1, n + 1)).tocsr()
+    return csgraph.dijkstra(graph, indices=n)[:n] - 1.0
+
+
+def test_distances_are_the_shortest_edge_paths_from_the_seeds(rng):
+    v, f = icosphere(3)
+    v = v * rng.uniform(0.5, 1.5, size=(1, 3))  # an ellipsoid: edges of many lengths
+    mesh_edges = edges(f, len(v))
+    for _ in range(5):
+        seeds = rng.choice(len(v), size=4, replace=False)
+        start = rng.uniform(0.0, 0.2, size=4)
+        expected = _reference(v, mesh_edges, seeds, start)
+        limit = float(np.quantile(expected, 0.6))
+        got = edge_path_distances(v, mesh_edges, seeds, start, limit)
+        inside = expected < limit
+        assert np.allclose(got[inside], expected[inside], rtol=0, atol=1e-12)
+        assert np.isinf(got[~inside]).all()
+
+
+def test_a_vertex_no_edge_path_reaches_stays_infinite(rng):
+    v, f = icosphere(2)
+    mesh_edges = edges(f, len(v))
+    kept = mesh_edges[(v[mesh_edges[:, 0], 2] > 0) & (v[mesh_edges[:, 1], 2] > 0)]
+    top = int(np.argmax(v[:, 2]))
+    got = edge_path_distances(v, kept, np.array([top]), np.array([0.0]), np.inf)
+    assert got[top] == 0.0 and np.isfinite(got[v[:, 2] > 0]).all()
+    assert np.isinf(got[v[:, 2] < 0]).all()
+    # a seed whose start is already past the limit starts nothing
+    assert np.isinf(edge_path_distances(v, kept, np.array([top]), np.array([2.0]), 1.0)).all()
