@@ -42,7 +42,7 @@ import numpy as np
 from ..geometry.surface_distance import edge_path_distances
 from ..geometry.triangles import all_of, edges, ranges
 from ..skeleton.joints import Skeleton
-from .build import Cage
+from .build import Cage, vertex_scales
 from .segmentation import tree_regions
 
 __all__ = ["LimbRoots", "limb_roots"]
@@ -78,11 +78,6 @@ def _fade(x: np.ndarray) -> np.ndarray:
     """1 at x <= 0, 0 at x >= 1, C1 between."""
     t = np.clip(x, 0.0, 1.0)
     return 1.0 - t * t * (3.0 - 2.0 * t)
-
-
-def _mean_ring(points: np.ndarray) -> tuple[np.ndarray, float]:
-    centre = points.mean(axis=0)
-    return centre, float(np.linalg.norm(points - centre, axis=1).mean())
 
 
 def _cell_keys(cells: np.ndarray, low: np.ndarray, span: np.ndarray) -> np.ndarray:
@@ -133,13 +128,15 @@ def _fold_depths(points: np.ndarray, along: np.ndarray, queries: np.ndarray,
     return depth
 
 
-def _shares_at_root(cage: Cage, skeleton: Skeleton, vertices: np.ndarray, walk: np.ndarray,
-                    labels: np.ndarray, branch: int, limb: int, limb_joint: int,
-                    root: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(vertex ids, their shares) at one limb root: `walk` the mesh edges
-    within its branch and limb regions, `root` its root ring."""
-    ring_centre, ring_radius = _mean_ring(cage.vertices[cage.rings[limb_joint]])
-    root_centre, root_radius = _mean_ring(cage.vertices[root])
+def _shares_at_root(cage: Cage, scales: np.ndarray, skeleton: Skeleton, vertices: np.ndarray,
+                    walk: np.ndarray, labels: np.ndarray, branch: int, limb: int,
+                    limb_joint: int, root: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(vertex ids, their shares) at one limb root: `scales` the cage's
+    vertex_scales (a ring's mean radius), `walk` the mesh edges within its
+    branch and limb regions, `root` its root ring."""
+    ring = cage.rings[limb_joint]
+    ring_centre, ring_radius = cage.vertices[ring].mean(axis=0), scales[ring[0]]
+    root_centre, root_radius = cage.vertices[root].mean(axis=0), scales[root[0]]
     nothing = np.empty(0, dtype=np.int64), np.empty(0)
     # Paths start where the loop crosses its edges and stay in the two
     # regions (a border vertex labelled across the section, by float noise
@@ -188,6 +185,7 @@ def limb_roots(cage: Cage, skeleton: Skeleton, vertices: np.ndarray, faces: np.n
     share = np.zeros(len(vertices))
     sections = []
     branches = {tree.region_of(j, k, rig) for j, k in cage.roots}
+    scales = vertex_scales(cage)
     for (branch_joint, limb_joint), root in cage.roots.items():
         if limb_joint not in skeleton.sections:
             continue  # the limb's first joint cuts nothing: no section to run past
@@ -197,7 +195,7 @@ def limb_roots(cage: Cage, skeleton: Skeleton, vertices: np.ndarray, faces: np.n
             continue  # a trunk between two branches
         sections.append((branch, limb))
         walk = mesh_edges[all_of((labels == branch) | (labels == limb), mesh_edges)]
-        ids, s = _shares_at_root(cage, skeleton, vertices, walk, labels, branch, limb,
+        ids, s = _shares_at_root(cage, scales, skeleton, vertices, walk, labels, branch, limb,
                                  limb_joint, root)
         larger = s > share[ids]
         share[ids[larger]] = s[larger]
