@@ -10,11 +10,18 @@ so that the pyramid holds the whole tip region). Each limb leaving a branch
 gets a root ring where it leaves the trunk (an armpit, a groin: see
 _root_section), joined to the limb joint's ring by a short tube, the stump;
 a branch's root rings are kept apart, and joined by their convex hull, the
-rings themselves left open, together with up to four bulge vertices of the
-branch's own (along +-v, +-w of its frame where no bone leaves, as far out
-as the mesh reaches: the back and belly of a trunk, the sides of a skirt),
-which give the cage room and freedom where a hull face alone would span a
-whole torso.
+rings themselves left open, together with up to RING_SIZE bulge vertices of
+the branch's own (at the ring directions of its frame, every 45 degrees
+round its axis, where no bone leaves, as far out as the mesh reaches: the
+back and belly of a trunk, the sides and front of a skirt), which give the
+cage room and freedom where a hull face alone would span a whole torso.
+A bulge is placed along its layout direction turned with the bones at its
+branch from the layout pose to the rest pose, so it keeps clear of them in
+any rest pose. Four bulges (+-v, +-w only) left the skin between the legs
+and over the hips with too little freedom: with eight, and root rings kept
+apart through the enclosure too (seqmorph.cage.enclosure), samba's
+representation error went 4.60 -> 4.36 % (vertices past 3 %: 168 -> 72),
+the horse's 4.34 -> 4.05 %, and no synthetic character's got worse.
 
 The cage is cut into regions, those of the joint tree between its
 cross-sections (seqmorph.cage.segmentation): each region's own closed cage
@@ -49,12 +56,13 @@ from ..geometry.cross_section import plane_sections
 from ..geometry.hull import hull_polygons
 from ..geometry.triangles import boundary_edges
 from ..geometry.kernels import ray_hits
-from ..skeleton.frames import joint_axes, minimal_rotation, partition_frames
+from ..skeleton.frames import joint_axes, kabsch, minimal_rotation, partition_frames
 from ..skeleton.joints import BRANCH, END, Skeleton, neighbours
 from ..skeleton.standard import CANONICAL_UP, canonical_positions
 from .segmentation import TreeRegions, tree_regions
 
 __all__ = ["Cage", "CageRegion", "initial_cage", "check_compatible", "ring_frames", "vertex_scales",
+           "part_roots", "root_centres",
            "RING_SIZE", "MARGIN"]
 
 RING_SIZE = 8
@@ -65,7 +73,12 @@ APEX_REACH = 2.0       # an end cap's apex, in multiples of the tip region's rea
 ROOT_REACH = (0.2, 0.5)  # where a limb's root ring may sit, of the way from its joint to the branch
 ROOT_STEPS = 7
 ROOT_STUMP = 0.2   # where a root ring sits when the limb has no stump of its own
-ROOT_GAP = 0.1         # of half the distance between two root rings, kept free between them
+# Of half the distance between two root rings, kept free between them:
+# 0.1, 0.2 and 0.3 measured with the rings kept apart through the
+# enclosure, binding horse-gallop and samba at five rest frames each: 0.2
+# gave a lower largest representation error than four bulges and crossing
+# rings at nine of the ten, 0.1 and 0.3 at eight.
+ROOT_GAP = 0.2
 CUT_INSET = 0.1  # a bone's end on a closing ring, pulled this far into its region
 ROOT_JUMP = 1.25        # a loop this much longer than one step nearer the limb has reached the trunk
 BULGE_CLEARANCE = np.radians(40.0)  # a bulge's least angle to the bones at its branch
@@ -229,28 +242,28 @@ def _root_section(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, b
     return chosen
 
 
-def _part_roots(positions: np.ndarray, roots: dict, cage_vertices: list) -> None:
+def part_roots(vertices: np.ndarray, roots: dict, centres: dict) -> None:
     """Keep the root rings of one branch's limbs apart (two legs as thick as
     the gap between them would have overlapping stumps, and the vertices
     between the legs would follow one leg or the other): each ring vertex
-    facing another root ring of its branch is drawn in along its spoke to
-    stay ROOT_GAP short of the plane halfway between the two rings' centres.
-    `cage_vertices` (the list being built) is changed in place."""
-    centre = {key: positions[ids].mean(axis=0) for key, ids in roots.items()}
+    past the plane ROOT_GAP short of halfway between its ring's centre and
+    another root ring's of its branch (`centres`: root -> (3,)) is moved
+    back onto that plane along its normal. `vertices` (c, 3) is changed in
+    place."""
     for (branch, a), ids in roots.items():
         for (other, b) in roots:
             if other != branch or b == a:
                 continue
-            gap = centre[branch, b] - centre[branch, a]
+            gap = centres[branch, b] - centres[branch, a]
             half = 0.5 * np.linalg.norm(gap)
             normal = gap / max(2 * half, 1e-300)
-            for vertex in ids:
-                spoke = np.asarray(cage_vertices[vertex]) - centre[branch, a]
-                reach = np.linalg.norm(spoke)
-                facing = spoke @ normal / max(reach, 1e-300)
-                allowed = (1 - ROOT_GAP) * half / facing if facing > 0 else np.inf
-                if reach > allowed:
-                    cage_vertices[vertex] = centre[branch, a] + spoke * allowed / reach
+            past = (vertices[ids] - centres[branch, a]) @ normal - (1 - ROOT_GAP) * half
+            vertices[ids] -= np.maximum(past, 0.0)[:, None] * normal
+
+
+def root_centres(vertices: np.ndarray, roots: dict) -> dict:
+    """Each root ring's centre: root -> (3,)."""
+    return {key: vertices[ids].mean(axis=0) for key, ids in roots.items()}
 
 
 def _tube(a: np.ndarray, b: np.ndarray) -> list[list[int]]:
@@ -291,14 +304,29 @@ def _layout_pose(skeleton: Skeleton, frames: np.ndarray, layout) -> tuple[np.nda
     return canonical, partition_frames(axes, canonical, rig, up=CANONICAL_UP)
 
 
-def _bulge_directions(rig, j: int, positions: np.ndarray, frames: np.ndarray) -> list[tuple]:
-    """The (row, sign) of branch j's partition-frame axes (+-v, +-w) that
-    point at least BULGE_CLEARANCE away from every bone at j in the layout
-    pose: the directions of its bulge vertices."""
+def _bulge_directions(rig, j: int, positions: np.ndarray, frames: np.ndarray) -> list[float]:
+    """The ring angles (of RING_ANGLES) at which branch j's frame points at
+    least BULGE_CLEARANCE away from every bone at j in the layout pose: the
+    directions of its bulge vertices."""
     bones = np.array([positions[k] - positions[j] for k in neighbours(rig, j)])
     bones /= np.linalg.norm(bones, axis=1, keepdims=True)
-    return [(row, sign) for row in (1, 2) for sign in (1.0, -1.0)
-            if (bones @ (sign * frames[j][row])).max() < np.cos(BULGE_CLEARANCE)]
+    return [angle for angle in RING_ANGLES
+            if (bones @ _bulge_direction(frames[j], angle)).max() < np.cos(BULGE_CLEARANCE)]
+
+
+def _bulge_direction(frame: np.ndarray, angle: float) -> np.ndarray:
+    """The unit direction cos(angle) v + sin(angle) w of a branch's frame."""
+    return np.cos(angle) * frame[1] + np.sin(angle) * frame[2]
+
+
+def _layout_turn(rig, j: int, layout: np.ndarray, rest: np.ndarray) -> np.ndarray:
+    """The rotation (3, 3) that best carries the bones at joint j in the
+    layout pose onto those in the rest pose (their unit directions)."""
+    def units(x):
+        bones = np.array([x[k] - x[j] for k in neighbours(rig, j)])
+        bones /= np.linalg.norm(bones, axis=1, keepdims=True)
+        return np.concatenate([bones, -bones])  # centred on j: a turn about it
+    return kabsch(units(layout), units(rest)[None])[0]
 
 
 def _bulge_reach(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray, j: int,
@@ -318,7 +346,7 @@ def _branch(rig, j: int, openings: dict, positions: np.ndarray, frames: np.ndarr
             bulges: dict) -> list[list[int]]:
     """Triangles of branch j's region: the convex hull of the rings where its
     limbs leave it (`openings`: neighbour joint -> ring) and its bulge
-    vertices (`bulges`: (row, sign) -> cage vertex) in a normalized
+    vertices (`bulges`: ring angle -> cage vertex) in a normalized
     configuration of the layout pose (`positions`, `frames`), the rings
     themselves left open."""
     around = neighbours(rig, j)
@@ -340,7 +368,7 @@ def _branch(rig, j: int, openings: dict, positions: np.ndarray, frames: np.ndarr
         directions = _ring_directions(frames[k]) @ minimal_rotation(axis, bone).T
         normalized.append(bone + radius * directions)
     # Bulges sit beyond every opening's rim, so each is a hull vertex.
-    normalized += [[BULGE_LAYOUT * sign * frames[j][row]] for row, sign in bulges]
+    normalized += [[BULGE_LAYOUT * _bulge_direction(frames[j], angle)] for angle in bulges]
     openings = [set(range(i * RING_SIZE, (i + 1) * RING_SIZE)) for i in range(len(around))]
     try:
         polygons = hull_polygons(np.vstack(normalized), required=openings)
@@ -428,15 +456,22 @@ def initial_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
             # Rings run counter-clockwise about their joint's axis, parent to child.
             add(_tube(ids, rings[k]) if rig.parents[k] == j else _tube(rings[k], ids),
                 tree.region_of(j, k, rig))
-    _part_roots(np.array(cage_vertices), roots, cage_vertices)
+    parted = np.array(cage_vertices)
+    part_roots(parted, roots, root_centres(parted, roots))
+    cage_vertices = list(parted)
     branch_faces, branch_bulges = {}, {}
     layout_positions, layout_frames = _layout_pose(skeleton, frames, layout)
     for j, kind in enumerate(skeleton.kinds):
         if kind == BRANCH:
             bulges = {}
-            for row, sign in _bulge_directions(rig, j, layout_positions, layout_frames):
-                direction = sign * frames[j][row]
-                bulges[row, sign] = len(cage_vertices)
+            # A bulge keeps to the rest pose's bones as it did to the
+            # layout's, where its clearance was judged: the rest frame's own
+            # axes put one of the chest's on a raised shoulder (samba bound
+            # at frame 45, 11 % representation error).
+            turn = _layout_turn(rig, j, layout_positions, skeleton.rest)
+            for angle in _bulge_directions(rig, j, layout_positions, layout_frames):
+                direction = turn @ _bulge_direction(layout_frames[j], angle)
+                bulges[angle] = len(cage_vertices)
                 cage_vertices.append(skeleton.rest[j] + MARGIN * direction *
                                      _bulge_reach(skeleton, v, f, j, direction))
                 joint.append(j)

@@ -19,13 +19,18 @@ to it from the nearest point of its region's bones:
   along its normal, past the vertex with MARGIN's room. A pushed vertex can
   tilt a neighbouring face inwards, and rings are shared by two regions, so
   every round tests every region again.
+
+After every round the root rings of a branch are kept apart as when they
+were built (build.part_roots, by their centres then): pushed out round a
+skirt hanging between two legs, they crossed, and the skirt's front then
+followed one leg, or the other.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..geometry.kernels import ray_hits, winding_numbers
-from .build import MARGIN, Cage
+from .build import MARGIN, Cage, part_roots, root_centres
 from .segmentation import nearest_on_segments
 
 __all__ = ["enclose", "inside_own_cage"]
@@ -97,6 +102,7 @@ def enclose(cage: Cage, vertices: np.ndarray, labels: np.ndarray) -> np.ndarray:
     moved across it (see the module docstring)."""
     labels = labels.copy()
     moves = np.zeros(len(vertices), dtype=np.int64)
+    centres = root_centres(cage.vertices, cage.roots)
     for _ in range(ROUNDS):
         outside = _outside(cage, vertices, labels)
         if sum(len(ids) for ids in outside) <= TOLERANCE * len(vertices):
@@ -138,4 +144,5 @@ def enclose(cage: Cage, vertices: np.ndarray, labels: np.ndarray) -> np.ndarray:
                 np.add.at(direction, ids_global, needed[:, None] * normal)
         length = np.linalg.norm(direction, axis=1, keepdims=True)
         cage.vertices += amount[:, None] * direction / np.maximum(length, 1e-300)
+        part_roots(cage.vertices, cage.roots, centres)
     return labels

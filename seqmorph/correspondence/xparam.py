@@ -8,7 +8,7 @@ target's surface.
    around the target (each cage vertex of a leg's ring to the target leg's
    ring, and so on); mean value coordinates in the whole cage where they
    are tame, the binding's region weights where they are not
-   (_alignment_weights).
+   (_aligned).
 2. Non-rigid ICP with LS-mesh solves (Eq. 1): keep the aligned mesh's
    Laplacian coordinates (its detail) while every vertex is pulled to its
    closest target point and every target vertex pulls the closest point of
@@ -120,17 +120,19 @@ def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, 
     return out
 
 
-def _alignment_weights(source: Binding) -> np.ndarray:
-    """Weights (n, c) that carry the source into the target's cage for the
-    first guess: mean value coordinates in the whole cage where they are
+def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
+    """The source rest mesh carried into the target's cage (c, 3) for the
+    first guess: by mean value coordinates in the whole cage where they are
     tame (sum of |w| up to WHOLE_CAGE_SUM), which vary smoothly across the
-    cross-sections and give the fitting a start without creases; the
+    cross-sections and give the fitting a start without creases; by the
     binding's own region weights where the whole cage passes too close
-    (two legs' cages overlapping), mixed in between."""
+    (two legs' cages overlapping); the two positions mixed in between
+    (mixing the (n, c) weights instead took 0.47-1.58 s against 0.42 s at
+    135k vertices, for three more arrays of that size)."""
     whole = mvc_weights(source.cage.vertices, source.cage.faces, source.vertices)
     excess = np.abs(whole).sum(axis=1) - WHOLE_CAGE_SUM
     mix = np.clip(excess / WHOLE_CAGE_SUM_BAND, 0.0, 1.0)[:, None]
-    return (1.0 - mix) * whole + mix * source.weights
+    return (1.0 - mix) * (whole @ target_cage) + mix * (source.weights @ target_cage)
 
 
 def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
@@ -139,7 +141,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     check_pair(source, target)
     timings = {}
     start = time.perf_counter()
-    aligned = _alignment_weights(source) @ target.cage.vertices
+    aligned = _aligned(source, target.cage.vertices)
     timings["alignment"] = time.perf_counter() - start
 
     start = time.perf_counter()

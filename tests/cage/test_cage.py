@@ -86,7 +86,7 @@ def test_every_cage_vertex_is_a_ring_apex_root_or_bulge_vertex_of_its_joint(boun
     for (j, _), ids in cage.roots.items():   # a root ring stays with the trunk as a limb folds
         assert (cage.joint[ids] == j).all()
     assert all(len(ring) == RING_SIZE for ring in cage.rings.values())
-    assert all(1 <= len(ids) <= 4 for ids in cage.bulges.values())
+    assert all(1 <= len(ids) <= RING_SIZE for ids in cage.bulges.values())
     for j, apex in cage.apex.items():
         assert cage.joint[apex] == j
 

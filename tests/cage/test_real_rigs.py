@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import seqmorph
+from seqmorph.skeleton.joints import neighbours
 from conftest import REPO, assert_regions_hold_the_mesh, shared_data
 
 RIGS = REPO / "examples" / "rigs"
@@ -41,12 +42,13 @@ def test_quadruped_cages_have_identical_faces(bindings):
     seqmorph.check_compatible(cat.cage, lion.cage, cat.skeleton.rig)
 
 
-# Measured: horse mean 0.20 %, max 4.3 % (5.7 % before its armpits' leg skin followed the
-# legs: seqmorph.cage.limb_roots); samba mean 0.26 %, max 4.6 % (issue 16 asked for 3 % and
-# 4 %: what is left sits behind a horse's elbow and under a skirt, where the skin slides).
+# Measured: horse mean 0.20 %, max 4.05 % (5.7 % before its armpits' leg skin followed the
+# legs: seqmorph.cage.limb_roots); samba mean 0.20 %, max 4.4 % (4.6 % with four bulges per
+# branch and root rings let cross; issue 16 asked for 3 % and 4 %: what is left sits behind
+# a horse's elbow and under a skirt, where the skin slides).
 @pytest.mark.parametrize("name, folder, mean_bound, max_bound",
                          [("horse-gallop-01", "horse-gallop", 0.0025, 0.045),
-                          ("samba-0000", "samba", 0.003, 0.05)])
+                          ("samba-0000", "samba", 0.0025, 0.045)])
 def test_cage_sequence_represents_the_real_sequence(bindings, name, folder, mean_bound,
                                                     max_bound):
     binding = bindings(name)
@@ -57,3 +59,32 @@ def test_cage_sequence_represents_the_real_sequence(bindings, name, folder, mean
     assert error.mean() < mean_bound
     assert error.max() < max_bound
     assert np.quantile(error.max(axis=0), 0.99) < 0.045
+
+
+@pytest.mark.parametrize("rest", [0, 18, 45])
+def test_root_rings_stay_apart_and_bulges_clear_of_bones_at_any_rest_frame(rest):
+    """Bound at other frames of samba, whose skirt the enclosure pushes the
+    hips' root rings out round: each root ring keeps to its side of the
+    plane halfway between it and the other root rings of its branch (they
+    crossed by 0.3-0.4 of the half gap before the enclosure kept them
+    apart), and every bulge points away from the bones at its branch (at
+    frame 45 one of the chest's sat on a raised shoulder, 1 degree off its
+    bone)."""
+    sequence = seqmorph.io.read_sequence(shared_data("samba"))
+    rig = seqmorph.load_rig(RIGS / "samba-0000.json", vertex_count=sequence.frames.shape[1])
+    binding = seqmorph.bind(sequence.frames[rest], sequence.faces, rig)
+    cage, joints = binding.cage, binding.skeleton.rest
+    centres = {key: cage.vertices[ids].mean(axis=0) for key, ids in cage.roots.items()}
+    for (branch, a), ids in cage.roots.items():
+        for other, b in cage.roots:
+            if other == branch and b != a:
+                gap = centres[branch, b] - centres[branch, a]
+                half = 0.5 * np.linalg.norm(gap)
+                reach = (cage.vertices[ids] - centres[branch, a]) @ gap / (2 * half)
+                assert reach.max() < 1.15 * half
+    for j, ids in cage.bulges.items():
+        out = cage.vertices[ids] - joints[j]
+        out /= np.linalg.norm(out, axis=1, keepdims=True)
+        for k in neighbours(binding.rig, j):
+            bone = (joints[k] - joints[j]) / np.linalg.norm(joints[k] - joints[j])
+            assert np.degrees(np.arccos(np.clip(out @ bone, -1, 1))).min() > 30
