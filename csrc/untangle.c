@@ -17,6 +17,12 @@
 #include "seqmorph.h"
 
 #define NEWTON_STEPS 8
+/* A vertex has settled when its last step moved it less than this part of
+ * sqrt(smoothing) (a length at the triangles' scale): the steps after that
+ * only crept towards the minimum, and were most of the untangling's time
+ * (135k vertices onto the lion: 6.2 -> 2.7 s, flipped triangles 0.32 %
+ * either way). */
+#define SETTLED 1e-3
 
 static double doubled_area(const double *uv, const int32_t *f)
 {
@@ -81,6 +87,8 @@ static int settle(double *uv, const int32_t *faces, const int32_t *around, size_
             break;
         x[0] = trial[0];
         x[1] = trial[1];
+        if (t * t * (d0 * d0 + d1 * d1) < SETTLED * SETTLED * smoothing)
+            return 1; /* moved, and settled */
     }
     return step > 0;
 }
