@@ -18,10 +18,11 @@ cage room and freedom where a hull face alone would span a whole torso.
 A bulge is placed along its layout direction turned with the bones at its
 branch from the layout pose to the rest pose, so it keeps clear of them in
 any rest pose. Four bulges (+-v, +-w only) left the skin between the legs
-and over the hips with too little freedom: with eight, and root rings kept
-apart through the enclosure too (seqmorph.cage.enclosure), samba's
-representation error went 4.60 -> 4.36 % (vertices past 3 %: 168 -> 72),
-the horse's 4.34 -> 4.05 %, and no synthetic character's got worse.
+and over the hips with too little freedom: with up to eight, and root
+rings kept apart through the enclosure too (seqmorph.cage.enclosure),
+samba's representation error went 4.60 -> 4.36 % (vertices past 3 %:
+168 -> 72), the horse's 4.34 -> 4.05 %, the synthetic characters' mean no
+worse and their max within 0.04 %.
 
 The cage is cut into regions, those of the joint tree between its
 cross-sections (seqmorph.cage.segmentation): each region's own closed cage
