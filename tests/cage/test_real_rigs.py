@@ -66,7 +66,7 @@ def test_root_rings_stay_apart_and_bulges_clear_of_bones_at_any_rest_frame(rest)
     """Bound at other frames of samba, whose skirt the enclosure pushes the
     hips' root rings out round: each root ring keeps to its side of the
     plane halfway between it and the other root rings of its branch (they
-    crossed by 0.3-0.4 of the half gap before the enclosure kept them
+    crossed by 0.25-0.7 of the half gap before the enclosure kept them
     apart), and every bulge points away from the bones at its branch (at
     frame 45 one of the chest's sat on a raised shoulder, 1 degree off its
     bone)."""
