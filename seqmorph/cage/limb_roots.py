@@ -129,11 +129,10 @@ def _fold_depths(points: np.ndarray, along: np.ndarray, queries: np.ndarray,
 
 
 def _shares_at_root(cage: Cage, scales: np.ndarray, skeleton: Skeleton, vertices: np.ndarray,
-                    walk: np.ndarray, labels: np.ndarray, branch: int, limb: int,
+                    mesh_edges: np.ndarray, labels: np.ndarray, branch: int, limb: int,
                     limb_joint: int, root: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(vertex ids, their shares) at one limb root: `scales` the cage's
-    vertex_scales (a ring's mean radius), `walk` the mesh edges within its
-    branch and limb regions, `root` its root ring."""
+    vertex_scales (a ring's mean radius), `root` its root ring."""
     ring = cage.rings[limb_joint]
     ring_centre, ring_radius = cage.vertices[ring].mean(axis=0), scales[ring[0]]
     root_centre, root_radius = cage.vertices[root].mean(axis=0), scales[root[0]]
@@ -146,6 +145,7 @@ def _shares_at_root(cage: Cage, scales: np.ndarray, skeleton: Skeleton, vertices
     span = np.linalg.norm(vertices[ends[:, 1]] - vertices[ends[:, 0]], axis=1)
     start = np.column_stack([loop.t * span, (1.0 - loop.t) * span]).ravel()
     both = (labels == branch) | (labels == limb)
+    walk = mesh_edges[all_of(both, mesh_edges)]
     along = edge_path_distances(vertices, walk, ends.ravel(), start,
                                 FAR * ring_radius) / ring_radius
     along[~np.isfinite(along)] = FAR
@@ -194,9 +194,8 @@ def limb_roots(cage: Cage, skeleton: Skeleton, vertices: np.ndarray, faces: np.n
         if limb in branches:
             continue  # a trunk between two branches
         sections.append((branch, limb))
-        walk = mesh_edges[all_of((labels == branch) | (labels == limb), mesh_edges)]
-        ids, s = _shares_at_root(cage, scales, skeleton, vertices, walk, labels, branch, limb,
-                                 limb_joint, root)
+        ids, s = _shares_at_root(cage, scales, skeleton, vertices, mesh_edges, labels, branch,
+                                 limb, limb_joint, root)
         larger = s > share[ids]
         share[ids[larger]] = s[larger]
         region[ids[larger]] = limb

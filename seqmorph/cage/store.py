@@ -30,7 +30,7 @@ __all__ = ["save_binding", "load_binding"]
 
 _TYPES = {cls.__name__: cls for cls in (Binding, Skeleton, CrossSection, Cage, CageRegion,
                                         LimbRoots, WeightQuality, Weld, Rig)}
-_FORMAT = "seqmorph-binding-5"  # 5: up to eight bulges a branch; a cache of 4 is made again
+_FORMAT = "seqmorph-binding-5"  # 5: up to eight bulges a branch; older caches are made again
 
 
 def _encode(value, arrays: dict):

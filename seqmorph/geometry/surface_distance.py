@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .triangles import ranges
+from .triangles import spans
 
 __all__ = ["edge_path_distances"]
 
@@ -37,7 +37,7 @@ def edge_path_distances(vertices: np.ndarray, edges: np.ndarray, seeds: np.ndarr
     frontier = np.unique(seeds[near])
     best = np.full(len(v), np.inf)
     while frontier.size:
-        out = ranges(first[frontier], first[frontier + 1] - first[frontier])
+        out = spans(first, frontier)[1]
         reach = distance[tail[out]] + length[out]
         to = head[out]
         better = (reach < distance[to]) & (reach < limit)
