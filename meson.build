@@ -88,6 +88,7 @@ py.install_sources(
   'seqmorph/cage/binding.py',
   'seqmorph/cage/build.py',
   'seqmorph/cage/enclosure.py',
+  'seqmorph/cage/fitting.py',
   'seqmorph/cage/limb_roots.py',
   'seqmorph/cage/segmentation.py',
   'seqmorph/cage/store.py',

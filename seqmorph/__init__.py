@@ -25,6 +25,7 @@ if _ONE_BLAS_THREAD:  # read when numpy loads OpenBLAS, if it has not yet
 from . import io  # noqa: E402
 from .cage.binding import Binding, bind, bind_pair, build_cage, extract_cages
 from .cage.build import Cage, check_compatible
+from .cage.fitting import fit_to_frames
 from .errors import (CacheWarning, FormatError, MeshError, RigError, SeqmorphError, SizeError,
                      SolverError)
 from .geometry.kernels import cage_deform, mvc_weights, set_threads, winding_numbers
@@ -58,6 +59,7 @@ __all__ = ["io", "set_threads", "mvc_weights", "cage_deform", "winding_numbers",
            "LUFactor",
            "Rig", "load_rig", "save_rig", "check_same_tree", "rig_from_bones", "Skeleton", "locate_joints",
            "Cage", "build_cage", "check_compatible", "Binding", "bind", "bind_pair", "extract_cages",
+           "fit_to_frames",
            "transfer", "pose_fidelity", "PoseFidelity", "timewarp", "blend", "weight_curve",
            "prepare", "morph", "MorphPair", "MorphSession",
            "MorphResult",

@@ -11,13 +11,14 @@ import numpy as np
 
 from . import __version__, io
 from .cage.binding import bind, bind_pair, extract_cages
+from .cage.fitting import fit_to_frames
 from .correspondence.refinement import face_correspondence, prepare_refinement, refined_frames
 from .correspondence.xparam import cross_parameterize, surface_quality
 from .geometry.triangles import edge_stretch
 from .motion.fidelity import pose_fidelity
 from .errors import MeshError, SeqmorphError
 from .io.atomic import atomic_directory, check_output
-from .morph import STRATEGIES, TABLE4_COLUMNS, compatible_vertices, morph, prepare
+from .morph import STRATEGIES, TABLE4_COLUMNS, MorphSession, compatible_vertices, prepare
 from .motion.blend import blend, weight_curve
 from .skeleton.rig import check_same_tree, load_rig
 from .transfer import cage_transfer
@@ -83,16 +84,16 @@ def _bind(args) -> None:
                 "parents": [None if p < 0 else bound.names[p] for p in bound.parents],
                 "kinds": binding.skeleton.kinds,
                 "rest": binding.skeleton.rest.tolist()}
-    diagonal = float(np.linalg.norm(np.ptp(vertices, axis=0)))
     with atomic_directory(args.out) as tmp:
         io.write_obj(os.path.join(tmp, "cage.obj"), binding.cage.vertices, binding.cage.faces)
         if frames is not None:
             start = time.perf_counter()
             skeleton["frames"] = binding.joints(frames).tolist()
             cages = extract_cages(binding, frames)
-            timings["extraction"] = time.perf_counter() - start
-            rebuilt = binding.reconstruct(cages)
-            error = np.linalg.norm(rebuilt - frames, axis=2) / diagonal
+            # the mesh plays its own motion with weights fitted to its frames
+            fitted = fit_to_frames(binding, frames, cages=cages)
+            rebuilt = fitted.reconstruct(cages)
+            timings["extraction and fitting"] = time.perf_counter() - start
             io.write_pc2(os.path.join(tmp, "cages.pc2"), cages)
             io.write_pc2(os.path.join(tmp, "reconstructed.pc2"), rebuilt)
         with open(os.path.join(tmp, "skeleton.json"), "w", encoding="utf-8") as handle:
@@ -103,10 +104,27 @@ def _bind(args) -> None:
                                  timings.items()))
     _print_weights("mesh", binding)
     if frames is not None:
-        print(f"representation error over {len(frames)} frames (fraction of the bounding-box "
-              f"diagonal): mean {error.mean():.5f}, max {error.max():.5f}")
+        _print_representation("mesh", binding, frames, cages, fitted)
+        _print_stretch("the frames themselves", vertices, faces, frames)
         _print_stretch("reconstructed frames", vertices, faces, rebuilt)
     print(f"wrote {args.out}")
+
+
+def _print_representation(name: str, binding, frames, cages, fitted=None) -> None:
+    """How closely `frames` of the bound mesh are rebuilt from their cages
+    (the cages its motion is read from): by the rest pose's weights, and by
+    the weights `fitted` to the frames when given (with which the mesh
+    plays its own motion; their quality line first)."""
+    if fitted is not None:
+        _print_weights(f"{name} fitted to its frames", fitted)
+    diagonal = float(np.linalg.norm(np.ptp(binding.vertices, axis=0)))
+    errors = {label: np.linalg.norm(b.reconstruct(cages) - frames, axis=2) / diagonal
+              for label, b in (("the weights fitted to them", fitted),
+                               ("the rest pose's", binding)) if b is not None}
+    print(f"representation error of the {name} over {len(frames)} frames (fraction of the "
+          "bounding-box diagonal): " + "; ".join(
+              f"mean {e.mean():.5f}, max {e.max():.5f} with {label}"
+              for label, e in errors.items()))
 
 
 def _print_weights(name: str, binding) -> None:
@@ -169,6 +187,8 @@ def _transfer(args) -> None:
         print(f"      refinement: {(factored - done) * 1000:.0f} ms once (correspondence and "
               f"factorization), then {(refined - factored) * 1000 / len(frames):.2f} ms per frame")
     _print_weights("source", source)
+    # a transfer reads the source's motion with its rest weights (seqmorph.cage.fitting)
+    _print_representation("source", source, frames, extract_cages(source, frames))
     _print_weights("target", target)
     _print_stretch("source frames", source_mesh[0], source_mesh[1], frames)
     _print_stretch("output", target_mesh[0], target_mesh[1], result)
@@ -198,12 +218,18 @@ def _blend(args) -> None:
     result = blend(source, source_frames, target, target_frames, weight, geometry=args.geometry,
                    max_stall=args.max_stall)
     done = time.perf_counter()
-    chosen = source if args.geometry == "source" else target
+    chosen, own_frames, mesh = ((source, source_frames, source_mesh) if args.geometry == "source"
+                                else (target, target_frames, target_mesh))
     write_frames(args.out, result, chosen.input_faces)
     print(f"blended {len(source_frames)} and {len(target_frames)} frames into {len(result)} "
           f"frames of the {args.geometry}'s geometry")
     print(f"time: binding both meshes {(prepared - start) * 1000:.0f} ms, blending "
           f"{(done - prepared) * 1000:.0f} ms")
+    _print_weights(args.geometry, chosen)
+    cages = extract_cages(chosen, own_frames)
+    _print_representation(args.geometry, chosen, own_frames, cages,
+                          fit_to_frames(chosen, own_frames, cages=cages))
+    _print_stretch("output", mesh[0], mesh[1], result)
     print(f"wrote {args.out}")
 
 
@@ -225,12 +251,14 @@ def _morph(args) -> None:
     _progress("binding both meshes" + (" and building the compatible mesh" if shapes else ""))
     pair = prepare(*source_mesh, *target_mesh, shapes=shapes, cache=args.cache)
     _progress(f"morphing {len(source_frames)} frames (strategy {args.strategy})")
-    result = morph(pair, source_frames, target_frames, strategy=args.strategy,
-                   shape_weight=shape, motion_weight=motion, refine=args.refine)
+    session = MorphSession(pair, source_frames, target_frames)
+    result = session.morph(args.strategy, shape, motion, args.refine)
     write_frames(args.out, result.frames, result.faces)
     print(f"strategy {args.strategy}: {len(result.frames)} frames of {result.frames.shape[1]} "
           f"vertices")
     _print_weights("source", pair.source)
+    _print_representation("source", pair.source, source_frames,
+                          extract_cages(pair.source, source_frames), session.source)
     _print_weights("target", pair.target)
     if pair.compatible is not None:
         _print_weights("compatible mesh", pair.compatible)
@@ -296,7 +324,8 @@ def build_parser() -> argparse.ArgumentParser:
         "bind", help="build a mesh's skeleton-driven cage and its cage sequence",
         description="Writes OUT/cage.obj and OUT/skeleton.json; with --frames also "
                     "OUT/cages.pc2 (the cage sequence) and OUT/reconstructed.pc2 (every frame "
-                    "rebuilt from its cage).")
+                    "rebuilt from its cage, by the weights fitted to the frames, with which "
+                    "the mesh plays its own motion in a morph or blend).")
     bind_command.add_argument("--rest", required=True, help="rest mesh (OBJ)")
     bind_command.add_argument("--rig", required=True, help="rig file (JSON) of the rest mesh")
     bind_command.add_argument("--frames", help="the sequence: OBJ directory or glob, .pc2, .mdd")

@@ -8,8 +8,9 @@ Table 2 (DESIGN.md steps 9-10, paper Sec. 3.5, Fig. 8).
 
 Shape interpolation (II, IV): for every output frame the source mesh and
 the compatible mesh G_c (the source's connectivity on the target's shape,
-seqmorph.correspondence.xparam) perform the same motion, the source through its own
-skeleton-driven cage and G_c through the target's, on whose surface it
+seqmorph.correspondence.xparam) perform the same motion, the source through
+its own skeleton-driven cage (with weights fitted to its frames,
+seqmorph.cage.fitting) and G_c through the target's, on whose surface it
 lies, and are mixed linearly with the shape weight (0: the source's shape,
 1: the target's), G_c first stood where the source stands, facing its way
 (seqmorph.motion.placement). Output connectivity: the target's for I, the
@@ -33,7 +34,8 @@ import warnings
 
 import numpy as np
 
-from .cage.binding import Binding, bind, bind_on, check_pair, checked_frames
+from .cage.binding import Binding, bind, bind_on, check_pair, checked_frames, extract_cages
+from .cage.fitting import fit_to_frames
 from .cage.store import load_binding, save_binding
 from .correspondence.refinement import (Refinement, face_correspondence, prepare_refinement,
                                         refined_frames)
@@ -227,7 +229,10 @@ class MorphSession:
     time warp; the performances are kept for the last motion weight of each
     strategy, so another shape weight costs a mix, another motion weight a
     blend and the performances. `timings` holds the once-only part's seconds
-    (Table 4 columns); the first morph reports them with its own."""
+    (Table 4 columns); the first morph reports them with its own. `source`:
+    the pair's source binding with its weights fitted to the source frames
+    (seqmorph.cage.fitting), which plays the source's own geometry (II-IV);
+    motions are read with the rest weights, so strategy I is the transfer."""
 
     def __init__(self, pair: MorphPair, source_frames, target_frames=None, *,
                  max_stall: int = 3):
@@ -235,7 +240,10 @@ class MorphSession:
         self.timings: dict[str, float] = {}
         start = time.perf_counter()
         self.a = checked_frames(pair.source, source_frames, "source_frames")
-        self.source_motion = motion_of(pair.source, self.a)
+        cages = extract_cages(pair.source, self.a)
+        self.source_motion = motion_of(pair.source, self.a, cages)
+        # the source's own geometry (II-IV) plays with weights fitted to its frames
+        self.source = fit_to_frames(pair.source, self.a, cages=cages)
         self.b = self._target_motion = None
         if target_frames is not None:
             self.b = checked_frames(pair.target, target_frames, "target_frames")
@@ -280,7 +288,7 @@ class MorphSession:
         pair, a = self.pair, self.a
         motion = self._motion(blends, motion_weight, timings)
         start = time.perf_counter()
-        performer = pair.target if strategy == "I" else pair.source
+        performer = pair.target if strategy == "I" else self.source
         # what a refinement remakes it guards itself (seqmorph.motion.motion.perform)
         frames = perform(performer, motion, guard=not (refine and strategy == "I"))
         rest = performer.reconstruct(performer.cage.vertices)
@@ -289,7 +297,7 @@ class MorphSession:
         _add(timings, "transfer", time.perf_counter() - start)
         if refine:
             start = time.perf_counter()
-            driver = perform(pair.source, motion) if blends else a
+            driver = perform(self.source, motion) if blends else a
             if strategy == "I":
                 frames = refined_frames(pair.refinement("target"), driver, frames,
                                         pose_of(pair.target, motion))
@@ -320,7 +328,7 @@ class MorphSession:
         timings = {} if self._reported else dict(self.timings)
         self._reported = True
         frames, shaped, rest = self._perform(strategy, motion_weight, refine, timings)
-        performer = self.pair.target if strategy == "I" else self.pair.source
+        performer = self.pair.target if strategy == "I" else self.source
         rest = np.broadcast_to(rest, frames.shape)
         if shapes:
             start = time.perf_counter()

@@ -34,6 +34,14 @@ def test_strategy_two_goes_from_the_source_to_the_compatible_mesh_smoothly(setup
     d = diagonal(tabby.vertices)
     zero = seqmorph.morph(pair, walk, strategy="II", shape_weight=0.0)
     assert (np.linalg.norm(zero.frames - walk, axis=2) / d).mean() < 0.01
+    # the source's own geometry is its cages played by the weights fitted to its frames,
+    # closer to them than the rest weights play them
+    fitted = seqmorph.MorphSession(pair, walk).source
+    cages = seqmorph.extract_cages(pair.source, walk)
+    assert fitted.fitted_from is pair.source
+    assert np.allclose(zero.frames, fitted.reconstruct(cages), atol=1e-9)
+    assert (np.linalg.norm(zero.frames - walk, axis=2).mean() <
+            0.8 * np.linalg.norm(pair.source.reconstruct(cages) - walk, axis=2).mean())
     one = seqmorph.morph(pair, walk, strategy="II", shape_weight=1.0)
     carried = pair.placement.apply(perform(pair.compatible, motion_of(pair.source, walk),
                                            seat_on=pair.target))
@@ -280,6 +288,7 @@ def test_cli_morph_prints_the_table_four_columns(setup, tmp_path, capsys):
                    "shape interpolation"):
         assert column in printed
     assert "skeleton-driven cages" not in printed and "cross-parameterization" not in printed
+    assert "representation error of the source over 32 frames" in printed
     expected = seqmorph.morph(pair, walk, gallop, strategy="IV", shape_weight="0:0,1:1")
     written = seqmorph.io.read_pc2(tmp_path / "morph.pc2").frames
     assert np.abs(written - expected.frames).max() < 1e-5 * diagonal(expected.frames[0])

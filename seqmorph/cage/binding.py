@@ -73,6 +73,10 @@ class Binding:
     rest_pose: tuple[np.ndarray, np.ndarray]
     timings: dict[str, float]
     own_skeleton: bool = True  # False for bind_on's: its skeleton was found on another mesh
+    # the binding whose weights this one's were fitted from (seqmorph.cage.fitting): it
+    # plays the motions read off that one's frames as its own
+    fitted_from: Binding | None = dataclasses.field(default=None, repr=False, compare=False,
+                                                    metadata={"stored": False})
     # what other layers make of the binding once and keep with it (seqmorph.motion.
     # seating.own_mesh_seat); never stored (seqmorph.cage.store)
     derived: dict = dataclasses.field(default_factory=dict, repr=False, compare=False,

@@ -21,7 +21,8 @@ from typing import Callable
 
 import numpy as np
 
-from ..cage.binding import Binding, check_pair, checked_frames
+from ..cage.binding import Binding, check_pair, checked_frames, extract_cages
+from ..cage.fitting import fit_to_frames
 from .motion import Motion, mix, motion_of, perform, sample
 from .timewarp import timewarp
 
@@ -107,12 +108,17 @@ def blend(source: Binding, source_frames, target: Binding, target_frames, motion
     of the target's motion (see weight_curve). `source_frames` (Fs, ns, 3)
     and `target_frames` (Ft, nt, 3) are sequences of the two bound meshes,
     whose rigs have the same joint tree. Returns the frames (F, n, 3) of the
-    chosen geometry; F is Fs for weight 0 and Ft for weight 1."""
+    chosen geometry, played with its weights fitted to its own frames
+    (seqmorph.cage.fitting); F is Fs for weight 0 and Ft for weight 1."""
     if geometry not in ("source", "target"):
         raise ValueError(f"geometry {geometry!r}: choose 'source' or 'target'")
     check_pair(source, target)
     a = checked_frames(source, source_frames, "source_frames")
     b = checked_frames(target, target_frames, "target_frames")
+    cages = extract_cages(source, a), extract_cages(target, b)
     blended = blended_motion(source, a, target, b, motion_weight, max_stall=max_stall,
-                             window=window)
-    return perform(source if geometry == "source" else target, blended)
+                             window=window, cages=cages)
+    # the chosen geometry plays with its weights fitted to its own frames
+    if geometry == "source":
+        return perform(fit_to_frames(source, a, cages=cages[0]), blended)
+    return perform(fit_to_frames(target, b, cages=cages[1]), blended)

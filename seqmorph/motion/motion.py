@@ -315,13 +315,22 @@ def _meet_at_branches(binding: Binding, bones: np.ndarray) -> np.ndarray:
     return out
 
 
+def _own(binding: Binding, motion: Motion) -> bool:
+    """Whether `motion` was read off the binding's own mesh: by it, by the
+    binding its weights were fitted from (seqmorph.cage.fitting), or by one
+    fitted from the same."""
+    def unfitted(b: Binding) -> Binding:
+        return b if b.fitted_from is None else b.fitted_from
+    return motion.origin is not None and unfitted(motion.origin) is unfitted(binding)
+
+
 def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:
     """Cages (F, c, 3) of the bound mesh for its skeleton `pose` performing
     `motion` (Eq. 2): each cage vertex keeps its rest offset in its joint's
     frame and moves by the motion's relative change times its local size."""
     rest_positions, rest_frames = binding.rest_pose
     offsets = _cage_offsets(binding, binding.cage.vertices, rest_positions, rest_frames)
-    change = motion.cage if motion.origin is binding else _bounded(motion.cage, CHANGE_LIMIT)
+    change = motion.cage if _own(binding, motion) else _bounded(motion.cage, CHANGE_LIMIT)
     local = (offsets + _ring_shifts(binding.cage, offsets, motion.ring_turns) +
              vertex_scales(binding.cage)[:, None] * change)
     j = binding.cage.joint
@@ -341,7 +350,7 @@ def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None,
     refinement will remake, which guards its own)."""
     pose = pose_of(binding, motion)
     cages = cages_of(binding, motion, pose)
-    if motion.origin is binding:
+    if _own(binding, motion):
         return binding.reconstruct(cages)
     seat = seat_on if seat_on is not None else binding if binding.own_skeleton else None
     if seat is not None:

@@ -81,7 +81,12 @@ def test_bind_command(tmp_path, hound, capsys):
     rebuilt = io.read_pc2(out / "reconstructed.pc2").frames
     cages = io.read_pc2(out / "cages.pc2").frames
     assert rebuilt.shape == frames.shape and cages.shape == (24, len(cage_v), 3)
-    assert np.allclose(rebuilt, binding.reconstruct(cages), atol=1e-4)  # PC2 is float32
+    # the cages are those of the rest weights; the frames are rebuilt from them by the
+    # weights fitted to the frames (PC2 is float32)
+    assert np.allclose(cages, seqmorph.extract_cages(binding, frames), atol=1e-4)
+    assert np.allclose(rebuilt, seqmorph.fit_to_frames(binding, frames).reconstruct(cages),
+                       atol=1e-4)
+    assert "with the weights fitted to them" in printed
 
     # frames of another mesh: an error, and the previous output is untouched
     io.write_pc2(tmp_path / "other.pc2", frames[:, :100])

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import seqmorph
+import seqmorph.cage.fitting as fitting
 from seqmorph.skeleton.joints import neighbours
 from conftest import REPO, assert_regions_hold_the_mesh, shared_data
 
@@ -42,10 +43,12 @@ def test_quadruped_cages_have_identical_faces(bindings):
     seqmorph.check_compatible(cat.cage, lion.cage, cat.skeleton.rig)
 
 
-# Measured: horse mean 0.20 %, max 4.05 % (5.7 % before its armpits' leg skin followed the
-# legs: seqmorph.cage.limb_roots); samba mean 0.20 %, max 4.4 % (4.6 % with four bulges per
-# branch and root rings let cross; issue 16 asked for 3 % and 4 %: what is left sits behind
-# a horse's elbow and under a skirt, where the skin slides).
+# Measured with the rest weights: horse mean 0.20 %, max 4.05 % (5.7 % before its armpits'
+# leg skin followed the legs: seqmorph.cage.limb_roots); samba mean 0.20 %, max 4.4 % (4.6 %
+# with four bulges per branch and root rings let cross). What is left sits behind a horse's
+# elbow and under a skirt, where the skin slides: with the weights fitted to the frames
+# (seqmorph.cage.fitting), horse 0.059 / 1.23 %, samba 0.066 / 1.45 % (issue 16 asked for a
+# mean of 0.3 % and a max of 3 % and 4 %).
 @pytest.mark.parametrize("name, folder, mean_bound, max_bound",
                          [("horse-gallop-01", "horse-gallop", 0.0025, 0.045),
                           ("samba-0000", "samba", 0.0025, 0.045)])
@@ -53,12 +56,17 @@ def test_cage_sequence_represents_the_real_sequence(bindings, name, folder, mean
                                                     max_bound):
     binding = bindings(name)
     frames = seqmorph.io.read_sequence(shared_data(folder)).frames
-    rebuilt = binding.reconstruct(seqmorph.extract_cages(binding, frames))
-    error = np.linalg.norm(rebuilt - frames, axis=2) / np.linalg.norm(np.ptp(frames[0], axis=0))
+    cages = seqmorph.extract_cages(binding, frames)
+    diagonal = np.linalg.norm(np.ptp(frames[0], axis=0))
+    error = np.linalg.norm(binding.reconstruct(cages) - frames, axis=2) / diagonal
     assert error[0].max() < 1e-3                   # the rest frame itself
     assert error.mean() < mean_bound
     assert error.max() < max_bound
     assert np.quantile(error.max(axis=0), 0.99) < 0.045
+    fitted = seqmorph.fit_to_frames(binding, frames, cages=cages)
+    error = np.linalg.norm(fitted.reconstruct(cages) - frames, axis=2) / diagonal
+    assert error.mean() < 0.001 and error.max() < 0.02
+    assert fitted.quality.max_abs_sum <= fitting.FIT_SUM_LIMIT
 
 
 @pytest.mark.parametrize("rest", [0, 18, 45])

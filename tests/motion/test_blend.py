@@ -111,12 +111,18 @@ def test_weight_zero_and_one_reproduce_the_two_motions(pair):
                                                      bt.skeleton.positions(gallop), cs.rig),
                                             weight))
         assert np.abs(blended.positions - expected.positions).max() < 0.005 * size
-    # weight 0 on the source geometry is the source sequence as its cages represent it
+    # weight 0 on the source geometry is the source sequence as its cages represent it,
+    # played with the weights fitted to it (seqmorph.cage.fitting): closer than the rest
+    # weights play it
+    fitted = seqmorph.fit_to_frames(bs, walk)
+    cages = seqmorph.extract_cages(bs, walk)
     out = seqmorph.blend(bs, walk, bt, gallop, 0.0)
-    assert np.allclose(out, bs.reconstruct(seqmorph.extract_cages(bs, walk)), atol=1e-9)
+    assert np.allclose(out, fitted.reconstruct(cages), atol=1e-9)
+    assert (np.abs(out - walk).mean() <
+            0.8 * np.abs(bs.reconstruct(cages) - walk).mean())
     # weight 1 on the source geometry is the target's motion transferred onto it
     out = seqmorph.blend(bs, walk, bt, gallop, 1.0)
-    assert np.allclose(out, seqmorph.transfer(bt, bs, gallop), atol=1e-9)
+    assert np.allclose(out, seqmorph.transfer(bt, fitted, gallop), atol=1e-9)
 
 
 def test_blend_timing_lies_between_and_a_transition_goes_from_one_to_the_other(pair):
@@ -186,7 +192,12 @@ def test_cli_blend_writes_the_chosen_geometry(pair, tmp_path, capsys):
     sequence = seqmorph.io.read_sequence(tmp_path / "o")
     assert np.array_equal(sequence.faces, pair["hound"][0].faces)
     assert 8 <= len(sequence.frames) <= 12
-    assert "blended 12 and 8 frames" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "blended 12 and 8 frames" in printed
+    # the chosen geometry's quality: its weights, fitted and not, and the output's edges
+    assert "representation error of the target over 8 frames" in printed
+    assert "weights of the target fitted to its frames" in printed
+    assert "output: " in printed and "% of edges stretched past 2x" in printed
     args[args.index("0:0,1:1")] = "soon"
     args[-1] = str(tmp_path / "never")
     assert cli_main(args) == 1
