@@ -229,6 +229,7 @@ def _blend(args) -> None:
     cages = extract_cages(chosen, own_frames)
     _print_representation(args.geometry, chosen, own_frames, cages,
                           fit_to_frames(chosen, own_frames, cages=cages))
+    _print_stretch(f"{args.geometry} frames", mesh[0], mesh[1], own_frames)
     _print_stretch("output", mesh[0], mesh[1], result)
     print(f"wrote {args.out}")
 
@@ -259,6 +260,7 @@ def _morph(args) -> None:
     _print_weights("source", pair.source)
     _print_representation("source", pair.source, source_frames,
                           extract_cages(pair.source, source_frames), session.source)
+    _print_stretch("source frames", source_mesh[0], source_mesh[1], source_frames)
     _print_weights("target", pair.target)
     if pair.compatible is not None:
         _print_weights("compatible mesh", pair.compatible)
