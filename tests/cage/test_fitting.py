@@ -6,6 +6,7 @@ import pytest
 import seqmorph
 import seqmorph.cage.fitting as fitting
 from seqmorph import synthetic
+from seqmorph.cage.binding import bind_on
 from seqmorph.motion.motion import motion_of, perform
 from conftest import REPO, shared_data
 
@@ -107,6 +108,21 @@ def test_bad_frames_and_cages_are_refused(elephant):
         seqmorph.fit_to_frames(binding, frames, cages=cages[:-1])
     with pytest.raises(ValueError, match="cages"):
         seqmorph.fit_to_frames(binding, frames, cages=cages.astype(str))
+    # a compatible mesh's binding lies on another mesh's skeleton: it reads no frames
+    on_itself = bind_on(binding, c.vertices, c.faces, like=binding)
+    with pytest.raises(ValueError, match="cannot read one off frames"):
+        seqmorph.fit_to_frames(on_itself, frames)
+
+
+def test_one_frame_fits_and_the_rest_pose_keeps_its_weights(elephant):
+    c, frames, binding, cages = elephant
+    one = seqmorph.fit_to_frames(binding, frames[5:6])
+    assert np.allclose(one.weights.sum(axis=1), 1.0, atol=1e-9)
+    assert error(one, cages[5:6], frames[5:6]).mean() < error(binding, cages[5:6],
+                                                               frames[5:6]).mean()
+    # the rest pose alone is rebuilt exactly already: nothing to fit
+    rest = seqmorph.fit_to_frames(binding, c.vertices[None])
+    assert np.abs(rest.weights - binding.weights).max() < 1e-6
 
 
 # Measured, fitted to samba's first 30 frames: its last 30 0.305 / 4.36 -> 0.214 / 2.51 %
