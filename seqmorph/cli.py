@@ -258,8 +258,9 @@ def _morph(args) -> None:
     print(f"strategy {args.strategy}: {len(result.frames)} frames of {result.frames.shape[1]} "
           f"vertices")
     _print_weights("source", pair.source)
-    _print_representation("source", pair.source, source_frames,
-                          extract_cages(pair.source, source_frames), session.source)
+    # strategy I plays the target only: the source's fitted weights are not made
+    _print_representation("source", pair.source, source_frames, session.source_cages,
+                          None if args.strategy == "I" else session.source)
     _print_stretch("source frames", source_mesh[0], source_mesh[1], source_frames)
     _print_weights("target", pair.target)
     if pair.compatible is not None:

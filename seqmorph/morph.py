@@ -229,10 +229,13 @@ class MorphSession:
     time warp; the performances are kept for the last motion weight of each
     strategy, so another shape weight costs a mix, another motion weight a
     blend and the performances. `timings` holds the once-only part's seconds
-    (Table 4 columns); the first morph reports them with its own. `source`:
-    the pair's source binding with its weights fitted to the source frames
-    (seqmorph.cage.fitting), which plays the source's own geometry (II-IV);
-    motions are read with the rest weights, so strategy I is the transfer."""
+    (Table 4 columns); the first morph reports them with its own.
+    `source_cages`: the source frames' cage sequence; `source`: the pair's
+    source binding with its weights fitted to the source frames
+    (seqmorph.cage.fitting), made when first asked for, which plays the
+    source's geometry (II-IV: its own motion and, blended in, the
+    target's); motions are read with the rest weights, so strategy I is
+    the transfer. The fitting's time counts as cage extraction."""
 
     def __init__(self, pair: MorphPair, source_frames, target_frames=None, *,
                  max_stall: int = 3):
@@ -240,10 +243,8 @@ class MorphSession:
         self.timings: dict[str, float] = {}
         start = time.perf_counter()
         self.a = checked_frames(pair.source, source_frames, "source_frames")
-        cages = extract_cages(pair.source, self.a)
-        self.source_motion = motion_of(pair.source, self.a, cages)
-        # the source's own geometry (II-IV) plays with weights fitted to its frames
-        self.source = fit_to_frames(pair.source, self.a, cages=cages)
+        self.source_cages = extract_cages(pair.source, self.a)
+        self.source_motion = motion_of(pair.source, self.a, self.source_cages)
         self.b = self._target_motion = None
         if target_frames is not None:
             self.b = checked_frames(pair.target, target_frames, "target_frames")
@@ -251,6 +252,20 @@ class MorphSession:
         self._warp = None
         self._performed: dict[tuple, tuple] = {}
         self._reported = False
+
+    @functools.cached_property
+    def source(self) -> Binding:
+        """The source binding fitted to the source frames (see the class
+        docstring)."""
+        return fit_to_frames(self.pair.source, self.a, cages=self.source_cages)
+
+    def _played_source(self, timings: dict) -> Binding:
+        """`source`, the time of fitting it counted the first time."""
+        if "source" not in self.__dict__:
+            start = time.perf_counter()
+            self.source
+            _add(timings, "cage extraction", time.perf_counter() - start)
+        return self.source
 
     @functools.cached_property
     def _shaped_rest(self) -> np.ndarray:
@@ -288,7 +303,7 @@ class MorphSession:
         pair, a = self.pair, self.a
         motion = self._motion(blends, motion_weight, timings)
         start = time.perf_counter()
-        performer = pair.target if strategy == "I" else self.source
+        performer = pair.target if strategy == "I" else self._played_source(timings)
         # what a refinement remakes it guards itself (seqmorph.motion.motion.perform)
         frames = perform(performer, motion, guard=not (refine and strategy == "I"))
         rest = performer.reconstruct(performer.cage.vertices)
@@ -328,7 +343,7 @@ class MorphSession:
         timings = {} if self._reported else dict(self.timings)
         self._reported = True
         frames, shaped, rest = self._perform(strategy, motion_weight, refine, timings)
-        performer = self.pair.target if strategy == "I" else self.source
+        performer = self.pair.target if strategy == "I" else self.pair.source
         rest = np.broadcast_to(rest, frames.shape)
         if shapes:
             start = time.perf_counter()

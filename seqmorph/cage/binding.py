@@ -37,7 +37,7 @@ from .segmentation import region_labels, segment, tree_regions
 from .weights import WeightQuality, region_weights
 
 __all__ = ["Binding", "bind", "bind_pair", "bind_on", "build_cage", "carried_cages", "extract_cages",
-           "check_pair", "checked_frames"]
+           "check_pair", "checked_frames", "check_finite"]
 
 # lam relative to the mean diagonal of W^T W.
 REGULARIZATION = 1e-3
@@ -85,6 +85,12 @@ class Binding:
     @property
     def rig(self) -> Rig:
         return self.skeleton.rig
+
+    @property
+    def rest_binding(self) -> Binding:
+        """The binding whose weights this one's were fitted from, or this
+        one: the binding every cage sequence of the mesh is extracted with."""
+        return self if self.fitted_from is None else self.fitted_from
 
     @property
     def input_count(self) -> int:
@@ -270,7 +276,7 @@ def bind_on(binding: Binding, vertices, faces, like: Binding) -> Binding:
                                input_faces=like.input_faces, labels=labels, limb_roots=roots,
                                weights=weights, quality=quality,
                                timings={"mvc": time.perf_counter() - start},
-                               own_skeleton=False, derived={})
+                               own_skeleton=False, derived={}, fitted_from=None)
 
 
 def carried_cages(binding: Binding, frames: np.ndarray, pose=None) -> np.ndarray:
@@ -287,13 +293,15 @@ def carried_cages(binding: Binding, frames: np.ndarray, pose=None) -> np.ndarray
 def extract_cages(binding: Binding, frames, pose=None) -> np.ndarray:
     """Cages (F, c, 3) for a sequence (F, n_input, 3) of the bound mesh, by
     regularized least squares with one factorization; `pose` as for
-    carried_cages."""
+    carried_cages. A binding fitted to frames (seqmorph.cage.fitting)
+    extracts with its rest binding's weights, so every motion of the mesh
+    is read from the same cages, whichever binding reads it."""
     q = as_float64(frames, "frames")
     check_shape(q, "frames", (None, binding.input_count, 3))
-    _check_finite(q, "frames")
+    check_finite(q, "frames")
     prior = carried_cages(binding, q, pose)                             # (F, c, 3)
     q = binding.weld.merge(q)
-    w = binding.weights
+    w = binding.rest_binding.weights
     normal = w.T @ w
     lam = REGULARIZATION * np.trace(normal) / len(normal)
     normal[np.diag_indices_from(normal)] += lam
@@ -312,7 +320,7 @@ def check_pair(source: Binding, target: Binding) -> None:
     check_compatible(source.cage, target.cage, source.rig)
 
 
-def _check_finite(q: np.ndarray, name: str) -> None:
+def check_finite(q: np.ndarray, name: str) -> None:
     """MeshError naming the first frame of `q` (F, n, 3) with a NaN or
     infinite coordinate."""
     if not np.isfinite(q).all():
@@ -328,5 +336,5 @@ def checked_frames(binding: Binding, frames, name: str = "frames"):
     check_shape(q, name, (None, binding.input_count, 3))
     if len(q) == 0:
         raise MeshError(f"{name}: the sequence has no frames")
-    _check_finite(q, name)
+    check_finite(q, name)
     return q

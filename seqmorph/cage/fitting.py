@@ -16,27 +16,32 @@ with w_i kept on its rest weights' cage vertices (its region's cage and
 the blends across its borders: a belly vertex still never takes weight
 from a leg), and exactly, as constraints, summing to 1 (the mesh moves
 with the cage as one) and reproducing the rest mesh from the rest cage
-(w_i^T P = its rest position). mu pulls towards the rest weights, FIT_PULL
-of the mean diagonal of sum_f Q_f Q_f^T; vertices sharing one set of cage
-vertices are solved together in its constraints' null space. A vertex
+(w_i^T P = its rest position). mu pulls towards the rest weights: FIT_PULL
+times the cage vertices' mean squared distance from their frame's cage
+centre, summed over the frames (the mean diagonal of sum_f Q_f Q_f^T with
+each Q_f centred, so the fit does not change as the sequence moves away
+from the origin); vertices sharing one set of cage vertices are solved
+together in its constraints' null space. A vertex
 whose fitted weights pass FIT_SUM_LIMIT in sum of |w| (or its rest
 weights' sum, when that is larger) is moved back towards its rest weights
 until it does not, so a motion not in the frames cannot throw it far.
 
 The fitted binding plays the motions read off the frames of the binding it
-was fitted from as its own (Binding.fitted_from; seqmorph.motion.motion):
-a morph or blend plays the source's geometry with it, and a motion read
-off it is the same as off the rest binding, so a transfer (which plays
-another mesh) is unchanged by it.
+was fitted from as its own (Binding.fitted_from; seqmorph.motion.motion),
+and reads motions as that one does: it extracts cages with the rest
+weights (extract_cages), so a transfer from it is the transfer from the
+rest binding. A morph or blend plays the source's geometry with it, the
+source's own motion and, weighted in, the other's: the held-out figures
+below are what keeps a motion outside the frames from going wrong on it.
 
 Measured (representation error: each frame rebuilt from its cages; mean /
 max % of the bounding-box diagonal; bound at frame 0): horse-gallop 0.197 /
-4.05 -> 0.059 / 1.23, samba 0.203 / 4.36 -> 0.066 / 1.45. Fitted to
+4.05 -> 0.049 / 0.84, samba 0.203 / 4.36 -> 0.049 / 1.23. Fitted to
 samba's first half only, its second half (poses not in the fit) 0.305 /
-4.36 -> 0.214 / 2.51; to its first quarter, the rest 0.258 / 4.36 -> 0.244
-/ 4.15 (bound at frame 18: 6.42 -> 5.59 %). FIT_PULL 1e-2, 1e-3, 1e-4 gave
-samba's second half a max of 2.91, 2.51, 2.33 %, and the horse a largest
-sum |w| of 2.24, 2.41 and 3.00 (the limit).
+4.36 -> 0.201 / 2.39; to its first quarter, the rest 0.258 / 4.36 -> 0.240
+/ 4.13 (bound at frame 18: 6.42 -> 5.22 %). FIT_PULL 1e-2, 1e-3, 1e-4 gave
+samba's second half a max of 2.55, 2.39, 2.26 %, and the horse a largest
+sum |w| of 2.28, 2.82 and 3.00 (the limit); 3e-3 gave 2.48 % and 2.38.
 """
 from __future__ import annotations
 
@@ -45,7 +50,7 @@ import dataclasses
 import numpy as np
 
 from .._arrays import as_float64, check_shape
-from .binding import Binding, checked_frames, extract_cages
+from .binding import Binding, check_finite, checked_frames, extract_cages
 
 __all__ = ["fit_to_frames", "FIT_PULL", "FIT_SUM_LIMIT"]
 
@@ -58,19 +63,25 @@ LIMIT_STEPS = 40         # bisection steps moving a vertex back towards its rest
 def fit_to_frames(binding: Binding, frames, name: str = "frames",
                   cages: np.ndarray | None = None) -> Binding:
     """The binding with its weights fitted to `frames` (F, n_input, 3), a
-    sequence of its own mesh (see the module docstring). `name` names the
-    frames in an error; `cages`: those extracted from them with the
-    binding's own weights (extract_cages), where the caller has them."""
+    sequence of its own mesh (see the module docstring); a binding fitted
+    before is fitted again from its rest binding's weights. `name` names
+    the frames in an error; `cages`: those extracted from them
+    (extract_cages), where the caller has them."""
+    binding = binding.rest_binding
     q = checked_frames(binding, frames, name)
     if cages is None:
         cages = extract_cages(binding, q)
     cages = as_float64(cages, "cages")
     check_shape(cages, "cages", (len(q), len(binding.cage.vertices), 3))
+    check_finite(cages, "cages")
     merged = binding.weld.merge(q)                                       # (F, n, 3)
     rest = binding.weights
     flat = cages.transpose(1, 0, 2).reshape(rest.shape[1], -1)          # (c, 3F)
     gram = flat @ flat.T
-    pull = FIT_PULL * np.trace(gram) / len(gram)
+    # the pull's scale from the cages about their centre in each frame, so
+    # that the fit is the same wherever the sequence stands
+    centred = cages - cages.mean(axis=1, keepdims=True)
+    pull = FIT_PULL * float(np.einsum("fci,fci->", centred, centred)) / len(gram)
     support = rest != 0
     packed = np.packbits(support, axis=1)
     _, first, group = np.unique(packed.view(np.dtype((np.void, packed.shape[1]))).ravel(),
@@ -97,8 +108,7 @@ def fit_to_frames(binding: Binding, frames, name: str = "frames",
     quality = dataclasses.replace(binding.quality,
                                   max_abs_sum=float(np.abs(fitted).sum(axis=1).max()))
     return dataclasses.replace(binding, weights=fitted, quality=quality, derived={},
-                               fitted_from=binding if binding.fitted_from is None
-                               else binding.fitted_from)
+                               fitted_from=binding)
 
 
 def _limited(rest: np.ndarray, fitted: np.ndarray) -> np.ndarray:

@@ -109,7 +109,8 @@ def blend(source: Binding, source_frames, target: Binding, target_frames, motion
     and `target_frames` (Ft, nt, 3) are sequences of the two bound meshes,
     whose rigs have the same joint tree. Returns the frames (F, n, 3) of the
     chosen geometry, played with its weights fitted to its own frames
-    (seqmorph.cage.fitting); F is Fs for weight 0 and Ft for weight 1."""
+    (seqmorph.cage.fitting) throughout, where the other input's motion
+    weighs in too; F is Fs for weight 0 and Ft for weight 1."""
     if geometry not in ("source", "target"):
         raise ValueError(f"geometry {geometry!r}: choose 'source' or 'target'")
     check_pair(source, target)

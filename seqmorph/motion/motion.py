@@ -319,9 +319,8 @@ def _own(binding: Binding, motion: Motion) -> bool:
     """Whether `motion` was read off the binding's own mesh: by it, by the
     binding its weights were fitted from (seqmorph.cage.fitting), or by one
     fitted from the same."""
-    def unfitted(b: Binding) -> Binding:
-        return b if b.fitted_from is None else b.fitted_from
-    return motion.origin is not None and unfitted(motion.origin) is unfitted(binding)
+    return (motion.origin is not None and
+            motion.origin.rest_binding is binding.rest_binding)
 
 
 def cages_of(binding: Binding, motion: Motion, pose: Pose) -> np.ndarray:

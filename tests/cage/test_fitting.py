@@ -7,7 +7,7 @@ import seqmorph
 import seqmorph.cage.fitting as fitting
 from seqmorph import synthetic
 from seqmorph.cage.binding import bind_on
-from seqmorph.motion.motion import motion_of, perform
+from seqmorph.motion.motion import _own, motion_of, perform
 from conftest import REPO, shared_data
 
 
@@ -33,11 +33,29 @@ def test_fitted_weights_keep_their_support_sum_to_one_and_reproduce_the_rest_mes
     assert np.abs(fitted.reconstruct(binding.cage.vertices) - c.vertices).max() < 1e-9
     assert not np.allclose(fitted.weights, binding.weights)
     assert fitted.quality.max_abs_sum == pytest.approx(np.abs(fitted.weights).sum(axis=1).max())
-    assert fitted.fitted_from is binding
-    # fitting a fitted binding again still names the rest binding
-    assert seqmorph.fit_to_frames(fitted, frames).fitted_from is binding
+    assert fitted.fitted_from is binding and fitted.rest_binding is binding
+    # fitting a fitted binding fits its rest binding again
+    again = seqmorph.fit_to_frames(fitted, frames)
+    assert again.fitted_from is binding and np.allclose(again.weights, fitted.weights)
     # the same fit whether the caller gives the cages or not
     assert np.allclose(seqmorph.fit_to_frames(binding, frames).weights, fitted.weights)
+
+
+def test_the_fit_is_the_same_wherever_the_sequence_stands(elephant):
+    c, frames, binding, cages = elephant
+    fitted = seqmorph.fit_to_frames(binding, frames, cages=cages)
+    away = 20 * np.linalg.norm(np.ptp(c.vertices, axis=0)) * np.array([1.0, -0.5, 0.3])
+    moved = seqmorph.fit_to_frames(binding, frames + away, cages=cages + away)
+    assert np.abs(moved.weights - fitted.weights).max() < 1e-6
+
+
+def test_a_fitted_binding_reads_motions_as_its_rest_binding_does(elephant, pair):
+    c, frames, binding, cages = elephant
+    fitted = seqmorph.fit_to_frames(binding, frames, cages=cages)
+    assert np.array_equal(seqmorph.extract_cages(fitted, frames), cages)
+    target = pair["elephant"][1]
+    assert np.allclose(seqmorph.transfer(fitted, target, frames[:6]),
+                       seqmorph.transfer(binding, target, frames[:6]), atol=1e-12)
 
 
 def test_fitted_weights_rebuild_the_frames_and_unseen_frames_closer(elephant):
@@ -78,7 +96,13 @@ def test_a_fitted_binding_plays_the_motion_of_its_frames_as_its_own(elephant):
     assert np.allclose(perform(fitted, motion), fitted.reconstruct(cages), atol=1e-9)
     # and a rest binding plays a fitted one's motion as its own too
     assert np.allclose(perform(binding, motion_of(fitted, frames)),
-                       binding.reconstruct(seqmorph.extract_cages(fitted, frames)), atol=1e-9)
+                       binding.reconstruct(cages), atol=1e-9)
+    # another binding of the same mesh is another mesh's binding: its motion is not own
+    other = seqmorph.bind(c.vertices, c.faces, c.rig)
+    assert not _own(fitted, motion_of(other, frames)) and _own(fitted, motion)
+    # nor is a compatible mesh bound on the fitted binding's surface
+    on_it = bind_on(fitted, c.vertices, c.faces, like=binding)
+    assert on_it.fitted_from is None and not _own(on_it, motion)
 
 
 def test_an_unwelded_mesh_is_fitted_in_its_own_vertex_order():
@@ -108,6 +132,10 @@ def test_bad_frames_and_cages_are_refused(elephant):
         seqmorph.fit_to_frames(binding, frames, cages=cages[:-1])
     with pytest.raises(ValueError, match="cages"):
         seqmorph.fit_to_frames(binding, frames, cages=cages.astype(str))
+    broken = cages.copy()
+    broken[4, 2, 0] = np.inf
+    with pytest.raises(seqmorph.MeshError, match="cages: frame 4"):
+        seqmorph.fit_to_frames(binding, frames, cages=broken)
     # a compatible mesh's binding lies on another mesh's skeleton: it reads no frames
     on_itself = bind_on(binding, c.vertices, c.faces, like=binding)
     with pytest.raises(ValueError, match="cannot read one off frames"):
@@ -122,10 +150,10 @@ def test_one_frame_fits_and_the_rest_pose_keeps_its_weights(elephant):
                                                                frames[5:6]).mean()
     # the rest pose alone is rebuilt exactly already: nothing to fit
     rest = seqmorph.fit_to_frames(binding, c.vertices[None])
-    assert np.abs(rest.weights - binding.weights).max() < 1e-6
+    assert np.abs(rest.weights - binding.weights).max() < 1e-9
 
 
-# Measured, fitted to samba's first 30 frames: its last 30 0.305 / 4.36 -> 0.214 / 2.51 %
+# Measured, fitted to samba's first 30 frames: its last 30 0.305 / 4.36 -> 0.201 / 2.39 %
 # (mean / max of the bounding-box diagonal).
 def test_samba_fitted_to_half_its_dance_plays_the_other_half_closer():
     sequence = seqmorph.io.read_sequence(shared_data("samba"))

@@ -47,7 +47,7 @@ def test_quadruped_cages_have_identical_faces(bindings):
 # leg skin followed the legs: seqmorph.cage.limb_roots); samba mean 0.20 %, max 4.4 % (4.6 %
 # with four bulges per branch and root rings let cross). What is left sits behind a horse's
 # elbow and under a skirt, where the skin slides: with the weights fitted to the frames
-# (seqmorph.cage.fitting), horse 0.059 / 1.23 %, samba 0.066 / 1.45 % (issue 16 asked for a
+# (seqmorph.cage.fitting), horse 0.049 / 0.84 %, samba 0.049 / 1.23 % (issue 16 asked for a
 # mean of 0.3 % and a max of 3 % and 4 %).
 @pytest.mark.parametrize("name, folder, mean_bound, max_bound",
                          [("horse-gallop-01", "horse-gallop", 0.0025, 0.045),
