@@ -243,8 +243,9 @@ class MorphSession:
         self.timings: dict[str, float] = {}
         start = time.perf_counter()
         self.a = checked_frames(pair.source, source_frames, "source_frames")
-        self.source_cages = extract_cages(pair.source, self.a)
-        self.source_motion = motion_of(pair.source, self.a, self.source_cages)
+        pose = pair.source.pose(self.a)
+        self.source_cages = extract_cages(pair.source, self.a, pose)
+        self.source_motion = motion_of(pair.source, self.a, self.source_cages, pose)
         self.b = self._target_motion = None
         if target_frames is not None:
             self.b = checked_frames(pair.target, target_frames, "target_frames")

@@ -190,11 +190,13 @@ def _cage_offsets(binding: Binding, cages, positions, frames) -> np.ndarray:
     return np.einsum("...cab,...cb->...ca", frames[..., j, :, :], cages - positions[..., j, :])
 
 
-def motion_of(binding: Binding, frames, cages: np.ndarray | None = None) -> Motion:
+def motion_of(binding: Binding, frames, cages: np.ndarray | None = None,
+              pose: tuple[np.ndarray, np.ndarray] | None = None) -> Motion:
     """The Motion of a sequence `frames` (F, n, 3) of the bound mesh; its
-    cage sequence is extracted unless given."""
+    cage sequence is extracted unless given, and its pose, binding.pose(
+    frames), found unless given."""
     frames = checked_frames(binding, frames)
-    positions, joint_frames = binding.pose(frames)
+    positions, joint_frames = binding.pose(frames) if pose is None else pose
     if cages is None:
         cages = extract_cages(binding, frames, (positions, joint_frames))
     rest_positions, rest_frames = binding.rest_pose
