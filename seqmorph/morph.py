@@ -262,11 +262,12 @@ class MorphSession:
 
     def _played_source(self, timings: dict) -> Binding:
         """`source`, the time of fitting it counted the first time."""
-        if "source" not in self.__dict__:
-            start = time.perf_counter()
-            self.source
-            _add(timings, "cage extraction", time.perf_counter() - start)
-        return self.source
+        if "source" in self.__dict__:  # fitted already (functools.cached_property)
+            return self.source
+        start = time.perf_counter()
+        source = self.source
+        _add(timings, "cage extraction", time.perf_counter() - start)
+        return source
 
     @functools.cached_property
     def _shaped_rest(self) -> np.ndarray:

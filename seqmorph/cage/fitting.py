@@ -21,10 +21,10 @@ times the cage vertices' mean squared distance from their frame's cage
 centre, summed over the frames (the mean diagonal of sum_f Q_f Q_f^T with
 each Q_f centred, so the fit does not change as the sequence moves away
 from the origin); vertices sharing one set of cage vertices are solved
-together in its constraints' null space. A vertex
-whose fitted weights pass FIT_SUM_LIMIT in sum of |w| (or its rest
-weights' sum, when that is larger) is moved back towards its rest weights
-until it does not, so a motion not in the frames cannot throw it far.
+together in its constraints' null space. A vertex whose fitted weights
+pass FIT_SUM_LIMIT in sum of |w| (or its rest weights' sum, when that is
+larger) is moved back towards its rest weights until it does not, so a
+motion not in the frames cannot throw it far.
 
 The fitted binding plays the motions read off the frames of the binding it
 was fitted from as its own (Binding.fitted_from; seqmorph.motion.motion),
