@@ -169,7 +169,8 @@ def _transfer(args) -> None:
     else:
         source, target = bind_pair(source_mesh, target_mesh)
     prepared = time.perf_counter()
-    result, pose = cage_transfer(source, target, frames, guard=not args.refine)
+    cages = extract_cages(source, frames)  # read once: for the motion and its printed error
+    result, pose = cage_transfer(source, target, frames, guard=not args.refine, cages=cages)
     done = time.perf_counter()
     if args.refine:
         faces = face_correspondence(source, target, compatible)
@@ -188,7 +189,7 @@ def _transfer(args) -> None:
               f"factorization), then {(refined - factored) * 1000 / len(frames):.2f} ms per frame")
     _print_weights("source", source)
     # a transfer reads the source's motion with its rest weights (seqmorph.cage.fitting)
-    _print_representation("source", source, frames, extract_cages(source, frames))
+    _print_representation("source", source, frames, cages)
     _print_weights("target", target)
     _print_stretch("source frames", source_mesh[0], source_mesh[1], frames)
     _print_stretch("output", target_mesh[0], target_mesh[1], result)

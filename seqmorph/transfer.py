@@ -37,13 +37,14 @@ def transfer_skeleton(source: Binding, target: Binding, frames) -> Pose:
     return pose_of(target, motion_of(source, checked_frames(source, frames)))
 
 
-def cage_transfer(source: Binding, target: Binding, frames, guard: bool = True
-                  ) -> tuple[np.ndarray, Pose]:
+def cage_transfer(source: Binding, target: Binding, frames, guard: bool = True,
+                  cages: np.ndarray | None = None) -> tuple[np.ndarray, Pose]:
     """transfer without refinement, (F, n_target, 3), and the posed target
     skeleton its cages are seated on (what a refinement is seated on too),
-    from one reading of the source's motion; `guard`: see motion.perform."""
+    from one reading of the source's motion; `guard`: see motion.perform;
+    `cages`: the source frames' cage sequence, where the caller has it."""
     check_pair(source, target)
-    motion = motion_of(source, checked_frames(source, frames))
+    motion = motion_of(source, checked_frames(source, frames), cages)
     return perform(target, motion, guard=guard), pose_of(target, motion)
 
 
