@@ -36,6 +36,13 @@ struct sm_triangle_tree {
     double *vertices;  /* the tree's own copies */
     int32_t *faces;
     size_t vertex_count, face_count;
+    /* For moving a few vertices (sm_triangle_tree_move_some), made on its
+     * first call: each vertex's triangles (vertex_start, vertex_faces),
+     * each triangle's leaf, each node's parent, and scratch to collect the
+     * boxes to refit. */
+    size_t *vertex_start, *leaf_of, *parent, *stale;
+    int32_t *vertex_faces;
+    unsigned char *is_stale;
 };
 
 /* x before y: by key, ties by triangle (deterministic). */
@@ -265,6 +272,12 @@ void sm_triangle_tree_free(sm_triangle_tree *t)
     free(t->order);
     free(t->vertices);
     free(t->faces);
+    free(t->vertex_start);
+    free(t->leaf_of);
+    free(t->parent);
+    free(t->stale);
+    free(t->vertex_faces);
+    free(t->is_stale);
     free(t);
 }
 
@@ -322,6 +335,103 @@ sm_status sm_triangle_tree_move(sm_triangle_tree *t, const double *vertices)
         return status;
     memcpy(t->vertices, vertices, 3 * t->vertex_count * sizeof *vertices);
     bound_all(t);
+    return SM_OK;
+}
+
+/* The maps sm_triangle_tree_move_some needs, once. */
+static sm_status make_move_maps(sm_triangle_tree *t)
+{
+    if (t->vertex_start)
+        return SM_OK;
+    size_t *start = calloc(t->vertex_count + 1, sizeof *start);
+    size_t *leaf_of = malloc(t->face_count * sizeof *leaf_of);
+    size_t *parent = malloc(t->node_count * sizeof *parent);
+    size_t *stale = malloc(t->node_count * sizeof *stale);
+    int32_t *around = malloc(3 * t->face_count * sizeof *around);
+    unsigned char *is_stale = calloc(t->node_count, 1);
+    if (!start || !leaf_of || !parent || !stale || !around || !is_stale) {
+        free(start);
+        free(leaf_of);
+        free(parent);
+        free(stale);
+        free(around);
+        free(is_stale);
+        return SM_ERR_NO_MEMORY;
+    }
+    for (size_t e = 0; e < 3 * t->face_count; e++)
+        start[t->faces[e] + 1]++;
+    for (size_t v = 0; v < t->vertex_count; v++)
+        start[v + 1] += start[v];
+    /* each start is the cursor of its vertex's list, so it ends at the
+     * next one's start: shifted back by one after */
+    for (size_t e = 0; e < 3 * t->face_count; e++)
+        around[start[t->faces[e]]++] = (int32_t)(e / 3);
+    for (size_t v = t->vertex_count; v > 0; v--)
+        start[v] = start[v - 1];
+    start[0] = 0;
+    parent[0] = 0;
+    for (size_t k = 0; k < t->node_count; k++) {
+        const node *n = &t->nodes[k];
+        if (n->count == 0) {
+            parent[n->left] = parent[n->right] = k;
+            continue;
+        }
+        for (size_t i = n->first; i < n->first + n->count; i++)
+            leaf_of[t->order[i]] = k;
+    }
+    t->vertex_start = start;
+    t->leaf_of = leaf_of;
+    t->parent = parent;
+    t->stale = stale;
+    t->vertex_faces = around;
+    t->is_stale = is_stale;
+    return SM_OK;
+}
+
+static int later_node(const void *x, const void *y)
+{
+    size_t a = *(const size_t *)x, b = *(const size_t *)y;
+    return a < b ? 1 : a > b ? -1 : 0;
+}
+
+sm_status sm_triangle_tree_move_some(sm_triangle_tree *t, const int32_t *ids,
+                                     const double *positions, size_t count)
+{
+    sm_status status;
+    if ((status = sm_check_finite(positions, 3 * count, NULL)) != SM_OK)
+        return status;
+    for (size_t k = 0; k < count; k++)
+        if (ids[k] < 0 || (size_t)ids[k] >= t->vertex_count)
+            return SM_ERR_INDEX_OUT_OF_RANGE;
+    if ((status = make_move_maps(t)) != SM_OK)
+        return status;
+    /* the leaves holding the moved vertices' triangles, then their
+     * ancestors (the list grows as it is read) */
+    size_t stale_count = 0;
+    for (size_t k = 0; k < count; k++) {
+        size_t v = (size_t)ids[k];
+        memcpy(t->vertices + 3 * v, positions + 3 * k, 3 * sizeof *positions);
+        for (size_t i = t->vertex_start[v]; i < t->vertex_start[v + 1]; i++) {
+            size_t leaf = t->leaf_of[t->vertex_faces[i]];
+            if (!t->is_stale[leaf]) {
+                t->is_stale[leaf] = 1;
+                t->stale[stale_count++] = leaf;
+            }
+        }
+    }
+    for (size_t i = 0; i < stale_count; i++) {
+        size_t up = t->parent[t->stale[i]];
+        if (t->stale[i] != 0 && !t->is_stale[up]) {
+            t->is_stale[up] = 1;
+            t->stale[stale_count++] = up;
+        }
+    }
+    /* children come after their parent in `nodes`: refitted last first */
+    qsort(t->stale, stale_count, sizeof *t->stale, later_node);
+    for (size_t i = 0; i < stale_count; i++) {
+        bound(&t->nodes[t->stale[i]], t);
+        t->is_stale[t->stale[i]] = 0;
+    }
     return SM_OK;
 }
 

@@ -753,6 +753,46 @@ static PyObject *py_triangle_tree_move(PyObject *module, PyObject *args, PyObjec
     return result;
 }
 
+PyDoc_STRVAR(triangle_tree_move_some_doc,
+             "triangle_tree_move_some(tree, ids, positions)\n\n"
+             "New positions (k, 3) float64 of the tree's vertices `ids` (k,) int32 only;\n"
+             "the boxes over their triangles are refitted.");
+
+static PyObject *py_triangle_tree_move_some(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"tree", "ids", "positions", NULL};
+    PyObject *capsule, *objs[2];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO", keywords, &capsule, &objs[0],
+                                     &objs[1]))
+        return NULL;
+    sm_triangle_tree *tree = tree_of(capsule);
+    if (!tree)
+        return NULL;
+    Py_buffer v[2];
+    Py_ssize_t id_shape[1] = {ANY};
+    if (get_array(objs[0], &v[0], "ids", 'i', 1, id_shape, 0) < 0)
+        return NULL;
+    Py_ssize_t position_shape[2] = {v[0].shape[0], 3};
+    if (get_array(objs[1], &v[1], "positions", 'd', 2, position_shape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_triangle_tree_move_some(tree, v[0].buf, v[1].buf, (size_t)v[0].shape[0]);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else if (!raise_if_not_finite(module, &v[1], "positions", 3)) {
+        raise_status(module, status, status == SM_ERR_INDEX_OUT_OF_RANGE ? "ids" : "positions",
+                     (size_t)-1);
+    }
+    release_all(v, 2);
+    return result;
+}
+
 PyDoc_STRVAR(triangle_tree_closest_doc,
              "triangle_tree_closest(tree, queries, hints, points, face_of, distance)\n\n"
              "For each of `queries` (k, 3) float64, write the closest point of the tree's mesh\n"
@@ -1164,6 +1204,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, triangle_tree_doc},
     {"triangle_tree_move", (PyCFunction)(void (*)(void))py_triangle_tree_move,
      METH_VARARGS | METH_KEYWORDS, triangle_tree_move_doc},
+    {"triangle_tree_move_some", (PyCFunction)(void (*)(void))py_triangle_tree_move_some,
+     METH_VARARGS | METH_KEYWORDS, triangle_tree_move_some_doc},
     {"triangle_tree_closest", (PyCFunction)(void (*)(void))py_triangle_tree_closest,
      METH_VARARGS | METH_KEYWORDS, triangle_tree_closest_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,

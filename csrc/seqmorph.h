@@ -135,6 +135,14 @@ size_t sm_triangle_tree_vertex_count(const sm_triangle_tree *tree);
  * down if the mesh moved far. Not concurrently with queries on the tree. */
 sm_status sm_triangle_tree_move(sm_triangle_tree *tree, const double *vertices);
 
+/* New positions (count * 3 doubles) of the vertices `ids` (count int32)
+ * only: the boxes over their triangles are refitted, in time that grows
+ * with count, not with the mesh (the maps it needs are made on the first
+ * call). The boxes equal those a full move would give. Not concurrently
+ * with queries on the tree. */
+sm_status sm_triangle_tree_move_some(sm_triangle_tree *tree, const int32_t *ids,
+                                     const double *positions, size_t count);
+
 /*
  * For each of `query_count` points, the closest point of the mesh: points
  * (query_count * 3 doubles), face_of (query_count int32, the triangle it

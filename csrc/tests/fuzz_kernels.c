@@ -122,6 +122,10 @@ int main(void)
                 for (size_t k = 0; k < 3 * nv; k++)
                     vertices[k] += uniform(&state, -0.5, 0.5);
                 CHECK(known(sm_triangle_tree_move(tree, vertices)));
+                int32_t some[3];
+                for (int k = 0; k < 3; k++)
+                    some[k] = (int32_t)next(nv + 4) - 2; /* past either end at times */
+                CHECK(known(sm_triangle_tree_move_some(tree, some, points, next(4))));
             }
             sm_triangle_tree_free(tree);
         }

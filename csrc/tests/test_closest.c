@@ -44,6 +44,19 @@ int main(void)
           SM_OK);
     for (int d = 0; d < 3; d++) /* the centre of the moved face x + y + z = 2 (x from 5) */
         CHECK_CLOSE(hinted[d], (d == 0 ? 5.0 : 0.0) + 2.0 / 3.0, 1e-12);
+    /* one vertex pushed far out: its triangles' boxes follow it */
+    const int32_t tip[] = {0};
+    const double far_out[] = {20.0, 0.0, 0.0}, beyond[] = {21.0, 0.0, 0.0};
+    CHECK(sm_triangle_tree_move_some(tree, tip, far_out, 1) == SM_OK);
+    CHECK(sm_triangle_tree_closest(tree, hinted, hinted_face, hinted_distance, beyond, 1, NULL) ==
+          SM_OK);
+    CHECK_CLOSE(hinted_distance[0], 1.0, 1e-12);
+    const int32_t past_end[] = {6}, negative[] = {-1};
+    CHECK(sm_triangle_tree_move_some(tree, past_end, far_out, 1) == SM_ERR_INDEX_OUT_OF_RANGE);
+    CHECK(sm_triangle_tree_move_some(tree, negative, far_out, 1) == SM_ERR_INDEX_OUT_OF_RANGE);
+    const double nan_position[] = {0.0, NAN, 0.0};
+    CHECK(sm_triangle_tree_move_some(tree, tip, nan_position, 1) == SM_ERR_NOT_FINITE);
+    CHECK(sm_triangle_tree_move_some(tree, tip, far_out, 0) == SM_OK);
     const double nan_vertices[18] = {NAN};
     CHECK(sm_triangle_tree_move(tree, nan_vertices) == SM_ERR_NOT_FINITE);
     sm_triangle_tree_free(tree);

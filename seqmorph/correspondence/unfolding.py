@@ -23,7 +23,11 @@ on a convex polygon), and each is met:
 - A fold that dips out of the piece and back leaves a hole in the lifted
   mesh, its rim held where the fold put it. Such an enclosed part (one that
   holds no marker and is not the rest of the body) is lifted too, its
-  vertices placed from the start.
+  vertices placed from the start. A part of the mesh of its own (an eye's
+  shell) is not such a dip; landed in the piece, it keeps its place, as
+  nothing around it would place it (lifted, it had left every placing
+  without an answer: elephant -> sphinx with an eye in the elephant's head
+  flipped 2.16 % of the body's triangles, against 1.26 % without; now 1.23).
 - The lifted mesh's rim, the vertices whose triangles leave the piece, is
   held where it landed, and near a seam it zigzags across the target's
   cross-section (measured: 20 of 109 steps backwards round a lion's neck).
@@ -126,11 +130,16 @@ def _lay_in_disk(target_vertices: np.ndarray, target_faces: np.ndarray,
 
 @dataclasses.dataclass
 class _Lifted:
-    """The compatible vertices that landed in one piece, carried into its
-    disk: uv (n, 2) (0 outside), `fixed` (n,) bool, `loose` (n,) bool:
-    vertices of enclosed parts, to be placed first; the compatible
-    triangles wholly inside (m, 3) and their edges both ways."""
+    """The compatible vertices that landed in one piece, with those of the
+    parts it encloses, carried into its disk and numbered apart, so that
+    placing them costs what the piece holds, not the mesh: ids (k,) their
+    numbers in the compatible mesh (ascending, so every sweep over them
+    goes in the mesh's order); uv (k, 2) (0 for the enclosed ones); `fixed`
+    (k,) bool; `loose` (k,) bool: vertices of enclosed parts, to be placed
+    first; the triangles wholly among them (m, 3) and their edges both
+    ways, in their own numbers."""
 
+    ids: np.ndarray
     uv: np.ndarray
     fixed: np.ndarray
     loose: np.ndarray
@@ -139,20 +148,69 @@ class _Lifted:
     disk: _Disk
 
 
-def _enclosed(inside: np.ndarray, edges: np.ndarray, held: np.ndarray) -> np.ndarray:
+def _distinct(values: np.ndarray, count: int) -> np.ndarray:
+    """np.unique of values in [0, count), by marking them: a piece's many
+    repeated ids cost more to sort than one pass over a mask."""
+    mark = np.zeros(count, dtype=bool)
+    mark[values] = True
+    return np.flatnonzero(mark)
+
+
+def _numbering(ids: np.ndarray, count: int) -> np.ndarray:
+    """Where each of `ids` (ascending, in [0, count)) stands among them, as
+    an array to index by id (others undefined): a lookup, faster than a
+    search for the many corners of a piece."""
+    local = np.empty(count, dtype=np.int64)
+    local[ids] = np.arange(len(ids))
+    return local
+
+
+def _enclosed(inside: np.ndarray, edges: np.ndarray, edges_at: tuple[np.ndarray, np.ndarray],
+              held: np.ndarray) -> np.ndarray:
     """Which vertices outside the piece belong to a part enclosed by it: a
-    connected part of outside vertices that is not the largest, is small
-    beside the inside, and holds no marker (every other part of the body,
-    a paw beyond a leg's tube, has a joint's marker)."""
-    outside = ~inside
-    part = connected_components(len(inside), edges[all_of(outside, edges)])
-    size = np.bincount(part[outside], minlength=int(part.max(initial=0)) + 1)
-    if not size.any():
-        return np.zeros(len(inside), dtype=bool)
-    enclosed = (size > 0) & (size < ISLAND_FRACTION * inside.sum())
-    enclosed[size.argmax()] = False
-    enclosed[part[held & outside]] = False
-    return enclosed[part] & outside
+    connected part of outside vertices next to it that is not the largest,
+    is small beside the inside, and holds no marker (every other part of
+    the body, a paw beyond a leg's tube, has a joint's marker). A part not
+    next to the piece (an eye's shell) is not enclosed by it. The parts
+    are grown from the piece outwards, more rings each time, only until
+    each is whole or as large as an enclosed part may be: the cost follows
+    the piece, not the mesh. edges_at: each vertex's edges (faces_around
+    of `edges`)."""
+    limit = ISLAND_FRACTION * inside.sum()
+    start, edge_ids = edges_at
+
+    def outside_next_to(vertices):
+        ends = edges[edge_ids[spans(start, vertices)[1]]].ravel()
+        return _distinct(ends[~inside[ends]], len(inside))
+
+    region = np.zeros(len(inside), dtype=bool)
+    frontier = outside_next_to(np.flatnonzero(inside))
+    region[frontier] = True
+    rings = 4
+    while True:
+        for _ in range(rings):
+            if frontier.size == 0:
+                break
+            frontier = outside_next_to(frontier)
+            frontier = frontier[~region[frontier]]
+            region[frontier] = True
+        ids = np.flatnonzero(region)
+        local = _numbering(ids, len(inside))
+        among = edges[_distinct(edge_ids[spans(start, ids)[1]], len(edges))]
+        part = connected_components(len(ids), local[among[all_of(region, among)]])
+        size = np.bincount(part)
+        growing = np.zeros(len(size), dtype=bool)
+        growing[part[local[frontier]]] = True
+        if not (growing & (size < limit)).any():
+            break
+        rings *= 2
+    enclosed = ~growing & (size < limit)
+    if len(size):
+        enclosed[size.argmax()] = False
+    enclosed[part[held[ids]]] = False
+    out = np.zeros(len(inside), dtype=bool)
+    out[ids[enclosed[part]]] = True
+    return out
 
 
 def _nearest_on_loops(points: np.ndarray, loops: list[np.ndarray]):
@@ -224,27 +282,42 @@ def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.nda
 
 
 def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
-          disk: _Disk, target_vertices: np.ndarray) -> _Lifted:
-    """The compatible mesh (landed on the target; faces, edges (e, 2)) as it
-    lies in `disk`, the vertices `held` (n,) bool kept where they are."""
+          disk: _Disk, target_vertices: np.ndarray, faces_at: tuple[np.ndarray, np.ndarray],
+          edges_at: tuple[np.ndarray, np.ndarray]) -> _Lifted:
+    """The compatible mesh (landed on the target; faces, edges (e, 2), and
+    each vertex's faces and edges: faces_around of them) as it lies in
+    `disk`, the vertices `held` (n,) bool kept where they are, with the
+    triangles and edges among the lifted vertices gathered from theirs (a
+    look at every triangle of a fine mesh, for every piece, took a tenth
+    of the unfolding's time). A part of the lifted mesh with no vertex held
+    (a separate shell, an eye, that landed in the piece) keeps its place:
+    nothing around it would place it."""
     in_piece = np.full(max(int(disk.face_ids.max()), int(landed.face.max())) + 1, -1)
     in_piece[disk.face_ids] = np.arange(len(disk.face_ids))
     piece_face = in_piece[landed.face]
     inside = piece_face >= 0
-    loose = _enclosed(inside, edges, held)
+    loose = _enclosed(inside, edges, edges_at, held)
     member = inside | loose
-    whole = all_of(member, faces)
-    fixed = held | ~member
-    # the corners of the faces that leave the piece (the others are
-    # outside it, and fixed already)
-    fixed[faces[~whole & any_of(member, faces)].ravel()] = True
-    kept = edges[all_of(member, edges)]
-    uv = np.zeros((len(landed.points), 2))
-    ids = np.flatnonzero(inside)
-    corners = disk.faces[piece_face[ids]]
-    weights = barycentric(landed.points[ids], target_vertices[disk.corners[corners]])
-    uv[ids] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
-    return _Lifted(uv, fixed, loose & ~fixed, faces[whole],
+    ids = np.flatnonzero(member)
+    local = _numbering(ids, len(member))
+    near = _distinct(faces_at[1][spans(faces_at[0], ids)[1]], len(faces))
+    whole = all_of(member, faces[near])
+    fixed = held[ids]
+    # the corners of the faces that leave the piece
+    leaving = faces[near[~whole]].ravel()
+    fixed[local[leaving[member[leaving]]]] = True
+    kept = edges[_distinct(edges_at[1][spans(edges_at[0], ids)[1]], len(edges))]
+    kept = local[kept[all_of(member, kept)]]
+    part = connected_components(len(ids), kept)
+    anchored = np.zeros(int(part.max(initial=-1)) + 1, dtype=bool)
+    anchored[part[fixed]] = True
+    fixed |= ~anchored[part]
+    uv = np.zeros((len(ids), 2))
+    landed_in = np.flatnonzero(inside[ids])
+    corners = disk.faces[piece_face[ids[landed_in]]]
+    weights = barycentric(landed.points[ids[landed_in]], target_vertices[disk.corners[corners]])
+    uv[landed_in] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
+    return _Lifted(ids, uv, fixed, loose[ids] & ~fixed, local[faces[near[whole]]],
                    np.concatenate([kept, kept[:, ::-1]]), disk)
 
 
@@ -262,8 +335,9 @@ def _fold_rings(points: np.ndarray, edges: np.ndarray, target) -> int:
 
 def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndarray] | None = None
               ) -> tuple[np.ndarray, np.ndarray] | None:
-    """Vertex ids and their new 3-D positions (off the target where they fell
-    into a closed hole), or None when nothing could move. `place(uv,
+    """Vertex ids (of the compatible mesh, ascending) and their new 3-D
+    positions (off the target where they fell into a closed hole), or None
+    when nothing could move. `place(uv,
     placed)` re-places the `placed` vertices with the others held, the
     folded triangles' corners and `rings` rings around them; `rim`: (ids,
     uv) of rim vertices to lay first (see _ordered_rims), their neighbours
@@ -305,7 +379,7 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
     found = disk.tree.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]))
     corners = disk.closed_faces[found.face]
     weights = barycentric(found.points[:, :2], disk.uv[corners])
-    return moved, np.einsum("ij,ijk->ik", weights, disk.vertices[corners])
+    return lifted.ids[moved], np.einsum("ij,ijk->ik", weights, disk.vertices[corners])
 
 
 def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
@@ -343,18 +417,32 @@ def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: Triang
 
 class _Coverage:
     """How many target points lie farther than `reach` from the compatible
-    surface, for any placing of its vertices: one tree over the whole
-    compatible mesh, refitted to each (a refit costs a tenth of a build)."""
+    surface, as it is (`vertices` (n, 3), which the caller updates in place
+    and reports with :meth:`moved`) or with a few vertices placed anew: one
+    tree over the whole compatible mesh, in which a placing tried moves only
+    its vertices' boxes, and back (refitting the whole tree for each took a
+    tenth of the unfolding's time at 135k vertices)."""
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, reach: float):
-        self.tree, self.reach = TriangleTree(vertices, faces), reach
+        self.vertices, self.reach = vertices, reach
+        self.tree = TriangleTree(vertices, faces)
         self.last_faces = {}  # id of a points array -> its last answer, to hint the next
 
-    def uncovered(self, vertices: np.ndarray, points: np.ndarray) -> int:
-        self.tree.move(vertices)
+    def uncovered(self, points: np.ndarray, moved: np.ndarray | None = None,
+                  positions: np.ndarray | None = None) -> int:
+        """Of `points`, how many are uncovered, with the vertices `moved` at
+        `positions` (none moved when None)."""
+        if moved is not None:
+            self.tree.move_some(moved, positions)
         found = self.tree.closest_points(points, self.last_faces.get(id(points)))
+        if moved is not None:
+            self.tree.move_some(moved, self.vertices[moved])
         self.last_faces[id(points)] = found.face
         return int((found.distance > self.reach).sum())
+
+    def moved(self, ids: np.ndarray) -> None:
+        """The vertices `ids` were moved in `vertices`."""
+        self.tree.move_some(ids, self.vertices[ids])
 
 
 def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.ndarray],
@@ -363,19 +451,26 @@ def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.n
            covered_as_well) -> tuple | None:
     """(folds removed, moved, their new closest points, the triangles around
     them, which of those still face against the target) for re-placed
-    vertices, or None when they remove no more than `to_beat` folds or
-    `covered_as_well(points)` is False for the compatible mesh with them
-    moved (asked last: it costs the most). around: each compatible vertex's
-    triangles (triangles.faces_around)."""
+    vertices (`moved` ascending, at `positions`), or None when they remove no
+    more than `to_beat` folds or `covered_as_well(moved, their closest
+    points)` is False (asked last: it costs the most). around: each
+    compatible vertex's triangles (triangles.faces_around). The work grows
+    with the vertices moved, not with the mesh."""
     back = target_tree.closest_points(positions, out.face[moved])
-    candidate, under = out.points.copy(), out.face.copy()
-    candidate[moved], under[moved] = back.points, back.face
     start, face_ids = around
-    near = np.unique(face_ids[spans(start, moved)[1]])
-    now = flipped_against(candidate, faces[near], target_tree, target_normals,
-                          under[faces[near, 0]])
+    near = _distinct(face_ids[spans(start, moved)[1]], len(faces))
+    corners = faces[near]
+    # the corners of the triangles around, the moved ones where they go
+    is_moved = np.zeros(len(out.points), dtype=bool)
+    is_moved[moved] = True
+    is_moved = is_moved[corners]
+    slot = np.where(is_moved, _numbering(moved, len(out.points))[corners], 0)
+    points = np.where(is_moved[..., None], back.points[slot], out.points[corners])
+    under = np.where(is_moved, back.face[slot], out.face[corners])
+    now = flipped_against(points.reshape(-1, 3), np.arange(points.size // 3).reshape(-1, 3),
+                          target_tree, target_normals, under[:, 0])
     gain = int(flipped[near].sum() - now.sum())
-    if gain <= to_beat or not covered_as_well(candidate):
+    if gain <= to_beat or not covered_as_well(moved, back.points):
         return None
     return gain, moved, back, near, now
 
@@ -420,11 +515,13 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
     when folds are left with it held where it landed."""
     uniform = dict(rows=lifted.both[:, 0], cols=lifted.both[:, 1],
                    weights=np.ones(len(lifted.both)), symmetric=True)
+    source = source_vertices[lifted.ids]
     ways = [(lambda: uniform, lambda: None),
             (lambda: dict(zip(("rows", "cols", "weights"),
-                              mean_value_weights(source_vertices, lifted.faces))), lambda: None),
-            (lambda: uniform, lambda: _ordered_rims(out.points, lifted.faces, source_vertices,
-                                                    lifted.disk, target_vertices, held))]
+                              mean_value_weights(source, lifted.faces))), lambda: None),
+            (lambda: uniform, lambda: _ordered_rims(out.points[lifted.ids], lifted.faces, source,
+                                                    lifted.disk, target_vertices,
+                                                    held[lifted.ids]))]
     best = None
     for weights, laid_rim in ways:
         if best is not None and not best[4].any():
@@ -461,6 +558,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
                               out.face[faces[:, 0]])
     coverage = _Coverage(out.points, faces, reach)
     around = faces_around(faces, len(out.points))
+    edges_at = faces_around(edges, len(out.points))
     rings = _fold_rings(out.points, edges, target)
     pieces = _pieces(segment(target.skeleton, target.vertices, target.faces).labels,
                      target.faces)
@@ -483,11 +581,11 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
                 continue
             attempt += 1
             tried_at[index] = attempt
-            lifted = _lift(out, faces, edges, held, disk, target.vertices)
-            uncovered_now = functools.cache(lambda: coverage.uncovered(out.points, disk.points))
+            lifted = _lift(out, faces, edges, held, disk, target.vertices, around, edges_at)
+            uncovered_now = functools.cache(lambda: coverage.uncovered(disk.points))
 
-            def covered_as_well(points):
-                return coverage.uncovered(points, disk.points) <= uncovered_now()
+            def covered_as_well(moved, positions):
+                return coverage.uncovered(disk.points, moved, positions) <= uncovered_now()
 
             best = _best_placing(lifted, out, faces, around, flipped, held, source_vertices,
                                  target.vertices, target_tree, target_normals, rings,
@@ -495,6 +593,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
             if best is not None:
                 _, moved, back, near, now = best
                 out.points[moved], out.face[moved], out.distance[moved] = back
+                coverage.moved(moved)
                 flipped[near] = now
                 moved_at[moved] = attempt
         if flipped.sum() == folds_before:

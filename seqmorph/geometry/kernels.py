@@ -254,6 +254,17 @@ class TriangleTree:
         with self._lock:
             _core.triangle_tree_move(self._capsule, moved)
 
+    def move_some(self, ids, positions) -> None:
+        """New positions (k, 3) of the vertices `ids` (k,) only, the others
+        kept: in time that grows with k, not with the mesh (a search that
+        tries many small changes of one large mesh); the boxes are those
+        :meth:`move` would give."""
+        i = as_int32(ids, "ids")
+        check_shape(i, "ids", (None,))
+        p = _coordinates(positions, "positions", len(i))
+        with self._lock:
+            _core.triangle_tree_move_some(self._capsule, i, p)
+
     def closest_points(self, queries, hints=None) -> ClosestPoints:
         """The closest surface point of each query (k, 3), in parallel,
         without the GIL. hints: None or (k,) triangles near the queries (the

@@ -76,11 +76,12 @@ def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
 
 
 def faces_around(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
-    """Each vertex's triangles: (start (vertex_count + 1,), face ids (3m,)),
-    vertex v's being face_ids[start[v]:start[v + 1]]."""
+    """Each vertex's triangles (or edges, for faces (m, 2)): (start
+    (vertex_count + 1,), face ids (m * width,)), vertex v's being
+    face_ids[start[v]:start[v + 1]], ascending."""
     corner_order = np.argsort(faces.ravel(), kind="stable")
     start = np.searchsorted(faces.ravel()[corner_order], np.arange(vertex_count + 1))
-    return start, corner_order // 3
+    return start, corner_order // faces.shape[1]
 
 
 def ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:

@@ -182,7 +182,7 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     # With the target's own mesh as the source, the source's mean value weights are
     # those of the disk's parameterization, so the pushed vertices return to their place.
     from seqmorph.geometry.kernels import TriangleTree
-    from seqmorph.geometry.triangles import edges
+    from seqmorph.geometry.triangles import edges, faces_around
     from seqmorph.correspondence.parameterization import mean_value_weights, place_by_weights
     from seqmorph.correspondence.unfolding import RINGS, _lay_in_disk, _lift, _untangle
     hound = pair["hound"][1]
@@ -202,8 +202,10 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     in_cap = np.zeros(len(f), dtype=bool)
     in_cap[cap] = True
     lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool),
-                   _lay_in_disk(v, f, in_cap), v)
-    weights = mean_value_weights(v, lifted.faces)
+                   _lay_in_disk(v, f, in_cap), v, faces_around(f, len(v)),
+                   faces_around(mesh_edges, len(v)))
+    np.testing.assert_array_equal(lifted.ids, np.sort(lifted.ids))
+    weights = mean_value_weights(v[lifted.ids], lifted.faces)
     moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights),
                                  RINGS)
     assert set(snout[[20, 60, 100]]) <= set(moved)
@@ -249,25 +251,88 @@ def test_a_folded_piece_with_nothing_held_around_it_is_left_as_it_is(pair):
     np.testing.assert_array_equal(unfolded.points[:len(v)], landed.points[:len(v)])
 
 
-def test_a_piece_a_fold_carried_out_of_the_region_is_lifted_unless_it_holds_a_marker():
-    from seqmorph.geometry.triangles import edges
-    from seqmorph.correspondence.unfolding import _enclosed
-    n = 9
-    index = np.arange(n * n).reshape(n, n)
+def _grid(n: int, first: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    index = first + np.arange(n * n).reshape(n, n)
     faces = np.array([[index[i, j], index[i + 1, j], index[i + 1, j + 1]]
                       for i in range(n - 1) for j in range(n - 1)] +
                      [[index[i, j], index[i + 1, j + 1], index[i, j + 1]]
                       for i in range(n - 1) for j in range(n - 1)])
-    grid_edges = edges(faces, n * n)
-    inside = np.zeros((n, n), dtype=bool)
+    return index, faces
+
+
+@pytest.mark.parametrize("width", [9, 40])
+def test_a_piece_a_fold_carried_out_of_the_region_is_lifted_unless_it_holds_a_marker(width):
+    # width 40: the rest of the body (the outer ring) is grown only until it is too
+    # large to be enclosed, not to its end
+    from seqmorph.geometry.triangles import edges, faces_around
+    from seqmorph.correspondence.unfolding import _enclosed
+    index, faces = _grid(width)
+    count = width * width
+    grid_edges = edges(faces, count)
+    edges_at = faces_around(grid_edges, count)
+    inside = np.zeros((width, width), dtype=bool)
     inside[1:-1, 1:-1] = True      # the outermost ring is the rest of the body
     inside[4:6, 4:6] = False       # a 2 x 2 block landed outside: a fold's dip
     inside = inside.ravel()
-    held = np.zeros(n * n, dtype=bool)
-    enclosed = _enclosed(inside, grid_edges, held)
+    held = np.zeros(count, dtype=bool)
+    enclosed = _enclosed(inside, grid_edges, edges_at, held)
     np.testing.assert_array_equal(np.flatnonzero(enclosed), index[4:6, 4:6].ravel())
     held[index[4, 4]] = True       # a marker there: another part of the body, not a dip
-    assert not _enclosed(inside, grid_edges, held).any()
+    assert not _enclosed(inside, grid_edges, edges_at, held).any()
+
+
+def test_a_separate_shell_is_not_enclosed_by_a_piece_and_stays_where_it_landed_in_one():
+    # An eye: a small part of the mesh of its own. Away from the piece it is no dip of
+    # a fold (lifting it left every placing without a unique answer); landed in the
+    # piece, nothing around it holds it, so it keeps its place.
+    from seqmorph.geometry.kernels import ClosestPoints
+    from seqmorph.geometry.triangles import edges, faces_around
+    from seqmorph.correspondence.unfolding import _Disk, _enclosed, _lift
+    index, faces = _grid(9)
+    eye_index, eye_faces = _grid(3, first=81)
+    both = np.vstack([faces, eye_faces])
+    count = 81 + 9
+    both_edges = edges(both, count)
+    faces_at, edges_at = faces_around(both, count), faces_around(both_edges, count)
+    inside = np.zeros(count, dtype=bool)
+    inside[index[1:-1, 1:-1].ravel()] = True
+    held = np.zeros(count, dtype=bool)
+    assert not _enclosed(inside, both_edges, edges_at, held).any()
+    # the grid is the target too, its inner faces the piece; the eye landed on one
+    grid = np.column_stack([index.ravel() % 9, index.ravel() // 9, np.zeros(81)]).astype(float)
+    piece = np.flatnonzero(inside[faces].all(axis=1))
+    corners = np.unique(faces[piece])
+    disk = _Disk(piece, corners, np.searchsorted(corners, faces[piece]), [],
+                 grid[corners, :2] / 9.0, grid[corners], None, None, grid[corners])
+    first_face = faces_at[1][faces_at[0][:81]]          # a triangle at each grid vertex
+    landed = ClosestPoints(np.vstack([grid, np.tile(grid[index[4, 4]], (9, 1))]),
+                           np.concatenate([first_face, np.full(9, piece[0])]), np.zeros(count))
+    lifted = _lift(landed, both, both_edges, held, disk, grid, faces_at, edges_at)
+    eye = np.isin(lifted.ids, eye_index.ravel())
+    assert eye.sum() == 9 and lifted.fixed[eye].all()
+    assert not lifted.fixed[~eye].all()
+
+
+def test_an_eye_of_its_own_does_not_keep_the_body_from_unfolding(pair):
+    # hound -> elephant, the hound with a small closed shell in its head: its body
+    # folds no more than without it (the eye was lifted as a dip of every piece, and
+    # every placing failed: 0.32 % of the body flipped against 0.27 %)
+    from conftest import icosphere
+    from seqmorph.geometry.kernels import TriangleTree
+    from seqmorph.geometry.triangles import face_normals
+    from seqmorph.correspondence.unfolding import flipped_against
+    hound, plain = pair["hound"]
+    target = pair["elephant"][1]
+    head = hound.vertices[hound.rig.markers[list(hound.rig.names).index("head")]]
+    ball_v, ball_f = icosphere(1)
+    size = 0.01 * np.linalg.norm(np.ptp(hound.vertices, axis=0))
+    with_eye = seqmorph.bind(np.vstack([hound.vertices, head + size * ball_v]),
+                             np.vstack([hound.faces, ball_f + len(hound.vertices)]), hound.rig)
+    tree, normals = TriangleTree(target.vertices, target.faces), face_normals(target.vertices,
+                                                                              target.faces)
+    flipped = [flipped_against(m.vertices, m.faces, tree, normals)[:len(hound.faces)].sum()
+               for m in (cross_parameterize(with_eye, target), cross_parameterize(plain, target))]
+    assert flipped[0] <= flipped[1]
 
 
 def test_a_rim_that_zigzags_across_the_cross_section_is_laid_on_it_in_order(pair):

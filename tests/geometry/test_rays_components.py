@@ -128,6 +128,39 @@ def test_a_triangle_tree_answers_like_a_new_one_after_moving_and_with_any_hints(
     np.testing.assert_allclose(again.points, fresh.points, atol=1e-12)
 
 
+def test_a_tree_with_a_few_vertices_moved_answers_like_a_new_one(rng):
+    """move_some refits only the boxes over the moved vertices' triangles: a
+    patch pushed far out, and later part of it back, is found by queries
+    next to it exactly as by a tree built afresh (a box left stale would
+    hide the patch from the search)."""
+    from seqmorph.geometry.kernels import TriangleTree
+    vertices, faces = icosphere(3)
+    tree = TriangleTree(vertices, faces)
+    now = vertices.copy()
+    patch = np.flatnonzero(vertices[:, 0] > 0.8)
+    back = patch[: len(patch) // 2]
+    for ids, positions in [(patch, vertices[patch] * 3.0), (back, vertices[back]),
+                           (np.array([0, 0]), np.array([[2.0, 2.0, 2.0], [0.0, 0.0, 5.0]]))]:
+        tree.move_some(ids, positions)
+        now[ids] = positions
+        queries = np.concatenate([now[patch] * 1.05, rng.normal(size=(200, 3)) * 2,
+                                  [[0.0, 0.0, 5.2]]])
+        fresh = TriangleTree(now, faces).closest_points(queries)
+        got = tree.closest_points(queries)
+        np.testing.assert_array_equal(got.face, fresh.face)
+        np.testing.assert_array_equal(got.points, fresh.points)
+    assert tree.closest_points([[0.0, 0.0, 5.2]]).distance[0] < 0.2 + 1e-12  # the last one won
+    with pytest.raises(ValueError, match="positions"):
+        tree.move_some([1], [[0.0, np.nan, 0.0]])
+    with pytest.raises(ValueError, match="positions"):
+        tree.move_some([1, 2], [[0.0, 0.0, 0.0]])
+    with pytest.raises(seqmorph.SeqmorphError, match="ids"):
+        tree.move_some([len(vertices)], [[0.0, 0.0, 0.0]])
+    with pytest.raises(seqmorph.SeqmorphError, match="ids"):
+        tree.move_some([-1], [[0.0, 0.0, 0.0]])
+    np.testing.assert_array_equal(tree.closest_points(queries).face, fresh.face)  # refused: kept
+
+
 def test_of_equally_near_triangles_the_lowest_numbered_answers_hint_or_not(rng):
     """A query at a mesh vertex is as near every triangle round it: the
     answer is the lowest-numbered of them, whatever triangle the hint names
