@@ -134,13 +134,15 @@ class _Lifted:
     parts it encloses, carried into its disk and numbered apart, so that
     placing them costs what the piece holds, not the mesh: ids (k,) their
     numbers in the compatible mesh (ascending, so every sweep over them
-    goes in the mesh's order); uv (k, 2) (0 for the enclosed ones); `fixed`
+    goes in the mesh's order); uv (k, 2) (0 for the enclosed ones) and the
+    disk's triangle each lies on (k,) (-1 for the enclosed ones); `fixed`
     (k,) bool; `loose` (k,) bool: vertices of enclosed parts, to be placed
     first; the triangles wholly among them (m, 3) and their edges both
     ways, in their own numbers."""
 
     ids: np.ndarray
     uv: np.ndarray
+    disk_face: np.ndarray
     fixed: np.ndarray
     loose: np.ndarray
     faces: np.ndarray
@@ -317,8 +319,8 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     corners = disk.faces[piece_face[ids[landed_in]]]
     weights = barycentric(landed.points[ids[landed_in]], target_vertices[disk.corners[corners]])
     uv[landed_in] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
-    return _Lifted(ids, uv, fixed, loose[ids] & ~fixed, local[faces[near[whole]]],
-                   np.concatenate([kept, kept[:, ::-1]]), disk)
+    return _Lifted(ids, uv, piece_face[ids], fixed, loose[ids] & ~fixed,
+                   local[faces[near[whole]]], np.concatenate([kept, kept[:, ::-1]]), disk)
 
 
 def _fold_rings(points: np.ndarray, edges: np.ndarray, target) -> int:
@@ -376,7 +378,9 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
     if moved.size == 0:
         return None
     disk = lifted.disk
-    found = disk.tree.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]))
+    # each starts the search from where it lay before (only faster)
+    found = disk.tree.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]),
+                                     lifted.disk_face[moved])
     corners = disk.closed_faces[found.face]
     weights = barycentric(found.points[:, :2], disk.uv[corners])
     return lifted.ids[moved], np.einsum("ij,ijk->ik", weights, disk.vertices[corners])
@@ -432,11 +436,14 @@ class _Coverage:
                   positions: np.ndarray | None = None) -> int:
         """Of `points`, how many are uncovered, with the vertices `moved` at
         `positions` (none moved when None)."""
-        if moved is not None:
+        if moved is None:
+            found = self.tree.closest_points(points, self.last_faces.get(id(points)))
+        else:
             self.tree.move_some(moved, positions)
-        found = self.tree.closest_points(points, self.last_faces.get(id(points)))
-        if moved is not None:
-            self.tree.move_some(moved, self.vertices[moved])
+            try:
+                found = self.tree.closest_points(points, self.last_faces.get(id(points)))
+            finally:
+                self.tree.move_some(moved, self.vertices[moved])
         self.last_faces[id(points)] = found.face
         return int((found.distance > self.reach).sum())
 

@@ -56,3 +56,10 @@ def test_spans_are_each_chosen_vertexs_triangles_in_order(rng):
     assert np.all(np.diff(owner) >= 0)  # item by item, in the order given
     empty = spans(start, np.zeros(0, dtype=int))
     assert empty[0].shape == empty[1].shape == (0,)
+    # the same layout of edges (width 2): each vertex's edges, ascending
+    from seqmorph.geometry.triangles import edges
+    pairs = edges(f, len(v))
+    start, around = faces_around(pairs, len(v))
+    for vertex in which:
+        mine = around[start[vertex]:start[vertex + 1]]
+        assert mine.tolist() == np.flatnonzero((pairs == vertex).any(axis=1)).tolist()
