@@ -68,6 +68,7 @@ __all__ = ["CompatibleMesh", "cross_parameterize", "surface_quality"]
 ROUNDS = 6
 WHOLE_CAGE_SUM = 1.25          # sum of |w| up to which the whole cage aligns a vertex
 WHOLE_CAGE_SUM_BAND = 0.5       # over which the region weights take over from it
+ALIGN_BLOCK = 4096              # rows of the whole cage's weights at a time
 REJECT_DISTANCE = 0.10          # of the target's bounding-box diagonal
 WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per round
 MARKER_WEIGHT = 30.0
@@ -130,7 +131,10 @@ def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
     (mixing the (n, c) weights instead took 0.47-1.58 s against 0.42 s at
     135k vertices, for three more arrays of that size)."""
     whole = mvc_weights(source.cage.vertices, source.cage.faces, source.vertices)
-    excess = np.abs(whole).sum(axis=1) - WHOLE_CAGE_SUM
+    # |w| summed a block of rows at a time: |w| of all at once is a second
+    # (n, c) array, whose first touch alone took 0.6 s at 135k vertices
+    excess = np.concatenate([np.abs(whole[start:start + ALIGN_BLOCK]).sum(axis=1)
+                             for start in range(0, len(whole), ALIGN_BLOCK)]) - WHOLE_CAGE_SUM
     mix = np.clip(excess / WHOLE_CAGE_SUM_BAND, 0.0, 1.0)[:, None]
     return (1.0 - mix) * (whole @ target_cage) + mix * (source.weights @ target_cage)
 
