@@ -359,13 +359,13 @@ static sm_status make_move_maps(sm_triangle_tree *t)
         return SM_ERR_NO_MEMORY;
     }
     for (size_t e = 0; e < 3 * t->face_count; e++)
-        start[t->faces[e] + 1]++;
+        start[(size_t)t->faces[e] + 1]++;
     for (size_t v = 0; v < t->vertex_count; v++)
         start[v + 1] += start[v];
     /* each start is the cursor of its vertex's list, so it ends at the
      * next one's start: shifted back by one after */
     for (size_t e = 0; e < 3 * t->face_count; e++)
-        around[start[t->faces[e]]++] = (int32_t)(e / 3);
+        around[start[(size_t)t->faces[e]]++] = (int32_t)(e / 3);
     for (size_t v = t->vertex_count; v > 0; v--)
         start[v] = start[v - 1];
     start[0] = 0;

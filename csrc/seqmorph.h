@@ -139,7 +139,7 @@ sm_status sm_triangle_tree_move(sm_triangle_tree *tree, const double *vertices);
  * only: the boxes over their triangles are refitted, in time that grows
  * with count, not with the mesh (the maps it needs are made on the first
  * call). The boxes equal those a full move would give. Not concurrently
- * with queries on the tree. */
+ * with queries or other moves of the tree. */
 sm_status sm_triangle_tree_move_some(sm_triangle_tree *tree, const int32_t *ids,
                                      const double *positions, size_t count);
 

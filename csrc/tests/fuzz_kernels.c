@@ -125,7 +125,8 @@ int main(void)
                 int32_t some[3];
                 for (int k = 0; k < 3; k++)
                     some[k] = (int32_t)next(nv + 4) - 2; /* past either end at times */
-                CHECK(known(sm_triangle_tree_move_some(tree, some, points, next(4))));
+                CHECK(known(sm_triangle_tree_move_some(tree, some, points,
+                                                       next(np < 3 ? np + 1 : 4))));
             }
             sm_triangle_tree_free(tree);
         }

@@ -80,6 +80,7 @@ RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the piece, to be 
 # Measured from 0.02 to 0.3 each, flipped triangles moved within half a point.
 MIN_AREA = 0.1
 SMOOTHING = 0.1
+SORT_BELOW = 32      # ids fewer than 1/SORT_BELOW of their range are sorted, not marked
 
 
 def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -151,8 +152,12 @@ class _Lifted:
 
 
 def _distinct(values: np.ndarray, count: int) -> np.ndarray:
-    """np.unique of values in [0, count), by marking them: a piece's many
-    repeated ids cost more to sort than one pass over a mask."""
+    """np.unique of values in [0, count): by marking them in a mask where
+    they are many (a piece's repeated ids cost more to sort than one pass
+    over the mask), by sorting where they are few beside count (a thin
+    strand's ring, one of hundreds grown)."""
+    if len(values) * SORT_BELOW < count:
+        return np.unique(values)
     mark = np.zeros(count, dtype=bool)
     mark[values] = True
     return np.flatnonzero(mark)
@@ -187,6 +192,8 @@ def _enclosed(inside: np.ndarray, edges: np.ndarray, edges_at: tuple[np.ndarray,
 
     region = np.zeros(len(inside), dtype=bool)
     frontier = outside_next_to(np.flatnonzero(inside))
+    if frontier.size == 0:
+        return region  # nothing outside borders the piece
     region[frontier] = True
     rings = 4
     while True:
@@ -285,7 +292,7 @@ def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.nda
 
 def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
           disk: _Disk, target_vertices: np.ndarray, faces_at: tuple[np.ndarray, np.ndarray],
-          edges_at: tuple[np.ndarray, np.ndarray]) -> _Lifted:
+          edges_at: tuple[np.ndarray, np.ndarray]) -> _Lifted | None:
     """The compatible mesh (landed on the target; faces, edges (e, 2), and
     each vertex's faces and edges: faces_around of them) as it lies in
     `disk`, the vertices `held` (n,) bool kept where they are, with the
@@ -293,11 +300,14 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     look at every triangle of a fine mesh, for every piece, took a tenth
     of the unfolding's time). A part of the lifted mesh with no vertex held
     (a separate shell, an eye, that landed in the piece) keeps its place:
-    nothing around it would place it."""
+    nothing around it would place it. None when nothing landed in the disk
+    (only on faces the disk leaves out, at a pinch)."""
     in_piece = np.full(max(int(disk.face_ids.max()), int(landed.face.max())) + 1, -1)
     in_piece[disk.face_ids] = np.arange(len(disk.face_ids))
     piece_face = in_piece[landed.face]
     inside = piece_face >= 0
+    if not inside.any():
+        return None
     loose = _enclosed(inside, edges, edges_at, held)
     member = inside | loose
     ids = np.flatnonzero(member)
@@ -339,11 +349,10 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
               ) -> tuple[np.ndarray, np.ndarray] | None:
     """Vertex ids (of the compatible mesh, ascending) and their new 3-D
     positions (off the target where they fell into a closed hole), or None
-    when nothing could move. `place(uv,
-    placed)` re-places the `placed` vertices with the others held, the
-    folded triangles' corners and `rings` rings around them; `rim`: (ids,
-    uv) of rim vertices to lay first (see _ordered_rims), their neighbours
-    then placed."""
+    when nothing could move. `place(uv, placed)` re-places the `placed`
+    vertices with the others held, the folded triangles' corners and
+    `rings` rings around them; `rim`: (ids, uv) of rim vertices to lay
+    first (see _ordered_rims), their neighbours then placed."""
     uv, fixed = lifted.uv.copy(), lifted.fixed.copy()
     placed = lifted.loose.copy()
     shifted = np.zeros(len(uv), dtype=bool)
@@ -589,6 +598,8 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
             attempt += 1
             tried_at[index] = attempt
             lifted = _lift(out, faces, edges, held, disk, target.vertices, around, edges_at)
+            if lifted is None:
+                continue
             uncovered_now = functools.cache(lambda: coverage.uncovered(disk.points))
 
             def covered_as_well(moved, positions):
