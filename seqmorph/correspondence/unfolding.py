@@ -195,7 +195,7 @@ def _enclosed(inside: np.ndarray, edges: np.ndarray, edges_at: tuple[np.ndarray,
     if frontier.size == 0:
         return region  # nothing outside borders the piece
     region[frontier] = True
-    rings = 4
+    rings = 4  # grown before the parts are first looked at; doubled each time after
     while True:
         for _ in range(rings):
             if frontier.size == 0:
