@@ -25,6 +25,7 @@ def write_text(path, text):
 def test_obj_round_trip_is_exact(tmp_path, mesh, rng):
     vertices, faces = mesh
     vertices = vertices + rng.normal(scale=1e-3, size=vertices.shape)
+    vertices[:3] = [[1e-300, -1e300, 5e-324], [-0.0, 1 / 3, 2.0 ** 60], [-7e-12, 123456789.0, 0.1]]
     io.write_obj(tmp_path / "m.obj", vertices, faces)
     v, f = io.read_obj(tmp_path / "m.obj")
     np.testing.assert_array_equal(v, vertices)
