@@ -445,13 +445,12 @@ class _Coverage:
                   positions: np.ndarray | None = None) -> int:
         """Of `points`, how many are uncovered, with the vertices `moved` at
         `positions` (none moved when None)."""
-        if moved is None:
-            found = self.tree.closest_points(points, self.last_faces.get(id(points)))
-        else:
+        if moved is not None:
             self.tree.move_some(moved, positions)
-            try:
-                found = self.tree.closest_points(points, self.last_faces.get(id(points)))
-            finally:
+        try:
+            found = self.tree.closest_points(points, self.last_faces.get(id(points)))
+        finally:
+            if moved is not None:
                 self.tree.move_some(moved, self.vertices[moved])
         self.last_faces[id(points)] = found.face
         return int((found.distance > self.reach).sum())
