@@ -30,19 +30,35 @@ static double doubled_area(const double *uv, const int32_t *f)
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
 }
 
-/* The penalty at x of vertex v over its triangles `around` (count), and,
- * when gradient is not NULL, its gradient (2) and Hessian (3: xx, xy, yy). */
-static double penalty(const double *uv, const int32_t *faces, const int32_t *around, size_t count,
-                      int32_t v, const double *x, double min_area, double smoothing,
-                      double *gradient, double *hessian)
+/* The other two corners (a, b) of each of vertex v's triangles `around`
+ * (count), in the order that makes (v, a, b) counter-clockwise: ab (4 per
+ * triangle). Gathered once per vertex, as its neighbours stay put while it
+ * settles. */
+static void gather_corners(const double *uv, const int32_t *faces, const int32_t *around,
+                           size_t count, int32_t v, double *ab)
+{
+    for (size_t k = 0; k < count; k++) {
+        const int32_t *f = faces + 3 * around[k];
+        int corner = f[0] == v ? 0 : f[1] == v ? 1 : 2;
+        const double *a = uv + 2 * f[(corner + 1) % 3], *b = uv + 2 * f[(corner + 2) % 3];
+        ab[4 * k] = a[0];
+        ab[4 * k + 1] = a[1];
+        ab[4 * k + 2] = b[0];
+        ab[4 * k + 3] = b[1];
+    }
+}
+
+/* The penalty at x over the triangles whose other corners are `ab` (count),
+ * and, when gradient is not NULL, its gradient (2) and Hessian (3: xx, xy,
+ * yy). */
+static double penalty(const double *ab, size_t count, const double *x, double min_area,
+                      double smoothing, double *gradient, double *hessian)
 {
     double total = 0.0, s2 = smoothing * smoothing;
     if (gradient)
         gradient[0] = gradient[1] = hessian[0] = hessian[1] = hessian[2] = 0.0;
     for (size_t k = 0; k < count; k++) {
-        const int32_t *f = faces + 3 * around[k];
-        int corner = f[0] == v ? 0 : f[1] == v ? 1 : 2;
-        const double *a = uv + 2 * f[(corner + 1) % 3], *b = uv + 2 * f[(corner + 2) % 3];
+        const double *a = ab + 4 * k, *b = a + 2;
         /* s = (a - x) x (b - x), counter-clockwise (x, a, b) positive */
         double n0 = a[1] - b[1], n1 = b[0] - a[0];
         double s = (a[0] - x[0]) * (b[1] - x[1]) - (a[1] - x[1]) * (b[0] - x[0]);
@@ -60,15 +76,14 @@ static double penalty(const double *uv, const int32_t *faces, const int32_t *aro
     return total;
 }
 
-/* Newton steps for vertex v; returns whether it moved. */
-static int settle(double *uv, const int32_t *faces, const int32_t *around, size_t count,
-                  int32_t v, double min_area, double smoothing)
+/* Newton steps for the vertex at x, whose triangles' other corners are
+ * `ab` (count); returns whether it moved. */
+static int settle(double *x, const double *ab, size_t count, double min_area, double smoothing)
 {
-    double *x = uv + 2 * v;
     int step = 0;
     for (; step < NEWTON_STEPS; step++) {
         double g[2], h[3];
-        double now = penalty(uv, faces, around, count, v, x, min_area, smoothing, g, h);
+        double now = penalty(ab, count, x, min_area, smoothing, g, h);
         /* a little of the diagonal keeps the step defined where all
          * triangles pull along one line */
         double ridge = 1e-9 * (h[0] + h[2]) + 1e-300;
@@ -80,7 +95,7 @@ static int settle(double *uv, const int32_t *faces, const int32_t *around, size_
         for (; t > 1e-4; t *= 0.5) {
             trial[0] = x[0] + t * d0;
             trial[1] = x[1] + t * d1;
-            if (penalty(uv, faces, around, count, v, trial, min_area, smoothing, NULL, NULL) < now)
+            if (penalty(ab, count, trial, min_area, smoothing, NULL, NULL) < now)
                 break;
         }
         if (t <= 1e-4)
@@ -110,8 +125,16 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
     size_t *start = calloc(vertex_count + 1, sizeof *start);
     size_t *fill = malloc(vertex_count * sizeof *fill);
     int32_t *around = malloc((3 * face_count + 1) * sizeof *around);
-    unsigned char *active = malloc(vertex_count);
-    if (!start || !fill || !around || !active) {
+    /* Which triangles are below min_area, and how many of them each vertex
+     * has, kept from sweep to sweep: only the triangles of vertices that
+     * moved are checked again (checking every triangle each sweep was a
+     * sixth of the untangling at 135k vertices). */
+    unsigned char *below = malloc(face_count + 1);
+    int32_t *below_at = calloc(vertex_count, sizeof *below_at);
+    unsigned char *is_stale = calloc(face_count + 1, 1);
+    int32_t *stale = malloc((face_count + 1) * sizeof *stale);
+    double *corners = NULL; /* a vertex's triangles' other corners, 4 per triangle */
+    if (!start || !fill || !around || !below || !below_at || !is_stale || !stale) {
         status = SM_ERR_NO_MEMORY;
         goto done;
     }
@@ -123,28 +146,55 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
     }
     for (size_t e = 0; e < 3 * face_count; e++)
         around[fill[faces[e]]++] = (int32_t)(e / 3);
+    size_t most = 1;
+    for (size_t v = 0; v < vertex_count; v++)
+        if (start[v + 1] - start[v] > most)
+            most = start[v + 1] - start[v];
+    if (!(corners = malloc(4 * most * sizeof *corners))) {
+        status = SM_ERR_NO_MEMORY;
+        goto done;
+    }
 
-    for (size_t sweep = 0; sweep < sweeps; sweep++) {
-        size_t below = 0;
-        for (size_t v = 0; v < vertex_count; v++)
-            active[v] = 0;
-        for (size_t k = 0; k < face_count; k++) {
-            const int32_t *f = faces + 3 * k;
-            if (doubled_area(uv, f) < min_area) {
-                below++;
-                for (int c = 0; c < 3; c++)
-                    active[f[c]] = movable[f[c]] != 0;
-            }
-        }
-        if (below == 0)
-            break;
+    size_t below_count = 0, stale_count = 0;
+    for (size_t k = 0; k < face_count; k++) {
+        const int32_t *f = faces + 3 * k;
+        below[k] = doubled_area(uv, f) < min_area;
+        below_count += below[k];
+        for (int c = 0; c < 3 && below[k]; c++)
+            below_at[f[c]]++;
+    }
+    for (size_t sweep = 0; sweep < sweeps && below_count > 0; sweep++) {
+        /* a sweep moves the vertices with a triangle below min_area as it began */
         int moved = 0;
-        for (size_t v = 0; v < vertex_count; v++)
-            if (active[v])
-                moved |= settle(uv, faces, around + start[v], start[v + 1] - start[v],
-                                (int32_t)v, min_area, smoothing);
+        for (size_t v = 0; v < vertex_count; v++) {
+            if (!below_at[v] || !movable[v])
+                continue;
+            size_t count = start[v + 1] - start[v];
+            gather_corners(uv, faces, around + start[v], count, (int32_t)v, corners);
+            if (!settle(uv + 2 * v, corners, count, min_area, smoothing))
+                continue;
+            moved = 1;
+            for (size_t k = start[v]; k < start[v + 1]; k++)
+                if (!is_stale[around[k]]) {
+                    is_stale[around[k]] = 1;
+                    stale[stale_count++] = around[k];
+                }
+        }
         if (!moved)
             break; /* every later sweep would be the same */
+        for (size_t i = 0; i < stale_count; i++) {
+            int32_t k = stale[i];
+            const int32_t *f = faces + 3 * k;
+            unsigned char now = doubled_area(uv, f) < min_area;
+            is_stale[k] = 0;
+            if (now == below[k])
+                continue;
+            below[k] = now;
+            below_count = now ? below_count + 1 : below_count - 1;
+            for (int c = 0; c < 3; c++)
+                below_at[f[c]] += now ? 1 : -1;
+        }
+        stale_count = 0;
     }
     size_t folded = 0;
     for (size_t k = 0; k < face_count; k++)
@@ -154,6 +204,10 @@ done:
     free(start);
     free(fill);
     free(around);
-    free(active);
+    free(below);
+    free(below_at);
+    free(is_stale);
+    free(stale);
+    free(corners);
     return status;
 }

@@ -60,3 +60,27 @@ def test_bad_input_is_refused():
     bad[2, 1] = np.nan
     with pytest.raises(seqmorph.MeshError, match="uv"):
         untangle_plane(bad, faces, movable, 0.0, 0.1)
+
+
+def test_sweeps_carried_on_in_one_call_match_sweeps_called_one_at_a_time():
+    # Between sweeps the kernel keeps which triangles are below min_area,
+    # checking again only those of vertices that moved: it must answer as
+    # a fresh call (which checks every triangle) given the last sweep's uv.
+    uv, faces = _grid(12)
+    border = (uv == 0).any(axis=1) | (uv == 1).any(axis=1)
+    crumpled = uv.copy()
+    inner = np.flatnonzero(~border)
+    crumpled[inner] += np.random.default_rng(7).normal(scale=0.08, size=(len(inner), 2))
+    median = np.median(np.abs(_doubled_areas(uv, faces)))
+    settings = (~border, 0.5 * median, 0.1 * median)
+    stepped = crumpled
+    for _ in range(12):
+        stepped, folded_stepped = untangle_plane(stepped, faces, *settings, 1)
+    at_once, folded = untangle_plane(crumpled, faces, *settings, 12)
+    np.testing.assert_array_equal(at_once, stepped)
+    assert folded == folded_stepped
+    # the later sweeps had vertices to move that the first sweep did not
+    first, _ = untangle_plane(crumpled, faces, *settings, 1)
+    second, _ = untangle_plane(first, faces, *settings, 1)
+    newly = ((second != first).any(axis=1) & (first == crumpled).all(axis=1)).sum()
+    assert newly > 0
