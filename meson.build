@@ -95,6 +95,7 @@ py.install_sources(
   'seqmorph/cage/weights.py',
   'seqmorph/cli.py',
   'seqmorph/correspondence/__init__.py',
+  'seqmorph/correspondence/fitting_system.py',
   'seqmorph/correspondence/parameterization.py',
   'seqmorph/correspondence/refinement.py',
   'seqmorph/correspondence/snapping.py',

@@ -450,6 +450,96 @@ static PyObject *py_cholesky_factor(PyObject *module, PyObject *args, PyObject *
     return result;
 }
 
+PyDoc_STRVAR(cholesky_refactor_doc,
+             "cholesky_refactor(factor, values)\n\n"
+             "Factor anew, in place, an SPD factor's matrix with new `values` (float64, one per\n"
+             "triplet it was made from, in their order; rows and cols unchanged), keeping its\n"
+             "ordering and symbolic analysis. On failure the factor cannot solve until a\n"
+             "refactorization succeeds.");
+
+static PyObject *py_cholesky_refactor(PyObject *module, PyObject *args)
+{
+    PyObject *capsule, *values;
+    if (!PyArg_ParseTuple(args, "OO", &capsule, &values))
+        return NULL;
+    if (!PyCapsule_IsValid(capsule, CHOLESKY_CAPSULE)) {
+        PyErr_SetString(PyExc_TypeError, "factor: expected a factor from cholesky_factor");
+        return NULL;
+    }
+    sm_cholesky *factor = PyCapsule_GetPointer(capsule, CHOLESKY_CAPSULE);
+    Py_buffer v;
+    Py_ssize_t any[1] = {ANY};
+    if (get_array(values, &v, "values", 'd', 1, any, 0) < 0)
+        return NULL;
+    Py_ssize_t count = v.shape[0];
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_cholesky_refactor(factor, v.buf, (size_t)count);
+    Py_END_ALLOW_THREADS
+    release_all(&v, 1);
+    if (status == SM_OK)
+        Py_RETURN_NONE;
+    if (status == SM_ERR_BAD_COUNT)
+        return PyErr_Format(PyExc_ValueError, "values: expected one per triplet of the factored "
+                            "matrix, got %zd", count);
+    if (status == SM_ERR_SOLVER)
+        return PyErr_Format(PyExc_ValueError, "factor: only an SPD factor can be refactored");
+    return raise_status(module, status, "values", (size_t)-1);
+}
+
+/* The buffers of a sparse matrix by rows (starts (rows + 1,) int32, cols
+ * and values (entries,) int32 and float64) into v[0..2] and `a`; on
+ * failure raises and holds no buffer. */
+static int get_rows(PyObject *starts, PyObject *cols, PyObject *values, Py_ssize_t col_count,
+                    Py_buffer *v, sm_rows *a)
+{
+    if (col_count <= 0) {
+        PyErr_Format(PyExc_ValueError, "col_count: must be positive, got %zd", col_count);
+        return -1;
+    }
+    Py_ssize_t any[1] = {ANY};
+    if (get_array(starts, &v[0], "starts", 'i', 1, any, 0) < 0)
+        return -1;
+    if (v[0].shape[0] < 2) {
+        PyErr_Format(PyExc_ValueError, "starts: needs at least 2 entries, got %zd", v[0].shape[0]);
+        release_all(v, 1);
+        return -1;
+    }
+    if (get_array(cols, &v[1], "cols", 'i', 1, any, 0) < 0) {
+        release_all(v, 1);
+        return -1;
+    }
+    Py_ssize_t same[1] = {v[1].shape[0]};
+    if (get_array(values, &v[2], "values", 'd', 1, same, 0) < 0) {
+        release_all(v, 2);
+        return -1;
+    }
+    const int32_t *first = v[0].buf;
+    *a = (sm_rows){(size_t)v[0].shape[0] - 1, (size_t)col_count, first, v[1].buf, v[2].buf};
+    if (first[a->row_count] != v[1].shape[0]) {
+        PyErr_Format(PyExc_ValueError, "starts: the last start must be the number of entries "
+                     "(%zd), got %d", v[1].shape[0], (int)first[a->row_count]);
+        release_all(v, 3);
+        return -1;
+    }
+    return 0;
+}
+
+/* Raises the error `status` of a matrix by rows, naming the entry at fault. */
+static PyObject *raise_rows_error(const sm_rows *a, sm_status status)
+{
+    size_t bad = (size_t)-1;
+    sm_check_rows(a, &bad);
+    const char *name = status == SM_ERR_NOT_FINITE ? "values"
+                       : status == SM_ERR_INDEX_OUT_OF_RANGE ? "cols" : "starts";
+    if (bad == (size_t)-1)
+        PyErr_Format(PyExc_ValueError, "%s: %s", name, sm_status_message(status));
+    else
+        PyErr_Format(PyExc_ValueError, "%s: %s (entry %zu)", name, sm_status_message(status),
+                     bad);
+    return NULL;
+}
+
 PyDoc_STRVAR(rows_times_doc,
              "rows_times(starts, cols, values, col_count, x, out)\n\n"
              "Write the sparse matrix given by rows (`starts` (rows + 1,) int32, `cols` and\n"
@@ -464,47 +554,21 @@ static PyObject *py_rows_times(PyObject *module, PyObject *args, PyObject *kwarg
     if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnOO", keywords, &objs[0], &objs[1],
                                      &objs[2], &col_count, &objs[3], &objs[4]))
         return NULL;
-    if (col_count <= 0) {
-        PyErr_Format(PyExc_ValueError, "col_count: must be positive, got %zd", col_count);
-        return NULL;
-    }
     Py_buffer v[5];
-    Py_ssize_t any[1] = {ANY};
-    if (get_array(objs[0], &v[0], "starts", 'i', 1, any, 0) < 0)
+    sm_rows a;
+    if (get_rows(objs[0], objs[1], objs[2], col_count, v, &a) < 0)
         return NULL;
-    if (v[0].shape[0] < 2) {
-        PyErr_Format(PyExc_ValueError, "starts: needs at least 2 entries, got %zd", v[0].shape[0]);
-        release_all(v, 1);
-        return NULL;
-    }
-    if (get_array(objs[1], &v[1], "cols", 'i', 1, any, 0) < 0) {
-        release_all(v, 1);
-        return NULL;
-    }
-    Py_ssize_t same[1] = {v[1].shape[0]};
-    if (get_array(objs[2], &v[2], "values", 'd', 1, same, 0) < 0) {
-        release_all(v, 2);
-        return NULL;
-    }
     Py_ssize_t xshape[2] = {col_count, ANY};
     if (get_array(objs[3], &v[3], "x", 'd', 2, xshape, 0) < 0) {
         release_all(v, 3);
         return NULL;
     }
-    Py_ssize_t oshape[2] = {v[0].shape[0] - 1, v[3].shape[1]};
+    Py_ssize_t oshape[2] = {(Py_ssize_t)a.row_count, v[3].shape[1]};
     if (get_array(objs[4], &v[4], "out", 'd', 2, oshape, 1) < 0) {
         release_all(v, 4);
         return NULL;
     }
-    const int32_t *starts = v[0].buf;
-    sm_rows a = {(size_t)v[0].shape[0] - 1, (size_t)col_count, starts, v[1].buf, v[2].buf};
     PyObject *result = NULL;
-    if (starts[a.row_count] != v[1].shape[0]) {
-        PyErr_Format(PyExc_ValueError, "starts: the last start must be the number of entries "
-                     "(%zd), got %d", v[1].shape[0], (int)starts[a.row_count]);
-        release_all(v, 5);
-        return NULL;
-    }
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
     status = sm_rows_times(&a, v[3].buf, (size_t)v[3].shape[1], v[4].buf);
@@ -516,17 +580,84 @@ static PyObject *py_rows_times(PyObject *module, PyObject *args, PyObject *kwarg
                                                                   (size_t)v[3].shape[1])) {
         /* raised, naming the row of x */
     } else {
-        size_t bad = (size_t)-1;
-        sm_check_rows(&a, &bad);
-        const char *name = status == SM_ERR_NOT_FINITE ? "values"
-                           : status == SM_ERR_INDEX_OUT_OF_RANGE ? "cols" : "starts";
-        if (bad == (size_t)-1)
-            PyErr_Format(PyExc_ValueError, "%s: %s", name, sm_status_message(status));
-        else
-            PyErr_Format(PyExc_ValueError, "%s: %s (entry %zu)", name, sm_status_message(status),
-                         bad);
+        raise_rows_error(&a, status);
     }
     release_all(v, 5);
+    return result;
+}
+
+PyDoc_STRVAR(rows_gram_count_doc,
+             "rows_gram_count(starts, cols, values, col_count) -> int\n\n"
+             "How many entries the upper triangle of A^T A has (rows_gram), A given by rows\n"
+             "as rows_times takes it.");
+
+static PyObject *py_rows_gram_count(PyObject *module, PyObject *args)
+{
+    (void)module;
+    PyObject *objs[3];
+    Py_ssize_t col_count;
+    if (!PyArg_ParseTuple(args, "OOOn", &objs[0], &objs[1], &objs[2], &col_count))
+        return NULL;
+    Py_buffer v[3];
+    sm_rows a;
+    if (get_rows(objs[0], objs[1], objs[2], col_count, v, &a) < 0)
+        return NULL;
+    size_t count = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_rows_gram_count(&a, &count);
+    Py_END_ALLOW_THREADS
+    PyObject *result = status == SM_OK ? PyLong_FromSize_t(count) : raise_rows_error(&a, status);
+    release_all(v, 3);
+    return result;
+}
+
+PyDoc_STRVAR(rows_gram_doc,
+             "rows_gram(starts, cols, values, col_count, out_starts, out_cols, out_values)\n\n"
+             "Write the upper triangle (j >= i) of A^T A, A given by rows as rows_times takes\n"
+             "it, by rows, each row's columns ascending: out_starts (col_count + 1,) int32,\n"
+             "out_cols int32 and out_values float64 (rows_gram_count entries each).");
+
+static PyObject *py_rows_gram(PyObject *module, PyObject *args)
+{
+    (void)module;
+    PyObject *objs[6];
+    Py_ssize_t col_count;
+    if (!PyArg_ParseTuple(args, "OOOnOOO", &objs[0], &objs[1], &objs[2], &col_count, &objs[3],
+                          &objs[4], &objs[5]))
+        return NULL;
+    Py_buffer v[6];
+    sm_rows a;
+    if (get_rows(objs[0], objs[1], objs[2], col_count, v, &a) < 0)
+        return NULL;
+    Py_ssize_t starts_shape[1] = {col_count + 1}, any[1] = {ANY};
+    if (get_array(objs[3], &v[3], "out_starts", 'i', 1, starts_shape, 1) < 0) {
+        release_all(v, 3);
+        return NULL;
+    }
+    if (get_array(objs[4], &v[4], "out_cols", 'i', 1, any, 1) < 0) {
+        release_all(v, 4);
+        return NULL;
+    }
+    Py_ssize_t same[1] = {v[4].shape[0]};
+    if (get_array(objs[5], &v[5], "out_values", 'd', 1, same, 1) < 0) {
+        release_all(v, 5);
+        return NULL;
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_rows_gram(&a, v[3].buf, v[4].buf, v[5].buf, (size_t)v[4].shape[0]);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else if (status == SM_ERR_BAD_COUNT && sm_check_rows(&a, NULL) == SM_OK) {
+        PyErr_SetString(PyExc_ValueError, "out_cols: not as many entries as rows_gram_count gives");
+    } else {
+        raise_rows_error(&a, status);
+    }
+    release_all(v, 6);
     return result;
 }
 
@@ -1222,6 +1353,9 @@ static PyMethodDef methods[] = {
      timewarp_doc},
     {"cholesky_factor", (PyCFunction)(void (*)(void))py_cholesky_factor,
      METH_VARARGS | METH_KEYWORDS, cholesky_factor_doc},
+    {"cholesky_refactor", py_cholesky_refactor, METH_VARARGS, cholesky_refactor_doc},
+    {"rows_gram_count", py_rows_gram_count, METH_VARARGS, rows_gram_count_doc},
+    {"rows_gram", py_rows_gram, METH_VARARGS, rows_gram_doc},
     {"rows_times", (PyCFunction)(void (*)(void))py_rows_times, METH_VARARGS | METH_KEYWORDS,
      rows_times_doc},
     {"lu_factor", (PyCFunction)(void (*)(void))py_lu_factor, METH_VARARGS | METH_KEYWORDS,

@@ -272,12 +272,29 @@ sm_status sm_check_rows(const sm_rows *matrix, size_t *bad_index);
  * row-major, finite). Runs in parallel over rows when built with OpenMP. */
 sm_status sm_rows_times(const sm_rows *a, const double *x, size_t width, double *out);
 
+/* The upper triangle (j >= i) of A^T A (col_count x col_count), by rows,
+ * each row's columns ascending: count its entries with
+ * sm_rows_gram_count, then fill starts (col_count + 1), cols and values
+ * (entry_count each) with sm_rows_gram (SM_ERR_BAD_COUNT, having written
+ * no more than entry_count, when that is not the count). */
+sm_status sm_rows_gram_count(const sm_rows *a, size_t *entry_count);
+sm_status sm_rows_gram(const sm_rows *a, int32_t *starts, int32_t *cols, double *values,
+                       size_t entry_count);
+
 /* A sparse Cholesky factorisation (CHOLMOD), factor once, solve many. */
 typedef struct sm_cholesky sm_cholesky;
 
 /* Factor the symmetric positive definite square matrix A (entries below
  * the diagonal are ignored, as in CHOLMOD). */
 sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a);
+
+/* Factor anew, in place, the matrix of an SPD factor's triplets (their
+ * rows and cols) with new `values` (entry_count, their order): the
+ * ordering and symbolic analysis are kept (for the rounds of an iteration,
+ * a quarter of a factorization at 135k unknowns). If it fails (not
+ * positive definite), solving fails until a refactorization succeeds.
+ * Not with a least-squares factor (SM_ERR_SOLVER). */
+sm_status sm_cholesky_refactor(sm_cholesky *factor, const double *values, size_t entry_count);
 
 /* Factor A^T A + regularization * I for the least-squares problem
  * min ||A x - b||^2 + regularization ||x||^2 (A is row_count x col_count). */

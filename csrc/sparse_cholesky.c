@@ -2,6 +2,7 @@
  * right-hand sides. Serves SPD systems and regularised least squares. */
 #include <cholmod.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 
 #include "seqmorph.h"
@@ -10,6 +11,12 @@ struct sm_cholesky {
     cholmod_factor *factor;
     cholmod_sparse *a_transpose; /* least squares only: forms A^T b */
     size_t unknown_count, rhs_row_count;
+    /* SPD only: the matrix as factored (upper triangle), and where each of
+     * the triplets it was made from went in its values (SIZE_MAX: below
+     * the diagonal, ignored), to refactor it with new values */
+    cholmod_sparse *matrix;
+    size_t *slot, entry_count;
+    int usable; /* 0 after a refactorization failed */
 };
 
 /* A quiet CHOLMOD context: errors come back as status, nothing is printed. */
@@ -28,6 +35,16 @@ static int start_quiet(cholmod_common *common)
      * and at 135k vertices 0.9 s against 2.9 s. */
     common->supernodal = CHOLMOD_AUTO;
     common->supernodal_switch = 150;
+    /* Supernodes amalgamated more freely than CHOLMOD's defaults (4/16/48
+     * columns, 80/10/5 % zeros): larger dense blocks run BLAS faster than
+     * the few explicit zeros they add cost. The 135k-vertex LS-mesh
+     * matrix: 0.72-0.78 -> 0.55-0.58 s a factorization on one thread. */
+    common->nrelax[0] = 32;
+    common->nrelax[1] = 96;
+    common->nrelax[2] = 256;
+    common->zrelax[0] = 0.9;
+    common->zrelax[1] = 0.3;
+    common->zrelax[2] = 0.18;
     return 1;
 }
 
@@ -99,6 +116,10 @@ static sm_status factor(sm_cholesky **out, cholmod_sparse *a, double beta, const
     }
     f->factor = l;
     f->a_transpose = keep_matrix ? a : NULL;
+    f->matrix = NULL;
+    f->slot = NULL;
+    f->entry_count = 0;
+    f->usable = 1;
     f->unknown_count = a->nrow;
     f->rhs_row_count = rhs_row_count;
     if (!keep_matrix)
@@ -111,6 +132,33 @@ fail:
     return status;
 }
 
+/* Where each triplet of `a` (on or above the diagonal) lies in the values
+ * of s, its upper triangle as CHOLMOD packed it (columns' rows sorted,
+ * duplicates summed into one entry); SIZE_MAX below the diagonal. */
+static size_t *triplet_slots(const sm_triplets *a, const cholmod_sparse *s)
+{
+    size_t *slot = malloc((a->entry_count ? a->entry_count : 1) * sizeof *slot);
+    if (!slot)
+        return NULL;
+    const int *start = s->p, *row = s->i;
+    for (size_t e = 0; e < a->entry_count; e++) {
+        int r = a->rows[e], c = a->cols[e];
+        slot[e] = SIZE_MAX;
+        if (r > c)
+            continue;
+        int lo = start[c], hi = start[c + 1] - 1; /* r is in column c: find it */
+        while (lo < hi) {
+            int mid = lo + (hi - lo) / 2;
+            if (row[mid] < r)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        slot[e] = (size_t)lo;
+    }
+    return slot;
+}
+
 sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a)
 {
     sm_status status = sm_check_triplets(a, NULL);
@@ -121,8 +169,59 @@ sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a)
     cholmod_common common;
     if (!start_quiet(&common))
         return SM_ERR_NO_MEMORY;
-    cholmod_sparse *s = to_sparse(a, 0, 1, &common);
-    status = s ? factor(out, s, 0.0, NULL, a->row_count, 0, &common) : status_of(&common);
+    cholmod_sparse *s = to_sparse(a, 0, 1, &common), *kept = NULL;
+    size_t *slot = NULL;
+    if (!s || !s->sorted || !s->packed || !(kept = cholmod_copy_sparse(s, &common)) ||
+        !(slot = triplet_slots(a, s))) {
+        status = common.status == CHOLMOD_OK ? SM_ERR_NO_MEMORY : status_of(&common);
+        cholmod_free_sparse(&s, &common);
+        cholmod_free_sparse(&kept, &common);
+        free(slot);
+        cholmod_finish(&common);
+        return status;
+    }
+    status = factor(out, s, 0.0, NULL, a->row_count, 0, &common);
+    if (status == SM_OK) {
+        (*out)->matrix = kept;
+        (*out)->slot = slot;
+        (*out)->entry_count = a->entry_count;
+    } else {
+        cholmod_free_sparse(&kept, &common);
+        free(slot);
+    }
+    cholmod_finish(&common);
+    return status;
+}
+
+sm_status sm_cholesky_refactor(sm_cholesky *f, const double *values, size_t entry_count)
+{
+    if (!f->matrix)
+        return SM_ERR_SOLVER;
+    if (entry_count != f->entry_count)
+        return SM_ERR_BAD_COUNT;
+    sm_status status = sm_check_finite(values, entry_count, NULL);
+    if (status != SM_OK)
+        return status;
+    cholmod_common common;
+    if (!start_quiet(&common))
+        return SM_ERR_NO_MEMORY;
+    double *x = f->matrix->x;
+    size_t stored = (size_t)((const int *)f->matrix->p)[f->matrix->ncol]; /* packed */
+    for (size_t k = 0; k < stored; k++)
+        x[k] = 0.0;
+    for (size_t e = 0; e < entry_count; e++)
+        if (f->slot[e] != SIZE_MAX)
+            x[f->slot[e]] += values[e];
+    /* the symbolic factor (ordering, supernodes) is kept: the pattern is
+     * the one analysed, as CHOLMOD requires */
+    if (!cholmod_factorize(f->matrix, f->factor, &common) || common.status != CHOLMOD_OK ||
+        f->factor->minor < f->factor->n) {
+        status = common.status == CHOLMOD_OK ? SM_ERR_NOT_POSITIVE_DEFINITE
+                                             : status_of(&common);
+        f->usable = 0;
+    } else {
+        f->usable = 1;
+    }
     cholmod_finish(&common);
     return status;
 }
@@ -163,6 +262,8 @@ sm_status sm_cholesky_solve(const sm_cholesky *f, double *x, const double *b, si
 {
     if (rhs_count == 0)
         return SM_ERR_BAD_COUNT;
+    if (!f->usable)
+        return SM_ERR_NOT_POSITIVE_DEFINITE;
     sm_status status = sm_check_finite(b, f->rhs_row_count * rhs_count, NULL);
     if (status != SM_OK)
         return status;
@@ -208,7 +309,9 @@ void sm_cholesky_free(sm_cholesky *f)
     if (start_quiet(&common)) {
         cholmod_free_factor(&f->factor, &common);
         cholmod_free_sparse(&f->a_transpose, &common);
+        cholmod_free_sparse(&f->matrix, &common);
         cholmod_finish(&common);
     }
+    free(f->slot);
     free(f);
 }

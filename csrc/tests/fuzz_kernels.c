@@ -226,7 +226,29 @@ int main(void)
         CHECK(known(s));
         if (s == SM_OK) {
             CHECK(known(sm_cholesky_solve(cholesky, x, rhs, 1)));
+            double again[12];
+            for (size_t k = 0; k < entries; k++)
+                again[k] = next(4) ? values[k] : coordinate(hostile);
+            CHECK(known(sm_cholesky_refactor(cholesky, again, next(4) ? entries : entries + 1)));
+            CHECK(known(sm_cholesky_solve(cholesky, x, rhs, 1)));
             sm_cholesky_free(cholesky);
+        }
+        /* The same entries by rows (their rows' counts as starts), and
+         * their Gram matrix. */
+        int32_t starts[6] = {0}, gram_starts[6], gram_cols[25];
+        double gram_values[25];
+        for (size_t k = 0; k < entries; k++)
+            starts[1 + (size_t)next((unsigned)n)]++;
+        for (size_t r = 0; r < n; r++)
+            starts[r + 1] += starts[r];
+        sm_rows by_rows = {n, n, starts, cols, values};
+        size_t gram_count = 0;
+        s = sm_rows_gram_count(&by_rows, &gram_count);
+        CHECK(known(s));
+        if (s == SM_OK) {
+            CHECK(gram_count <= n * (n + 1) / 2);
+            CHECK(sm_rows_gram(&by_rows, gram_starts, gram_cols, gram_values, gram_count) ==
+                  SM_OK);
         }
         sm_lu *lu = NULL;
         s = sm_lu_factor(&lu, &matrix);
@@ -235,7 +257,7 @@ int main(void)
             CHECK(known(sm_lu_solve(lu, x, rhs, 1)));
             sm_lu_free(lu);
         }
-        calls += 14;
+        calls += 18;
     }
     printf("fuzz_kernels: %ld calls\n", calls);
     return check_report("fuzz_kernels");

@@ -1,5 +1,6 @@
-/* CHOLMOD and UMFPACK factorisations against known solutions; a matrix by
- * rows times a dense block against the same product from triplets. */
+/* CHOLMOD and UMFPACK factorisations against known solutions, an SPD
+ * factor refactored with new values; a matrix by rows times a dense block
+ * against the same product from triplets, and its Gram matrix. */
 #include "check.h"
 
 enum { N = 30 };
@@ -43,6 +44,27 @@ int main(void)
     CHECK(sm_cholesky_solve(chol, got, b, 2) == SM_OK);
     for (int i = 0; i < 2 * N; i++)
         CHECK_CLOSE(got[i], x[i], 1e-12);
+    /* Refactored: the same triplets with the diagonal 5 instead of 3. */
+    double heavier[8 * N];
+    for (size_t e = 0; e < a.entry_count; e++)
+        heavier[e] = rows[e] == cols[e] ? 5.0 : vals[e];
+    sm_triplets heavy = {N, N, a.entry_count, rows, cols, heavier};
+    multiply(&heavy, x, b, 2);
+    CHECK(sm_cholesky_refactor(chol, heavier, a.entry_count) == SM_OK);
+    CHECK(sm_cholesky_solve(chol, got, b, 2) == SM_OK);
+    for (int i = 0; i < 2 * N; i++)
+        CHECK_CLOSE(got[i], x[i], 1e-12);
+    CHECK(sm_cholesky_refactor(chol, heavier, a.entry_count - 1) == SM_ERR_BAD_COUNT);
+    heavier[0] = -50.0; /* no longer positive definite: solving fails until refactored */
+    CHECK(sm_cholesky_refactor(chol, heavier, a.entry_count) == SM_ERR_NOT_POSITIVE_DEFINITE);
+    CHECK(sm_cholesky_solve(chol, got, b, 2) == SM_ERR_NOT_POSITIVE_DEFINITE);
+    heavier[0] = NAN;
+    CHECK(sm_cholesky_refactor(chol, heavier, a.entry_count) == SM_ERR_NOT_FINITE);
+    heavier[0] = 5.0;
+    CHECK(sm_cholesky_refactor(chol, heavier, a.entry_count) == SM_OK);
+    CHECK(sm_cholesky_solve(chol, got, b, 2) == SM_OK);
+    for (int i = 0; i < 2 * N; i++)
+        CHECK_CLOSE(got[i], x[i], 1e-12);
     sm_cholesky_free(chol);
 
     sm_lu *lu = NULL;
@@ -72,6 +94,7 @@ int main(void)
     CHECK(sm_cholesky_solve(chol, got, tall_b, 1) == SM_OK);
     for (int i = 0; i < N; i++)
         CHECK_CLOSE(got[i], x[i], 1e-10);
+    CHECK(sm_cholesky_refactor(chol, vals, tall.entry_count) == SM_ERR_SOLVER);
     /* In another factor's order: the same solution, for this matrix and for
      * one of another pattern (the identity scaled by 2); a factor of
      * another unknown count is refused. */
@@ -138,5 +161,30 @@ int main(void)
     starts[3] = starts[2] - 1;
     CHECK(sm_check_rows(&by_rows, &bad) == SM_ERR_BAD_COUNT && bad == 2);
     CHECK(sm_rows_times(&by_rows, x, 0, got) == SM_ERR_BAD_COUNT);
+
+    /* Its Gram matrix: the upper triangle of L^T L = L^2 (L symmetric,
+     * pentadiagonal), each row's columns ascending. */
+    nnz = laplacian(rows, cols, vals);
+    for (int r = 0; r < N; r++)
+        starts[r + 1] = starts[r] + (r == 0 || r == N - 1 ? 2 : 3);
+    size_t count = 0;
+    CHECK(sm_rows_gram_count(&by_rows, &count) == SM_OK && count == 3 * N - 3);
+    int32_t gram_starts[N + 1], gram_cols[3 * N];
+    double gram_values[3 * N];
+    CHECK(sm_rows_gram(&by_rows, gram_starts, gram_cols, gram_values, count) == SM_OK);
+    for (int i = 0; i < N; i++) {
+        int k = gram_starts[i];
+        CHECK(gram_starts[i + 1] - k == (i < N - 2 ? 3 : N - i));
+        /* (L^2)_ii = 9 + one per neighbour, _i,i+1 = -6, _i,i+2 = 1 */
+        CHECK(gram_cols[k] == i && gram_values[k] == 9.0 + (i > 0) + (i < N - 1));
+        if (i + 1 < N)
+            CHECK(gram_cols[k + 1] == i + 1 && gram_values[k + 1] == -6.0);
+        if (i + 2 < N)
+            CHECK(gram_cols[k + 2] == i + 2 && gram_values[k + 2] == 1.0);
+    }
+    CHECK(sm_rows_gram(&by_rows, gram_starts, gram_cols, gram_values, count - 1) ==
+          SM_ERR_BAD_COUNT);
+    cols[4] = -1;
+    CHECK(sm_rows_gram_count(&by_rows, &count) == SM_ERR_INDEX_OUT_OF_RANGE);
     return check_report("test_sparse");
 }

@@ -15,10 +15,12 @@ target's surface.
    the fitted surface (so no part of the target is left out), each pair
    rejected when the normals disagree or it spans over 10 % of the
    diagonal; the markers are held on the target's markers. Constraint
-   weights grow over the rounds (stiff first, close last). One CHOLMOD
-   factorization per round; the closest points come from two trees kept
-   through the rounds (the fitted mesh's refitted as it moves), each query
-   started from its answer of the round before. Six rounds: eight gave
+   weights grow over the rounds (stiff first, close last). Every round's
+   normal equations share one pattern (fitting_system.py): CHOLMOD
+   analyses it in the first round and only refactors it after; the
+   closest points come from two trees kept through the rounds (the fitted
+   mesh's refitted as it moves), each query started from its answer of
+   the round before. Six rounds: eight gave
    0.1-0.5 points fewer flipped triangles on the real pairs for a third
    more time (bench/bench_xparam.py).
 3. Every vertex is projected onto the target surface.
@@ -60,6 +62,7 @@ from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_
 from ..geometry.sparse import CholeskyFactor
 from ..geometry.triangles import (areas, barycentric, edges, face_normals, scatter_add,
                                   vertex_normals)
+from .fitting_system import FittingSystem
 from .snapping import snap_to_target_vertices
 from .unfolding import flipped_against, unfold
 
@@ -166,21 +169,15 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     # mesh's refitted as it moves; each query starts from its last answer.
     target_tree, fitted_tree = TriangleTree(tv, tf), TriangleTree(current, faces)
     forward_faces = backward_faces = factor = None
+    system = FittingSystem((lap_rows, lap_cols, lap_values), detail, faces)
     for weight in WEIGHTS:
-        rows, cols, values, rhs = [lap_rows], [lap_cols], [lap_values], [detail]
-        next_row = n
         # every fitted vertex to its closest target point
         forward = target_tree.closest_points(current, forward_faces)
         forward_faces = forward.face
         keep = ((forward.distance < REJECT_DISTANCE * diagonal) &
                 (np.einsum("ij,ij->i", vertex_normals(current, faces),
                            target_normals[forward.face]) > 0))
-        ids = np.flatnonzero(keep)
-        rows.append(next_row + np.arange(len(ids)))
-        cols.append(ids)
-        values.append(np.full(len(ids), weight))
-        rhs.append(weight * forward.points[ids])
-        next_row += len(ids)
+        pulled = np.flatnonzero(keep)
         # every target vertex to its closest point of the fitted surface
         fitted_tree.move(current)
         backward = fitted_tree.closest_points(tv, backward_faces)
@@ -188,27 +185,19 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         fitted_normals = face_normals(current, faces)
         keep = ((backward.distance < REJECT_DISTANCE * diagonal) &
                 (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
-        ids = np.flatnonzero(keep)
-        corners = faces[backward.face[ids]]
-        bary = barycentric(backward.points[ids], current[corners])
-        rows.append(np.repeat(next_row + np.arange(len(ids)), 3))
-        cols.append(corners.ravel())
-        values.append(weight * bary.ravel())
-        rhs.append(weight * tv[ids])
-        next_row += len(ids)
-        # markers on markers
-        rows.append(next_row + np.arange(len(marker_rows)))
-        cols.append(marker_rows)
-        values.append(np.full(len(marker_rows), MARKER_WEIGHT))
-        rhs.append(MARKER_WEIGHT * marker_targets)
-        next_row += len(marker_rows)
-        matrix = (np.concatenate(rows), np.concatenate(cols), np.concatenate(values),
-                  (next_row, n))
-        # Every round's normal matrix has the pattern of the Laplacian's
-        # square (the closest-point rows couple a triangle's corners, which
-        # it couples already): its ordering is found in the first round only.
-        factor = CholeskyFactor.least_squares(matrix, like=factor)
-        current = factor.solve(np.concatenate(rhs))
+        pulling = np.flatnonzero(keep)
+        bary = barycentric(backward.points[pulling], current[faces[backward.face[pulling]]])
+        values, rhs = system.equations(
+            [(pulled, weight, forward.points[pulled]),
+             (marker_rows, MARKER_WEIGHT, marker_targets)],  # markers on markers
+            (backward.face[pulling], bary, weight, tv[pulling]))
+        # Every round's normal matrix has one pattern (FittingSystem): it
+        # is analysed in the first round only, then refactored.
+        if factor is None:
+            factor = CholeskyFactor.spd((system.rows, system.cols, values, (n, n)))
+        else:
+            factor.refactor(values)
+        current = factor.solve(rhs)
     timings["template fitting"] = time.perf_counter() - start
     start = time.perf_counter()
     projected = target_tree.closest_points(current, forward_faces)

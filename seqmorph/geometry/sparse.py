@@ -11,6 +11,8 @@ scipy.sparse matrix (anything with ``tocoo()``), a dense 2-D array, or a
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from .. import _core
@@ -65,17 +67,45 @@ class CholeskyFactor(_Factor):
     """A sparse Cholesky factorisation; build with :meth:`spd` or
     :meth:`least_squares`."""
 
-    def __init__(self, capsule, shape):
+    def __init__(self, capsule, shape, entry_count: int | None = None):
         self._capsule = capsule
         self.shape = shape
+        self._entry_count = entry_count  # an SPD factor's triplets, which refactor takes
+        self._lock = threading.Lock()    # a refactorization waits for solves, and they for it
+
+    def solve(self, b) -> np.ndarray:
+        with self._lock:
+            return super().solve(b)
+
+    solve.__doc__ = _Factor.solve.__doc__
+
+    def refactor(self, values) -> None:
+        """Factor, in place, the matrix of the triplets this SPD factor was
+        made from with new `values` (one per triplet, in their order; the
+        rows and cols are kept): for a sequence of matrices of one pattern,
+        as the rounds of an iteration, the ordering and symbolic analysis
+        are done once. Raises SolverError when the new matrix is not
+        positive definite, and the factor then refuses to solve until a
+        refactorization succeeds."""
+        if self._entry_count is None:
+            raise ValueError("refactor: only a factor made by CholeskyFactor.spd from "
+                             "triplets can be refactored")
+        v = as_float64(values, "values").ravel()
+        if len(v) != self._entry_count:
+            raise ValueError(f"values: expected {self._entry_count}, one per triplet of the "
+                             f"factored matrix, got {len(v)}")
+        with self._lock:
+            _core.cholesky_refactor(self._capsule, v)
 
     @classmethod
     def spd(cls, matrix) -> "CholeskyFactor":
         """Factor a symmetric positive definite matrix (its upper triangle is
-        read). Raises SolverError when it is not positive definite."""
+        read). Raises SolverError when it is not positive definite. Given
+        as triplets, it can be factored again with new values
+        (:meth:`refactor`)."""
         rows, cols, values, shape = _triplets(matrix)
         capsule = _core.cholesky_factor(rows, cols, values, shape[0], shape[1], False, 0.0)
-        return cls(capsule, shape)
+        return cls(capsule, shape, len(values))
 
     @classmethod
     def least_squares(cls, matrix, regularization: float = 0.0,
@@ -123,6 +153,19 @@ class SparseRows:
         self.cols = (unique % shape[1]).astype(np.int32)
         self.starts = np.searchsorted(unique // shape[1], np.arange(shape[0] + 1)).astype(np.int32)
         self.shape = shape
+
+    def gram(self) -> tuple:
+        """The upper triangle (col <= row's col, j >= i) of this matrix's
+        transpose times itself, A^T A, as triplets (rows, cols, values,
+        shape) ordered by row, each row's columns ascending: in C, in time
+        that grows with the products of each row's entries."""
+        args = (self.starts, self.cols, self.values, self.shape[1])
+        count = _core.rows_gram_count(*args)
+        starts = np.empty(self.shape[1] + 1, dtype=np.int32)
+        cols, values = np.empty(count, dtype=np.int32), np.empty(count)
+        _core.rows_gram(*args, starts, cols, values)
+        rows = np.repeat(np.arange(self.shape[1], dtype=np.int32), np.diff(starts))
+        return rows, cols, values, (self.shape[1], self.shape[1])
 
     def times(self, x) -> np.ndarray:
         """This matrix times x (cols, k) -> (rows, k)."""

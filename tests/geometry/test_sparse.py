@@ -152,3 +152,99 @@ def test_sparse_rows_refuse_bad_input():
         core.rows_times(starts, np.zeros(3, np.int32), np.ones(3), 0, x, out)
     with pytest.raises(ValueError, match=r"values: value is NaN or infinite \(entry 0\)"):
         core.rows_times(starts, np.zeros(3, np.int32), np.array([np.nan, 1, 1]), 3, x, out)
+
+
+def _spd_triplets(rng, n, density):
+    """An SPD matrix's triplets with lower-triangle entries (ignored) and
+    duplicates (summed) among them, and the dense matrix they stand for."""
+    b = random_sparse(rng, n, n, density)
+    dense = b.T @ b + np.eye(n)
+    r, c = np.nonzero(np.triu(dense))
+    halves = (np.concatenate([r, r]), np.concatenate([c, c]))
+    lower_r, lower_c = np.nonzero(np.tril(dense, -1))
+    rows = np.concatenate([halves[0], lower_r])
+    cols = np.concatenate([halves[1], lower_c])
+    return rows, cols, dense
+
+
+def test_refactor_answers_as_a_fresh_factor_of_the_new_values(rng):
+    n = 120
+    rows, cols, dense = _spd_triplets(rng, n, 0.03)
+    upper = rows <= cols
+
+    def values_of(matrix):
+        # every upper entry given as two halves; the lower entries are junk, which is ignored
+        return np.where(upper, matrix[rows, cols] / 2, 1e6)
+
+    factor = seqmorph.CholeskyFactor.spd((rows, cols, values_of(dense), (n, n)))
+    b = rng.normal(size=(n, 3))
+    np.testing.assert_allclose(factor.solve(b), np.linalg.solve(dense, b), atol=1e-10)
+    # the same pattern, other values: heavier diagonal, the off-diagonal scaled
+    other = 0.5 * dense + np.diag(rng.uniform(1.0, 3.0, n))
+    factor.refactor(values_of(other))
+    np.testing.assert_allclose(factor.solve(b), np.linalg.solve(other, b), atol=1e-10)
+    fresh = seqmorph.CholeskyFactor.spd((rows, cols, values_of(other), (n, n)))
+    np.testing.assert_allclose(factor.solve(b), fresh.solve(b), atol=1e-13)
+
+
+def test_refactor_refuses_bad_values_and_a_failed_one_stops_solves(rng):
+    n = 30
+    rows, cols, dense = _spd_triplets(rng, n, 0.1)
+    values = dense[rows, cols] / np.where(rows <= cols, 2.0, 1.0)
+    factor = seqmorph.CholeskyFactor.spd((rows, cols, values, (n, n)))
+    b = rng.normal(size=n)
+    expected = factor.solve(b)
+    with pytest.raises(ValueError, match=f"values: expected {len(values)}"):
+        factor.refactor(values[:-1])
+    bad = values.copy()
+    bad[3] = np.nan
+    with pytest.raises(ValueError, match="values: value is NaN"):
+        factor.refactor(bad)
+    np.testing.assert_array_equal(factor.solve(b), expected)  # refused: the factor is kept
+    with pytest.raises(seqmorph.SolverError, match="not positive definite"):
+        factor.refactor(-values)
+    with pytest.raises(seqmorph.SolverError, match="not positive definite"):
+        factor.solve(b)
+    factor.refactor(values)
+    np.testing.assert_allclose(factor.solve(b), expected, atol=1e-12)
+    squares = seqmorph.CholeskyFactor.least_squares(np.eye(4, 2))
+    with pytest.raises(ValueError, match="only a factor made by CholeskyFactor.spd"):
+        squares.refactor(np.ones(2))
+    with pytest.raises(TypeError, match="factor: expected a factor"):
+        seqmorph._core.cholesky_refactor(object(), np.ones(2))
+
+
+def test_sparse_rows_gram_is_the_upper_triangle_of_a_transpose_a(rng):
+    from seqmorph.geometry.sparse import SparseRows
+    dense = random_sparse(rng, 60, 30, 0.15)
+    dense[5] = 0.0       # an empty row
+    dense[:, 7] = 0.0    # an empty column: its row of A^T A is empty
+    r, c, v, shape = as_triplets(dense)
+    rows, cols, values, gram_shape = SparseRows((np.concatenate([r, r]), np.concatenate([c, c]),
+                                                 np.concatenate([v, v]) / 2, shape)).gram()
+    assert gram_shape == (30, 30)
+    assert (rows <= cols).all()
+    order = np.lexsort((cols, rows))
+    np.testing.assert_array_equal(order, np.arange(len(rows)))  # by row, columns ascending
+    got = np.zeros((30, 30))
+    got[rows, cols] = values
+    want = np.triu(dense.T @ dense)
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    assert len(rows) == np.count_nonzero(want)   # no entry twice, none missing
+    assert not rows[rows == 7].size
+
+
+def test_sparse_rows_gram_refuses_bad_input():
+    core = seqmorph._core
+    starts = np.array([0, 1, 2, 3], np.int32)
+    with pytest.raises(ValueError, match=r"cols: index out of range \(entry 2\)"):
+        core.rows_gram_count(starts, np.array([0, 1, 3], np.int32), np.ones(3), 3)
+    with pytest.raises(ValueError, match=r"values: value is NaN or infinite \(entry 1\)"):
+        core.rows_gram_count(starts, np.arange(3, dtype=np.int32), np.array([1, np.nan, 1]), 3)
+    cols, values = np.arange(3, dtype=np.int32), np.ones(3)
+    assert core.rows_gram_count(starts, cols, values, 3) == 3
+    out = np.empty(4, np.int32)
+    with pytest.raises(ValueError, match="out_cols: not as many entries"):
+        core.rows_gram(starts, cols, values, 3, out, np.empty(2, np.int32), np.empty(2))
+    with pytest.raises(ValueError, match="out_starts: dimension 0 must be 4"):
+        core.rows_gram(starts, cols, values, 3, out[:3], np.empty(3, np.int32), np.empty(3))
