@@ -43,6 +43,8 @@ ROUNDS = 4  # refinements of the cross-section normals
 UNCROSS_ROUNDS = 4  # rounds more, turning crossing cross-sections towards their bone
 SLIDE_STEPS = 12    # places a cross-section holding another limb is tried further down its limb
 SLIDE_REACH = 0.6   # of the way to the limb's next joint, the farthest tried
+SEARCH_TILTS = np.radians([15.0, 30.0, 45.0])  # planes tried off the limb's direction, where
+SEARCH_TURNS = 8                               # the first located joints were on other limbs
 
 
 @dataclasses.dataclass
@@ -248,6 +250,37 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
         if np.isfinite(rig.positions[j]).all():
             x[j] = rig.positions[j]
     _place_derived(x, kinds, rig, x.copy())
+    sections, planes, regions, raised, found, pieces = _rounds(v, f, rig, kinds, x.copy(), False)
+    wrong, held = _wrong_pairs(rig, sections, regions, pieces)
+    if wrong:
+        # Joints on other limbs: a plane across a limb's direction cut
+        # round more than the limb. Every cross-section is searched for
+        # once more (see _searched_normal); a plane that went astray moves
+        # its joint, and so the planes of its neighbours, which may look
+        # right and still be astray.
+        sections, planes, regions, raised, found, pieces = _rounds(v, f, rig, kinds, x.copy(),
+                                                                   True)
+        wrong, held = _wrong_pairs(rig, sections, regions, pieces)
+    if wrong:
+        _raise_wrong_pairs(rig, wrong, held)
+    x = found
+    centres = x.copy()
+    for j in raised:
+        centres[j] = sections[j].centroid(v)
+    skeleton = Skeleton(rig, kinds, sections, planes, regions, raised, x, centres)
+    # Replayed once more, so the rest pose is what every frame's replay
+    # gives (a raised joint above followed its next joint's previous round).
+    skeleton.rest = skeleton.positions(v)
+    return skeleton
+
+
+def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
+    """The joints found from their first places `x` (J, 3) over the rounds
+    (see locate_joints): (sections, planes, regions, raised, x, pieces).
+    With `search`, the section joints' planes are found by _searched_normal
+    in the first round and kept: refined towards their neighbours' direction,
+    or turned towards a bone, they would turn back to where they cut round
+    more than their limb, or round a tuft beside it."""
     negligible = 1e-9 * np.linalg.norm(np.ptp(v, axis=0))  # a section this long only touches
 
     sections: dict[int, CrossSection] = {}
@@ -255,6 +288,7 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     regions: dict[int, np.ndarray] = {}
     raised: dict[int, tuple[int, float]] = {}
     lean: dict[tuple[int, int], float] = {}  # how far a crossing pair's planes turn to their bone
+    found_normals: dict[int, np.ndarray] = {}  # with `search`, found in the first round
     for round_ in range(ROUNDS + UNCROSS_ROUNDS):
         if round_ >= ROUNDS:
             crossing = _crossing_sections(v, rig, kinds, sections, planes, x)
@@ -264,8 +298,12 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
                 lean[pair] = min(1.0, lean.get(pair, 0.0) + 1.0 / UNCROSS_ROUNDS)
         for j, kind in enumerate(kinds):
             if kind == SECTION:
+                if search and j not in found_normals:
+                    a, b = neighbours(rig, j)
+                    found_normals[j] = _searched_normal(v, f, v[rig.markers[j]], x[b] - x[a],
+                                                        (x[a], x[b]), negligible)
                 sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean,
-                                                              negligible)
+                                                              negligible, found_normals.get(j))
                 x[j] = sections[j].centroid(v)
                 raised.pop(j, None)
                 if raise_by is not None:
@@ -277,32 +315,25 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
                 regions[j] = _tip_region(v, f, rig, kinds, sections, planes, pieces, x, j)
                 x[j] = v[regions[j]].mean(axis=0)
         _place_derived(x, kinds, rig, x.copy())
-    _check_same_limb(rig, sections, regions, pieces)
-    centres = x.copy()
-    for j in raised:
-        centres[j] = sections[j].centroid(v)
-    skeleton = Skeleton(rig, kinds, sections, planes, regions, raised, x, centres)
-    # Replayed once more, so the rest pose is what every frame's replay
-    # gives (a raised joint above followed its next joint's previous round).
-    skeleton.rest = skeleton.positions(v)
-    return skeleton
+    return sections, planes, regions, raised, x, pieces
 
 
 def _section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int, lean: dict,
-             negligible: float):
+             negligible: float, given: np.ndarray | None = None):
     """Section joint j's cross-section, cutting plane and how it is raised
     (None, or (next joint, distance); see the module docstring): the plane
     through its marker across the limb (its neighbours' direction), turned
     by `lean` towards the bone to a neighbour whose cross-section it
-    crossed, slid down the limb when it holds another limb. `negligible`:
-    the length below which a section only touches the mesh."""
+    crossed, or with the normal `given` as it is, slid down the limb when
+    it holds another limb. `negligible`: the length below which a section only
+    touches the mesh."""
     a, b = neighbours(rig, j)
     normal = x[b] - x[a]
     if np.linalg.norm(normal) == 0:
         raise RigError(f"joint {rig.names[j]!r}: its neighbours "
                        f"{rig.names[a]!r} and {rig.names[b]!r} coincide")
-    normal = normal / np.linalg.norm(normal)
-    for k in (a, b):
+    normal = normal / np.linalg.norm(normal) if given is None else given
+    for k in (a, b) if given is None else ():
         share = lean.get((min(j, k), max(j, k)), 0.0)
         if share:
             bone = x[b] - x[j] if k == b else x[j] - x[a]
@@ -325,6 +356,34 @@ def _section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int, lean: dict
     # As far along the axis as puts the joint back on its marker's plane.
     distance = float((origin - centroid) @ normal / (axis @ normal))
     return section, (moved, normal), (next_joint, max(distance, 0.0))
+
+
+def _searched_normal(v, f, origin: np.ndarray, normal: np.ndarray, axis: tuple,
+                     negligible: float) -> np.ndarray:
+    """Of `normal` and the normals tilted from it by SEARCH_TILTS in
+    SEARCH_TURNS directions, the one whose section through `origin` is the
+    shortest closed loop that the limb's `axis` (the segment between the
+    joint's neighbours) passes through; `normal` when none is. Where the
+    neighbours' direction cuts round more than the limb (a head held low
+    before a deep mane: its slanted plane runs on down into the chest),
+    the shortest loop round the limb is its cross-section."""
+    normal = normal / np.linalg.norm(normal)
+    side = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+    side /= np.linalg.norm(side)
+    other = np.cross(normal, side)
+    turns = 2 * np.pi * np.arange(SEARCH_TURNS) / SEARCH_TURNS
+    candidates = [normal] + [np.cos(t) * normal + np.sin(t) * (np.cos(u) * side + np.sin(u) * other)
+                             for t in SEARCH_TILTS for u in turns]
+    best, shortest = normal, np.inf
+    for n in candidates:
+        cut = plane_sections(v, f, origin, n)
+        if not cut:
+            continue
+        section = nearest_section(cut, v, origin)
+        length = section.length(v)
+        if negligible < length < shortest and _holds_any(section, v, origin, n, [axis]):
+            best, shortest = n, length
+    return best
 
 
 def _slid_section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int,
@@ -416,15 +475,17 @@ def _crossing_sections(v, rig: Rig, kinds: list[str], sections: dict, planes: di
     return pairs
 
 
-def _check_same_limb(rig: Rig, sections: dict, regions: dict, pieces: np.ndarray) -> None:
-    """Raise RigError when two neighbouring joints were found on different
-    limbs (a left wrist's marker on the right wrist puts the joint there):
-    the mesh cut along every cross-section must have a piece between each
-    two neighbouring cross-sections, and an end joint's tip must start at
-    its neighbour's cross-section. A limb that curls (a tail round a body)
-    keeps its pieces, so it is not mistaken for one. A tip that holds
-    another joint's marker (most of the body beyond a plane put across the
-    wrong limb) is wrong too."""
+def _wrong_pairs(rig: Rig, sections: dict, regions: dict, pieces: np.ndarray
+                 ) -> tuple[list[tuple[int, int]], np.ndarray]:
+    """Pairs of neighbouring joints found on different limbs (a left
+    wrist's marker on the right wrist puts the joint there), and how many
+    other joints' markers each tip holds: the mesh cut along every
+    cross-section must have a piece between each two neighbouring
+    cross-sections, and an end joint's tip must start at its neighbour's
+    cross-section. A limb that curls (a tail round a body) keeps its
+    pieces, so it is not mistaken for one. A tip that holds another joint's
+    marker (most of the body beyond a plane put across the wrong limb) is
+    wrong too."""
     touching = {j: set(pieces[s.edges.ravel()].tolist()) for j, s in sections.items()}
     wrong, held = [], np.zeros(len(rig), dtype=int)
     for b, a in enumerate(rig.parents):
@@ -436,8 +497,12 @@ def _check_same_limb(rig: Rig, sections: dict, regions: dict, pieces: np.ndarray
         held[j] = np.isin(np.delete(rig.markers, [j, neighbour]), region).sum()
         if held[j] or neighbour in sections and not np.isin(sections[neighbour].edges, region).any():
             wrong.append((neighbour, j))
-    if not wrong:
-        return
+    return wrong, held
+
+
+def _raise_wrong_pairs(rig: Rig, wrong: list[tuple[int, int]], held: np.ndarray) -> None:
+    """Raise RigError naming the joint most to blame for the `wrong` pairs
+    (_wrong_pairs)."""
     blamed = np.zeros(len(rig), dtype=int)
     for a, b in wrong:
         blamed[[a, b]] += 1

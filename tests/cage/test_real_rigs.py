@@ -96,3 +96,22 @@ def test_root_rings_stay_apart_and_bulges_clear_of_bones_at_any_rest_frame(rest)
         for k in neighbours(binding.rig, j):
             bone = (joints[k] - joints[j]) / np.linalg.norm(joints[k] - joints[j])
             assert np.degrees(np.arccos(np.clip(out @ bone, -1, 1))).min() > 30
+
+
+@pytest.mark.parametrize("name, stretch", [("lion-reference", (1, 1.5, 1)),
+                                           ("lion-reference", (1, 1, 0.7)),
+                                           ("horse-gallop-01", (1, 2, 1))])
+def test_taller_and_shorter_characters_bind_with_their_joints_stretched(bindings, name, stretch):
+    """The committed rigs on their meshes stretched: taller (y x1.5, x2)
+    and shorter along the body (z x0.7). The plane across the head, along
+    neck -> nose, then slants down into the mane and chest, which put the
+    neck's marker in the head's tip; the cross-sections are then searched
+    for, and every joint lies where the stretch takes it on the mesh as
+    committed, within 5 % of the diagonal."""
+    base = bindings(name)
+    vertices, faces = seqmorph.io.read_obj(shared_data(*REST[name]))
+    scale = np.array(stretch, dtype=float)
+    rig = seqmorph.load_rig(RIGS / f"{name}.json", vertex_count=len(vertices))
+    stretched = seqmorph.bind(vertices * scale, faces, rig)
+    moved = np.linalg.norm(stretched.skeleton.rest - base.skeleton.rest * scale, axis=1)
+    assert moved.max() < 0.05 * np.linalg.norm(np.ptp(vertices * scale, axis=0))
