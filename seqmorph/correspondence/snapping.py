@@ -86,14 +86,18 @@ def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
     combo_spot = np.repeat(np.arange(len(spot_owner)), combos)
     combo_vertex = vertices[spot_owner[combo_spot]]
     combo_face = star_faces[ranges((np.cumsum(star_count) - star_count)[spot_owner], combos)]
-    corners = points[faces[combo_face]]
-    corners[faces[combo_face] == combo_vertex[:, None]] = spots[combo_spot]
+    ids = faces[combo_face]
+    corners = points[ids]
+    at_vertex = ids == combo_vertex[:, None]  # twice in a triangle with it twice
+    corners[at_vertex] = spots[np.repeat(combo_spot, at_vertex.sum(axis=1))]
     normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     found = target_tree.closest_points(corners.mean(axis=1), landed_face[combo_vertex])
     against = np.einsum("ij,ij->i", normals, target_normals[found.face]) < 0
     flips = np.add.reduceat(against.astype(np.int64), combo_first)
-    degenerate = np.add.reduceat((np.linalg.norm(normals, axis=1) < 2 * tiny_area)
-                                 .astype(np.int64), combo_first) > 0
+    # a triangle with a corner twice is degenerate wherever its corners go
+    repeated = (ids[:, 0] == ids[:, 1]) | (ids[:, 1] == ids[:, 2]) | (ids[:, 0] == ids[:, 2])
+    made_degenerate = (np.linalg.norm(normals, axis=1) < 2 * tiny_area) & ~repeated
+    degenerate = np.add.reduceat(made_degenerate.astype(np.int64), combo_first) > 0
     flips[degenerate] = combos[degenerate] + 1
     # the first of equals wins: where it is, unless another spot is better
     fewest = np.minimum.reduceat(flips, spot_first)

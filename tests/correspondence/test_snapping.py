@@ -71,3 +71,23 @@ def test_held_vertices_stay_and_nothing_moves_without_a_flip():
     kept = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree, normals,
                                    1e-12)
     np.testing.assert_array_equal(kept.points, landed.points)
+
+
+def test_a_triangle_with_a_corner_twice_beside_the_dragged_corner_is_laid_back_as_well():
+    # (corner, other, corner): a degenerate face as meshes have them. Both
+    # of its slots of the moved corner move with it (one did, and the
+    # arrays' lengths disagreed).
+    plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
+    tree, normals = TriangleTree(plate, plate_faces), face_normals(plate, plate_faces)
+    coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
+    corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
+    other = int(coarse_faces[(coarse_faces == corner).any(axis=1)][0][
+        coarse_faces[(coarse_faces == corner).any(axis=1)][0] != corner][0])
+    faces = np.vstack([coarse_faces, [corner, other, corner]])
+    dragged = coarse.copy()
+    dragged[corner] = [0.3, 0.3, -0.025]
+    landed = tree.closest_points(dragged)
+    snapped = snap_to_target_vertices(landed, faces, np.zeros(len(coarse), dtype=bool), plate,
+                                      plate_faces, tree, normals, 1e-12)
+    assert not flipped_against(snapped.points, coarse_faces, tree, normals).any()
+    assert (snapped.points[corner] != landed.points[corner]).any()
