@@ -26,8 +26,8 @@ from . import io  # noqa: E402
 from .cage.binding import Binding, bind, bind_pair, build_cage, extract_cages
 from .cage.build import Cage, check_compatible
 from .cage.fitting import fit_to_frames
-from .errors import (CacheWarning, FormatError, MeshError, RigError, SeqmorphError, SizeError,
-                     SolverError)
+from .errors import (ArgumentError, CacheWarning, FormatError, MeshError, RigError,
+                     SeqmorphError, SizeError, SolverError)
 from .geometry.kernels import cage_deform, mvc_weights, set_threads, winding_numbers
 from .geometry.sparse import CholeskyFactor, LUFactor
 from .morph import MorphPair, MorphResult, MorphSession, morph, prepare
@@ -63,5 +63,5 @@ __all__ = ["io", "set_threads", "mvc_weights", "cage_deform", "winding_numbers",
            "transfer", "pose_fidelity", "PoseFidelity", "timewarp", "blend", "weight_curve",
            "prepare", "morph", "MorphPair", "MorphSession",
            "MorphResult",
-           "SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError", "SizeError",
-           "CacheWarning"]
+           "SeqmorphError", "ArgumentError", "MeshError", "SolverError", "FormatError", "RigError",
+           "SizeError", "CacheWarning"]

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import ArgumentError
+
 _INT32 = np.iinfo(np.int32)
 
 
@@ -14,7 +16,7 @@ def as_float64(value, name: str) -> np.ndarray:
     """A C-contiguous float64 copy (or view) of a real-valued array."""
     array = np.asarray(value)
     if array.dtype.kind not in "fiu":
-        raise ValueError(f"{name}: expected real numbers, got dtype {array.dtype}")
+        raise ArgumentError(f"{name}: expected real numbers, got dtype {array.dtype}")
     return np.ascontiguousarray(array, dtype=np.float64)
 
 
@@ -26,12 +28,12 @@ def as_int32(value, name: str) -> np.ndarray:
     index out of range."""
     array = np.asarray(value)
     if array.dtype.kind not in "iu":
-        raise ValueError(f"{name}: expected integers, got dtype {array.dtype}")
+        raise ArgumentError(f"{name}: expected integers, got dtype {array.dtype}")
     copied = np.array(array, order="C")
     every_value_fits = np.can_cast(copied.dtype, np.int32)  # int8-int32, uint8, uint16
     if not every_value_fits and copied.size and (int(copied.min()) < _INT32.min or
                                                  int(copied.max()) > _INT32.max):
-        raise ValueError(f"{name}: values do not fit in int32")
+        raise ArgumentError(f"{name}: values do not fit in int32")
     return copied.astype(np.int32, copy=False)
 
 
@@ -42,4 +44,4 @@ def check_shape(array: np.ndarray, name: str, shape: tuple) -> None:
         want is None or got == want for got, want in zip(array.shape, shape))
     if not ok:
         want = "(" + ", ".join("*" if s is None else str(s) for s in shape) + ")"
-        raise ValueError(f"{name}: expected shape {want}, got {array.shape}")
+        raise ArgumentError(f"{name}: expected shape {want}, got {array.shape}")

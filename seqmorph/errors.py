@@ -11,8 +11,8 @@ import os
 
 from ._core import MeshError, SeqmorphError, SolverError
 
-__all__ = ["SeqmorphError", "MeshError", "SolverError", "FormatError", "RigError",
-           "SizeError", "CacheWarning"]
+__all__ = ["SeqmorphError", "ArgumentError", "MeshError", "SolverError", "FormatError",
+           "RigError", "SizeError", "CacheWarning"]
 
 
 class FormatError(SeqmorphError, ValueError):
@@ -30,6 +30,12 @@ class FormatError(SeqmorphError, ValueError):
         elif offset is not None:
             where += f": byte {offset}"
         super().__init__(f"{where}: {message}")
+
+
+class ArgumentError(SeqmorphError, ValueError):
+    """An argument is unusable: an array of the wrong shape or type, a
+    weight outside [0, 1], an unknown strategy, counts that do not match.
+    The message names the argument."""
 
 
 class RigError(SeqmorphError, ValueError):

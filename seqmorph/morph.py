@@ -41,7 +41,7 @@ from .correspondence.refinement import (Refinement, face_correspondence, prepare
                                         refined_frames)
 from .correspondence.xparam import cross_parameterize
 from .geometry.similarity import Similarity
-from .errors import CacheWarning
+from .errors import ArgumentError, CacheWarning
 from .io.cache_file import load_entry, save_entry
 from .motion.blend import blend_motions, weight_curve
 from .motion.motion import motion_of, perform, pose_of
@@ -80,8 +80,8 @@ class MorphPair:
         ("compatible") driven by the source, made once. ValueError when the
         pair has no compatible mesh."""
         if self.compatible is None:
-            raise ValueError("refine: the pair has no compatible mesh yet; prepare it with "
-                             "shapes=True (it is cached like II's and IV's)")
+            raise ArgumentError("refine: the pair has no compatible mesh yet; prepare it with "
+                                "shapes=True (it is cached like II's and IV's)")
         if onto not in self.refinements:
             start = time.perf_counter()
             if onto == "target":
@@ -332,14 +332,14 @@ class MorphSession:
               refine: bool = False) -> MorphResult:
         """The morph with these weights (see seqmorph.morph)."""
         if strategy not in STRATEGIES:
-            raise ValueError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
+            raise ArgumentError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
         blends, shapes = strategy in ("III", "IV"), strategy in ("II", "IV")
         if blends and self.b is None:
-            raise ValueError(f"target_frames: strategy {strategy} blends the two motions and "
-                             "needs the target's sequence")
+            raise ArgumentError(f"target_frames: strategy {strategy} blends the two motions and "
+                                "needs the target's sequence")
         if shapes and self.pair.compatible is None:
-            raise ValueError(f"strategy {strategy} interpolates shapes: prepare the pair with "
-                             "shapes=True")
+            raise ArgumentError(f"strategy {strategy} interpolates shapes: prepare the pair with "
+                                "shapes=True")
         shape = weight_curve(shape_weight)
         motion_weight = weight_curve(motion_weight)
         timings = {} if self._reported else dict(self.timings)
@@ -375,12 +375,12 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     performing the blended motion; the source's own geometry (II, III) is
     then its own frames, or as performed."""
     if strategy not in STRATEGIES:
-        raise ValueError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
+        raise ArgumentError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
     if strategy in ("III", "IV") and target_frames is None:
-        raise ValueError(f"target_frames: strategy {strategy} blends the two motions and needs "
-                         "the target's sequence")
+        raise ArgumentError(f"target_frames: strategy {strategy} blends the two motions and needs "
+                            "the target's sequence")
     if strategy in ("II", "IV") and pair.compatible is None:
-        raise ValueError(f"strategy {strategy} interpolates shapes: prepare the pair with "
-                         "shapes=True")
+        raise ArgumentError(f"strategy {strategy} interpolates shapes: prepare the pair with "
+                            "shapes=True")
     session = MorphSession(pair, source_frames, target_frames, max_stall=max_stall)
     return session.morph(strategy, shape_weight, motion_weight, refine)

@@ -1,6 +1,7 @@
 """Errors that say what is wrong and where, before the work (issue 19 item
 12): frame names with other digits, a zero-frame cache, bad solver
 arguments, outputs checked first, write errors naming the destination."""
+import dataclasses
 import errno
 import os
 
@@ -61,3 +62,30 @@ def test_write_errors_name_the_destination_not_the_temporary(tmp_path, monkeypat
         with atomic_file(target):
             raise OSError(errno.ENOSPC, "No space left on device")
     assert info.value.filename == str(target) and not list(tmp_path.iterdir())
+
+
+def test_bad_api_input_raises_seqmorph_errors_that_name_it(tabby_files):
+    """Every error about bad input is a SeqmorphError (and a ValueError),
+    so `except seqmorph.SeqmorphError` catches it; a NaN names its vertex
+    (the weld ran first and blamed a marker's face)."""
+    _, tabby = tabby_files
+    rest = tabby.vertices.copy()
+    rest[100, 1] = np.nan
+    with pytest.raises(seqmorph.MeshError, match="vertex 100 has a NaN"):
+        seqmorph.bind(rest, tabby.faces, tabby.rig)
+    faces = tabby.faces.copy()
+    faces[7, 2] = len(rest)
+    with pytest.raises(seqmorph.MeshError, match="face 7 has a vertex index out of range"):
+        seqmorph.bind(tabby.vertices, faces, tabby.rig)
+    zero_up = dataclasses.replace(tabby.rig, up=np.zeros(3))
+    with pytest.raises(seqmorph.RigError, match='"up" must be three finite numbers'):
+        seqmorph.bind(tabby.vertices, tabby.faces, zero_up)
+    markers = tabby.rig.markers.copy()
+    markers[np.flatnonzero(~tabby.rig.virtual)[1]] = -7
+    with pytest.raises(seqmorph.RigError, match="needs a marker"):
+        seqmorph.bind(tabby.vertices, tabby.faces, dataclasses.replace(tabby.rig, markers=markers))
+    with pytest.raises(seqmorph.ArgumentError, match=r"vertices: expected shape \(\*, 3\)"):
+        seqmorph.bind(tabby.vertices[:, :2], tabby.faces, tabby.rig)
+    with pytest.raises(seqmorph.ArgumentError, match="weights must lie in"):
+        seqmorph.weight_curve(1.5)
+    assert issubclass(seqmorph.ArgumentError, ValueError)

@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 from .._arrays import as_float64, as_int32, check_shape
-from ..errors import MeshError
+from ..errors import ArgumentError, MeshError
 from ..geometry.kernels import TriangleTree, cage_deform
 from ..geometry.stretch_guard import StretchGuard
 from ..geometry.weld import Weld, weld
@@ -108,9 +108,9 @@ class Binding:
         by each bone's own piece of the mesh, its region's vertices
         (seqmorph.skeleton.frames.region_frames)."""
         if not self.own_skeleton:
-            raise ValueError("this binding lies on another mesh's skeleton (a compatible mesh): "
-                             "it performs motions but cannot read one off frames; bind the mesh "
-                             "itself (seqmorph.bind) to measure its frames")
+            raise ArgumentError("this binding lies on another mesh's skeleton (a compatible mesh): "
+                                "it performs motions but cannot read one off frames; bind the mesh "
+                                "itself (seqmorph.bind) to measure its frames")
         merged = self.weld.merge(frames)
         sequence = merged[None] if merged.ndim == 2 else merged
         positions = self.skeleton.positions(sequence)
@@ -151,15 +151,16 @@ class Binding:
 
     def bone_pieces(self) -> list[np.ndarray | None]:
         """Each joint's bone's piece of the welded mesh: up to BONE_PIECE of
-        the vertex indices of its region (_bone_regions), None where it has
+        the vertex indices of its region (_bone_regions) on the surface (a
+        stray vertex in no face is no part of a bone), None where it has
         none. A pose's frames turn as these pieces turn."""
         pieces = []
+        surface = np.zeros(len(self.vertices), dtype=bool)
+        surface[self.faces.ravel()] = True
         for r in self._bone_regions():
-            if r is None:
-                pieces.append(None)
-                continue
-            ids = np.flatnonzero(self.labels == r)
-            pieces.append(ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)])
+            ids = np.flatnonzero((self.labels == r) & surface) if r is not None else []
+            pieces.append(ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)]
+                          if len(ids) else None)
         return pieces
 
     def twisting_pieces(self) -> list[tuple[int, np.ndarray]]:
@@ -194,6 +195,13 @@ def _check_mesh(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
     if len(v) < 4 or len(f) < 4:
         raise MeshError(f"vertices: a mesh needs at least 4 vertices and 4 faces, got {len(v)} "
                         f"and {len(f)}")
+    bad = np.flatnonzero(~np.isfinite(v).all(axis=1))
+    if bad.size:
+        raise MeshError(f"vertices: vertex {bad[0]} has a NaN or infinite coordinate")
+    bad = np.flatnonzero(((f < 0) | (f >= len(v))).any(axis=1))
+    if bad.size:
+        raise MeshError(f"faces: face {bad[0]} has a vertex index out of range (the mesh has "
+                        f"{len(v)} vertices)")
     return v, f
 
 
@@ -205,7 +213,11 @@ def fitted_cage(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray,
     cage = initial_cage(skeleton, vertices, faces, layout)
     tree = tree_regions(skeleton.rig, skeleton.sections)
     labels = region_labels(segment(skeleton, vertices, faces), tree, skeleton, vertices)
-    return cage, enclose(cage, vertices, labels)
+    # the cage holds the surface: a stray vertex in no face (a helper point
+    # far off) would blow its region up; it is carried by its region's cage
+    surface = np.unique(faces)
+    labels[surface] = enclose(cage, vertices[surface], labels[surface])
+    return cage, labels
 
 
 def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
@@ -224,7 +236,7 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
     bound_rig), or as `like` (another binding's rig) is. `layout`: see
     build_cage."""
     given, input_faces = _check_mesh(vertices, faces)
-    rig.check_markers(len(given))
+    rig.check(len(given))
     timings = {}
     start = time.perf_counter()
     v, f, welded = weld(given, input_faces)

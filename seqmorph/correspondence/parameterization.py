@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._arrays import as_float64, as_int32, check_shape
-from ..errors import MeshError, SolverError
+from ..errors import ArgumentError, MeshError, SolverError
 from ..geometry.kernels import connected_components
 from ..geometry.sparse import CholeskyFactor, LUFactor
 from ..geometry.triangles import boundary_edges
@@ -128,12 +128,12 @@ def mean_value_parameterization(vertices, faces, boundary, boundary_uv) -> np.nd
     check_shape(held_uv, "boundary_uv", (len(held), 2))
     n = len(v)
     if f.size and (f.min() < 0 or f.max() >= n):
-        raise ValueError("faces: index out of range")
+        raise MeshError("faces: index out of range")
     if held.size == 0 or held.min() < 0 or held.max() >= n:
-        raise ValueError("boundary: needs vertex indices within the patch")
+        raise ArgumentError("boundary: needs vertex indices within the patch")
     for name, array in (("vertices", v), ("boundary_uv", held_uv)):
         if not np.isfinite(array).all():
-            raise ValueError(f"{name}: contains NaN or infinite values")
+            raise MeshError(f"{name}: contains NaN or infinite values")
     placed = np.zeros(n, dtype=bool)
     placed[f.ravel()] = True
     placed[held] = False

@@ -77,7 +77,7 @@ import numpy as np
 
 from .._arrays import as_float64, check_shape
 from ..cage.binding import Binding
-from ..errors import MeshError
+from ..errors import ArgumentError, MeshError
 from ..geometry.kernels import TriangleTree
 from ..geometry.similarity import Similarity
 from ..geometry.sparse import SparseRows
@@ -257,7 +257,7 @@ def refined_frames(refinement: Refinement, source_frames, performed, skeleton_po
         check_shape(positions, "skeleton_pose.positions", shape + (3,))
         check_shape(frames, "skeleton_pose.frames", shape + (3, 3))
         if not (np.isfinite(positions).all() and np.isfinite(frames).all()):
-            raise ValueError("skeleton_pose: contains NaN or infinite values")
+            raise ArgumentError("skeleton_pose: contains NaN or infinite values")
         pose = (r.placement.apply(positions), frames @ r.placement.rotation.T)
     solved = np.empty_like(cage)
     for start in range(0, count, REFINE_CHUNK):

@@ -61,7 +61,7 @@ from ..cage.binding import Binding, check_pair
 from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
 from ..geometry.sparse import CholeskyFactor
 from ..geometry.triangles import (areas, barycentric, edges, face_normals, scatter_add,
-                                  vertex_normals)
+                                  surface_diagonal, vertex_normals)
 from .fitting_system import FittingSystem
 from .snapping import snap_to_target_vertices
 from .unfolding import flipped_against, unfold
@@ -155,9 +155,11 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     n = len(aligned)
     faces = source.faces
     tv, tf = target.vertices, target.faces
-    diagonal = float(np.linalg.norm(np.ptp(tv, axis=0)))
+    diagonal = surface_diagonal(tv, tf)
     target_normals = face_normals(tv, tf)
     target_vertex_normals = vertex_normals(tv, tf)
+    on_surface = np.zeros(len(tv), dtype=bool)  # a stray vertex in no face pulls nothing
+    on_surface[tf.ravel()] = True
     mesh_edges = edges(faces, n)
     lap_rows, lap_cols, lap_values = _uniform_laplacian(n, mesh_edges)
     detail = scatter_add(lap_rows, lap_values[:, None] * aligned[lap_cols], n)
@@ -183,7 +185,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         backward = fitted_tree.closest_points(tv, backward_faces)
         backward_faces = backward.face
         fitted_normals = face_normals(current, faces)
-        keep = ((backward.distance < REJECT_DISTANCE * diagonal) &
+        keep = ((backward.distance < REJECT_DISTANCE * diagonal) & on_surface &
                 (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
         pulling = np.flatnonzero(keep)
         bary = barycentric(backward.points[pulling], current[faces[backward.face[pulling]]])
@@ -219,13 +221,13 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
 def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding) -> dict:
     """The measures of issue 5, each as a fraction of the target's diagonal
     or of a count: vertices' distance to the target surface (max), target
-    vertices farther than 1 % from the compatible surface, flipped and
+    vertices (of its faces) farther than 1 % from the compatible surface, flipped and
     degenerate triangles, marker distances (max)."""
     tv, tf = target.vertices, target.faces
-    diagonal = float(np.linalg.norm(np.ptp(tv, axis=0)))
+    diagonal = surface_diagonal(tv, tf)
     target_tree = TriangleTree(tv, tf)
     on = target_tree.closest_points(compatible.vertices)
-    cover = closest_points(compatible.vertices, compatible.faces, tv)
+    cover = closest_points(compatible.vertices, compatible.faces, tv[np.unique(tf)])
     flipped = flipped_against(compatible.vertices, compatible.faces, target_tree,
                               face_normals(tv, tf))
     area = areas(compatible.vertices, compatible.faces)

@@ -14,6 +14,7 @@ import dataclasses
 
 import numpy as np
 
+from ..errors import ArgumentError
 from .. import _core
 from .._arrays import as_float64, as_int32, check_shape
 
@@ -108,10 +109,10 @@ def plane_sections(vertices, faces, origin, normal) -> list[CrossSection]:
     n = as_float64(normal, "normal")
     length = np.linalg.norm(n)
     if n.shape != (3,) or not np.isfinite(length) or length == 0:
-        raise ValueError("normal: must be a non-zero 3-vector")
+        raise ArgumentError("normal: must be a non-zero 3-vector")
     distance = (v - as_float64(origin, "origin")) @ (n / length)
     if not np.isfinite(distance).all():
-        raise ValueError("vertices and origin: must be finite")
+        raise ArgumentError("vertices and origin: must be finite")
     if len(f) == 0:
         return []
     # The walk over the crossed faces is C's (csrc/plane_cut.c): 2 points a
@@ -132,7 +133,7 @@ def nearest_section(sections: list[CrossSection], vertices, point) -> CrossSecti
     through a hole in the marker's own part cuts it open, and a closed loop
     farther away belongs to another part."""
     if not sections:
-        raise ValueError("no cross-section: the plane misses the mesh")
+        raise ArgumentError("no cross-section: the plane misses the mesh")
     v = as_float64(vertices, "vertices")
     p = as_float64(point, "point")
     gaps = [np.linalg.norm(s.points(v) - p, axis=1).min() for s in sections]

@@ -8,6 +8,8 @@ import itertools
 
 import numpy as np
 
+from ..errors import ArgumentError
+
 __all__ = ["hull_polygons"]
 
 
@@ -80,5 +82,5 @@ def _hull(data: bytes, shape: tuple, tolerance: float, required: tuple) -> tuple
         polygons = _polygons(p, tolerance * factor * scale + 1e-12 * scale)
         if polygons and all(set(r) in map(set, polygons) for r in required):
             return tuple(tuple(polygon) for polygon in polygons)
-    raise ValueError("points: no closed convex hull with the required facets "
-                     "(the points are flat or degenerate)")
+    raise ArgumentError("points: no closed convex hull with the required facets "
+                        "(the points are flat or degenerate)")

@@ -8,6 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..errors import ArgumentError
 from .. import _core
 from .._arrays import as_float64, as_int32, check_shape
 from .._memory import check_fits
@@ -218,9 +219,9 @@ def untangle_plane(uv, faces, movable, min_area: float, smoothing: float,
     m = np.asarray(movable)
     check_shape(m, "movable", (len(out),))
     if not (np.isfinite(min_area) and min_area >= 0):
-        raise ValueError(f"min_area: must be finite and not negative, got {min_area}")
+        raise ArgumentError(f"min_area: must be finite and not negative, got {min_area}")
     if not (np.isfinite(smoothing) and smoothing > 0):
-        raise ValueError(f"smoothing: must be finite and above zero, got {smoothing}")
+        raise ArgumentError(f"smoothing: must be finite and above zero, got {smoothing}")
     folded = _core.untangle_plane(out, f, m.astype(np.int32), float(min_area), float(smoothing),
                                   int(sweeps))
     return out, folded

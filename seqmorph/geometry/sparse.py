@@ -15,6 +15,7 @@ import threading
 
 import numpy as np
 
+from ..errors import ArgumentError
 from .. import _core
 from .._arrays import as_float64, as_int32
 
@@ -31,13 +32,13 @@ def _triplets(matrix):
     else:
         dense = as_float64(matrix, "matrix")
         if dense.ndim != 2:
-            raise ValueError(f"matrix: expected 2 dimensions, got {dense.ndim}")
+            raise ArgumentError(f"matrix: expected 2 dimensions, got {dense.ndim}")
         rows, cols = np.nonzero(dense)
         values, shape = dense[rows, cols], dense.shape
     rows, cols = as_int32(rows, "rows"), as_int32(cols, "cols")
     values = as_float64(values, "values")
     if len(shape) != 2:
-        raise ValueError(f"shape: expected (rows, cols), got {shape}")
+        raise ArgumentError(f"shape: expected (rows, cols), got {shape}")
     return rows.ravel(), cols.ravel(), values.ravel(), (int(shape[0]), int(shape[1]))
 
 
@@ -57,7 +58,7 @@ class _Factor:
         if vector:
             rhs = rhs[:, np.newaxis]
         if rhs.ndim != 2:
-            raise ValueError(f"b: expected 1 or 2 dimensions, got {rhs.ndim}")
+            raise ArgumentError(f"b: expected 1 or 2 dimensions, got {rhs.ndim}")
         out = np.empty((self.shape[1], rhs.shape[1]), dtype=np.float64)
         _core.factor_solve(self._capsule, rhs, out)
         return out[:, 0] if vector else out
@@ -88,12 +89,12 @@ class CholeskyFactor(_Factor):
         positive definite, and the factor then refuses to solve until a
         refactorization succeeds."""
         if self._entry_count is None:
-            raise ValueError("refactor: only a factor made by CholeskyFactor.spd from "
-                             "triplets can be refactored")
+            raise ArgumentError("refactor: only a factor made by CholeskyFactor.spd from "
+                                "triplets can be refactored")
         v = as_float64(values, "values").ravel()
         if len(v) != self._entry_count:
-            raise ValueError(f"values: expected {self._entry_count}, one per triplet of the "
-                             f"factored matrix, got {len(v)}")
+            raise ArgumentError(f"values: expected {self._entry_count}, one per triplet of the "
+                                f"factored matrix, got {len(v)}")
         with self._lock:
             _core.cholesky_refactor(self._capsule, v)
 
@@ -117,8 +118,8 @@ class CholeskyFactor(_Factor):
         fill-reducing ordering is taken instead of finding one (most of the
         analysis); the factor is exact whatever the pattern."""
         if not (np.isfinite(regularization) and regularization >= 0):
-            raise ValueError(f"regularization: must be a finite number >= 0, got "
-                             f"{regularization!r}")
+            raise ArgumentError(f"regularization: must be a finite number >= 0, got "
+                                f"{regularization!r}")
         if like is not None and not isinstance(like, CholeskyFactor):
             raise TypeError(f"like: expected a CholeskyFactor, got {type(like).__name__}")
         rows, cols, values, shape = _triplets(matrix)
@@ -135,7 +136,7 @@ class LUFactor(_Factor):
     def __init__(self, matrix):
         rows, cols, values, shape = _triplets(matrix)
         if shape[0] != shape[1]:
-            raise ValueError(f"matrix: must be square, got shape {shape}")
+            raise ArgumentError(f"matrix: must be square, got shape {shape}")
         self._capsule = _core.lu_factor(rows, cols, values, shape[0])
         self.shape = shape
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ArgumentError
+
 __all__ = ["surface_nets"]
 
 # For edges along axis a, the offsets (in the two other axes) of the four
@@ -25,10 +27,10 @@ def surface_nets(values: np.ndarray, origin, spacing: float) -> tuple[np.ndarray
     """
     s = np.asarray(values, dtype=np.float64)
     if s.ndim != 3 or min(s.shape) < 3:
-        raise ValueError("values: need a 3-D grid of at least 3 samples per axis")
+        raise ArgumentError("values: need a 3-D grid of at least 3 samples per axis")
     border = np.concatenate([s[[0, -1]].ravel(), s[:, [0, -1]].ravel(), s[:, :, [0, -1]].ravel()])
     if (border <= 0).any():
-        raise ValueError("values: the surface touches the grid's border")
+        raise ArgumentError("values: the surface touches the grid's border")
     inside = s < 0
     cells = tuple(n - 1 for n in s.shape)
     total = np.zeros(cells + (3,))

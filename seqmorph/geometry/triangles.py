@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
-           "spans", "all_of", "any_of", "areas", "face_normals", "vertex_normals", "scatter_add",
-           "barycentric"]
+           "spans", "all_of", "any_of", "areas", "surface_diagonal", "face_normals",
+           "vertex_normals", "scatter_add", "barycentric"]
 
 
 def _edge_keys(faces: np.ndarray, vertex_count: int) -> np.ndarray:
@@ -116,6 +116,13 @@ def any_of(mask: np.ndarray, items: np.ndarray) -> np.ndarray:
     for column in range(1, items.shape[1]):
         out |= mask[items[:, column]]
     return out
+
+
+def surface_diagonal(vertices: np.ndarray, faces: np.ndarray) -> float:
+    """The bounding-box diagonal of the vertices the faces use: a stray
+    vertex in no face (a helper point far off) does not widen it."""
+    used = vertices[np.unique(faces)]
+    return float(np.linalg.norm(np.ptp(used, axis=0))) if len(used) else 0.0
 
 
 def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -9,9 +9,13 @@ import dataclasses
 
 import numpy as np
 
+from .kernels import connected_components
+from .triangles import ranges
+
 __all__ = ["Weld", "weld"]
 
 TOLERANCE = 1e-7  # vertices closer than this (of the bounding-box diagonal) are one
+_ACROSS = np.array([0.3572, 0.5291, 0.7697]) / np.linalg.norm([0.3572, 0.5291, 0.7697])
 
 
 @dataclasses.dataclass
@@ -46,24 +50,31 @@ class Weld:
 
 def weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, Weld]:
     """(welded vertices (k, 3), welded faces (m', 3) int32, Weld): vertices
-    within TOLERANCE of the diagonal merged (the first of each group keeps
-    its position), faces renumbered, and faces that collapse (two corners
-    welded together) dropped. A mesh without coincident vertices comes back
-    as it is."""
+    within TOLERANCE of the diagonal of each other merged (the first of
+    each group keeps its position), faces renumbered, and faces that
+    collapse (two corners welded together) dropped. A mesh without
+    coincident vertices comes back as it is."""
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces)
-    step = TOLERANCE * max(float(np.linalg.norm(np.ptp(v, axis=0))), 1e-300)
-    keys = np.round((v - v.min(axis=0)) / step).astype(np.int64)
-    _, first, index = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    index = index.ravel()
-    if len(first) == len(v):
-        return v, f.astype(np.int32), Weld(np.arange(len(v)), len(v))
-    # Number welded vertices in the order of their first input vertex.
-    order = np.argsort(first)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    index = rank[index]
+    n = len(v)
+    tolerance = TOLERANCE * max(float(np.linalg.norm(np.ptp(v, axis=0))), 1e-300)
+    # Sorted along a direction no mesh lines up with, each vertex is
+    # compared with those that follow it within the tolerance along it:
+    # its own copies, rarely another. (Rounding to a grid of the tolerance
+    # missed copies a rounding error apart on either side of a grid line.)
+    along = v @ _ACROSS
+    order = np.argsort(along, kind="stable")
+    reach = np.searchsorted(along[order], along[order] + tolerance, side="right")
+    following = reach - np.arange(n) - 1
+    i = order[np.repeat(np.arange(n), following)]
+    j = order[ranges(np.arange(n) + 1, following)]
+    close = np.linalg.norm(v[i] - v[j], axis=1) <= tolerance
+    if not close.any():
+        return v, f.astype(np.int32), Weld(np.arange(n), n)
+    # numbered in the order of each group's first input vertex, which keeps its place
+    index = connected_components(n, np.column_stack([i[close], j[close]]))
+    _, kept = np.unique(index, return_index=True)
     welded_faces = index[f]
     whole = ((welded_faces[:, 0] != welded_faces[:, 1]) & (welded_faces[:, 1] != welded_faces[:, 2])
              & (welded_faces[:, 2] != welded_faces[:, 0]))
-    return v[np.sort(first)], welded_faces[whole].astype(np.int32), Weld(index, len(first))
+    return v[kept], welded_faces[whole].astype(np.int32), Weld(index.astype(np.int64), len(kept))

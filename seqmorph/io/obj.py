@@ -18,7 +18,7 @@ import warnings
 import numpy as np
 
 from .._arrays import as_float64, as_int32, check_shape
-from ..errors import FormatError
+from ..errors import FormatError, MeshError
 from .atomic import atomic_file
 
 __all__ = ["read_obj", "write_obj"]
@@ -192,10 +192,10 @@ def write_obj(path: str | os.PathLike, vertices, faces) -> None:
     check_shape(v, "vertices", (None, 3))
     check_shape(f, "faces", (None, 3))
     if f.size and (f.min() < 0 or f.max() >= len(v)):
-        raise ValueError("faces: index out of range")
+        raise MeshError("faces: index out of range")
     if not np.isfinite(v).all():
-        raise ValueError("vertices: coordinates are NaN or infinite (an OBJ reader refuses "
-                         "them)")
+        raise MeshError("vertices: coordinates are NaN or infinite (an OBJ reader refuses "
+                        "them)")
     # Python's repr is the shortest text that reads back as the same float:
     # exact, a third shorter than 17 digits, and formatted in one step
     # (5x faster than numpy's savetxt line by line)

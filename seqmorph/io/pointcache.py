@@ -22,7 +22,7 @@ import numpy as np
 
 from .._arrays import as_float64, check_shape
 from .._memory import check_fits
-from ..errors import FormatError
+from ..errors import ArgumentError, FormatError
 from .atomic import atomic_file
 
 __all__ = ["PointCache", "read_pc2", "write_pc2", "read_mdd", "write_mdd", "convert_cache"]
@@ -167,12 +167,12 @@ def _frames_argument(frames) -> np.ndarray:
     array = as_float64(frames, "frames")
     check_shape(array, "frames", (None, None, 3))
     if array.shape[1] == 0:
-        raise ValueError("frames: a point cache needs at least one point")
+        raise ArgumentError("frames: a point cache needs at least one point")
     if not np.isfinite(array).all():
-        raise ValueError("frames: coordinates are NaN or infinite")
+        raise ArgumentError("frames: coordinates are NaN or infinite")
     if np.abs(array).max() > FLOAT32_MAX:
-        raise ValueError(f"frames: coordinates reach {np.abs(array).max():.3g}, past what a point "
-                         "cache's 32-bit floats hold (it would read back as infinite)")
+        raise ArgumentError(f"frames: coordinates reach {np.abs(array).max():.3g}, past what a "
+                            "point cache's 32-bit floats hold (it would read back as infinite)")
     return array
 
 
@@ -182,9 +182,9 @@ def write_pc2(path: str | os.PathLike, frames, start_frame: float = 0.0,
     array = _frames_argument(frames)
     for name, value in (("start_frame", start_frame), ("sample_rate", sample_rate)):
         if not (np.isfinite(value) and abs(value) <= FLOAT32_MAX):
-            raise ValueError(f"{name}: must be a finite 32-bit number, got {value!r}")
+            raise ArgumentError(f"{name}: must be a finite 32-bit number, got {value!r}")
     if not sample_rate > 0:
-        raise ValueError(f"sample_rate: must be positive, got {sample_rate!r}")
+        raise ArgumentError(f"sample_rate: must be positive, got {sample_rate!r}")
     header = _PC2_HEADER.pack(_PC2_SIGNATURE, 1, array.shape[1], start_frame, sample_rate,
                               array.shape[0])
     with atomic_file(path) as handle:
@@ -223,11 +223,11 @@ def write_mdd(path: str | os.PathLike, frames, fps: float = 25.0, times=None) ->
     array = _frames_argument(frames)
     count = array.shape[0]
     if times is None and not (np.isfinite(fps) and fps > 0):
-        raise ValueError(f"fps: must be a positive number of frames per second, got {fps!r}")
+        raise ArgumentError(f"fps: must be a positive number of frames per second, got {fps!r}")
     stamps = (np.arange(count) / float(fps)) if times is None else as_float64(times, "times")
     check_shape(stamps, "times", (count,))
     if not (np.isfinite(stamps).all() and np.abs(stamps).max(initial=0) <= FLOAT32_MAX):
-        raise ValueError("times: frame times must be finite 32-bit numbers")
+        raise ArgumentError("times: frame times must be finite 32-bit numbers")
     with atomic_file(path) as handle:
         handle.write(_MDD_HEADER.pack(count, array.shape[1]))
         handle.write(stamps.astype(">f4").tobytes())
@@ -241,7 +241,7 @@ def convert_cache(source: str | os.PathLike, out: str | os.PathLike, fps: float 
     `fps`), PC2's frames MDD times at `fps`. Returns (frames, points)."""
     source, out = os.fspath(source), os.fspath(out)
     if not (np.isfinite(fps) and fps > 0):
-        raise ValueError(f"fps: must be a positive number of frames per second, got {fps!r}")
+        raise ArgumentError(f"fps: must be a positive number of frames per second, got {fps!r}")
     with _Source(source) as reading:
         at = (_pc2_layout if source.lower().endswith(".pc2") else _mdd_layout)(reading)
         if out.lower().endswith(".pc2"):

@@ -21,6 +21,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..cage.binding import Binding, check_pair, checked_frames, extract_cages
 from ..cage.fitting import fit_to_frames
 from .motion import Motion, mix, motion_of, perform, sample
@@ -31,8 +32,8 @@ __all__ = ["weight_curve", "blend_motions", "blended_motion", "blend"]
 
 def _checked_weights(values: np.ndarray, spec) -> np.ndarray:
     if not (np.isfinite(values).all() and (values >= 0).all() and (values <= 1).all()):
-        raise ValueError(f"weight {spec!r}: weights must lie in [0, 1] (0: the source, "
-                         "1: the target); extrapolating past them is not offered")
+        raise ArgumentError(f"weight {spec!r}: weights must lie in [0, 1] (0: the source, "
+                            "1: the target); extrapolating past them is not offered")
     return values
 
 
@@ -48,12 +49,12 @@ def weight_curve(spec) -> Callable[[np.ndarray], np.ndarray]:
         try:
             points = [tuple(float(x) for x in part.split(":")) for part in spec.split(",")]
         except ValueError:
-            raise ValueError(f"weight {spec!r}: expected a number or 's:w,s:w,...'") from None
+            raise ArgumentError(f"weight {spec!r}: expected a number or 's:w,s:w,...'") from None
         if len(points) == 1 and len(points[0]) == 1:
             return weight_curve(points[0][0])
         if any(len(point) != 2 for point in points):
-            raise ValueError(f"weight {spec!r}: expected a number or 's:w,s:w,...' (every "
-                             "part a time fraction and a weight)")
+            raise ArgumentError(f"weight {spec!r}: expected a number or 's:w,s:w,...' (every "
+                                "part a time fraction and a weight)")
         spec = points
     try:
         points = np.asarray(spec, dtype=np.float64)
@@ -63,9 +64,9 @@ def weight_curve(spec) -> Callable[[np.ndarray], np.ndarray]:
         value = _checked_weights(points[None], spec)[0]
         return lambda s: np.full(np.shape(s), value)
     if points.ndim != 2 or points.shape[1] != 2 or not np.isfinite(points).all():
-        raise ValueError(f"weight {spec!r}: expected (time fraction, weight) pairs")
+        raise ArgumentError(f"weight {spec!r}: expected (time fraction, weight) pairs")
     if np.any(np.diff(points[:, 0]) < 0):
-        raise ValueError(f"weight {spec!r}: time fractions must not decrease")
+        raise ArgumentError(f"weight {spec!r}: time fractions must not decrease")
     _checked_weights(points[:, 1], spec)
     return lambda s: np.interp(s, points[:, 0], points[:, 1])
 
@@ -112,7 +113,7 @@ def blend(source: Binding, source_frames, target: Binding, target_frames, motion
     (seqmorph.cage.fitting) throughout, where the other input's motion
     weighs in too; F is Fs for weight 0 and Ft for weight 1."""
     if geometry not in ("source", "target"):
-        raise ValueError(f"geometry {geometry!r}: choose 'source' or 'target'")
+        raise ArgumentError(f"geometry {geometry!r}: choose 'source' or 'target'")
     check_pair(source, target)
     a = checked_frames(source, source_frames, "source_frames")
     b = checked_frames(target, target_frames, "target_frames")

@@ -27,6 +27,7 @@ import dataclasses
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..cage.binding import Binding, checked_frames
 from ..skeleton.frames import joint_axes, minimal_rotation
 from .motion import ground_turns, rest_ground_frame
@@ -96,8 +97,8 @@ def pose_fidelity(source: Binding, source_frames, output: Binding, output_frames
     a = checked_frames(source, source_frames, "source_frames")
     b = checked_frames(output, output_frames, "output_frames")
     if len(a) != len(b):
-        raise ValueError(f"output_frames: {len(b)} frames for {len(a)} source frames")
+        raise ArgumentError(f"output_frames: {len(b)} frames for {len(a)} source frames")
     if source.rig.names != output.rig.names:
-        raise ValueError("the two bindings' rigs differ; bind them together (bind_pair)")
+        raise ArgumentError("the two bindings' rigs differ; bind them together (bind_pair)")
     angles = turn_angles(source, source.pose(a)[1], output, output.pose(b))
     return PoseFidelity(list(output.rig.names), angles)

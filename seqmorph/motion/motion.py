@@ -84,6 +84,7 @@ import dataclasses
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..cage.binding import Binding, checked_frames, extract_cages
 from ..cage.build import vertex_scales
 from ..geometry.kernels import cage_deform
@@ -356,7 +357,7 @@ def perform(binding: Binding, motion: Motion, seat_on: Binding | None = None,
     seat = seat_on if seat_on is not None else binding if binding.own_skeleton else None
     if seat is not None:
         if len(seat.cage.vertices) != len(binding.cage.vertices):
-            raise ValueError("seat_on: its cage is not the performing binding's")
+            raise ArgumentError("seat_on: its cage is not the performing binding's")
         cages = seat_cages(seat, pose, cages)
     if not guard:
         return binding.reconstruct(cages)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ArgumentError
 from .. import _core
 from .._arrays import as_float64, check_shape
 from .._memory import check_fits
@@ -48,17 +49,17 @@ def timewarp(joints_a, joints_b, rig: Rig, *, rig_b: Rig | None = None, max_stal
     a = normalized_postures(joints_a, rig)
     b = normalized_postures(joints_b, rig if rig_b is None else rig_b)
     if len(a) == 0 or len(b) == 0:
-        raise ValueError("joints: a sequence has no frames")
+        raise ArgumentError("joints: a sequence has no frames")
     if not 0 <= int(max_stall) <= 64:
-        raise ValueError("max_stall: must be 0..64")
+        raise ArgumentError("max_stall: must be 0..64")
     shorter, longer = sorted((len(a), len(b)))
     if longer > shorter * (int(max_stall) + 1):
         # Each frame of the shorter one can wait at most max_stall frames of the other.
-        raise ValueError(f"time warping: {len(a)} frames against {len(b)}: with max_stall "
-                         f"{max_stall} each frame of the shorter sequence may hold for at most "
-                         f"{max_stall} frames of the longer, so it needs at least "
-                         f"{-(-longer // (int(max_stall) + 1))} frames (give it a longer frame "
-                         "range, or raise max_stall)")
+        raise ArgumentError(f"time warping: {len(a)} frames against {len(b)}: with max_stall "
+                            f"{max_stall} each frame of the shorter sequence may hold for at most "
+                            f"{max_stall} frames of the longer, so it needs at least "
+                            f"{-(-longer // (int(max_stall) + 1))} frames (give it a longer frame "
+                            "range, or raise max_stall)")
     states = 2 * int(max_stall) + 1
     check_fits(len(a) * len(b) * (8.0 + 9.0 * states),
                f"time warping {len(a)} x {len(b)} frames ({8 + 9 * states} bytes per frame pair)",

@@ -28,7 +28,7 @@ import dataclasses
 import numpy as np
 
 from .._arrays import as_float64, as_int32, check_shape
-from ..errors import RigError
+from ..errors import MeshError, RigError
 from ..geometry.cross_section import CrossSection, nearest_section, plane_sections
 from ..geometry.kernels import connected_components
 from ..geometry.triangles import all_of, any_of
@@ -233,9 +233,9 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     check_shape(v, "vertices", (None, 3))
     check_shape(f, "faces", (None, 3))
     if not np.isfinite(v).all():
-        raise ValueError("vertices: contains NaN or infinite coordinates")
+        raise MeshError("vertices: contains NaN or infinite coordinates")
     if f.size and (f.min() < 0 or f.max() >= len(v)):
-        raise ValueError("faces: index out of range")
+        raise MeshError("faces: index out of range")
     rig.check_markers(len(v))
     used = np.zeros(len(v), dtype=bool)
     used[f.ravel()] = True
@@ -262,7 +262,7 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
                                                                    True)
         wrong, held = _wrong_pairs(rig, sections, regions, pieces)
     if wrong:
-        _raise_wrong_pairs(rig, wrong, held)
+        _raise_wrong_pairs(rig, wrong, held, f, len(v))
     x = found
     centres = x.copy()
     for j in raised:
@@ -500,9 +500,19 @@ def _wrong_pairs(rig: Rig, sections: dict, regions: dict, pieces: np.ndarray
     return wrong, held
 
 
-def _raise_wrong_pairs(rig: Rig, wrong: list[tuple[int, int]], held: np.ndarray) -> None:
+def _raise_wrong_pairs(rig: Rig, wrong: list[tuple[int, int]], held: np.ndarray,
+                       faces: np.ndarray, vertex_count: int) -> None:
     """Raise RigError naming the joint most to blame for the `wrong` pairs
-    (_wrong_pairs)."""
+    (_wrong_pairs), or the two joints of a pair whose markers lie on
+    separate pieces of the mesh (faces (m, 3)), which no edge joins."""
+    piece = connected_components(vertex_count, np.concatenate([faces[:, :2], faces[:, 1:]]))
+    for a, b in wrong:
+        ma, mb = rig.markers[a], rig.markers[b]
+        if ma >= 0 and mb >= 0 and piece[ma] != piece[mb]:
+            raise RigError(f"joints {rig.names[a]!r} and {rig.names[b]!r}: their markers "
+                           f"(vertices {ma} and {mb}) lie on separate pieces of the mesh, which "
+                           f"has {piece.max() + 1} pieces that no edge joins; join the pieces "
+                           "(merge their vertices where they meet)")
     blamed = np.zeros(len(rig), dtype=int)
     for a, b in wrong:
         blamed[[a, b]] += 1

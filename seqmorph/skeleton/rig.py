@@ -72,6 +72,18 @@ class Rig:
                 raise RigError(f"joint {name!r}: marker {marker} is out of range (the mesh has "
                                f"{vertex_count} vertices)")
 
+    def check(self, vertex_count: int) -> None:
+        """check_markers, and, for a rig made in code rather than read by
+        load_rig, whatever load_rig would refuse (an up of zero, a joint with
+        neither a marker nor `virtual`, a cycle)."""
+        self.check_markers(vertex_count)
+        try:
+            data = self.to_dict()
+        except (IndexError, TypeError, ValueError):
+            raise RigError("rig: its parents, markers and positions do not match its "
+                           f"{len(self.names)} joints") from None
+        rig_from_dict(data, "rig", vertex_count)
+
     def to_dict(self) -> dict:
         joints = []
         for j, name in enumerate(self.names):

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..skeleton.rig import Rig
 from .bodies import Character
 from .bone_names import styled_bone_name
@@ -44,9 +45,9 @@ def make_character(name: str, detail: float = 1.0) -> Character:
     """Build one of CHARACTERS by name; `detail` > 1 meshes it finer (about
     detail^2 times the vertices)."""
     if name not in CHARACTERS:
-        raise ValueError(f"unknown character {name!r}; choose from {sorted(CHARACTERS)}")
+        raise ArgumentError(f"unknown character {name!r}; choose from {sorted(CHARACTERS)}")
     if not detail > 0:
-        raise ValueError(f"detail must be positive, got {detail!r}")
+        raise ArgumentError(f"detail must be positive, got {detail!r}")
     if name in QUADRUPEDS:
         return make_quadruped(name, detail)
     return make_biped(name, detail) if name in BIPEDS else make_chain(name, detail)

@@ -4,6 +4,8 @@ Mixamo (`mixamorig:LeftUpLeg`), Rigify (`DEF-thigh.L`) and game exporters
 names seqmorph's joints do not share."""
 from __future__ import annotations
 
+from ..errors import ArgumentError
+
 __all__ = ["STYLES", "styled_bone_name"]
 
 STYLES = ("plain", "mixamo", "rigify", "game")
@@ -32,4 +34,4 @@ def styled_bone_name(joint: str, style: str) -> str:
     if style == "game":  # b_<Side><Words>_<number>, numbered as exporters do
         words = "".join(w.capitalize() for w in base.split("_"))
         return f"b_{_SIDES.get(side, '')}{words}_{sorted(_MIXAMO).index(base):02d}"
-    raise ValueError(f"style {style!r}: choose one of {', '.join(STYLES)}")
+    raise ArgumentError(f"style {style!r}: choose one of {', '.join(STYLES)}")

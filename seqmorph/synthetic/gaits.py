@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..skeleton.frames import axis_angle_rotation
 from ..skeleton.joints import skeleton_size
 from .bodies import Character
@@ -85,7 +86,7 @@ def gait_pose(character: Character, gait: str = "walk", frame_count: int = 24,
     travel (F, 3), forward along +x."""
     if gait not in GAITS or GAITS[gait]["kind"] != character.kind:
         fitting = sorted(n for n, g in GAITS.items() if g["kind"] == character.kind)
-        raise ValueError(f"unknown gait {gait!r} for a {character.kind}; choose from {fitting}")
+        raise ArgumentError(f"unknown gait {gait!r} for a {character.kind}; choose from {fitting}")
     g = GAITS[gait]
     rig, rest = character.rig, character.joints
     t = np.arange(frame_count) / frame_count * cycles  # cycle fraction per frame

@@ -3,6 +3,8 @@ characters (legs as thick as the gaps between them, ear flaps and a trunk;
 limbs and tail pressed against the body; chains), any joint as the rig's
 root, meshes with every triangle corner its own vertex, every frame of a
 sequence as the rest pose; weights stay bounded and transfers clean."""
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -156,3 +158,52 @@ def test_the_real_meshes_split_at_every_corner_bind_and_transfer_as_welded():
     # the welded lion's rest pose, performed by the split one, is the split mesh itself
     assert np.allclose(seqmorph.transfer(welded, binding, vertices[None]), split[None],
                        atol=1e-9)
+
+
+def test_stray_vertices_in_no_face_change_neither_cage_nor_transfer_nor_compatible_mesh(bound):
+    """Helper points far off (in no face) are carried along, and the cage,
+    the transfer onto the surface and the compatible mesh's figures stay
+    as without them (the cage was blown up to hold them, and they widened
+    the diagonal xparam's distances are measured in)."""
+    from seqmorph.correspondence.xparam import cross_parameterize, surface_quality
+    tabby, tabby_binding = bound["tabby"]
+    hound, hound_binding = bound["hound"]
+    span = np.linalg.norm(np.ptp(hound.vertices, axis=0))
+    stray = hound.vertices.mean(axis=0) + span * np.array([[10.0, 3.0, 2.0], [-4.0, 0.0, 3.0]])
+    with_stray = seqmorph.bind(np.vstack([hound.vertices, stray]), hound.faces, hound.rig)
+    np.testing.assert_allclose(with_stray.cage.vertices, hound_binding.cage.vertices,
+                               atol=1e-6 * span)
+    frames, _ = synthetic.animate(tabby, "walk", 6)
+    alone = seqmorph.transfer(tabby_binding, hound_binding, frames)
+    carried = seqmorph.transfer(tabby_binding, with_stray, frames)
+    np.testing.assert_allclose(carried[:, :len(hound.vertices)], alone, atol=1e-6 * span)
+    assert np.isfinite(carried).all()
+    quality = {name: surface_quality(cross_parameterize(tabby_binding, target), tabby_binding,
+                                     target)
+               for name, target in (("alone", hound_binding), ("stray", with_stray))}
+    assert quality["stray"]["target vertices beyond 1 %"] == 0.0
+    assert quality["stray"]["flipped triangles"] <= quality["alone"]["flipped triangles"] + 1e-3
+
+
+def test_a_mesh_in_separate_pieces_is_named_as_such(bound):
+    """The tabby cut across its legs, the part above the cut copied a
+    little apart (further than the weld reaches): the joints that lie on
+    either side of the cut are named, and the pieces blamed rather than a
+    marker."""
+    tabby, _ = bound["tabby"]
+    v, f = tabby.vertices, tabby.faces
+    span = np.linalg.norm(np.ptp(v, axis=0))
+    height = v @ tabby.rig.up
+    upper = v[f].mean(axis=1) @ tabby.rig.up > height.min() + 0.25 * np.ptp(height)
+    moved = np.unique(f[upper])
+    copy_of = np.arange(len(v))
+    copy_of[moved] = len(v) + np.arange(len(moved))
+    faces = np.where(upper[:, None], copy_of[f], f)
+    vertices = np.vstack([v, v[moved] + 1e-4 * span])
+    only_upper = np.setdiff1d(moved, np.unique(f[~upper]))
+    markers = tabby.rig.markers.copy()
+    at = np.isin(markers, only_upper)
+    markers[at] = copy_of[markers[at]]
+    rig = dataclasses.replace(tabby.rig, markers=markers)
+    with pytest.raises(seqmorph.RigError, match="lie on separate pieces of the mesh"):
+        seqmorph.bind(vertices, faces, rig)
