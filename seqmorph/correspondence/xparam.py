@@ -61,7 +61,7 @@ from ..cage.binding import Binding, check_pair
 from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
 from ..geometry.sparse import CholeskyFactor
 from ..geometry.triangles import (areas, barycentric, edges, face_normals, scatter_add,
-                                  surface_diagonal, vertex_normals)
+                                  outward, surface_diagonal, vertex_normals)
 from .fitting_system import FittingSystem
 from .snapping import snap_to_target_vertices
 from .unfolding import flipped_against, unfold
@@ -146,6 +146,10 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     """The source rest mesh's connectivity with every vertex placed on the
     target rest mesh's surface (see the module docstring)."""
     check_pair(source, target)
+    # Normals are compared across the two meshes: each is taken outward
+    # (an inside-out source or target flipped 13 % of the triangles).
+    if outward(target.vertices, target.faces) is not target.faces:
+        target = dataclasses.replace(target, faces=target.faces[:, ::-1].copy())
     timings = {}
     start = time.perf_counter()
     aligned = _aligned(source, target.cage.vertices)
@@ -153,7 +157,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
 
     start = time.perf_counter()
     n = len(aligned)
-    faces = source.faces
+    faces = outward(source.vertices, source.faces)
     tv, tf = target.vertices, target.faces
     diagonal = surface_diagonal(tv, tf)
     target_normals = face_normals(tv, tf)
@@ -215,7 +219,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
                                       TINY_AREA * diagonal ** 2)
     timings["snapping"] = time.perf_counter() - start
     projected = _undegenerate(snapped, faces, source, target, TINY_AREA * diagonal ** 2)
-    return CompatibleMesh(projected, faces.copy(), timings)
+    return CompatibleMesh(projected, source.faces.copy(), timings)
 
 
 def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding) -> dict:
@@ -223,13 +227,13 @@ def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding
     or of a count: vertices' distance to the target surface (max), target
     vertices (of its faces) farther than 1 % from the compatible surface, flipped and
     degenerate triangles, marker distances (max)."""
-    tv, tf = target.vertices, target.faces
+    tv, tf = target.vertices, outward(target.vertices, target.faces)
     diagonal = surface_diagonal(tv, tf)
     target_tree = TriangleTree(tv, tf)
     on = target_tree.closest_points(compatible.vertices)
     cover = closest_points(compatible.vertices, compatible.faces, tv[np.unique(tf)])
-    flipped = flipped_against(compatible.vertices, compatible.faces, target_tree,
-                              face_normals(tv, tf))
+    flipped = flipped_against(compatible.vertices, outward(source.vertices, compatible.faces),
+                              target_tree, face_normals(tv, tf))
     area = areas(compatible.vertices, compatible.faces)
     source_area = areas(source.vertices, source.faces)
     tiny = TINY_AREA * diagonal ** 2

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
-           "spans", "all_of", "any_of", "areas", "surface_diagonal", "face_normals",
+           "spans", "all_of", "any_of", "areas", "surface_diagonal", "outward", "face_normals",
            "vertex_normals", "scatter_add", "barycentric"]
 
 
@@ -123,6 +123,15 @@ def surface_diagonal(vertices: np.ndarray, faces: np.ndarray) -> float:
     vertex in no face (a helper point far off) does not widen it."""
     used = vertices[np.unique(faces)]
     return float(np.linalg.norm(np.ptp(used, axis=0))) if len(used) else 0.0
+
+
+def outward(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """`faces` wound so that the mesh's normals point out: reversed when
+    the volume they enclose about the centroid is negative (an inside-out
+    mesh, as a mirrored object's or a flipped export's is)."""
+    corners = vertices[faces] - vertices[np.unique(faces)].mean(axis=0)
+    volume = np.einsum("ij,ij->", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
+    return faces[:, ::-1].copy() if volume < 0 else faces
 
 
 def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

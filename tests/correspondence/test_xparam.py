@@ -481,3 +481,21 @@ def test_a_fold_across_a_seam_is_undone(pair):
     unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, 0.01 * diagonal)
     assert flipped_against(unfolded.points, f, tree, normals).sum() == 0
     assert not (unfolded.points[held] != landed.points[held]).any()
+
+
+def test_an_inside_out_source_or_target_fits_as_well_and_keeps_its_own_winding(pair):
+    # elephant -> hound with the faces of either wound inward (a mirrored object, a
+    # flipped export): normals are compared across the two meshes, and an inside-out
+    # horse put 13 % of its triangles against the lion's (here 24 % against 0.006 %)
+    elephant, elephant_binding = pair["elephant"]
+    hound, hound_binding = pair["hound"]
+    inverted = {name: seqmorph.bind(c.vertices, c.faces[:, ::-1], c.rig)
+                for name, c in (("elephant", elephant), ("hound", hound))}
+    base = surface_quality(cross_parameterize(elephant_binding, hound_binding),
+                           elephant_binding, hound_binding)["flipped triangles"]
+    for source, target in ((inverted["elephant"], hound_binding),
+                           (elephant_binding, inverted["hound"])):
+        compatible = cross_parameterize(source, target)
+        np.testing.assert_array_equal(compatible.faces, source.faces)
+        flipped = surface_quality(compatible, source, target)["flipped triangles"]
+        assert flipped <= base + 0.002
