@@ -58,7 +58,8 @@ import time
 import numpy as np
 
 from ..cage.binding import Binding, check_pair
-from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
+from ..geometry.kernels import (ClosestPoints, TriangleTree, closest_points, connected_components,
+                                mvc_weights)
 from ..geometry.sparse import CholeskyFactor
 from ..geometry.triangles import (areas, barycentric, edges, face_normals, scatter_add,
                                   outward, surface_diagonal, vertex_normals)
@@ -78,6 +79,7 @@ MARKER_WEIGHT = 30.0
 SEPARATION = 0.2               # how far into its triangle a flattening vertex moves
 TINY_AREA = 1e-10              # a degenerate triangle, of the diagonal squared
 COVER_DISTANCE = 0.01          # a target vertex farther from the compatible surface is uncovered
+ATTACHED = 0.02                 # of the diagonal: an unmarked piece this near the marked ones is body
 
 
 @dataclasses.dataclass
@@ -124,6 +126,27 @@ def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, 
     return out
 
 
+def _body(vertices: np.ndarray, faces: np.ndarray, markers: np.ndarray,
+          diagonal: float) -> np.ndarray:
+    """Which vertices (n,) bool the fitting pulls and is pulled to: those of
+    the pieces of the mesh (connected by its faces) that hold a marker, or
+    that come within ATTACHED of them (an eye, a separate hand); not a
+    piece that floats apart (a halo, a prop: it dragged the source's head
+    up onto it), nor a stray vertex in no face."""
+    piece = connected_components(len(vertices), np.concatenate([faces[:, :2], faces[:, 1:]]))
+    marked = np.isin(piece, piece[markers[markers >= 0]])
+    body = marked.copy()
+    on_surface = np.zeros(len(vertices), dtype=bool)
+    on_surface[faces.ravel()] = True
+    loose = np.flatnonzero(on_surface & ~marked)
+    if loose.size:
+        marked_faces = faces[marked[faces[:, 0]]]
+        near = TriangleTree(vertices, marked_faces).closest_points(vertices[loose]).distance
+        close = np.unique(piece[loose[near < ATTACHED * diagonal]])
+        body |= np.isin(piece, close)
+    return body & on_surface
+
+
 def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
     """The source rest mesh carried into the target's cage (c, 3) for the
     first guess: by mean value coordinates in the whole cage where they are
@@ -162,8 +185,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     diagonal = surface_diagonal(tv, tf)
     target_normals = face_normals(tv, tf)
     target_vertex_normals = vertex_normals(tv, tf)
-    on_surface = np.zeros(len(tv), dtype=bool)  # a stray vertex in no face pulls nothing
-    on_surface[tf.ravel()] = True
+    body = _body(tv, tf, target.rig.markers, diagonal)
     mesh_edges = edges(faces, n)
     lap_rows, lap_cols, lap_values = _uniform_laplacian(n, mesh_edges)
     detail = scatter_add(lap_rows, lap_values[:, None] * aligned[lap_cols], n)
@@ -180,7 +202,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         # every fitted vertex to its closest target point
         forward = target_tree.closest_points(current, forward_faces)
         forward_faces = forward.face
-        keep = ((forward.distance < REJECT_DISTANCE * diagonal) &
+        keep = ((forward.distance < REJECT_DISTANCE * diagonal) & body[tf[forward.face, 0]] &
                 (np.einsum("ij,ij->i", vertex_normals(current, faces),
                            target_normals[forward.face]) > 0))
         pulled = np.flatnonzero(keep)
@@ -189,7 +211,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         backward = fitted_tree.closest_points(tv, backward_faces)
         backward_faces = backward.face
         fitted_normals = face_normals(current, faces)
-        keep = ((backward.distance < REJECT_DISTANCE * diagonal) & on_surface &
+        keep = ((backward.distance < REJECT_DISTANCE * diagonal) & body &
                 (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
         pulling = np.flatnonzero(keep)
         bary = barycentric(backward.points[pulling], current[faces[backward.face[pulling]]])

@@ -499,3 +499,24 @@ def test_an_inside_out_source_or_target_fits_as_well_and_keeps_its_own_winding(p
         np.testing.assert_array_equal(compatible.faces, source.faces)
         flipped = surface_quality(compatible, source, target)["flipped triangles"]
         assert flipped <= base + 0.002
+
+
+def test_a_shell_floating_apart_from_the_target_pulls_nothing_onto_it(pair):
+    # a halo above the hound's head (a prop, an accessory): no marker on it, and
+    # farther from the marked body than ATTACHED; the horse's head was dragged up
+    # onto such a ball above the lion's (183 vertices)
+    from conftest import icosphere
+    tabby, tabby_binding = pair["tabby"]
+    hound, plain = pair["hound"]
+    span = np.linalg.norm(np.ptp(hound.vertices, axis=0))
+    head = hound.vertices[hound.rig.markers[list(hound.rig.names).index("head")]]
+    ball_v, ball_f = icosphere(2)
+    centre, radius = head + 0.1 * span * np.asarray(hound.rig.up), 0.03 * span
+    with_halo = seqmorph.bind(np.vstack([hound.vertices, centre + radius * ball_v]),
+                              np.vstack([hound.faces, ball_f + len(hound.vertices)]), hound.rig)
+    compatible = cross_parameterize(tabby_binding, with_halo)
+    on_halo = np.abs(np.linalg.norm(compatible.vertices - centre, axis=1) - radius) < 1e-3 * span
+    assert on_halo.sum() == 0
+    flipped = [surface_quality(cross_parameterize(tabby_binding, target), tabby_binding,
+                               target)["flipped triangles"] for target in (with_halo, plain)]
+    assert flipped[0] <= flipped[1] + 0.002
