@@ -136,6 +136,7 @@ py.install_sources(
   'seqmorph/skeleton/pairing.py',
   'seqmorph/skeleton/rig.py',
   'seqmorph/skeleton/standard.py',
+  'seqmorph/skeleton/up_axis.py',
   'seqmorph/synthetic/__init__.py',
   'seqmorph/synthetic/bipeds.py',
   'seqmorph/synthetic/bodies.py',

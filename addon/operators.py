@@ -70,12 +70,14 @@ def run_morph(context, pc2_path: str | None = None):
         except OutputError as exc:
             raise ValueError(f"{exc}: tick \"Bake into shape keys\", or save the .blend in a "
                              "folder you can write") from None
+    reported = (seqmorph.CacheWarning, seqmorph.RigWarning)  # told in the report, not the console
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", seqmorph.CacheWarning)
+        for category in reported:
+            warnings.simplefilter("always", category)
         pair = seqmorph.prepare(source_rest, source_faces, source_rig, target_rest,
                                 target_faces, target_rig,
                                 shapes=strategy in ("II", "IV") or settings.refine, cache=cache)
-    notes += [str(w.message) for w in caught if issubclass(w.category, seqmorph.CacheWarning)]
+    notes += [str(w.message) for w in caught if issubclass(w.category, reported)]
     if strategy in ("II", "IV") and (pair.placement.degrees > 10 or pair.placement.scale != 1):
         notes.append(f"{target.name} stood where {source.name} stands for the shapes: turned "
                      f"{pair.placement.degrees:.0f} degrees"

@@ -27,7 +27,7 @@ from .cage.binding import Binding, bind, bind_pair, build_cage, extract_cages
 from .cage.build import Cage, check_compatible
 from .cage.fitting import fit_to_frames
 from .errors import (ArgumentError, CacheWarning, FormatError, MeshError, RigError,
-                     SeqmorphError, SizeError, SolverError)
+                     RigWarning, SeqmorphError, SizeError, SolverError)
 from .geometry.kernels import cage_deform, mvc_weights, set_threads, winding_numbers
 from .geometry.sparse import CholeskyFactor, LUFactor
 from .morph import MorphPair, MorphResult, MorphSession, morph, prepare
@@ -64,4 +64,4 @@ __all__ = ["io", "set_threads", "mvc_weights", "cage_deform", "winding_numbers",
            "prepare", "morph", "MorphPair", "MorphSession",
            "MorphResult",
            "SeqmorphError", "ArgumentError", "MeshError", "SolverError", "FormatError", "RigError",
-           "SizeError", "CacheWarning"]
+           "SizeError", "CacheWarning", "RigWarning"]

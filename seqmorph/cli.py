@@ -6,6 +6,7 @@ import json
 import os
 import sys
 import time
+import warnings
 
 import numpy as np
 
@@ -419,9 +420,14 @@ def _check_out(args) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+
+    def show(message, category, *_):
+        print(f"seqmorph {args.command}: warning: {message}", file=sys.stderr)
     try:
-        _check_out(args)
-        args.run(args)
+        with warnings.catch_warnings():  # seqmorph's warnings as one line each, not a source line
+            warnings.showwarning = show
+            _check_out(args)
+            args.run(args)
     except (SeqmorphError, OSError, ValueError) as exc:
         print(f"seqmorph {args.command}: error: {exc}", file=sys.stderr)
         return 1

@@ -12,7 +12,7 @@ import os
 from ._core import MeshError, SeqmorphError, SolverError
 
 __all__ = ["SeqmorphError", "ArgumentError", "MeshError", "SolverError", "FormatError",
-           "RigError", "SizeError", "CacheWarning"]
+           "RigError", "SizeError", "CacheWarning", "RigWarning"]
 
 
 class FormatError(SeqmorphError, ValueError):
@@ -45,6 +45,11 @@ class RigError(SeqmorphError, ValueError):
 class CacheWarning(UserWarning):
     """A cache could not be written (a read-only folder, a full disk): the
     work goes on without it, only a later run is not faster."""
+
+
+class RigWarning(UserWarning):
+    """A rig binds, but looks wrong for its mesh (its up axis, say): the
+    work goes on, and the message says what to check."""
 
 
 class SizeError(SeqmorphError, ValueError):

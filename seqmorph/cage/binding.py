@@ -19,17 +19,19 @@ from __future__ import annotations
 import dataclasses
 import functools
 import time
+import warnings
 
 import numpy as np
 
 from .._arrays import as_float64, as_int32, check_shape
-from ..errors import ArgumentError, MeshError
+from ..errors import ArgumentError, MeshError, RigWarning
 from ..geometry.kernels import TriangleTree, cage_deform
 from ..geometry.stretch_guard import StretchGuard
 from ..geometry.weld import Weld, weld
 from ..skeleton.frames import bone_frames, region_frames, shows_twist
 from ..skeleton.joints import VIRTUAL, Skeleton, locate_joints
 from ..skeleton.rig import Rig, bound_rig, check_same_tree
+from ..skeleton.up_axis import better_up
 from .build import Cage, check_compatible, initial_cage
 from .enclosure import enclose
 from .limb_roots import LimbRoots, limb_roots
@@ -243,6 +245,7 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
     rig = bound_rig(dataclasses.replace(rig, markers=np.where(
         rig.markers >= 0, welded.index[np.maximum(rig.markers, 0)], -1).astype(np.int32)), like)
     skeleton = locate_joints(v, f, rig)
+    _warn_of_a_wrong_up(v, f, rig)
     timings["skeleton"] = time.perf_counter() - start
     start = time.perf_counter()
     cage, labels = fitted_cage(skeleton, v, f, layout)
@@ -254,6 +257,20 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
     positions = skeleton.positions(v)
     return Binding(v, f, welded, input_faces, skeleton, cage, labels, roots, weights, quality,
                    (positions, bone_frames(positions, rig)), timings)
+
+
+def _warn_of_a_wrong_up(vertices: np.ndarray, faces: np.ndarray, rig: Rig) -> None:
+    """A RigWarning when the rig's up does not look like the mesh's
+    (seqmorph.skeleton.up_axis)."""
+    found = better_up(vertices, faces, rig)
+    if found is not None:
+        axis, there, along_up = found
+        name = ("+" if axis.sum() > 0 else "-") + "xyz"[int(np.argmax(np.abs(axis)))]
+        warnings.warn(f"rig: its up {np.round(rig.up, 3).tolist()} may not be the mesh's: "
+                      f"{along_up} of its limb ends are at the bottom of the mesh along it, "
+                      f"{there} along {name}; if the character stands along {name} (a Z-up "
+                      "export, a rig made for a Y-up mesh), give the rig that up (a rest pose "
+                      "lying down also looks like this)", RigWarning, stacklevel=3)
 
 
 def bind_pair(source: tuple, target: tuple) -> tuple[Binding, Binding]:

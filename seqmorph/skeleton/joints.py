@@ -250,20 +250,26 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
         if np.isfinite(rig.positions[j]).all():
             x[j] = rig.positions[j]
     _place_derived(x, kinds, rig, x.copy())
-    sections, planes, regions, raised, found, pieces = _rounds(v, f, rig, kinds, x.copy(), False)
-    wrong, held = _wrong_pairs(rig, sections, regions, pieces)
-    if wrong:
-        # Joints on other limbs: a plane across a limb's direction cut
-        # round more than the limb. Every cross-section is searched for
-        # once more (see _searched_normal); a plane that went astray moves
-        # its joint, and so the planes of its neighbours, which may look
-        # right and still be astray.
-        sections, planes, regions, raised, found, pieces = _rounds(v, f, rig, kinds, x.copy(),
-                                                                   True)
-        wrong, held = _wrong_pairs(rig, sections, regions, pieces)
+    # Where a plane across a limb's direction only touched the mesh at its
+    # marker (a knee bent double), or cut round more than the limb so that
+    # joints landed on other limbs, every cross-section is searched for
+    # once more (see _searched_normal): a plane that went astray moves its
+    # joint, and so the planes of its neighbours, which may look right and
+    # still be astray. If that fails too, the first failure is reported;
+    # two joints marked on one vertex is a marker misplaced, not searched.
+    first = _attempt(v, f, rig, kinds, x, False)
+    marked = rig.markers[rig.markers >= 0]
+    shared = len(np.unique(marked)) < len(marked)
+    failed = isinstance(first, RigError)
+    if (failed and not shared) or (not failed and first[1]):
+        second = _attempt(v, f, rig, kinds, x, True)
+        if not isinstance(second, RigError) and not second[1]:
+            first = second
+    if isinstance(first, RigError):
+        raise first
+    (sections, planes, regions, raised, x, pieces), wrong, held = first
     if wrong:
         _raise_wrong_pairs(rig, wrong, held, f, len(v))
-    x = found
     centres = x.copy()
     for j in raised:
         centres[j] = sections[j].centroid(v)
@@ -272,6 +278,17 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     # gives (a raised joint above followed its next joint's previous round).
     skeleton.rest = skeleton.positions(v)
     return skeleton
+
+
+def _attempt(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
+    """(_rounds' result, the pairs found on other limbs, the markers each
+    tip holds (_wrong_pairs)), or the RigError _rounds raised."""
+    try:
+        found = _rounds(v, f, rig, kinds, x.copy(), search)
+    except RigError as error:
+        return error
+    sections, _, regions, _, _, pieces = found
+    return (found, *_wrong_pairs(rig, sections, regions, pieces))
 
 
 def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):

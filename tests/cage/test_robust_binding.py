@@ -134,7 +134,8 @@ def test_every_frame_of_a_gait_binds_as_the_rest_pose(bound, name, gait):
         assert np.abs(binding.reconstruct(binding.cage.vertices) - frame).max() < 1e-9
 
 
-REAL = {"horse": ("horse-gallop", "horse-gallop-01"), "samba": ("samba", "samba-0000")}
+REAL = {"horse": ("horse-gallop", "horse-gallop-01"), "samba": ("samba", "samba-0000"),
+        "cat": ("cat-poses", "cat-reference")}  # cat-01, 04, 07: a plane only touched a limb
 
 
 @pytest.mark.parametrize("name", sorted(REAL))
@@ -207,3 +208,23 @@ def test_a_mesh_in_separate_pieces_is_named_as_such(bound):
     rig = dataclasses.replace(tabby.rig, markers=markers)
     with pytest.raises(seqmorph.RigError, match="lie on separate pieces of the mesh"):
         seqmorph.bind(vertices, faces, rig)
+
+
+def test_a_rig_whose_up_is_not_the_meshs_is_warned_of(bound):
+    """The tabby turned Z-up, bound with its Y-up rig, and its rig given
+    up = -y: a RigWarning naming the axis it stands along. Standing as
+    rigged, the quadrupeds and bipeds, and the snake (nothing stands), are
+    bound without one."""
+    import warnings
+    tabby, _ = bound["tabby"]
+    z_up = tabby.vertices @ np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])  # y -> z
+    with pytest.warns(seqmorph.RigWarning, match=r"along \+z"):
+        seqmorph.bind(z_up, tabby.faces, tabby.rig)
+    upside_down = dataclasses.replace(tabby.rig, up=np.array([0.0, -1.0, 0.0]))
+    with pytest.warns(seqmorph.RigWarning, match=r"4 along \+y"):
+        seqmorph.bind(tabby.vertices, tabby.faces, upside_down)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", seqmorph.RigWarning)
+        for name in ("tabby", "hound", "walker", "snake"):
+            c, _ = bound[name]
+            seqmorph.bind(c.vertices, c.faces, c.rig)
