@@ -395,22 +395,23 @@ static PyObject *raise_factor_error(PyObject *module, sm_status status, const sm
 
 PyDoc_STRVAR(cholesky_factor_doc,
              "cholesky_factor(rows, cols, values, row_count, col_count, least_squares, "
-             "regularization, like=None)\n\n"
+             "regularization, like=None, refactorable=False)\n\n"
              "Factor a sparse matrix given as triplets: the SPD matrix itself (upper triangle\n"
              "read), or with `least_squares` A^T A + regularization * I, in the fill-reducing\n"
-             "order of the least-squares factor `like` when given. Returns a capsule.");
+             "order of the least-squares factor `like` when given; an SPD factor\n"
+             "`refactorable` keeps its pattern for cholesky_refactor. Returns a capsule.");
 
 static PyObject *py_cholesky_factor(PyObject *module, PyObject *args, PyObject *kwargs)
 {
     static char *keywords[] = {"rows", "cols", "values", "row_count", "col_count",
-                               "least_squares", "regularization", "like", NULL};
+                               "least_squares", "regularization", "like", "refactorable", NULL};
     PyObject *rows, *cols, *values, *like_capsule = Py_None;
     Py_ssize_t row_count, col_count;
-    int least_squares;
+    int least_squares, refactorable = 0;
     double regularization;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnnpd|O", keywords, &rows, &cols, &values,
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnnpd|Op", keywords, &rows, &cols, &values,
                                      &row_count, &col_count, &least_squares, &regularization,
-                                     &like_capsule))
+                                     &like_capsule, &refactorable))
         return NULL;
     if (!least_squares && row_count != col_count) {
         PyErr_Format(PyExc_ValueError, "shape: an SPD matrix must be square, got (%zd, %zd)",
@@ -442,7 +443,7 @@ static PyObject *py_cholesky_factor(PyObject *module, PyObject *args, PyObject *
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
     status = least_squares ? sm_cholesky_factor_least_squares_like(&factor, &t, regularization, like)
-                           : sm_cholesky_factor_spd(&factor, &t);
+                           : sm_cholesky_factor_spd(&factor, &t, refactorable);
     Py_END_ALLOW_THREADS
     PyObject *result =
         status == SM_OK ? cholesky_capsule(factor) : raise_factor_error(module, status, &t);
@@ -483,7 +484,8 @@ static PyObject *py_cholesky_refactor(PyObject *module, PyObject *args)
         return PyErr_Format(PyExc_ValueError, "values: expected one per triplet of the factored "
                             "matrix, got %zd", count);
     if (status == SM_ERR_SOLVER)
-        return PyErr_Format(PyExc_ValueError, "factor: only an SPD factor can be refactored");
+        return PyErr_Format(PyExc_ValueError, "factor: only a refactorable SPD factor can be "
+                            "refactored");
     return raise_status(module, status, "values", (size_t)-1);
 }
 
@@ -493,8 +495,9 @@ static PyObject *py_cholesky_refactor(PyObject *module, PyObject *args)
 static int get_rows(PyObject *starts, PyObject *cols, PyObject *values, Py_ssize_t col_count,
                     Py_buffer *v, sm_rows *a)
 {
-    if (col_count <= 0) {
-        PyErr_Format(PyExc_ValueError, "col_count: must be positive, got %zd", col_count);
+    if (col_count <= 0 || col_count >= INT32_MAX) {
+        PyErr_Format(PyExc_ValueError, "col_count: must be from 1 to %d, got %zd", INT32_MAX - 1,
+                     col_count);
         return -1;
     }
     Py_ssize_t any[1] = {ANY};

@@ -285,15 +285,17 @@ sm_status sm_rows_gram(const sm_rows *a, int32_t *starts, int32_t *cols, double 
 typedef struct sm_cholesky sm_cholesky;
 
 /* Factor the symmetric positive definite square matrix A (entries below
- * the diagonal are ignored, as in CHOLMOD). */
-sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a);
+ * the diagonal are ignored, as in CHOLMOD). `refactorable`: keep its
+ * pattern, and where each triplet went in it, for sm_cholesky_refactor. */
+sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a, int refactorable);
 
-/* Factor anew, in place, the matrix of an SPD factor's triplets (their
- * rows and cols) with new `values` (entry_count, their order): the
- * ordering and symbolic analysis are kept (for the rounds of an iteration,
- * a quarter of a factorization at 135k unknowns). If it fails (not
- * positive definite), solving fails until a refactorization succeeds.
- * Not with a least-squares factor (SM_ERR_SOLVER). */
+/* Factor anew, in place, the matrix of a refactorable SPD factor's
+ * triplets (their rows and cols) with new `values` (entry_count, their
+ * order): the ordering and symbolic analysis are kept (for the rounds of
+ * an iteration, half a factorization's time at 135k unknowns). If it fails
+ * (not positive definite), solving fails until a refactorization
+ * succeeds. Not with another factor (SM_ERR_SOLVER), nor while the same
+ * factor solves in another thread. */
 sm_status sm_cholesky_refactor(sm_cholesky *factor, const double *values, size_t entry_count);
 
 /* Factor A^T A + regularization * I for the least-squares problem

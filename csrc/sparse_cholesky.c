@@ -159,7 +159,7 @@ static size_t *triplet_slots(const sm_triplets *a, const cholmod_sparse *s)
     return slot;
 }
 
-sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a)
+sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a, int refactorable)
 {
     sm_status status = sm_check_triplets(a, NULL);
     if (status != SM_OK)
@@ -171,8 +171,9 @@ sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a)
         return SM_ERR_NO_MEMORY;
     cholmod_sparse *s = to_sparse(a, 0, 1, &common), *kept = NULL;
     size_t *slot = NULL;
-    if (!s || !s->sorted || !s->packed || !(kept = cholmod_copy_sparse(s, &common)) ||
-        !(slot = triplet_slots(a, s))) {
+    if (!s || (refactorable && (!s->sorted || !s->packed ||
+                                !(kept = cholmod_copy_sparse(s, &common)) ||
+                                !(slot = triplet_slots(a, s))))) {
         status = common.status == CHOLMOD_OK ? SM_ERR_NO_MEMORY : status_of(&common);
         cholmod_free_sparse(&s, &common);
         cholmod_free_sparse(&kept, &common);
@@ -181,7 +182,7 @@ sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a)
         return status;
     }
     status = factor(out, s, 0.0, NULL, a->row_count, 0, &common);
-    if (status == SM_OK) {
+    if (status == SM_OK && refactorable) {
         (*out)->matrix = kept;
         (*out)->slot = slot;
         (*out)->entry_count = a->entry_count;

@@ -30,6 +30,11 @@ static double doubled_area(const double *uv, const int32_t *f)
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
 }
 
+static int repeats_a_corner(const int32_t *f)
+{
+    return f[0] == f[1] || f[1] == f[2] || f[2] == f[0];
+}
+
 /* The other two corners (a, b) of each of vertex v's triangles `around`
  * (count), in the order that makes (v, a, b) counter-clockwise: ab (4 per
  * triangle). Gathered once per vertex, as its neighbours stay put while it
@@ -138,14 +143,18 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
         status = SM_ERR_NO_MEMORY;
         goto done;
     }
+    /* A triangle with a corner twice has no area wherever its corners go:
+     * it is left out, or its vertices would chase it every sweep. */
     for (size_t e = 0; e < 3 * face_count; e++)
-        start[faces[e] + 1]++;
+        if (!repeats_a_corner(faces + 3 * (e / 3)))
+            start[faces[e] + 1]++;
     for (size_t v = 0; v < vertex_count; v++) {
         start[v + 1] += start[v];
         fill[v] = start[v];
     }
     for (size_t e = 0; e < 3 * face_count; e++)
-        around[fill[faces[e]]++] = (int32_t)(e / 3);
+        if (!repeats_a_corner(faces + 3 * (e / 3)))
+            around[fill[faces[e]]++] = (int32_t)(e / 3);
     size_t most = 1;
     for (size_t v = 0; v < vertex_count; v++)
         if (start[v + 1] - start[v] > most)
@@ -158,7 +167,7 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
     size_t below_count = 0, stale_count = 0;
     for (size_t k = 0; k < face_count; k++) {
         const int32_t *f = faces + 3 * k;
-        below[k] = doubled_area(uv, f) < min_area;
+        below[k] = !repeats_a_corner(f) && doubled_area(uv, f) < min_area;
         below_count += below[k];
         for (int c = 0; c < 3 && below[k]; c++)
             below_at[f[c]]++;

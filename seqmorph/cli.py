@@ -424,7 +424,7 @@ def main(argv: list[str] | None = None) -> int:
     def show(message, category, *_):
         print(f"seqmorph {args.command}: warning: {message}", file=sys.stderr)
     try:
-        with warnings.catch_warnings():  # seqmorph's warnings as one line each, not a source line
+        with warnings.catch_warnings():  # warnings as one line each, without a source line
             warnings.showwarning = show
             _check_out(args)
             args.run(args)

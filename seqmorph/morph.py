@@ -34,7 +34,8 @@ import warnings
 
 import numpy as np
 
-from .cage.binding import Binding, bind, bind_on, check_pair, checked_frames, extract_cages
+from .cage.binding import (Binding, bind, bind_on, check_pair, checked_frames, extract_cages,
+                           warn_of_a_wrong_up)
 from .cage.fitting import fit_to_frames
 from .cage.store import load_binding, save_binding
 from .correspondence.refinement import (Refinement, face_correspondence, prepare_refinement,
@@ -128,6 +129,7 @@ def _bind_cached(vertices, faces, rig: Rig, timings: dict, cache: str | None,
         stored = load_binding(path)
         if stored is not None and np.array_equal(stored.weld.spread(stored.vertices), vertices) \
                 and np.array_equal(stored.input_faces, faces):
+            warn_of_a_wrong_up(stored.vertices, stored.faces, stored.rig)
             return stored
     binding = bind(vertices, faces, rig, layout, like)
     _add(timings, "skeleton-driven cages", binding.timings["skeleton"] + binding.timings["cage"])

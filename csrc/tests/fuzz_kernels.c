@@ -220,7 +220,7 @@ int main(void)
         sm_triplets matrix = {n, n, entries, rows, cols, values};
         CHECK(known(sm_check_triplets(&matrix, &bad)));
         sm_cholesky *cholesky = NULL;
-        s = next(2) ? sm_cholesky_factor_spd(&cholesky, &matrix)
+        s = next(2) ? sm_cholesky_factor_spd(&cholesky, &matrix, 1)
                     : sm_cholesky_factor_least_squares(&cholesky, &matrix,
                                                        next(2) ? 1e-3 : -1.0);
         CHECK(known(s));

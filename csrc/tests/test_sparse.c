@@ -40,7 +40,7 @@ int main(void)
     sm_triplets a = {N, N, laplacian(rows, cols, vals), rows, cols, vals};
     multiply(&a, x, b, 2);
     sm_cholesky *chol = NULL;
-    CHECK(sm_cholesky_factor_spd(&chol, &a) == SM_OK);
+    CHECK(sm_cholesky_factor_spd(&chol, &a, 1) == SM_OK);
     CHECK(sm_cholesky_solve(chol, got, b, 2) == SM_OK);
     for (int i = 0; i < 2 * N; i++)
         CHECK_CLOSE(got[i], x[i], 1e-12);
@@ -125,7 +125,7 @@ int main(void)
     a.entry_count = nnz;
     vals[0] = -5.0;
     chol = NULL;
-    CHECK(sm_cholesky_factor_spd(&chol, &a) == SM_ERR_NOT_POSITIVE_DEFINITE && chol == NULL);
+    CHECK(sm_cholesky_factor_spd(&chol, &a, 0) == SM_ERR_NOT_POSITIVE_DEFINITE && chol == NULL);
     sm_triplets zero_row = {N, N, nnz, rows, cols, vals};
     for (size_t e = 0; e < nnz; e++)
         if (rows[e] == 0 || cols[e] == 0)

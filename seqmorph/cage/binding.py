@@ -27,6 +27,7 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import ArgumentError, MeshError, RigWarning
 from ..geometry.kernels import TriangleTree, cage_deform
 from ..geometry.stretch_guard import StretchGuard
+from ..geometry.triangles import used_vertices
 from ..geometry.weld import Weld, weld
 from ..skeleton.frames import bone_frames, region_frames, shows_twist
 from ..skeleton.joints import VIRTUAL, Skeleton, locate_joints
@@ -157,8 +158,7 @@ class Binding:
         stray vertex in no face is no part of a bone), None where it has
         none. A pose's frames turn as these pieces turn."""
         pieces = []
-        surface = np.zeros(len(self.vertices), dtype=bool)
-        surface[self.faces.ravel()] = True
+        surface = used_vertices(self.faces, len(self.vertices))
         for r in self._bone_regions():
             ids = np.flatnonzero((self.labels == r) & surface) if r is not None else []
             pieces.append(ids[np.linspace(0, len(ids) - 1, min(len(ids), BONE_PIECE)).astype(int)]
@@ -217,7 +217,7 @@ def fitted_cage(skeleton: Skeleton, vertices: np.ndarray, faces: np.ndarray,
     labels = region_labels(segment(skeleton, vertices, faces), tree, skeleton, vertices)
     # the cage holds the surface: a stray vertex in no face (a helper point
     # far off) would blow its region up; it is carried by its region's cage
-    surface = np.unique(faces)
+    surface = np.flatnonzero(used_vertices(faces, len(vertices)))
     labels[surface] = enclose(cage, vertices[surface], labels[surface])
     return cage, labels
 
@@ -245,7 +245,7 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
     rig = bound_rig(dataclasses.replace(rig, markers=np.where(
         rig.markers >= 0, welded.index[np.maximum(rig.markers, 0)], -1).astype(np.int32)), like)
     skeleton = locate_joints(v, f, rig)
-    _warn_of_a_wrong_up(v, f, rig)
+    warn_of_a_wrong_up(v, f, rig)
     timings["skeleton"] = time.perf_counter() - start
     start = time.perf_counter()
     cage, labels = fitted_cage(skeleton, v, f, layout)
@@ -259,9 +259,10 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
                    (positions, bone_frames(positions, rig)), timings)
 
 
-def _warn_of_a_wrong_up(vertices: np.ndarray, faces: np.ndarray, rig: Rig) -> None:
+def warn_of_a_wrong_up(vertices: np.ndarray, faces: np.ndarray, rig: Rig) -> None:
     """A RigWarning when the rig's up does not look like the mesh's
-    (seqmorph.skeleton.up_axis)."""
+    (seqmorph.skeleton.up_axis): given by bind, and again for a binding
+    read back from a cache."""
     found = better_up(vertices, faces, rig)
     if found is not None:
         axis, there, along_up = found

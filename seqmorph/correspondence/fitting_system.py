@@ -41,8 +41,8 @@ class FittingSystem:
                                                           (n, n))).gram()
         a, b = faces[:, _PAIRS[:, 0]], faces[:, _PAIRS[:, 1]]
         diagonal = np.arange(n, dtype=np.int32)
-        self.rows = np.concatenate([gram_rows, diagonal, np.minimum(a, b).ravel()])
-        self.cols = np.concatenate([gram_cols, diagonal, np.maximum(a, b).ravel()])
+        self.rows = np.concatenate([gram_rows, diagonal, np.minimum(a, b).ravel()]).astype(np.int32)
+        self.cols = np.concatenate([gram_cols, diagonal, np.maximum(a, b).ravel()]).astype(np.int32)
         self.vertex_count, self.faces = n, faces
         # a triangle with a repeated corner: that pair lands on the diagonal, twice over
         self._pair_scale = np.where((a == b) & (_PAIRS[:, 0] != _PAIRS[:, 1]), 2.0, 1.0)
@@ -54,7 +54,7 @@ class FittingSystem:
         weight, targets (k, 3)) of rows pulling vertices to points;
         `surface`, (faces (k,), barycentric coordinates (k, 3), weight,
         targets (k, 3)) of rows pulling points of the fitted triangles to
-        points."""
+        points; each weight one number for all its rows."""
         n = self.vertex_count
         on_diagonal = np.zeros(n)
         rhs = self._detail_rhs.copy()

@@ -127,13 +127,15 @@ def mean_value_parameterization(vertices, faces, boundary, boundary_uv) -> np.nd
     held_uv = as_float64(boundary_uv, "boundary_uv")
     check_shape(held_uv, "boundary_uv", (len(held), 2))
     n = len(v)
+    # ArgumentError, not MeshError: the unfolding takes a MeshError from
+    # the solve for a piece with nothing held, and must not skip these
     if f.size and (f.min() < 0 or f.max() >= n):
-        raise MeshError("faces: index out of range")
+        raise ArgumentError("faces: index out of range")
     if held.size == 0 or held.min() < 0 or held.max() >= n:
         raise ArgumentError("boundary: needs vertex indices within the patch")
     for name, array in (("vertices", v), ("boundary_uv", held_uv)):
         if not np.isfinite(array).all():
-            raise MeshError(f"{name}: contains NaN or infinite values")
+            raise ArgumentError(f"{name}: contains NaN or infinite values")
     placed = np.zeros(n, dtype=bool)
     placed[f.ravel()] = True
     placed[held] = False

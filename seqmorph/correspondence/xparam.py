@@ -14,15 +14,19 @@ target's surface.
    closest target point and every target vertex pulls the closest point of
    the fitted surface (so no part of the target is left out), each pair
    rejected when the normals disagree or it spans over 10 % of the
-   diagonal; the markers are held on the target's markers. Constraint
-   weights grow over the rounds (stiff first, close last). Every round's
-   normal equations share one pattern (fitting_system.py): CHOLMOD
-   analyses it in the first round and only refactors it after; the
-   closest points come from two trees kept through the rounds (the fitted
-   mesh's refitted as it moves), each query started from its answer of
-   the round before. Six rounds: eight gave
-   0.1-0.5 points fewer flipped triangles on the real pairs for a third
-   more time (bench/bench_xparam.py).
+   diagonal (the normals of both meshes taken outward, whichever way their
+   faces are wound); the markers are held on the target's markers. Only
+   the target's body pulls and is pulled to: the pieces holding markers
+   and those near them, not a prop floating apart (_body); a faint anchor
+   keeps each vertex near where it was aligned, so that a piece of the
+   source nothing pulls stays put. Constraint weights grow over the
+   rounds (stiff first, close last). Every round's normal equations share
+   one pattern (fitting_system.py): CHOLMOD analyses it in the first round
+   and only refactors it after; the closest points come from two trees
+   kept through the rounds (the fitted mesh's refitted as it moves), each
+   query started from its answer of the round before. Six rounds: eight
+   gave 0.1-0.5 points fewer flipped triangles on the real pairs for a
+   third more time (bench/bench_xparam.py).
 3. Every vertex is projected onto the target surface.
 4. Folds left are undone piece by piece (regions, then bands across the
    seams between them) in the target pieces' mean value parameter disks
@@ -58,11 +62,10 @@ import time
 import numpy as np
 
 from ..cage.binding import Binding, check_pair
-from ..geometry.kernels import (ClosestPoints, TriangleTree, closest_points, connected_components,
-                                mvc_weights)
+from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
 from ..geometry.sparse import CholeskyFactor
-from ..geometry.triangles import (areas, barycentric, edges, face_normals, scatter_add,
-                                  outward, surface_diagonal, vertex_normals)
+from ..geometry.triangles import (areas, barycentric, edges, face_normals, outward, scatter_add,
+                                  surface_diagonal, surface_pieces, used_vertices, vertex_normals)
 from .fitting_system import FittingSystem
 from .snapping import snap_to_target_vertices
 from .unfolding import flipped_against, unfold
@@ -79,7 +82,8 @@ MARKER_WEIGHT = 30.0
 SEPARATION = 0.2               # how far into its triangle a flattening vertex moves
 TINY_AREA = 1e-10              # a degenerate triangle, of the diagonal squared
 COVER_DISTANCE = 0.01          # a target vertex farther from the compatible surface is uncovered
-ATTACHED = 0.02                 # of the diagonal: an unmarked piece this near the marked ones is body
+ATTACHED = 0.02                # of the diagonal: an unmarked piece this near the marked is body
+ANCHOR_WEIGHT = 1e-4           # of every vertex to its aligned place: no piece left free
 
 
 @dataclasses.dataclass
@@ -133,18 +137,15 @@ def _body(vertices: np.ndarray, faces: np.ndarray, markers: np.ndarray,
     that come within ATTACHED of them (an eye, a separate hand); not a
     piece that floats apart (a halo, a prop: it dragged the source's head
     up onto it), nor a stray vertex in no face."""
-    piece = connected_components(len(vertices), np.concatenate([faces[:, :2], faces[:, 1:]]))
-    marked = np.isin(piece, piece[markers[markers >= 0]])
-    body = marked.copy()
-    on_surface = np.zeros(len(vertices), dtype=bool)
-    on_surface[faces.ravel()] = True
+    on_surface = used_vertices(faces, len(vertices))
+    piece = surface_pieces(faces, len(vertices))
+    marked = np.isin(piece, piece[markers[markers >= 0]]) & on_surface
     loose = np.flatnonzero(on_surface & ~marked)
-    if loose.size:
-        marked_faces = faces[marked[faces[:, 0]]]
-        near = TriangleTree(vertices, marked_faces).closest_points(vertices[loose]).distance
-        close = np.unique(piece[loose[near < ATTACHED * diagonal]])
-        body |= np.isin(piece, close)
-    return body & on_surface
+    if not marked.any() or not loose.size:
+        return on_surface if not marked.any() else marked
+    near = TriangleTree(vertices, faces[marked[faces[:, 0]]]).closest_points(vertices[loose])
+    attached = np.unique(piece[loose[near.distance < ATTACHED * diagonal]])
+    return (marked | np.isin(piece, attached)) & on_surface
 
 
 def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
@@ -171,8 +172,9 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     check_pair(source, target)
     # Normals are compared across the two meshes: each is taken outward
     # (an inside-out source or target flipped 13 % of the triangles).
-    if outward(target.vertices, target.faces) is not target.faces:
-        target = dataclasses.replace(target, faces=target.faces[:, ::-1].copy())
+    target_faces = outward(target.vertices, target.faces)
+    if target_faces is not target.faces:
+        target = dataclasses.replace(target, faces=target_faces)
     timings = {}
     start = time.perf_counter()
     aligned = _aligned(source, target.cage.vertices)
@@ -198,6 +200,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     target_tree, fitted_tree = TriangleTree(tv, tf), TriangleTree(current, faces)
     forward_faces = backward_faces = factor = None
     system = FittingSystem((lap_rows, lap_cols, lap_values), detail, faces)
+    everywhere = np.arange(n)
     for weight in WEIGHTS:
         # every fitted vertex to its closest target point
         forward = target_tree.closest_points(current, forward_faces)
@@ -217,12 +220,17 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         bary = barycentric(backward.points[pulling], current[faces[backward.face[pulling]]])
         values, rhs = system.equations(
             [(pulled, weight, forward.points[pulled]),
-             (marker_rows, MARKER_WEIGHT, marker_targets)],  # markers on markers
+             (marker_rows, MARKER_WEIGHT, marker_targets),  # markers on markers
+             # A piece of the source that nothing pulls (its own prop, where the
+             # target's floats apart) stays where it was aligned: the Laplacian
+             # alone leaves it free to shift, and the system singular.
+             (everywhere, ANCHOR_WEIGHT, aligned)],
             (backward.face[pulling], bary, weight, tv[pulling]))
         # Every round's normal matrix has one pattern (FittingSystem): it
         # is analysed in the first round only, then refactored.
         if factor is None:
-            factor = CholeskyFactor.spd((system.rows, system.cols, values, (n, n)))
+            factor = CholeskyFactor.spd((system.rows, system.cols, values, (n, n)),
+                                        refactorable=True)
         else:
             factor.refactor(values)
         current = factor.solve(rhs)

@@ -11,6 +11,7 @@ scipy.sparse matrix (anything with ``tocoo()``), a dense 2-D array, or a
 """
 from __future__ import annotations
 
+import contextlib
 import threading
 
 import numpy as np
@@ -59,9 +60,38 @@ class _Factor:
             rhs = rhs[:, np.newaxis]
         if rhs.ndim != 2:
             raise ArgumentError(f"b: expected 1 or 2 dimensions, got {rhs.ndim}")
+        if len(rhs) != self.shape[0]:
+            raise ArgumentError(f"b: dimension 0 must be {self.shape[0]}, got {len(rhs)}")
         out = np.empty((self.shape[1], rhs.shape[1]), dtype=np.float64)
         _core.factor_solve(self._capsule, rhs, out)
         return out[:, 0] if vector else out
+
+
+class _Shared:
+    """A lock held by many at once (solves) or by one alone (a
+    refactorization, which waits for the solves running, as they wait
+    for it)."""
+
+    def __init__(self):
+        self._condition = threading.Condition()
+        self._holders = 0
+
+    @contextlib.contextmanager
+    def shared(self):
+        with self._condition:
+            self._holders += 1
+        try:
+            yield
+        finally:
+            with self._condition:
+                self._holders -= 1
+                self._condition.notify_all()
+
+    @contextlib.contextmanager
+    def alone(self):
+        with self._condition:
+            self._condition.wait_for(lambda: self._holders == 0)
+            yield
 
 
 class CholeskyFactor(_Factor):
@@ -71,42 +101,47 @@ class CholeskyFactor(_Factor):
     def __init__(self, capsule, shape, entry_count: int | None = None):
         self._capsule = capsule
         self.shape = shape
-        self._entry_count = entry_count  # an SPD factor's triplets, which refactor takes
-        self._lock = threading.Lock()    # a refactorization waits for solves, and they for it
+        self._entry_count = entry_count  # a refactorable factor's triplets, which refactor takes
+        self._lock = _Shared()
 
     def solve(self, b) -> np.ndarray:
-        with self._lock:
+        with self._lock.shared():
             return super().solve(b)
 
     solve.__doc__ = _Factor.solve.__doc__
 
     def refactor(self, values) -> None:
-        """Factor, in place, the matrix of the triplets this SPD factor was
-        made from with new `values` (one per triplet, in their order; the
-        rows and cols are kept): for a sequence of matrices of one pattern,
-        as the rounds of an iteration, the ordering and symbolic analysis
-        are done once. Raises SolverError when the new matrix is not
+        """Factor, in place, the matrix of the triplets this factor was made
+        from (CholeskyFactor.spd(..., refactorable=True)) with new `values`,
+        one per triplet in their order, the rows and cols kept: for a
+        sequence of matrices of one pattern, as the rounds of an iteration,
+        the ordering and symbolic analysis are done once. Waits for the
+        solves running. Raises SolverError when the new matrix is not
         positive definite, and the factor then refuses to solve until a
         refactorization succeeds."""
         if self._entry_count is None:
-            raise ArgumentError("refactor: only a factor made by CholeskyFactor.spd from "
-                                "triplets can be refactored")
+            raise ArgumentError("refactor: only a factor made by CholeskyFactor.spd with "
+                                "refactorable=True can be refactored")
         v = as_float64(values, "values").ravel()
         if len(v) != self._entry_count:
             raise ArgumentError(f"values: expected {self._entry_count}, one per triplet of the "
                                 f"factored matrix, got {len(v)}")
-        with self._lock:
+        if not np.isfinite(v).all():
+            raise ArgumentError(f"values: value is NaN or infinite (entry "
+                                f"{np.flatnonzero(~np.isfinite(v))[0]})")
+        with self._lock.alone():
             _core.cholesky_refactor(self._capsule, v)
 
     @classmethod
-    def spd(cls, matrix) -> "CholeskyFactor":
+    def spd(cls, matrix, refactorable: bool = False) -> "CholeskyFactor":
         """Factor a symmetric positive definite matrix (its upper triangle is
-        read). Raises SolverError when it is not positive definite. Given
-        as triplets, it can be factored again with new values
-        (:meth:`refactor`)."""
+        read). Raises SolverError when it is not positive definite.
+        `refactorable`: keep its pattern, so that :meth:`refactor` can
+        factor it again with new values for its triplets."""
         rows, cols, values, shape = _triplets(matrix)
-        capsule = _core.cholesky_factor(rows, cols, values, shape[0], shape[1], False, 0.0)
-        return cls(capsule, shape, len(values))
+        capsule = _core.cholesky_factor(rows, cols, values, shape[0], shape[1], False, 0.0,
+                                        refactorable=bool(refactorable))
+        return cls(capsule, shape, len(values) if refactorable else None)
 
     @classmethod
     def least_squares(cls, matrix, regularization: float = 0.0,
@@ -156,10 +191,10 @@ class SparseRows:
         self.shape = shape
 
     def gram(self) -> tuple:
-        """The upper triangle (col <= row's col, j >= i) of this matrix's
-        transpose times itself, A^T A, as triplets (rows, cols, values,
-        shape) ordered by row, each row's columns ascending: in C, in time
-        that grows with the products of each row's entries."""
+        """A^T A, this matrix's transpose times itself, as the triplets
+        (rows, cols, values, shape) of its upper triangle (row <= col),
+        ordered by row, each row's columns ascending: in C, in time that
+        grows with the products of each row's entries."""
         args = (self.starts, self.cols, self.values, self.shape[1])
         count = _core.rows_gram_count(*args)
         starts = np.empty(self.shape[1] + 1, dtype=np.int32)

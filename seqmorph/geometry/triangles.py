@@ -5,9 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kernels import connected_components
+
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
-           "spans", "all_of", "any_of", "areas", "surface_diagonal", "outward", "face_normals",
-           "vertex_normals", "scatter_add", "barycentric"]
+           "spans", "all_of", "any_of", "areas", "used_vertices", "surface_pieces",
+           "surface_diagonal", "outward", "face_normals", "vertex_normals", "scatter_add",
+           "barycentric"]
+
+OUTWARD_SHARE = 0.1  # of the faces' volumes summed unsigned: a winding less clear is left
 
 
 def _edge_keys(faces: np.ndarray, vertex_count: int) -> np.ndarray:
@@ -118,20 +123,40 @@ def any_of(mask: np.ndarray, items: np.ndarray) -> np.ndarray:
     return out
 
 
+def used_vertices(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """Which vertices (vertex_count,) bool some face uses: the others are
+    stray points (helpers, leftovers), on no surface."""
+    used = np.zeros(vertex_count, dtype=bool)
+    used[np.asarray(faces).ravel()] = True
+    return used
+
+
+def surface_pieces(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """Each vertex's piece of the mesh (vertex_count,) int32, the pieces
+    being what the faces' edges join (a stray vertex is a piece alone),
+    numbered in the order of their lowest vertex."""
+    f = np.asarray(faces)
+    return connected_components(vertex_count, np.concatenate([f[:, :2], f[:, 1:]]))
+
+
 def surface_diagonal(vertices: np.ndarray, faces: np.ndarray) -> float:
     """The bounding-box diagonal of the vertices the faces use: a stray
     vertex in no face (a helper point far off) does not widen it."""
-    used = vertices[np.unique(faces)]
+    used = vertices[used_vertices(faces, len(vertices))]
     return float(np.linalg.norm(np.ptp(used, axis=0))) if len(used) else 0.0
 
 
 def outward(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """`faces` wound so that the mesh's normals point out: reversed when
-    the volume they enclose about the centroid is negative (an inside-out
-    mesh, as a mirrored object's or a flipped export's is)."""
-    corners = vertices[faces] - vertices[np.unique(faces)].mean(axis=0)
-    volume = np.einsum("ij,ij->", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
-    return faces[:, ::-1].copy() if volume < 0 else faces
+    the volume they enclose about the centroid is clearly negative (an
+    inside-out mesh, as a mirrored object's or a flipped export's is); as
+    they are where it is about zero (a flat or open sheet, no faces)."""
+    if len(faces) == 0:
+        return faces
+    corners = vertices[faces] - vertices[used_vertices(faces, len(vertices))].mean(axis=0)
+    volumes = np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
+    clearly = volumes.sum() < -OUTWARD_SHARE * np.abs(volumes).sum()
+    return faces[:, ::-1].copy() if clearly else faces
 
 
 def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -15,6 +15,7 @@ from .triangles import ranges
 __all__ = ["Weld", "weld"]
 
 TOLERANCE = 1e-7  # vertices closer than this (of the bounding-box diagonal) are one
+PAIRS_PER_POINT = 8  # pairs compared per vertex, past which piles of copies are merged first
 _ACROSS = np.array([0.3572, 0.5291, 0.7697]) / np.linalg.norm([0.3572, 0.5291, 0.7697])
 
 
@@ -48,32 +49,56 @@ class Weld:
         return values if self.identity else values[..., self.index, :]
 
 
+def _close_pairs(points: np.ndarray, tolerance: float) -> np.ndarray | None:
+    """Pairs (k, 2) of points within `tolerance` of each other, or None
+    when there would be more than PAIRS_PER_POINT per point to compare (a
+    pile of copies at one place). Sorted along a direction no mesh lines up
+    with, each point is compared with those that follow it within the
+    tolerance along it: its own copies, rarely another."""
+    n = len(points)
+    along = points @ _ACROSS
+    order = np.argsort(along, kind="stable")
+    following = np.searchsorted(along[order], along[order] + tolerance, side="right")
+    following -= np.arange(n) + 1
+    if following.sum() > PAIRS_PER_POINT * n:
+        return None
+    i = order[np.repeat(np.arange(n), following)]
+    j = order[ranges(np.arange(n) + 1, following)]
+    close = np.linalg.norm(points[i] - points[j], axis=1) <= tolerance
+    return np.column_stack([i[close], j[close]])
+
+
 def weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, Weld]:
     """(welded vertices (k, 3), welded faces (m', 3) int32, Weld): vertices
-    within TOLERANCE of the diagonal of each other merged (the first of
-    each group keeps its position), faces renumbered, and faces that
-    collapse (two corners welded together) dropped. A mesh without
-    coincident vertices comes back as it is."""
+    within TOLERANCE of the diagonal of one another, or through a chain of
+    such, merged (the first of each group keeps its position), faces
+    renumbered, and faces that collapse (two corners welded together)
+    dropped. A mesh without coincident vertices comes back as it is.
+    (Rounding to a grid of the tolerance missed copies a rounding error
+    apart on either side of a grid line.)"""
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces)
     n = len(v)
     tolerance = TOLERANCE * max(float(np.linalg.norm(np.ptp(v, axis=0))), 1e-300)
-    # Sorted along a direction no mesh lines up with, each vertex is
-    # compared with those that follow it within the tolerance along it:
-    # its own copies, rarely another. (Rounding to a grid of the tolerance
-    # missed copies a rounding error apart on either side of a grid line.)
-    along = v @ _ACROSS
-    order = np.argsort(along, kind="stable")
-    reach = np.searchsorted(along[order], along[order] + tolerance, side="right")
-    following = reach - np.arange(n) - 1
-    i = order[np.repeat(np.arange(n), following)]
-    j = order[ranges(np.arange(n) + 1, following)]
-    close = np.linalg.norm(v[i] - v[j], axis=1) <= tolerance
-    if not close.any():
+    pairs = _close_pairs(v, tolerance)
+    if pairs is None:
+        # piles of exact copies (unused vertices at the origin) merged
+        # first; a pile of near ones rounded to the tolerance's grid
+        _, first, exact = np.unique(v, axis=0, return_index=True, return_inverse=True)
+        exact = exact.ravel()
+        between = _close_pairs(v[first], tolerance)
+        if between is None:
+            keys = np.round((v[first] - v.min(axis=0)) / tolerance).astype(np.int64)
+            _, head, cell = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+            between = np.column_stack([np.arange(len(first)), head[cell.ravel()]])
+        pairs = np.concatenate([np.column_stack([np.arange(n), first[exact]]), first[between]])
+    if not len(pairs):
         return v, f.astype(np.int32), Weld(np.arange(n), n)
     # numbered in the order of each group's first input vertex, which keeps its place
-    index = connected_components(n, np.column_stack([i[close], j[close]]))
+    index = connected_components(n, pairs)
     _, kept = np.unique(index, return_index=True)
+    if len(kept) == n:
+        return v, f.astype(np.int32), Weld(np.arange(n), n)
     welded_faces = index[f]
     whole = ((welded_faces[:, 0] != welded_faces[:, 1]) & (welded_faces[:, 1] != welded_faces[:, 2])
              & (welded_faces[:, 2] != welded_faces[:, 0]))

@@ -31,7 +31,7 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError, RigError
 from ..geometry.cross_section import CrossSection, nearest_section, plane_sections
 from ..geometry.kernels import connected_components
-from ..geometry.triangles import all_of, any_of
+from ..geometry.triangles import all_of, any_of, surface_pieces
 from .frames import joint_axes, minimal_rotation
 from .rig import Rig
 
@@ -315,8 +315,8 @@ def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
                 lean[pair] = min(1.0, lean.get(pair, 0.0) + 1.0 / UNCROSS_ROUNDS)
         for j, kind in enumerate(kinds):
             if kind == SECTION:
-                if search and j not in found_normals:
-                    a, b = neighbours(rig, j)
+                a, b = neighbours(rig, j)
+                if search and j not in found_normals and (x[b] != x[a]).any():
                     found_normals[j] = _searched_normal(v, f, v[rig.markers[j]], x[b] - x[a],
                                                         (x[a], x[b]), negligible)
                 sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean,
@@ -522,14 +522,14 @@ def _raise_wrong_pairs(rig: Rig, wrong: list[tuple[int, int]], held: np.ndarray,
     """Raise RigError naming the joint most to blame for the `wrong` pairs
     (_wrong_pairs), or the two joints of a pair whose markers lie on
     separate pieces of the mesh (faces (m, 3)), which no edge joins."""
-    piece = connected_components(vertex_count, np.concatenate([faces[:, :2], faces[:, 1:]]))
+    piece = surface_pieces(faces, vertex_count)
     for a, b in wrong:
         ma, mb = rig.markers[a], rig.markers[b]
         if ma >= 0 and mb >= 0 and piece[ma] != piece[mb]:
             raise RigError(f"joints {rig.names[a]!r} and {rig.names[b]!r}: their markers "
                            f"(vertices {ma} and {mb}) lie on separate pieces of the mesh, which "
-                           f"has {piece.max() + 1} pieces that no edge joins; join the pieces "
-                           "(merge their vertices where they meet)")
+                           f"has {len(np.unique(piece[faces]))} pieces that no edge joins; join "
+                           "the pieces (merge their vertices where they meet)")
     blamed = np.zeros(len(rig), dtype=int)
     for a, b in wrong:
         blamed[[a, b]] += 1

@@ -1,12 +1,14 @@
 """Whether a rig's up axis is the mesh's: a Z-up export bound with a Y-up
 rig, or an up given upside down, binds and transfers without an error, but
-every bone frame is turned, and the legs of the transfer twist. A legged
-character stands on the ends of its limbs: along its true up most of its
-limb ends lie at the bottom of the mesh, along another axis fewer."""
+every bone frame is turned, and the legs of the transfer twist. A
+four-legged character stands on the ends of its limbs: along its true up
+most of its limb ends lie at the bottom of the mesh, along another axis
+fewer. (A biped's two feet do not tell its up from its back.)"""
 from __future__ import annotations
 
 import numpy as np
 
+from ..geometry.triangles import used_vertices
 from .rig import Rig
 
 __all__ = ["better_up"]
@@ -26,14 +28,16 @@ def better_up(vertices: np.ndarray, faces: np.ndarray, rig: Rig
     """(axis, limb ends at the bottom along it, along the rig's up) when a
     coordinate axis (+-x, +-y, +-z) has at least three of the rig's end
     joints' markers at the bottom of the mesh (vertices, faces) and the
-    rig's up has two fewer; None when the up looks right, or nothing
-    stands (a snake, a fish)."""
+    rig's up at least two fewer (a quadruped's four feet against two);
+    None when the up looks right, or nothing stands (a snake, a fish), or
+    only two feet do: a biped is about as deep as its feet are long, and
+    its heels lie at the bottom of its back as well."""
     has_child = np.zeros(len(rig), dtype=bool)
     has_child[rig.parents[rig.parents >= 0]] = True
     ends = vertices[rig.markers[~has_child & (rig.markers >= 0)]]
     if len(ends) < 3:
         return None
-    surface = vertices[np.unique(faces)]
+    surface = vertices[used_vertices(faces, len(vertices))]
     counts = [_ends_at_bottom(surface, ends, axis) for axis in _AXES]
     along_up = _ends_at_bottom(surface, ends, np.asarray(rig.up, dtype=float))
     best = int(np.argmax(counts))

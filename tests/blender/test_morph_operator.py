@@ -28,6 +28,11 @@ GALLOP, _ = synthetic.animate(CHARACTERS["hound"], "gallop", 10)
 HOUND_WALK, _ = synthetic.animate(CHARACTERS["hound"], "walk", 10)
 TABBY_GALLOP, _ = synthetic.animate(CHARACTERS["tabby"], "gallop", 12)
 
+# The characters stand y up in Blender's z-up world here (blender_characters'
+# default), so the armatures' rigs say z while the meshes stand along y: the
+# RigWarning each morph gives is right, and not what these tests are about.
+pytestmark = pytest.mark.filterwarnings("ignore::seqmorph.RigWarning")
+
 
 @pytest.fixture
 def scene(tmp_path):

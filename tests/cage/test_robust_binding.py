@@ -138,6 +138,7 @@ REAL = {"horse": ("horse-gallop", "horse-gallop-01"), "samba": ("samba", "samba-
         "cat": ("cat-poses", "cat-reference")}  # cat-01, 04, 07: a plane only touched a limb
 
 
+@pytest.mark.filterwarnings("ignore::seqmorph.RigWarning")  # cat-07 lies down: it is right
 @pytest.mark.parametrize("name", sorted(REAL))
 def test_every_frame_of_the_real_sequences_binds_as_the_rest_pose(name):
     folder, rig_name = REAL[name]

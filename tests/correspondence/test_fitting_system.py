@@ -61,7 +61,8 @@ def test_every_round_solves_its_least_squares_in_one_refactored_pattern():
         points, surface = _round(rng, vertices, faces, weight)
         values, rhs = system.equations(points, surface)
         if factor is None:
-            factor = CholeskyFactor.spd((system.rows, system.cols, values, (n, n)))
+            factor = CholeskyFactor.spd((system.rows, system.cols, values, (n, n)),
+                                        refactorable=True)
         else:
             factor.refactor(values)
         fitted = factor.solve(rhs)

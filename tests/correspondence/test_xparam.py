@@ -388,10 +388,13 @@ def test_coverage_counts_a_placing_tried_and_follows_the_one_kept():
     assert coverage.uncovered(points) == fresh(tried)
 
 
-def test_an_eye_of_its_own_does_not_keep_the_body_from_unfolding(pair):
-    # hound -> elephant, the hound with a small closed shell in its head: its body
-    # folds no more than without it (the eye was lifted as a dip of every piece, and
-    # every placing failed: 0.32 % of the body flipped against 0.27 %)
+def test_an_eye_of_its_own_does_not_keep_the_body_from_unfolding(pair, monkeypatch):
+    # hound -> elephant, the hound with a small closed shell in its head: the eye was
+    # lifted as a dip of every piece, every placing failed, and the unfolding undid
+    # none of the body's folds; now it undoes about a third (163 -> 112), and the
+    # body flips about as much as without the eye (a few triangles either way, as
+    # the fitting's rounding goes: 24-35 against 26-35)
+    import seqmorph.correspondence.xparam as xparam
     from conftest import icosphere
     from seqmorph.geometry.kernels import TriangleTree
     from seqmorph.geometry.triangles import face_normals
@@ -405,9 +408,21 @@ def test_an_eye_of_its_own_does_not_keep_the_body_from_unfolding(pair):
                              np.vstack([hound.faces, ball_f + len(hound.vertices)]), hound.rig)
     tree, normals = TriangleTree(target.vertices, target.faces), face_normals(target.vertices,
                                                                               target.faces)
-    flipped = [flipped_against(m.vertices, m.faces, tree, normals)[:len(hound.faces)].sum()
+    body = hound.faces
+    seen = {}
+    unfold = xparam.unfold
+
+    def watched(landed, *rest):
+        seen["landed"], seen["unfolded"] = landed, unfold(landed, *rest)
+        return seen["unfolded"]
+    monkeypatch.setattr(xparam, "unfold", watched)
+    flipped = [flipped_against(m.vertices, body, tree, normals).sum()
                for m in (cross_parameterize(with_eye, target), cross_parameterize(plain, target))]
-    assert flipped[0] <= flipped[1] + 2  # 27 and 28 here; with the eye lifted, 33
+    xparam.cross_parameterize(with_eye, target)
+    before, after = (flipped_against(seen[k].points[:len(hound.vertices)], body, tree,
+                                     normals).sum() for k in ("landed", "unfolded"))
+    assert after <= 0.8 * before
+    assert flipped[0] <= 1.3 * flipped[1] + 3
 
 
 def test_a_rim_that_zigzags_across_the_cross_section_is_laid_on_it_in_order(pair):
@@ -520,3 +535,13 @@ def test_a_shell_floating_apart_from_the_target_pulls_nothing_onto_it(pair):
     flipped = [surface_quality(cross_parameterize(tabby_binding, target), tabby_binding,
                                target)["flipped triangles"] for target in (with_halo, plain)]
     assert flipped[0] <= flipped[1] + 0.002
+    # the source with a halo of its own, which nothing now pulls: it stays where it
+    # was aligned (the fitting's system was singular there)
+    tabby_head = tabby.vertices[tabby.rig.markers[list(tabby.rig.names).index("head")]]
+    tabby_span = np.linalg.norm(np.ptp(tabby.vertices, axis=0))
+    both = seqmorph.bind(np.vstack([tabby.vertices, tabby_head + 0.1 * tabby_span *
+                                    np.asarray(tabby.rig.up) + 0.03 * tabby_span * ball_v]),
+                         np.vstack([tabby.faces, ball_f + len(tabby.vertices)]), tabby.rig)
+    compatible = cross_parameterize(both, with_halo)
+    assert np.isfinite(compatible.vertices).all()
+    assert surface_quality(compatible, both, with_halo)["flipped triangles"] < 0.05

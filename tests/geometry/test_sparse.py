@@ -148,8 +148,10 @@ def test_sparse_rows_refuse_bad_input():
                         x, out)
     with pytest.raises(ValueError, match="the last start must be the number of entries"):
         core.rows_times(starts, np.zeros(2, np.int32), np.ones(2), 3, x, out)
-    with pytest.raises(ValueError, match="col_count: must be positive"):
+    with pytest.raises(ValueError, match="col_count: must be from 1 to"):
         core.rows_times(starts, np.zeros(3, np.int32), np.ones(3), 0, x, out)
+    with pytest.raises(ValueError, match="col_count: must be from 1 to"):
+        core.rows_gram_count(starts, np.zeros(3, np.int32), np.ones(3), 2 ** 31)
     with pytest.raises(ValueError, match=r"values: value is NaN or infinite \(entry 0\)"):
         core.rows_times(starts, np.zeros(3, np.int32), np.array([np.nan, 1, 1]), 3, x, out)
 
@@ -176,7 +178,7 @@ def test_refactor_answers_as_a_fresh_factor_of_the_new_values(rng):
         # every upper entry given as two halves; the lower entries are junk, which is ignored
         return np.where(upper, matrix[rows, cols] / 2, 1e6)
 
-    factor = seqmorph.CholeskyFactor.spd((rows, cols, values_of(dense), (n, n)))
+    factor = seqmorph.CholeskyFactor.spd((rows, cols, values_of(dense), (n, n)), refactorable=True)
     b = rng.normal(size=(n, 3))
     np.testing.assert_allclose(factor.solve(b), np.linalg.solve(dense, b), atol=1e-10)
     # the same pattern, other values: heavier diagonal, the off-diagonal scaled
@@ -191,7 +193,7 @@ def test_refactor_refuses_bad_values_and_a_failed_one_stops_solves(rng):
     n = 30
     rows, cols, dense = _spd_triplets(rng, n, 0.1)
     values = dense[rows, cols] / np.where(rows <= cols, 2.0, 1.0)
-    factor = seqmorph.CholeskyFactor.spd((rows, cols, values, (n, n)))
+    factor = seqmorph.CholeskyFactor.spd((rows, cols, values, (n, n)), refactorable=True)
     b = rng.normal(size=n)
     expected = factor.solve(b)
     with pytest.raises(ValueError, match=f"values: expected {len(values)}"):
@@ -208,8 +210,12 @@ def test_refactor_refuses_bad_values_and_a_failed_one_stops_solves(rng):
     factor.refactor(values)
     np.testing.assert_allclose(factor.solve(b), expected, atol=1e-12)
     squares = seqmorph.CholeskyFactor.least_squares(np.eye(4, 2))
-    with pytest.raises(ValueError, match="only a factor made by CholeskyFactor.spd"):
-        squares.refactor(np.ones(2))
+    kept_no_pattern = seqmorph.CholeskyFactor.spd((rows, cols, values, (n, n)))
+    for unable in (squares, kept_no_pattern):
+        with pytest.raises(ValueError, match="only a factor made by CholeskyFactor.spd"):
+            unable.refactor(values)
+    with pytest.raises(ValueError, match="only a refactorable SPD factor"):
+        seqmorph._core.cholesky_refactor(kept_no_pattern._capsule, values)
     with pytest.raises(TypeError, match="factor: expected a factor"):
         seqmorph._core.cholesky_refactor(object(), np.ones(2))
 
@@ -248,3 +254,28 @@ def test_sparse_rows_gram_refuses_bad_input():
         core.rows_gram(starts, cols, values, 3, out, np.empty(2, np.int32), np.empty(2))
     with pytest.raises(ValueError, match="out_starts: dimension 0 must be 4"):
         core.rows_gram(starts, cols, values, 3, out[:3], np.empty(3, np.int32), np.empty(3))
+
+
+def test_solves_while_another_thread_refactors_answer_for_one_matrix_or_the_other(rng):
+    n = 300
+    rows, cols, dense = _spd_triplets(rng, n, 0.03)
+    values = dense[rows, cols] / np.where(rows <= cols, 2.0, 1.0)
+    factor = seqmorph.CholeskyFactor.spd((rows, cols, values, (n, n)), refactorable=True)
+    b = rng.normal(size=(n, 2))
+    answers = [np.linalg.solve(dense, b), np.linalg.solve(2.0 * dense, b)]
+    wrong = []
+
+    def solve_often():
+        for _ in range(40):
+            got = factor.solve(b)
+            if not any(np.allclose(got, answer, atol=1e-8) for answer in answers):
+                wrong.append(got)
+
+    threads = [threading.Thread(target=solve_often) for _ in range(3)]
+    for t in threads:
+        t.start()
+    for k in range(40):
+        factor.refactor(values * (2.0 if k % 2 == 0 else 1.0))
+    for t in threads:
+        t.join()
+    assert not wrong

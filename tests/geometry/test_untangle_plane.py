@@ -84,3 +84,20 @@ def test_sweeps_carried_on_in_one_call_match_sweeps_called_one_at_a_time():
     second, _ = untangle_plane(first, faces, *settings, 1)
     newly = ((second != first).any(axis=1) & (first == crumpled).all(axis=1)).sum()
     assert newly > 0
+
+
+def test_a_triangle_with_a_corner_twice_changes_nothing():
+    # (v, a, v) has no area wherever v goes: left out, the untangling is as
+    # without it (it pulled v along, and kept every sweep going)
+    uv, faces = _grid(8)
+    border = (uv == 0).any(axis=1) | (uv == 1).any(axis=1)
+    crumpled = uv.copy()
+    crumpled[~border] = np.random.default_rng(4).uniform(0.05, 0.95, ((~border).sum(), 2))
+    v, a = faces[20, 0], faces[20, 1]
+    median = np.median(np.abs(_doubled_areas(uv, faces)))
+    settings = (~border, 0.1 * median, 0.1 * median, 40)
+    plain, _ = untangle_plane(crumpled, faces, *settings)
+    with_it, _ = untangle_plane(crumpled, np.vstack([faces, [v, a, v]]), *settings)
+    np.testing.assert_array_equal(with_it, plain)
+    still, _ = untangle_plane(uv, np.vstack([faces, [v, a, v]]), *settings)
+    np.testing.assert_array_equal(still, uv)  # nothing folded: nothing moves

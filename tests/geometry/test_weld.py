@@ -46,3 +46,17 @@ def test_vertices_farther_apart_than_the_tolerance_stay_apart_and_collapsed_face
     kept, kept_faces, w = weld(apart, faces)
     assert w.identity and len(kept_faces) == 4
     np.testing.assert_array_equal(kept, apart)
+
+
+def test_piles_of_copies_at_one_place_weld_without_comparing_every_pair():
+    # unused vertices piled at the origin, as exporters leave them: 3000 exact
+    # copies, then 3000 copies a rounding error apart (the pair search would
+    # compare 4.5 million pairs of each pile)
+    tabby = synthetic.make_character("tabby")
+    n = len(tabby.vertices)
+    span = np.linalg.norm(np.ptp(tabby.vertices, axis=0))
+    rng = np.random.default_rng(5)
+    for pile in (np.zeros((3000, 3)), 1e-3 * TOLERANCE * span * rng.normal(size=(3000, 3))):
+        welded, faces, w = weld(np.vstack([tabby.vertices, pile]), tabby.faces)
+        assert w.count == n + 1 and len(faces) == len(tabby.faces)
+        assert (w.index[n:] == n).all()
