@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry.sparse import SparseRows
+from ..geometry.sparse import CholeskyFactor, SparseRows
 from ..geometry.triangles import scatter_add
 
 __all__ = ["FittingSystem"]
@@ -47,6 +47,18 @@ class FittingSystem:
         # a triangle with a repeated corner: that pair lands on the diagonal, twice over
         self._pair_scale = np.where((a == b) & (_PAIRS[:, 0] != _PAIRS[:, 1]), 2.0, 1.0)
         self._detail_rhs = scatter_add(lap_cols, lap_values[:, None] * detail[lap_rows], n)
+        self._factor = None
+
+    def solve(self, values: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """The fitted vertices (n, 3) for a round's equations: factored in
+        the first round, refactored in the later ones (one pattern)."""
+        if self._factor is None:
+            n = self.vertex_count
+            self._factor = CholeskyFactor.spd((self.rows, self.cols, values, (n, n)),
+                                              refactorable=True)
+        else:
+            self._factor.refactor(values)
+        return self._factor.solve(rhs)
 
     def equations(self, points: list, surface: tuple) -> tuple[np.ndarray, np.ndarray]:
         """(values, one per triplet; right-hand side (n, 3)) of A^T A x =

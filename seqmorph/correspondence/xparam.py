@@ -63,7 +63,6 @@ import numpy as np
 
 from ..cage.binding import Binding, check_pair
 from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
-from ..geometry.sparse import CholeskyFactor
 from ..geometry.triangles import (areas, barycentric, edges, face_normals, outward, scatter_add,
                                   surface_diagonal, surface_pieces, used_vertices, vertex_normals)
 from .fitting_system import FittingSystem
@@ -198,7 +197,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     # Both trees live through the rounds: the target's as it is, the fitted
     # mesh's refitted as it moves; each query starts from its last answer.
     target_tree, fitted_tree = TriangleTree(tv, tf), TriangleTree(current, faces)
-    forward_faces = backward_faces = factor = None
+    forward_faces = backward_faces = None
     system = FittingSystem((lap_rows, lap_cols, lap_values), detail, faces)
     everywhere = np.arange(n)
     for weight in WEIGHTS:
@@ -228,12 +227,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
             (backward.face[pulling], bary, weight, tv[pulling]))
         # Every round's normal matrix has one pattern (FittingSystem): it
         # is analysed in the first round only, then refactored.
-        if factor is None:
-            factor = CholeskyFactor.spd((system.rows, system.cols, values, (n, n)),
-                                        refactorable=True)
-        else:
-            factor.refactor(values)
-        current = factor.solve(rhs)
+        current = system.solve(values, rhs)
     timings["template fitting"] = time.perf_counter() - start
     start = time.perf_counter()
     projected = target_tree.closest_points(current, forward_faces)

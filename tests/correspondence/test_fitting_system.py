@@ -56,15 +56,8 @@ def test_every_round_solves_its_least_squares_in_one_refactored_pattern():
     detail = scatter_add(laplacian[0], laplacian[2][:, None] * vertices[laplacian[1]], n)
     system = FittingSystem(laplacian, detail, faces)
     assert (system.rows <= system.cols).all()
-    factor = None
-    for weight in (0.3, 2.0, 10.0):
+    for weight in (0.3, 2.0, 10.0):  # factored, then refactored twice
         points, surface = _round(rng, vertices, faces, weight)
-        values, rhs = system.equations(points, surface)
-        if factor is None:
-            factor = CholeskyFactor.spd((system.rows, system.cols, values, (n, n)),
-                                        refactorable=True)
-        else:
-            factor.refactor(values)
-        fitted = factor.solve(rhs)
+        fitted = system.solve(*system.equations(points, surface))
         expected = _least_squares(laplacian, detail, faces, points, surface)
         np.testing.assert_allclose(fitted, expected, atol=1e-10 * np.abs(expected).max())
