@@ -43,8 +43,8 @@ ROUNDS = 4  # refinements of the cross-section normals
 UNCROSS_ROUNDS = 4  # rounds more, turning crossing cross-sections towards their bone
 SLIDE_STEPS = 12    # places a cross-section holding another limb is tried further down its limb
 SLIDE_REACH = 0.6   # of the way to the limb's next joint, the farthest tried
-SEARCH_TILTS = np.radians([15.0, 30.0, 45.0])  # planes tried off the limb's direction, where
-SEARCH_TURNS = 8                               # the first located joints were on other limbs
+SEARCH_TILTS = np.radians([15.0, 30.0, 45.0])  # planes tried off the limb's direction where
+SEARCH_TURNS = 8                               # the first ones went astray (_searched_normal)
 
 
 @dataclasses.dataclass
