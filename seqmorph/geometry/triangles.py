@@ -146,17 +146,48 @@ def surface_diagonal(vertices: np.ndarray, faces: np.ndarray) -> float:
     return float(np.linalg.norm(np.ptp(used, axis=0))) if len(used) else 0.0
 
 
+def _wound_alike(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
+    """(which faces (m,) bool to reverse so that every two faces sharing an
+    edge (an edge of exactly two) cross it in opposite directions, each
+    piece keeping its lowest face's winding; each face's piece (m,)). A
+    piece that cannot be wound alike (a Moebius strip) is left as it is.
+    Faces are nodes twice, as wound (f) and reversed (m + f): two faces
+    crossing their edge the same way join f to m + g, else f to g; a face
+    whose two nodes fall apart is reversed when its reversed node lies with
+    its piece's lowest face as wound."""
+    m = len(faces)
+    keys = _edge_keys(faces, vertex_count).ravel()
+    ascending = (faces < np.roll(faces, -1, axis=1)).ravel()  # the side runs low to high
+    order = np.argsort(keys, kind="stable")
+    run_start = np.flatnonzero(np.r_[True, keys[order][1:] != keys[order][:-1]])
+    twice = run_start[np.diff(np.r_[run_start, len(keys)]) == 2]
+    a, b = order[twice], order[twice + 1]
+    same = ascending[a] == ascending[b]
+    fa, fb = a // 3, b // 3
+    label = connected_components(2 * m, np.concatenate([
+        np.column_stack([fa, np.where(same, fb + m, fb)]),
+        np.column_stack([fa + m, np.where(same, fb, fb + m)])]))
+    return label[:m] > label[m:], np.minimum(label[:m], label[m:])
+
+
 def outward(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """`faces` wound so that the mesh's normals point out: reversed when
-    the volume they enclose about the centroid is clearly negative (an
-    inside-out mesh, as a mirrored object's or a flipped export's is); as
-    they are where it is about zero (a flat or open sheet, no faces)."""
+    """`faces` wound so that the mesh's normals point out: first alike
+    across every edge of two faces (some faces reversed in an export),
+    then each piece reversed where the volume it encloses about the
+    centroid is clearly negative (inside out, as a mirrored object is);
+    a piece whose volume is about zero (a flat or open sheet) is left as
+    wound alike. `faces` itself when nothing is reversed."""
     if len(faces) == 0:
         return faces
-    corners = vertices[faces] - vertices[used_vertices(faces, len(vertices))].mean(axis=0)
+    reverse, piece = _wound_alike(faces, len(vertices))
+    wound = np.where(reverse[:, None], faces[:, ::-1], faces)
+    corners = vertices[wound] - vertices[used_vertices(faces, len(vertices))].mean(axis=0)
     volumes = np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
-    clearly = volumes.sum() < -OUTWARD_SHARE * np.abs(volumes).sum()
-    return faces[:, ::-1].copy() if clearly else faces
+    signed = np.bincount(piece, volumes)
+    unsigned = np.bincount(piece, np.abs(volumes))
+    inside_out = signed < -OUTWARD_SHARE * unsigned
+    reverse ^= inside_out[piece]
+    return np.where(reverse[:, None], faces[:, ::-1], faces) if reverse.any() else faces
 
 
 def areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -500,16 +500,22 @@ def test_a_fold_across_a_seam_is_undone(pair):
 
 def test_an_inside_out_source_or_target_fits_as_well_and_keeps_its_own_winding(pair):
     # elephant -> hound with the faces of either wound inward (a mirrored object, a
-    # flipped export): normals are compared across the two meshes, and an inside-out
-    # horse put 13 % of its triangles against the lion's (here 24 % against 0.006 %)
+    # flipped export), or a third of the elephant's: normals are compared across the
+    # two meshes, and an inside-out horse put 13 % of its triangles against the
+    # lion's (here 24 % against 0.006 %)
     elephant, elephant_binding = pair["elephant"]
     hound, hound_binding = pair["hound"]
     inverted = {name: seqmorph.bind(c.vertices, c.faces[:, ::-1], c.rig)
                 for name, c in (("elephant", elephant), ("hound", hound))}
+    mixed = elephant.faces.copy()
+    some = np.random.default_rng(3).choice(len(mixed), len(mixed) // 3, replace=False)
+    mixed[some] = mixed[some, ::-1]  # a third of the faces reversed (a careless export)
+    inverted["mixed"] = seqmorph.bind(elephant.vertices, mixed, elephant.rig)
     base = surface_quality(cross_parameterize(elephant_binding, hound_binding),
                            elephant_binding, hound_binding)["flipped triangles"]
     for source, target in ((inverted["elephant"], hound_binding),
-                           (elephant_binding, inverted["hound"])):
+                           (elephant_binding, inverted["hound"]),
+                           (inverted["mixed"], hound_binding)):
         compatible = cross_parameterize(source, target)
         np.testing.assert_array_equal(compatible.faces, source.faces)
         flipped = surface_quality(compatible, source, target)["flipped triangles"]

@@ -4,7 +4,7 @@ all_of / any_of (numpy's mask[items].all / .any along rows), and spans
 (the entries of some items of a faces_around layout)."""
 import numpy as np
 
-from seqmorph.geometry.triangles import all_of, any_of, boundary_edges, faces_around, spans
+from seqmorph.geometry.triangles import all_of, any_of, boundary_edges, faces_around, outward, spans
 from conftest import icosphere
 
 
@@ -63,3 +63,21 @@ def test_spans_are_each_chosen_vertexs_triangles_in_order(rng):
     for vertex in which:
         mine = around[start[vertex]:start[vertex + 1]]
         assert mine.tolist() == np.flatnonzero((pairs == vertex).any(axis=1)).tolist()
+
+
+def test_outward_winds_every_face_alike_and_each_closed_piece_out(rng):
+    body_v, body_f = icosphere(3)
+    eye_v, eye_f = icosphere(1)
+    vertices = np.vstack([body_v, 0.1 * eye_v + [0.5, 0.0, 0.0]])
+    faces = np.vstack([body_f, eye_f + len(body_v)])
+    assert outward(vertices, faces) is faces                    # wound out already: itself
+    mixed = faces.copy()
+    some = rng.choice(len(body_f), len(body_f) // 3, replace=False)
+    mixed[some] = mixed[some, ::-1]                             # a third of the body reversed
+    mixed[len(body_f):] = mixed[len(body_f):, ::-1]              # the eye inside out
+    np.testing.assert_array_equal(outward(vertices, mixed), faces)
+    np.testing.assert_array_equal(outward(vertices, faces[:, ::-1]), faces)
+    # an open flat sheet: wound alike (the lowest face's way), else left as it is
+    flat = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0.5, 0]])
+    crossed = np.array([[0, 1, 2], [0, 3, 2], [1, 4, 2]])   # the second runs 2 -> 0 as the first
+    np.testing.assert_array_equal(outward(flat, crossed), [[0, 1, 2], [2, 3, 0], [1, 4, 2]])
