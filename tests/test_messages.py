@@ -89,3 +89,16 @@ def test_bad_api_input_raises_seqmorph_errors_that_name_it(tabby_files):
     with pytest.raises(seqmorph.ArgumentError, match="weights must lie in"):
         seqmorph.weight_curve(1.5)
     assert issubclass(seqmorph.ArgumentError, ValueError)
+
+
+def test_frames_in_other_units_than_the_rest_pose_are_refused(tabby_files, tmp_path, capsys):
+    # a rest pose in metres and frames in millimetres: every edge of the result
+    # was stretched (100 % past 2x, printed but done)
+    _, tabby = tabby_files
+    binding = seqmorph.bind(tabby.vertices, tabby.faces, tabby.rig)
+    frames, _ = synthetic.animate(tabby, "walk", 4)
+    with pytest.raises(seqmorph.ArgumentError, match=r"frames: frame 0 is 1e\+03 times the size"):
+        seqmorph.transfer(binding, binding, 1000.0 * frames)
+    with pytest.raises(seqmorph.ArgumentError, match="frame 2 is 0.01 times"):
+        seqmorph.transfer(binding, binding, frames * np.array([1, 1, 0.01, 1])[:, None, None])
+    seqmorph.transfer(binding, binding, 1.5 * frames)  # a size the motion may reach: taken

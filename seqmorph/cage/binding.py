@@ -45,6 +45,7 @@ __all__ = ["Binding", "bind", "bind_pair", "bind_on", "build_cage", "carried_cag
 # lam relative to the mean diagonal of W^T W.
 REGULARIZATION = 1e-3
 BONE_PIECE = 400  # of a bone's region's vertices, to follow its turn
+UNITS_APART = 10.0  # a frame this many times larger or smaller than the rest mesh is refused
 
 
 @dataclasses.dataclass
@@ -361,10 +362,18 @@ def check_finite(q: np.ndarray, name: str) -> None:
 def checked_frames(binding: Binding, frames, name: str = "frames"):
     """A sequence (F, n_input, 3) of the bound mesh as float64, refused
     (naming `name`, and the frame) when its shape does not fit, it has no
-    frames or a frame holds NaN or infinite coordinates."""
+    frames, a frame holds NaN or infinite coordinates, or a frame is
+    UNITS_APART times larger or smaller than the rest mesh (frames in other
+    units than the rest pose: every edge of the result stretched)."""
     q = as_float64(frames, name)
     check_shape(q, name, (None, binding.input_count, 3))
     if len(q) == 0:
         raise MeshError(f"{name}: the sequence has no frames")
     check_finite(q, name)
+    rest = np.linalg.norm(np.ptp(binding.vertices, axis=0))
+    ratio = np.linalg.norm(np.ptp(q, axis=1), axis=1) / max(rest, 1e-300)
+    apart = np.flatnonzero((ratio > UNITS_APART) | (ratio < 1 / UNITS_APART))
+    if apart.size:
+        raise ArgumentError(f"{name}: frame {apart[0]} is {ratio[apart[0]]:.3g} times the size of "
+                            "the rest mesh: are the frames and the rest pose in other units?")
     return q
