@@ -132,8 +132,8 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
     int32_t *around = malloc((3 * face_count + 1) * sizeof *around);
     /* Which triangles are below min_area, and how many of them each vertex
      * has, kept from sweep to sweep: only the triangles of vertices that
-     * moved are checked again (checking every triangle each sweep was a
-     * sixth of the untangling at 135k vertices). */
+     * moved are checked again (with the corners gathered once per settle:
+     * the 135k horse onto the lion, all its calls, 2.55 -> 2.1 s). */
     unsigned char *below = malloc(face_count + 1);
     int32_t *below_at = calloc(vertex_count, sizeof *below_at);
     unsigned char *is_stale = calloc(face_count + 1, 1);
