@@ -17,7 +17,7 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import ArgumentError, MeshError, SolverError
 from ..geometry.kernels import connected_components
 from ..geometry.sparse import CholeskyFactor, LUFactor
-from ..geometry.triangles import boundary_edges
+from ..geometry.triangles import boundary_edges, used_vertices
 
 __all__ = ["boundary_loops", "mean_value_weights", "place_by_weights",
            "mean_value_parameterization", "disk_parameterization"]
@@ -136,8 +136,7 @@ def mean_value_parameterization(vertices, faces, boundary, boundary_uv) -> np.nd
     for name, array in (("vertices", v), ("boundary_uv", held_uv)):
         if not np.isfinite(array).all():
             raise ArgumentError(f"{name}: contains NaN or infinite values")
-    placed = np.zeros(n, dtype=bool)
-    placed[f.ravel()] = True
+    placed = used_vertices(f, n)
     placed[held] = False
     uv = np.zeros((n, 2))
     uv[held] = held_uv

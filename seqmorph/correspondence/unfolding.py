@@ -56,7 +56,7 @@ from ..cage.segmentation import segment
 from ..errors import MeshError
 from ..geometry.kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
 from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, face_normals,
-                                  faces_around, spans)
+                                  faces_around, spans, used_vertices)
 from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
@@ -376,9 +376,7 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
     if (areas <= 0).any() and scale > 0:
         # Folds the placings left (held markers inside, a rim out of order)
         # are opened vertex by vertex, the held ones kept.
-        movable = np.zeros(len(uv), dtype=bool)
-        movable[lifted.faces.ravel()] = True
-        movable &= ~fixed
+        movable = used_vertices(lifted.faces, len(uv)) & ~fixed
         opened, _ = untangle_plane(uv, lifted.faces, movable, MIN_AREA * scale,
                                    SMOOTHING * scale)
         placed |= (opened[:, 0] != uv[:, 0]) | (opened[:, 1] != uv[:, 1])

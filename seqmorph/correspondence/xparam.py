@@ -255,7 +255,7 @@ def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding
     diagonal = surface_diagonal(tv, tf)
     target_tree = TriangleTree(tv, tf)
     on = target_tree.closest_points(compatible.vertices)
-    cover = closest_points(compatible.vertices, compatible.faces, tv[np.unique(tf)])
+    cover = closest_points(compatible.vertices, compatible.faces, tv[used_vertices(tf, len(tv))])
     flipped = flipped_against(compatible.vertices, outward(source.vertices, compatible.faces),
                               target_tree, face_normals(tv, tf))
     area = areas(compatible.vertices, compatible.faces)

@@ -31,7 +31,7 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError, RigError
 from ..geometry.cross_section import CrossSection, nearest_section, plane_sections
 from ..geometry.kernels import connected_components
-from ..geometry.triangles import all_of, any_of, surface_pieces
+from ..geometry.triangles import all_of, any_of, surface_pieces, used_vertices
 from .frames import joint_axes, minimal_rotation
 from .rig import Rig
 
@@ -237,8 +237,7 @@ def locate_joints(vertices, faces, rig: Rig) -> Skeleton:
     if f.size and (f.min() < 0 or f.max() >= len(v)):
         raise MeshError("faces: index out of range")
     rig.check_markers(len(v))
-    used = np.zeros(len(v), dtype=bool)
-    used[f.ravel()] = True
+    used = used_vertices(f, len(v))
     for j in np.flatnonzero((rig.markers >= 0) & ~used[np.maximum(rig.markers, 0)]):
         raise RigError(f"joint {rig.names[j]!r}: its marker, vertex {rig.markers[j]}, is in no "
                        "face of the mesh (a hole there?); mark a vertex of the surface")
@@ -315,10 +314,11 @@ def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
                 lean[pair] = min(1.0, lean.get(pair, 0.0) + 1.0 / UNCROSS_ROUNDS)
         for j, kind in enumerate(kinds):
             if kind == SECTION:
-                a, b = neighbours(rig, j)
-                if search and j not in found_normals and (x[b] != x[a]).any():
-                    found_normals[j] = _searched_normal(v, f, v[rig.markers[j]], x[b] - x[a],
-                                                        (x[a], x[b]), negligible)
+                if search and j not in found_normals:
+                    a, b = neighbours(rig, j)
+                    if (x[b] != x[a]).any():  # else _section names the two
+                        found_normals[j] = _searched_normal(v, f, v[rig.markers[j]], x[b] - x[a],
+                                                            (x[a], x[b]), negligible)
                 sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean,
                                                               negligible, found_normals.get(j))
                 x[j] = sections[j].centroid(v)
