@@ -106,6 +106,7 @@ py.install_sources(
   'seqmorph/geometry/cross_section.py',
   'seqmorph/geometry/hull.py',
   'seqmorph/geometry/kernels.py',
+  'seqmorph/geometry/pseudo_normals.py',
   'seqmorph/geometry/rotations.py',
   'seqmorph/geometry/shapes.py',
   'seqmorph/geometry/similarity.py',

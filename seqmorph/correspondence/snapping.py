@@ -12,7 +12,10 @@ corner moved onto one lets its triangles lie along the crease, not across.
 Each free corner of a flipped triangle may move to any corner of the
 target triangles where it and its neighbours landed. It takes the one
 where fewest of its own triangles face against the target, if that is
-fewer than now and none of them becomes degenerate. The corners go in
+fewer than now, none of them becomes degenerate and no target vertex is
+left uncovered (farther than the reach from the compatible surface, where
+it was not: a corner snapped a few target edges away lays its triangles
+as chords across the surface). The corners go in
 sets none of whose members share a triangle, a set at once, its every
 placing judged in one batch of closest-point queries (one corner at a
 time, a query each, the Python loop cost 6.4 s on a 135k-vertex source).
@@ -27,7 +30,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.kernels import ClosestPoints, TriangleTree
-from ..geometry.triangles import faces_around, ranges, spans
+from ..geometry.pseudo_normals import FeatureNormals
+from ..geometry.triangles import faces_around, ranges, spans, used_vertices
 from .unfolding import flipped_against
 
 __all__ = ["snap_to_target_vertices"]
@@ -58,7 +62,7 @@ def _apart(corners: np.ndarray, faces: np.ndarray, start: np.ndarray,
 def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
                   start: np.ndarray, around: np.ndarray, landed_face: np.ndarray,
                   target_vertices: np.ndarray, target_faces: np.ndarray,
-                  target_tree: TriangleTree, target_normals: np.ndarray,
+                  target_tree: TriangleTree, target_features: FeatureNormals,
                   tiny_area: float) -> tuple[np.ndarray, np.ndarray]:
     """For corners `vertices` (k,) that share no triangle: each one's spots
     are where it is now and the corners of the target triangles under its
@@ -92,7 +96,7 @@ def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
     corners[at_vertex] = spots[np.repeat(combo_spot, at_vertex.sum(axis=1))]
     normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     found = target_tree.closest_points(corners.mean(axis=1), landed_face[combo_vertex])
-    against = np.einsum("ij,ij->i", normals, target_normals[found.face]) < 0
+    against = np.einsum("ij,ij->i", normals, target_features.at(found)) < 0
     flips = np.add.reduceat(against.astype(np.int64), combo_first)
     # a triangle with a corner twice is degenerate wherever its corners go
     repeated = (ids[:, 0] == ids[:, 1]) | (ids[:, 1] == ids[:, 2]) | (ids[:, 0] == ids[:, 2])
@@ -108,25 +112,32 @@ def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
 
 def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.ndarray,
                             target_vertices: np.ndarray, target_faces: np.ndarray,
-                            target_tree: TriangleTree, target_normals: np.ndarray,
-                            tiny_area: float) -> ClosestPoints:
+                            target_tree: TriangleTree, target_features: FeatureNormals,
+                            tiny_area: float, reach: float) -> ClosestPoints:
     """The compatible mesh (`landed` on the target, with `faces`) with the
     corners of its flipped triangles moved onto target vertices where that
-    flips fewer of their triangles (see the module docstring); `held` (n,)
-    bool vertices stay; a triangle under `tiny_area` counts as degenerate."""
+    flips fewer of their triangles and uncovers no target vertex (leaves
+    none farther than `reach` from the compatible surface that was not:
+    see the module docstring); `held` (n,) bool vertices stay; a triangle
+    under `tiny_area` counts as degenerate."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
     start, around = faces_around(faces, len(out.points))
     target_start, target_around = faces_around(target_faces, len(target_vertices))
+    covered = _Covered(out.points, faces, target_vertices[used_vertices(target_faces,
+                                                                        len(target_vertices))],
+                       reach)
     for _ in range(SWEEPS):
-        flipped = flipped_against(out.points, faces, target_tree, target_normals,
+        flipped = flipped_against(out.points, faces, target_tree, target_features,
                                   out.face[faces[:, 0]])
         corners = np.unique(faces[flipped])
         removed = 0
         for batch in _apart(corners[~held[corners]], faces, start, around):
             chosen, fewer = _fewest_flips(out.points, faces, batch, start, around, out.face,
                                              target_vertices, target_faces, target_tree,
-                                             target_normals, tiny_area)
-            moves = chosen >= 0
+                                             target_features, tiny_area)
+            moves = np.flatnonzero(chosen >= 0)
+            moves = moves[covered.kept(batch[moves], target_vertices[chosen[moves]],
+                                       start, around)]
             removed += int(fewer[moves].sum())
             vertex, chosen = batch[moves], chosen[moves]
             out.points[vertex] = target_vertices[chosen]
@@ -135,3 +146,45 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
         if removed == 0:
             break
     return out
+
+
+class _Covered:
+    """Which target `points` lie within `reach` of the compatible surface
+    (`vertices`, updated in place by the caller, and `faces`), and of
+    moves of vertices that share no triangle, those that uncover none of
+    them: a snap onto a target vertex a few target edges away lays its
+    triangles as chords across the surface (hound -> elephant: 63 corners
+    moved more than 1 % of the diagonal, and the target vertices left
+    farther than 1 % from the compatible surface went 14 -> 199)."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, points: np.ndarray,
+                 reach: float):
+        self.vertices, self.faces, self.points, self.reach = vertices, faces, points, reach
+        self.tree = TriangleTree(vertices, faces)
+        self.nearest = self.tree.closest_points(points)
+
+    def kept(self, moved: np.ndarray, positions: np.ndarray, start: np.ndarray,
+             around: np.ndarray) -> np.ndarray:
+        """Which of the vertices `moved` (k,), no two in one triangle, may
+        go to `positions` (k, 3): those whose triangles no target point
+        nearest them is then beyond reach of (start, around: faces_around
+        of the faces). Only such points can be uncovered: the other
+        triangles stay where they are. The answers kept are updated."""
+        owner = np.full(len(self.faces), -1)
+        star_owner, entries = spans(start, moved)
+        owner[around[entries]] = star_owner
+        near = np.flatnonzero(owner[self.nearest.face] >= 0)
+        keep = np.ones(len(moved), dtype=bool)
+        if near.size == 0:
+            return keep
+        self.tree.move_some(moved, positions)
+        found = self.tree.closest_points(self.points[near], self.nearest.face[near])
+        lost = (found.distance > self.reach) & (self.nearest.distance[near] <= self.reach)
+        keep[owner[self.nearest.face[near[lost]]]] = False
+        if not keep.all():
+            back = moved[~keep]
+            self.tree.move_some(back, self.vertices[back])
+            found = self.tree.closest_points(self.points[near], self.nearest.face[near])
+        self.nearest.points[near], self.nearest.face[near] = found.points, found.face
+        self.nearest.distance[near] = found.distance
+        return keep

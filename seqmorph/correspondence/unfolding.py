@@ -55,7 +55,8 @@ import numpy as np
 from ..cage.segmentation import segment
 from ..errors import MeshError
 from ..geometry.kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
-from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, face_normals,
+from ..geometry.pseudo_normals import FeatureNormals
+from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges,
                                   faces_around, spans, used_vertices)
 from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
@@ -416,14 +417,16 @@ def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
 
 
 def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: TriangleTree,
-                    target_normals: np.ndarray, hints: np.ndarray | None = None) -> np.ndarray:
+                    target_features: FeatureNormals, hints: np.ndarray | None = None) -> np.ndarray:
     """Which triangles (m,) face against the target's normal at the point
-    of the target nearest their centre. hints: (m,) target faces near the
+    of the target nearest their centre (its pseudo-normal: the same
+    whichever target triangle the query names where that point is on an
+    edge or a corner). hints: (m,) target faces near the
     centres (those under a corner), which only make it faster."""
     a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
     under = target_tree.closest_points((a + b + c) / 3.0, hints)
     # only the sign is asked: the normal need not be of unit length
-    return np.einsum("ij,ij->i", np.cross(b - a, c - a), target_normals[under.face]) < 0
+    return np.einsum("ij,ij->i", np.cross(b - a, c - a), target_features.at(under)) < 0
 
 
 class _Coverage:
@@ -460,7 +463,7 @@ class _Coverage:
 
 def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.ndarray],
            moved: np.ndarray, positions: np.ndarray, flipped: np.ndarray,
-           target_tree: TriangleTree, target_normals: np.ndarray, to_beat: int,
+           target_tree: TriangleTree, target_features: FeatureNormals, to_beat: int,
            covered_as_well) -> tuple | None:
     """(folds removed, moved, their new closest points, the triangles around
     them, which of those still face against the target) for re-placed
@@ -481,7 +484,7 @@ def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.n
     points = np.where(is_moved[..., None], back.points[slot], out.points[corners])
     under = np.where(is_moved, back.face[slot], out.face[corners])
     now = flipped_against(points.reshape(-1, 3), np.arange(points.size // 3).reshape(-1, 3),
-                          target_tree, target_normals, under[:, 0])
+                          target_tree, target_features, under[:, 0])
     gain = int(flipped[near].sum() - now.sum())
     if gain <= to_beat or not covered_as_well(moved, back.points):
         return None
@@ -519,7 +522,7 @@ def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
 def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
                   around: tuple[np.ndarray, np.ndarray], flipped: np.ndarray, held: np.ndarray,
                   source_vertices: np.ndarray, target_vertices: np.ndarray,
-                  target_tree: TriangleTree, target_normals: np.ndarray, rings: int,
+                  target_tree: TriangleTree, target_features: FeatureNormals, rings: int,
                   covered_as_well) -> tuple | None:
     """The judged placing (see _judge) that removes the most folds, or None.
     Uniform weights (Tutte) suit most pieces; the source's own mean value
@@ -549,7 +552,7 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
             continue  # a piece of the mesh with nothing held around it: no unique placing
         if result is None:
             continue
-        judged = _judge(out, faces, around, *result, flipped, target_tree, target_normals,
+        judged = _judge(out, faces, around, *result, flipped, target_tree, target_features,
                         0 if best is None else best[0], covered_as_well)
         if judged is not None:
             best = judged
@@ -566,8 +569,8 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     (n,) bool: vertices that must not move; `reach`: how far a target
     vertex may lie from the compatible surface and still count as covered."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
-    target_normals = face_normals(target.vertices, target.faces)
-    flipped = flipped_against(out.points, faces, target_tree, target_normals,
+    target_features = FeatureNormals(target.vertices, target.faces)
+    flipped = flipped_against(out.points, faces, target_tree, target_features,
                               out.face[faces[:, 0]])
     coverage = _Coverage(out.points, faces, reach)
     around = faces_around(faces, len(out.points))
@@ -603,7 +606,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
                 return coverage.uncovered(disk.points, moved, positions) <= uncovered_now()
 
             best = _best_placing(lifted, out, faces, around, flipped, held, source_vertices,
-                                 target.vertices, target_tree, target_normals, rings,
+                                 target.vertices, target_tree, target_features, rings,
                                  covered_as_well)
             if best is not None:
                 _, moved, back, near, now = best

@@ -15,7 +15,9 @@ target's surface.
    the fitted surface (so no part of the target is left out), each pair
    rejected when the normals disagree or it spans over 10 % of the
    diagonal (the normals of both meshes taken outward, whichever way their
-   faces are wound); the markers are held on the target's markers. Only
+   faces are wound; at a closest point the feature's pseudo-normal, so
+   that a turned or renumbered mesh fits the same: geometry/
+   pseudo_normals.py); the markers are held on the target's markers. Only
    the target's body pulls and is pulled to: the pieces holding markers
    and those near them, not a prop floating apart (_body); a faint anchor
    keeps each vertex near where it was aligned, so that a piece of the
@@ -63,7 +65,8 @@ import numpy as np
 
 from ..cage.binding import Binding, check_pair
 from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
-from ..geometry.triangles import (areas, barycentric, edges, face_normals, outward, scatter_add,
+from ..geometry.pseudo_normals import FeatureNormals
+from ..geometry.triangles import (areas, barycentric, edges, outward, scatter_add,
                                   surface_diagonal, surface_pieces, used_vertices, vertex_normals)
 from .fitting_system import FittingSystem
 from .snapping import snap_to_target_vertices
@@ -184,7 +187,6 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     faces = outward(source.vertices, source.faces)
     tv, tf = target.vertices, target.faces
     diagonal = surface_diagonal(tv, tf)
-    target_normals = face_normals(tv, tf)
     target_vertex_normals = vertex_normals(tv, tf)
     body = _body(tv, tf, target.rig.markers, diagonal)
     mesh_edges = edges(faces, n)
@@ -198,6 +200,8 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     # mesh's refitted as it moves; each query starts from its last answer.
     target_tree, fitted_tree = TriangleTree(tv, tf), TriangleTree(current, faces)
     forward_faces = backward_faces = None
+    # each pair's normals compared at the feature its closest point lies on
+    target_features, fitted_features = FeatureNormals(tv, tf), FeatureNormals(current, faces)
     system = FittingSystem((lap_rows, lap_cols, lap_values), detail, faces)
     everywhere = np.arange(n)
     for weight in WEIGHTS:
@@ -206,15 +210,16 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
         forward_faces = forward.face
         keep = ((forward.distance < REJECT_DISTANCE * diagonal) & body[tf[forward.face, 0]] &
                 (np.einsum("ij,ij->i", vertex_normals(current, faces),
-                           target_normals[forward.face]) > 0))
+                           target_features.at(forward)) > 0))
         pulled = np.flatnonzero(keep)
         # every target vertex to its closest point of the fitted surface
         fitted_tree.move(current)
         backward = fitted_tree.closest_points(tv, backward_faces)
         backward_faces = backward.face
-        fitted_normals = face_normals(current, faces)
+        fitted_features = fitted_features.moved(current)
         keep = ((backward.distance < REJECT_DISTANCE * diagonal) & body &
-                (np.einsum("ij,ij->i", fitted_normals[backward.face], target_vertex_normals) > 0))
+                (np.einsum("ij,ij->i", fitted_features.at(backward),
+                           target_vertex_normals) > 0))
         pulling = np.flatnonzero(keep)
         bary = barycentric(backward.points[pulling], current[faces[backward.face[pulling]]])
         values, rhs = system.equations(
@@ -239,8 +244,8 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
                       COVER_DISTANCE * diagonal)
     timings["unfolding"] = time.perf_counter() - start
     start = time.perf_counter()
-    snapped = snap_to_target_vertices(unfolded, faces, held, tv, tf, target_tree, target_normals,
-                                      TINY_AREA * diagonal ** 2)
+    snapped = snap_to_target_vertices(unfolded, faces, held, tv, tf, target_tree, target_features,
+                                      TINY_AREA * diagonal ** 2, COVER_DISTANCE * diagonal)
     timings["snapping"] = time.perf_counter() - start
     projected = _undegenerate(snapped, faces, source, target, TINY_AREA * diagonal ** 2)
     return CompatibleMesh(projected, source.faces.copy(), timings)
@@ -257,7 +262,7 @@ def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding
     on = target_tree.closest_points(compatible.vertices)
     cover = closest_points(compatible.vertices, compatible.faces, tv[used_vertices(tf, len(tv))])
     flipped = flipped_against(compatible.vertices, outward(source.vertices, compatible.faces),
-                              target_tree, face_normals(tv, tf))
+                              target_tree, FeatureNormals(tv, tf))
     area = areas(compatible.vertices, compatible.faces)
     source_area = areas(source.vertices, source.faces)
     tiny = TINY_AREA * diagonal ** 2

@@ -3,10 +3,14 @@
 is laid back along it."""
 import numpy as np
 
-from seqmorph.geometry.kernels import TriangleTree
+from seqmorph.geometry.kernels import TriangleTree, closest_points
 from seqmorph.correspondence.snapping import snap_to_target_vertices
-from seqmorph.geometry.triangles import areas, face_normals
+from seqmorph.geometry.pseudo_normals import FeatureNormals
+from seqmorph.geometry.triangles import areas
 from seqmorph.correspondence.unfolding import flipped_against
+
+
+REACH = 0.1  # a target vertex farther from the compatible surface is uncovered
 
 
 def _box(cells: int, size) -> tuple[np.ndarray, np.ndarray]:
@@ -33,7 +37,7 @@ def _box(cells: int, size) -> tuple[np.ndarray, np.ndarray]:
 
 def test_a_corner_dragged_under_a_thin_plate_is_laid_back_on_its_vertices():
     plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
-    tree, normals = TriangleTree(plate, plate_faces), face_normals(plate, plate_faces)
+    tree, normals = TriangleTree(plate, plate_faces), FeatureNormals(plate, plate_faces)
     coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
     corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
     dragged = coarse.copy()
@@ -43,7 +47,7 @@ def test_a_corner_dragged_under_a_thin_plate_is_laid_back_on_its_vertices():
     assert before.sum() >= 1
     held = np.zeros(len(coarse), dtype=bool)
     snapped = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree,
-                                      normals, 1e-12)
+                                      normals, 1e-12, REACH)
     assert not flipped_against(snapped.points, coarse_faces, tree, normals).any()
     assert (areas(snapped.points, coarse_faces) > 1e-6).all()
     moved = np.flatnonzero((snapped.points != landed.points).any(axis=1))
@@ -56,12 +60,12 @@ def test_a_corner_dragged_under_a_thin_plate_is_laid_back_on_its_vertices():
 
 def test_held_vertices_stay_and_nothing_moves_without_a_flip():
     plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
-    tree, normals = TriangleTree(plate, plate_faces), face_normals(plate, plate_faces)
+    tree, normals = TriangleTree(plate, plate_faces), FeatureNormals(plate, plate_faces)
     coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
     landed = tree.closest_points(coarse)
     held = np.zeros(len(coarse), dtype=bool)
     same = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree, normals,
-                                   1e-12)
+                                   1e-12, REACH)
     np.testing.assert_array_equal(same.points, landed.points)
     corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
     dragged = coarse.copy()
@@ -69,7 +73,7 @@ def test_held_vertices_stay_and_nothing_moves_without_a_flip():
     landed = tree.closest_points(dragged)
     held[:] = True
     kept = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree, normals,
-                                   1e-12)
+                                   1e-12, REACH)
     np.testing.assert_array_equal(kept.points, landed.points)
 
 
@@ -78,7 +82,7 @@ def test_a_triangle_with_a_corner_twice_beside_the_dragged_corner_is_laid_back_a
     # of its slots of the moved corner move with it (one did, and the
     # arrays' lengths disagreed).
     plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
-    tree, normals = TriangleTree(plate, plate_faces), face_normals(plate, plate_faces)
+    tree, normals = TriangleTree(plate, plate_faces), FeatureNormals(plate, plate_faces)
     coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
     corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
     other = int(coarse_faces[(coarse_faces == corner).any(axis=1)][0][
@@ -88,6 +92,35 @@ def test_a_triangle_with_a_corner_twice_beside_the_dragged_corner_is_laid_back_a
     dragged[corner] = [0.3, 0.3, -0.025]
     landed = tree.closest_points(dragged)
     snapped = snap_to_target_vertices(landed, faces, np.zeros(len(coarse), dtype=bool), plate,
-                                      plate_faces, tree, normals, 1e-12)
+                                      plate_faces, tree, normals, 1e-12, REACH)
     assert not flipped_against(snapped.points, coarse_faces, tree, normals).any()
     assert (snapped.points[corner] != landed.points[corner]).any()
+
+
+def test_a_snap_that_would_leave_target_vertices_uncovered_is_not_taken():
+    # Snapping the corners round the plate's rim lays some triangles as
+    # chords over plate vertices that lie on the compatible surface now:
+    # within a reach of 0.1 they stay covered and every snap is taken;
+    # within 1e-6 those snaps would uncover them and are not taken, the
+    # others still are.
+    plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
+    tree, normals = TriangleTree(plate, plate_faces), FeatureNormals(plate, plate_faces)
+    coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
+    corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
+    dragged = coarse.copy()
+    dragged[corner] = [0.3, 0.3, -0.025]
+    landed = tree.closest_points(dragged)
+    held = np.zeros(len(coarse), dtype=bool)
+
+    def lost_and_moved(reach):
+        snapped = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree,
+                                          normals, 1e-12, reach)
+        before = closest_points(landed.points, coarse_faces, plate).distance <= 1e-6
+        after = closest_points(snapped.points, coarse_faces, plate).distance <= 1e-6
+        return (before & ~after).sum(), set(np.flatnonzero((snapped.points != landed.points)
+                                                           .any(axis=1)))
+
+    lost_far, moved_far = lost_and_moved(REACH)
+    lost_near, moved_near = lost_and_moved(1e-6)
+    assert lost_far > 0 and lost_near == 0
+    assert moved_near and moved_near < moved_far

@@ -132,7 +132,8 @@ def test_triangles_flattened_by_the_projection_are_opened_on_the_target_surface(
 def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
     from seqmorph.correspondence.unfolding import flipped_against, unfold
     from seqmorph.geometry.kernels import TriangleTree
-    from seqmorph.geometry.triangles import edges, face_normals
+    from seqmorph.geometry.pseudo_normals import FeatureNormals
+    from seqmorph.geometry.triangles import edges
     hound = pair["hound"][1]
     v, f = hound.vertices, hound.faces
     head_end = list(hound.rig.names).index("head_end")
@@ -147,7 +148,7 @@ def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
         folded[vertex] = v[vertex] + 1.8 * (v[neighbour] - v[vertex])
     tree = TriangleTree(v, f)
     landed = tree.closest_points(folded)
-    normals = face_normals(v, f)
+    normals = FeatureNormals(v, f)
     before = flipped_against(landed.points, f, tree, normals).sum()
     held = np.zeros(len(v), dtype=bool)
     held[hound.rig.markers] = True
@@ -397,7 +398,7 @@ def test_an_eye_of_its_own_does_not_keep_the_body_from_unfolding(pair, monkeypat
     import seqmorph.correspondence.xparam as xparam
     from conftest import icosphere
     from seqmorph.geometry.kernels import TriangleTree
-    from seqmorph.geometry.triangles import face_normals
+    from seqmorph.geometry.pseudo_normals import FeatureNormals
     from seqmorph.correspondence.unfolding import flipped_against
     hound, plain = pair["hound"]
     target = pair["elephant"][1]
@@ -406,8 +407,8 @@ def test_an_eye_of_its_own_does_not_keep_the_body_from_unfolding(pair, monkeypat
     size = 0.01 * np.linalg.norm(np.ptp(hound.vertices, axis=0))
     with_eye = seqmorph.bind(np.vstack([hound.vertices, head + size * ball_v]),
                              np.vstack([hound.faces, ball_f + len(hound.vertices)]), hound.rig)
-    tree, normals = TriangleTree(target.vertices, target.faces), face_normals(target.vertices,
-                                                                              target.faces)
+    tree = TriangleTree(target.vertices, target.faces)
+    normals = FeatureNormals(target.vertices, target.faces)
     body = hound.faces
     seen = {}
     unfold = xparam.unfold
@@ -472,7 +473,8 @@ def test_seam_bands_hold_every_triangle_that_crosses_a_seam(pair):
 def test_a_fold_across_a_seam_is_undone(pair):
     from seqmorph.geometry.kernels import TriangleTree
     from seqmorph.cage.segmentation import segment
-    from seqmorph.geometry.triangles import edges, face_normals
+    from seqmorph.geometry.pseudo_normals import FeatureNormals
+    from seqmorph.geometry.triangles import edges
     from seqmorph.correspondence.unfolding import flipped_against, unfold
     hound = pair["hound"][1]
     v, f = hound.vertices, hound.faces
@@ -487,7 +489,7 @@ def test_a_fold_across_a_seam_is_undone(pair):
         folded[vertex] = v[vertex] + 1.8 * (v[edge[edge != vertex][0]] - v[vertex])
     tree = TriangleTree(v, f)
     landed = tree.closest_points(folded)
-    normals = face_normals(v, f)
+    normals = FeatureNormals(v, f)
     before = flipped_against(landed.points, f, tree, normals)
     assert (before & (corner != corner[:, :1]).any(axis=1)).sum() >= 6
     held = np.zeros(len(v), dtype=bool)
@@ -551,3 +553,43 @@ def test_a_shell_floating_apart_from_the_target_pulls_nothing_onto_it(pair):
     compatible = cross_parameterize(both, with_halo)
     assert np.isfinite(compatible.vertices).all()
     assert surface_quality(compatible, both, with_halo)["flipped triangles"] < 0.05
+
+
+def test_the_fitting_turns_with_the_source(pair, monkeypatch):
+    # A character turned about its up axis is the same character: the fitted
+    # mesh must turn with it. The pairs' normals were compared on whichever
+    # target triangle a closest point on an edge or a corner named, a tie
+    # that rounding breaks: horse -> lion's fit moved 2-4 % of the diagonal
+    # turned; compared at the feature's pseudo-normal it moves by rounding
+    # only.
+    import seqmorph.correspondence.xparam as xparam
+    fitted = []
+    original = xparam.unfold
+
+    def keep_the_fit(projected, *args, **kwargs):
+        fitted.append(projected.points.copy())
+        return original(projected, *args, **kwargs)
+
+    monkeypatch.setattr(xparam, "unfold", keep_the_fit)
+    (hound, plain_source), (elephant, target) = pair["hound"], pair["elephant"]
+    up = np.asarray(hound.rig.up, float) / np.linalg.norm(hound.rig.up)
+    assert np.allclose(up, np.asarray(elephant.rig.up) / np.linalg.norm(elephant.rig.up))
+    turn = np.outer(up, up) + np.cross(up, np.eye(3))  # a quarter turn about up (Rodrigues)
+    assert np.allclose(turn @ turn.T, np.eye(3))
+    cross_parameterize(plain_source, target)
+    cross_parameterize(seqmorph.bind(hound.vertices @ turn.T, hound.faces, hound.rig),
+                       seqmorph.bind(elephant.vertices @ turn.T, elephant.faces, elephant.rig))
+    diagonal = np.linalg.norm(np.ptp(target.vertices, axis=0))
+    gap = np.linalg.norm(fitted[1] - fitted[0] @ turn.T, axis=1).max() / diagonal
+    assert gap < 1e-6
+
+
+def test_snapping_leaves_no_target_vertex_uncovered_that_the_unfolding_covered(pair):
+    # Hound -> elephant: snapping moved 63 corners more than 1 % of the
+    # diagonal onto target vertices a few target edges away, and the target
+    # vertices farther than 1 % from the compatible surface went 14 -> 199
+    # (1.2 %); snaps that uncover one are not taken now.
+    source, target = pair["hound"][1], pair["elephant"][1]
+    quality = surface_quality(cross_parameterize(source, target), source, target)
+    assert quality["target vertices beyond 1 %"] < 0.002
+    assert quality["flipped triangles"] < 0.005
