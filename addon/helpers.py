@@ -2,7 +2,7 @@
 """Blender data to and from numpy for seqmorph: rest meshes, evaluated
 frames, weight curves sampled from keyframes, the result object. No
 geometry is computed here."""
-import os
+import contextlib
 
 import bpy
 import numpy as np
@@ -100,9 +100,27 @@ def past_animation(obj, start: int, end: int) -> str | None:
 
 
 def rest_meshes(settings) -> dict:
-    """side -> (world vertices, faces) of the source's and target's own meshes."""
+    """side -> (world vertices, faces) of the source's and target's own
+    meshes, placed as they stand now (see at_frame)."""
     check_objects(settings)
     return {side: rest_mesh(getattr(settings, side)) for side in ("source", "target")}
+
+
+@contextlib.contextmanager
+def at_frame(scene, frame: int):
+    """The scene at `frame` while the block runs, its current frame restored
+    after: the rest meshes and the armatures are placed as the objects stand
+    there. An object animated as a whole (turned, walking forward) stands
+    elsewhere at each frame, so a rest placement read at the current frame
+    made the result depend on where the playhead was when Morph was pressed."""
+    current, subframe = scene.frame_current, scene.frame_subframe
+    if (current, subframe) != (frame, 0.0):
+        scene.frame_set(frame)
+    try:
+        yield
+    finally:
+        if (scene.frame_current, scene.frame_subframe) != (current, subframe):
+            scene.frame_set(current, subframe=subframe)
 
 
 def evaluated_frames(context, ranges: dict) -> dict:
@@ -141,14 +159,33 @@ def evaluated_frames(context, ranges: dict) -> dict:
     return frames
 
 
+# Modifier types that move vertices but keep their count (deform, and the
+# edit modifiers that only set weights, normals or UVs).
+KEEP_VERTEX_COUNT = {
+    "ARMATURE", "CAST", "CORRECTIVE_SMOOTH", "CURVE", "DATA_TRANSFER", "DISPLACE", "HOOK",
+    "LAPLACIANDEFORM", "LAPLACIANSMOOTH", "LATTICE", "MESH_CACHE", "MESH_DEFORM", "NORMAL_EDIT",
+    "SHRINKWRAP", "SIMPLE_DEFORM", "SMOOTH", "SURFACE_DEFORM", "UV_PROJECT", "UV_WARP",
+    "VERTEX_WEIGHT_EDIT", "VERTEX_WEIGHT_MIX", "VERTEX_WEIGHT_PROXIMITY", "WARP", "WAVE",
+    "WEIGHTED_NORMAL"}
+
+
 def _evaluated_mesh(obj, depsgraph, frame: int) -> np.ndarray:
     count = len(obj.data.vertices)
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.to_mesh()
     try:
         if len(mesh.vertices) != count:
+            changing = [m.name for m in obj.modifiers
+                        if m.show_viewport and m.type not in KEEP_VERTEX_COUNT]
+            named = ", ".join(f'"{name}"' for name in changing)
+            hint = (f": its modifier {named} changes the vertex count; turn it off in the "
+                    "viewport (the screen icon in its header) while morphing, and add it to the "
+                    "result after" if len(changing) == 1 else
+                    f": its modifiers {named} change the vertex count; turn them off in the "
+                    "viewport (the screen icon in each one's header) while morphing, and add "
+                    "them to the result after" if changing else "")
             raise ValueError(f"{obj.name}: has {len(mesh.vertices)} vertices at frame {frame}, "
-                             f"{count} at rest; seqmorph needs one vertex count")
+                             f"{count} at rest; seqmorph needs one vertex count{hint}")
         local = np.empty(3 * count, dtype=np.float32)
         mesh.vertices.foreach_get("co", local)
     finally:
@@ -187,12 +224,9 @@ def weight_curve(scene, name: str, start: int, end: int):
 
 
 def result_path(name: str) -> str:
-    """Where a result's point cache goes: beside the .blend when it is
-    saved (as a relative //path), else in the temporary directory."""
-    file_name = bpy.path.clean_name(name) + ".pc2"
-    if bpy.data.filepath:
-        return "//" + file_name
-    return os.path.join(bpy.app.tempdir or "/tmp", file_name)
+    """Where a result's point cache goes: beside the saved .blend, as a
+    relative //path."""
+    return "//" + bpy.path.clean_name(name) + ".pc2"
 
 
 def new_result(context, name: str, like):

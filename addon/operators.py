@@ -31,9 +31,11 @@ def _moving_frames(context, ranges: dict, notes: list) -> list:
 def run_morph(context, pc2_path: str | None = None):
     """Morph as the scene's settings say; returns (the result object, notes
     for the user). The result plays a PC2 (`pc2_path`, by default beside
-    the .blend) or, when the settings say so and no path is given, holds
-    the frames as shape keys; the scene's end frame is extended to play it
-    all. Raises ValueError (or a seqmorph error, also a ValueError) on bad
+    the .blend) or, when the settings say so or the .blend is not saved and
+    no path is given, holds the frames as shape keys, from the source's
+    start frame on; the scene's end frame is extended to play it all. The
+    rest meshes and armatures are placed as they stand at the source's
+    start frame, wherever the playhead is. Raises ValueError (or a seqmorph error, also a ValueError) on bad
     settings or input, before anything is written."""
     import seqmorph  # here, so the add-on registers (and reports) without it
 
@@ -42,11 +44,12 @@ def run_morph(context, pc2_path: str | None = None):
     seqmorph.set_threads(render.threads if render.threads_mode == "FIXED" else os.cpu_count() or 1)
 
     settings = context.scene.seqmorph
-    meshes = helpers.rest_meshes(settings)
+    with helpers.at_frame(context.scene, settings.source_start):
+        meshes = helpers.rest_meshes(settings)
+        source_rig, target_rig = skeletons.rigs(seqmorph, settings, meshes)
     source, target = settings.source, settings.target
     (source_rest, source_faces), (target_rest, target_faces) = meshes["source"], meshes["target"]
-    source_rig, target_rig = skeletons.rigs(seqmorph, settings, meshes)
-    seqmorph.check_same_tree(source_rig, target_rig)
+    skeletons.check_same_tree(seqmorph, settings, source_rig, target_rig)
     strategy = settings.strategy
     ranges = {source: (settings.source_start, settings.source_end)}
     if strategy in ("III", "IV"):
@@ -61,7 +64,15 @@ def run_morph(context, pc2_path: str | None = None):
     cache = (bpy.path.abspath("//seqmorph-cache") if bpy.data.filepath
              else os.path.join(bpy.app.tempdir or "/tmp", "seqmorph-cache"))
     name = f"{source.name}.morph"
-    bake = settings.bake_shape_keys and pc2_path is None
+    # An unsaved .blend has no folder to write a PC2 beside: one in Blender's
+    # temporary folder is deleted when Blender quits, and the saved file
+    # would play nothing. Shape keys are saved with the file.
+    unsaved = not bpy.data.filepath and pc2_path is None
+    bake = (settings.bake_shape_keys or unsaved) and pc2_path is None
+    if unsaved and not settings.bake_shape_keys:
+        notes.append(f"the .blend is not saved yet: {name} holds its frames as shape keys, "
+                     "which are saved with it; save the .blend first to have it play a PC2 "
+                     "file beside it")
     path = None if bake else (pc2_path or helpers.result_path(name))
     if path is not None:
         from seqmorph.io.atomic import OutputError, check_output
@@ -86,13 +97,14 @@ def run_morph(context, pc2_path: str | None = None):
     session = seqmorph.MorphSession(pair, source_frames, target_frames)
     result = session.morph(strategy, shape, motion, settings.refine)
     like = target if strategy == "I" else source
+    start = settings.source_start  # the result's frames are the source's, frame for frame
     if bake:
         made = helpers.new_result(context, name, like)
-        helpers.bake_shape_keys(made, result.frames, scene.frame_start)
+        helpers.bake_shape_keys(made, result.frames, start)
     else:
         seqmorph.io.write_pc2(bpy.path.abspath(path), result.frames)
         made = helpers.new_result(context, name, like)
-        helpers.play_cache(made, path, scene.frame_start)
+        helpers.play_cache(made, path, start)
     from seqmorph.geometry.triangles import edge_stretch
     made[QUALITY_MARK] = float(edge_stretch(result.rest, result.faces, result.frames)[0])
     if strategy == "I":  # the target performing the source's motion: how faithfully
@@ -105,7 +117,7 @@ def run_morph(context, pc2_path: str | None = None):
                   settings.refine)
     else:
         live.forget(scene)
-    last = scene.frame_start + len(result.frames) - 1
+    last = start + len(result.frames) - 1
     if last > scene.frame_end:
         notes.append(f"the scene's end frame moved from {scene.frame_end} to {last} to play all "
                      f"{len(result.frames)} frames of {made.name}")
@@ -186,8 +198,9 @@ class SEQMORPH_OT_show_markers(bpy.types.Operator):
 
         settings = context.scene.seqmorph
         try:
-            meshes = helpers.rest_meshes(settings)
-            rigs = skeletons.rigs(seqmorph, settings, meshes)
+            with helpers.at_frame(context.scene, settings.source_start):
+                meshes = helpers.rest_meshes(settings)
+                rigs = skeletons.rigs(seqmorph, settings, meshes)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

@@ -215,3 +215,31 @@ def rigs(seqmorph, settings, meshes: dict):
                 markers[rig.index(joint)] = vertex
         made[side] = dataclasses.replace(rig, markers=markers)
     return made["source"], made["target"]
+
+
+def check_same_tree(seqmorph, settings, source_rig, target_rig) -> None:
+    """seqmorph.check_same_tree of the two sides' rigs; where only one side's
+    skeleton is an armature, its error says how an armature's joints are
+    named, which the other side's must match."""
+    try:
+        seqmorph.check_same_tree(source_rig, target_rig)
+    except seqmorph.RigError as exc:
+        kinds = {side: getattr(settings, f"{side}_skeleton") for side in ("source", "target")}
+        armatures = [side for side, kind in kinds.items() if kind == "ARMATURE"]
+        if len(armatures) != 1:
+            raise
+        side = armatures[0]
+        rig = source_rig if side == "source" else target_rig
+        raise seqmorph.RigError(
+            f"{exc} (source: the {_skeleton_kind(kinds['source'])}, target: the "
+            f"{_skeleton_kind(kinds['target'])}). The {side}'s armature names its joints after "
+            f"its bones, a bone with nothing below it adding its tip as NAME_end "
+            f"({', '.join(rig.names[:6])}{' ...' if len(rig.names) > 6 else ''}): name the "
+            "other side's joints so, or choose Armature for both sides (the bone map pairs "
+            "them whatever their names)") from None
+
+
+def _skeleton_kind(kind: str) -> str:
+    """What a skeleton setting reads, for a message."""
+    return {"ARMATURE": "armature", "FILE": "rig file",
+            "VERTEX_GROUPS": "vertex groups"}[kind]

@@ -35,7 +35,14 @@ pytestmark = pytest.mark.filterwarnings("ignore::seqmorph.RigWarning")
 
 
 @pytest.fixture
-def scene(tmp_path):
+def scene(unsaved):
+    # saved, so that results play PC2 files beside it (an unsaved file bakes them)
+    bpy.ops.wm.save_as_mainfile(filepath=str(unsaved / "scene.blend"))
+    return unsaved
+
+
+@pytest.fixture
+def unsaved(tmp_path):
     bpy.ops.wm.read_factory_settings(use_empty=True)
     addon.register()
     tabby, hound = CHARACTERS["tabby"], CHARACTERS["hound"]
@@ -89,7 +96,7 @@ def the_result():
 def cached_pair(source_rig, target_rig, source="tabby", target="hound", shapes=True):
     # The compatible mesh's fitting follows the last bits of its sums (they change with the
     # BLAS thread pool's start), so the reference reads the one the add-on cached.
-    cache = pathlib.Path(bpy.app.tempdir or "/tmp") / "seqmorph-cache"
+    cache = pathlib.Path(bpy.path.abspath("//seqmorph-cache"))
     s, t = (addon.helpers.rest_mesh(bpy.data.objects[n]) for n in (source, target))
     return seqmorph.prepare(*s, source_rig, *t, target_rig, shapes=shapes, cache=cache)
 
@@ -262,7 +269,7 @@ def test_the_morph_can_be_baked_into_shape_keys(scene):
 
 
 def scene_state():
-    written = pathlib.Path(bpy.app.tempdir or "/tmp").glob("*.pc2")
+    written = pathlib.Path(bpy.path.abspath("//")).glob("*.pc2")
     return (sorted(o.name for o in bpy.data.objects), sorted(m.name for m in bpy.data.meshes),
             sorted(c.name for c in bpy.data.collections),
             sorted((p.name, p.stat().st_mtime_ns) for p in written))
@@ -406,3 +413,90 @@ def test_live_reweighting_rewrites_the_result_from_the_kept_morph(scene):
     settings.live = False
     settings.shape_weight = 0.1
     assert np.array_equal(the_result()[1], written)
+
+
+def test_an_unsaved_file_keeps_its_result_in_shape_keys_through_a_save(unsaved):
+    """A PC2 in Blender's temporary folder is deleted when Blender quits,
+    and the saved file played nothing: a Morph in a file never saved holds
+    its frames as shape keys, which the save keeps."""
+    settings = bpy.context.scene.seqmorph
+    settings.strategy = "I"
+    result, notes = addon.operators.run_morph(bpy.context)
+    assert "seqmorph" not in result.modifiers
+    assert any("not saved yet" in note and "shape keys" in note for note in notes), notes
+    played = [evaluated(result, frame) for frame in (1, 6, 12)]
+    assert np.ptp(played[1] - played[0]) > 0  # it moves
+    path = unsaved / "later.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    reopened = bpy.data.objects["tabby.morph"]
+    for frame, before in zip((1, 6, 12), played):
+        assert np.abs(evaluated(reopened, frame) - before).max() < 1e-6
+
+
+def test_the_result_plays_from_the_start_of_the_source_range(scene):
+    """With the source's range 5-12 of a scene 1-12, the result's first
+    frame shows at scene frame 5 (it played from the scene's start, out of
+    step with the source and with keyframed weights)."""
+    settings = bpy.context.scene.seqmorph
+    settings.strategy, settings.source_start = "I", 5
+    bpy.context.scene.frame_end = 12
+    assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+    result, written = the_result()
+    assert len(written) == 8
+    assert result.modifiers["seqmorph"].frame_start == 5
+    for frame in (5, 9, 12):
+        assert np.abs(evaluated(result, frame) - written[frame - 5]).max() < 1e-5
+    assert bpy.context.scene.frame_end == 12  # 5 + 8 - 1: nothing to extend
+    settings.bake_shape_keys = True
+    result, _ = addon.operators.run_morph(bpy.context)
+    for frame in (5, 12):
+        assert np.abs(evaluated(result, frame) - written[frame - 5]).max() < 1e-5
+
+
+def test_the_result_does_not_depend_on_the_current_frame(scene):
+    """The tabby and its armature turn as a whole over its range (a
+    character turned by its object's animation): its rest is placed as it
+    stands at the source's start frame, wherever the playhead is when Morph
+    is pressed (read at the current frame, the results at frames 1 and 12
+    differed by the turn)."""
+    tabby = bpy.data.objects["tabby"]
+    for obj in (tabby, tabby.find_armature()):
+        obj.rotation_mode = "XYZ"
+        for frame, degrees in ((1, 0.0), (12, 90.0)):
+            obj.rotation_euler[2] = np.radians(degrees)
+            obj.keyframe_insert("rotation_euler", frame=frame)
+    settings = bpy.context.scene.seqmorph
+    settings.strategy = "I"
+    results = []
+    for current in (1, 12, 7):
+        bpy.context.scene.frame_set(current)
+        assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+        results.append(the_result()[1])
+        assert bpy.context.scene.frame_current == current
+    size = np.linalg.norm(np.ptp(results[0][0], axis=0))
+    for other in results[1:]:
+        assert np.abs(other - results[0]).max() < 1e-4 * size
+
+
+def test_a_modifier_that_changes_the_vertex_count_is_named(scene):
+    settings = bpy.context.scene.seqmorph
+    settings.strategy = "I"
+    tabby = bpy.data.objects["tabby"]
+    tabby.modifiers.new("Smooth it", "SUBSURF")
+    refused("tabby: has .* vertices at frame 1, .* at rest; seqmorph needs one vertex count: "
+            "its modifier \"Smooth it\" changes the vertex count; turn it off in the viewport")
+    tabby.modifiers.new("Mirror", "MIRROR")
+    refused("its modifiers \"Smooth it\", \"Mirror\" change the vertex count; turn them off")
+    tabby.modifiers["Smooth it"].show_viewport = False
+    tabby.modifiers["Mirror"].show_viewport = False
+    assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+
+
+def test_a_rig_file_against_an_armature_says_how_the_armature_names_its_joints(scene):
+    settings = bpy.context.scene.seqmorph
+    settings.strategy = "I"
+    settings.source_skeleton, settings.source_rig = "FILE", str(scene / "tabby.json")
+    settings.target_skeleton = "ARMATURE"
+    refused(r"missing from the other rig \(source: the rig file, target: the armature\)\. The "
+            r"target's armature names its joints after its bones, .* as NAME_end")
