@@ -317,8 +317,9 @@ def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
                 if search and j not in found_normals:
                     a, b = neighbours(rig, j)
                     if (x[b] != x[a]).any():  # else _section names the two
-                        found_normals[j] = _searched_normal(v, f, v[rig.markers[j]], x[b] - x[a],
-                                                            (x[a], x[b]), negligible)
+                        found_normals[j] = _searched_normal(
+                            v, f, v[rig.markers[j]], x[b] - x[a], (x[a], x[b]), negligible,
+                            (_markers_beyond(rig, j, a), _markers_beyond(rig, j, b)))
                 sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean,
                                                               negligible, found_normals.get(j))
                 x[j] = sections[j].centroid(v)
@@ -376,14 +377,21 @@ def _section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int, lean: dict
 
 
 def _searched_normal(v, f, origin: np.ndarray, normal: np.ndarray, axis: tuple,
-                     negligible: float) -> np.ndarray:
+                     negligible: float, apart: tuple | None = None) -> np.ndarray:
     """Of `normal` and the normals tilted from it by SEARCH_TILTS in
     SEARCH_TURNS directions, the one whose section through `origin` is the
-    shortest closed loop that the limb's `axis` (the segment between the
+    shortest closed loop that parts the markers `apart` (two arrays, those
+    of the joints on either side of the joint in the tree: cut along the
+    loop alone, the mesh holds them in pieces of their own), or, where no
+    loop does, the shortest that the limb's `axis` (the segment between the
     joint's neighbours) passes through; `normal` when none is. Where the
     neighbours' direction cuts round more than the limb (a head held low
     before a deep mane: its slanted plane runs on down into the chest),
-    the shortest loop round the limb is its cross-section."""
+    the shortest loop round the limb is its cross-section; where the limb
+    bends sharply at the joint (a horse's head hung from a long neck,
+    marked at the poll, with no neck joint), the segment between the
+    neighbours runs outside it, and the loop that parts the head from the
+    body is its cross-section."""
     normal = normal / np.linalg.norm(normal)
     side = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
     side /= np.linalg.norm(side)
@@ -391,16 +399,40 @@ def _searched_normal(v, f, origin: np.ndarray, normal: np.ndarray, axis: tuple,
     turns = 2 * np.pi * np.arange(SEARCH_TURNS) / SEARCH_TURNS
     candidates = [normal] + [np.cos(t) * normal + np.sin(t) * (np.cos(u) * side + np.sin(u) * other)
                              for t in SEARCH_TILTS for u in turns]
-    best, shortest = normal, np.inf
+    best, shortest, parting = normal, np.inf, False
     for n in candidates:
         cut = plane_sections(v, f, origin, n)
         if not cut:
             continue
         section = nearest_section(cut, v, origin)
         length = section.length(v)
-        if negligible < length < shortest and _holds_any(section, v, origin, n, [axis]):
+        if not negligible < length or not section.closed or (parting and length >= shortest):
+            continue
+        parts = apart is not None and _parts(v, f, section, apart)
+        if parts and (not parting or length < shortest):
+            best, shortest, parting = n, length, True
+        elif not parting and length < shortest and _holds_any(section, v, origin, n, [axis]):
             best, shortest = n, length
     return best
+
+
+def _parts(v, f, section: CrossSection, apart: tuple) -> bool:
+    """Whether the mesh cut along `section` alone holds the markers of
+    apart[0] and of apart[1] in no piece together."""
+    pieces = _pieces(v, f, {0: section})
+    return not set(pieces[apart[0]].tolist()) & set(pieces[apart[1]].tolist())
+
+
+def _markers_beyond(rig: Rig, j: int, k: int) -> np.ndarray:
+    """The markers of the joints reached from j's neighbour k without
+    passing j (k among them)."""
+    seen, frontier = {j, k}, [k]
+    while frontier:
+        frontier = [m for n in frontier for m in neighbours(rig, n) if m not in seen]
+        seen.update(frontier)
+    seen.discard(j)
+    found = rig.markers[sorted(seen)]
+    return found[found >= 0]
 
 
 def _slid_section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int,

@@ -2,6 +2,8 @@
 how well cage sequences represent the real sequences (skipped without
 ../shared)."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -115,3 +117,26 @@ def test_taller_and_shorter_characters_bind_with_their_joints_stretched(bindings
     stretched = seqmorph.bind(vertices * scale, faces, rig)
     moved = np.linalg.norm(stretched.skeleton.rest - base.skeleton.rest * scale, axis=1)
     assert moved.max() < 0.05 * np.linalg.norm(np.ptp(vertices * scale, axis=0))
+
+
+@pytest.mark.parametrize("name", ["horse-gallop-01", "cat-reference", "lion-reference"])
+def test_a_rig_without_a_neck_joint_binds_with_its_joints_where_they_were(bindings, name):
+    """Many rigs have no neck bone: the head hangs from the chest. The
+    horse, marked at the poll with its head hung low from a long neck, was
+    refused: no plane near the chest -> nose direction through the poll
+    parts the head from the body, and the segment chest -> nose runs
+    outside the neck. The searched cross-section is now the shortest loop
+    that parts the joints on either side; every joint lies within 5 % of
+    the diagonal of where the full rig puts it (measured at most 4 %)."""
+    base = bindings(name)
+    vertices, faces = seqmorph.io.read_obj(shared_data(*REST[name]))
+    data = json.loads((RIGS / f"{name}.json").read_text())
+    data["joints"] = [dict(j, parent="chest" if j["parent"] == "neck" else j["parent"])
+                      for j in data["joints"] if j["name"] != "neck"]
+    rig = seqmorph.skeleton.rig.rig_from_dict(data, vertex_count=len(vertices))
+    neckless = seqmorph.bind(vertices, faces, rig)
+    diagonal = np.linalg.norm(np.ptp(vertices, axis=0))
+    for name_ in neckless.rig.names:
+        moved = (neckless.skeleton.rest[neckless.rig.index(name_)] -
+                 base.skeleton.rest[base.rig.index(name_)])
+        assert np.linalg.norm(moved) < 0.05 * diagonal, name_
