@@ -561,15 +561,15 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
 
 def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
            source_vertices: np.ndarray, target, target_tree: TriangleTree,
-           reach: float) -> ClosestPoints:
+           target_features: FeatureNormals, reach: float) -> ClosestPoints:
     """The compatible mesh (its projection onto the target, `landed`; its
     faces and edges (e, 2); the source rest mesh's vertices, which space the
     rims and weight one of the placements) with its folds undone piece by
     piece of `target` (a Binding; see _pieces), PASSES times over; `held`
     (n,) bool: vertices that must not move; `reach`: how far a target
-    vertex may lie from the compatible surface and still count as covered."""
+    vertex may lie from the compatible surface and still count as covered;
+    target_tree and target_features: of the target's surface."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
-    target_features = FeatureNormals(target.vertices, target.faces)
     flipped = flipped_against(out.points, faces, target_tree, target_features,
                               out.face[faces[:, 0]])
     coverage = _Coverage(out.points, faces, reach)

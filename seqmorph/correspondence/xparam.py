@@ -241,7 +241,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     held = np.zeros(n, dtype=bool)
     held[marker_rows] = True
     unfolded = unfold(projected, faces, mesh_edges, held, source.vertices, target, target_tree,
-                      COVER_DISTANCE * diagonal)
+                      target_features, COVER_DISTANCE * diagonal)
     timings["unfolding"] = time.perf_counter() - start
     start = time.perf_counter()
     snapped = snap_to_target_vertices(unfolded, faces, held, tv, tf, target_tree, target_features,

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .kernels import ClosestPoints
-from .triangles import barycentric, face_edges, scatter_add
+from .triangles import barycentric, face_edges, faces_around, scatter_add, spans
 
 __all__ = ["FeatureNormals"]
 
@@ -25,26 +25,24 @@ ON_FEATURE = 1e-9  # a barycentric coordinate this small puts the point on the o
 
 class FeatureNormals:
     """The pseudo-normals of the mesh (vertices (n, 3), faces (m, 3)): its
-    triangles' unit normals, their sums over each edge and their
-    angle-weighted sums at each vertex. `sides`: each face's sides as
-    face_edges gives them, when known (see :meth:`moved`)."""
+    triangles' unit normals, their sum over an edge, their angle-weighted
+    sum at a vertex, the latter two made only for the points that lie
+    there (a fit asks for them every round, of a mesh that moves).
+    `topology`: another FeatureNormals' of the same faces (see
+    :meth:`moved`)."""
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray,
-                 sides: tuple[int, np.ndarray] | None = None):
+                 topology: "_Topology | None" = None):
         self.vertices, self.faces = vertices, faces
-        self.sides = sides or _sides(faces, len(vertices))
-        edge_count, side = self.sides
+        self.topology = topology or _Topology(faces, len(vertices))
         corners = vertices[faces]
         area_normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
         self.face = area_normal / np.maximum(np.linalg.norm(area_normal, axis=1, keepdims=True),
                                              1e-300)
-        self.edge = scatter_add(side.ravel(), np.repeat(self.face, 3, axis=0), edge_count)
-        angled = _corner_angles(corners)[..., None] * self.face[:, None]
-        self.corner = scatter_add(faces.ravel(), angled.reshape(-1, 3), len(vertices))
 
     def moved(self, vertices: np.ndarray) -> "FeatureNormals":
         """The same mesh with its vertices at `vertices`."""
-        return FeatureNormals(vertices, self.faces, self.sides)
+        return FeatureNormals(vertices, self.faces, self.topology)
 
     def at(self, found: ClosestPoints) -> np.ndarray:
         """The pseudo-normals (k, 3), not all of unit length, at the
@@ -54,26 +52,38 @@ class FeatureNormals:
         off = weights <= ON_FEATURE
         normals = self.face[found.face]
         # on a side: the one opposite the corner whose weight is zero (sides ab, bc, ca)
-        on_side = off.sum(axis=1) == 1
-        side = (np.argmax(off[on_side], axis=1) + 1) % 3
-        normals[on_side] = self.edge[self.sides[1][found.face[on_side], side]]
-        at_corner = off.sum(axis=1) >= 2
-        normals[at_corner] = self.corner[corners[at_corner, np.argmax(weights[at_corner], axis=1)]]
+        on_side = np.flatnonzero(off.sum(axis=1) == 1)
+        if on_side.size:
+            side = (np.argmax(off[on_side], axis=1) + 1) % 3
+            owner, entries = spans(self.topology.edge_start,
+                                   self.topology.sides[found.face[on_side], side])
+            normals[on_side] = scatter_add(owner, self.face[self.topology.edge_faces[entries]],
+                                           len(on_side))
+        at_corner = np.flatnonzero(off.sum(axis=1) >= 2)
+        if at_corner.size:
+            vertex = corners[at_corner, np.argmax(weights[at_corner], axis=1)]
+            owner, entries = spans(self.topology.vertex_start, vertex)
+            around = self.topology.vertex_faces[entries]
+            slot = np.argmax(self.faces[around] == vertex[owner, None], axis=1)
+            normals[at_corner] = scatter_add(
+                owner, _angles_at(self.vertices[self.faces[around]], slot)[:, None] *
+                self.face[around], len(at_corner))
         return normals
 
 
-def _sides(faces: np.ndarray, vertex_count: int) -> tuple[int, np.ndarray]:
-    """(edge count, each face's sides ab, bc, ca as edge indices (m, 3))."""
-    edge_list, side = face_edges(faces, vertex_count)
-    return len(edge_list), side
+class _Topology:
+    """A mesh's faces around each edge and each vertex (faces_around's
+    layout), and each face's sides ab, bc, ca as edge indices (m, 3)."""
+
+    def __init__(self, faces: np.ndarray, vertex_count: int):
+        edge_list, self.sides = face_edges(faces, vertex_count)
+        self.edge_start, self.edge_faces = faces_around(self.sides, len(edge_list))
+        self.vertex_start, self.vertex_faces = faces_around(faces, vertex_count)
 
 
-def _corner_angles(corners: np.ndarray) -> np.ndarray:
-    """Each triangle's angles (m, 3) at its corners (m, 3, 3)."""
-    angles = np.empty(corners.shape[:2])
-    for k in range(3):
-        u = corners[:, (k + 1) % 3] - corners[:, k]
-        v = corners[:, (k + 2) % 3] - corners[:, k]
-        angles[:, k] = np.arctan2(np.linalg.norm(np.cross(u, v), axis=1),
-                                  np.einsum("ij,ij->i", u, v))
-    return angles
+def _angles_at(corners: np.ndarray, slot: np.ndarray) -> np.ndarray:
+    """Each triangle's angle (k,) at its corner `slot` (k,), of corners (k, 3, 3)."""
+    rows = np.arange(len(slot))
+    here = corners[rows, slot]
+    u, w = corners[rows, (slot + 1) % 3] - here, corners[rows, (slot + 2) % 3] - here
+    return np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), np.einsum("ij,ij->i", u, w))

@@ -153,7 +153,7 @@ def test_a_fold_in_an_end_cap_is_undone_in_the_cap_parameter_disk(pair):
     held = np.zeros(len(v), dtype=bool)
     held[hound.rig.markers] = True
     diagonal = np.linalg.norm(np.ptp(v, axis=0))
-    unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, 0.01 * diagonal)
+    unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, normals, 0.01 * diagonal)
     assert before >= 6 and flipped_against(unfolded.points, f, tree, normals).sum() == 0
     assert np.abs(tree.closest_points(unfolded.points).distance).max() < 1e-9 * diagonal
     moved = np.linalg.norm(unfolded.points - landed.points, axis=1) > 0
@@ -230,6 +230,7 @@ def test_a_folded_piece_with_nothing_held_around_it_is_left_as_it_is(pair):
     # A separate little closed piece (an eye, say) lying inside-out on the snout: every
     # one of its vertices could move, so no placing is unique; unfolding must not fail.
     from seqmorph.geometry.kernels import TriangleTree
+    from seqmorph.geometry.pseudo_normals import FeatureNormals
     from seqmorph.geometry.triangles import edges
     from seqmorph.correspondence.unfolding import unfold
     from conftest import icosphere
@@ -247,7 +248,7 @@ def test_a_folded_piece_with_nothing_held_around_it_is_left_as_it_is(pair):
     held = np.zeros(len(both_v), dtype=bool)
     held[hound.rig.markers] = True
     unfolded = unfold(landed, both_f, edges(both_f, len(both_v)), held, both_v, hound, tree,
-                      0.01 * diagonal)
+                      FeatureNormals(v, f), 0.01 * diagonal)
     assert np.isfinite(unfolded.points).all()
     np.testing.assert_array_equal(unfolded.points[:len(v)], landed.points[:len(v)])
 
@@ -495,7 +496,7 @@ def test_a_fold_across_a_seam_is_undone(pair):
     held = np.zeros(len(v), dtype=bool)
     held[hound.rig.markers] = True
     diagonal = np.linalg.norm(np.ptp(v, axis=0))
-    unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, 0.01 * diagonal)
+    unfolded = unfold(landed, f, mesh_edges, held, v, hound, tree, normals, 0.01 * diagonal)
     assert flipped_against(unfolded.points, f, tree, normals).sum() == 0
     assert not (unfolded.points[held] != landed.points[held]).any()
 

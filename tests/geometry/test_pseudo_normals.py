@@ -63,7 +63,7 @@ def test_a_turned_mesh_has_its_normals_turned_and_moved_reuses_the_sides():
     queries = np.random.default_rng(2).normal(0.5, 1.0, (200, 3))
     plain = FeatureNormals(CUBE, CUBE_FACES)
     turned = plain.moved(CUBE @ turn.T)
-    assert turned.sides is plain.sides
+    assert turned.topology is plain.topology
     here = plain.at(TriangleTree(CUBE, CUBE_FACES).closest_points(queries))
     there = turned.at(TriangleTree(CUBE @ turn.T, CUBE_FACES).closest_points(queries @ turn.T))
     np.testing.assert_allclose(there, here @ turn.T, atol=1e-9)
