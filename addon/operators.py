@@ -35,8 +35,9 @@ def run_morph(context, pc2_path: str | None = None):
     no path is given, holds the frames as shape keys, from the source's
     start frame on; the scene's end frame is extended to play it all. The
     rest meshes and armatures are placed as they stand at the source's
-    start frame, wherever the playhead is. Raises ValueError (or a seqmorph error, also a ValueError) on bad
-    settings or input, before anything is written."""
+    start frame, wherever the playhead is. Raises ValueError (or a seqmorph
+    error, also a ValueError) on bad settings or input, before anything is
+    written."""
     import seqmorph  # here, so the add-on registers (and reports) without it
 
     notes = []

@@ -169,7 +169,9 @@ class _Covered:
         go to `positions` (k, 3): those whose triangles no target point
         nearest them is then beyond reach of (start, around: faces_around
         of the faces). Only such points can be uncovered: the other
-        triangles stay where they are. The answers kept are updated."""
+        triangles stay where they are. The answers kept are updated (a
+        point that a move brought nearer to other triangles keeps its
+        older answer, and is looked at again when its triangle moves)."""
         owner = np.full(len(self.faces), -1)
         star_owner, entries = spans(start, moved)
         owner[around[entries]] = star_owner

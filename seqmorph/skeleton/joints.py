@@ -317,9 +317,10 @@ def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
                 if search and j not in found_normals:
                     a, b = neighbours(rig, j)
                     if (x[b] != x[a]).any():  # else _section names the two
+                        apart = (_markers_beyond(rig, j, a), _markers_beyond(rig, j, b))
                         found_normals[j] = _searched_normal(
                             v, f, v[rig.markers[j]], x[b] - x[a], (x[a], x[b]), negligible,
-                            (_markers_beyond(rig, j, a), _markers_beyond(rig, j, b)))
+                            apart if all(side.size for side in apart) else None)
                 sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean,
                                                               negligible, found_normals.get(j))
                 x[j] = sections[j].centroid(v)
