@@ -35,66 +35,66 @@ def _box(cells: int, size) -> tuple[np.ndarray, np.ndarray]:
     return vertices[first], welded.ravel()[np.concatenate(faces)]
 
 
+class _Plate:
+    """A thin plate (the target), a coarse box of its size landed on it,
+    and that box with its top corner dragged round the rim onto the
+    underside, landed too: its triangles there face against the plate."""
+
+    def __init__(self):
+        self.vertices, self.faces = _box(8, (1.0, 1.0, 0.05))
+        self.tree = TriangleTree(self.vertices, self.faces)
+        self.normals = FeatureNormals(self.vertices, self.faces)
+        self.coarse, self.coarse_faces = _box(2, (1.0, 1.0, 0.05))
+        self.corner = int(np.argmax(self.coarse @ [1.0, 1.0, 1.0]))
+        dragged = self.coarse.copy()
+        dragged[self.corner] = [0.3, 0.3, -0.025]  # round the rim, onto the underside
+        self.landed = self.tree.closest_points(dragged)
+
+    def snap(self, landed, faces=None, held=None, reach=REACH):
+        faces = self.coarse_faces if faces is None else faces
+        held = np.zeros(len(self.coarse), dtype=bool) if held is None else held
+        return snap_to_target_vertices(landed, faces, held, self.vertices, self.faces, self.tree,
+                                       self.normals, 1e-12, reach)
+
+    def flipped(self, points):
+        return flipped_against(points, self.coarse_faces, self.tree, self.normals)
+
+
 def test_a_corner_dragged_under_a_thin_plate_is_laid_back_on_its_vertices():
-    plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
-    tree, normals = TriangleTree(plate, plate_faces), FeatureNormals(plate, plate_faces)
-    coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
-    corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
-    dragged = coarse.copy()
-    dragged[corner] = [0.3, 0.3, -0.025]  # round the rim, onto the underside
-    landed = tree.closest_points(dragged)
-    before = flipped_against(landed.points, coarse_faces, tree, normals)
-    assert before.sum() >= 1
-    held = np.zeros(len(coarse), dtype=bool)
-    snapped = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree,
-                                      normals, 1e-12, REACH)
-    assert not flipped_against(snapped.points, coarse_faces, tree, normals).any()
-    assert (areas(snapped.points, coarse_faces) > 1e-6).all()
+    plate = _Plate()
+    landed = plate.landed
+    assert plate.flipped(landed.points).sum() >= 1
+    snapped = plate.snap(landed)
+    assert not plate.flipped(snapped.points).any()
+    assert (areas(snapped.points, plate.coarse_faces) > 1e-6).all()
     moved = np.flatnonzero((snapped.points != landed.points).any(axis=1))
     assert moved.size >= 1
-    gap = np.linalg.norm(snapped.points[moved, None] - plate[None], axis=2).min(axis=1)
+    gap = np.linalg.norm(snapped.points[moved, None] - plate.vertices[None], axis=2).min(axis=1)
     np.testing.assert_array_equal(gap, 0.0)  # onto target vertices
     np.testing.assert_array_equal(snapped.distance[moved], 0.0)
-    np.testing.assert_array_equal(tree.closest_points(snapped.points).distance < 1e-12, True)
+    np.testing.assert_array_equal(plate.tree.closest_points(snapped.points).distance < 1e-12,
+                                  True)
 
 
 def test_held_vertices_stay_and_nothing_moves_without_a_flip():
-    plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
-    tree, normals = TriangleTree(plate, plate_faces), FeatureNormals(plate, plate_faces)
-    coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
-    landed = tree.closest_points(coarse)
-    held = np.zeros(len(coarse), dtype=bool)
-    same = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree, normals,
-                                   1e-12, REACH)
-    np.testing.assert_array_equal(same.points, landed.points)
-    corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
-    dragged = coarse.copy()
-    dragged[corner] = [0.3, 0.3, -0.025]
-    landed = tree.closest_points(dragged)
-    held[:] = True
-    kept = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree, normals,
-                                   1e-12, REACH)
-    np.testing.assert_array_equal(kept.points, landed.points)
+    plate = _Plate()
+    flat = plate.tree.closest_points(plate.coarse)
+    np.testing.assert_array_equal(plate.snap(flat).points, flat.points)
+    held = np.ones(len(plate.coarse), dtype=bool)
+    np.testing.assert_array_equal(plate.snap(plate.landed, held=held).points, plate.landed.points)
 
 
 def test_a_triangle_with_a_corner_twice_beside_the_dragged_corner_is_laid_back_as_well():
     # (corner, other, corner): a degenerate face as meshes have them. Both
     # of its slots of the moved corner move with it (one did, and the
     # arrays' lengths disagreed).
-    plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
-    tree, normals = TriangleTree(plate, plate_faces), FeatureNormals(plate, plate_faces)
-    coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
-    corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
-    other = int(coarse_faces[(coarse_faces == corner).any(axis=1)][0][
-        coarse_faces[(coarse_faces == corner).any(axis=1)][0] != corner][0])
-    faces = np.vstack([coarse_faces, [corner, other, corner]])
-    dragged = coarse.copy()
-    dragged[corner] = [0.3, 0.3, -0.025]
-    landed = tree.closest_points(dragged)
-    snapped = snap_to_target_vertices(landed, faces, np.zeros(len(coarse), dtype=bool), plate,
-                                      plate_faces, tree, normals, 1e-12, REACH)
-    assert not flipped_against(snapped.points, coarse_faces, tree, normals).any()
-    assert (snapped.points[corner] != landed.points[corner]).any()
+    plate = _Plate()
+    corner, faces = plate.corner, plate.coarse_faces
+    beside = faces[(faces == corner).any(axis=1)][0]
+    other = int(beside[beside != corner][0])
+    snapped = plate.snap(plate.landed, faces=np.vstack([faces, [corner, other, corner]]))
+    assert not plate.flipped(snapped.points).any()
+    assert (snapped.points[corner] != plate.landed.points[corner]).any()
 
 
 def test_a_snap_that_would_leave_target_vertices_uncovered_is_not_taken():
@@ -103,22 +103,15 @@ def test_a_snap_that_would_leave_target_vertices_uncovered_is_not_taken():
     # within a reach of 0.1 they stay covered and every snap is taken;
     # within 1e-6 those snaps would uncover them and are not taken, the
     # others still are.
-    plate, plate_faces = _box(8, (1.0, 1.0, 0.05))
-    tree, normals = TriangleTree(plate, plate_faces), FeatureNormals(plate, plate_faces)
-    coarse, coarse_faces = _box(2, (1.0, 1.0, 0.05))
-    corner = int(np.argmax(coarse @ [1.0, 1.0, 1.0]))
-    dragged = coarse.copy()
-    dragged[corner] = [0.3, 0.3, -0.025]
-    landed = tree.closest_points(dragged)
-    held = np.zeros(len(coarse), dtype=bool)
+    plate = _Plate()
+    landed = plate.landed
 
     def lost_and_moved(reach):
-        snapped = snap_to_target_vertices(landed, coarse_faces, held, plate, plate_faces, tree,
-                                          normals, 1e-12, reach)
-        before = closest_points(landed.points, coarse_faces, plate).distance <= 1e-6
-        after = closest_points(snapped.points, coarse_faces, plate).distance <= 1e-6
-        return (before & ~after).sum(), set(np.flatnonzero((snapped.points != landed.points)
-                                                           .any(axis=1)))
+        snapped = plate.snap(landed, reach=reach)
+        before = closest_points(landed.points, plate.coarse_faces, plate.vertices).distance
+        after = closest_points(snapped.points, plate.coarse_faces, plate.vertices).distance
+        return ((before <= 1e-6) & (after > 1e-6)).sum(), set(np.flatnonzero(
+            (snapped.points != landed.points).any(axis=1)))
 
     lost_far, moved_far = lost_and_moved(REACH)
     lost_near, moved_near = lost_and_moved(1e-6)
