@@ -101,26 +101,35 @@ def past_animation(obj, start: int, end: int) -> str | None:
 
 def rest_meshes(settings) -> dict:
     """side -> (world vertices, faces) of the source's and target's own
-    meshes, placed as they stand now (see at_frame)."""
+    meshes, each placed as it stands at its Start frame (see rest_frame)."""
     check_objects(settings)
-    return {side: rest_mesh(getattr(settings, side)) for side in ("source", "target")}
+    meshes = {}
+    for side in ("source", "target"):
+        with at_frame(settings.id_data, rest_frame(settings, side)):
+            meshes[side] = rest_mesh(getattr(settings, side))
+    return meshes
+
+
+def rest_frame(settings, side: str) -> int:
+    """The frame at which `side`'s rest mesh and armature are placed: its
+    Start frame. An object animated as a whole (turned, walking forward)
+    stands elsewhere at each frame: read at the current frame, the result
+    depended on where the playhead was when Morph was pressed."""
+    return getattr(settings, f"{side}_start")
 
 
 @contextlib.contextmanager
 def at_frame(scene, frame: int):
-    """The scene at `frame` while the block runs, its current frame restored
-    after: the rest meshes and the armatures are placed as the objects stand
-    there. An object animated as a whole (turned, walking forward) stands
-    elsewhere at each frame, so a rest placement read at the current frame
-    made the result depend on where the playhead was when Morph was pressed."""
+    """The scene evaluated at `frame` while the block runs (even when it is
+    the current frame: a property set since, a key just inserted, is not
+    in an object's matrix until the scene is evaluated), its current frame
+    and subframe restored after."""
     current, subframe = scene.frame_current, scene.frame_subframe
-    if (current, subframe) != (frame, 0.0):
-        scene.frame_set(frame)
+    scene.frame_set(frame)
     try:
         yield
     finally:
-        if (scene.frame_current, scene.frame_subframe) != (current, subframe):
-            scene.frame_set(current, subframe=subframe)
+        scene.frame_set(current, subframe=subframe)
 
 
 def evaluated_frames(context, ranges: dict) -> dict:
@@ -138,7 +147,6 @@ def evaluated_frames(context, ranges: dict) -> dict:
                    f"{obj.name}: frames {start}-{end} of {len(obj.data.vertices)} vertices",
                    "choose a shorter frame range (the Start and End of its box)")
     scene = context.scene
-    current = scene.frame_current
     frames = {obj: np.empty((end - start + 1, len(obj.data.vertices), 3))
               for obj, (start, end) in ranges.items()}
     first = min(start for start, _ in ranges.values())
@@ -146,25 +154,27 @@ def evaluated_frames(context, ranges: dict) -> dict:
     window = context.window_manager
     window.progress_begin(first, last)
     try:
-        for frame in range(first, last + 1):
-            scene.frame_set(frame)
-            depsgraph = context.evaluated_depsgraph_get()
-            for obj, (start, end) in ranges.items():
-                if start <= frame <= end:
-                    frames[obj][frame - start] = _evaluated_mesh(obj, depsgraph, frame)
-            window.progress_update(frame)
+        with at_frame(scene, first):
+            for frame in range(first, last + 1):
+                if frame > first:
+                    scene.frame_set(frame)
+                depsgraph = context.evaluated_depsgraph_get()
+                for obj, (start, end) in ranges.items():
+                    if start <= frame <= end:
+                        frames[obj][frame - start] = _evaluated_mesh(obj, depsgraph, frame)
+                window.progress_update(frame)
     finally:
         window.progress_end()
-        scene.frame_set(current)
     return frames
 
 
-# Modifier types that move vertices but keep their count (deform, and the
-# edit modifiers that only set weights, normals or UVs).
+# Modifier types that keep the vertex count: they move vertices (deform,
+# simulate), only set weights, normals or UVs, or only add edges.
 KEEP_VERTEX_COUNT = {
-    "ARMATURE", "CAST", "CORRECTIVE_SMOOTH", "CURVE", "DATA_TRANSFER", "DISPLACE", "HOOK",
-    "LAPLACIANDEFORM", "LAPLACIANSMOOTH", "LATTICE", "MESH_CACHE", "MESH_DEFORM", "NORMAL_EDIT",
-    "SHRINKWRAP", "SIMPLE_DEFORM", "SMOOTH", "SURFACE_DEFORM", "UV_PROJECT", "UV_WARP",
+    "ARMATURE", "CAST", "CLOTH", "COLLISION", "CORRECTIVE_SMOOTH", "CURVE", "DATA_TRANSFER",
+    "DISPLACE", "DYNAMIC_PAINT", "HOOK", "LAPLACIANDEFORM", "LAPLACIANSMOOTH", "LATTICE",
+    "MESH_CACHE", "MESH_DEFORM", "NORMAL_EDIT", "PARTICLE_SYSTEM", "SHRINKWRAP", "SIMPLE_DEFORM",
+    "SMOOTH", "SOFT_BODY", "SURFACE", "SURFACE_DEFORM", "TRIANGULATE", "UV_PROJECT", "UV_WARP",
     "VERTEX_WEIGHT_EDIT", "VERTEX_WEIGHT_MIX", "VERTEX_WEIGHT_PROXIMITY", "WARP", "WAVE",
     "WEIGHTED_NORMAL"}
 

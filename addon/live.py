@@ -69,15 +69,15 @@ def refresh(scene) -> float | None:
     motion = helpers.weight_curve(scene, "motion_weight", *kept.span)
     morphed = kept.session.morph(kept.strategy, shape, motion, kept.refine)
     kept.weights = weights
-    start = kept.span[0]  # the result plays from the source's start frame
+    first = kept.span[0]  # the result plays from the source's start frame
     if kept.path is None:
-        helpers.replace_shape_keys(result, morphed.frames, start)
+        helpers.replace_shape_keys(result, morphed.frames, first)
     else:
         import seqmorph
 
         seqmorph.io.write_pc2(kept.path, morphed.frames)
         result.update_tag()
-    last = start + len(morphed.frames) - 1
+    last = first + len(morphed.frames) - 1
     if last > scene.frame_end:
         scene.frame_end = last
     return time.perf_counter() - start

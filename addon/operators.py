@@ -33,9 +33,9 @@ def run_morph(context, pc2_path: str | None = None):
     for the user). The result plays a PC2 (`pc2_path`, by default beside
     the .blend) or, when the settings say so or the .blend is not saved and
     no path is given, holds the frames as shape keys, from the source's
-    start frame on; the scene's end frame is extended to play it all. The
-    rest meshes and armatures are placed as they stand at the source's
-    start frame, wherever the playhead is. Raises ValueError (or a seqmorph
+    start frame on; the scene's end frame is extended to play it all. Each
+    side's rest mesh and armature are placed as they stand at its start
+    frame, wherever the playhead is. Raises ValueError (or a seqmorph
     error, also a ValueError) on bad settings or input, before anything is
     written."""
     import seqmorph  # here, so the add-on registers (and reports) without it
@@ -45,9 +45,8 @@ def run_morph(context, pc2_path: str | None = None):
     seqmorph.set_threads(render.threads if render.threads_mode == "FIXED" else os.cpu_count() or 1)
 
     settings = context.scene.seqmorph
-    with helpers.at_frame(context.scene, settings.source_start):
-        meshes = helpers.rest_meshes(settings)
-        source_rig, target_rig = skeletons.rigs(seqmorph, settings, meshes)
+    meshes = helpers.rest_meshes(settings)
+    source_rig, target_rig = skeletons.rigs(seqmorph, settings, meshes)
     source, target = settings.source, settings.target
     (source_rest, source_faces), (target_rest, target_faces) = meshes["source"], meshes["target"]
     skeletons.check_same_tree(seqmorph, settings, source_rig, target_rig)
@@ -199,9 +198,8 @@ class SEQMORPH_OT_show_markers(bpy.types.Operator):
 
         settings = context.scene.seqmorph
         try:
-            with helpers.at_frame(context.scene, settings.source_start):
-                meshes = helpers.rest_meshes(settings)
-                rigs = skeletons.rigs(seqmorph, settings, meshes)
+            meshes = helpers.rest_meshes(settings)
+            rigs = skeletons.rigs(seqmorph, settings, meshes)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

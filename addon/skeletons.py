@@ -172,12 +172,16 @@ def bone_map(settings, source_bones: dict, target_bones: dict) -> dict[str, str]
 
 def rigs(seqmorph, settings, meshes: dict):
     """(source rig, target rig) for the scene's settings; `meshes`: side ->
-    (world vertices, faces) of the rest meshes. Raises ValueError (seqmorph's
-    RigError is one) naming what is wrong."""
+    (world vertices, faces) of the rest meshes. Each side's armature and
+    rig file's up are placed as at its rest frame (helpers.rest_frame), as
+    its rest mesh is. Raises ValueError (seqmorph's RigError is one) naming
+    what is wrong."""
     made = {}
     kinds = {side: getattr(settings, f"{side}_skeleton") for side in ("source", "target")}
-    bones = {side: armature_bones(getattr(settings, side)) for side in kinds
-             if kinds[side] == "ARMATURE"}
+    bones = {}
+    for side in (side for side in kinds if kinds[side] == "ARMATURE"):
+        with helpers.at_frame(settings.id_data, helpers.rest_frame(settings, side)):
+            bones[side] = armature_bones(getattr(settings, side))
     mapping = None
     if len(bones) == 2:
         mapping = bone_map(settings, bones["source"], bones["target"])
@@ -186,7 +190,8 @@ def rigs(seqmorph, settings, meshes: dict):
     for side in ("source", "target"):
         obj = getattr(settings, side)
         if kinds[side] == "FILE":
-            made[side] = _file_rig(seqmorph, getattr(settings, f"{side}_rig"), obj, side)
+            with helpers.at_frame(settings.id_data, helpers.rest_frame(settings, side)):
+                made[side] = _file_rig(seqmorph, getattr(settings, f"{side}_rig"), obj, side)
         elif kinds[side] == "ARMATURE":
             joint_names = None
             if mapping is not None:
@@ -219,15 +224,15 @@ def rigs(seqmorph, settings, meshes: dict):
 
 def check_same_tree(seqmorph, settings, source_rig, target_rig) -> None:
     """seqmorph.check_same_tree of the two sides' rigs; where only one side's
-    skeleton is an armature, its error says how an armature's joints are
-    named, which the other side's must match."""
+    skeleton is an armature and the joints' names differ, its error says
+    how an armature's joints are named, which the other side's must match."""
     try:
         seqmorph.check_same_tree(source_rig, target_rig)
     except seqmorph.RigError as exc:
         kinds = {side: getattr(settings, f"{side}_skeleton") for side in ("source", "target")}
         armatures = [side for side, kind in kinds.items() if kind == "ARMATURE"]
-        if len(armatures) != 1:
-            raise
+        if len(armatures) != 1 or set(source_rig.names) == set(target_rig.names):
+            raise  # not a matter of names (the trees differ in shape)
         side = armatures[0]
         rig = source_rig if side == "source" else target_rig
         raise seqmorph.RigError(

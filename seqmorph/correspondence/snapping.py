@@ -177,9 +177,9 @@ class _Covered:
         owner[around[entries]] = star_owner
         near = np.flatnonzero(owner[self.nearest.face] >= 0)
         keep = np.ones(len(moved), dtype=bool)
+        self.tree.move_some(moved, positions)  # where the caller puts those kept
         if near.size == 0:
             return keep
-        self.tree.move_some(moved, positions)
         found = self.tree.closest_points(self.points[near], self.nearest.face[near])
         lost = (found.distance > self.reach) & (self.nearest.distance[near] <= self.reach)
         keep[owner[self.nearest.face[near[lost]]]] = False

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .kernels import ClosestPoints
-from .triangles import barycentric, face_edges, faces_around, scatter_add, spans
+from .triangles import barycentric, face_edges, face_normals, faces_around, scatter_add, spans
 
 __all__ = ["FeatureNormals"]
 
@@ -35,10 +35,7 @@ class FeatureNormals:
                  topology: "_Topology | None" = None):
         self.vertices, self.faces = vertices, faces
         self.topology = topology or _Topology(faces, len(vertices))
-        corners = vertices[faces]
-        area_normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-        self.face = area_normal / np.maximum(np.linalg.norm(area_normal, axis=1, keepdims=True),
-                                             1e-300)
+        self.face = face_normals(vertices, faces)
 
     def moved(self, vertices: np.ndarray) -> "FeatureNormals":
         """The same mesh with its vertices at `vertices`."""

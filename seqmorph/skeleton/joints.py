@@ -298,6 +298,7 @@ def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
     or turned towards a bone, they would turn back to where they cut round
     more than their limb, or round a tuft beside it."""
     negligible = 1e-9 * np.linalg.norm(np.ptp(v, axis=0))  # a section this long only touches
+    edge_keys = _edge_keys(f, len(v))
 
     sections: dict[int, CrossSection] = {}
     planes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -320,7 +321,7 @@ def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
                         apart = (_markers_beyond(rig, j, a), _markers_beyond(rig, j, b))
                         found_normals[j] = _searched_normal(
                             v, f, v[rig.markers[j]], x[b] - x[a], (x[a], x[b]), negligible,
-                            apart if all(side.size for side in apart) else None)
+                            apart if all(side.size for side in apart) else None, edge_keys)
                 sections[j], planes[j], raise_by = _section(v, f, rig, kinds, x, j, lean,
                                                               negligible, found_normals.get(j))
                 x[j] = sections[j].centroid(v)
@@ -328,7 +329,7 @@ def _rounds(v, f, rig: Rig, kinds: list[str], x: np.ndarray, search: bool):
                 if raise_by is not None:
                     raised[j] = raise_by
                     x[j] = _raise(x[j], x[raise_by[0]], raise_by[1])
-        pieces = _pieces(v, f, sections)
+        pieces = _pieces(v, edge_keys, sections)
         for j, kind in enumerate(kinds):
             if kind == END:
                 regions[j] = _tip_region(v, f, rig, kinds, sections, planes, pieces, x, j)
@@ -378,7 +379,8 @@ def _section(v, f, rig: Rig, kinds: list[str], x: np.ndarray, j: int, lean: dict
 
 
 def _searched_normal(v, f, origin: np.ndarray, normal: np.ndarray, axis: tuple,
-                     negligible: float, apart: tuple | None = None) -> np.ndarray:
+                     negligible: float, apart: tuple | None = None,
+                     edge_keys: tuple | None = None) -> np.ndarray:
     """Of `normal` and the normals tilted from it by SEARCH_TILTS in
     SEARCH_TURNS directions, the one whose section through `origin` is the
     shortest closed loop that parts the markers `apart` (two arrays, those
@@ -400,27 +402,29 @@ def _searched_normal(v, f, origin: np.ndarray, normal: np.ndarray, axis: tuple,
     turns = 2 * np.pi * np.arange(SEARCH_TURNS) / SEARCH_TURNS
     candidates = [normal] + [np.cos(t) * normal + np.sin(t) * (np.cos(u) * side + np.sin(u) * other)
                              for t in SEARCH_TILTS for u in turns]
-    best, shortest, parting = normal, np.inf, False
+    closed = []  # (length, normal, section) of the closed loops through the marker
     for n in candidates:
         cut = plane_sections(v, f, origin, n)
-        if not cut:
-            continue
-        section = nearest_section(cut, v, origin)
-        length = section.length(v)
-        if not negligible < length or not section.closed or (parting and length >= shortest):
-            continue
-        parts = apart is not None and _parts(v, f, section, apart)
-        if parts and (not parting or length < shortest):
-            best, shortest, parting = n, length, True
-        elif not parting and length < shortest and _holds_any(section, v, origin, n, [axis]):
-            best, shortest = n, length
-    return best
+        if cut:
+            section = nearest_section(cut, v, origin)
+            length = section.length(v)
+            if negligible < length and section.closed:
+                closed.append((length, n, section))
+    closed.sort(key=lambda item: item[0])
+    if apart is not None:
+        # the shortest first: the first that parts them is the answer (each
+        # test is a pass over the mesh's edges, `edge_keys`: _edge_keys)
+        for _, n, section in closed:
+            if _parts(v, edge_keys, section, apart):
+                return n
+    return next((n for _, n, section in closed if _holds_any(section, v, origin, n, [axis])),
+                normal)
 
 
-def _parts(v, f, section: CrossSection, apart: tuple) -> bool:
-    """Whether the mesh cut along `section` alone holds the markers of
-    apart[0] and of apart[1] in no piece together."""
-    pieces = _pieces(v, f, {0: section})
+def _parts(v, edge_keys: tuple, section: CrossSection, apart: tuple) -> bool:
+    """Whether the mesh (its _edge_keys) cut along `section` alone holds the
+    markers of apart[0] and of apart[1] in no piece together."""
+    pieces = _pieces(v, edge_keys, {0: section})
     return not set(pieces[apart[0]].tolist()) & set(pieces[apart[1]].tolist())
 
 
@@ -605,15 +609,22 @@ def _tip_region(v, f, rig, kinds, sections, planes, pieces, x, j) -> np.ndarray:
     return _region(f, allowed, marker)
 
 
-def _pieces(v: np.ndarray, f: np.ndarray, sections: dict) -> np.ndarray:
-    """Labels (n,) of the pieces the mesh falls into when it is cut along
-    every cross-section in `sections`."""
+def _edge_keys(f: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The sides of the faces (3m, 2), lower vertex first, and their keys
+    low * vertex_count + high: what _pieces cuts."""
     mesh_edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
     mesh_edges = mesh_edges.astype(np.int64)
+    return mesh_edges, mesh_edges[:, 0] * vertex_count + mesh_edges[:, 1]
+
+
+def _pieces(v: np.ndarray, edge_keys: tuple[np.ndarray, np.ndarray],
+            sections: dict) -> np.ndarray:
+    """Labels (n,) of the pieces the mesh (its _edge_keys) falls into when
+    it is cut along every cross-section in `sections`."""
+    mesh_edges, keys = edge_keys
     cut = np.concatenate([s.edges for s in sections.values()] + [np.empty((0, 2), np.int32)])
     cut = np.sort(cut, axis=1).astype(np.int64)
-    return connected_components(len(v), mesh_edges[~_among(
-        mesh_edges[:, 0] * len(v) + mesh_edges[:, 1], cut[:, 0] * len(v) + cut[:, 1])])
+    return connected_components(len(v), mesh_edges[~_among(keys, cut[:, 0] * len(v) + cut[:, 1])])
 
 
 def _among(keys: np.ndarray, few: np.ndarray) -> np.ndarray:

@@ -413,6 +413,11 @@ def test_live_reweighting_rewrites_the_result_from_the_kept_morph(scene):
     settings.live = False
     settings.shape_weight = 0.1
     assert np.array_equal(the_result()[1], written)
+    # switched on again, the next refresh morphs and says how long it took
+    settings.live = True
+    seconds = addon.live.refresh(bpy.context.scene)
+    assert 0 < seconds < 60
+    assert not np.array_equal(the_result()[1], written)
 
 
 def test_an_unsaved_file_keeps_its_result_in_shape_keys_through_a_save(unsaved):
@@ -455,34 +460,43 @@ def test_the_result_plays_from_the_start_of_the_source_range(scene):
 
 
 def test_the_result_does_not_depend_on_the_current_frame(scene):
-    """The tabby and its armature turn as a whole over its range (a
-    character turned by its object's animation): its rest is placed as it
-    stands at the source's start frame, wherever the playhead is when Morph
-    is pressed (read at the current frame, the results at frames 1 and 12
-    differed by the turn)."""
-    tabby = bpy.data.objects["tabby"]
-    for obj in (tabby, tabby.find_armature()):
-        obj.rotation_mode = "XYZ"
-        for frame, degrees in ((1, 0.0), (12, 90.0)):
-            obj.rotation_euler[2] = np.radians(degrees)
-            obj.keyframe_insert("rotation_euler", frame=frame)
+    """The tabby and the hound, each with its armature, turn as a whole
+    (characters turned by their objects' animation): each one's rest is
+    placed as it stands at its own start frame, wherever the playhead is
+    when Morph is pressed (read at the current frame, the results at frames
+    1 and 12 differed by the turn). The hound, whose range starts at frame
+    3, stands there as it stood unanimated, so the result is the one made
+    before it was animated. The playhead is left where it was, subframe
+    too."""
+    def turn(name, keys):
+        character = bpy.data.objects[name]
+        for obj in (character, character.find_armature()):
+            obj.rotation_mode = "XYZ"
+            unturned = obj.rotation_euler[2]
+            for frame, degrees in keys:
+                obj.rotation_euler[2] = unturned + np.radians(degrees)
+                obj.keyframe_insert("rotation_euler", index=2, frame=frame)
+
     settings = bpy.context.scene.seqmorph
-    settings.strategy = "I"
-    results = []
-    for current in (1, 12, 7):
-        bpy.context.scene.frame_set(current)
+    settings.strategy, settings.target_start = "I", 3
+    turn("tabby", ((1, 0.0), (12, 90.0)))
+    assert bpy.ops.seqmorph.morph() == {"FINISHED"}
+    before = the_result()[1]
+    turn("hound", ((1, 30.0), (3, 0.0), (12, 90.0)))
+    for current, subframe in ((1, 0.0), (12, 0.0), (7, 0.25)):
+        bpy.context.scene.frame_set(current, subframe=subframe)
         assert bpy.ops.seqmorph.morph() == {"FINISHED"}
-        results.append(the_result()[1])
-        assert bpy.context.scene.frame_current == current
-    size = np.linalg.norm(np.ptp(results[0][0], axis=0))
-    for other in results[1:]:
-        assert np.abs(other - results[0]).max() < 1e-4 * size
+        scene_ = bpy.context.scene
+        assert (scene_.frame_current, scene_.frame_subframe) == (current, subframe)
+        size = np.linalg.norm(np.ptp(before[0], axis=0))
+        assert np.abs(the_result()[1] - before).max() < 1e-4 * size, current
 
 
 def test_a_modifier_that_changes_the_vertex_count_is_named(scene):
     settings = bpy.context.scene.seqmorph
     settings.strategy = "I"
     tabby = bpy.data.objects["tabby"]
+    tabby.modifiers.new("Triangulate", "TRIANGULATE")  # keeps the count: not named
     tabby.modifiers.new("Smooth it", "SUBSURF")
     refused("tabby: has .* vertices at frame 1, .* at rest; seqmorph needs one vertex count: "
             "its modifier \"Smooth it\" changes the vertex count; turn it off in the viewport")

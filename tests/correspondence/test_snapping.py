@@ -117,3 +117,21 @@ def test_a_snap_that_would_leave_target_vertices_uncovered_is_not_taken():
     lost_near, moved_near = lost_and_moved(1e-6)
     assert lost_far > 0 and lost_near == 0
     assert moved_near and moved_near < moved_far
+
+
+def test_the_coverage_check_follows_moves_that_no_target_point_is_near():
+    # Moves whose triangles no target point is nearest need no check, but
+    # the check's own surface must move with them: it kept their old
+    # places, and later answers near them were asked of the wrong surface.
+    from seqmorph.correspondence.snapping import _Covered
+    from seqmorph.geometry.triangles import faces_around
+    plate = _Plate()
+    vertices = plate.landed.points.copy()
+    points = np.array([[-0.5, -0.5, 0.03]])  # by one corner of the plate only
+    covered = _Covered(vertices, plate.coarse_faces, points, REACH)
+    start, around = faces_around(plate.coarse_faces, len(vertices))
+    moved = np.array([plate.corner])
+    target = plate.vertices[[int(np.argmax(plate.vertices @ [1.0, 1.0, 1.0]))]]
+    assert covered.kept(moved, target, start, around).all()
+    vertices[moved] = target  # as the caller does with the moves kept
+    np.testing.assert_allclose(covered.tree.closest_points(vertices).distance, 0.0, atol=1e-12)
