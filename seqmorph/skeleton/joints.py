@@ -31,7 +31,7 @@ from .._arrays import as_float64, as_int32, check_shape
 from ..errors import MeshError, RigError
 from ..geometry.cross_section import CrossSection, nearest_section, plane_sections
 from ..geometry.kernels import connected_components
-from ..geometry.triangles import all_of, any_of, surface_pieces, used_vertices
+from ..geometry.triangles import all_of, any_of, edges, surface_pieces, used_vertices
 from .frames import joint_axes, minimal_rotation
 from .rig import Rig
 
@@ -610,10 +610,9 @@ def _tip_region(v, f, rig, kinds, sections, planes, pieces, x, j) -> np.ndarray:
 
 
 def _edge_keys(f: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
-    """The sides of the faces (3m, 2), lower vertex first, and their keys
-    low * vertex_count + high: what _pieces cuts."""
-    mesh_edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-    mesh_edges = mesh_edges.astype(np.int64)
+    """The mesh's edges (triangles.edges: each once, lower vertex first) and
+    their keys low * vertex_count + high: what _pieces cuts."""
+    mesh_edges = edges(f, vertex_count).astype(np.int64)
     return mesh_edges, mesh_edges[:, 0] * vertex_count + mesh_edges[:, 1]
 
 
