@@ -333,15 +333,8 @@ class MorphSession:
     def morph(self, strategy: str = "IV", shape_weight=0.5, motion_weight=0.5,
               refine: bool = False) -> MorphResult:
         """The morph with these weights (see seqmorph.morph)."""
-        if strategy not in STRATEGIES:
-            raise ArgumentError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
-        blends, shapes = strategy in ("III", "IV"), strategy in ("II", "IV")
-        if blends and self.b is None:
-            raise ArgumentError(f"target_frames: strategy {strategy} blends the two motions and "
-                                "needs the target's sequence")
-        if shapes and self.pair.compatible is None:
-            raise ArgumentError(f"strategy {strategy} interpolates shapes: prepare the pair with "
-                                "shapes=True")
+        _check_strategy(strategy, self.pair, self.b is not None)
+        shapes = strategy in ("II", "IV")
         shape = weight_curve(shape_weight)
         motion_weight = weight_curve(motion_weight)
         timings = {} if self._reported else dict(self.timings)
@@ -357,6 +350,20 @@ class MorphSession:
             _add(timings, "shape interpolation", time.perf_counter() - start)
         return MorphResult(np.array(frames), performer.input_faces.copy(), np.array(rest),
                            timings)
+
+
+def _check_strategy(strategy: str, pair: MorphPair, has_target_frames: bool) -> None:
+    """ArgumentError unless `strategy` is one of STRATEGIES and has what it
+    needs: the target's sequence (III, IV, which blend the two motions) and
+    the pair's compatible mesh (II, IV, which interpolate shapes)."""
+    if strategy not in STRATEGIES:
+        raise ArgumentError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
+    if strategy in ("III", "IV") and not has_target_frames:
+        raise ArgumentError(f"target_frames: strategy {strategy} blends the two motions and needs "
+                            "the target's sequence")
+    if strategy in ("II", "IV") and pair.compatible is None:
+        raise ArgumentError(f"strategy {strategy} interpolates shapes: prepare the pair with "
+                            "shapes=True")
 
 
 def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str = "IV",
@@ -376,13 +383,6 @@ def morph(pair: MorphPair, source_frames, target_frames=None, *, strategy: str =
     the output follows the source's motion (I, II), else of the source
     performing the blended motion; the source's own geometry (II, III) is
     then its own frames, or as performed."""
-    if strategy not in STRATEGIES:
-        raise ArgumentError(f"strategy {strategy!r}: choose one of {', '.join(STRATEGIES)}")
-    if strategy in ("III", "IV") and target_frames is None:
-        raise ArgumentError(f"target_frames: strategy {strategy} blends the two motions and needs "
-                            "the target's sequence")
-    if strategy in ("II", "IV") and pair.compatible is None:
-        raise ArgumentError(f"strategy {strategy} interpolates shapes: prepare the pair with "
-                            "shapes=True")
+    _check_strategy(strategy, pair, target_frames is not None)
     session = MorphSession(pair, source_frames, target_frames, max_stall=max_stall)
     return session.morph(strategy, shape_weight, motion_weight, refine)
