@@ -99,17 +99,6 @@ def past_animation(obj, start: int, end: int) -> str | None:
             f"frame {last:.0f}")
 
 
-def rest_meshes(settings) -> dict:
-    """side -> (world vertices, faces) of the source's and target's own
-    meshes, each placed as it stands at its Start frame (see rest_frame)."""
-    check_objects(settings)
-    meshes = {}
-    for side in ("source", "target"):
-        with at_frame(settings.id_data, rest_frame(settings, side)):
-            meshes[side] = rest_mesh(getattr(settings, side))
-    return meshes
-
-
 def rest_frame(settings, side: str) -> int:
     """The frame at which `side`'s rest mesh and armature are placed: its
     Start frame. An object animated as a whole (turned, walking forward)
@@ -119,13 +108,12 @@ def rest_frame(settings, side: str) -> int:
 
 
 @contextlib.contextmanager
-def at_frame(scene, frame: int):
-    """The scene evaluated at `frame` while the block runs (even when it is
-    the current frame: a property set since, a key just inserted, is not
-    in an object's matrix until the scene is evaluated), its current frame
-    and subframe restored after."""
+def kept_playhead(scene):
+    """The scene's current frame and subframe restored after the block, in
+    which the scene is evaluated at other frames (scene.frame_set: a
+    property set since, a key just inserted, is in an object's matrix only
+    once the scene is evaluated)."""
     current, subframe = scene.frame_current, scene.frame_subframe
-    scene.frame_set(frame)
     try:
         yield
     finally:
@@ -154,10 +142,9 @@ def evaluated_frames(context, ranges: dict) -> dict:
     window = context.window_manager
     window.progress_begin(first, last)
     try:
-        with at_frame(scene, first):
+        with kept_playhead(scene):
             for frame in range(first, last + 1):
-                if frame > first:
-                    scene.frame_set(frame)
+                scene.frame_set(frame)
                 depsgraph = context.evaluated_depsgraph_get()
                 for obj, (start, end) in ranges.items():
                     if start <= frame <= end:

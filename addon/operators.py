@@ -45,8 +45,7 @@ def run_morph(context, pc2_path: str | None = None):
     seqmorph.set_threads(render.threads if render.threads_mode == "FIXED" else os.cpu_count() or 1)
 
     settings = context.scene.seqmorph
-    meshes = helpers.rest_meshes(settings)
-    source_rig, target_rig = skeletons.rigs(seqmorph, settings, meshes)
+    meshes, (source_rig, target_rig) = skeletons.rest_pair(seqmorph, settings)
     source, target = settings.source, settings.target
     (source_rest, source_faces), (target_rest, target_faces) = meshes["source"], meshes["target"]
     skeletons.check_same_tree(seqmorph, settings, source_rig, target_rig)
@@ -198,8 +197,7 @@ class SEQMORPH_OT_show_markers(bpy.types.Operator):
 
         settings = context.scene.seqmorph
         try:
-            meshes = helpers.rest_meshes(settings)
-            rigs = skeletons.rigs(seqmorph, settings, meshes)
+            _, rigs = skeletons.rest_pair(seqmorph, settings)
         except ValueError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

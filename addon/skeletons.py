@@ -142,11 +142,12 @@ def _tree_of(rig) -> dict:
     return {n: (None if p < 0 else rig.names[p]) for n, p in zip(rig.names, rig.parents)}
 
 
-def _file_rig(seqmorph, path: str, obj, label: str):
+def _file_rig(seqmorph, path: str, obj, label: str, turn: np.ndarray):
+    """The rig file's rig, its up turned by the object's world rotation `turn`."""
     if not path:
         raise ValueError(f"choose the {label} rig file (JSON)")
     rig = seqmorph.load_rig(bpy.path.abspath(path), vertex_count=len(obj.data.vertices))
-    up = np.array(obj.matrix_world.to_3x3()) @ np.asarray(rig.up, dtype=np.float64)
+    up = turn @ np.asarray(rig.up, dtype=np.float64)
     return dataclasses.replace(rig, up=up / np.linalg.norm(up))
 
 
@@ -170,18 +171,33 @@ def bone_map(settings, source_bones: dict, target_bones: dict) -> dict[str, str]
     return mapping
 
 
-def rigs(seqmorph, settings, meshes: dict):
-    """(source rig, target rig) for the scene's settings; `meshes`: side ->
-    (world vertices, faces) of the rest meshes. Each side's armature and
-    rig file's up are placed as at its rest frame (helpers.rest_frame), as
-    its rest mesh is. Raises ValueError (seqmorph's RigError is one) naming
-    what is wrong."""
+def rest_pair(seqmorph, settings):
+    """(meshes, (source rig, target rig)) for the scene's settings: meshes,
+    side -> (world vertices, faces) of each side's own mesh; each side's
+    mesh, armature and object placement read with the scene evaluated once
+    at its rest frame (helpers.rest_frame), the playhead restored after.
+    Raises ValueError (seqmorph's RigError is one) naming what is wrong."""
+    helpers.check_objects(settings)
+    scene = settings.id_data
+    meshes, bones, turns = {}, {}, {}
+    with helpers.kept_playhead(scene):
+        for side in ("source", "target"):
+            obj = getattr(settings, side)
+            scene.frame_set(helpers.rest_frame(settings, side))
+            meshes[side] = helpers.rest_mesh(obj)
+            turns[side] = np.array(obj.matrix_world.to_3x3())
+            if getattr(settings, f"{side}_skeleton") == "ARMATURE":
+                bones[side] = armature_bones(obj)
+    return meshes, _rigs(seqmorph, settings, meshes, bones, turns)
+
+
+def _rigs(seqmorph, settings, meshes: dict, bones: dict, turns: dict):
+    """(source rig, target rig) from each side's rest mesh (`meshes`), its
+    armature's bones (`bones`, armature_bones, for the sides that take
+    one) and its object's world rotation (`turns`, which turns a rig file's
+    up), all as at its rest frame (rest_pair)."""
     made = {}
     kinds = {side: getattr(settings, f"{side}_skeleton") for side in ("source", "target")}
-    bones = {}
-    for side in (side for side in kinds if kinds[side] == "ARMATURE"):
-        with helpers.at_frame(settings.id_data, helpers.rest_frame(settings, side)):
-            bones[side] = armature_bones(getattr(settings, side))
     mapping = None
     if len(bones) == 2:
         mapping = bone_map(settings, bones["source"], bones["target"])
@@ -190,8 +206,8 @@ def rigs(seqmorph, settings, meshes: dict):
     for side in ("source", "target"):
         obj = getattr(settings, side)
         if kinds[side] == "FILE":
-            with helpers.at_frame(settings.id_data, helpers.rest_frame(settings, side)):
-                made[side] = _file_rig(seqmorph, getattr(settings, f"{side}_rig"), obj, side)
+            made[side] = _file_rig(seqmorph, getattr(settings, f"{side}_rig"), obj, side,
+                                   turns[side])
         elif kinds[side] == "ARMATURE":
             joint_names = None
             if mapping is not None:

@@ -57,8 +57,7 @@ def main() -> None:
     # the same morph step by step: what the add-on adds is reading Blender's data and
     # writing the result; the rest is seqmorph's
     clock = time.perf_counter()
-    meshes = addon.helpers.rest_meshes(settings)
-    rigs = addon.skeletons.rigs(seqmorph, settings, meshes)
+    meshes, rigs = addon.skeletons.rest_pair(seqmorph, settings)
     frames = list(addon.helpers.evaluated_frames(bpy.context, {source: (1, 48),
                                                                target: (1, 32)}).values())
     reading, clock = time.perf_counter() - clock, time.perf_counter()

@@ -115,7 +115,7 @@ def test_armature_skeletons_pair_bones_by_name_and_show_their_markers(scene):
     pairs = {p.source_bone: p.target_bone for p in settings.bone_map}
     assert len(pairs) == 19 and all(s == t for s, t in pairs.items())
     assert bpy.ops.seqmorph.show_markers() == {"FINISHED"}
-    rigs = addon.skeletons.rigs(seqmorph, settings, addon.helpers.rest_meshes(settings))
+    _, rigs = addon.skeletons.rest_pair(seqmorph, settings)
     for side, rig in zip(("source", "target"), rigs):
         obj = getattr(settings, side)
         # the bones as Blender holds them give the rig the synthetic bones give
@@ -224,7 +224,7 @@ def test_shape_keys_mesh_caches_vertex_groups_and_rig_files(scene):
     for name, marker in zip(CHARACTERS["tabby"].rig.names, CHARACTERS["tabby"].rig.markers):
         cache.vertex_groups.new(name=name).add([int(marker)], 1.0, "REPLACE")
     settings.source_skeleton = "VERTEX_GROUPS"
-    rigs = addon.skeletons.rigs(seqmorph, settings, addon.helpers.rest_meshes(settings))
+    _, rigs = addon.skeletons.rest_pair(seqmorph, settings)
     for rig, character in zip(rigs, (CHARACTERS["tabby"], CHARACTERS["hound"])):
         order = [character.rig.index(n) for n in rig.names]
         assert np.array_equal(rig.markers, character.rig.markers[order])
