@@ -1,8 +1,21 @@
 /* Closest points on a triangle mesh: a bounding-volume hierarchy over the
- * triangles (median splits along the longest extent of their centres),
- * built once and queried in parallel with nearest-first pruning, refitted
- * when the mesh moves. Used to project vertices onto a surface and to pair
- * vertices of two surfaces, round after round of a fit. */
+ * triangles, built once and queried in parallel with nearest-first
+ * pruning, refitted when the mesh moves. Used to project vertices onto a
+ * surface and to pair vertices of two surfaces, round after round of a fit.
+ *
+ * Split by the surface area heuristic, and laid out for the queries,
+ * which read nodes and triangles and nothing else: a node is 32 bytes (its
+ * box in floats, rounded outwards, so a box holds its triangles and its
+ * distance never exceeds theirs: pruning stays exact), two children side
+ * by side in one cache line, each leaf's triangles' corners stored together
+ * in leaf order rather than looked up through the faces. Measured (points
+ * near the surface, one thread): on the lion's 10k triangles, boxes opened
+ * a query 35.6 -> 27.8, triangles tried 18.1 -> 14.3, 2.6 -> 1.5-1.9 us
+ * (the split; the layout alone changed nothing there); on the lion split
+ * to 160k, queries in random order, 8.3-11.4 -> 4.2-4.5 us (the layout:
+ * the split alone 6.9-10.4). Building takes 1.5-2x as long (lion 2.1 ->
+ * 3.2 ms). */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,9 +32,10 @@ static inline double larger(double a, double b) { return a > b ? a : b; }
 static inline double smaller(double a, double b) { return a < b ? a : b; }
 
 typedef struct node {
-    double lo[3], hi[3];
-    size_t first, count; /* a leaf: triangles order[first .. first + count) */
-    size_t left, right;  /* an inner node (count == 0): children */
+    float lo[3], hi[3];
+    uint32_t first; /* a leaf: triangles order[first .. first + count); an inner
+                     * node (count == 0): its children, first and first + 1 */
+    uint32_t count;
 } node;
 
 typedef struct keyed {
@@ -33,14 +47,15 @@ struct sm_triangle_tree {
     node *nodes;
     size_t node_count;
     size_t *order;     /* triangles in leaf order */
+    double *corners;   /* (face_count, 3, 3): each triangle's corners, in leaf order */
     double *vertices;  /* the tree's own copies */
     int32_t *faces;
     size_t vertex_count, face_count;
     /* For moving a few vertices (sm_triangle_tree_move_some), made on its
      * first call: each vertex's triangles (vertex_start, vertex_faces),
-     * each triangle's leaf, each node's parent, and scratch to collect the
-     * boxes to refit. */
-    size_t *vertex_start, *leaf_of, *parent, *stale;
+     * each triangle's place in leaf order and its leaf, each node's parent,
+     * and scratch to collect the boxes to refit. */
+    size_t *vertex_start, *slot_of, *leaf_of, *parent, *stale;
     int32_t *vertex_faces;
     unsigned char *is_stale;
 };
@@ -89,29 +104,61 @@ static void select_lowest(keyed *items, size_t count, size_t nth)
     }
 }
 
+/* x as a float no larger (float_below), or no smaller (float_above), than
+ * x; beyond a float's range, its largest value or an infinity. */
+static float float_below(double x)
+{
+    if (x >= FLT_MAX)
+        return FLT_MAX;
+    if (x < -FLT_MAX)
+        return -INFINITY;
+    float f = (float)x;
+    return (double)f > x ? nextafterf(f, -INFINITY) : f;
+}
+
+static float float_above(double x)
+{
+    if (x <= -FLT_MAX)
+        return -FLT_MAX;
+    if (x > FLT_MAX)
+        return INFINITY;
+    float f = (float)x;
+    return (double)f < x ? nextafterf(f, INFINITY) : f;
+}
+
+/* The corners of the triangle at leaf-order place `slot`, from the vertices. */
+static void copy_corners(sm_triangle_tree *t, size_t slot)
+{
+    const int32_t *tri = t->faces + 3 * t->order[slot];
+    for (int c = 0; c < 3; c++)
+        memcpy(t->corners + 9 * slot + 3 * c, t->vertices + 3 * (size_t)tri[c],
+               3 * sizeof *t->corners);
+}
+
 /* The box of a leaf's triangles, or of an inner node's two children. */
 static void bound(node *n, const sm_triangle_tree *t)
 {
     if (n->count == 0) {
-        const node *l = &t->nodes[n->left], *r = &t->nodes[n->right];
+        const node *l = &t->nodes[n->first], *r = &t->nodes[n->first + 1];
         for (int d = 0; d < 3; d++) {
-            n->lo[d] = smaller(l->lo[d], r->lo[d]);
-            n->hi[d] = larger(l->hi[d], r->hi[d]);
+            n->lo[d] = l->lo[d] < r->lo[d] ? l->lo[d] : r->lo[d];
+            n->hi[d] = l->hi[d] > r->hi[d] ? l->hi[d] : r->hi[d];
         }
         return;
     }
-    for (int d = 0; d < 3; d++) {
-        n->lo[d] = INFINITY;
-        n->hi[d] = -INFINITY;
-    }
-    for (size_t k = n->first; k < n->first + n->count; k++)
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t k = n->first; k < (size_t)n->first + n->count; k++)
         for (int c = 0; c < 3; c++) {
-            const double *p = t->vertices + 3 * (size_t)t->faces[3 * t->order[k] + c];
+            const double *p = t->corners + 9 * k + 3 * c;
             for (int d = 0; d < 3; d++) {
-                n->lo[d] = smaller(n->lo[d], p[d]);
-                n->hi[d] = larger(n->hi[d], p[d]);
+                lo[d] = smaller(lo[d], p[d]);
+                hi[d] = larger(hi[d], p[d]);
             }
         }
+    for (int d = 0; d < 3; d++) {
+        n->lo[d] = float_below(lo[d]);
+        n->hi[d] = float_above(hi[d]);
+    }
 }
 
 /* Every box from the current vertices: children come after their parent
@@ -122,41 +169,154 @@ static void bound_all(sm_triangle_tree *t)
         bound(&t->nodes[k], t);
 }
 
-/* Splits node `at` at the median of its triangles' centres along the
- * centres' longest extent, until leaves are small; the recursion depth is
- * bounded by the median split (log2 of the triangle count). Boxes are left
- * to bound_all. */
-static void split(sm_triangle_tree *t, size_t at, const double *centre, keyed *scratch, int depth)
+/* What the build reads of each triangle, 9 doubles: its centre, then its
+ * box's low and high corners. */
+#define CENTRE(shapes, f) ((shapes) + 9 * (f))
+#define BOX_LO(shapes, f) ((shapes) + 9 * (f) + 3)
+#define BOX_HI(shapes, f) ((shapes) + 9 * (f) + 6)
+
+/* The surface area heuristic: of splitting triangles order[first ..
+ * first + count) into two boxes, the split whose sum over both sides of
+ * triangles times the box's area is least is queried fastest (a query
+ * opens a box about as often as its area says). The centres' range
+ * lo .. hi along `axis` (their longest: cutting along all three opened
+ * 6 % fewer boxes a query, at twice the build's cost)
+ * is cut into BINS; returns how many triangles went to the low side,
+ * reordered there, or 0 where no cut parts them (all centres in one bin). */
+#define BINS 12
+
+typedef struct bin {
+    double lo[3], hi[3];
+    size_t count;
+} bin;
+
+static void bin_clear(bin *b)
+{
+    for (int d = 0; d < 3; d++) {
+        b->lo[d] = INFINITY;
+        b->hi[d] = -INFINITY;
+    }
+    b->count = 0;
+}
+
+static void bin_take(bin *into, const bin *b)
+{
+    for (int d = 0; d < 3; d++) {
+        into->lo[d] = smaller(into->lo[d], b->lo[d]);
+        into->hi[d] = larger(into->hi[d], b->hi[d]);
+    }
+    into->count += b->count;
+}
+
+static double half_area(const bin *b)
+{
+    double x = b->hi[0] - b->lo[0], y = b->hi[1] - b->lo[1], z = b->hi[2] - b->lo[2];
+    return x * y + y * z + z * x;
+}
+
+static int bin_of(double c, double lo, double scale)
+{
+    int b = (int)((c - lo) * scale);
+    return b < 0 ? 0 : (b >= BINS ? BINS - 1 : b);
+}
+
+static size_t surface_area_split(sm_triangle_tree *t, size_t first, size_t count,
+                                 const double *shapes, int axis, double lo, double hi,
+                                 keyed *scratch)
+{
+    if (!(hi > lo))
+        return 0;
+    double scale = BINS / (hi - lo), best_cost = INFINITY;
+    int best_cut = 0;
+    bin bins[BINS], above[BINS];
+    for (int b = 0; b < BINS; b++)
+        bin_clear(&bins[b]);
+    for (size_t k = first; k < first + count; k++) {
+        size_t f = t->order[k];
+        bin *b = &bins[bin_of(CENTRE(shapes, f)[axis], lo, scale)];
+        b->count++;
+        for (int d = 0; d < 3; d++) {
+            b->lo[d] = smaller(b->lo[d], BOX_LO(shapes, f)[d]);
+            b->hi[d] = larger(b->hi[d], BOX_HI(shapes, f)[d]);
+        }
+    }
+    bin_clear(&above[BINS - 1]);
+    bin_take(&above[BINS - 1], &bins[BINS - 1]);
+    for (int b = BINS - 2; b > 0; b--) {
+        above[b] = above[b + 1];
+        bin_take(&above[b], &bins[b]);
+    }
+    bin below;
+    bin_clear(&below);
+    for (int cut = 1; cut < BINS; cut++) { /* bins [0, cut) below, [cut, BINS) above */
+        bin_take(&below, &bins[cut - 1]);
+        if (below.count == 0 || above[cut].count == 0)
+            continue;
+        double cost = (double)below.count * half_area(&below) +
+                      (double)above[cut].count * half_area(&above[cut]);
+        if (cost < best_cost) {
+            best_cost = cost;
+            best_cut = cut;
+        }
+    }
+    if (best_cut == 0)
+        return 0;
+    /* a stable partition through the scratch: the low side first */
+    size_t low = 0, high = count;
+    for (size_t k = first; k < first + count; k++) {
+        size_t f = t->order[k];
+        if (bin_of(CENTRE(shapes, f)[axis], lo, scale) < best_cut)
+            scratch[low++].triangle = f;
+        else
+            scratch[--high].triangle = f;
+    }
+    for (size_t k = 0; k < low; k++)
+        t->order[first + k] = scratch[k].triangle;
+    for (size_t k = low; k < count; k++) /* the high side was filled from the end */
+        t->order[first + k] = scratch[count - 1 - (k - low)].triangle;
+    return low;
+}
+
+/* Splits node `at` by the surface area heuristic, or at the median of its
+ * triangles' centres along their longest extent where no cut parts them,
+ * until leaves are small or MAX_DEPTH is reached. Boxes are left to
+ * bound_all. */
+static void split(sm_triangle_tree *t, size_t at, const double *shapes, keyed *scratch,
+                  int depth)
 {
     node *n = &t->nodes[at];
     if (n->count <= LEAF_SIZE || depth >= MAX_DEPTH)
         return;
-    size_t first = n->first, count = n->count, half = count / 2;
+    size_t first = n->first, count = n->count;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t k = first; k < first + count; k++)
         for (int d = 0; d < 3; d++) {
-            lo[d] = smaller(lo[d], centre[3 * t->order[k] + d]);
-            hi[d] = larger(hi[d], centre[3 * t->order[k] + d]);
+            lo[d] = smaller(lo[d], CENTRE(shapes, t->order[k])[d]);
+            hi[d] = larger(hi[d], CENTRE(shapes, t->order[k])[d]);
         }
     int axis = 0;
     for (int d = 1; d < 3; d++)
         if (hi[d] - lo[d] > hi[axis] - lo[axis])
             axis = d;
-    for (size_t k = 0; k < count; k++) {
-        scratch[k].key = centre[3 * t->order[first + k] + axis];
-        scratch[k].triangle = t->order[first + k];
+    size_t half = surface_area_split(t, first, count, shapes, axis, lo[axis], hi[axis], scratch);
+    if (half == 0) {
+        half = count / 2;
+        for (size_t k = 0; k < count; k++) {
+            scratch[k].key = CENTRE(shapes, t->order[first + k])[axis];
+            scratch[k].triangle = t->order[first + k];
+        }
+        select_lowest(scratch, count, half);
+        for (size_t k = 0; k < count; k++)
+            t->order[first + k] = scratch[k].triangle;
     }
-    select_lowest(scratch, count, half);
-    for (size_t k = 0; k < count; k++)
-        t->order[first + k] = scratch[k].triangle;
-    size_t left = t->node_count++, right = t->node_count++;
-    t->nodes[left] = (node){.first = first, .count = half};
-    t->nodes[right] = (node){.first = first + half, .count = count - half};
+    size_t left = t->node_count;
+    t->node_count += 2;
+    t->nodes[left] = (node){.first = (uint32_t)first, .count = (uint32_t)half};
+    t->nodes[left + 1] = (node){.first = (uint32_t)(first + half), .count = (uint32_t)(count - half)};
     n->count = 0;
-    n->left = left;
-    n->right = right;
-    split(t, left, centre, scratch, depth + 1);
-    split(t, right, centre, scratch, depth + 1);
+    n->first = (uint32_t)left;
+    split(t, left, shapes, scratch, depth + 1);
+    split(t, left + 1, shapes, scratch, depth + 1);
 }
 
 #define DOT(x, y) ((x)[0] * (y)[0] + (x)[1] * (y)[1] + (x)[2] * (y)[2])
@@ -270,9 +430,11 @@ void sm_triangle_tree_free(sm_triangle_tree *t)
         return;
     free(t->nodes);
     free(t->order);
+    free(t->corners);
     free(t->vertices);
     free(t->faces);
     free(t->vertex_start);
+    free(t->slot_of);
     free(t->leaf_of);
     free(t->parent);
     free(t->stale);
@@ -291,17 +453,19 @@ sm_status sm_triangle_tree_build(sm_triangle_tree **out, const double *vertices,
         (status = sm_check_face_indices(faces, face_count, vertex_count, NULL)) != SM_OK)
         return status;
     sm_triangle_tree *t = calloc(1, sizeof *t);
-    double *centre = malloc(3 * face_count * sizeof *centre);
+    double *shapes = malloc(9 * face_count * sizeof *shapes);
     keyed *scratch = malloc(face_count * sizeof *scratch);
     if (t) {
         t->nodes = malloc(2 * face_count * sizeof *t->nodes);
         t->order = malloc(face_count * sizeof *t->order);
+        t->corners = malloc(9 * face_count * sizeof *t->corners);
         t->vertices = malloc(3 * vertex_count * sizeof *t->vertices);
         t->faces = malloc(3 * face_count * sizeof *t->faces);
     }
-    if (!t || !centre || !scratch || !t->nodes || !t->order || !t->vertices || !t->faces) {
+    if (!t || !shapes || !scratch || !t->nodes || !t->order || !t->corners || !t->vertices ||
+        !t->faces) {
         sm_triangle_tree_free(t);
-        free(centre);
+        free(shapes);
         free(scratch);
         return SM_ERR_NO_MEMORY;
     }
@@ -311,16 +475,22 @@ sm_status sm_triangle_tree_build(sm_triangle_tree **out, const double *vertices,
     t->face_count = face_count;
     for (size_t k = 0; k < face_count; k++) {
         t->order[k] = k;
-        for (int d = 0; d < 3; d++)
-            centre[3 * k + d] = (vertices[3 * (size_t)faces[3 * k] + d] +
-                                 vertices[3 * (size_t)faces[3 * k + 1] + d] +
-                                 vertices[3 * (size_t)faces[3 * k + 2] + d]) / 3.0;
+        for (int d = 0; d < 3; d++) {
+            double a = vertices[3 * (size_t)faces[3 * k] + d];
+            double b = vertices[3 * (size_t)faces[3 * k + 1] + d];
+            double c = vertices[3 * (size_t)faces[3 * k + 2] + d];
+            CENTRE(shapes, k)[d] = (a + b + c) / 3.0;
+            BOX_LO(shapes, k)[d] = smaller(smaller(a, b), c);
+            BOX_HI(shapes, k)[d] = larger(larger(a, b), c);
+        }
     }
-    t->nodes[0] = (node){.first = 0, .count = face_count};
+    t->nodes[0] = (node){.first = 0, .count = (uint32_t)face_count};
     t->node_count = 1;
-    split(t, 0, centre, scratch, 0);
+    split(t, 0, shapes, scratch, 0);
+    for (size_t k = 0; k < face_count; k++)
+        copy_corners(t, k);
     bound_all(t);
-    free(centre);
+    free(shapes);
     free(scratch);
     *out = t;
     return SM_OK;
@@ -334,6 +504,8 @@ sm_status sm_triangle_tree_move(sm_triangle_tree *t, const double *vertices)
     if (status != SM_OK)
         return status;
     memcpy(t->vertices, vertices, 3 * t->vertex_count * sizeof *vertices);
+    for (size_t k = 0; k < t->face_count; k++)
+        copy_corners(t, k);
     bound_all(t);
     return SM_OK;
 }
@@ -344,13 +516,15 @@ static sm_status make_move_maps(sm_triangle_tree *t)
     if (t->vertex_start)
         return SM_OK;
     size_t *start = calloc(t->vertex_count + 1, sizeof *start);
+    size_t *slot_of = malloc(t->face_count * sizeof *slot_of);
     size_t *leaf_of = malloc(t->face_count * sizeof *leaf_of);
     size_t *parent = malloc(t->node_count * sizeof *parent);
     size_t *stale = malloc(t->node_count * sizeof *stale);
     int32_t *around = malloc(3 * t->face_count * sizeof *around);
     unsigned char *is_stale = calloc(t->node_count, 1);
-    if (!start || !leaf_of || !parent || !stale || !around || !is_stale) {
+    if (!start || !slot_of || !leaf_of || !parent || !stale || !around || !is_stale) {
         free(start);
+        free(slot_of);
         free(leaf_of);
         free(parent);
         free(stale);
@@ -373,13 +547,16 @@ static sm_status make_move_maps(sm_triangle_tree *t)
     for (size_t k = 0; k < t->node_count; k++) {
         const node *n = &t->nodes[k];
         if (n->count == 0) {
-            parent[n->left] = parent[n->right] = k;
+            parent[n->first] = parent[n->first + 1] = k;
             continue;
         }
-        for (size_t i = n->first; i < n->first + n->count; i++)
+        for (size_t i = n->first; i < (size_t)n->first + n->count; i++) {
+            slot_of[t->order[i]] = i;
             leaf_of[t->order[i]] = k;
+        }
     }
     t->vertex_start = start;
+    t->slot_of = slot_of;
     t->leaf_of = leaf_of;
     t->parent = parent;
     t->stale = stale;
@@ -412,6 +589,7 @@ sm_status sm_triangle_tree_move_some(sm_triangle_tree *t, const int32_t *ids,
         size_t v = (size_t)ids[k];
         memcpy(t->vertices + 3 * v, positions + 3 * k, 3 * sizeof *positions);
         for (size_t i = t->vertex_start[v]; i < t->vertex_start[v + 1]; i++) {
+            copy_corners(t, t->slot_of[t->vertex_faces[i]]);
             size_t leaf = t->leaf_of[t->vertex_faces[i]];
             if (!t->is_stale[leaf]) {
                 t->is_stale[leaf] = 1;
@@ -435,15 +613,25 @@ sm_status sm_triangle_tree_move_some(sm_triangle_tree *t, const int32_t *ids,
     return SM_OK;
 }
 
-/* The squared distance from p to triangle f, its closest point in `out`. */
-static double triangle_distance2(double out[3], const sm_triangle_tree *t, size_t f,
-                                 const double p[3])
+/* The squared distance from p to the triangle with these corners (3, 3),
+ * its closest point in `out`. */
+static double triangle_distance2(double out[3], const double *corners, const double p[3])
 {
-    const int32_t *tri = t->faces + 3 * f;
-    closest_on_triangle(out, p, t->vertices + 3 * (size_t)tri[0],
-                        t->vertices + 3 * (size_t)tri[1], t->vertices + 3 * (size_t)tri[2]);
+    closest_on_triangle(out, p, corners, corners + 3, corners + 6);
     return (out[0] - p[0]) * (out[0] - p[0]) + (out[1] - p[1]) * (out[1] - p[1]) +
            (out[2] - p[2]) * (out[2] - p[2]);
+}
+
+/* A hinted face's corners, from the vertices (the hint is a face, not a
+ * place in leaf order). */
+static double face_distance2(double out[3], const sm_triangle_tree *t, size_t f,
+                             const double p[3])
+{
+    const int32_t *tri = t->faces + 3 * f;
+    double corners[9];
+    for (int c = 0; c < 3; c++)
+        memcpy(corners + 3 * c, t->vertices + 3 * (size_t)tri[c], sizeof corners / 3);
+    return triangle_distance2(out, corners, p);
 }
 
 sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, int32_t *face_of,
@@ -463,7 +651,7 @@ sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, in
         /* A hinted triangle (the answer of a nearby query) starts the
          * search with a tight bound, so most boxes are pruned at once. */
         if (hints && hints[q] >= 0 && (size_t)hints[q] < t->face_count) {
-            best = triangle_distance2(best_point, t, (size_t)hints[q], p);
+            best = face_distance2(best_point, t, (size_t)hints[q], p);
             best_face = hints[q];
         }
         /* The answer is the least (distance, face index) over all faces:
@@ -483,7 +671,7 @@ sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, in
                 continue;
             const node *at = &t->nodes[stack[top]];
             if (at->count == 0) { /* visit the nearer child first */
-                size_t near = at->left, far = at->right;
+                size_t near = at->first, far = (size_t)at->first + 1;
                 double near_distance = box_distance2(&t->nodes[near], p);
                 double far_distance = box_distance2(&t->nodes[far], p);
                 if (far_distance < near_distance) {
@@ -504,8 +692,8 @@ sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, in
                 }
                 continue;
             }
-            for (size_t k = at->first; k < at->first + at->count; k++) {
-                double c[3], d2 = triangle_distance2(c, t, t->order[k], p);
+            for (size_t k = at->first; k < (size_t)at->first + at->count; k++) {
+                double c[3], d2 = triangle_distance2(c, t->corners + 9 * k, p);
                 if (d2 < best || (d2 == best && (int32_t)t->order[k] < best_face)) {
                     best = d2;
                     best_face = (int32_t)t->order[k];

@@ -1,7 +1,90 @@
 /* Closest points on the octahedron: on a face, on an edge, at a vertex,
  * from inside; a tree queried with hints (good, bad and out of range) and
- * moved; and the error paths. */
+ * moved; a tree of a thousand triangles against every triangle tried, as
+ * built, with a few vertices moved, far from the origin and beyond a
+ * float's range (its boxes are floats rounded outwards); and the error
+ * paths. */
+#include <string.h>
+
 #include "check.h"
+
+#define SIDE 24 /* a wavy grid of SIDE x SIDE vertices */
+#define GRID_FACES (2 * (SIDE - 1) * (SIDE - 1))
+#define PROBES 150
+
+/* The grid's vertices, z = sin x cos y over [0, 3]^2, scaled and moved. */
+static void wavy_grid(double *vertices, int32_t *faces, double scale, double offset)
+{
+    for (int i = 0; i < SIDE; i++)
+        for (int j = 0; j < SIDE; j++) {
+            double x = 3.0 * i / (SIDE - 1), y = 3.0 * j / (SIDE - 1);
+            double *v = vertices + 3 * (i * SIDE + j);
+            v[0] = offset + scale * x;
+            v[1] = offset + scale * y;
+            v[2] = offset + scale * sin(x) * cos(y);
+        }
+    int32_t *f = faces;
+    for (int i = 0; i + 1 < SIDE; i++)
+        for (int j = 0; j + 1 < SIDE; j++) {
+            int32_t a = i * SIDE + j, b = a + 1, c = a + SIDE, d = c + 1;
+            int32_t quad[6] = {a, c, b, b, c, d};
+            memcpy(f, quad, sizeof quad);
+            f += 6;
+        }
+}
+
+/* Whether the tree answers each of PROBES random queries around the grid
+ * (within `reach` of its span) as the nearest of every triangle on its own
+ * does: the same distance, and of equally near ones the lowest face. */
+static int answers_as_every_triangle(const sm_triangle_tree *tree, const double *vertices,
+                                     const int32_t *faces, double scale, double offset,
+                                     unsigned seed)
+{
+    int ok = 1;
+    for (int k = 0; k < PROBES; k++) {
+        double q[3], point[3], distance, best = INFINITY;
+        int32_t face, best_face = -1;
+        for (int d = 0; d < 3; d++)
+            q[d] = offset + scale * uniform(&seed, -1.0, 4.0);
+        if (sm_triangle_tree_closest(tree, point, &face, &distance, q, 1, NULL) != SM_OK)
+            return 0;
+        for (int32_t f = 0; f < GRID_FACES; f++) {
+            double one_point[3], one;
+            int32_t one_face;
+            if (sm_closest_points(one_point, &one_face, &one, vertices, SIDE * SIDE,
+                                  faces + 3 * f, 1, q, 1) != SM_OK)
+                return 0;
+            if (one < best) {
+                best = one;
+                best_face = f;
+            }
+        }
+        ok &= distance == best && face == best_face;
+    }
+    return ok;
+}
+
+static void check_against_every_triangle(double scale, double offset)
+{
+    static double vertices[3 * SIDE * SIDE];
+    static int32_t faces[3 * GRID_FACES];
+    wavy_grid(vertices, faces, scale, offset);
+    sm_triangle_tree *tree = NULL;
+    CHECK(sm_triangle_tree_build(&tree, vertices, SIDE * SIDE, faces, GRID_FACES) == SM_OK);
+    CHECK(answers_as_every_triangle(tree, vertices, faces, scale, offset, 7u));
+    /* a bump raised through a few vertices: their triangles' corners and
+     * boxes follow */
+    const int32_t raised[] = {SIDE * (SIDE / 2) + SIDE / 2, SIDE * (SIDE / 2) + SIDE / 2 + 1, 5};
+    double positions[9];
+    for (int k = 0; k < 3; k++) {
+        memcpy(positions + 3 * k, vertices + 3 * raised[k], 3 * sizeof *positions);
+        positions[3 * k + 2] += 2.0 * scale;
+        memcpy(vertices + 3 * raised[k], positions + 3 * k, 3 * sizeof *positions);
+    }
+    CHECK(sm_triangle_tree_move_some(tree, raised, positions, 3) == SM_OK);
+    CHECK(answers_as_every_triangle(tree, vertices, faces, scale, offset, 11u));
+    sm_triangle_tree_free(tree);
+}
 
 int main(void)
 {
@@ -61,6 +144,9 @@ int main(void)
     CHECK(sm_triangle_tree_move(tree, nan_vertices) == SM_ERR_NOT_FINITE);
     sm_triangle_tree_free(tree);
     sm_triangle_tree_free(NULL);
+    check_against_every_triangle(1.0, 0.0);
+    check_against_every_triangle(1e-3, 1e7); /* far from the origin: coarse float boxes */
+    check_against_every_triangle(1e38, 0.0); /* past a float's largest value */
     /* errors */
     const int32_t bad[] = {0, 1, 6};
     CHECK(sm_closest_points(points, face, distance, octahedron_vertices, 6, bad, 1, queries, 1) ==
