@@ -135,15 +135,21 @@ class CageRegion:
         centres = own[..., self.cap_rings, :].mean(axis=-2)
         return np.concatenate([own, centres], axis=-2)
 
-    def fold(self, local_weights: np.ndarray, cage_size: int) -> np.ndarray:
-        """Weights (n, k + r) over the local vertices as weights (n, c) over
-        the cage: a centre's weight shared evenly by its ring."""
+    def own(self, local_weights: np.ndarray) -> np.ndarray:
+        """Weights (n, k + r) over the local vertices as weights (n, k) over
+        the region's cage vertices (`vertices`): a centre's weight shared
+        evenly by its ring."""
         k = len(self.vertices)
         own = local_weights[:, :k].copy()
         for i, ring in enumerate(self.cap_rings):
             own[:, ring] += local_weights[:, k + i, None] / len(ring)
+        return own
+
+    def fold(self, local_weights: np.ndarray, cage_size: int) -> np.ndarray:
+        """Weights (n, k + r) over the local vertices as weights (n, c) over
+        the cage (see own)."""
         out = np.zeros((len(local_weights), cage_size))
-        out[:, self.vertices] = own
+        out[:, self.vertices] = self.own(local_weights)
         return out
 
 

@@ -47,11 +47,23 @@ def inside_own_cage(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:
     return winding_numbers(part.positions(cage.vertices), part.faces, points) > 0.5
 
 
-def _outside(cage: Cage, vertices: np.ndarray, labels: np.ndarray) -> list[np.ndarray]:
-    """Per region, the ids of its vertices outside its own cage."""
+def _outside(cage: Cage, vertices: np.ndarray, labels: np.ndarray,
+             before: tuple | None = None) -> list[np.ndarray]:
+    """Per region, the ids of its vertices outside its own cage. before:
+    (this answer, the cage's vertices, the labels) of the last round: a
+    region whose cage vertices and vertices are as they were then keeps its
+    answer (most regions, after the first rounds: the test is most of the
+    enclosure's time)."""
     found = []
-    for r in range(len(cage.regions)):
-        ids = np.flatnonzero(labels == r)
+    for r, part in enumerate(cage.regions):
+        members = labels == r
+        if before is not None:
+            answer, cage_then, labels_then = before
+            if (np.array_equal(cage.vertices[part.vertices], cage_then[part.vertices]) and
+                    np.array_equal(members, labels_then == r)):
+                found.append(answer[r])
+                continue
+        ids = np.flatnonzero(members)
         found.append(ids[~inside_own_cage(cage, r, vertices[ids])] if ids.size else ids)
     return found
 
@@ -103,8 +115,10 @@ def enclose(cage: Cage, vertices: np.ndarray, labels: np.ndarray) -> np.ndarray:
     labels = labels.copy()
     moves = np.zeros(len(vertices), dtype=np.int64)
     centres = root_centres(cage.vertices, cage.roots)
+    before = None
     for _ in range(ROUNDS):
-        outside = _outside(cage, vertices, labels)
+        outside = _outside(cage, vertices, labels, before)
+        before = (outside, cage.vertices.copy(), labels.copy())
         if sum(len(ids) for ids in outside) <= TOLERANCE * len(vertices):
             break
         amount = np.zeros(len(cage.vertices))

@@ -58,9 +58,17 @@ class WeightQuality:
 
 def _in_region(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:
     """Mean value coordinates (k, c) of points in region's own cage."""
+    out = np.zeros((len(points), len(cage.vertices)))
+    out[:, cage.regions[region].vertices] = _over_own(cage, region, points)
+    return out
+
+
+def _over_own(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:
+    """The same over the region's cage vertices only (k, its vertex
+    count): the others are 0 (rows of the whole cage's width cost most of
+    the weights' time, copied and summed)."""
     part = cage.regions[region]
-    local = mvc_weights(part.positions(cage.vertices), part.faces, points)
-    return part.fold(local, len(cage.vertices))
+    return part.own(mvc_weights(part.positions(cage.vertices), part.faces, points))
 
 
 def _ring_plane(cage: Cage, region: int, cap: int) -> tuple[np.ndarray, np.ndarray, float]:
@@ -110,9 +118,14 @@ def _blend_across_sections(cage: Cage, points: np.ndarray, labels: np.ndarray,
             across, fade = _share_beyond(signed, radial)
             in_other = labels[ids] == other
             share = fade * across + (1 - fade) * in_other
-            here, there = _in_region(cage, r, points[ids]), _in_region(cage, other, points[ids])
-            # Each row moves from its own region's weights by the change of share.
-            weights[ids] += (share - in_other)[:, None] * (there - here)
+            # Each row moves from its own region's weights by the change of
+            # share, over the two regions' cage vertices (0 elsewhere).
+            columns = np.union1d(part.vertices, cage.regions[other].vertices)
+            here, there = (np.zeros((len(ids), len(columns))) for _ in range(2))
+            here[:, np.searchsorted(columns, part.vertices)] = _over_own(cage, r, points[ids])
+            there[:, np.searchsorted(columns, cage.regions[other].vertices)] = _over_own(
+                cage, other, points[ids])
+            weights[np.ix_(ids, columns)] += (share - in_other)[:, None] * (there - here)
 
 
 def _made_exact(cage: Cage, region: int, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
@@ -173,7 +186,7 @@ def region_weights(cage: Cage, points, labels,
     for r in range(len(cage.regions)):
         ids = np.flatnonzero(labels == r)
         if ids.size:
-            weights[ids] = _in_region(cage, r, points[ids])
+            weights[np.ix_(ids, cage.regions[r].vertices)] = _over_own(cage, r, points[ids])
     _blend_across_sections(cage, points, labels, weights)
     _take_limb_roots(cage, points, roots, weights)
     total = np.abs(weights).sum(axis=1)
