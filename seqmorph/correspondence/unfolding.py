@@ -528,7 +528,12 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
     Uniform weights (Tutte) suit most pieces; the source's own mean value
     weights keep folded detail of the source (a lion's mane strands) from
     being crushed; the rim is laid in order (uniform weights inside it) only
-    when folds are left with it held where it landed."""
+    when folds are left with it held where it landed. A piece with nothing
+    folded in its plane and no enclosed part to place is not tried: the
+    held placings would move nothing, and it has no fold for the rim to
+    open (cat -> lion: 21 of 77 attempts, none of which had removed a fold)."""
+    if not lifted.loose.any() and not (_signed_areas(lifted.uv, lifted.faces) <= 0).any():
+        return None
     uniform = dict(rows=lifted.both[:, 0], cols=lifted.both[:, 1],
                    weights=np.ones(len(lifted.both)), symmetric=True)
     source = source_vertices[lifted.ids]
