@@ -147,12 +147,14 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
         centroid_rows = [centroid_weights(at[:, part], closed)[:, None] @ points[part]
                          for part, closed in slices]                        # each (F, 1, c)
         a = np.concatenate(centroid_rows + [end_rows], axis=1)              # (F, K, c)
-        excess, gradients = [], []
-        for t, (_, weights, rest, rest_v) in enumerate(pieces):
-            moved = at[:, piece_starts[t]:piece_starts[t + 1]]
-            past, coupling = twist_past(rest, moved, rest_v, bones[:, t], goals[:, t])
-            excess.append(past)
-            along = rest @ np.swapaxes(coupling, 1, 2)                        # (F, k, 3)
+        gradients = []
+        if pieces:
+            excess, couplings = twist_past(
+                [rest for _, _, rest, _ in pieces],
+                [at[:, piece_starts[t]:piece_starts[t + 1]] for t in range(len(pieces))],
+                np.array([rest_v for *_, rest_v in pieces]), bones, goals)
+        for t, (_, weights, rest, _) in enumerate(pieces):
+            along = rest @ np.swapaxes(couplings[:, t], 1, 2)                 # (F, k, 3)
             gradients.append(weights.T @ along.transpose(1, 0, 2).reshape(len(rest), 3 * frames))
         k, t, c = a.shape[1], len(pieces), out.shape[1]
         g = np.zeros((frames, 0, 3 * c))                                     # (F, T, 3c)
@@ -168,7 +170,7 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
         system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
         system[:, 3 * k:, 3 * k:] = _ridged(g @ np.swapaxes(g, 1, 2))
         miss = (wanted - a @ out).reshape(frames, 3 * k)
-        turns = np.stack(excess, axis=1) if pieces else miss[:, :0]
+        turns = excess if pieces else miss[:, :0]
         rhs = np.concatenate([miss, -np.clip(turns, -TWIST_STEP, TWIST_STEP)], axis=1)
         solved = np.linalg.solve(system, rhs[..., None])[..., 0]
         out += (np.swapaxes(a, 1, 2) @ solved[:, :3 * k].reshape(frames, k, 3) +
@@ -262,9 +264,9 @@ def seat_mesh(seat: MeshSeat, skeleton, solved: np.ndarray, positions: np.ndarra
     eye = np.eye(3)
     miss = wanted - skeleton.read_centres(solved, seat.joints)                 # (F, K, 3)
     excess, couplings = np.zeros((count, t)), np.zeros((count, t, 3, 3))
-    for i, (ids, rest) in enumerate(zip(seat.pieces, seat.rests)):
-        excess[:, i], couplings[:, i] = twist_past(rest, solved[:, ids], seat.rest_v[i],
-                                                   bones[:, i], goals[:, i])
+    if t:
+        excess, couplings = twist_past(seat.rests, [solved[:, ids] for ids in seat.pieces],
+                                       np.asarray(seat.rest_v), bones, goals)
     # J M^-1 G_t = (J Y_t) C_t^T; <G_s, M^-1 G_t> = trace(C_s P_st C_t^T)
     cross = np.einsum("ktp,ftdp->fkdt", seat.twist_cross, couplings).reshape(count, 3 * k, t)
     system = np.zeros((count, 3 * k + t, 3 * k + t))

@@ -101,9 +101,16 @@ def kabsch(rest: np.ndarray, moved: np.ndarray) -> np.ndarray:
     (Kabsch's least-squares fit, never a reflection)."""
     a = rest - rest.mean(axis=0)
     b = moved - moved.mean(axis=1, keepdims=True)
-    left, _, right = np.linalg.svd(np.einsum("ki,fkj->fij", a, b))
+    return _turn_of(np.einsum("ki,fkj->fij", a, b))
+
+
+def _turn_of(pairs: np.ndarray) -> np.ndarray:
+    """Kabsch's rotations (..., 3, 3) from the sums over the points of
+    (rest a)(moved b)^T, both centred (..., 3, 3)."""
+    left, _, right = np.linalg.svd(pairs)
     flip = np.ones(left.shape[:-1])
-    flip[:, -1] = np.sign(np.linalg.det(np.swapaxes(right, -1, -2) @ np.swapaxes(left, -1, -2)))
+    flip[..., -1] = np.sign(np.linalg.det(np.swapaxes(right, -1, -2) @
+                                          np.swapaxes(left, -1, -2)))
     return np.swapaxes(right, -1, -2) @ (flip[..., None] * np.swapaxes(left, -1, -2))
 
 
@@ -122,37 +129,44 @@ def shows_twist(rest: np.ndarray) -> bool:
     return bool(spread[1] > 1e-6 * spread[0])
 
 
-def twist_past(rest: np.ndarray, moved: np.ndarray, rest_v: np.ndarray, axis: np.ndarray,
+def twist_past(rests: list, moved: list, rest_v: np.ndarray, axis: np.ndarray,
                goal_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """How far a bone's piece of the mesh, rest points `rest` (k, 3) about
-    their centroid moved to `moved` (F, k, 3), turns a joint about its bone
-    `axis` (F, 3, unit) past the frame whose v is `goal_v` (F, 3), as
-    region_frames reads it (v = the Kabsch turn R of rest_v, made
-    orthogonal to the bone): (excess (F,) radians, C (F, 3, 3)). A small
-    move dp_i of the points changes the excess by sum_i (C a_i) . dp_i, a_i
-    the rest points. Kabsch's R is the polar factor of K = sum p_i a_i^T
-    = R S, so it turns by dw = H^-1 sum_i R a_i x dp_i with
-    H = R (tr(S) I - S) R^T; v = R rest_v turns by dw x v, and its angle
-    about the bone, v made orthogonal to it (v_o), by e . dw with
-    e = axis - (axis . v) v_o / |v_o|^2. So C = [H^-1 e]x R."""
-    turn = kabsch(rest, moved)
-    covariance = np.einsum("fki,kj->fij", moved - moved.mean(axis=1, keepdims=True), rest)
-    symmetric = np.swapaxes(turn, 1, 2) @ covariance
-    symmetric = 0.5 * (symmetric + np.swapaxes(symmetric, 1, 2))
-    trace = np.trace(symmetric, axis1=1, axis2=2)[:, None, None]
+    """How far each of T bones' pieces of the mesh, rest points rests[t]
+    (k_t, 3) about their centroid moved to moved[t] (F, k_t, 3), turns a
+    joint about its bone axis[:, t] (F, T, 3, unit) past the frame whose v
+    is goal_v[:, t] (F, T, 3), as region_frames reads it (v = the Kabsch
+    turn R of rest_v[t] (T, 3), made orthogonal to the bone): (excess
+    (F, T) radians, C (F, T, 3, 3)). A small move dp_i of a piece's points
+    changes its excess by sum_i (C a_i) . dp_i, a_i the rest points.
+    Kabsch's R is the polar factor of K = sum p_i a_i^T = R S, so it turns
+    by dw = H^-1 sum_i R a_i x dp_i with H = R (tr(S) I - S) R^T; v = R
+    rest_v turns by dw x v, and its angle about the bone, v made orthogonal
+    to it (v_o), by e . dw with e = axis - (axis . v) v_o / |v_o|^2. So
+    C = [H^-1 e]x R. Only the sums over each piece's points are taken piece
+    by piece; the rest is done for all pieces at once (one piece at a time,
+    the seatings' small products were a third of a transfer's time)."""
+    centred = [m - m.mean(axis=1, keepdims=True) for m in moved]
+    pairs = np.stack([np.einsum("ki,fkj->fij", r - r.mean(axis=0), m)
+                      for r, m in zip(rests, centred)], axis=1)               # (F, T, 3, 3)
+    covariance = np.stack([np.einsum("fki,kj->fij", m, r)
+                           for r, m in zip(rests, centred)], axis=1)          # (F, T, 3, 3)
+    turn = _turn_of(pairs)
+    symmetric = np.swapaxes(turn, -1, -2) @ covariance
+    symmetric = 0.5 * (symmetric + np.swapaxes(symmetric, -1, -2))
+    trace = np.trace(symmetric, axis1=-2, axis2=-1)[..., None, None]
     # a ridge of 1e-9 of the trace: points squashed onto a line in a frame stay solvable
-    h = turn @ ((1 + 1e-9) * trace * np.eye(3) - symmetric) @ np.swapaxes(turn, 1, 2) + \
+    h = turn @ ((1 + 1e-9) * trace * np.eye(3) - symmetric) @ np.swapaxes(turn, -1, -2) + \
         1e-300 * np.eye(3)
-    shown = turn @ rest_v
-    along = np.einsum("fi,fi->f", shown, axis)[:, None]
+    shown = np.einsum("ftij,tj->fti", turn, rest_v)
+    along = np.einsum("fti,fti->ft", shown, axis)[..., None]
     across = shown - along * axis
-    effective = axis - along * across / np.maximum(np.einsum("fi,fi->f", across, across),
-                                                   1e-300)[:, None]
+    effective = axis - along * across / np.maximum(np.einsum("fti,fti->ft", across, across),
+                                                   1e-300)[..., None]
     b = np.linalg.solve(h, effective[..., None])[..., 0]
-    goal = _unit(goal_v - np.einsum("fi,fi->f", goal_v, axis)[:, None] * axis)
-    excess = np.arctan2(np.einsum("fi,fi->f", across, np.cross(axis, goal)),
-                        np.einsum("fi,fi->f", across, goal))
-    return excess, np.cross(b[:, None, :], np.swapaxes(turn, 1, 2)).swapaxes(1, 2)
+    goal = _unit(goal_v - np.einsum("fti,fti->ft", goal_v, axis)[..., None] * axis)
+    excess = np.arctan2(np.einsum("fti,fti->ft", across, np.cross(axis, goal)),
+                        np.einsum("fti,fti->ft", across, goal))
+    return excess, np.cross(b[..., None, :], np.swapaxes(turn, -1, -2)).swapaxes(-1, -2)
 
 
 def region_frames(rest_frames: np.ndarray, rig: Rig, rest_points: list, points: list,

@@ -147,11 +147,32 @@ def test_a_pieces_twist_gradient_is_the_change_of_its_reading():
     axis = np.array([[0.6, 0.0, 0.8]])
     goal = np.array([[0.0, 1.0, 0.0]])
     rest_v = np.array([0.0, 0.0, 1.0])
-    excess, coupling = twist_past(rest, moved, rest_v, axis, goal)
+    excess, coupling = twist_past([rest], [moved], rest_v[None], axis[:, None], goal[:, None])
     step = 1e-6 * rng.normal(size=rest.shape)
-    moved_excess, _ = twist_past(rest, moved + step, rest_v, axis, goal)
-    predicted = np.sum((rest @ coupling[0].T) * step)
-    assert abs(moved_excess[0] - excess[0] - predicted) < 1e-3 * abs(predicted)
+    moved_excess, _ = twist_past([rest], [moved + step], rest_v[None], axis[:, None],
+                                 goal[:, None])
+    predicted = np.sum((rest @ coupling[0, 0].T) * step)
+    assert abs(moved_excess[0, 0] - excess[0, 0] - predicted) < 1e-3 * abs(predicted)
+
+
+def test_pieces_twists_read_together_are_each_read_alone():
+    """twist_past takes every bone's piece at once: each answer is the one
+    its piece gets alone, whatever the others' sizes."""
+    rng = np.random.default_rng(5)
+    rests = [rng.normal(size=(k, 3)) for k in (7, 30, 12)]
+    rests = [r - r.mean(axis=0) for r in rests]
+    moved = [(r @ np.linalg.qr(rng.normal(size=(3, 3)))[0].T)[None] +
+             0.1 * rng.normal(size=(4,) + r.shape) for r in rests]
+    axis = rng.normal(size=(4, 3, 3))
+    axis /= np.linalg.norm(axis, axis=2, keepdims=True)
+    rest_v, goal = rng.normal(size=(3, 3)), rng.normal(size=(4, 3, 3))
+    excess, coupling = twist_past(rests, moved, rest_v, axis, goal)
+    assert excess.shape == (4, 3) and coupling.shape == (4, 3, 3, 3)
+    for t in range(3):
+        alone, alone_coupling = twist_past([rests[t]], [moved[t]], rest_v[t:t + 1],
+                                           axis[:, t:t + 1], goal[:, t:t + 1])
+        assert np.allclose(alone[:, 0], excess[:, t], rtol=0, atol=1e-12)
+        assert np.allclose(alone_coupling[:, 0], coupling[:, t], rtol=0, atol=1e-12)
 
 
 def test_a_piece_on_a_line_shows_no_twist_and_a_squashed_one_stays_finite():
@@ -159,8 +180,9 @@ def test_a_piece_on_a_line_shows_no_twist_and_a_squashed_one_stays_finite():
     assert not shows_twist(line) and not shows_twist(line[:2] + [[0.3, 0, 0], [0, 0, 0]])
     rest = line + np.outer(np.cos(np.arange(9)), [0.2, 0.0, 0.0])
     assert shows_twist(rest - rest.mean(axis=0))
-    excess, coupling = twist_past(rest - rest.mean(axis=0), line[None], np.array([1.0, 0, 0]),
-                                  np.array([[0.0, 1.0, 0.0]]), np.array([[1.0, 0.0, 0.0]]))
+    excess, coupling = twist_past([rest - rest.mean(axis=0)], [line[None]],
+                                  np.array([[1.0, 0, 0]]), np.array([[[0.0, 1.0, 0.0]]]),
+                                  np.array([[[1.0, 0.0, 0.0]]]))
     assert np.isfinite(excess).all() and np.isfinite(coupling).all()
 
 
