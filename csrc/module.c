@@ -1123,6 +1123,41 @@ static PyObject *py_edge_length_totals(PyObject *module, PyObject *args, PyObjec
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(svd3_doc,
+             "svd3(matrices, u, s, vt)\n\n"
+             "The singular value decompositions matrices[k] = u[k] diag(s[k]) vt[k] of\n"
+             "`matrices` (k, 3, 3) float64, written into u and vt (k, 3, 3) and s (k, 3) float64:\n"
+             "s descending and >= 0, u and vt orthogonal.");
+
+static PyObject *py_svd3(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"matrices", "u", "s", "vt", NULL};
+    PyObject *objs[4];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3]))
+        return NULL;
+    Py_buffer v[4];
+    Py_ssize_t mshape[3] = {ANY, 3, 3};
+    if (get_array(objs[0], &v[0], "matrices", 'd', 3, mshape, 0) < 0)
+        return NULL;
+    Py_ssize_t k = v[0].shape[0], square[3] = {k, 3, 3}, triple[2] = {k, 3};
+    static const char *names[] = {"u", "s", "vt"};
+    for (int i = 1; i < 4; i++)
+        if (get_array(objs[i], &v[i], names[i - 1], 'd', i == 2 ? 2 : 3,
+                      i == 2 ? triple : square, 1) < 0) {
+            release_all(v, i);
+            return NULL;
+        }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_svd3(v[1].buf, v[2].buf, v[3].buf, v[0].buf, (size_t)k);
+    Py_END_ALLOW_THREADS
+    release_all(v, 4);
+    if (status != SM_OK)
+        return raise_status(module, status, "matrices", (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(plane_sections_doc,
              "plane_sections(distance, faces, point_edges, point_t, chain_ends, chain_closed)\n"
              "-> (points, chains)\n\n"
@@ -1346,6 +1381,7 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"edges_beyond", (PyCFunction)(void (*)(void))py_edges_beyond, METH_VARARGS | METH_KEYWORDS,
      edges_beyond_doc},
+    {"svd3", (PyCFunction)(void (*)(void))py_svd3, METH_VARARGS | METH_KEYWORDS, svd3_doc},
     {"edge_length_totals", (PyCFunction)(void (*)(void))py_edge_length_totals,
      METH_VARARGS | METH_KEYWORDS, edge_length_totals_doc},
     {"plane_sections", (PyCFunction)(void (*)(void))py_plane_sections,

@@ -335,6 +335,14 @@ size_t sm_lu_unknown_count(const sm_lu *factor);
 sm_status sm_lu_solve(const sm_lu *factor, double *x, const double *b, size_t rhs_count);
 void sm_lu_free(sm_lu *factor);
 
+/* ---- 3 x 3 singular value decompositions ---- */
+/*
+ * a = u diag(s) vt for each of `count` row-major 3 x 3 matrices (9 doubles
+ * each): s (3 each) descending and >= 0, u and vt (9 each) orthogonal
+ * (either may be a reflection). SM_ERR_NOT_FINITE for a NaN or infinity.
+ */
+sm_status sm_svd3(double *u, double *s, double *vt, const double *a, size_t count);
+
 /* ---- threads ---- */
 /* The threads kernels started from the calling thread use from now on
  * (OpenMP's team); count >= 1. */

@@ -15,7 +15,7 @@ from .._memory import check_fits
 
 __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
-           "edges_beyond", "edge_length_totals", "untangle_plane"]
+           "edges_beyond", "edge_length_totals", "untangle_plane", "svd3"]
 
 
 def set_threads(count: int) -> int:
@@ -180,6 +180,20 @@ def edge_length_totals(positions, edges) -> np.ndarray:
     totals = np.empty(p.shape[1])
     _core.edge_length_totals(p, e, totals)
     return totals
+
+
+def svd3(matrices) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(u, s, vt) with matrices[k] = u[k] diag(s[k]) vt[k], for 3 x 3
+    `matrices` (..., 3, 3), as np.linalg.svd gives them (s descending and
+    >= 0, u and vt orthogonal), in C, in parallel and without the GIL:
+    numpy's costs some 3.5 us a matrix, most of it per-matrix overhead."""
+    a = as_float64(matrices, "matrices")
+    if a.ndim < 2 or a.shape[-2:] != (3, 3):
+        raise ArgumentError(f"matrices: expected shape (..., 3, 3), got {a.shape}")
+    flat = np.ascontiguousarray(a.reshape(-1, 3, 3))
+    u, s, vt = np.empty_like(flat), np.empty((len(flat), 3)), np.empty_like(flat)
+    _core.svd3(flat, u, s, vt)
+    return u.reshape(a.shape), s.reshape(a.shape[:-1]), vt.reshape(a.shape)
 
 
 def edges_beyond(positions, edges, rest_squares, low, high) -> tuple[np.ndarray, np.ndarray]:

@@ -48,7 +48,7 @@ import dataclasses
 
 import numpy as np
 
-from .kernels import edge_length_totals, edges_beyond
+from .kernels import edge_length_totals, edges_beyond, svd3
 from .sparse import CholeskyFactor, SparseRows
 from .triangles import face_edges, faces_around, spans
 
@@ -87,7 +87,7 @@ def vertex_gradients(vertices: np.ndarray, faces: np.ndarray):
 def bounded(gradients: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """Gradients U s V^T (k, 3, 3) as U clip(s, low, high) V^T: the same
     turn with each singular value (stretch) within [low, high] (k,)."""
-    left, spread, right = np.linalg.svd(gradients)
+    left, spread, right = svd3(gradients)
     return left @ (np.clip(spread, low[:, None], high[:, None])[..., None] * right)
 
 
@@ -98,7 +98,7 @@ def _asked(gradients: np.ndarray, size: np.ndarray) -> np.ndarray:
     the rest length (size): where the neighbours move with a triangle (a
     patch stretched as a whole) it arrives where it was asked, and twice
     the way to its bound could be past the opposite one, or inverted."""
-    left, spread, right = np.linalg.svd(gradients)
+    left, spread, right = svd3(gradients)
     scale = size[:, None]
     bound = np.clip(spread, scale / GUARD_LIMIT, scale * GUARD_LIMIT)
     asked = spread + GUARD_GAIN * (bound - spread)
