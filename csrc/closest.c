@@ -14,7 +14,8 @@
  * (the split; the layout alone changed nothing there); on the lion split
  * to 160k, queries in random order, 8.3-11.4 -> 4.2-4.5 us (the layout:
  * the split alone 6.9-10.4). Building takes 1.5-2x as long (lion 2.1 ->
- * 3.2 ms). */
+ * 3.2 ms), refitting 2-3x (the corners copied): in the 135k-vertex
+ * compatible mesh, queries 4.4 -> 3.7 s but builds and refits 0.4 -> 0.7 s. */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>

@@ -65,8 +65,8 @@ def _in_region(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:
 
 def _over_own(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:
     """The same over the region's cage vertices only (k, its vertex
-    count): the others are 0 (rows of the whole cage's width cost most of
-    the weights' time, copied and summed)."""
+    count): the others are 0 (rows of the whole cage's width, made only to
+    add their zeros, cost an eighth of the weights' time)."""
     part = cage.regions[region]
     return part.own(mvc_weights(part.positions(cage.vertices), part.faces, points))
 

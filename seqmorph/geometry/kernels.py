@@ -186,7 +186,7 @@ def svd3(matrices) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(u, s, vt) with matrices[k] = u[k] diag(s[k]) vt[k], for 3 x 3
     `matrices` (..., 3, 3), as np.linalg.svd gives them (s descending and
     >= 0, u and vt orthogonal), in C, in parallel and without the GIL:
-    numpy's costs some 3.5 us a matrix, most of it per-matrix overhead."""
+    numpy's costs some 3 us a matrix, most of it per-matrix overhead."""
     a = as_float64(matrices, "matrices")
     if a.ndim < 2 or a.shape[-2:] != (3, 3):
         raise ArgumentError(f"matrices: expected shape (..., 3, 3), got {a.shape}")
