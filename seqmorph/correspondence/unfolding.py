@@ -232,11 +232,16 @@ def _nearest_on_loops(points: np.ndarray, loops: list[np.ndarray]):
     rows = np.arange(len(points))
     for index, loop in enumerate(loops):
         step = np.roll(loop, -1, axis=0) - loop
-        length = np.linalg.norm(step, axis=1)
+        squares = np.einsum("si,si->s", step, step)
+        length = np.sqrt(squares)
         start = np.concatenate([[0.0], np.cumsum(length)[:-1]])
-        t = np.clip(np.einsum("ksi,si->ks", points[:, None] - loop[None], step) /
-                    np.maximum(np.einsum("si,si->s", step, step), 1e-300), 0.0, 1.0)
-        distance = np.linalg.norm(points[:, None] - loop[None] - t[..., None] * step[None], axis=2)
+        # |o - t s|^2 = |o|^2 - 2 t o.s + t^2 |s|^2 for the offsets o from
+        # each segment's start: one (k, m, 3) array, not five
+        offset = points[:, None] - loop[None]
+        ahead = np.einsum("ksi,si->ks", offset, step)
+        t = np.clip(ahead / np.maximum(squares, 1e-300), 0.0, 1.0)
+        distance = np.sqrt(np.maximum(np.einsum("ksi,ksi->ks", offset, offset) -
+                                      t * (2 * ahead - t * squares), 0.0))
         segment_index = distance.argmin(axis=1)
         nearer = distance[rows, segment_index] < best
         best[nearer] = distance[rows, segment_index][nearer]
