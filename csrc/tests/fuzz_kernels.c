@@ -190,6 +190,21 @@ int main(void)
                 CHECK(folded <= nf);
         }
 
+        {   /* the coordinates as 3 x 3 matrices */
+            size_t count = (3 * nv) / 9;
+            double u[9 * (3 * MAX_VERTICES / 9)], sv[3 * (3 * MAX_VERTICES / 9)];
+            double vt[9 * (3 * MAX_VERTICES / 9)];
+            s = sm_svd3(u, sv, vt, vertices, count);
+            CHECK(known(s));
+            if (s == SM_OK && finite) {
+                CHECK(all_finite(u, 9 * count) && all_finite(sv, 3 * count) &&
+                      all_finite(vt, 9 * count));
+                for (size_t k = 0; k < count; k++)
+                    CHECK(sv[3 * k] >= sv[3 * k + 1] && sv[3 * k + 1] >= sv[3 * k + 2] &&
+                          sv[3 * k + 2] >= 0.0);
+            }
+        }
+
         size_t frames_a = next(6), frames_b = next(6), joints = 1 + next(3), pair_count = 0;
         int32_t pairs[2 * 12];
         s = sm_timewarp(pairs, &pair_count, vertices, frames_a, points, frames_b,
