@@ -215,19 +215,21 @@ static double half_area(const bin *b)
     return x * y + y * z + z * x;
 }
 
+/* The bin of a centre's coordinate c, the cast to int defined whatever
+ * the product (NaN or huge, from a range of huge coordinates). */
 static int bin_of(double c, double lo, double scale)
 {
-    int b = (int)((c - lo) * scale);
-    return b < 0 ? 0 : (b >= BINS ? BINS - 1 : b);
+    double at = (c - lo) * scale;
+    return at >= 0.0 ? (at < BINS ? (int)at : BINS - 1) : 0;
 }
 
 static size_t surface_area_split(sm_triangle_tree *t, size_t first, size_t count,
                                  const double *shapes, int axis, double lo, double hi,
                                  keyed *scratch)
 {
-    if (!(hi > lo))
-        return 0;
     double scale = BINS / (hi - lo), best_cost = INFINITY;
+    if (!(hi > lo) || !isfinite(scale) || !(scale > 0.0))
+        return 0; /* one point, or a range too small or too large to cut */
     int best_cut = 0;
     bin bins[BINS], above[BINS];
     for (int b = 0; b < BINS; b++)
