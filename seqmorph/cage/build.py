@@ -145,13 +145,6 @@ class CageRegion:
             own[:, ring] += local_weights[:, k + i, None] / len(ring)
         return own
 
-    def fold(self, local_weights: np.ndarray, cage_size: int) -> np.ndarray:
-        """Weights (n, k + r) over the local vertices as weights (n, c) over
-        the cage (see own)."""
-        out = np.zeros((len(local_weights), cage_size))
-        out[:, self.vertices] = self.own(local_weights)
-        return out
-
 
 def _ring_axes(skeleton: Skeleton) -> np.ndarray:
     """The normal of each joint's ring: its cutting plane's normal for a
