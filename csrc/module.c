@@ -1158,6 +1158,66 @@ static PyObject *py_svd3(PyObject *module, PyObject *args, PyObject *kwargs)
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(feature_normals_doc,
+             "feature_normals(vertices, faces, face_normals, sides, edge_start, edge_faces,\n"
+             "                vertex_start, vertex_faces, points, point_faces, normals)\n\n"
+             "Write into `normals` (k, 3) float64 the pseudo-normal of the mesh `vertices`\n"
+             "(n, 3) float64, `faces` (m, 3) int32 with unit `face_normals` (m, 3) float64 at\n"
+             "`points` (k, 3) float64 lying on faces `point_faces` (k,) int32: each face's\n"
+             "sides (m, 3) int32 as edges, the faces around each edge (edge_start (e + 1,),\n"
+             "edge_faces) and around each vertex (vertex_start (n + 1,), vertex_faces), all\n"
+             "int32, in faces_around's layout.");
+
+static PyObject *py_feature_normals(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertices", "faces", "face_normals", "sides", "edge_start",
+                               "edge_faces", "vertex_start", "vertex_faces", "points",
+                               "point_faces", "normals", NULL};
+    PyObject *objs[11];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOOOOOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &objs[4], &objs[5], &objs[6], &objs[7],
+                                     &objs[8], &objs[9], &objs[10]))
+        return NULL;
+    Py_buffer v[11];
+    Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3};
+    if (get_array(objs[0], &v[0], keywords[0], 'd', 2, vshape, 0) < 0)
+        return NULL;
+    if (get_array(objs[1], &v[1], keywords[1], 'i', 2, fshape, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    /* the shapes of the rest follow from the vertices', the faces' and the points' counts */
+    Py_ssize_t n = v[0].shape[0], m = v[1].shape[0], k = ANY;
+    for (int i = 2; i < 11; i++) {
+        static const char types[] = "didiiiiidid";
+        static const int ndims[11] = {2, 2, 2, 2, 1, 1, 1, 1, 2, 1, 2};
+        Py_ssize_t rows = i == 2 || i == 3 ? m : i == 6 ? n + 1 : i >= 9 ? k : ANY;
+        Py_ssize_t shape[2] = {rows, 3};
+        if (get_array(objs[i], &v[i], keywords[i], types[i], ndims[i], shape, i == 10) < 0) {
+            release_all(v, i);
+            return NULL;
+        }
+        if (i == 8)
+            k = v[8].shape[0];
+    }
+    if (v[4].shape[0] < 1) {
+        PyErr_SetString(PyExc_ValueError, "edge_start: needs at least one entry");
+        release_all(v, 11);
+        return NULL;
+    }
+    sm_feature_mesh mesh = {v[0].buf, (size_t)n, v[1].buf, v[2].buf, (size_t)m, v[3].buf,
+                            v[4].buf, (size_t)v[4].shape[0] - 1, v[5].buf,
+                            (size_t)v[5].shape[0], v[6].buf, v[7].buf, (size_t)v[7].shape[0]};
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_feature_normals(v[10].buf, &mesh, v[8].buf, v[9].buf, (size_t)k);
+    Py_END_ALLOW_THREADS
+    release_all(v, 11);
+    if (status != SM_OK)
+        return raise_status(module, status, "point_faces or the adjacency", (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(plane_sections_doc,
              "plane_sections(distance, faces, point_edges, point_t, chain_ends, chain_closed)\n"
              "-> (points, chains)\n\n"
@@ -1382,6 +1442,8 @@ static PyMethodDef methods[] = {
     {"edges_beyond", (PyCFunction)(void (*)(void))py_edges_beyond, METH_VARARGS | METH_KEYWORDS,
      edges_beyond_doc},
     {"svd3", (PyCFunction)(void (*)(void))py_svd3, METH_VARARGS | METH_KEYWORDS, svd3_doc},
+    {"feature_normals", (PyCFunction)(void (*)(void))py_feature_normals,
+     METH_VARARGS | METH_KEYWORDS, feature_normals_doc},
     {"edge_length_totals", (PyCFunction)(void (*)(void))py_edge_length_totals,
      METH_VARARGS | METH_KEYWORDS, edge_length_totals_doc},
     {"plane_sections", (PyCFunction)(void (*)(void))py_plane_sections,

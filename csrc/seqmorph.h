@@ -335,6 +335,43 @@ size_t sm_lu_unknown_count(const sm_lu *factor);
 sm_status sm_lu_solve(const sm_lu *factor, double *x, const double *b, size_t rhs_count);
 void sm_lu_free(sm_lu *factor);
 
+/* ---- pseudo-normals at closest points ---- */
+/*
+ * A triangle mesh with its unit face normals and its adjacency, in the
+ * layout of seqmorph.geometry.triangles.faces_around: the faces around
+ * edge e are edge_faces[edge_start[e] .. edge_start[e + 1] - 1] (edge_start
+ * has edge_count + 1 entries), those around vertex v likewise in
+ * vertex_faces; sides (face_count * 3) are each face's sides ab, bc, ca as
+ * edge indices. Every index is checked where it is read.
+ */
+typedef struct sm_feature_mesh {
+    const double *vertices; /* vertex_count * 3 */
+    size_t vertex_count;
+    const int32_t *faces;       /* face_count * 3 */
+    const double *face_normals; /* face_count * 3 */
+    size_t face_count;
+    const int32_t *sides;
+    const int32_t *edge_start;
+    size_t edge_count;
+    const int32_t *edge_faces;
+    size_t edge_face_count;
+    const int32_t *vertex_start; /* vertex_count + 1 */
+    const int32_t *vertex_faces;
+    size_t vertex_face_count;
+} sm_feature_mesh;
+
+/*
+ * normals (point_count * 3, out): the angle-weighted pseudo-normal of the
+ * mesh at each of `point_count` points (3 doubles each) lying on the face
+ * point_faces[i]: that face's normal inside it, the sum of the normals of
+ * the faces around the side it lies on (a barycentric coordinate <= 1e-9),
+ * the angle-weighted sum around the corner it lies at (two such). Not of
+ * unit length. SM_ERR_INDEX_OUT_OF_RANGE for a face or adjacency index out
+ * of range.
+ */
+sm_status sm_feature_normals(double *normals, const sm_feature_mesh *mesh, const double *points,
+                             const int32_t *point_faces, size_t point_count);
+
 /* ---- 3 x 3 singular value decompositions ---- */
 /*
  * a = u diag(s) vt for each of `count` row-major 3 x 3 matrices (9 doubles

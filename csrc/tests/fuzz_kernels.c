@@ -190,6 +190,34 @@ int main(void)
                 CHECK(folded <= nf);
         }
 
+        {   /* pseudo-normals over a random adjacency: counts and indices mostly in
+             * range, sometimes past either end or out of order */
+            int32_t sides[3 * MAX_FACES], edge_start[MAX_FACES + 2], edge_faces[MAX_FACES];
+            int32_t vertex_start[MAX_VERTICES + 1], vertex_faces[MAX_FACES], on[MAX_POINTS];
+            double face_normals[3 * MAX_FACES];
+            size_t edges = next(MAX_FACES + 1), edge_faces_count = next(MAX_FACES + 1);
+            size_t vertex_faces_count = next(MAX_FACES + 1);
+            for (size_t k = 0; k < 3 * nf; k++) {
+                sides[k] = (int32_t)next((unsigned)edges + 2) - 1;
+                face_normals[k] = coordinate(hostile);
+            }
+            for (size_t k = 0; k <= edges; k++)
+                edge_start[k] = (int32_t)next((unsigned)edge_faces_count + 2) - (next(8) == 0);
+            for (size_t k = 0; k <= nv; k++)
+                vertex_start[k] = (int32_t)next((unsigned)vertex_faces_count + 2) - (next(8) == 0);
+            for (size_t k = 0; k < MAX_FACES; k++) {
+                edge_faces[k] = (int32_t)next((unsigned)nf + 2) - 1;
+                vertex_faces[k] = (int32_t)next((unsigned)nf + 2) - 1;
+            }
+            for (size_t k = 0; k < np; k++)
+                on[k] = (int32_t)next((unsigned)nf + 2) - 1;
+            sm_feature_mesh mesh = {vertices, nv, faces, face_normals, nf, sides, edge_start,
+                                    edges, edge_faces, edge_faces_count, vertex_start,
+                                    vertex_faces, vertex_faces_count};
+            s = sm_feature_normals(out, &mesh, points, on, np);
+            CHECK(s == SM_OK || s == SM_ERR_INDEX_OUT_OF_RANGE);
+        }
+
         {   /* the coordinates as 3 x 3 matrices */
             size_t count = (3 * nv) / 9;
             double u[9 * (3 * MAX_VERTICES / 9)], sv[3 * (3 * MAX_VERTICES / 9)];

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _core
+from .._arrays import as_float64, as_int32, check_shape
 from .kernels import ClosestPoints
-from .triangles import barycentric, face_edges, face_normals, faces_around, scatter_add, spans
+from .triangles import face_edges, face_normals, faces_around
 
 __all__ = ["FeatureNormals"]
-
-ON_FEATURE = 1e-9  # a barycentric coordinate this small puts the point on the opposite side
 
 
 class FeatureNormals:
@@ -33,7 +33,7 @@ class FeatureNormals:
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray,
                  topology: "_Topology | None" = None):
-        self.vertices, self.faces = vertices, faces
+        self.vertices, self.faces = as_float64(vertices, "vertices"), as_int32(faces, "faces")
         self.topology = topology or _Topology(faces, len(vertices))
         self.face = face_normals(vertices, faces)
 
@@ -43,44 +43,32 @@ class FeatureNormals:
 
     def at(self, found: ClosestPoints) -> np.ndarray:
         """The pseudo-normals (k, 3), not all of unit length, at the
-        closest points `found` on the mesh."""
-        corners = self.faces[found.face]
-        weights = barycentric(found.points, self.vertices[corners])
-        off = weights <= ON_FEATURE
-        normals = self.face[found.face]
-        # on a side: the one opposite the corner whose weight is zero (sides ab, bc, ca)
-        on_side = np.flatnonzero(off.sum(axis=1) == 1)
-        if on_side.size:
-            side = (np.argmax(off[on_side], axis=1) + 1) % 3
-            owner, entries = spans(self.topology.edge_start,
-                                   self.topology.sides[found.face[on_side], side])
-            normals[on_side] = scatter_add(owner, self.face[self.topology.edge_faces[entries]],
-                                           len(on_side))
-        at_corner = np.flatnonzero(off.sum(axis=1) >= 2)
-        if at_corner.size:
-            vertex = corners[at_corner, np.argmax(weights[at_corner], axis=1)]
-            owner, entries = spans(self.topology.vertex_start, vertex)
-            around = self.topology.vertex_faces[entries]
-            slot = np.argmax(self.faces[around] == vertex[owner, None], axis=1)
-            normals[at_corner] = scatter_add(
-                owner, _angles_at(self.vertices[self.faces[around]], slot)[:, None] *
-                self.face[around], len(at_corner))
+        closest points `found` on the mesh: in C (csrc/feature_normals.c),
+        which names the feature by the point's barycentric coordinates in
+        its face, a coordinate at most 1e-9 putting it on the opposite side
+        (numpy's dozen operations a call took 0.3 ms of a few hundred
+        points, 180 calls a compatible mesh)."""
+        points = as_float64(found.points, "points")
+        check_shape(points, "points", (None, 3))
+        faces = as_int32(found.face, "face")
+        check_shape(faces, "face", (len(points),))
+        normals = np.empty((len(points), 3))
+        t = self.topology
+        _core.feature_normals(self.vertices, self.faces, self.face, t.sides, t.edge_start,
+                              t.edge_faces, t.vertex_start, t.vertex_faces, points, faces,
+                              normals)
         return normals
 
 
 class _Topology:
     """A mesh's faces around each edge and each vertex (faces_around's
-    layout), and each face's sides ab, bc, ca as edge indices (m, 3)."""
+    layout), and each face's sides ab, bc, ca as edge indices (m, 3), all
+    int32 for the kernel."""
 
     def __init__(self, faces: np.ndarray, vertex_count: int):
-        edge_list, self.sides = face_edges(faces, vertex_count)
-        self.edge_start, self.edge_faces = faces_around(self.sides, len(edge_list))
-        self.vertex_start, self.vertex_faces = faces_around(faces, vertex_count)
-
-
-def _angles_at(corners: np.ndarray, slot: np.ndarray) -> np.ndarray:
-    """Each triangle's angle (k,) at its corner `slot` (k,), of corners (k, 3, 3)."""
-    rows = np.arange(len(slot))
-    here = corners[rows, slot]
-    u, w = corners[rows, (slot + 1) % 3] - here, corners[rows, (slot + 2) % 3] - here
-    return np.arctan2(np.linalg.norm(np.cross(u, w), axis=1), np.einsum("ij,ij->i", u, w))
+        edge_list, sides = face_edges(faces, vertex_count)
+        edge_start, edge_faces = faces_around(sides, len(edge_list))
+        vertex_start, vertex_faces = faces_around(faces, vertex_count)
+        self.sides, self.edge_start, self.edge_faces, self.vertex_start, self.vertex_faces = (
+            np.ascontiguousarray(a, dtype=np.int32)
+            for a in (sides, edge_start, edge_faces, vertex_start, vertex_faces))

@@ -2,7 +2,9 @@
 feature's pseudo-normal, the same whichever of the triangles there the
 query names."""
 import numpy as np
+import pytest
 
+from seqmorph.errors import ArgumentError, MeshError
 from seqmorph.geometry.kernels import ClosestPoints, TriangleTree
 from seqmorph.geometry.pseudo_normals import FeatureNormals
 from seqmorph.geometry.triangles import face_normals
@@ -67,3 +69,60 @@ def test_a_turned_mesh_has_its_normals_turned_and_moved_reuses_the_sides():
     here = plain.at(TriangleTree(CUBE, CUBE_FACES).closest_points(queries))
     there = turned.at(TriangleTree(CUBE @ turn.T, CUBE_FACES).closest_points(queries @ turn.T))
     np.testing.assert_allclose(there, here @ turn.T, atol=1e-9)
+
+
+def _reference(vertices, faces, point, face):
+    """The pseudo-normal at `point` on `face`, found point by point: the
+    faces sharing the side or corner the point lies on, by their corners."""
+    normals = face_normals(vertices, faces)
+    corners = faces[face]
+    weights = np.linalg.lstsq(np.vstack([vertices[corners].T, np.ones(3)]),
+                              np.append(point, 1.0), rcond=None)[0]
+    off = weights <= 1e-9
+    if off.sum() == 1:
+        side = set(corners[~off].tolist())
+        return sum(normals[f] for f in range(len(faces)) if side <= set(faces[f].tolist()))
+    if off.sum() >= 2:
+        vertex = corners[np.argmax(weights)]
+        total = np.zeros(3)
+        for f in np.flatnonzero((faces == vertex).any(axis=1)):
+            slot = list(faces[f]).index(vertex)
+            u = vertices[faces[f][(slot + 1) % 3]] - vertices[vertex]
+            w = vertices[faces[f][(slot + 2) % 3]] - vertices[vertex]
+            total += np.arctan2(np.linalg.norm(np.cross(u, w)), u @ w) * normals[f]
+        return total
+    return normals[face]
+
+
+def test_faces_sides_and_corners_of_a_wavy_sheet_match_a_point_by_point_reference():
+    # a 6 x 6 grid, its heights uneven, so no two faces around a side or a
+    # corner are alike; points inside faces, on sides and at corners
+    x, y = np.meshgrid(np.linspace(0, 1, 6), np.linspace(0, 1, 6))
+    vertices = np.column_stack([x.ravel(), y.ravel(), 0.2 * np.sin(7 * x.ravel() + 3 * y.ravel())])
+    quads = [(i * 6 + j, i * 6 + j + 1, (i + 1) * 6 + j + 1, (i + 1) * 6 + j)
+             for i in range(5) for j in range(5)]
+    faces = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))])
+    rng = np.random.default_rng(5)
+    face = rng.integers(0, len(faces), 300)
+    weights = rng.dirichlet(np.ones(3), 300)
+    weights[np.arange(100, 200), rng.integers(0, 3, 100)] = 0.0  # on a side
+    weights[200:] = np.eye(3)[rng.integers(0, 3, 100)]            # at a corner
+    weights /= weights.sum(axis=1, keepdims=True)
+    points = np.einsum("ij,ijk->ik", weights, vertices[faces[face]])
+    at = FeatureNormals(vertices, faces).at(ClosestPoints(points, face, np.zeros(300)))
+    expected = np.array([_reference(vertices, faces, p, f) for p, f in zip(points, face)])
+    np.testing.assert_allclose(at, expected, atol=1e-12)
+    sides = np.linalg.norm(at[100:200], axis=1)
+    assert (sides > 1.2).sum() > 50  # most sides are between two faces, not at the sheet's rim
+
+
+def test_a_face_out_of_range_or_points_of_the_wrong_shape_are_refused():
+    normals = FeatureNormals(CUBE, CUBE_FACES)
+    point = np.array([[0.5, 0.5, 1.0]])
+    for face in (-1, len(CUBE_FACES)):
+        with pytest.raises(MeshError, match="out of range"):
+            normals.at(ClosestPoints(point, np.array([face]), np.zeros(1)))
+    with pytest.raises(ArgumentError, match="points"):
+        normals.at(ClosestPoints(np.zeros((1, 2)), np.array([0]), np.zeros(1)))
+    with pytest.raises(ArgumentError, match="face"):
+        normals.at(ClosestPoints(point, np.array([0, 1]), np.zeros(2)))

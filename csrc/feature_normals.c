@@ -1,0 +1,150 @@
+/* The pseudo-normal of a mesh at closest points (Baerentzen and Aanaes
+ * 2005): the triangle's normal inside it, the sum of the normals of the
+ * triangles around an edge on one, their angle-weighted sum at a corner.
+ * The compatible mesh's unfolding asks for them some 180 times a run, a
+ * few hundred points each, where numpy's dozen array operations a call
+ * cost 0.3 ms.
+ *
+ * Which feature a point lies on follows from its barycentric coordinates
+ * in the named triangle (a coordinate at most SM_ON_FEATURE puts it on the
+ * opposite side), computed as seqmorph.geometry.triangles.barycentric
+ * does, so both give the same answer to the last bit. The mesh's
+ * adjacency comes in faces_around's layout; each index is checked where it
+ * is read, so a call costs what its points need, not the mesh. */
+#include <math.h>
+
+#include "seqmorph.h"
+
+#define SM_ON_FEATURE 1e-9
+
+/* The barycentric coordinates w (3) of point p in the plane of triangle
+ * a b c (the normal equations' solution; finite for a degenerate one). */
+static void barycentric(double w[3], const double *p, const double *a, const double *b,
+                        const double *c)
+{
+    double v0[3], v1[3], v2[3];
+    for (int k = 0; k < 3; k++) {
+        v0[k] = b[k] - a[k];
+        v1[k] = c[k] - a[k];
+        v2[k] = p[k] - a[k];
+    }
+    double d00 = v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2];
+    double d01 = v0[0] * v1[0] + v0[1] * v1[1] + v0[2] * v1[2];
+    double d11 = v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2];
+    double d20 = v2[0] * v0[0] + v2[1] * v0[1] + v2[2] * v0[2];
+    double d21 = v2[0] * v1[0] + v2[1] * v1[1] + v2[2] * v1[2];
+    double det = d00 * d11 - d01 * d01;
+    if (!(fabs(det) > 1e-300))
+        det = 1.0;
+    w[1] = (d11 * d20 - d01 * d21) / det;
+    w[2] = (d00 * d21 - d01 * d20) / det;
+    w[0] = 1 - w[1] - w[2];
+}
+
+/* The angle of the triangle with corners `corners` (in range) at its corner `vertex`. */
+static double angle_at(const sm_feature_mesh *mesh, const int32_t corners[3], int32_t vertex)
+{
+    int slot = corners[0] == vertex ? 0 : corners[1] == vertex ? 1 : corners[2] == vertex ? 2 : 0;
+    const double *here = mesh->vertices + 3 * (size_t)corners[slot];
+    const double *next = mesh->vertices + 3 * (size_t)corners[(slot + 1) % 3];
+    const double *last = mesh->vertices + 3 * (size_t)corners[(slot + 2) % 3];
+    double u[3], w[3];
+    for (int k = 0; k < 3; k++) {
+        u[k] = next[k] - here[k];
+        w[k] = last[k] - here[k];
+    }
+    double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2],
+           z = u[0] * w[1] - u[1] * w[0];
+    return atan2(sqrt(x * x + y * y + z * z), u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
+}
+
+/* The corners of face `face` (in range) into `corners`, each read once
+ * (another thread may change the caller's arrays); 0 where one is out of
+ * range. */
+static int corners_of(int32_t corners[3], const sm_feature_mesh *mesh, int32_t face)
+{
+    for (int k = 0; k < 3; k++) {
+        corners[k] = mesh->faces[3 * (size_t)face + k];
+        if (corners[k] < 0 || (size_t)corners[k] >= mesh->vertex_count)
+            return 0;
+    }
+    return 1;
+}
+
+/* The entries [*first, *last) of item `item` of a faces_around layout with
+ * `item_count` items over `entry_count` entries. */
+static int span_of(const int32_t *start, size_t item_count, size_t entry_count, int64_t item,
+                   int32_t *first, int32_t *last)
+{
+    if (item < 0 || (size_t)item >= item_count)
+        return 0;
+    *first = start[item];
+    *last = start[item + 1];
+    return *first >= 0 && *first <= *last && (size_t)*last <= entry_count;
+}
+
+/* The normal at one point on face `face` (in range); 0 where an adjacency
+ * index is out of range. */
+static int normal_at(double out[3], const sm_feature_mesh *mesh, const double *point,
+                     int32_t face)
+{
+    int32_t corners[3];
+    if (!corners_of(corners, mesh, face))
+        return 0;
+    double w[3];
+    barycentric(w, point, mesh->vertices + 3 * (size_t)corners[0],
+                mesh->vertices + 3 * (size_t)corners[1], mesh->vertices + 3 * (size_t)corners[2]);
+    int off[3] = {w[0] <= SM_ON_FEATURE, w[1] <= SM_ON_FEATURE, w[2] <= SM_ON_FEATURE};
+    int off_count = off[0] + off[1] + off[2];
+    int32_t first, last;
+    out[0] = out[1] = out[2] = 0.0;
+    if (off_count == 1) {
+        /* on the side opposite the corner off it: sides ab, bc, ca */
+        int side = ((off[0] ? 0 : off[1] ? 1 : 2) + 1) % 3;
+        if (!span_of(mesh->edge_start, mesh->edge_count, mesh->edge_face_count,
+                     mesh->sides[3 * (size_t)face + side], &first, &last))
+            return 0;
+        for (int32_t e = first; e < last; e++) {
+            int32_t around = mesh->edge_faces[e];
+            if (around < 0 || (size_t)around >= mesh->face_count)
+                return 0;
+            for (int k = 0; k < 3; k++)
+                out[k] += mesh->face_normals[3 * (size_t)around + k];
+        }
+    } else if (off_count >= 2) {
+        /* at the corner of the largest coordinate (the first of equals) */
+        int slot = w[1] > w[0] ? 1 : 0;
+        slot = w[2] > w[slot] ? 2 : slot;
+        int32_t vertex = corners[slot];
+        if (!span_of(mesh->vertex_start, mesh->vertex_count, mesh->vertex_face_count, vertex,
+                     &first, &last))
+            return 0;
+        for (int32_t e = first; e < last; e++) {
+            int32_t around = mesh->vertex_faces[e];
+            if (around < 0 || (size_t)around >= mesh->face_count)
+                return 0;
+            int32_t around_corners[3];
+            if (!corners_of(around_corners, mesh, around))
+                return 0;
+            double angle = angle_at(mesh, around_corners, vertex);
+            for (int k = 0; k < 3; k++)
+                out[k] += angle * mesh->face_normals[3 * (size_t)around + k];
+        }
+    } else {
+        for (int k = 0; k < 3; k++)
+            out[k] = mesh->face_normals[3 * (size_t)face + k];
+    }
+    return 1;
+}
+
+sm_status sm_feature_normals(double *normals, const sm_feature_mesh *mesh, const double *points,
+                             const int32_t *point_faces, size_t point_count)
+{
+    for (size_t i = 0; i < point_count; i++) {
+        int32_t face = point_faces[i];
+        if (face < 0 || (size_t)face >= mesh->face_count ||
+            !normal_at(normals + 3 * i, mesh, points + 3 * i, face))
+            return SM_ERR_INDEX_OUT_OF_RANGE;
+    }
+    return SM_OK;
+}
