@@ -2,7 +2,8 @@
 take (float64 or int32, C-contiguous), with errors that name the argument.
 
 The public functions accept anything numpy can turn into an array of real
-numbers; seqmorph._core itself accepts only the exact layouts."""
+numbers; seqmorph._core itself accepts only the exact layouts. Also the
+layout the per-sequence products take (side_by_side)."""
 from __future__ import annotations
 
 import numpy as np
@@ -45,3 +46,14 @@ def check_shape(array: np.ndarray, name: str, shape: tuple) -> None:
     if not ok:
         want = "(" + ", ".join("*" if s is None else str(s) for s in shape) + ")"
         raise ArgumentError(f"{name}: expected shape {want}, got {array.shape}")
+
+
+def side_by_side(frames: np.ndarray) -> np.ndarray:
+    """Frames (F, k, 3) as (k, 3F), each point's frames side by side, for
+    one product over every frame. Copied a coordinate at a time: numpy's
+    copy of the transposed (k, F, 3) moves 3 values per step (5.0 against
+    1.5 ms for 48 frames of 6k vertices)."""
+    out = np.empty((frames.shape[1], frames.shape[0], 3))
+    for axis in range(3):
+        out[:, :, axis] = frames[:, :, axis].T
+    return out.reshape(frames.shape[1], -1)

@@ -23,11 +23,11 @@ import warnings
 
 import numpy as np
 
-from .._arrays import as_float64, as_int32, check_shape
+from .._arrays import as_float64, as_int32, check_shape, side_by_side
 from ..errors import ArgumentError, MeshError, RigWarning
 from ..geometry.kernels import TriangleTree, cage_deform
 from ..geometry.stretch_guard import StretchGuard
-from ..geometry.triangles import used_vertices
+from ..geometry.triangles import extents, used_vertices
 from ..geometry.weld import Weld, weld
 from ..skeleton.frames import bone_frames, region_frames, shows_twist
 from ..skeleton.joints import VIRTUAL, Skeleton, locate_joints
@@ -336,8 +336,7 @@ def extract_cages(binding: Binding, frames, pose=None) -> np.ndarray:
     normal = w.T @ w
     lam = REGULARIZATION * np.trace(normal) / len(normal)
     normal[np.diag_indices_from(normal)] += lam
-    side_by_side = q.transpose(1, 0, 2).reshape(len(w), -1)              # (n, 3F)
-    rhs = w.T @ side_by_side + lam * prior.transpose(1, 0, 2).reshape(len(normal), -1)
+    rhs = w.T @ side_by_side(q) + lam * side_by_side(prior)                # (c, 3F)
     # One factorization of the small dense (c, c) matrix, every frame's
     # three coordinates as right-hand sides.
     solved = np.linalg.solve(normal, rhs)
@@ -370,8 +369,8 @@ def checked_frames(binding: Binding, frames, name: str = "frames"):
     if len(q) == 0:
         raise MeshError(f"{name}: the sequence has no frames")
     check_finite(q, name)
-    rest = np.linalg.norm(np.ptp(binding.vertices, axis=0))
-    ratio = np.linalg.norm(np.ptp(q, axis=1), axis=1) / max(rest, 1e-300)
+    rest = np.linalg.norm(extents(binding.vertices))
+    ratio = np.linalg.norm(extents(q), axis=1) / max(rest, 1e-300)
     apart = np.flatnonzero((ratio > UNITS_APART) | (ratio < 1 / UNITS_APART))
     if apart.size:
         raise ArgumentError(f"{name}: frame {apart[0]} is {ratio[apart[0]]:.3g} times the size of "

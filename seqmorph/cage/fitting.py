@@ -49,7 +49,7 @@ import dataclasses
 
 import numpy as np
 
-from .._arrays import as_float64, check_shape
+from .._arrays import as_float64, check_shape, side_by_side
 from .binding import Binding, check_finite, checked_frames, extract_cages
 
 __all__ = ["fit_to_frames", "FIT_PULL", "FIT_SUM_LIMIT"]
@@ -76,7 +76,7 @@ def fit_to_frames(binding: Binding, frames, name: str = "frames",
     check_finite(cages, "cages")
     merged = binding.weld.merge(q)                                       # (F, n, 3)
     rest = binding.weights
-    flat = cages.transpose(1, 0, 2).reshape(rest.shape[1], -1)          # (c, 3F)
+    flat = side_by_side(cages)                                          # (c, 3F)
     gram = flat @ flat.T
     # the pull's scale from the cages about their centre in each frame, so
     # that the fit is the same wherever the sequence stands

@@ -75,7 +75,7 @@ import dataclasses
 
 import numpy as np
 
-from .._arrays import as_float64, check_shape
+from .._arrays import as_float64, check_shape, side_by_side
 from ..cage.binding import Binding
 from ..errors import ArgumentError, MeshError
 from ..geometry.kernels import TriangleTree
@@ -271,9 +271,6 @@ def _refined_block(r: Refinement, source: np.ndarray, cage: np.ndarray, pose) ->
     """refined_frames for a block of frames: the welded source (F, n_s, 3),
     the placed cage result (F, n, 3) and the placed posed skeleton
     (positions, frames) or None; placed, welded output frames."""
-    def side_by_side(x: np.ndarray) -> np.ndarray:          # (F, k, 3) -> (k, 3F)
-        return x.transpose(1, 0, 2).reshape(x.shape[1], -1)
-
     corners = _corners(source, r.faces)
     normals = _scaled_normals(*corners)
     lengths = _edge_lengths(*corners)

@@ -123,6 +123,16 @@ def any_of(mask: np.ndarray, items: np.ndarray) -> np.ndarray:
     return out
 
 
+def extents(points: np.ndarray) -> np.ndarray:
+    """np.ptp(points, axis=-2) for points (..., n, 3): each axis's max -
+    min over the n points, taken column by column of the flattened points
+    (numpy's reduction over the points' axis, 3 values wide, took 14.5 ms
+    for 48 frames of 6k vertices; this 0.74 ms)."""
+    flat = points.reshape(points.shape[:-2] + (-1,))
+    return np.stack([flat[..., axis::3].max(axis=-1) - flat[..., axis::3].min(axis=-1)
+                     for axis in range(3)], axis=-1)
+
+
 def used_vertices(faces: np.ndarray, vertex_count: int) -> np.ndarray:
     """Which vertices (vertex_count,) bool some face uses: the others are
     stray points (helpers, leftovers), on no surface."""

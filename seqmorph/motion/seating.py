@@ -58,6 +58,7 @@ import dataclasses
 
 import numpy as np
 
+from .._arrays import side_by_side
 from ..cage.binding import Binding
 from ..geometry.cross_section import centroid_weights
 from ..geometry.similarity import Similarity
@@ -142,8 +143,7 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
     piece_starts = np.cumsum([len(points)] + [len(rest) for _, _, rest, _ in pieces])
     for _ in range(SEATING_ROUNDS):
         # the sections' and the pieces' points, all frames side by side (k, 3F) in one product
-        side_by_side = out.transpose(1, 0, 2).reshape(out.shape[1], 3 * frames)
-        at = (piece_rows @ side_by_side).reshape(len(piece_rows), frames, 3).transpose(1, 0, 2)
+        at = (piece_rows @ side_by_side(out)).reshape(len(piece_rows), frames, 3).transpose(1, 0, 2)
         centroid_rows = [centroid_weights(at[:, part], closed)[:, None] @ points[part]
                          for part, closed in slices]                        # each (F, 1, c)
         a = np.concatenate(centroid_rows + [end_rows], axis=1)              # (F, K, c)
@@ -155,7 +155,7 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
                 np.array([rest_v for *_, rest_v in pieces]), bones, goals)
         for t, (_, weights, rest, _) in enumerate(pieces):
             along = rest @ np.swapaxes(couplings[:, t], 1, 2)                 # (F, k, 3)
-            gradients.append(weights.T @ along.transpose(1, 0, 2).reshape(len(rest), 3 * frames))
+            gradients.append(weights.T @ side_by_side(along))
         k, t, c = a.shape[1], len(pieces), out.shape[1]
         g = np.zeros((frames, 0, 3 * c))                                     # (F, T, 3c)
         if pieces:

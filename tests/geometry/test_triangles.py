@@ -1,10 +1,12 @@
 """The per-triangle helpers the unfolding leans on, against plain
 definitions: boundary edges (a directed edge no face runs the other way),
 all_of / any_of (numpy's mask[items].all / .any along rows), and spans
-(the entries of some items of a faces_around layout)."""
+(the entries of some items of a faces_around layout), extents (np.ptp over
+each frame's points)."""
 import numpy as np
 
-from seqmorph.geometry.triangles import all_of, any_of, boundary_edges, faces_around, outward, spans
+from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, extents, faces_around,
+                                        outward, spans)
 from conftest import icosphere
 
 
@@ -81,3 +83,11 @@ def test_outward_winds_every_face_alike_and_each_closed_piece_out(rng):
     flat = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0.5, 0]])
     crossed = np.array([[0, 1, 2], [0, 3, 2], [1, 4, 2]])   # the second runs 2 -> 0 as the first
     np.testing.assert_array_equal(outward(flat, crossed), [[0, 1, 2], [2, 3, 0], [1, 4, 2]])
+
+
+def test_extents_are_numpys_ptp_over_the_points_of_each_frame():
+    rng = np.random.default_rng(4)
+    frames = rng.normal(size=(5, 37, 3)) * [1.0, 10.0, 0.1]
+    np.testing.assert_array_equal(extents(frames), np.ptp(frames, axis=1))
+    np.testing.assert_array_equal(extents(frames[2]), np.ptp(frames[2], axis=0))
+    assert extents(frames[:, :1]).max() == 0.0  # one point: no extent
