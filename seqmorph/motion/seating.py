@@ -164,8 +164,9 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
         a_g = a @ g.reshape(frames, t, c, 3).transpose(0, 2, 1, 3).reshape(frames, c, 3 * t)
         cross = a_g.reshape(frames, k, t, 3).transpose(0, 1, 3, 2).reshape(frames, 3 * k, t)
         system = np.zeros((frames, 3 * k + t, 3 * k + t))
-        system[:, :3 * k, :3 * k] = np.einsum("fkl,de->fkdle", _ridged(a @ np.swapaxes(a, 1, 2)),
-                                              np.eye(3)).reshape(frames, 3 * k, 3 * k)
+        gram = _ridged(a @ np.swapaxes(a, 1, 2))                             # (F, K, K)
+        for axis in range(3):  # the Gram once per coordinate: kron(gram, I3), written in place
+            system[:, axis:3 * k:3, axis:3 * k:3] = gram
         system[:, :3 * k, 3 * k:] = cross
         system[:, 3 * k:, :3 * k] = np.swapaxes(cross, 1, 2)
         system[:, 3 * k:, 3 * k:] = _ridged(g @ np.swapaxes(g, 1, 2))

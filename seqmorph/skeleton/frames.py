@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._arrays import side_by_side
 from .rig import Rig
 
 __all__ = ["axis_angle_rotation", "minimal_rotation", "joint_axes", "bone_frames", "region_frames",
@@ -99,9 +100,19 @@ def kabsch(rest: np.ndarray, moved: np.ndarray) -> np.ndarray:
     """The rotations (F, 3, 3) that best carry points `rest` (k, 3) onto
     each frame's `moved` (F, k, 3), both about their own centroids
     (Kabsch's least-squares fit, never a reflection)."""
+    return _turn_of(_point_pairs(rest, moved))
+
+
+def _point_pairs(rest: np.ndarray, moved: np.ndarray) -> np.ndarray:
+    """The sums over the points of (rest a)(moved b)^T (F, 3, 3), of points
+    `rest` (k, 3) and each frame's `moved` (F, k, 3), both about their own
+    centroids: one product of every frame side by side (einsum's
+    ki,fkj->fij and the mean over the middle axis took 0.2-0.3 ms a call of
+    a few hundred points over 48 frames, some 300 calls a morph)."""
     a = rest - rest.mean(axis=0)
-    b = moved - moved.mean(axis=1, keepdims=True)
-    return _turn_of(np.einsum("ki,fkj->fij", a, b))
+    b = side_by_side(moved)                                              # (k, 3F)
+    b = b - b.mean(axis=0)
+    return (a.T @ b).reshape(3, len(moved), 3).transpose(1, 0, 2)
 
 
 def _turn_of(pairs: np.ndarray) -> np.ndarray:
@@ -146,11 +157,9 @@ def twist_past(rests: list, moved: list, rest_v: np.ndarray, axis: np.ndarray,
     by piece; the rest is done for all pieces at once (piece by piece, some
     thirty small products each: cat -> lion, horse -> lion and tabby ->
     hound transferred 6 % slower together)."""
-    centred = [m - m.mean(axis=1, keepdims=True) for m in moved]
-    pairs = np.stack([np.einsum("ki,fkj->fij", r - r.mean(axis=0), m)
-                      for r, m in zip(rests, centred)], axis=1)               # (F, T, 3, 3)
-    covariance = np.stack([np.einsum("fki,kj->fij", m, r)
-                           for r, m in zip(rests, centred)], axis=1)          # (F, T, 3, 3)
+    pairs = np.stack([_point_pairs(r, m) for r, m in zip(rests, moved)], axis=1)  # (F, T, 3, 3)
+    # sum (moved b) a^T, the rests about their centroids: the pairs' transposes
+    covariance = np.swapaxes(pairs, -1, -2)
     turn = _turn_of(pairs)
     symmetric = np.swapaxes(turn, -1, -2) @ covariance
     symmetric = 0.5 * (symmetric + np.swapaxes(symmetric, -1, -2))
