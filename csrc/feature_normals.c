@@ -12,6 +12,7 @@
  * adjacency comes in faces_around's layout; each index is checked where it
  * is read, so a call costs what its points need, not the mesh. */
 #include <math.h>
+#include <stdlib.h>
 
 #include "seqmorph.h"
 
@@ -147,4 +148,75 @@ sm_status sm_feature_normals(double *normals, const sm_feature_mesh *mesh, const
             return SM_ERR_INDEX_OUT_OF_RANGE;
     }
     return SM_OK;
+}
+
+/* Face k's corners into f, each read once (another thread may change the
+ * caller's faces); 0 where one is out of range. */
+static int face_in_range(int32_t f[3], const int32_t *faces, size_t k, size_t vertex_count)
+{
+    for (int c = 0; c < 3; c++) {
+        f[c] = faces[3 * k + c];
+        if (f[c] < 0 || (size_t)f[c] >= vertex_count)
+            return 0;
+    }
+    return 1;
+}
+
+sm_status sm_faces_against(int32_t *against, const sm_triangle_tree *tree,
+                           const sm_feature_mesh *mesh, const double *vertices,
+                           size_t vertex_count, const int32_t *faces, size_t face_count,
+                           const int32_t *hints)
+{
+    if (face_count == 0)
+        return SM_OK;
+    if (face_count > SIZE_MAX / (3 * sizeof(double)))
+        return SM_ERR_BAD_COUNT;
+    sm_status status = SM_OK;
+    double *centres = malloc(3 * face_count * sizeof *centres);
+    double *points = malloc(3 * face_count * sizeof *points);
+    double *normals = malloc(3 * face_count * sizeof *normals);
+    double *distance = malloc(face_count * sizeof *distance);
+    int32_t *face_of = malloc(face_count * sizeof *face_of);
+    if (!centres || !points || !normals || !distance || !face_of) {
+        status = SM_ERR_NO_MEMORY;
+        goto done;
+    }
+    int32_t f[3];
+    for (size_t k = 0; k < face_count; k++) {
+        if (!face_in_range(f, faces, k, vertex_count)) {
+            status = SM_ERR_INDEX_OUT_OF_RANGE;
+            goto done;
+        }
+        for (int d = 0; d < 3; d++)
+            centres[3 * k + d] = (vertices[3 * (size_t)f[0] + d] + vertices[3 * (size_t)f[1] + d] +
+                                  vertices[3 * (size_t)f[2] + d]) / 3.0;
+    }
+    if ((status = sm_triangle_tree_closest(tree, points, face_of, distance, centres, face_count,
+                                           hints)) != SM_OK ||
+        (status = sm_feature_normals(normals, mesh, points, face_of, face_count)) != SM_OK)
+        goto done;
+    for (size_t k = 0; k < face_count; k++) {
+        if (!face_in_range(f, faces, k, vertex_count)) {
+            status = SM_ERR_INDEX_OUT_OF_RANGE;
+            goto done;
+        }
+        const double *a = vertices + 3 * (size_t)f[0], *b = vertices + 3 * (size_t)f[1],
+                     *c = vertices + 3 * (size_t)f[2], *n = normals + 3 * k;
+        double u[3], w[3];
+        for (int d = 0; d < 3; d++) {
+            u[d] = b[d] - a[d];
+            w[d] = c[d] - a[d];
+        }
+        /* numpy's cross and dot, in their order: the same sign to the last bit */
+        double along = (u[1] * w[2] - u[2] * w[1]) * n[0] + (u[2] * w[0] - u[0] * w[2]) * n[1] +
+                       (u[0] * w[1] - u[1] * w[0]) * n[2];
+        against[k] = along < 0;
+    }
+done:
+    free(centres);
+    free(points);
+    free(normals);
+    free(distance);
+    free(face_of);
+    return status;
 }

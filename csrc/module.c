@@ -1158,15 +1158,55 @@ static PyObject *py_svd3(PyObject *module, PyObject *args, PyObject *kwargs)
     Py_RETURN_NONE;
 }
 
+/* The names, buffer types and dimensions of a feature mesh's eight arrays
+ * (sm_feature_mesh), in the order the wrappers take them. */
+static const char *const feature_names[8] = {"vertices", "faces", "face_normals", "sides",
+                                             "edge_start", "edge_faces", "vertex_start",
+                                             "vertex_faces"};
+
+/* The buffers of a feature mesh (objs[0..7], in feature_names' order) into
+ * v[0..7] and `mesh`; on failure none is held. */
+static int get_feature_mesh(PyObject **objs, Py_buffer *v, sm_feature_mesh *mesh)
+{
+    static const char types[] = "didiiiii";
+    static const int ndims[8] = {2, 2, 2, 2, 1, 1, 1, 1};
+    Py_ssize_t n = ANY, m = ANY;
+    for (int i = 0; i < 8; i++) {
+        /* the shapes follow from the vertices' and the faces' counts */
+        Py_ssize_t shape[2] = {i == 2 || i == 3 ? m : i == 6 ? n + 1 : ANY, 3};
+        if (get_array(objs[i], &v[i], feature_names[i], types[i], ndims[i], shape, 0) < 0) {
+            release_all(v, i);
+            return -1;
+        }
+        if (i == 0)
+            n = v[0].shape[0];
+        if (i == 1)
+            m = v[1].shape[0];
+    }
+    if (v[4].shape[0] < 1) {
+        PyErr_SetString(PyExc_ValueError, "edge_start: needs at least one entry");
+        release_all(v, 8);
+        return -1;
+    }
+    sm_feature_mesh got = {v[0].buf, (size_t)n, v[1].buf, v[2].buf, (size_t)m, v[3].buf,
+                           v[4].buf, (size_t)v[4].shape[0] - 1, v[5].buf, (size_t)v[5].shape[0],
+                           v[6].buf, v[7].buf, (size_t)v[7].shape[0]};
+    *mesh = got;
+    return 0;
+}
+
+#define FEATURE_MESH_ARGUMENTS                                                              \
+    "vertices, faces, face_normals, sides, edge_start, edge_faces, vertex_start, vertex_faces"
+#define FEATURE_MESH_DOC                                                                    \
+    "The mesh: `vertices` (n, 3) float64, `faces` (m, 3) int32, their unit `face_normals`\n" \
+    "(m, 3) float64, each face's sides (m, 3) int32 as edges, the faces around each edge\n"  \
+    "(edge_start (e + 1,), edge_faces) and around each vertex (vertex_start (n + 1,),\n"     \
+    "vertex_faces), all int32, in faces_around's layout."
+
 PyDoc_STRVAR(feature_normals_doc,
-             "feature_normals(vertices, faces, face_normals, sides, edge_start, edge_faces,\n"
-             "                vertex_start, vertex_faces, points, point_faces, normals)\n\n"
-             "Write into `normals` (k, 3) float64 the pseudo-normal of the mesh `vertices`\n"
-             "(n, 3) float64, `faces` (m, 3) int32 with unit `face_normals` (m, 3) float64 at\n"
-             "`points` (k, 3) float64 lying on faces `point_faces` (k,) int32: each face's\n"
-             "sides (m, 3) int32 as edges, the faces around each edge (edge_start (e + 1,),\n"
-             "edge_faces) and around each vertex (vertex_start (n + 1,), vertex_faces), all\n"
-             "int32, in faces_around's layout.");
+             "feature_normals(" FEATURE_MESH_ARGUMENTS ", points, point_faces, normals)\n\n"
+             "Write into `normals` (k, 3) float64 the pseudo-normal of the mesh at `points`\n"
+             "(k, 3) float64 lying on faces `point_faces` (k,) int32.\n" FEATURE_MESH_DOC);
 
 static PyObject *py_feature_normals(PyObject *module, PyObject *args, PyObject *kwargs)
 {
@@ -1179,35 +1219,23 @@ static PyObject *py_feature_normals(PyObject *module, PyObject *args, PyObject *
                                      &objs[8], &objs[9], &objs[10]))
         return NULL;
     Py_buffer v[11];
-    Py_ssize_t vshape[2] = {ANY, 3}, fshape[2] = {ANY, 3};
-    if (get_array(objs[0], &v[0], keywords[0], 'd', 2, vshape, 0) < 0)
+    sm_feature_mesh mesh;
+    if (get_feature_mesh(objs, v, &mesh) < 0)
         return NULL;
-    if (get_array(objs[1], &v[1], keywords[1], 'i', 2, fshape, 0) < 0) {
-        release_all(v, 1);
-        return NULL;
-    }
-    /* the shapes of the rest follow from the vertices', the faces' and the points' counts */
-    Py_ssize_t n = v[0].shape[0], m = v[1].shape[0], k = ANY;
-    for (int i = 2; i < 11; i++) {
-        static const char types[] = "didiiiiidid";
-        static const int ndims[11] = {2, 2, 2, 2, 1, 1, 1, 1, 2, 1, 2};
-        Py_ssize_t rows = i == 2 || i == 3 ? m : i == 6 ? n + 1 : i >= 9 ? k : ANY;
-        Py_ssize_t shape[2] = {rows, 3};
-        if (get_array(objs[i], &v[i], keywords[i], types[i], ndims[i], shape, i == 10) < 0) {
-            release_all(v, i);
-            return NULL;
-        }
-        if (i == 8)
-            k = v[8].shape[0];
-    }
-    if (v[4].shape[0] < 1) {
-        PyErr_SetString(PyExc_ValueError, "edge_start: needs at least one entry");
-        release_all(v, 11);
+    Py_ssize_t pshape[2] = {ANY, 3};
+    if (get_array(objs[8], &v[8], "points", 'd', 2, pshape, 0) < 0) {
+        release_all(v, 8);
         return NULL;
     }
-    sm_feature_mesh mesh = {v[0].buf, (size_t)n, v[1].buf, v[2].buf, (size_t)m, v[3].buf,
-                            v[4].buf, (size_t)v[4].shape[0] - 1, v[5].buf,
-                            (size_t)v[5].shape[0], v[6].buf, v[7].buf, (size_t)v[7].shape[0]};
+    Py_ssize_t k = v[8].shape[0], kshape[1] = {k}, nshape[2] = {k, 3};
+    if (get_array(objs[9], &v[9], "point_faces", 'i', 1, kshape, 0) < 0) {
+        release_all(v, 9);
+        return NULL;
+    }
+    if (get_array(objs[10], &v[10], "normals", 'd', 2, nshape, 1) < 0) {
+        release_all(v, 10);
+        return NULL;
+    }
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
     status = sm_feature_normals(v[10].buf, &mesh, v[8].buf, v[9].buf, (size_t)k);
@@ -1216,6 +1244,70 @@ static PyObject *py_feature_normals(PyObject *module, PyObject *args, PyObject *
     if (status != SM_OK)
         return raise_status(module, status, "point_faces or the adjacency", (size_t)-1);
     Py_RETURN_NONE;
+}
+
+PyDoc_STRVAR(faces_against_doc,
+             "faces_against(tree, " FEATURE_MESH_ARGUMENTS ",\n"
+             "              triangle_vertices, triangles, hints, against)\n\n"
+             "Write into `against` (k,) int32 1 for each of `triangles` (k, 3) int32 of\n"
+             "`triangle_vertices` (p, 3) float64 whose right-hand normal points against the\n"
+             "mesh's pseudo-normal at the point of `tree` (a triangle_tree of the mesh) nearest\n"
+             "its centre, else 0; hints: None or (k,) int32, as for triangle_tree_closest.\n"
+             FEATURE_MESH_DOC);
+
+static PyObject *py_faces_against(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"tree", "vertices", "faces", "face_normals", "sides",
+                               "edge_start", "edge_faces", "vertex_start", "vertex_faces",
+                               "triangle_vertices", "triangles", "hints", "against", NULL};
+    PyObject *capsule, *objs[12];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOOOOOOOOO", keywords, &capsule,
+                                     &objs[0], &objs[1], &objs[2], &objs[3], &objs[4], &objs[5],
+                                     &objs[6], &objs[7], &objs[8], &objs[9], &objs[10],
+                                     &objs[11]))
+        return NULL;
+    sm_triangle_tree *tree = tree_of(capsule);
+    if (!tree)
+        return NULL;
+    Py_buffer v[12];
+    sm_feature_mesh mesh;
+    if (get_feature_mesh(objs, v, &mesh) < 0)
+        return NULL;
+    int held = 8;
+    Py_ssize_t vshape[2] = {ANY, 3}, tshape[2] = {ANY, 3};
+    if (get_array(objs[8], &v[held], "triangle_vertices", 'd', 2, vshape, 0) < 0)
+        goto fail;
+    held++;
+    if (get_array(objs[9], &v[held], "triangles", 'i', 2, tshape, 0) < 0)
+        goto fail;
+    held++;
+    Py_ssize_t k = v[9].shape[0], kshape[1] = {k};
+    int hinted = objs[10] != Py_None;
+    if (hinted) {
+        if (get_array(objs[10], &v[held], "hints", 'i', 1, kshape, 0) < 0)
+            goto fail;
+        held++;
+    }
+    if (get_array(objs[11], &v[held], "against", 'i', 1, kshape, 1) < 0)
+        goto fail;
+    held++;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_faces_against(v[held - 1].buf, tree, &mesh, v[8].buf, (size_t)v[8].shape[0],
+                              v[9].buf, (size_t)k, hinted ? v[10].buf : NULL);
+    Py_END_ALLOW_THREADS
+    PyObject *result = NULL;
+    if (status == SM_OK) {
+        result = Py_None;
+        Py_INCREF(result);
+    } else if (!raise_if_not_finite(module, &v[8], "triangle_vertices", 3)) {
+        raise_status(module, status, "triangles, the tree or the adjacency", (size_t)-1);
+    }
+    release_all(v, held);
+    return result;
+fail:
+    release_all(v, held);
+    return NULL;
 }
 
 PyDoc_STRVAR(plane_sections_doc,
@@ -1444,6 +1536,8 @@ static PyMethodDef methods[] = {
     {"svd3", (PyCFunction)(void (*)(void))py_svd3, METH_VARARGS | METH_KEYWORDS, svd3_doc},
     {"feature_normals", (PyCFunction)(void (*)(void))py_feature_normals,
      METH_VARARGS | METH_KEYWORDS, feature_normals_doc},
+    {"faces_against", (PyCFunction)(void (*)(void))py_faces_against,
+     METH_VARARGS | METH_KEYWORDS, faces_against_doc},
     {"edge_length_totals", (PyCFunction)(void (*)(void))py_edge_length_totals,
      METH_VARARGS | METH_KEYWORDS, edge_length_totals_doc},
     {"plane_sections", (PyCFunction)(void (*)(void))py_plane_sections,

@@ -372,6 +372,18 @@ typedef struct sm_feature_mesh {
 sm_status sm_feature_normals(double *normals, const sm_feature_mesh *mesh, const double *points,
                              const int32_t *point_faces, size_t point_count);
 
+/*
+ * against (face_count int32, out): 1 for each triangle `faces` (face_count
+ * * 3) of `vertices` (vertex_count * 3) whose right-hand normal points
+ * against the mesh's pseudo-normal at the point of `tree` nearest the
+ * triangle's centre, else 0; `tree` is over the mesh `mesh` describes.
+ * hints: NULL or face_count int32, as for sm_triangle_tree_closest.
+ */
+sm_status sm_faces_against(int32_t *against, const sm_triangle_tree *tree,
+                           const sm_feature_mesh *mesh, const double *vertices,
+                           size_t vertex_count, const int32_t *faces, size_t face_count,
+                           const int32_t *hints);
+
 /* ---- 3 x 3 singular value decompositions ---- */
 /*
  * a = u diag(s) vt for each of `count` row-major 3 x 3 matrices (9 doubles

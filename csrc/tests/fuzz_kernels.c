@@ -216,6 +216,20 @@ int main(void)
                                     vertex_faces, vertex_faces_count};
             s = sm_feature_normals(out, &mesh, points, on, np);
             CHECK(s == SM_OK || s == SM_ERR_INDEX_OUT_OF_RANGE);
+            /* and the mesh's own faces against it, through a tree of it */
+            sm_triangle_tree *tree = NULL;
+            if (sm_triangle_tree_build(&tree, vertices, nv, faces, nf) == SM_OK) {
+                int32_t against[MAX_FACES], face_hints[MAX_FACES];
+                for (size_t k = 0; k < nf; k++)
+                    face_hints[k] = (int32_t)next((unsigned)nf + 4) - 2;
+                s = sm_faces_against(against, tree, &mesh, vertices, nv, faces, nf,
+                                     next(2) ? face_hints : NULL);
+                CHECK(known(s));
+                if (s == SM_OK)
+                    for (size_t k = 0; k < nf; k++)
+                        CHECK(against[k] == 0 || against[k] == 1);
+                sm_triangle_tree_free(tree);
+            }
         }
 
         {   /* the coordinates as 3 x 3 matrices */

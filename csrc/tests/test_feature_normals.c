@@ -1,6 +1,7 @@
 /* Pseudo-normals at closest points: a face's normal inside it, the sum of
  * the two faces' normals on an edge, the angle-weighted sum at a corner,
- * on the octahedron; every adjacency index out of range refused. */
+ * on the octahedron; every adjacency index out of range refused. And the
+ * triangles facing against them (sm_faces_against). */
 #include <string.h>
 
 #include "check.h"
@@ -123,5 +124,32 @@ int main(void)
               SM_ERR_INDEX_OUT_OF_RANGE);
     }
     CHECK(sm_feature_normals(normals, &mesh, points, on, 0) == SM_OK);
+
+    /* faces_against: the octahedron's own faces face with it, reversed
+     * ones against it, hinted or not; a corner out of range is refused */
+    sm_triangle_tree *tree = NULL;
+    CHECK(sm_triangle_tree_build(&tree, octahedron_vertices, 6, octahedron_faces, FACES) ==
+          SM_OK);
+    int32_t reversed[3 * FACES], against[FACES], hints[FACES];
+    for (int f = 0; f < FACES; f++) {
+        reversed[3 * f] = octahedron_faces[3 * f];
+        reversed[3 * f + 1] = octahedron_faces[3 * f + 2];
+        reversed[3 * f + 2] = octahedron_faces[3 * f + 1];
+        hints[f] = FACES - 1 - f;
+    }
+    CHECK(sm_faces_against(against, tree, &mesh, octahedron_vertices, 6, octahedron_faces, FACES,
+                           NULL) == SM_OK);
+    for (int f = 0; f < FACES; f++)
+        CHECK(against[f] == 0);
+    CHECK(sm_faces_against(against, tree, &mesh, octahedron_vertices, 6, reversed, FACES,
+                           hints) == SM_OK);
+    for (int f = 0; f < FACES; f++)
+        CHECK(against[f] == 1);
+    reversed[4] = 6;
+    CHECK(sm_faces_against(against, tree, &mesh, octahedron_vertices, 6, reversed, FACES,
+                           NULL) == SM_ERR_INDEX_OUT_OF_RANGE);
+    CHECK(sm_faces_against(against, tree, &mesh, octahedron_vertices, 6, reversed, 0, NULL) ==
+          SM_OK);
+    sm_triangle_tree_free(tree);
     return check_report("test_feature_normals");
 }

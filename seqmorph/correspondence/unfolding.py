@@ -426,12 +426,10 @@ def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: Triang
     """Which triangles (m,) face against the target's normal at the point
     of the target nearest their centre (its pseudo-normal: the same
     whichever target triangle the query names where that point is on an
-    edge or a corner). hints: (m,) target faces near the
-    centres (those under a corner), which only make it faster."""
-    a, b, c = vertices[faces[:, 0]], vertices[faces[:, 1]], vertices[faces[:, 2]]
-    under = target_tree.closest_points((a + b + c) / 3.0, hints)
-    # only the sign is asked: the normal need not be of unit length
-    return np.einsum("ij,ij->i", np.cross(b - a, c - a), target_features.at(under)) < 0
+    edge or a corner), in one C pass (FeatureNormals.against). hints: (m,)
+    target faces near the centres (those under a corner), which only make
+    it faster."""
+    return target_features.against(target_tree, vertices, faces, hints)
 
 
 class _Coverage:

@@ -295,6 +295,24 @@ class TriangleTree:
             _core.triangle_tree_closest(self._capsule, q, h, *out)
         return out
 
+    def faces_against(self, mesh: tuple, vertices, faces, hints=None) -> np.ndarray:
+        """Which triangles `faces` (k, 3) of `vertices` (p, 3) point against
+        the tree's mesh's pseudo-normal at its point nearest their centres
+        (k,) bool, in one C pass: the centres, their closest points, the
+        normals there and the signs. mesh: the tree's mesh as the C kernel
+        takes it, (vertices, faces, face normals, sides, edge_start,
+        edge_faces, vertex_start, vertex_faces) (FeatureNormals.arrays);
+        hints as for closest_points."""
+        v = _coordinates(vertices, "vertices")
+        f = _triangles(faces)
+        h = None if hints is None else as_int32(hints, "hints")
+        if h is not None:
+            check_shape(h, "hints", (len(f),))
+        against = np.empty(len(f), np.int32)
+        with self._lock:
+            _core.faces_against(self._capsule, *mesh, v, f, h, against)
+        return against.astype(bool)
+
 
 def closest_points(vertices, faces, queries) -> ClosestPoints:
     """The closest points of a triangle mesh to queries (k, 3): a

@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import _core
 from .._arrays import as_float64, as_int32, check_shape
-from .kernels import ClosestPoints
+from .kernels import ClosestPoints, TriangleTree
 from .triangles import face_edges, face_normals, faces_around
 
 __all__ = ["FeatureNormals"]
@@ -53,11 +53,23 @@ class FeatureNormals:
         faces = as_int32(found.face, "face")
         check_shape(faces, "face", (len(points),))
         normals = np.empty((len(points), 3))
-        t = self.topology
-        _core.feature_normals(self.vertices, self.faces, self.face, t.sides, t.edge_start,
-                              t.edge_faces, t.vertex_start, t.vertex_faces, points, faces,
-                              normals)
+        _core.feature_normals(*self.arrays, points, faces, normals)
         return normals
+
+    @property
+    def arrays(self) -> tuple:
+        """The mesh as the C kernels take it: vertices, faces, face normals,
+        and the topology's sides, edge_start, edge_faces, vertex_start and
+        vertex_faces."""
+        t = self.topology
+        return (self.vertices, self.faces, self.face, t.sides, t.edge_start, t.edge_faces,
+                t.vertex_start, t.vertex_faces)
+
+    def against(self, tree: TriangleTree, vertices, faces, hints=None) -> np.ndarray:
+        """Which triangles `faces` (k, 3) of `vertices` point against this
+        mesh's normal at its point nearest their centres (k,) bool; `tree`:
+        a TriangleTree of this mesh (see TriangleTree.faces_against)."""
+        return tree.faces_against(self.arrays, vertices, faces, hints)
 
 
 class _Topology:

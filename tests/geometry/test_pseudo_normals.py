@@ -8,6 +8,7 @@ from seqmorph.errors import ArgumentError, MeshError
 from seqmorph.geometry.kernels import ClosestPoints, TriangleTree
 from seqmorph.geometry.pseudo_normals import FeatureNormals
 from seqmorph.geometry.triangles import face_normals
+from conftest import icosphere
 
 # a unit cube, two triangles a side, wound outward
 CUBE = np.array([[x, y, z] for x in (0.0, 1.0) for y in (0.0, 1.0) for z in (0.0, 1.0)])
@@ -126,3 +127,30 @@ def test_a_face_out_of_range_or_points_of_the_wrong_shape_are_refused():
         normals.at(ClosestPoints(np.zeros((1, 2)), np.array([0]), np.zeros(1)))
     with pytest.raises(ArgumentError, match="face"):
         normals.at(ClosestPoints(point, np.array([0, 1]), np.zeros(2)))
+
+
+def test_faces_against_is_the_sign_of_each_normal_at_its_centres_closest_point():
+    vertices, faces = icosphere(2)
+    rng = np.random.default_rng(6)
+    moved = vertices * (1 + 0.3 * rng.random((len(vertices), 1)))  # bumpy, inside and out
+    triangles = faces.copy()
+    flip = rng.random(len(faces)) < 0.3
+    triangles[flip] = triangles[flip][:, ::-1]
+    features, tree = FeatureNormals(vertices, faces), TriangleTree(vertices, faces)
+    a, b, c = (moved[triangles[:, k]] for k in range(3))
+    under = tree.closest_points((a + b + c) / 3.0)
+    expected = np.einsum("ij,ij->i", np.cross(b - a, c - a), features.at(under)) < 0
+    np.testing.assert_array_equal(features.against(tree, moved, triangles), expected)
+    np.testing.assert_array_equal(features.against(tree, moved, triangles, under.face[::-1]),
+                                  expected)  # hints only speed it up
+    assert 0.2 < expected.mean() < 0.4  # the reversed ones, about
+
+
+def test_faces_against_refuses_indices_out_of_range_and_another_meshs_tree():
+    vertices, faces = icosphere(1)
+    features = FeatureNormals(vertices, faces)
+    with pytest.raises(MeshError, match="out of range"):
+        features.against(TriangleTree(vertices, faces), vertices, faces + len(vertices))
+    finer, finer_faces = icosphere(2)  # its faces past the coarser mesh's
+    with pytest.raises(MeshError, match="out of range"):
+        features.against(TriangleTree(finer, finer_faces), finer, finer_faces)
