@@ -504,14 +504,20 @@ def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
     one = (corner == corner[:, :1]).all(axis=1)
     pieces = [one & (corner[:, 0] == label) for label in np.argsort(np.bincount(labels))]
     ends = np.sort(corner, axis=1)
-    pairs = np.unique(np.concatenate([ends[:, [0, 1]], ends[:, [1, 2]]]), axis=0)
+    # the label pairs as one key each (np.unique over rows took 17 ms of 20k)
+    width = int(labels.max(initial=0)) + 1
+    keys = np.unique(np.concatenate([ends[:, 0] * width + ends[:, 1],
+                                     ends[:, 1] * width + ends[:, 2]]))
+    pairs = np.column_stack([keys // width, keys % width])
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]
     # Each seam's band is grown once, over the two regions' faces only, and
     # each face keeps the ring it joined at; the bands of every width are
     # then cut from that (growing each width over the whole mesh cost 4x).
     rings_of = np.full((len(pairs), len(faces)), np.iinfo(np.int16).max, dtype=np.int16)
     for k, pair in enumerate(pairs):
-        allowed = np.flatnonzero(np.isin(corner, pair).all(axis=1))
+        of_pair = np.zeros(width, dtype=bool)
+        of_pair[pair] = True
+        allowed = np.flatnonzero(all_of(of_pair, corner))
         ring = np.where(one[allowed], -1, 0)
         near = np.zeros(len(labels), dtype=bool)
         for step in range(1, max(SEAM_BANDS) + 1):
