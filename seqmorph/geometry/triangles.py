@@ -237,14 +237,24 @@ def scatter_add(rows: np.ndarray, values: np.ndarray, row_count: int) -> np.ndar
                      for axis in range(3)], axis=1)
 
 
+def _rows_dot(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """(u * w).sum(axis=1) for (k, d) arrays, summed column by column in
+    the same order: numpy's sum along a row of 2 or 3 values is some 10x
+    slower than these column products."""
+    total = u[:, 0] * w[:, 0]
+    for column in range(1, u.shape[1]):
+        total += u[:, column] * w[:, column]
+    return total
+
+
 def barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Barycentric coordinates (k, 3) of points (k, d) in the planes of
     triangles (k, 3, d), d = 2 or 3; finite, if meaningless, for a
     degenerate triangle."""
     a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
     v0, v1, v2 = b - a, c - a, points - a
-    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
-    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
+    d00, d01, d11 = _rows_dot(v0, v0), _rows_dot(v0, v1), _rows_dot(v1, v1)
+    d20, d21 = _rows_dot(v2, v0), _rows_dot(v2, v1)
     det = d00 * d11 - d01 * d01
     det = np.where(np.abs(det) > 1e-300, det, 1.0)
     v = (d11 * d20 - d01 * d21) / det
