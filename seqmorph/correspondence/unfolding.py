@@ -503,7 +503,7 @@ def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
     corner = labels[faces]
     one = (corner == corner[:, :1]).all(axis=1)
     pieces = [one & (corner[:, 0] == label) for label in np.argsort(np.bincount(labels))]
-    ends = np.sort(corner, axis=1)
+    ends = np.sort(corner, axis=1).astype(np.int64)
     # the label pairs as one key each (np.unique over rows took 17 ms of 20k)
     width = int(labels.max(initial=0)) + 1
     keys = np.unique(np.concatenate([ends[:, 0] * width + ends[:, 1],
