@@ -68,14 +68,16 @@ def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
     without anything going wrong)."""
     rest, frames = np.asarray(rest, dtype=np.float64), np.asarray(frames, dtype=np.float64)
     e = edges(np.asarray(faces), rest.shape[-2])
-    length = np.broadcast_to(np.linalg.norm(rest[..., e[:, 0], :] - rest[..., e[:, 1], :],
-                                            axis=-1), frames.shape[:-2] + (len(e),))
-    moved = np.linalg.norm(frames[..., e[:, 0], :] - frames[..., e[:, 1], :], axis=-1)
+    rest_length = _lengths(rest[..., e[:, 0], :] - rest[..., e[:, 1], :])
+    length = np.broadcast_to(rest_length, frames.shape[:-2] + (len(e),))
+    moved = _lengths(frames[..., e[:, 0], :] - frames[..., e[:, 1], :])
     kept = length > 0
     if not kept.any():
         return 0.0, 1.0
     ratio = moved[kept] / length[kept]
-    long = ratio[length[kept] >= 0.25 * np.median(length[kept])]
+    # one rest mesh: the median of its lengths is that of them repeated per frame
+    median = np.median(rest_length[rest_length > 0] if rest.ndim == 2 else length[kept])
+    long = ratio[length[kept] >= 0.25 * median]
     worst = max(float(long.max()), 1.0 / max(float(long.min()), 1e-300))
     return float(((ratio > factor) | (ratio < 1.0 / factor)).mean()), worst
 
@@ -238,13 +240,18 @@ def scatter_add(rows: np.ndarray, values: np.ndarray, row_count: int) -> np.ndar
 
 
 def _rows_dot(u: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """(u * w).sum(axis=1) for (k, d) arrays, summed column by column in
-    the same order: numpy's sum along a row of 2 or 3 values is some 10x
-    slower than these column products."""
-    total = u[:, 0] * w[:, 0]
-    for column in range(1, u.shape[1]):
-        total += u[:, column] * w[:, column]
+    """(u * w).sum(axis=-1), summed a column at a time in the same order:
+    numpy's sum along a last axis of 2 or 3 values is some 10x slower than
+    these column products."""
+    total = u[..., 0] * w[..., 0]
+    for column in range(1, u.shape[-1]):
+        total += u[..., column] * w[..., column]
     return total
+
+
+def _lengths(vectors: np.ndarray) -> np.ndarray:
+    """np.linalg.norm(vectors, axis=-1), in the same order (see _rows_dot)."""
+    return np.sqrt(_rows_dot(vectors, vectors))
 
 
 def barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:

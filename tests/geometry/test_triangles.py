@@ -2,11 +2,12 @@
 definitions: boundary edges (a directed edge no face runs the other way),
 all_of / any_of (numpy's mask[items].all / .any along rows), and spans
 (the entries of some items of a faces_around layout), extents (np.ptp over
-each frame's points)."""
+each frame's points) and edge_stretch (the share of edges past a factor of
+their rest length, and the worst long one)."""
 import numpy as np
 
-from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, extents, faces_around,
-                                        outward, spans)
+from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, edge_stretch, extents,
+                                        faces_around, outward, spans)
 from conftest import icosphere
 
 
@@ -91,3 +92,20 @@ def test_extents_are_numpys_ptp_over_the_points_of_each_frame():
     np.testing.assert_array_equal(extents(frames), np.ptp(frames, axis=1))
     np.testing.assert_array_equal(extents(frames[2]), np.ptp(frames[2], axis=0))
     assert extents(frames[:, :1]).max() == 0.0  # one point: no extent
+
+
+def test_edge_stretch_counts_the_edges_past_the_factor_and_the_worst_long_one():
+    v, f = icosphere(2)
+    frames = np.repeat(v[None], 4, axis=0) * np.array([1.0, 1.2, 0.9, 1.0])[:, None, None]
+    frames[3, 5] *= 3.0                        # one vertex pulled out: its edges stretch
+    pairs = np.array(sorted({tuple(sorted((a, b))) for t in f for a, b in
+                             ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}))
+    rest = np.linalg.norm(v[pairs[:, 0]] - v[pairs[:, 1]], axis=1)
+    moved = np.linalg.norm(frames[:, pairs[:, 0]] - frames[:, pairs[:, 1]], axis=2)
+    ratio = moved / rest
+    share, worst = edge_stretch(v, f, frames)
+    assert share == ((ratio > 2) | (ratio < 0.5)).mean() > 0
+    long = rest >= 0.25 * np.median(rest)
+    assert worst == max(ratio[:, long].max(), 1 / ratio[:, long].min())
+    # the same against each frame's own rest shape, the rest repeated
+    assert edge_stretch(np.repeat(v[None], 4, axis=0), f, frames) == (share, worst)
