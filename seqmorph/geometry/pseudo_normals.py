@@ -34,8 +34,8 @@ class FeatureNormals:
     def __init__(self, vertices: np.ndarray, faces: np.ndarray,
                  topology: "_Topology | None" = None):
         self.vertices, self.faces = as_float64(vertices, "vertices"), as_int32(faces, "faces")
-        self.topology = topology or _Topology(faces, len(vertices))
-        self.face = face_normals(vertices, faces)
+        self.topology = topology or _Topology(self.faces, len(self.vertices))
+        self.face = face_normals(self.vertices, self.faces)
 
     def moved(self, vertices: np.ndarray) -> "FeatureNormals":
         """The same mesh with its vertices at `vertices`."""
