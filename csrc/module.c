@@ -1021,6 +1021,42 @@ static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObj
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(boundary_edges_doc,
+             "boundary_edges(faces, vertex_count, boundary) -> int\n\n"
+             "Write the directed sides (a, b) of `faces` (m, 3) int32 over `vertex_count`\n"
+             "vertices that no face runs as (b, a), a != b, into `boundary` (3 m, 2) int32:\n"
+             "every face's first side, then second, then third; return how many.");
+
+static PyObject *py_boundary_edges(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"faces", "vertex_count", "boundary", NULL};
+    Py_ssize_t n;
+    PyObject *objs[2];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OnO", keywords, &objs[0], &n, &objs[1]))
+        return NULL;
+    if (n < 0)
+        return raise_status(module, SM_ERR_BAD_COUNT, "vertex_count", (size_t)-1);
+    Py_buffer v[2];
+    Py_ssize_t fshape[2] = {ANY, 3}, bshape[2] = {ANY, 2};
+    if (get_array(objs[0], &v[0], "faces", 'i', 2, fshape, 0) < 0)
+        return NULL;
+    bshape[0] = 3 * v[0].shape[0];
+    if (get_array(objs[1], &v[1], "boundary", 'i', 2, bshape, 1) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    size_t count = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_boundary_edges(v[1].buf, &count, v[0].buf, (size_t)v[0].shape[0], (size_t)n);
+    Py_END_ALLOW_THREADS
+    release_all(v, 2);
+    if (status != SM_OK)
+        return raise_status(module, status, status == SM_ERR_BAD_COUNT ? "vertex_count" : "faces",
+                            (size_t)-1);
+    return PyLong_FromSize_t(count);
+}
+
 /* The positions (n, F, 3) float64 and edges (e, 2) int32 of objs[0] and
  * objs[1] into v[0] and v[1], as the edge kernels take them; -1 (raised,
  * nothing held) when either is refused. */
@@ -1531,6 +1567,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, triangle_tree_closest_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
+    {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
+     METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
     {"edges_beyond", (PyCFunction)(void (*)(void))py_edges_beyond, METH_VARARGS | METH_KEYWORDS,
      edges_beyond_doc},
     {"svd3", (PyCFunction)(void (*)(void))py_svd3, METH_VARARGS | METH_KEYWORDS, svd3_doc},

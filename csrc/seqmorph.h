@@ -173,6 +173,18 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
 sm_status sm_connected_components(int32_t *labels, size_t *component_count, size_t vertex_count,
                                   const int32_t *edges, size_t edge_count);
 
+/* ---- patch boundaries ---- */
+/*
+ * boundary: out, room for 2 x 3 x face_count int32, the directed edges (a, b)
+ * of the faces (corner k to corner k + 1, a != b) that no face runs as
+ * (b, a): a consistently oriented patch's boundary, in its faces'
+ * orientation; every face's first side, then every second, then every
+ * third. boundary_count: out, how many. Faces index vertex_count vertices;
+ * a face may repeat a corner.
+ */
+sm_status sm_boundary_edges(int32_t *boundary, size_t *boundary_count, const int32_t *faces,
+                            size_t face_count, size_t vertex_count);
+
 /* ---- edge strain ---- */
 /*
  * The (edge, frame) pairs whose squared length leaves [low[f], high[f]]

@@ -137,6 +137,18 @@ int main(void)
         if (s == SM_OK)
             CHECK(components <= nv);
 
+        {   /* every boundary edge is a side of a face */
+            int32_t boundary[2 * 3 * MAX_FACES];
+            size_t boundary_count = 0;
+            s = sm_boundary_edges(boundary, &boundary_count, faces, nf, nv);
+            CHECK(known(s));
+            CHECK(s == SM_OK || boundary_count == 0);
+            CHECK(boundary_count <= 3 * nf);
+            for (size_t k = 0; s == SM_OK && k < boundary_count; k++)
+                CHECK(boundary[2 * k] != boundary[2 * k + 1] &&
+                      (size_t)boundary[2 * k] < nv && (size_t)boundary[2 * k + 1] < nv);
+        }
+
         {   /* the faces' first corners as edges; vertices as nv / 2 vertices x 2 frames */
             double rest[MAX_FACES], low[2] = {0.25, 0.5}, high[2] = {4.0, 2.0};
             int32_t beyond_edges[4], beyond_frames[4];

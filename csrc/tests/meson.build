@@ -1,5 +1,6 @@
 foreach name : ['test_validate', 'test_mvc', 'test_cage_deform', 'test_winding', 'test_rays',
-                'test_closest', 'test_components', 'test_edge_strain', 'test_plane_cut',
+                'test_closest', 'test_components', 'test_boundary',
+                'test_edge_strain', 'test_plane_cut',
                 'test_untangle', 'test_timewarp', 'test_sparse', 'test_fast_atan', 'test_svd3',
                 'test_feature_normals',
                 'fuzz_kernels']

@@ -1,6 +1,6 @@
 """Mean value coordinates, cage deformation, winding numbers, ray crossings,
-closest points, connected components, edges past their bounds, edge length
-totals and plane untangling (numpy in, numpy out)."""
+closest points, connected components, patch boundaries, edges past their
+bounds, edge length totals and plane untangling (numpy in, numpy out)."""
 from __future__ import annotations
 
 import threading
@@ -15,6 +15,7 @@ from .._memory import check_fits
 
 __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
+           "boundary_edges",
            "edges_beyond", "edge_length_totals", "untangle_plane", "svd3"]
 
 
@@ -162,6 +163,19 @@ def connected_components(vertex_count: int, edges) -> np.ndarray:
     labels = np.empty(int(vertex_count), dtype=np.int32)
     _core.connected_components(int(vertex_count), e, labels)
     return labels
+
+
+def boundary_edges(faces) -> np.ndarray:
+    """The directed edges (b, 2) int32 of a consistently oriented triangle
+    patch (faces (m, 3) int) that no face runs the other way: its boundary,
+    in the faces' orientation; every face's first side, then its second,
+    then its third (a side from a vertex to itself is none). In C."""
+    f = _triangles(faces)
+    if len(f) == 0:
+        return np.zeros((0, 2), dtype=np.int32)
+    out = np.empty((3 * len(f), 2), dtype=np.int32)
+    count = _core.boundary_edges(f, max(int(f.max()) + 1, 1), out)
+    return out[:count]
 
 
 def _edge_frames(positions, edges) -> tuple[np.ndarray, np.ndarray]:

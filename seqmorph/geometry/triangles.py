@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import connected_components
+from .kernels import boundary_edges, connected_components
 
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
            "spans", "all_of", "any_of", "areas", "used_vertices", "surface_pieces",
@@ -33,27 +33,6 @@ def face_edges(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.nda
     each face's sides ab, bc, ca as indices into them (m, 3)."""
     keys, sides = np.unique(_edge_keys(faces, vertex_count), return_inverse=True)
     return np.stack([keys // vertex_count, keys % vertex_count], axis=1), sides.reshape(-1, 3)
-
-
-def boundary_edges(faces: np.ndarray) -> np.ndarray:
-    """The directed edges (b, 2) of a consistently oriented triangle patch
-    (faces (m, 3) int) that no face runs the other way: its boundary, in
-    the faces' orientation."""
-    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]],
-                               faces[:, [2, 0]]]).astype(np.int64)
-    width = int(faces.max(initial=0)) + 1
-    # One sort, of the undirected edges (np.isin sorted three times): an
-    # edge is on the boundary when none of its group runs the other way (a
-    # degenerate face's edge from a vertex to itself runs both ways).
-    start, end = directed[:, 0], directed[:, 1]
-    _, group = np.unique(np.minimum(start, end) * width + np.maximum(start, end),
-                         return_inverse=True)
-    group = group.ravel()
-    forward = start < end
-    ahead = np.bincount(group, forward)
-    behind = np.bincount(group) - ahead
-    alone = np.where(forward, behind[group], ahead[group]) == 0
-    return directed[alone & (start != end)]
 
 
 def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,

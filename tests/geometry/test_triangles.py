@@ -5,7 +5,9 @@ all_of / any_of (numpy's mask[items].all / .any along rows), and spans
 each frame's points) and edge_stretch (the share of edges past a factor of
 their rest length, and the worst long one)."""
 import numpy as np
+import pytest
 
+from seqmorph.errors import ArgumentError, MeshError
 from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, edge_stretch, extents,
                                         faces_around, outward, spans)
 from conftest import icosphere
@@ -33,6 +35,15 @@ def test_a_degenerate_faces_edge_from_a_vertex_to_itself_is_not_boundary():
     assert boundary_edges(faces).tolist() == [list(e) for e in _reference_boundary(faces)]
     assert boundary_edges(faces).tolist() == [[1, 2], [2, 0]]
     assert boundary_edges(np.zeros((0, 3), dtype=int)).shape == (0, 2)
+
+
+def test_boundary_edges_refuse_what_is_no_triangle_list():
+    with pytest.raises(MeshError, match="index out of range"):
+        boundary_edges(np.array([[0, 1, -1]]))
+    with pytest.raises(ArgumentError, match="shape"):
+        boundary_edges(np.array([[0, 1]]))
+    with pytest.raises(ArgumentError, match="integers"):
+        boundary_edges(np.array([[0.0, 1.0, 2.0]]))
 
 
 def test_all_of_and_any_of_are_numpys_row_reductions(rng):
