@@ -25,7 +25,7 @@ static module_state *state_of(PyObject *module)
 
 #define ANY (-1)
 
-/* A buffer of float64 ('d') or int32 ('i') values with `ndim` dimensions
+/* A buffer of float64 ('d'), int32 ('i') or bool ('?') values with `ndim` dimensions
  * whose sizes match `shape` where it is not ANY. On failure raises naming
  * the argument and leaves `view` released. */
 static int get_array(PyObject *obj, Py_buffer *view, const char *name, char type, int ndim,
@@ -46,10 +46,10 @@ static int get_array(PyObject *obj, Py_buffer *view, const char *name, char type
     const char *format = view->format ? view->format : "B";
     if (*format == '@' || *format == '=' || *format == '<')
         format++;
-    Py_ssize_t itemsize = type == 'd' ? 8 : 4;
+    Py_ssize_t itemsize = type == 'd' ? 8 : type == 'i' ? 4 : 1;
     if (format[0] != type || format[1] != '\0' || view->itemsize != itemsize) {
         PyErr_Format(PyExc_ValueError, "%s: dtype must be %s", name,
-                     type == 'd' ? "float64" : "int32");
+                     type == 'd' ? "float64" : type == 'i' ? "int32" : "bool");
         goto fail;
     }
     if (view->ndim != ndim) {
@@ -1057,6 +1057,84 @@ static PyObject *py_boundary_edges(PyObject *module, PyObject *args, PyObject *k
     return PyLong_FromSize_t(count);
 }
 
+#define GRAPH_CAPSULE "seqmorph._core.vertex_graph"
+
+static void free_graph_capsule(PyObject *capsule)
+{
+    sm_vertex_graph_free(PyCapsule_GetPointer(capsule, GRAPH_CAPSULE));
+}
+
+PyDoc_STRVAR(vertex_graph_doc,
+             "vertex_graph(vertex_count, edges)\n\n"
+             "The `vertex_count` vertices and `edges` (e, 2) int32 between them, as a capsule\n"
+             "for enclosed_parts.");
+
+static PyObject *py_vertex_graph(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertex_count", "edges", NULL};
+    Py_ssize_t n;
+    PyObject *edges;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "nO", keywords, &n, &edges))
+        return NULL;
+    if (n < 0)
+        return raise_status(module, SM_ERR_BAD_COUNT, "vertex_count", (size_t)-1);
+    Py_buffer v[1];
+    Py_ssize_t eshape[2] = {ANY, 2};
+    if (get_array(edges, &v[0], "edges", 'i', 2, eshape, 0) < 0)
+        return NULL;
+    sm_vertex_graph *graph = NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_vertex_graph_build(&graph, (size_t)n, v[0].buf, (size_t)v[0].shape[0]);
+    Py_END_ALLOW_THREADS
+    release_all(v, 1);
+    if (status != SM_OK)
+        return raise_status(module, status, status == SM_ERR_BAD_COUNT ? "vertex_count" : "edges",
+                            (size_t)-1);
+    PyObject *result = PyCapsule_New(graph, GRAPH_CAPSULE, free_graph_capsule);
+    if (!result)
+        sm_vertex_graph_free(graph);
+    return result;
+}
+
+PyDoc_STRVAR(enclosed_parts_doc,
+             "enclosed_parts(graph, inside, held, limit, enclosed)\n\n"
+             "Mark in `enclosed` (v,) bool the vertices outside `inside` (v,) bool in a part\n"
+             "the inside encloses, of fewer than `limit` vertices and holding no `held` (v,)\n"
+             "bool vertex (see seqmorph.h).");
+
+static PyObject *py_enclosed_parts(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"graph", "inside", "held", "limit", "enclosed", NULL};
+    PyObject *capsule, *objs[3];
+    double limit;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOdO", keywords, &capsule, &objs[0],
+                                     &objs[1], &limit, &objs[2]))
+        return NULL;
+    if (!PyCapsule_IsValid(capsule, GRAPH_CAPSULE)) {
+        PyErr_SetString(PyExc_TypeError, "graph: expected a capsule from vertex_graph");
+        return NULL;
+    }
+    const sm_vertex_graph *graph = PyCapsule_GetPointer(capsule, GRAPH_CAPSULE);
+    static const char *names[] = {"inside", "held", "enclosed"};
+    Py_buffer v[3];
+    Py_ssize_t shape[1] = {(Py_ssize_t)sm_vertex_graph_vertex_count(graph)};
+    for (int i = 0; i < 3; i++) {
+        if (get_array(objs[i], &v[i], names[i], '?', 1, shape, i == 2) < 0) {
+            release_all(v, i);
+            return NULL;
+        }
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_enclosed_parts(graph, v[0].buf, v[1].buf, limit, v[2].buf);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status, "enclosed_parts", (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 /* The positions (n, F, 3) float64 and edges (e, 2) int32 of objs[0] and
  * objs[1] into v[0] and v[1], as the edge kernels take them; -1 (raised,
  * nothing held) when either is refused. */
@@ -1569,6 +1647,10 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
      METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
+    {"vertex_graph", (PyCFunction)(void (*)(void))py_vertex_graph,
+     METH_VARARGS | METH_KEYWORDS, vertex_graph_doc},
+    {"enclosed_parts", (PyCFunction)(void (*)(void))py_enclosed_parts,
+     METH_VARARGS | METH_KEYWORDS, enclosed_parts_doc},
     {"edges_beyond", (PyCFunction)(void (*)(void))py_edges_beyond, METH_VARARGS | METH_KEYWORDS,
      edges_beyond_doc},
     {"svd3", (PyCFunction)(void (*)(void))py_svd3, METH_VARARGS | METH_KEYWORDS, svd3_doc},

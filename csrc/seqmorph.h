@@ -185,6 +185,32 @@ sm_status sm_connected_components(int32_t *labels, size_t *component_count, size
 sm_status sm_boundary_edges(int32_t *boundary, size_t *boundary_count, const int32_t *faces,
                             size_t face_count, size_t vertex_count);
 
+/* ---- vertex graphs ---- */
+/*
+ * A mesh's vertices and the edges between them (edge_count pairs of vertex
+ * indices), built once for questions about parts of the mesh grown ring
+ * by ring, whose cost follows the part. Read-only once built: threads may
+ * share it.
+ */
+typedef struct sm_vertex_graph sm_vertex_graph;
+sm_status sm_vertex_graph_build(sm_vertex_graph **out, size_t vertex_count, const int32_t *edges,
+                                size_t edge_count);
+void sm_vertex_graph_free(sm_vertex_graph *graph);
+size_t sm_vertex_graph_vertex_count(const sm_vertex_graph *graph);
+
+/*
+ * enclosed: out, one byte per vertex, 1 for the vertices outside `inside`
+ * (one byte per vertex, nonzero inside) that belong to a part the inside
+ * encloses: a connected part of the outside vertices next to the inside,
+ * grown from it ring by ring (4 rings, then twice as many each time)
+ * until every part still growing has at least `limit` vertices, that has
+ * stopped growing, has fewer than `limit` vertices, is not the largest
+ * part (the lowest-numbered of equally large ones), and holds no `held`
+ * vertex (one byte per vertex).
+ */
+sm_status sm_enclosed_parts(const sm_vertex_graph *graph, const unsigned char *inside,
+                            const unsigned char *held, double limit, unsigned char *enclosed);
+
 /* ---- edge strain ---- */
 /*
  * The (edge, frame) pairs whose squared length leaves [low[f], high[f]]

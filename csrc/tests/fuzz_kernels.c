@@ -137,6 +137,25 @@ int main(void)
         if (s == SM_OK)
             CHECK(components <= nv);
 
+        {   /* the faces' corners as edges; every enclosed vertex outside */
+            sm_vertex_graph *graph = NULL;
+            s = sm_vertex_graph_build(&graph, nv, faces, (3 * nf) / 2);
+            CHECK(known(s));
+            CHECK((s == SM_OK) == (graph != NULL));
+            if (s == SM_OK) {
+                unsigned char inside[MAX_VERTICES], held[MAX_VERTICES], enclosed[MAX_VERTICES];
+                for (size_t k = 0; k < nv; k++) {
+                    inside[k] = next(2);
+                    held[k] = next(8) == 0;
+                }
+                CHECK(sm_enclosed_parts(graph, inside, held, next(2) ? NAN : next(12),
+                                        enclosed) == SM_OK);
+                for (size_t k = 0; k < nv; k++)
+                    CHECK(!(enclosed[k] && (inside[k] || held[k])));
+                sm_vertex_graph_free(graph);
+            }
+        }
+
         {   /* every boundary edge is a side of a face */
             int32_t boundary[2 * 3 * MAX_FACES];
             size_t boundary_count = 0;

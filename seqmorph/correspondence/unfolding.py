@@ -54,7 +54,8 @@ import numpy as np
 
 from ..cage.segmentation import segment
 from ..errors import MeshError
-from ..geometry.kernels import ClosestPoints, TriangleTree, connected_components, untangle_plane
+from ..geometry.kernels import (ClosestPoints, TriangleTree, VertexGraph, connected_components,
+                                untangle_plane)
 from ..geometry.pseudo_normals import FeatureNormals
 from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges,
                                   faces_around, spans, used_vertices)
@@ -173,54 +174,16 @@ def _numbering(ids: np.ndarray, count: int) -> np.ndarray:
     return local
 
 
-def _enclosed(inside: np.ndarray, edges: np.ndarray, edges_at: tuple[np.ndarray, np.ndarray],
-              held: np.ndarray) -> np.ndarray:
+def _enclosed(inside: np.ndarray, graph: VertexGraph, held: np.ndarray) -> np.ndarray:
     """Which vertices outside the piece belong to a part enclosed by it: a
     connected part of outside vertices next to it that is not the largest,
     is small beside the inside, and holds no marker (every other part of
     the body, a paw beyond a leg's tube, has a joint's marker). A part not
     next to the piece (an eye's shell) is not enclosed by it. The parts
-    are grown from the piece outwards, more rings each time, only until
-    each is whole or as large as an enclosed part may be: the cost follows
-    the piece, not the mesh. edges_at: each vertex's edges (faces_around
-    of `edges`)."""
-    limit = ISLAND_FRACTION * inside.sum()
-    start, edge_ids = edges_at
-
-    def outside_next_to(vertices):
-        ends = edges[edge_ids[spans(start, vertices)[1]]].ravel()
-        return _distinct(ends[~inside[ends]], len(inside))
-
-    region = np.zeros(len(inside), dtype=bool)
-    frontier = outside_next_to(np.flatnonzero(inside))
-    if frontier.size == 0:
-        return region  # nothing outside borders the piece
-    region[frontier] = True
-    rings = 4  # grown before the parts are first looked at; doubled each time after
-    while True:
-        for _ in range(rings):
-            if frontier.size == 0:
-                break
-            frontier = outside_next_to(frontier)
-            frontier = frontier[~region[frontier]]
-            region[frontier] = True
-        ids = np.flatnonzero(region)
-        local = _numbering(ids, len(inside))
-        among = edges[_distinct(edge_ids[spans(start, ids)[1]], len(edges))]
-        part = connected_components(len(ids), local[among[all_of(region, among)]])
-        size = np.bincount(part)
-        growing = np.zeros(len(size), dtype=bool)
-        growing[part[local[frontier]]] = True
-        if not (growing & (size < limit)).any():
-            break
-        rings *= 2
-    enclosed = ~growing & (size < limit)
-    if len(size):
-        enclosed[size.argmax()] = False
-    enclosed[part[held[ids]]] = False
-    out = np.zeros(len(inside), dtype=bool)
-    out[ids[enclosed[part]]] = True
-    return out
+    are grown from the piece outwards in C (VertexGraph.enclosed_parts),
+    only until each is whole or as large as an enclosed part may be: the
+    cost follows the piece, not the mesh (in numpy, 0.46 ms a piece)."""
+    return graph.enclosed_parts(inside, held, ISLAND_FRACTION * inside.sum())
 
 
 def _nearest_on_loops(points: np.ndarray, loops: list[np.ndarray]):
@@ -298,9 +261,10 @@ def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.nda
 
 def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
           disk: _Disk, target_vertices: np.ndarray, faces_at: tuple[np.ndarray, np.ndarray],
-          edges_at: tuple[np.ndarray, np.ndarray]) -> _Lifted | None:
-    """The compatible mesh (landed on the target; faces, edges (e, 2), and
-    each vertex's faces and edges: faces_around of them) as it lies in
+          edges_at: tuple[np.ndarray, np.ndarray], graph: VertexGraph) -> _Lifted | None:
+    """The compatible mesh (landed on the target; faces, edges (e, 2), each
+    vertex's faces and edges: faces_around of them, and the graph of its
+    edges) as it lies in
     `disk`, the vertices `held` (n,) bool kept where they are, with the
     triangles and edges among the lifted vertices gathered from theirs (a
     look at every triangle of a fine mesh, for every piece, took a tenth
@@ -314,7 +278,7 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     inside = piece_face >= 0
     if not inside.any():
         return None
-    loose = _enclosed(inside, edges, edges_at, held)
+    loose = _enclosed(inside, graph, held)
     member = inside | loose
     ids = np.flatnonzero(member)
     local = _numbering(ids, len(member))
@@ -589,6 +553,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     coverage = _Coverage(out.points, faces, reach)
     around = faces_around(faces, len(out.points))
     edges_at = faces_around(edges, len(out.points))
+    graph = VertexGraph(len(out.points), edges)
     rings = _fold_rings(out.points, edges, target)
     pieces = _pieces(segment(target.skeleton, target.vertices, target.faces).labels,
                      target.faces)
@@ -611,7 +576,8 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
                 continue
             attempt += 1
             tried_at[index] = attempt
-            lifted = _lift(out, faces, edges, held, disk, target.vertices, around, edges_at)
+            lifted = _lift(out, faces, edges, held, disk, target.vertices, around, edges_at,
+                           graph)
             if lifted is None:
                 continue
             uncovered_now = functools.cache(lambda: coverage.uncovered(disk.points))

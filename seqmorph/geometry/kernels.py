@@ -1,6 +1,7 @@
 """Mean value coordinates, cage deformation, winding numbers, ray crossings,
-closest points, connected components, patch boundaries, edges past their
-bounds, edge length totals and plane untangling (numpy in, numpy out)."""
+closest points, connected components, patch boundaries, parts enclosed in
+a vertex graph, edges past their bounds, edge length totals and plane
+untangling (numpy in, numpy out)."""
 from __future__ import annotations
 
 import threading
@@ -15,7 +16,7 @@ from .._memory import check_fits
 
 __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
-           "boundary_edges",
+           "boundary_edges", "VertexGraph",
            "edges_beyond", "edge_length_totals", "untangle_plane", "svd3"]
 
 
@@ -176,6 +177,41 @@ def boundary_edges(faces) -> np.ndarray:
     out = np.empty((3 * len(f), 2), dtype=np.int32)
     count = _core.boundary_edges(f, max(int(f.max()) + 1, 1), out)
     return out[:count]
+
+
+class VertexGraph:
+    """A mesh's `vertex_count` vertices and the edges (e, 2) between them,
+    in C, built once for questions about parts of the mesh grown ring by
+    ring, each costing what the part holds, not the mesh."""
+
+    def __init__(self, vertex_count: int, edges):
+        e = as_int32(edges, "edges")
+        if e.size == 0:
+            e = e.reshape(0, 2)
+        check_shape(e, "edges", (None, 2))
+        self.vertex_count = int(vertex_count)
+        self._capsule = _core.vertex_graph(self.vertex_count, e)
+
+    def _mask(self, value, name: str) -> np.ndarray:
+        mask = np.ascontiguousarray(value, dtype=bool)
+        check_shape(mask, name, (self.vertex_count,))
+        return mask
+
+    def enclosed_parts(self, inside, held, limit: float) -> np.ndarray:
+        """Which vertices (n,) bool outside `inside` (n,) bool belong to a
+        part the inside encloses: a connected part of the outside vertices
+        next to it, grown ring by ring (4 rings, then twice as many each
+        time, until every part still growing has `limit` vertices or more),
+        that has stopped growing, has fewer than `limit` vertices, is not
+        the largest part (the one with the lowest vertex of equally large
+        ones) and holds no `held` (n,) bool vertex. A part not next to the
+        inside is none. In C, without the GIL."""
+        if not np.isfinite(limit):
+            raise ArgumentError(f"limit: must be finite, got {limit}")
+        enclosed = np.empty(self.vertex_count, dtype=bool)
+        _core.enclosed_parts(self._capsule, self._mask(inside, "inside"),
+                             self._mask(held, "held"), float(limit), enclosed)
+        return enclosed
 
 
 def _edge_frames(positions, edges) -> tuple[np.ndarray, np.ndarray]:

@@ -285,42 +285,44 @@ def test_a_piece_a_fold_carried_out_of_the_region_is_lifted_unless_it_holds_a_ma
         width, border, dip):
     # The second case: a dip deeper than the first rings grown (they are doubled),
     # and a rest of the body grown only until it is too large to be enclosed.
-    from seqmorph.geometry.triangles import edges, faces_around
+    from seqmorph.geometry.kernels import VertexGraph
+    from seqmorph.geometry.triangles import edges
     from seqmorph.correspondence.unfolding import ISLAND_FRACTION, _enclosed
     index, faces = _grid(width)
     count = width * width
     grid_edges = edges(faces, count)
-    edges_at = faces_around(grid_edges, count)
+    graph = VertexGraph(count, grid_edges)
     inside = np.zeros((width, width), dtype=bool)
     inside[border:-border, border:-border] = True  # the border is the rest of the body
     at = slice(width // 2 - dip // 2, width // 2 - dip // 2 + dip)
     inside[at, at] = False                          # a block landed outside: a fold's dip
     inside = inside.ravel()
     held = np.zeros(count, dtype=bool)
-    enclosed = _enclosed(inside, grid_edges, edges_at, held)
+    enclosed = _enclosed(inside, graph, held)
     np.testing.assert_array_equal(np.flatnonzero(enclosed), np.sort(index[at, at].ravel()))
     np.testing.assert_array_equal(enclosed, _enclosed_by_whole_components(
         inside, grid_edges, held, ISLAND_FRACTION * inside.sum()))
     held[index[at, at][0, 0]] = True   # a marker there: another part of the body, not a dip
-    assert not _enclosed(inside, grid_edges, edges_at, held).any()
+    assert not _enclosed(inside, graph, held).any()
     # nothing outside, or nothing inside: nothing enclosed
-    assert not _enclosed(np.ones(count, dtype=bool), grid_edges, edges_at, held).any()
-    assert not _enclosed(np.zeros(count, dtype=bool), grid_edges, edges_at, held).any()
+    assert not _enclosed(np.ones(count, dtype=bool), graph, held).any()
+    assert not _enclosed(np.zeros(count, dtype=bool), graph, held).any()
 
 
 def test_enclosed_parts_match_every_outside_part_of_the_whole_mesh(rng):
     # random pieces of a grid: the parts grown from the piece are those the whole
     # mesh's components give
-    from seqmorph.geometry.triangles import edges, faces_around
+    from seqmorph.geometry.kernels import VertexGraph
+    from seqmorph.geometry.triangles import edges
     from seqmorph.correspondence.unfolding import ISLAND_FRACTION, _enclosed
     index, faces = _grid(30)
     grid_edges = edges(faces, 900)
-    edges_at = faces_around(grid_edges, 900)
+    graph = VertexGraph(900, grid_edges)
     for _ in range(40):
         inside = rng.random(900) < rng.uniform(0.3, 0.9)
         held = rng.random(900) < 0.01
         np.testing.assert_array_equal(
-            _enclosed(inside, grid_edges, edges_at, held),
+            _enclosed(inside, graph, held),
             _enclosed_by_whole_components(inside, grid_edges, held,
                                           ISLAND_FRACTION * inside.sum()))
 
@@ -329,7 +331,7 @@ def test_a_separate_shell_is_not_enclosed_by_a_piece_and_stays_where_it_landed_i
     # An eye: a small part of the mesh of its own. Away from the piece it is no dip of
     # a fold (lifting it left every placing without a unique answer); landed in the
     # piece, nothing around it holds it, so it keeps its place.
-    from seqmorph.geometry.kernels import ClosestPoints
+    from seqmorph.geometry.kernels import ClosestPoints, VertexGraph
     from seqmorph.geometry.triangles import edges, faces_around
     from seqmorph.correspondence.unfolding import ISLAND_FRACTION, _Disk, _enclosed, _lift
     width = 15
@@ -340,11 +342,12 @@ def test_a_separate_shell_is_not_enclosed_by_a_piece_and_stays_where_it_landed_i
     count = grid_count + 9
     both_edges = edges(both, count)
     faces_at, edges_at = faces_around(both, count), faces_around(both_edges, count)
+    graph = VertexGraph(count, both_edges)
     inside = np.zeros(count, dtype=bool)
     inside[index[1:-1, 1:-1].ravel()] = True
     held = np.zeros(count, dtype=bool)
     assert 9 < ISLAND_FRACTION * inside.sum()  # small enough to be enclosed, were it a dip
-    assert not _enclosed(inside, both_edges, edges_at, held).any()
+    assert not _enclosed(inside, graph, held).any()
     # the grid is the target too, its inner faces the piece; the eye landed on one
     grid = np.column_stack([index.ravel() % width, index.ravel() // width,
                             np.zeros(grid_count)]).astype(float)
@@ -356,13 +359,14 @@ def test_a_separate_shell_is_not_enclosed_by_a_piece_and_stays_where_it_landed_i
     middle = index[width // 2, width // 2]
     landed = ClosestPoints(np.vstack([grid, np.tile(grid[middle], (9, 1))]),
                            np.concatenate([first_face, np.full(9, piece[0])]), np.zeros(count))
-    lifted = _lift(landed, both, both_edges, held, disk, grid, faces_at, edges_at)
+    lifted = _lift(landed, both, both_edges, held, disk, grid, faces_at, edges_at, graph)
     eye = np.isin(lifted.ids, eye_index.ravel())
     assert eye.sum() == 9 and lifted.fixed[eye].all()
     assert not lifted.fixed[~eye].all()
     # nothing landed in the disk: nothing to lift
     elsewhere = ClosestPoints(landed.points, np.full(count, len(faces) - 1), landed.distance)
-    assert _lift(elsewhere, both, both_edges, held, disk, grid, faces_at, edges_at) is None
+    assert _lift(elsewhere, both, both_edges, held, disk, grid, faces_at, edges_at,
+                 graph) is None
 
 
 def test_coverage_counts_a_placing_tried_and_follows_the_one_kept():

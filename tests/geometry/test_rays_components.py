@@ -1,6 +1,7 @@
 """Ray crossings against a sphere's intersection formula, closest points
 against dense samples (and a reused, moved tree against a new one),
-connected components against a breadth-first search, and argument errors."""
+connected components against a breadth-first search, the parts a vertex
+set encloses against the whole graph's components, and argument errors."""
 import numpy as np
 import pytest
 
@@ -76,6 +77,48 @@ def test_component_errors():
         connected_components(3, [[0, 1, 2]])
     with pytest.raises(seqmorph.MeshError, match="vertex_count"):
         connected_components(0, np.empty((0, 2), int))
+
+
+def test_enclosed_parts_of_a_random_graph_are_its_small_outside_parts_next_to_the_inside(rng):
+    # without the growth's early stop, from the whole graph's components: every part
+    # the C growth finds whole is one of these (the grid tests in test_xparam.py
+    # cover parts grown only until too large)
+    from seqmorph.geometry.kernels import VertexGraph
+    n = 300
+    for _ in range(30):
+        edges = rng.integers(0, n, size=(rng.integers(150, 400), 2))
+        inside, held = rng.random(n) < 0.3, rng.random(n) < 0.02
+        limit = float(rng.integers(2, 40))
+        outside = ~inside
+        part = connected_components(n, edges[outside[edges].all(axis=1)])
+        size = np.bincount(part[outside], minlength=part.max() + 1)
+        next_to = np.zeros(len(size), dtype=bool)
+        touching = edges[inside[edges].any(axis=1)].ravel()
+        next_to[part[touching[outside[touching]]]] = True
+        wanted = next_to & (size < limit)
+        if next_to.any():
+            largest = next_to & (size == size[next_to].max())
+            wanted[np.flatnonzero(largest)[0]] = False  # the lowest-numbered of the largest
+        wanted[part[held & outside]] = False
+        np.testing.assert_array_equal(VertexGraph(n, edges).enclosed_parts(inside, held, limit),
+                                      wanted[part] & outside)
+
+
+def test_vertex_graph_errors():
+    from seqmorph.geometry.kernels import VertexGraph
+    with pytest.raises(seqmorph.MeshError, match="edges"):
+        VertexGraph(3, [[0, 3]])
+    with pytest.raises(ValueError, match="edges"):
+        VertexGraph(3, [[0, 1, 2]])
+    with pytest.raises(seqmorph.MeshError, match="vertex_count"):
+        VertexGraph(0, np.empty((0, 2), int))
+    graph = VertexGraph(3, [[0, 1], [1, 2]])
+    with pytest.raises(ValueError, match="inside"):
+        graph.enclosed_parts(np.ones(4, dtype=bool), np.zeros(3, dtype=bool), 2)
+    with pytest.raises(ValueError, match="held"):
+        graph.enclosed_parts(np.ones(3, dtype=bool), np.zeros((3, 1), dtype=bool), 2)
+    with pytest.raises(ValueError, match="limit"):
+        graph.enclosed_parts(np.ones(3, dtype=bool), np.zeros(3, dtype=bool), np.nan)
 
 
 def test_closest_points_lie_on_their_face_and_beat_every_sample(rng):

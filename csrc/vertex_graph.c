@@ -1,0 +1,211 @@
+/* A mesh's vertices and the edges between them, built once, for growing
+ * parts of the mesh ring by ring at a cost that follows the part, not the
+ * mesh: the unfolding asks it, for each piece (some 80 times a compatible
+ * mesh), which parts of the mesh outside the piece the piece encloses. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "seqmorph.h"
+
+struct sm_vertex_graph {
+    size_t vertex_count;
+    int32_t *start;      /* vertex v's neighbours: neighbour[start[v] .. start[v + 1]) */
+    int32_t *neighbour;
+};
+
+sm_status sm_vertex_graph_build(sm_vertex_graph **out, size_t vertex_count, const int32_t *edges,
+                                size_t edge_count)
+{
+    *out = NULL;
+    if (vertex_count == 0 || vertex_count > INT32_MAX || edge_count > INT32_MAX / 2)
+        return SM_ERR_BAD_COUNT;
+    for (size_t e = 0; e < 2 * edge_count; e++)
+        if (edges[e] < 0 || (size_t)edges[e] >= vertex_count)
+            return SM_ERR_INDEX_OUT_OF_RANGE;
+    sm_vertex_graph *g = malloc(sizeof *g);
+    int32_t *start = calloc(vertex_count + 1, sizeof *start);
+    int32_t *neighbour = malloc((2 * edge_count + 1) * sizeof *neighbour);
+    if (!g || !start || !neighbour) {
+        free(g);
+        free(start);
+        free(neighbour);
+        return SM_ERR_NO_MEMORY;
+    }
+    for (size_t e = 0; e < 2 * edge_count; e++)
+        start[edges[e] + 1]++;
+    for (size_t v = 0; v < vertex_count; v++)
+        start[v + 1] += start[v];
+    for (size_t e = 0; e < 2 * edge_count; e++)
+        neighbour[start[edges[e]]++] = edges[e ^ 1];
+    memmove(start + 1, start, vertex_count * sizeof *start);
+    start[0] = 0;
+    g->vertex_count = vertex_count;
+    g->start = start;
+    g->neighbour = neighbour;
+    *out = g;
+    return SM_OK;
+}
+
+void sm_vertex_graph_free(sm_vertex_graph *graph)
+{
+    if (!graph)
+        return;
+    free(graph->start);
+    free(graph->neighbour);
+    free(graph);
+}
+
+size_t sm_vertex_graph_vertex_count(const sm_vertex_graph *graph) { return graph->vertex_count; }
+
+/* The part grown so far: its vertices in the order they joined, each
+ * vertex's place among them (valid where in_part), and its pieces: each
+ * place's parent towards its piece's root, and at the roots the piece's
+ * size, lowest vertex id and whether it is still growing. */
+typedef struct {
+    int32_t *vertices, *local, *parent, *size, *lowest;
+    unsigned char *in_part, *growing;
+    size_t count;
+} grown;
+
+static int32_t find_root(int32_t *parent, int32_t i)
+{
+    while (parent[i] != i) {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    return i;
+}
+
+/* Adds the neighbours of vertices[from .. to) that are neither inside nor
+ * in the part yet; returns the new count. */
+static size_t next_ring(const sm_vertex_graph *g, const unsigned char *inside, grown *p,
+                        size_t from, size_t to)
+{
+    size_t count = p->count;
+    for (size_t i = from; i < to; i++) {
+        int32_t v = p->vertices[i];
+        for (int32_t k = g->start[v]; k < g->start[v + 1]; k++) {
+            int32_t u = g->neighbour[k];
+            if (inside[u] || p->in_part[u])
+                continue;
+            p->in_part[u] = 1;
+            p->local[u] = (int32_t)count;
+            p->vertices[count++] = u;
+        }
+    }
+    return count;
+}
+
+/* The part's connected pieces (along edges among its vertices): each
+ * vertex's root, each root's size and lowest vertex id. */
+static void pieces(const sm_vertex_graph *g, grown *p)
+{
+    for (size_t i = 0; i < p->count; i++)
+        p->parent[i] = (int32_t)i;
+    for (size_t i = 0; i < p->count; i++) {
+        int32_t v = p->vertices[i];
+        for (int32_t k = g->start[v]; k < g->start[v + 1]; k++) {
+            int32_t u = g->neighbour[k];
+            if (!p->in_part[u])
+                continue;
+            int32_t a = find_root(p->parent, (int32_t)i), b = find_root(p->parent, p->local[u]);
+            if (a != b)
+                p->parent[a > b ? a : b] = a < b ? a : b;
+        }
+    }
+    for (size_t i = 0; i < p->count; i++) {
+        p->size[i] = 0;
+        p->lowest[i] = INT32_MAX;
+        p->growing[i] = 0;
+    }
+    for (size_t i = 0; i < p->count; i++) {
+        int32_t r = find_root(p->parent, (int32_t)i);
+        p->size[r]++;
+        if (p->vertices[i] < p->lowest[r])
+            p->lowest[r] = p->vertices[i];
+    }
+}
+
+sm_status sm_enclosed_parts(const sm_vertex_graph *graph, const unsigned char *inside,
+                            const unsigned char *held, double limit, unsigned char *enclosed)
+{
+    size_t n = graph->vertex_count;
+    memset(enclosed, 0, n);
+    grown p = {0};
+    p.vertices = malloc(n * sizeof *p.vertices);
+    p.local = malloc(n * sizeof *p.local);
+    p.parent = malloc(n * sizeof *p.parent);
+    p.size = malloc(n * sizeof *p.size);
+    p.lowest = malloc(n * sizeof *p.lowest);
+    p.in_part = calloc(n, 1);
+    p.growing = malloc(n);
+    sm_status status = SM_OK;
+    if (!p.vertices || !p.local || !p.parent || !p.size || !p.lowest || !p.in_part ||
+        !p.growing) {
+        status = SM_ERR_NO_MEMORY;
+        goto done;
+    }
+    /* the first ring: the outside vertices next to the inside */
+    for (size_t v = 0; v < n; v++) {
+        if (!inside[v])
+            continue;
+        for (int32_t k = graph->start[v]; k < graph->start[v + 1]; k++) {
+            int32_t u = graph->neighbour[k];
+            if (inside[u] || p.in_part[u])
+                continue;
+            p.in_part[u] = 1;
+            p.local[u] = (int32_t)p.count;
+            p.vertices[p.count++] = u;
+        }
+    }
+    if (p.count == 0)
+        goto done; /* nothing outside borders the inside */
+    /* Grown a few rings before the pieces are first looked at, twice as
+     * many each time after, until no piece that is still growing is
+     * smaller than `limit`. */
+    size_t ring_start = 0, rings = 4;
+    for (;;) {
+        for (size_t r = 0; r < rings && ring_start < p.count; r++) {
+            size_t end = p.count;
+            p.count = next_ring(graph, inside, &p, ring_start, end);
+            ring_start = end;
+        }
+        pieces(graph, &p);
+        int small_and_growing = 0;
+        for (size_t i = ring_start; i < p.count; i++) {
+            int32_t r = find_root(p.parent, (int32_t)i);
+            p.growing[r] = 1;
+            small_and_growing |= p.size[r] < limit;
+        }
+        if (!small_and_growing)
+            break;
+        rings *= 2;
+    }
+    /* the largest piece (the lowest-numbered of equals) is the rest of the body */
+    int32_t largest = -1;
+    for (size_t i = 0; i < p.count; i++) {
+        if (p.parent[i] != (int32_t)i)
+            continue;
+        if (largest < 0 || p.size[i] > p.size[largest] ||
+            (p.size[i] == p.size[largest] && p.lowest[i] < p.lowest[largest]))
+            largest = (int32_t)i;
+    }
+    /* a piece holding a held vertex is not enclosed: marked as growing */
+    for (size_t i = 0; i < p.count; i++)
+        if (held[p.vertices[i]])
+            p.growing[find_root(p.parent, (int32_t)i)] = 1;
+    for (size_t i = 0; i < p.count; i++) {
+        int32_t r = find_root(p.parent, (int32_t)i);
+        if (r != largest && !p.growing[r] && p.size[r] < limit)
+            enclosed[p.vertices[i]] = 1;
+    }
+done:
+    free(p.vertices);
+    free(p.local);
+    free(p.parent);
+    free(p.size);
+    free(p.lowest);
+    free(p.in_part);
+    free(p.growing);
+    return status;
+}
