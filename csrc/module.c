@@ -1135,6 +1135,56 @@ static PyObject *py_enclosed_parts(PyObject *module, PyObject *args, PyObject *k
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(place_by_weights_doc,
+             "place_by_weights(uv, placed, rows, cols, weights, symmetric)\n\n"
+             "Move every `placed` (n,) bool vertex of `uv` (n, 2) float64, in place, to the\n"
+             "weighted mean of its neighbours over the entries `rows`, `cols` (e,) int32 and\n"
+             "`weights` (e,) float64, the others held (see seqmorph.h).");
+
+static PyObject *py_place_by_weights(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"uv", "placed", "rows", "cols", "weights", "symmetric", NULL};
+    PyObject *objs[5];
+    int symmetric;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOp", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &objs[4], &symmetric))
+        return NULL;
+    Py_buffer v[5];
+    Py_ssize_t uv_shape[2] = {ANY, 2};
+    if (get_array(objs[0], &v[0], "uv", 'd', 2, uv_shape, 1) < 0)
+        return NULL;
+    Py_ssize_t vertex_shape[1] = {v[0].shape[0]}, entry_shape[1] = {ANY};
+    static const char *names[] = {"placed", "rows", "cols", "weights"};
+    static const char types[] = {'?', 'i', 'i', 'd'};
+    for (int i = 1; i < 5; i++) {
+        if (get_array(objs[i], &v[i], names[i - 1], types[i - 1], 1,
+                      i == 1 ? vertex_shape : entry_shape, 0) < 0) {
+            release_all(v, i);
+            return NULL;
+        }
+        if (i > 2 && v[i].shape[0] != v[2].shape[0]) {
+            PyErr_Format(PyExc_ValueError, "%s: expected %zd entries, as rows has, got %zd",
+                         names[i - 1], v[2].shape[0], v[i].shape[0]);
+            release_all(v, i + 1);
+            return NULL;
+        }
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_place_by_weights(v[0].buf, (size_t)v[0].shape[0], v[1].buf, v[2].buf, v[3].buf,
+                                 v[4].buf, (size_t)v[2].shape[0], symmetric);
+    Py_END_ALLOW_THREADS
+    release_all(v, 5);
+    if (status != SM_OK)
+        return raise_status(module, status,
+                            status == SM_ERR_INDEX_OUT_OF_RANGE ? "rows and cols"
+                            : status == SM_ERR_NOT_FINITE       ? "uv and weights"
+                            : status == SM_ERR_BAD_COUNT        ? "uv"
+                                                                : "place_by_weights",
+                            (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 /* The positions (n, F, 3) float64 and edges (e, 2) int32 of objs[0] and
  * objs[1] into v[0] and v[1], as the edge kernels take them; -1 (raised,
  * nothing held) when either is refused. */
@@ -1647,6 +1697,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
      METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
+    {"place_by_weights", (PyCFunction)(void (*)(void))py_place_by_weights,
+     METH_VARARGS | METH_KEYWORDS, place_by_weights_doc},
     {"vertex_graph", (PyCFunction)(void (*)(void))py_vertex_graph,
      METH_VARARGS | METH_KEYWORDS, vertex_graph_doc},
     {"enclosed_parts", (PyCFunction)(void (*)(void))py_enclosed_parts,

@@ -36,6 +36,7 @@ typedef enum sm_status {
     SM_ERR_SINGULAR,
     SM_ERR_SOLVER,             /* the sparse solver failed for another reason */
     SM_ERR_NO_PATH,            /* no time warp satisfies the stall and window limits */
+    SM_ERR_UNANCHORED,         /* a part of the vertices to place reaches no held one */
     SM_STATUS_COUNT
 } sm_status;
 
@@ -372,6 +373,23 @@ size_t sm_lu_unknown_count(const sm_lu *factor);
  * concurrently on one factor. */
 sm_status sm_lu_solve(const sm_lu *factor, double *x, const double *b, size_t rhs_count);
 void sm_lu_free(sm_lu *factor);
+
+/* ---- placing vertices by weights ---- */
+/*
+ * uv: in and out, vertex_count x 2: every vertex with `placed` nonzero (one
+ * byte per vertex) moved to the weighted mean of its neighbours j over the
+ * directed entries (rows i, cols j, weights, entry_count each; duplicates
+ * summed), the others held: one sparse solve, by Cholesky when `symmetric`
+ * (the weights the same both ways along every edge, so the system is SPD),
+ * by LU otherwise. With the held vertices on a convex polygon around the
+ * placed ones and positive weights, no triangle folds (Tutte, Floater).
+ * SM_ERR_UNANCHORED when a part of the placed vertices (along entries
+ * between them) has no entry to a held one; the solvers' statuses when the
+ * system is singular; uv is then unchanged.
+ */
+sm_status sm_place_by_weights(double *uv, size_t vertex_count, const unsigned char *placed,
+                              const int32_t *rows, const int32_t *cols, const double *weights,
+                              size_t entry_count, int symmetric);
 
 /* ---- pseudo-normals at closest points ---- */
 /*

@@ -17,6 +17,7 @@ const char *sm_status_message(sm_status status)
     case SM_ERR_SINGULAR: return "matrix is singular";
     case SM_ERR_SOLVER: return "sparse solver failed";
     case SM_ERR_NO_PATH: return "no time warp satisfies the stall and window limits";
+    case SM_ERR_UNANCHORED: return "a part of the vertices to place reaches no held vertex";
     case SM_STATUS_COUNT: break;
     }
     return "unknown status";

@@ -59,22 +59,13 @@ size_t sm_vertex_graph_vertex_count(const sm_vertex_graph *graph) { return graph
 
 /* The part grown so far: its vertices in the order they joined, each
  * vertex's place among them (valid where in_part), and its pieces: each
- * place's parent towards its piece's root, and at the roots the piece's
- * size, lowest vertex id and whether it is still growing. */
+ * place's piece, and per piece its size, lowest vertex id and whether it
+ * is still growing. */
 typedef struct {
-    int32_t *vertices, *local, *parent, *size, *lowest;
+    int32_t *vertices, *local, *piece, *size, *lowest, *pairs;
     unsigned char *in_part, *growing;
-    size_t count;
+    size_t count, piece_count;
 } grown;
-
-static int32_t find_root(int32_t *parent, int32_t i)
-{
-    while (parent[i] != i) {
-        parent[i] = parent[parent[i]];
-        i = parent[i];
-    }
-    return i;
-}
 
 /* Adds the neighbours of vertices[from .. to) that are neither inside nor
  * in the part yet; returns the new count. */
@@ -96,34 +87,36 @@ static size_t next_ring(const sm_vertex_graph *g, const unsigned char *inside, g
     return count;
 }
 
-/* The part's connected pieces (along edges among its vertices): each
- * vertex's root, each root's size and lowest vertex id. */
-static void pieces(const sm_vertex_graph *g, grown *p)
+/* The part's connected pieces along the edges among its vertices. */
+static sm_status pieces(const sm_vertex_graph *g, grown *p)
 {
-    for (size_t i = 0; i < p->count; i++)
-        p->parent[i] = (int32_t)i;
+    size_t pair_count = 0;
     for (size_t i = 0; i < p->count; i++) {
         int32_t v = p->vertices[i];
         for (int32_t k = g->start[v]; k < g->start[v + 1]; k++) {
             int32_t u = g->neighbour[k];
-            if (!p->in_part[u])
-                continue;
-            int32_t a = find_root(p->parent, (int32_t)i), b = find_root(p->parent, p->local[u]);
-            if (a != b)
-                p->parent[a > b ? a : b] = a < b ? a : b;
+            if (p->in_part[u]) {
+                p->pairs[2 * pair_count] = (int32_t)i;
+                p->pairs[2 * pair_count++ + 1] = p->local[u];
+            }
         }
     }
-    for (size_t i = 0; i < p->count; i++) {
-        p->size[i] = 0;
-        p->lowest[i] = INT32_MAX;
-        p->growing[i] = 0;
+    sm_status status = sm_connected_components(p->piece, &p->piece_count, p->count, p->pairs,
+                                               pair_count);
+    if (status != SM_OK)
+        return status;
+    for (size_t c = 0; c < p->piece_count; c++) {
+        p->size[c] = 0;
+        p->lowest[c] = INT32_MAX;
+        p->growing[c] = 0;
     }
     for (size_t i = 0; i < p->count; i++) {
-        int32_t r = find_root(p->parent, (int32_t)i);
-        p->size[r]++;
-        if (p->vertices[i] < p->lowest[r])
-            p->lowest[r] = p->vertices[i];
+        int32_t c = p->piece[i];
+        p->size[c]++;
+        if (p->vertices[i] < p->lowest[c])
+            p->lowest[c] = p->vertices[i];
     }
+    return SM_OK;
 }
 
 sm_status sm_enclosed_parts(const sm_vertex_graph *graph, const unsigned char *inside,
@@ -134,13 +127,15 @@ sm_status sm_enclosed_parts(const sm_vertex_graph *graph, const unsigned char *i
     grown p = {0};
     p.vertices = malloc(n * sizeof *p.vertices);
     p.local = malloc(n * sizeof *p.local);
-    p.parent = malloc(n * sizeof *p.parent);
+    p.piece = malloc(n * sizeof *p.piece);
     p.size = malloc(n * sizeof *p.size);
     p.lowest = malloc(n * sizeof *p.lowest);
+    /* each edge both ways, at most */
+    p.pairs = malloc(((size_t)graph->start[n] + 1) * 2 * sizeof *p.pairs);
     p.in_part = calloc(n, 1);
     p.growing = malloc(n);
     sm_status status = SM_OK;
-    if (!p.vertices || !p.local || !p.parent || !p.size || !p.lowest || !p.in_part ||
+    if (!p.vertices || !p.local || !p.piece || !p.size || !p.lowest || !p.pairs || !p.in_part ||
         !p.growing) {
         status = SM_ERR_NO_MEMORY;
         goto done;
@@ -170,39 +165,39 @@ sm_status sm_enclosed_parts(const sm_vertex_graph *graph, const unsigned char *i
             p.count = next_ring(graph, inside, &p, ring_start, end);
             ring_start = end;
         }
-        pieces(graph, &p);
+        if ((status = pieces(graph, &p)) != SM_OK)
+            goto done;
         int small_and_growing = 0;
         for (size_t i = ring_start; i < p.count; i++) {
-            int32_t r = find_root(p.parent, (int32_t)i);
-            p.growing[r] = 1;
-            small_and_growing |= p.size[r] < limit;
+            int32_t c = p.piece[i];
+            p.growing[c] = 1;
+            small_and_growing |= p.size[c] < limit;
         }
         if (!small_and_growing)
             break;
         rings *= 2;
     }
-    /* the largest piece (the lowest-numbered of equals) is the rest of the body */
-    int32_t largest = -1;
-    for (size_t i = 0; i < p.count; i++) {
-        if (p.parent[i] != (int32_t)i)
-            continue;
-        if (largest < 0 || p.size[i] > p.size[largest] ||
-            (p.size[i] == p.size[largest] && p.lowest[i] < p.lowest[largest]))
-            largest = (int32_t)i;
-    }
+    /* the largest piece (of equals, the one with the lowest vertex) is the
+     * rest of the body */
+    size_t largest = 0;
+    for (size_t c = 1; c < p.piece_count; c++)
+        if (p.size[c] > p.size[largest] ||
+            (p.size[c] == p.size[largest] && p.lowest[c] < p.lowest[largest]))
+            largest = c;
     /* a piece holding a held vertex is not enclosed: marked as growing */
     for (size_t i = 0; i < p.count; i++)
         if (held[p.vertices[i]])
-            p.growing[find_root(p.parent, (int32_t)i)] = 1;
+            p.growing[p.piece[i]] = 1;
     for (size_t i = 0; i < p.count; i++) {
-        int32_t r = find_root(p.parent, (int32_t)i);
-        if (r != largest && !p.growing[r] && p.size[r] < limit)
+        size_t c = (size_t)p.piece[i];
+        if (c != largest && !p.growing[c] && p.size[c] < limit)
             enclosed[p.vertices[i]] = 1;
     }
 done:
     free(p.vertices);
     free(p.local);
-    free(p.parent);
+    free(p.piece);
+    free(p.pairs);
     free(p.size);
     free(p.lowest);
     free(p.in_part);

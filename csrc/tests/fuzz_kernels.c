@@ -156,6 +156,22 @@ int main(void)
             }
         }
 
+        {   /* the faces' corners as entries, about half the vertices placed */
+            unsigned char placed[MAX_VERTICES];
+            double uv[2 * MAX_VERTICES], entry_weights[3 * MAX_FACES];
+            size_t entries = (3 * nf) / 2;
+            for (size_t k = 0; k < nv; k++) {
+                placed[k] = next(2);
+                uv[2 * k] = coordinate(hostile);
+                uv[2 * k + 1] = coordinate(0);
+            }
+            for (size_t k = 0; k < entries; k++)
+                entry_weights[k] = hostile && next(6) == 0 ? NAN : uniform(&state, 0.0, 2.0);
+            s = sm_place_by_weights(uv, nv, placed, faces, faces + entries, entry_weights,
+                                    entries, next(2));
+            CHECK(known(s));
+        }
+
         {   /* every boundary edge is a side of a face */
             int32_t boundary[2 * 3 * MAX_FACES];
             size_t boundary_count = 0;

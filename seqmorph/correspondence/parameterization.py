@@ -13,10 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _core
 from .._arrays import as_float64, as_int32, check_shape
 from ..errors import ArgumentError, MeshError, SolverError
-from ..geometry.kernels import connected_components
-from ..geometry.sparse import CholeskyFactor, LUFactor
 from ..geometry.triangles import boundary_edges, used_vertices
 
 __all__ = ["boundary_loops", "mean_value_weights", "place_by_weights",
@@ -73,40 +72,23 @@ def place_by_weights(uv: np.ndarray, placed: np.ndarray, rows: np.ndarray, cols:
     """uv (n, 2) with every `placed` vertex i at the weighted mean of its
     neighbours j over the directed edges (rows i, cols j, positive weights,
     duplicates summed), the other vertices held where they are: one sparse
-    solve (UMFPACK). With the held vertices on a convex polygon around the
-    placed ones, no triangle folds (Tutte, Floater). `symmetric`: the
-    weights are the same both ways along every edge (uniform ones, say), so
-    the system is symmetric positive definite and CHOLMOD solves it (2.5-4x
-    faster than UMFPACK on the unfolding's few hundred vertices). Raises
-    MeshError when a part of the placed vertices does not reach a held
-    one."""
-    ids = np.flatnonzero(placed)
-    if ids.size == 0:
-        return uv.copy()
-    local = np.full(len(uv), -1)
-    local[ids] = np.arange(len(ids))
-    keep = placed[rows]
-    rows, cols, weights = local[rows[keep]], cols[keep], weights[keep]
-    among = placed[cols]
-    piece = connected_components(len(ids), np.column_stack([rows[among], local[cols[among]]]))
-    anchored = np.zeros(int(piece.max(initial=0)) + 1, dtype=bool)
-    anchored[piece[rows[~among]]] = True
-    if not anchored[piece].all():
-        raise MeshError("faces: a part of the patch does not reach its boundary")
-    total = np.bincount(rows, weights, minlength=len(ids))
-    matrix = (np.concatenate([rows[among], np.arange(len(ids))]),
-              np.concatenate([local[cols[among]], np.arange(len(ids))]),
-              np.concatenate([-weights[among], total]), (len(ids), len(ids)))
-    rhs = np.stack([np.bincount(rows[~among], weights[~among] * uv[cols[~among], axis],
-                                minlength=len(ids)) for axis in range(2)], axis=1)
-    out = uv.copy()
+    solve, in C without the GIL (csrc/placement.c). With the held vertices
+    on a convex polygon around the placed ones, no triangle folds (Tutte,
+    Floater). `symmetric`: the weights are the same both ways along every
+    edge (uniform ones, say), so the system is symmetric positive definite
+    and CHOLMOD solves it (2.5-4x faster than UMFPACK on the unfolding's few
+    hundred vertices). Raises MeshError when a part of the placed vertices
+    does not reach a held one."""
+    out = as_float64(uv, "uv").copy()
+    check_shape(out, "uv", (None, 2))
+    mask = np.ascontiguousarray(placed, dtype=bool)
+    check_shape(mask, "placed", (len(out),))
+    if len(out) == 0:
+        return out
     try:
-        if symmetric:
-            upper = matrix[0] <= matrix[1]
-            factor = CholeskyFactor.spd(tuple(part[upper] for part in matrix[:3]) + matrix[3:])
-        else:
-            factor = LUFactor(matrix)
-        out[ids] = factor.solve(rhs)
+        _core.place_by_weights(out, mask, as_int32(rows, "rows").ravel(),
+                               as_int32(cols, "cols").ravel(),
+                               as_float64(weights, "weights").ravel(), bool(symmetric))
     except SolverError as error:
         raise MeshError("faces: the patch has degenerate triangles that leave its mean value "
                         "combinations undefined") from error

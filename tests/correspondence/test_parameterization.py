@@ -64,7 +64,7 @@ def test_patch_errors_are_reported():
     v, f = icosphere(1)
     with pytest.raises(seqmorph.MeshError, match="closed"):
         disk_parameterization(v, f)
-    with pytest.raises(seqmorph.MeshError, match="reach its boundary"):
+    with pytest.raises(seqmorph.MeshError, match="reaches no held vertex"):
         # a closed sphere beside the square: none of its vertices is held
         sq, sf = _grid(3, np.random.default_rng(0))
         both_v = np.vstack([sq, v + 5])
@@ -111,5 +111,26 @@ def test_symmetric_weights_are_placed_as_the_general_solve_places_them(rng):
     symmetric = place_by_weights(uv, ~held, *weights, symmetric=True)
     np.testing.assert_allclose(symmetric, general, atol=1e-12)
     assert (_areas(symmetric, f) > 0).all()
-    with pytest.raises(seqmorph.MeshError, match="reach its boundary"):
+    with pytest.raises(seqmorph.MeshError, match="reaches no held vertex"):
         place_by_weights(uv, np.ones(len(v), dtype=bool), *weights, symmetric=True)
+
+
+def test_place_by_weights_refuses_entries_that_do_not_fit_and_leaves_uv_alone():
+    from seqmorph.correspondence.parameterization import place_by_weights
+    uv = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [9.0, 9.0]])
+    placed = np.array([False, False, False, True])
+    rows, cols = np.array([3, 3, 3]), np.array([0, 1, 2])
+    placed_uv = place_by_weights(uv, placed, rows, cols, np.ones(3))
+    np.testing.assert_allclose(placed_uv[3], [0.5, 1 / 3], atol=1e-12)
+    assert uv[3].tolist() == [9.0, 9.0]  # the input is not written
+    with pytest.raises(seqmorph.MeshError, match="index out of range"):
+        place_by_weights(uv, placed, rows, np.array([0, 1, 4]), np.ones(3))
+    with pytest.raises(seqmorph.ArgumentError, match="placed"):
+        place_by_weights(uv, placed[:3], rows, cols, np.ones(3))
+    with pytest.raises(ValueError, match="weights"):
+        place_by_weights(uv, placed, rows, cols, np.ones(2))
+    with pytest.raises(seqmorph.MeshError, match="NaN"):
+        place_by_weights(uv, placed, rows, cols, np.array([1.0, np.nan, 1.0]))
+    # the held vertices' weights all zero: no mean to take
+    with pytest.raises(seqmorph.MeshError, match="degenerate triangles"):
+        place_by_weights(uv, placed, rows, cols, np.zeros(3), symmetric=True)

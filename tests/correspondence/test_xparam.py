@@ -182,7 +182,7 @@ def test_a_cap_touching_itself_at_a_vertex_is_cut_to_one_disk():
 def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exactly(pair):
     # With the target's own mesh as the source, the source's mean value weights are
     # those of the disk's parameterization, so the pushed vertices return to their place.
-    from seqmorph.geometry.kernels import TriangleTree
+    from seqmorph.geometry.kernels import TriangleTree, VertexGraph
     from seqmorph.geometry.triangles import edges, faces_around
     from seqmorph.correspondence.parameterization import mean_value_weights, place_by_weights
     from seqmorph.correspondence.unfolding import RINGS, _lay_in_disk, _lift, _untangle
@@ -204,7 +204,7 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     in_cap[cap] = True
     lifted = _lift(landed, f, mesh_edges, np.zeros(len(v), dtype=bool),
                    _lay_in_disk(v, f, in_cap), v, faces_around(f, len(v)),
-                   faces_around(mesh_edges, len(v)))
+                   faces_around(mesh_edges, len(v)), VertexGraph(len(v), mesh_edges))
     np.testing.assert_array_equal(lifted.ids, np.sort(lifted.ids))
     weights = mean_value_weights(v[lifted.ids], lifted.faces)
     moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights),
