@@ -76,6 +76,31 @@ static void release_all(Py_buffer *views, int count)
         PyBuffer_Release(&views[i]);
 }
 
+/* One argument's layout for get_arrays: its name, dtype ('d', 'i' or '?'),
+ * dimensions and their sizes (ANY where any), and whether it is written. */
+typedef struct {
+    const char *name;
+    char type;
+    int ndim;
+    Py_ssize_t shape[3];
+    int writable;
+} array_spec;
+
+/* objs[first .. count) into v[first .. count) as specs[first .. count)
+ * describe them; on failure raises and releases every view from v[0] on. */
+static int get_arrays(PyObject *const *objs, Py_buffer *v, const array_spec *specs, int first,
+                      int count)
+{
+    for (int i = first; i < count; i++) {
+        const array_spec *a = &specs[i];
+        if (get_array(objs[i], &v[i], a->name, a->type, a->ndim, a->shape, a->writable) < 0) {
+            release_all(v, i);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 static PyObject *exception_for(PyObject *module, sm_status status)
 {
     switch (status) {
@@ -1057,6 +1082,48 @@ static PyObject *py_boundary_edges(PyObject *module, PyObject *args, PyObject *k
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(nearest_on_loops_doc,
+             "nearest_on_loops(points, loop_points, loop_ends, which, fraction)\n\n"
+             "For `points` (k, 3) float64, write into `which` (k,) int32 the closed polyline\n"
+             "of `loop_points` (p, 3) float64, polyline l ending before point loop_ends[l]\n"
+             "((l,) int32), whose nearest point is nearest, and into `fraction` (k,) float64\n"
+             "where along it that point lies, as a fraction of its length.");
+
+static PyObject *py_nearest_on_loops(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"points", "loop_points", "loop_ends", "which", "fraction", NULL};
+    PyObject *objs[5];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &objs[4]))
+        return NULL;
+    Py_buffer v[5];
+    array_spec specs[5] = {{"points", 'd', 2, {ANY, 3}, 0}, {"loop_points", 'd', 2, {ANY, 3}, 0},
+                           {"loop_ends", 'i', 1, {ANY}, 0}, {"which", 'i', 1, {ANY}, 1},
+                           {"fraction", 'd', 1, {ANY}, 1}};
+    if (get_arrays(objs, v, specs, 0, 1) < 0)
+        return NULL;
+    specs[3].shape[0] = specs[4].shape[0] = v[0].shape[0];
+    if (get_arrays(objs, v, specs, 1, 5) < 0)
+        return NULL;
+    size_t loop_count = (size_t)v[2].shape[0];
+    const int32_t *ends = v[2].buf;
+    if (loop_count && (ends[loop_count - 1] < 0 || ends[loop_count - 1] > v[1].shape[0])) {
+        release_all(v, 5);
+        return raise_status(module, SM_ERR_INDEX_OUT_OF_RANGE, "loop_ends", (size_t)-1);
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_nearest_on_loops(v[3].buf, v[4].buf, v[0].buf, (size_t)v[0].shape[0], v[1].buf,
+                                 ends, loop_count);
+    Py_END_ALLOW_THREADS
+    release_all(v, 5);
+    if (status != SM_OK)
+        return raise_status(module, status,
+                            status == SM_ERR_NOT_FINITE ? "points and loop_points" : "loop_ends",
+                            (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 #define GRAPH_CAPSULE "seqmorph._core.vertex_graph"
 
 static void free_graph_capsule(PyObject *capsule)
@@ -1116,15 +1183,12 @@ static PyObject *py_enclosed_parts(PyObject *module, PyObject *args, PyObject *k
         return NULL;
     }
     const sm_vertex_graph *graph = PyCapsule_GetPointer(capsule, GRAPH_CAPSULE);
-    static const char *names[] = {"inside", "held", "enclosed"};
+    Py_ssize_t n = (Py_ssize_t)sm_vertex_graph_vertex_count(graph);
     Py_buffer v[3];
-    Py_ssize_t shape[1] = {(Py_ssize_t)sm_vertex_graph_vertex_count(graph)};
-    for (int i = 0; i < 3; i++) {
-        if (get_array(objs[i], &v[i], names[i], '?', 1, shape, i == 2) < 0) {
-            release_all(v, i);
-            return NULL;
-        }
-    }
+    const array_spec specs[3] = {{"inside", '?', 1, {n}, 0}, {"held", '?', 1, {n}, 0},
+                                 {"enclosed", '?', 1, {n}, 1}};
+    if (get_arrays(objs, v, specs, 0, 3) < 0)
+        return NULL;
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
     status = sm_enclosed_parts(graph, v[0].buf, v[1].buf, limit, v[2].buf);
@@ -1132,6 +1196,40 @@ static PyObject *py_enclosed_parts(PyObject *module, PyObject *args, PyObject *k
     release_all(v, 3);
     if (status != SM_OK)
         return raise_status(module, status, "enclosed_parts", (size_t)-1);
+    Py_RETURN_NONE;
+}
+
+PyDoc_STRVAR(mean_value_weights_doc,
+             "mean_value_weights(vertices, faces, rows, cols, weights)\n\n"
+             "Write Floater's mean value weights of the patch (`vertices` (n, 3) float64,\n"
+             "`faces` (m, 3) int32) into `rows`, `cols` (6 m,) int32 and `weights` (6 m,)\n"
+             "float64 (see seqmorph.h for their order).");
+
+static PyObject *py_mean_value_weights(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertices", "faces", "rows", "cols", "weights", NULL};
+    PyObject *objs[5];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &objs[4]))
+        return NULL;
+    Py_buffer v[5];
+    array_spec specs[5] = {{"vertices", 'd', 2, {ANY, 3}, 0}, {"faces", 'i', 2, {ANY, 3}, 0},
+                           {"rows", 'i', 1, {ANY}, 1}, {"cols", 'i', 1, {ANY}, 1},
+                           {"weights", 'd', 1, {ANY}, 1}};
+    if (get_arrays(objs, v, specs, 0, 2) < 0)
+        return NULL;
+    specs[2].shape[0] = specs[3].shape[0] = specs[4].shape[0] = 6 * v[1].shape[0];
+    if (get_arrays(objs, v, specs, 2, 5) < 0)
+        return NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_mean_value_weights(v[2].buf, v[3].buf, v[4].buf, v[0].buf, (size_t)v[0].shape[0],
+                                   v[1].buf, (size_t)v[1].shape[0]);
+    Py_END_ALLOW_THREADS
+    release_all(v, 5);
+    if (status != SM_OK)
+        return raise_status(module, status, status == SM_ERR_NOT_FINITE ? "vertices" : "faces",
+                            (size_t)-1);
     Py_RETURN_NONE;
 }
 
@@ -1150,25 +1248,17 @@ static PyObject *py_place_by_weights(PyObject *module, PyObject *args, PyObject 
                                      &objs[2], &objs[3], &objs[4], &symmetric))
         return NULL;
     Py_buffer v[5];
-    Py_ssize_t uv_shape[2] = {ANY, 2};
-    if (get_array(objs[0], &v[0], "uv", 'd', 2, uv_shape, 1) < 0)
+    array_spec specs[5] = {{"uv", 'd', 2, {ANY, 2}, 1}, {"placed", '?', 1, {ANY}, 0},
+                           {"rows", 'i', 1, {ANY}, 0}, {"cols", 'i', 1, {ANY}, 0},
+                           {"weights", 'd', 1, {ANY}, 0}};
+    if (get_arrays(objs, v, specs, 0, 1) < 0)
         return NULL;
-    Py_ssize_t vertex_shape[1] = {v[0].shape[0]}, entry_shape[1] = {ANY};
-    static const char *names[] = {"placed", "rows", "cols", "weights"};
-    static const char types[] = {'?', 'i', 'i', 'd'};
-    for (int i = 1; i < 5; i++) {
-        if (get_array(objs[i], &v[i], names[i - 1], types[i - 1], 1,
-                      i == 1 ? vertex_shape : entry_shape, 0) < 0) {
-            release_all(v, i);
-            return NULL;
-        }
-        if (i > 2 && v[i].shape[0] != v[2].shape[0]) {
-            PyErr_Format(PyExc_ValueError, "%s: expected %zd entries, as rows has, got %zd",
-                         names[i - 1], v[2].shape[0], v[i].shape[0]);
-            release_all(v, i + 1);
-            return NULL;
-        }
-    }
+    specs[1].shape[0] = v[0].shape[0];
+    if (get_arrays(objs, v, specs, 1, 3) < 0)
+        return NULL;
+    specs[3].shape[0] = specs[4].shape[0] = v[2].shape[0]; /* one per entry, as rows */
+    if (get_arrays(objs, v, specs, 3, 5) < 0)
+        return NULL;
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
     status = sm_place_by_weights(v[0].buf, (size_t)v[0].shape[0], v[1].buf, v[2].buf, v[3].buf,
@@ -1697,8 +1787,12 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
      METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
+    {"mean_value_weights", (PyCFunction)(void (*)(void))py_mean_value_weights,
+     METH_VARARGS | METH_KEYWORDS, mean_value_weights_doc},
     {"place_by_weights", (PyCFunction)(void (*)(void))py_place_by_weights,
      METH_VARARGS | METH_KEYWORDS, place_by_weights_doc},
+    {"nearest_on_loops", (PyCFunction)(void (*)(void))py_nearest_on_loops,
+     METH_VARARGS | METH_KEYWORDS, nearest_on_loops_doc},
     {"vertex_graph", (PyCFunction)(void (*)(void))py_vertex_graph,
      METH_VARARGS | METH_KEYWORDS, vertex_graph_doc},
     {"enclosed_parts", (PyCFunction)(void (*)(void))py_enclosed_parts,

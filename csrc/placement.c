@@ -4,9 +4,64 @@
  * The unfolding's placings and its disks' mean value parameterizations,
  * some 250 a compatible mesh of a few hundred vertices each: their
  * numbering, check and assembly took a quarter of their time in numpy. */
+#include <math.h>
 #include <stdlib.h>
 
 #include "seqmorph.h"
+
+/* Floater's weights for corner `corner` of each face, into the blocks
+ * `corner` * 2 (towards the next corner) and `corner` * 2 + 1 (towards the
+ * one after) of face_count entries each. */
+static void corner_weights(const double *v, const int32_t *faces, size_t face_count, int corner,
+                           int32_t *rows, int32_t *cols, double *weights)
+{
+    size_t to_next = 2 * (size_t)corner * face_count, to_last = to_next + face_count;
+    for (size_t k = 0; k < face_count; k++) {
+        const int32_t *f = faces + 3 * k;
+        int32_t i = f[corner], j = f[(corner + 1) % 3], l = f[(corner + 2) % 3];
+        double a[3], b[3];
+        for (int d = 0; d < 3; d++) {
+            a[d] = v[3 * j + d] - v[3 * i + d];
+            b[d] = v[3 * l + d] - v[3 * i + d];
+        }
+        double length_a = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        double length_b = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+        double dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2], lengths = length_a * length_b;
+        double cross[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                           a[0] * b[1] - a[1] * b[0]};
+        double sine = sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]);
+        /* tan(angle / 2) = |a x b| / (|a||b| + a.b) = (|a||b| - a.b) / |a x b|, each
+         * where it does not cancel: acos of the cosine lost up to a third of
+         * the digits at thin corners. A corner with an edge of no length
+         * takes 1, as an angle of 90 degrees (its weight then pulls the two
+         * ends together). */
+        double half_tangent = lengths < 1e-300 ? 1.0
+                              : dot >= 0.0     ? sine / (lengths + dot)
+                              : sine > 0.0     ? (lengths - dot) / sine
+                                               : tan(0.5 * acos(-1.0)); /* as acos gave it */
+        rows[to_next + k] = rows[to_last + k] = i;
+        cols[to_next + k] = j;
+        cols[to_last + k] = l;
+        weights[to_next + k] = half_tangent / fmax(length_a, 1e-300);
+        weights[to_last + k] = half_tangent / fmax(length_b, 1e-300);
+    }
+}
+
+sm_status sm_mean_value_weights(int32_t *rows, int32_t *cols, double *weights,
+                                const double *vertices, size_t vertex_count,
+                                const int32_t *faces, size_t face_count)
+{
+    if (vertex_count > INT32_MAX || face_count > INT32_MAX / 6)
+        return SM_ERR_BAD_COUNT;
+    sm_status status = sm_check_face_indices(faces, face_count, vertex_count, NULL);
+    if (status == SM_OK)
+        status = sm_check_finite(vertices, 3 * vertex_count, NULL);
+    if (status != SM_OK)
+        return status;
+    for (int corner = 0; corner < 3; corner++)
+        corner_weights(vertices, faces, face_count, corner, rows, cols, weights);
+    return SM_OK;
+}
 
 sm_status sm_place_by_weights(double *uv, size_t vertex_count, const unsigned char *placed,
                               const int32_t *rows, const int32_t *cols, const double *weights,

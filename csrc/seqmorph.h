@@ -186,6 +186,19 @@ sm_status sm_connected_components(int32_t *labels, size_t *component_count, size
 sm_status sm_boundary_edges(int32_t *boundary, size_t *boundary_count, const int32_t *faces,
                             size_t face_count, size_t vertex_count);
 
+/* ---- nearest points on closed polylines ---- */
+/*
+ * which, fraction: out, point_count each: for each point (3 doubles), the
+ * closed polyline whose nearest point is nearest (the first of equally near
+ * ones), and where along it that point lies as a fraction of its length from
+ * its first point (0 for a polyline of no length). The polylines' points lie
+ * one after another in loop_points (3 doubles each); polyline l ends before
+ * point loop_ends[l] (ascending, each loop at least one point).
+ */
+sm_status sm_nearest_on_loops(int32_t *which, double *fraction, const double *points,
+                              size_t point_count, const double *loop_points,
+                              const int32_t *loop_ends, size_t loop_count);
+
 /* ---- vertex graphs ---- */
 /*
  * A mesh's vertices and the edges between them (edge_count pairs of vertex
@@ -390,6 +403,18 @@ void sm_lu_free(sm_lu *factor);
 sm_status sm_place_by_weights(double *uv, size_t vertex_count, const unsigned char *placed,
                               const int32_t *rows, const int32_t *cols, const double *weights,
                               size_t entry_count, int symmetric);
+
+/*
+ * rows, cols, weights: out, 6 x face_count each: for every corner i of each
+ * face, the mean value weights (Floater: (tan(a/2) + tan(b/2)) / |edge|,
+ * summed over an edge's faces) of its two neighbours j along the face, each
+ * corner's half tan(a/2) / |ij|: first every face's corner 0 towards corner 1,
+ * then corner 0 towards corner 2, then corner 1 towards 2 and 0, then
+ * corner 2 towards 0 and 1. The vertices (vertex_count x 3) must be finite.
+ */
+sm_status sm_mean_value_weights(int32_t *rows, int32_t *cols, double *weights,
+                                const double *vertices, size_t vertex_count,
+                                const int32_t *faces, size_t face_count);
 
 /* ---- pseudo-normals at closest points ---- */
 /*

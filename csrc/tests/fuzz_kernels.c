@@ -170,6 +170,26 @@ int main(void)
             s = sm_place_by_weights(uv, nv, placed, faces, faces + entries, entry_weights,
                                     entries, next(2));
             CHECK(known(s));
+            int32_t w_rows[6 * MAX_FACES], w_cols[6 * MAX_FACES];
+            double w[6 * MAX_FACES];
+            s = sm_mean_value_weights(w_rows, w_cols, w, vertices, nv, faces, nf);
+            CHECK(known(s));
+            if (s == SM_OK)
+                for (size_t k = 0; k < 6 * nf; k++)
+                    CHECK(!(w[k] < 0.0) && (size_t)w_rows[k] < nv && (size_t)w_cols[k] < nv);
+        }
+
+        {   /* the vertices as one or two loops, the points against them */
+            int32_t which[MAX_POINTS], ends[2] = {(int32_t)(nv / 2), (int32_t)nv};
+            double fraction[MAX_POINTS];
+            size_t loop_count = 1 + next(2);
+            if (loop_count == 1)
+                ends[0] = (int32_t)nv;
+            s = sm_nearest_on_loops(which, fraction, points, np, vertices, ends, loop_count);
+            CHECK(known(s));
+            for (size_t k = 0; s == SM_OK && k < np; k++)
+                CHECK(which[k] >= 0 && (size_t)which[k] < loop_count &&
+                      !(fraction[k] < 0.0) && !(fraction[k] > 1.0 + 1e-12));
         }
 
         {   /* every boundary edge is a side of a face */

@@ -1,7 +1,8 @@
 /* Placing vertices by weights: a square's centre at the mean of its
  * corners, a weighted mean on a line, the same by Cholesky and by LU; a
  * part reaching no held vertex, a zero row, and the error paths, each
- * leaving uv as it was. */
+ * leaving uv as it was. Mean value weights of a right triangle, a flat
+ * corner and an edge of no length, and their error paths. */
 #include <string.h>
 
 #include "check.h"
@@ -57,5 +58,35 @@ int main(void)
     uv[0] = 0;
     CHECK(sm_place_by_weights(uv, 0, placed, rows, cols, ones, 6, 0) == SM_ERR_BAD_COUNT);
     CHECK(memcmp(before, uv, sizeof uv) == 0);
+
+    /* a right triangle, its right angle at 0 and legs of 1 and 2: there
+     * tan(45) = 1 over each leg; at 1, tan(atan(2) / 2) over its two sides */
+    const double right[] = {0, 0, 0, 1, 0, 0, 0, 2, 0};
+    const int32_t triangle[] = {0, 1, 2};
+    int32_t w_rows[6], w_cols[6];
+    double w[6];
+    CHECK(sm_mean_value_weights(w_rows, w_cols, w, right, 3, triangle, 1) == SM_OK);
+    const int32_t want_rows[] = {0, 0, 1, 1, 2, 2}, want_cols[] = {1, 2, 2, 0, 0, 1};
+    for (int k = 0; k < 6; k++)
+        CHECK(w_rows[k] == want_rows[k] && w_cols[k] == want_cols[k]);
+    double at_1 = tan(0.5 * atan(2.0)), at_2 = tan(0.5 * atan(0.5));
+    CHECK(near(w[0], 1.0) && near(w[1], 0.5));
+    CHECK(near(w[2], at_1 / sqrt(5.0)) && near(w[3], at_1));
+    CHECK(near(w[4], at_2 / 2.0) && near(w[5], at_2 / sqrt(5.0)));
+    /* a corner of 180 degrees (2 between 0 and 1): tan(90) as large as acos
+     * makes it, finite; an edge of no length: 1 over 1e-300 */
+    const double flat[] = {0, 0, 0, 2, 0, 0, 1, 0, 0};
+    const int32_t through[] = {0, 1, 2}, twice[] = {0, 0, 1};
+    CHECK(sm_mean_value_weights(w_rows, w_cols, w, flat, 3, through, 1) == SM_OK);
+    CHECK(isfinite(w[4]) && w[4] > 1e15 && w[5] > 1e15);
+    CHECK(sm_mean_value_weights(w_rows, w_cols, w, right, 3, twice, 1) == SM_OK);
+    CHECK(w[0] == 1.0 / 1e-300);
+    const int32_t past_end[] = {0, 1, 3};
+    CHECK(sm_mean_value_weights(w_rows, w_cols, w, right, 3, past_end, 1) ==
+          SM_ERR_INDEX_OUT_OF_RANGE);
+    const double not_finite[] = {0, 0, 0, NAN, 0, 0, 0, 2, 0};
+    CHECK(sm_mean_value_weights(w_rows, w_cols, w, not_finite, 3, triangle, 1) ==
+          SM_ERR_NOT_FINITE);
+    CHECK(sm_mean_value_weights(w_rows, w_cols, w, right, 3, triangle, 0) == SM_OK);
     return check_report("test_placement");
 }

@@ -51,20 +51,15 @@ def mean_value_weights(vertices: np.ndarray, faces: np.ndarray):
     """(rows, cols, weights): for every face corner, the weights of its two
     neighbours along the face in the mean value combination of the corner
     (Floater's (tan(a/2) + tan(b/2)) / |edge|, summed over an edge's faces
-    when the triplets are summed)."""
-    v, f = vertices, faces
-    rows, cols, weights = [], [], []
-    for corner in range(3):
-        i, j, k = f[:, corner], f[:, (corner + 1) % 3], f[:, (corner + 2) % 3]
-        to_j, to_k = v[j] - v[i], v[k] - v[i]
-        length_j, length_k = np.linalg.norm(to_j, axis=1), np.linalg.norm(to_k, axis=1)
-        cosine = np.einsum("ij,ij->i", to_j, to_k) / np.maximum(length_j * length_k, 1e-300)
-        half_tangent = np.tan(0.5 * np.arccos(np.clip(cosine, -1.0, 1.0)))
-        rows += [i, i]
-        cols += [j, k]
-        weights += [half_tangent / np.maximum(length_j, 1e-300),
-                    half_tangent / np.maximum(length_k, 1e-300)]
-    return np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+    when the triplets are summed); in C (in numpy, 0.3 ms a patch of the
+    unfolding)."""
+    v, f = as_float64(vertices, "vertices"), as_int32(faces, "faces")
+    check_shape(v, "vertices", (None, 3))
+    check_shape(f, "faces", (None, 3))
+    rows, cols = np.empty(6 * len(f), dtype=np.int32), np.empty(6 * len(f), dtype=np.int32)
+    weights = np.empty(6 * len(f))
+    _core.mean_value_weights(v, f, rows, cols, weights)
+    return rows, cols, weights
 
 
 def place_by_weights(uv: np.ndarray, placed: np.ndarray, rows: np.ndarray, cols: np.ndarray,

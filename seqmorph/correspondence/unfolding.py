@@ -55,7 +55,7 @@ import numpy as np
 from ..cage.segmentation import segment
 from ..errors import MeshError
 from ..geometry.kernels import (ClosestPoints, TriangleTree, VertexGraph, connected_components,
-                                untangle_plane)
+                                nearest_on_loops, untangle_plane)
 from ..geometry.pseudo_normals import FeatureNormals
 from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges,
                                   faces_around, spans, used_vertices)
@@ -186,34 +186,6 @@ def _enclosed(inside: np.ndarray, graph: VertexGraph, held: np.ndarray) -> np.nd
     return graph.enclosed_parts(inside, held, ISLAND_FRACTION * inside.sum())
 
 
-def _nearest_on_loops(points: np.ndarray, loops: list[np.ndarray]):
-    """For points (k, 3): the loop (each an (m, 3) closed polyline) whose
-    nearest point is nearest, and where along it that point lies, as a
-    fraction of its length."""
-    best = np.full(len(points), np.inf)
-    which, fraction = np.zeros(len(points), dtype=int), np.zeros(len(points))
-    rows = np.arange(len(points))
-    for index, loop in enumerate(loops):
-        step = np.roll(loop, -1, axis=0) - loop
-        squares = np.einsum("si,si->s", step, step)
-        length = np.sqrt(squares)
-        start = np.concatenate([[0.0], np.cumsum(length)[:-1]])
-        # |o - t s|^2 = |o|^2 - 2 t o.s + t^2 |s|^2 for the offsets o from
-        # each segment's start: one (k, m, 3) array, not five
-        offset = points[:, None] - loop[None]
-        ahead = np.einsum("ksi,si->ks", offset, step)
-        t = np.clip(ahead / np.maximum(squares, 1e-300), 0.0, 1.0)
-        distance = np.sqrt(np.maximum(np.einsum("ksi,ksi->ks", offset, offset) -
-                                      t * (2 * ahead - t * squares), 0.0))
-        segment_index = distance.argmin(axis=1)
-        nearer = distance[rows, segment_index] < best
-        best[nearer] = distance[rows, segment_index][nearer]
-        which[nearer] = index
-        along = start[segment_index] + t[rows, segment_index] * length[segment_index]
-        fraction[nearer] = (along / length.sum())[nearer]
-    return which, fraction
-
-
 def _along(loop: np.ndarray, loop_uv: np.ndarray, fraction: np.ndarray) -> np.ndarray:
     """Plane positions at `fraction` of a closed polyline's length (in 3-D,
     `loop` (m, 3)) along its plane image `loop_uv` (m, 2)."""
@@ -240,7 +212,7 @@ def _ordered_rims(points: np.ndarray, faces: np.ndarray, source_vertices: np.nda
     loops = [target_vertices[disk.corners[loop]] for loop in disk.loops]
     ids, uv = [], []
     for rim in rims:
-        which, landed_at = _nearest_on_loops(points[rim], loops)
+        which, landed_at = nearest_on_loops(points[rim], loops)
         loop = np.bincount(which).argmax()
         turn = np.diff(np.append(landed_at, landed_at[0]))
         if ((which == loop).mean() < RIM_AGREEMENT or

@@ -1,7 +1,7 @@
 """Mean value coordinates, cage deformation, winding numbers, ray crossings,
-closest points, connected components, patch boundaries, parts enclosed in
-a vertex graph, edges past their bounds, edge length totals and plane
-untangling (numpy in, numpy out)."""
+closest points, connected components, patch boundaries, nearest points on
+closed polylines, parts enclosed in a vertex graph, edges past their
+bounds, edge length totals and plane untangling (numpy in, numpy out)."""
 from __future__ import annotations
 
 import threading
@@ -16,7 +16,7 @@ from .._memory import check_fits
 
 __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
-           "boundary_edges", "VertexGraph",
+           "boundary_edges", "nearest_on_loops", "VertexGraph",
            "edges_beyond", "edge_length_totals", "untangle_plane", "svd3"]
 
 
@@ -177,6 +177,23 @@ def boundary_edges(faces) -> np.ndarray:
     out = np.empty((3 * len(f), 2), dtype=np.int32)
     count = _core.boundary_edges(f, max(int(f.max()) + 1, 1), out)
     return out[:count]
+
+
+def nearest_on_loops(points, loops) -> tuple[np.ndarray, np.ndarray]:
+    """For points (k, 3): the closed polyline of `loops` (a list of (m, 3)
+    point arrays, each closed back to its first point) whose nearest point
+    is nearest (the first of equally near ones), (k,) int32, and where along
+    it that point lies, as a fraction of its length from its first point
+    (k,). In C, without the GIL."""
+    p = _coordinates(points, "points")
+    if not loops:
+        raise ArgumentError("loops: needs at least one polyline")
+    joined = _coordinates(np.concatenate([np.asarray(loop, dtype=np.float64).reshape(-1, 3)
+                                          for loop in loops]), "loops")
+    ends = as_int32(np.cumsum([len(loop) for loop in loops]), "loops")
+    which, fraction = np.empty(len(p), dtype=np.int32), np.empty(len(p))
+    _core.nearest_on_loops(p, joined, ends, which, fraction)
+    return which, fraction
 
 
 class VertexGraph:

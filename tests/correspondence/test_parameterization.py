@@ -134,3 +134,34 @@ def test_place_by_weights_refuses_entries_that_do_not_fit_and_leaves_uv_alone():
     # the held vertices' weights all zero: no mean to take
     with pytest.raises(seqmorph.MeshError, match="degenerate triangles"):
         place_by_weights(uv, placed, rows, cols, np.zeros(3), symmetric=True)
+
+
+def test_mean_value_weights_are_floaters_half_angle_tangents_over_the_edge_lengths(rng):
+    # against the definition through the angle itself (atan2 of the sine and cosine,
+    # in long double); a corner of 179.99 degrees and two of 0.005 (where acos of the
+    # cosine lost digits), and an edge of no length (its weight pulls its ends together)
+    from seqmorph.correspondence.parameterization import mean_value_weights
+    v = rng.normal(size=(40, 3))
+    f = np.array([rng.choice(37, 3, replace=False) for _ in range(30)] +
+                 [[37, 38, 39], [38, 39, 37], [37, 37, 38]])
+    v[37], v[38] = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]
+    angle = np.radians(179.99)
+    v[39] = [np.cos(angle), np.sin(angle), 0.0]  # at 37: 179.99 degrees; at 38 and 39 thin
+    rows, cols, weights = mean_value_weights(v, f)
+    assert len(rows) == len(cols) == len(weights) == 6 * len(f)
+    wide = v.astype(np.longdouble)
+    for corner in range(3):
+        i, j, k = f[:, corner], f[:, (corner + 1) % 3], f[:, (corner + 2) % 3]
+        for block, other in ((2 * corner, j), (2 * corner + 1, k)):
+            entries = slice(block * len(f), (block + 1) * len(f))
+            assert rows[entries].tolist() == i.tolist() and cols[entries].tolist() == other.tolist()
+        a, b = wide[j] - wide[i], wide[k] - wide[i]
+        la, lb = np.sqrt((a * a).sum(axis=1)), np.sqrt((b * b).sum(axis=1))
+        proper = (la > 0) & (lb > 0)
+        sine = np.linalg.norm(np.cross(a, b), axis=1)
+        angle = np.arctan2(sine, (a * b).sum(axis=1))[proper]
+        expected = np.tan(angle / 2) / la[proper]
+        got = weights[2 * corner * len(f):(2 * corner + 1) * len(f)][proper]
+        np.testing.assert_allclose(got, expected.astype(float), rtol=1e-12)
+    # the face with corner 37 twice: its zero-length edge's weight is 1 / 1e-300
+    assert weights[len(f) - 1] == pytest.approx(1e300)
