@@ -156,8 +156,8 @@ class _Lifted:
 def _distinct(values: np.ndarray, count: int) -> np.ndarray:
     """np.unique of values in [0, count): by marking them in a mask where
     they are many (a piece's repeated ids cost more to sort than one pass
-    over the mask), by sorting where they are few beside count (a thin
-    strand's ring, one of hundreds grown)."""
+    over the mask), by sorting where they are few beside count (the faces
+    round a thin strand's few moved vertices, of a fine mesh)."""
     if len(values) * SORT_BELOW < count:
         return np.unique(values)
     mark = np.zeros(count, dtype=bool)
