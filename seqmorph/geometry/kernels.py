@@ -188,8 +188,7 @@ def nearest_on_loops(points, loops) -> tuple[np.ndarray, np.ndarray]:
     p = _coordinates(points, "points")
     if not loops:
         raise ArgumentError("loops: needs at least one polyline")
-    joined = _coordinates(np.concatenate([np.asarray(loop, dtype=np.float64).reshape(-1, 3)
-                                          for loop in loops]), "loops")
+    joined = np.concatenate([_coordinates(loop, "loops") for loop in loops])
     ends = as_int32(np.cumsum([len(loop) for loop in loops]), "loops")
     which, fraction = np.empty(len(p), dtype=np.int32), np.empty(len(p))
     _core.nearest_on_loops(p, joined, ends, which, fraction)

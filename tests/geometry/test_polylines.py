@@ -58,4 +58,6 @@ def test_a_loop_of_one_point_and_bad_input():
         nearest_on_loops([[np.nan, 0.0, 0.0]], [SQUARE])
     with pytest.raises(seqmorph.ArgumentError, match="points"):
         nearest_on_loops([[0.0, 0.0]], [SQUARE])
+    with pytest.raises(seqmorph.ArgumentError, match="loops"):  # not read as 4 points of 3
+        nearest_on_loops([[0.0, 0.0, 0.0]], [np.zeros((6, 2))])
     assert nearest_on_loops(np.zeros((0, 3)), [SQUARE])[0].shape == (0,)
