@@ -1199,6 +1199,37 @@ static PyObject *py_enclosed_parts(PyObject *module, PyObject *args, PyObject *k
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(plane_doubled_areas_doc,
+             "plane_doubled_areas(uv, faces, areas)\n\n"
+             "Write each triangle's doubled signed area (counter-clockwise positive) of the\n"
+             "plane mesh `uv` (n, 2) float64, `faces` (m, 3) int32 into `areas` (m,) float64.");
+
+static PyObject *py_plane_doubled_areas(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"uv", "faces", "areas", NULL};
+    PyObject *objs[3];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO", keywords, &objs[0], &objs[1],
+                                     &objs[2]))
+        return NULL;
+    Py_buffer v[3];
+    array_spec specs[3] = {{"uv", 'd', 2, {ANY, 2}, 0}, {"faces", 'i', 2, {ANY, 3}, 0},
+                           {"areas", 'd', 1, {ANY}, 1}};
+    if (get_arrays(objs, v, specs, 0, 2) < 0)
+        return NULL;
+    specs[2].shape[0] = v[1].shape[0];
+    if (get_arrays(objs, v, specs, 2, 3) < 0)
+        return NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_plane_doubled_areas(v[2].buf, v[0].buf, (size_t)v[0].shape[0], v[1].buf,
+                                    (size_t)v[1].shape[0]);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status, "faces", (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(mean_value_weights_doc,
              "mean_value_weights(vertices, faces, rows, cols, weights)\n\n"
              "Write Floater's mean value weights of the patch (`vertices` (n, 3) float64,\n"
@@ -1787,6 +1818,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
      METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
+    {"plane_doubled_areas", (PyCFunction)(void (*)(void))py_plane_doubled_areas,
+     METH_VARARGS | METH_KEYWORDS, plane_doubled_areas_doc},
     {"mean_value_weights", (PyCFunction)(void (*)(void))py_mean_value_weights,
      METH_VARARGS | METH_KEYWORDS, mean_value_weights_doc},
     {"place_by_weights", (PyCFunction)(void (*)(void))py_place_by_weights,

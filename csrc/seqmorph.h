@@ -279,6 +279,12 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
                             size_t face_count, const int32_t *movable, double min_area,
                             double smoothing, size_t sweeps, size_t *folded_left);
 
+/* areas: out, face_count: each plane triangle's doubled signed area
+ * (counter-clockwise positive), for uv (vertex_count * 2) and faces
+ * (face_count * 3). */
+sm_status sm_plane_doubled_areas(double *areas, const double *uv, size_t vertex_count,
+                                 const int32_t *faces, size_t face_count);
+
 /* ---- time warping ---- */
 /*
  * The least-cost monotone path of frame pairs (i, j) from (0, 0) to

@@ -10,7 +10,9 @@
  * vertices (Gauss-Seidel) repeat while triangles stay below min_area. A
  * vertex whose neighbours leave it no place (its star has an empty kernel)
  * settles where the folds are least, and later sweeps may free it as its
- * neighbours move. */
+ * neighbours move. Also the triangles' doubled signed areas alone, by which
+ * the unfolding finds the folds of each placing (some 380 times a
+ * compatible mesh; 0.7 ms a call in numpy at 135k vertices). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -219,4 +221,15 @@ done:
     free(stale);
     free(corners);
     return status;
+}
+
+sm_status sm_plane_doubled_areas(double *areas, const double *uv, size_t vertex_count,
+                                 const int32_t *faces, size_t face_count)
+{
+    sm_status status = sm_check_face_indices(faces, face_count, vertex_count, NULL);
+    if (status != SM_OK)
+        return status;
+    for (size_t k = 0; k < face_count; k++)
+        areas[k] = doubled_area(uv, faces + 3 * k);
+    return SM_OK;
 }

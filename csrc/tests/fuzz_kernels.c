@@ -192,6 +192,15 @@ int main(void)
                       !(fraction[k] < 0.0) && !(fraction[k] > 1.0 + 1e-12));
         }
 
+        {   /* the vertices' first two coordinates as a plane mesh */
+            double plane[2 * MAX_VERTICES], doubled[MAX_FACES];
+            for (size_t k = 0; k < nv; k++) {
+                plane[2 * k] = vertices[3 * k];
+                plane[2 * k + 1] = vertices[3 * k + 1];
+            }
+            CHECK(known(sm_plane_doubled_areas(doubled, plane, nv, faces, nf)));
+        }
+
         {   /* every boundary edge is a side of a face */
             int32_t boundary[2 * 3 * MAX_FACES];
             size_t boundary_count = 0;

@@ -1,6 +1,6 @@
 /* Untangling a plane mesh: a centre vertex pushed out of its star comes
  * back inside it with every triangle open, held vertices stay put, and the
- * error paths. */
+ * error paths; and the doubled signed areas. */
 #include "check.h"
 
 /* A 3 x 3 grid on [0, 1]^2, counter-clockwise triangles. */
@@ -73,5 +73,14 @@ int main(void)
           SM_ERR_NOT_FINITE);
     CHECK(sm_untangle_plane(uv, 0, faces, 0, movable, 0.05, 0.01, 20, &folded) ==
           SM_ERR_BAD_COUNT);
+
+    /* the doubled signed areas: the unit right triangle counter-clockwise
+     * and clockwise, a corner out of range refused */
+    const double corners[] = {0, 0, 1, 0, 0, 1};
+    const int32_t both_ways[] = {0, 1, 2, 0, 2, 1}, past[] = {0, 1, 3};
+    double doubled[2];
+    CHECK(sm_plane_doubled_areas(doubled, corners, 3, both_ways, 2) == SM_OK);
+    CHECK(doubled[0] == 1.0 && doubled[1] == -1.0);
+    CHECK(sm_plane_doubled_areas(doubled, corners, 3, past, 1) == SM_ERR_INDEX_OUT_OF_RANGE);
     return check_report("test_untangle");
 }

@@ -55,7 +55,7 @@ import numpy as np
 from ..cage.segmentation import segment
 from ..errors import MeshError
 from ..geometry.kernels import (ClosestPoints, TriangleTree, VertexGraph, connected_components,
-                                nearest_on_loops, untangle_plane)
+                                nearest_on_loops, plane_doubled_areas, untangle_plane)
 from ..geometry.pseudo_normals import FeatureNormals
 from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges,
                                   faces_around, spans, used_vertices)
@@ -83,11 +83,6 @@ RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the piece, to be 
 MIN_AREA = 0.1
 SMOOTHING = 0.1
 SORT_BELOW = 32      # ids fewer than 1/SORT_BELOW of their range are sorted, not marked
-
-
-def _signed_areas(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    a, b, c = uv[faces[:, 0]], uv[faces[:, 1]], uv[faces[:, 2]]
-    return (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
 
 
 @dataclasses.dataclass
@@ -306,14 +301,14 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
         placed &= ~fixed
     if placed.any():
         uv = place(uv, placed)
-    folded = _signed_areas(uv, lifted.faces) <= 0
+    folded = plane_doubled_areas(uv, lifted.faces) <= 0
     if folded.any():
         placed[lifted.faces[folded].ravel()] = True
         for _ in range(rings):
             placed[lifted.both[placed[lifted.both[:, 0]], 1]] = True
         placed &= ~fixed
         uv = place(uv, placed)
-    areas = _signed_areas(uv, lifted.faces)
+    areas = plane_doubled_areas(uv, lifted.faces)
     scale = float(np.median(np.abs(areas))) if len(areas) else 0.0
     if (areas <= 0).any() and scale > 0:
         # Folds the placings left (held markers inside, a rim out of order)
@@ -477,7 +472,7 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
     folded in its plane and no enclosed part to place is not tried: the
     held placings would move nothing, and it has no fold for the rim to
     open (cat -> lion: 21 of 77 attempts, none of which had removed a fold)."""
-    if not lifted.loose.any() and not (_signed_areas(lifted.uv, lifted.faces) <= 0).any():
+    if not lifted.loose.any() and not (plane_doubled_areas(lifted.uv, lifted.faces) <= 0).any():
         return None
     uniform = dict(rows=lifted.both[:, 0], cols=lifted.both[:, 1],
                    weights=np.ones(len(lifted.both)), symmetric=True)

@@ -1,7 +1,8 @@
 """Mean value coordinates, cage deformation, winding numbers, ray crossings,
 closest points, connected components, patch boundaries, nearest points on
 closed polylines, parts enclosed in a vertex graph, edges past their
-bounds, edge length totals and plane untangling (numpy in, numpy out)."""
+bounds, edge length totals, plane untangling and plane triangles' areas
+(numpy in, numpy out)."""
 from __future__ import annotations
 
 import threading
@@ -17,7 +18,8 @@ from .._memory import check_fits
 __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
            "boundary_edges", "nearest_on_loops", "VertexGraph",
-           "edges_beyond", "edge_length_totals", "untangle_plane", "svd3"]
+           "edges_beyond", "edge_length_totals", "untangle_plane", "plane_doubled_areas",
+           "svd3"]
 
 
 def set_threads(count: int) -> int:
@@ -305,6 +307,17 @@ def untangle_plane(uv, faces, movable, min_area: float, smoothing: float,
     folded = _core.untangle_plane(out, f, m.astype(np.int32), float(min_area), float(smoothing),
                                   int(sweeps))
     return out, folded
+
+
+def plane_doubled_areas(uv, faces) -> np.ndarray:
+    """Each triangle's doubled signed area (m,) of the plane mesh uv (n, 2),
+    faces (m, 3), counter-clockwise positive. In C."""
+    points = as_float64(uv, "uv")
+    check_shape(points, "uv", (None, 2))
+    f = _triangles(faces)
+    areas = np.empty(len(f))
+    _core.plane_doubled_areas(points, f, areas)
+    return areas
 
 
 class ClosestPoints(NamedTuple):

@@ -101,3 +101,18 @@ def test_a_triangle_with_a_corner_twice_changes_nothing():
     np.testing.assert_array_equal(with_it, plain)
     still, _ = untangle_plane(uv, np.vstack([faces, [v, a, v]]), *settings)
     np.testing.assert_array_equal(still, uv)  # nothing folded: nothing moves
+
+
+def test_plane_doubled_areas_are_numpys_bit_for_bit_and_refuse_bad_input():
+    from seqmorph.geometry.kernels import plane_doubled_areas
+    uv, faces = _grid(8)
+    crumpled = uv + np.random.default_rng(2).normal(scale=0.2, size=uv.shape)
+    areas = plane_doubled_areas(crumpled, faces)
+    assert (areas <= 0).any() and (areas > 0).any()
+    assert np.array_equal(areas, _doubled_areas(crumpled, faces))
+    assert plane_doubled_areas(uv, faces[::-1, ::-1]).max() < 0  # clockwise is negative
+    assert plane_doubled_areas(uv, np.zeros((0, 3), int)).shape == (0,)
+    with pytest.raises(seqmorph.MeshError, match="faces"):
+        plane_doubled_areas(uv, [[0, 1, len(uv)]])
+    with pytest.raises(seqmorph.ArgumentError, match="uv"):
+        plane_doubled_areas(np.zeros((4, 3)), [[0, 1, 2]])
