@@ -1062,14 +1062,12 @@ static PyObject *py_boundary_edges(PyObject *module, PyObject *args, PyObject *k
     if (n < 0)
         return raise_status(module, SM_ERR_BAD_COUNT, "vertex_count", (size_t)-1);
     Py_buffer v[2];
-    Py_ssize_t fshape[2] = {ANY, 3}, bshape[2] = {ANY, 2};
-    if (get_array(objs[0], &v[0], "faces", 'i', 2, fshape, 0) < 0)
+    array_spec specs[2] = {{"faces", 'i', 2, {ANY, 3}, 0}, {"boundary", 'i', 2, {ANY, 2}, 1}};
+    if (get_arrays(objs, v, specs, 0, 1) < 0)
         return NULL;
-    bshape[0] = 3 * v[0].shape[0];
-    if (get_array(objs[1], &v[1], "boundary", 'i', 2, bshape, 1) < 0) {
-        release_all(v, 1);
+    specs[1].shape[0] = 3 * v[0].shape[0];
+    if (get_arrays(objs, v, specs, 1, 2) < 0)
         return NULL;
-    }
     size_t count = 0;
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
@@ -1445,29 +1443,24 @@ static PyObject *py_svd3(PyObject *module, PyObject *args, PyObject *kwargs)
 
 /* The names, buffer types and dimensions of a feature mesh's eight arrays
  * (sm_feature_mesh), in the order the wrappers take them. */
-static const char *const feature_names[8] = {"vertices", "faces", "face_normals", "sides",
-                                             "edge_start", "edge_faces", "vertex_start",
-                                             "vertex_faces"};
-
-/* The buffers of a feature mesh (objs[0..7], in feature_names' order) into
- * v[0..7] and `mesh`; on failure none is held. */
+/* The buffers of a feature mesh (objs[0..7]: vertices, faces, face_normals,
+ * sides, edge_start, edge_faces, vertex_start, vertex_faces) into v[0..7]
+ * and `mesh`; on failure none is held. */
 static int get_feature_mesh(PyObject **objs, Py_buffer *v, sm_feature_mesh *mesh)
 {
-    static const char types[] = "didiiiii";
-    static const int ndims[8] = {2, 2, 2, 2, 1, 1, 1, 1};
-    Py_ssize_t n = ANY, m = ANY;
-    for (int i = 0; i < 8; i++) {
-        /* the shapes follow from the vertices' and the faces' counts */
-        Py_ssize_t shape[2] = {i == 2 || i == 3 ? m : i == 6 ? n + 1 : ANY, 3};
-        if (get_array(objs[i], &v[i], feature_names[i], types[i], ndims[i], shape, 0) < 0) {
-            release_all(v, i);
-            return -1;
-        }
-        if (i == 0)
-            n = v[0].shape[0];
-        if (i == 1)
-            m = v[1].shape[0];
-    }
+    array_spec specs[8] = {{"vertices", 'd', 2, {ANY, 3}, 0}, {"faces", 'i', 2, {ANY, 3}, 0},
+                           {"face_normals", 'd', 2, {ANY, 3}, 0}, {"sides", 'i', 2, {ANY, 3}, 0},
+                           {"edge_start", 'i', 1, {ANY}, 0}, {"edge_faces", 'i', 1, {ANY}, 0},
+                           {"vertex_start", 'i', 1, {ANY}, 0},
+                           {"vertex_faces", 'i', 1, {ANY}, 0}};
+    if (get_arrays(objs, v, specs, 0, 2) < 0)
+        return -1;
+    /* the other shapes follow from the vertices' and the faces' counts */
+    Py_ssize_t n = v[0].shape[0], m = v[1].shape[0];
+    specs[2].shape[0] = specs[3].shape[0] = m;
+    specs[6].shape[0] = n + 1;
+    if (get_arrays(objs, v, specs, 2, 8) < 0)
+        return -1;
     if (v[4].shape[0] < 1) {
         PyErr_SetString(PyExc_ValueError, "edge_start: needs at least one entry");
         release_all(v, 8);
@@ -1507,20 +1500,15 @@ static PyObject *py_feature_normals(PyObject *module, PyObject *args, PyObject *
     sm_feature_mesh mesh;
     if (get_feature_mesh(objs, v, &mesh) < 0)
         return NULL;
-    Py_ssize_t pshape[2] = {ANY, 3};
-    if (get_array(objs[8], &v[8], "points", 'd', 2, pshape, 0) < 0) {
-        release_all(v, 8);
+    array_spec specs[11] = {[8] = {"points", 'd', 2, {ANY, 3}, 0},
+                            [9] = {"point_faces", 'i', 1, {ANY}, 0},
+                            [10] = {"normals", 'd', 2, {ANY, 3}, 1}};
+    if (get_arrays(objs, v, specs, 8, 9) < 0)
         return NULL;
-    }
-    Py_ssize_t k = v[8].shape[0], kshape[1] = {k}, nshape[2] = {k, 3};
-    if (get_array(objs[9], &v[9], "point_faces", 'i', 1, kshape, 0) < 0) {
-        release_all(v, 9);
+    Py_ssize_t k = v[8].shape[0];
+    specs[9].shape[0] = specs[10].shape[0] = k;
+    if (get_arrays(objs, v, specs, 9, 11) < 0)
         return NULL;
-    }
-    if (get_array(objs[10], &v[10], "normals", 'd', 2, nshape, 1) < 0) {
-        release_all(v, 10);
-        return NULL;
-    }
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
     status = sm_feature_normals(v[10].buf, &mesh, v[8].buf, v[9].buf, (size_t)k);

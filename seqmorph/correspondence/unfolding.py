@@ -231,11 +231,11 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
           edges_at: tuple[np.ndarray, np.ndarray], graph: VertexGraph) -> _Lifted | None:
     """The compatible mesh (landed on the target; faces, edges (e, 2), each
     vertex's faces and edges: faces_around of them, and the graph of its
-    edges) as it lies in
-    `disk`, the vertices `held` (n,) bool kept where they are, with the
-    triangles and edges among the lifted vertices gathered from theirs (a
-    look at every triangle of a fine mesh, for every piece, took a tenth
-    of the unfolding's time). A part of the lifted mesh with no vertex held
+    edges) as it lies in `disk`, the vertices `held` (n,) bool kept where
+    they are, with the triangles and edges among the lifted vertices
+    gathered from theirs (a look at every triangle of a fine mesh, for
+    every piece, took a tenth of the unfolding's time). A part of the
+    lifted mesh with no vertex held
     (a separate shell, an eye, that landed in the piece) keeps its place:
     nothing around it would place it. None when nothing landed in the disk
     (only on faces the disk leaves out, at a pinch)."""
