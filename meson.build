@@ -23,7 +23,8 @@ endif
 # its headers in include/suitesparse/.
 cholmod = dependency('cholmod', required: false)
 umfpack = dependency('umfpack', required: false)
-if not cholmod.found() or not umfpack.found()
+klu = dependency('klu', required: false)
+if not cholmod.found() or not umfpack.found() or not klu.found()
   suitesparse_args = []
   foreach dir : ['/usr/include/suitesparse', '/usr/local/include/suitesparse']
     if suitesparse_args.length() == 0 and cc.has_header('cholmod.h', args: '-I' + dir)
@@ -32,9 +33,12 @@ if not cholmod.found() or not umfpack.found()
   endforeach
   cholmod = declare_dependency(dependencies: cc.find_library('cholmod'), compile_args: suitesparse_args)
   umfpack = declare_dependency(dependencies: cc.find_library('umfpack'), compile_args: suitesparse_args)
+  klu = declare_dependency(dependencies: cc.find_library('klu'), compile_args: suitesparse_args)
 endif
 
-kernel_deps = [math, openmp, blas, cholmod, umfpack]
+threads = dependency('threads')
+
+kernel_deps = [math, openmp, threads, blas, cholmod, umfpack, klu]
 
 libseqmorph = static_library('seqmorph',
   'csrc/status.c',

@@ -5,7 +5,7 @@
 MVC: 42,000 points against a cage of 244 vertices / 484 faces, on 1 and 2
 threads. Reconstruction: 48 frames of 42,000 points from that cage. Sparse:
 factor and solve a 40,000-unknown grid Laplacian (CHOLMOD) and a
-non-symmetric one (UMFPACK)."""
+non-symmetric one (LU: this size is UMFPACK's, a small one KLU's)."""
 from __future__ import annotations
 
 import os
@@ -104,9 +104,9 @@ def main() -> None:
     factor = seqmorph.CholeskyFactor.spd(spd)
     rows.append(("CHOLMOD solve, 3 right-hand sides", best_of(lambda: factor.solve(rhs)), ""))
     skew = grid_laplacian(200, skew=0.3)
-    rows.append(("UMFPACK factor, 40,000 unknowns, non-symmetric", best_of(lambda: seqmorph.LUFactor(skew)), ""))
+    rows.append(("LU factor (UMFPACK), 40,000 unknowns, non-symmetric", best_of(lambda: seqmorph.LUFactor(skew)), ""))
     lu = seqmorph.LUFactor(skew)
-    rows.append(("UMFPACK solve, 2 right-hand sides", best_of(lambda: lu.solve(rhs[:, :2])), ""))
+    rows.append(("LU solve (UMFPACK), 2 right-hand sides", best_of(lambda: lu.solve(rhs[:, :2])), ""))
 
     sphere, sphere_faces = uv_sphere_cage(71, 142)
     near = sphere * rng.uniform(0.9, 1.1, size=(len(sphere), 1))

@@ -691,7 +691,8 @@ static PyObject *py_rows_gram(PyObject *module, PyObject *args)
 
 PyDoc_STRVAR(lu_factor_doc,
              "lu_factor(rows, cols, values, n)\n\n"
-             "Factor a square sparse matrix given as triplets with UMFPACK. Returns a capsule.");
+             "Factor a square sparse matrix given as triplets with KLU, or UMFPACK where the\n"
+             "factorization is large. Returns a capsule.");
 
 static PyObject *py_lu_factor(PyObject *module, PyObject *args, PyObject *kwargs)
 {

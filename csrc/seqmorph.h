@@ -382,14 +382,15 @@ sm_status sm_cholesky_solve(const sm_cholesky *factor, double *x, const double *
 
 void sm_cholesky_free(sm_cholesky *factor);
 
-/* A sparse LU factorisation (UMFPACK) of a square non-symmetric matrix. */
+/* A sparse LU factorisation of a square non-symmetric matrix: KLU's where
+ * the work is small, UMFPACK's where it is large (csrc/sparse_lu.c). */
 typedef struct sm_lu sm_lu;
 
 sm_status sm_lu_factor(sm_lu **out, const sm_triplets *a);
 size_t sm_lu_unknown_count(const sm_lu *factor);
 
 /* x: out, n * rhs_count; b: n * rhs_count, both row-major. Safe to call
- * concurrently on one factor. */
+ * concurrently on one factor (KLU's solves on one factor take turns). */
 sm_status sm_lu_solve(const sm_lu *factor, double *x, const double *b, size_t rhs_count);
 void sm_lu_free(sm_lu *factor);
 

@@ -5,7 +5,7 @@ bundled linux-x64 wheel).
 
     /usr/bin/python3 scripts/package_addon.py [--out dist]
 
-The compiled module needs CHOLMOD, UMFPACK, OpenBLAS and OpenMP; their
+The compiled module needs CHOLMOD, KLU, UMFPACK, OpenBLAS and OpenMP; their
 shared libraries are copied beside it (into .libs, found through an
 $ORIGIN run path set with patchelf), so the add-on loads on a machine
 without them. glibc and libgcc_s, present everywhere, are not copied.

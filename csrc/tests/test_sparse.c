@@ -1,6 +1,8 @@
-/* CHOLMOD and UMFPACK factorisations against known solutions, an SPD
- * factor refactored with new values; a matrix by rows times a dense block
- * against the same product from triplets, and its Gram matrix. */
+/* CHOLMOD and LU (KLU, UMFPACK) factorisations against known solutions,
+ * an SPD factor refactored with new values; a matrix by rows times a dense
+ * block against the same product from triplets, and its Gram matrix. */
+#include <stdlib.h>
+
 #include "check.h"
 
 enum { N = 30 };
@@ -27,6 +29,53 @@ static void multiply(const sm_triplets *a, const double *x, double *y, size_t k)
     for (size_t e = 0; e < a->entry_count; e++)
         for (size_t c = 0; c < k; c++)
             y[a->rows[e] * k + c] += a->values[e] * x[a->cols[e] * k + c];
+}
+
+/* The largest residual of an LU solve, relative to the right-hand side,
+ * on a side x side grid's non-symmetric 5-point operator (each neighbour
+ * -1 +- 0.3 by direction, 4.5 on the diagonal), two right-hand sides: small
+ * grids are KLU's work, large ones UMFPACK's. */
+static double grid_lu_residual(int side)
+{
+    size_t n = (size_t)side * side, most = 5 * n;
+    int32_t *rows = malloc(most * sizeof *rows), *cols = malloc(most * sizeof *cols);
+    double *vals = malloc(most * sizeof *vals), *x = malloc(4 * n * sizeof *x);
+    double *b = x + 2 * n, worst = INFINITY;
+    if (!rows || !cols || !vals || !x)
+        goto done;
+    size_t k = 0;
+    for (int i = 0; i < side; i++)
+        for (int j = 0; j < side; j++) {
+            int32_t at = i * side + j;
+            rows[k] = cols[k] = at, vals[k++] = 4.5;
+            const int step[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+            for (int d = 0; d < 4; d++) {
+                int u = i + step[d][0], v = j + step[d][1];
+                if (u >= 0 && u < side && v >= 0 && v < side)
+                    rows[k] = at, cols[k] = u * side + v, vals[k++] = d % 2 ? -1.3 : -0.7;
+            }
+        }
+    sm_triplets a = {n, n, k, rows, cols, vals};
+    for (size_t r = 0; r < 2 * n; r++)
+        b[r] = (double)(r % 7) - 3.0;
+    sm_lu *lu = NULL;
+    if (sm_lu_factor(&lu, &a) == SM_OK && sm_lu_solve(lu, x, b, 2) == SM_OK) {
+        double *again = malloc(2 * n * sizeof *again);
+        if (again) {
+            multiply(&a, x, again, 2);
+            worst = 0.0;
+            for (size_t r = 0; r < 2 * n; r++)
+                worst = fmax(worst, fabs(again[r] - b[r]) / 3.0);
+            free(again);
+        }
+    }
+    sm_lu_free(lu);
+done:
+    free(rows);
+    free(cols);
+    free(vals);
+    free(x);
+    return worst;
 }
 
 int main(void)
@@ -75,6 +124,21 @@ int main(void)
     for (int i = 0; i < 2 * N; i++)
         CHECK_CLOSE(got[i], x[i], 1e-12);
     sm_lu_free(lu);
+    /* Rows that must be exchanged (a zero diagonal) and scaled apart by
+     * 1e6, a duplicate summed: [[0, 2, 0], [3e6, 0, 1e6], [0, 1, 4]],
+     * x = (1, -2, 0.5) by hand. */
+    int32_t p_rows[] = {0, 1, 1, 2, 2, 0}, p_cols[] = {1, 0, 2, 1, 2, 1};
+    double p_values[] = {1.0, 3e6, 1e6, 1.0, 4.0, 1.0};
+    sm_triplets pivoted = {3, 3, 6, p_rows, p_cols, p_values};
+    double p_b[] = {-4.0, 3.5e6, 0.0}, p_x[3];
+    CHECK(sm_lu_factor(&lu, &pivoted) == SM_OK);
+    CHECK(sm_lu_solve(lu, p_x, p_b, 1) == SM_OK);
+    CHECK_CLOSE(p_x[0], 1.0, 1e-12);
+    CHECK_CLOSE(p_x[1], -2.0, 1e-12);
+    CHECK_CLOSE(p_x[2], 0.5, 1e-12);
+    sm_lu_free(lu);
+    CHECK(grid_lu_residual(20) < 1e-12);
+    CHECK(grid_lu_residual(160) < 1e-12);
 
     /* Least squares with an exact solution: A stacked on itself. */
     vals[1] = -1.0;

@@ -1,7 +1,7 @@
 """Mean value parameterization of disk-like patches (Floater 2003), the
 paper's tool for S1 sections (Sec. 3.3): a patch of a triangle mesh laid
 flat in the plane with its boundary on a convex polygon, one sparse
-non-symmetric solve (UMFPACK).
+non-symmetric solve (KLU, or UMFPACK where large: csrc/sparse_lu.c).
 
 Every interior vertex becomes the mean value combination of its neighbours
 (weights (tan(a/2) + tan(b/2)) / |edge|, from the angles a, b beside the
@@ -72,7 +72,7 @@ def place_by_weights(uv: np.ndarray, placed: np.ndarray, rows: np.ndarray, cols:
     Floater). `symmetric`: the weights are the same both ways along every
     edge (uniform ones, say), so the system is symmetric positive definite
     and CHOLMOD solves it (2.5-4x faster than UMFPACK on the unfolding's few
-    hundred vertices). Raises MeshError when a part of the placed vertices
+    hundred vertices, and faster than KLU). Raises MeshError when a part of the placed vertices
     does not reach a held one."""
     out = as_float64(uv, "uv").copy()
     check_shape(out, "uv", (None, 2))

@@ -3,9 +3,10 @@ a fixed matrix with many columns.
 
 :class:`CholeskyFactor` (CHOLMOD) serves symmetric positive definite systems
 and regularised least squares (cage fitting, LS-mesh solves);
-:class:`LUFactor` (UMFPACK) serves square non-symmetric systems (mean value
-parameterization); :class:`SparseRows` multiplies (the refinement's fixed
-maps from source positions to right-hand sides). A matrix is given as a
+:class:`LUFactor` (KLU, or UMFPACK where the factorization is large)
+serves square non-symmetric systems (mean value parameterization);
+:class:`SparseRows` multiplies (the refinement's fixed maps from source
+positions to right-hand sides). A matrix is given as a
 scipy.sparse matrix (anything with ``tocoo()``), a dense 2-D array, or a
 ``(rows, cols, values, shape)`` tuple of triplets whose duplicates are summed.
 """

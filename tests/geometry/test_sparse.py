@@ -77,16 +77,19 @@ def test_duplicates_are_summed_and_scipy_matrices_accepted(rng):
                                np.linalg.solve(a.toarray(), rhs), atol=1e-10)
 
 
-def test_concurrent_solves_on_one_factor(rng):
+@pytest.mark.parametrize("kind", ["cholesky", "lu"])
+def test_concurrent_solves_on_one_factor(rng, kind):
+    # an LU factor this small is KLU's, whose solves take turns in its workspace
     n = 400
     b = random_sparse(rng, n, n, 0.02)
-    factor = seqmorph.CholeskyFactor.spd(b.T @ b + np.eye(n))
+    factor = (seqmorph.CholeskyFactor.spd(b.T @ b + np.eye(n)) if kind == "cholesky" else
+              seqmorph.LUFactor(b + 4 * np.eye(n)))
     rhs = [rng.normal(size=(n, 3)) for _ in range(8)]
     expected = [factor.solve(r) for r in rhs]
-    results = [None] * 8
+    results = [[] for _ in range(8)]
 
     def work(i):
-        results[i] = factor.solve(rhs[i])
+        results[i] = [factor.solve(rhs[i]) for _ in range(20)]
 
     threads = [threading.Thread(target=work, args=(i,)) for i in range(8)]
     for t in threads:
@@ -94,7 +97,9 @@ def test_concurrent_solves_on_one_factor(rng):
     for t in threads:
         t.join()
     for got, want in zip(results, expected):
-        np.testing.assert_array_equal(got, want)
+        assert len(got) == 20
+        for each in got:
+            np.testing.assert_array_equal(each, want)
 
 
 def test_failures_raise_clear_errors():
