@@ -284,9 +284,10 @@ def _fold_rings(points: np.ndarray, edges: np.ndarray, target) -> int:
 
 def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndarray] | None = None
               ) -> tuple[np.ndarray, np.ndarray] | None:
-    """Vertex ids (of the compatible mesh, ascending) and their new 3-D
-    positions (off the target where they fell into a closed hole), or None
-    when nothing could move. `place(uv, placed)` re-places the `placed`
+    """Vertex ids (of the compatible mesh, ascending), their new 3-D
+    positions (off the target where they fell into a closed hole) and the
+    target face each lies on (-1 in a hole's fan), or None when nothing
+    could move. `place(uv, placed)` re-places the `placed`
     vertices with the others held, the folded triangles' corners and
     `rings` rings around them; `rim`: (ids, uv) of rim vertices to lay
     first (see _ordered_rims), their neighbours then placed."""
@@ -327,7 +328,10 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
                                      lifted.disk_face[moved])
     corners = disk.closed_faces[found.face]
     weights = barycentric(found.points[:, :2], disk.uv[corners])
-    return lifted.ids[moved], np.einsum("ij,ijk->ik", weights, disk.vertices[corners])
+    # the disk's first faces are the piece's target faces, its fans' after them
+    on_target = found.face < len(disk.face_ids)
+    lies_on = np.where(on_target, disk.face_ids[np.where(on_target, found.face, 0)], -1)
+    return lifted.ids[moved], np.einsum("ij,ijk->ik", weights, disk.vertices[corners]), lies_on
 
 
 def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
@@ -396,17 +400,22 @@ class _Coverage:
 
 
 def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.ndarray],
-           moved: np.ndarray, positions: np.ndarray, flipped: np.ndarray,
+           moved: np.ndarray, positions: np.ndarray, lies_on: np.ndarray, flipped: np.ndarray,
            target_tree: TriangleTree, target_features: FeatureNormals, to_beat: int,
            covered_as_well) -> tuple | None:
     """(folds removed, moved, their new closest points, the triangles around
     them, which of those still face against the target) for re-placed
-    vertices (`moved` ascending, at `positions`), or None when they remove no
-    more than `to_beat` folds or `covered_as_well(moved, their closest
-    points)` is False (asked last: it costs the most). around: each
-    compatible vertex's triangles (triangles.faces_around). The work grows
-    with the vertices moved, not with the mesh."""
-    back = target_tree.closest_points(positions, out.face[moved])
+    vertices (`moved` ascending, at `positions`, on the target faces
+    `lies_on`, -1 where not known), or None when they remove no more than
+    `to_beat` folds or `covered_as_well(moved, their closest points)` is
+    False (asked last: it costs the most). around: each compatible vertex's
+    triangles (triangles.faces_around). The work grows with the vertices
+    moved, not with the mesh."""
+    # The face a position lies on bounds its query at once (the answer does
+    # not depend on the hint; where it was before, often rings away, bounds
+    # it loosely).
+    back = target_tree.closest_points(positions, np.where(lies_on >= 0, lies_on,
+                                                          out.face[moved]))
     start, face_ids = around
     near = _distinct(face_ids[spans(start, moved)[1]], len(faces))
     corners = faces[near]

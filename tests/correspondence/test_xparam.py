@@ -183,7 +183,7 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     # With the target's own mesh as the source, the source's mean value weights are
     # those of the disk's parameterization, so the pushed vertices return to their place.
     from seqmorph.geometry.kernels import TriangleTree, VertexGraph
-    from seqmorph.geometry.triangles import edges, faces_around
+    from seqmorph.geometry.triangles import barycentric, edges, faces_around
     from seqmorph.correspondence.parameterization import mean_value_weights, place_by_weights
     from seqmorph.correspondence.unfolding import RINGS, _lay_in_disk, _lift, _untangle
     hound = pair["hound"][1]
@@ -207,10 +207,17 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
                    faces_around(mesh_edges, len(v)), VertexGraph(len(v), mesh_edges))
     np.testing.assert_array_equal(lifted.ids, np.sort(lifted.ids))
     weights = mean_value_weights(v[lifted.ids], lifted.faces)
-    moved, positions = _untangle(lifted, lambda uv, placed: place_by_weights(uv, placed, *weights),
-                                 RINGS)
+    moved, positions, lies_on = _untangle(
+        lifted, lambda uv, placed: place_by_weights(uv, placed, *weights), RINGS)
     assert set(snout[[20, 60, 100]]) <= set(moved)
     np.testing.assert_allclose(positions, v[moved], atol=1e-9 * np.ptp(v))
+    # each on the target face it names, one of the cap's (a cap has no hole's fan)
+    assert lies_on.min() >= 0 and in_cap[lies_on].all()
+    corners = v[f[lies_on]]
+    inside_face = barycentric(positions, corners)
+    assert (inside_face >= -1e-9).all()
+    np.testing.assert_allclose(np.einsum("ij,ijk->ik", inside_face, corners), positions,
+                               atol=1e-9 * np.ptp(v))
 
 
 def test_a_finer_compatible_mesh_places_more_rings_around_its_folds(pair):
