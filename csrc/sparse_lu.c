@@ -122,7 +122,9 @@ sm_status sm_lu_factor(sm_lu **out, const sm_triplets *a)
     if (status == SM_OK) {
         klu_common common;
         klu_defaults(&common);
-        common.btf = 0; /* our systems are irreducible: one block */
+        /* no block triangular form: the placings' systems are one block,
+         * and a matrix of several is factored whole, as UMFPACK does */
+        common.btf = 0;
         klu_symbolic *symbolic = klu_analyze(n, f->col_starts, f->row_indices, &common);
         if (!symbolic)
             status = klu_status_of(common.status);

@@ -71,9 +71,9 @@ def place_by_weights(uv: np.ndarray, placed: np.ndarray, rows: np.ndarray, cols:
     on a convex polygon around the placed ones, no triangle folds (Tutte,
     Floater). `symmetric`: the weights are the same both ways along every
     edge (uniform ones, say), so the system is symmetric positive definite
-    and CHOLMOD solves it (2.5-4x faster than UMFPACK on the unfolding's few
-    hundred vertices, and faster than KLU). Raises MeshError when a part of the placed vertices
-    does not reach a held one."""
+    and CHOLMOD solves it (on the unfolding's few hundred vertices 2.5-4x
+    faster than UMFPACK, a little faster than KLU). Raises MeshError when a
+    part of the placed vertices does not reach a held one."""
     out = as_float64(uv, "uv").copy()
     check_shape(out, "uv", (None, 2))
     mask = np.ascontiguousarray(placed, dtype=bool)

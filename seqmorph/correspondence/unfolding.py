@@ -283,14 +283,14 @@ def _fold_rings(points: np.ndarray, edges: np.ndarray, target) -> int:
 
 
 def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndarray] | None = None
-              ) -> tuple[np.ndarray, np.ndarray] | None:
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Vertex ids (of the compatible mesh, ascending), their new 3-D
     positions (off the target where they fell into a closed hole) and the
     target face each lies on (-1 in a hole's fan), or None when nothing
-    could move. `place(uv, placed)` re-places the `placed`
-    vertices with the others held, the folded triangles' corners and
-    `rings` rings around them; `rim`: (ids, uv) of rim vertices to lay
-    first (see _ordered_rims), their neighbours then placed."""
+    could move. `place(uv, placed)` re-places the `placed` vertices with
+    the others held, the folded triangles' corners and `rings` rings around
+    them; `rim`: (ids, uv) of rim vertices to lay first (see
+    _ordered_rims), their neighbours then placed."""
     uv, fixed = lifted.uv.copy(), lifted.fixed.copy()
     placed = lifted.loose.copy()
     shifted = np.zeros(len(uv), dtype=bool)

@@ -6,9 +6,9 @@ and regularised least squares (cage fitting, LS-mesh solves);
 :class:`LUFactor` (KLU, or UMFPACK where the factorization is large)
 serves square non-symmetric systems (mean value parameterization);
 :class:`SparseRows` multiplies (the refinement's fixed maps from source
-positions to right-hand sides). A matrix is given as a
-scipy.sparse matrix (anything with ``tocoo()``), a dense 2-D array, or a
-``(rows, cols, values, shape)`` tuple of triplets whose duplicates are summed.
+positions to right-hand sides). A matrix is given as a scipy.sparse matrix
+(anything with ``tocoo()``), a dense 2-D array, or a ``(rows, cols, values,
+shape)`` tuple of triplets whose duplicates are summed.
 """
 from __future__ import annotations
 

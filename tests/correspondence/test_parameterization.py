@@ -96,8 +96,8 @@ def test_bad_input_is_refused_naming_the_argument(rng):
 
 def test_symmetric_weights_are_placed_as_the_general_solve_places_them(rng):
     """Uniform weights (the same both ways) solved by CHOLMOD as
-    symmetric give the LU solve's placing; a part that reaches no held vertex is
-    refused either way."""
+    symmetric give the LU solve's placing; a part that reaches no held
+    vertex is refused either way."""
     from seqmorph.correspondence.parameterization import place_by_weights
     from seqmorph.geometry.triangles import edges
     v, f = _grid(9, rng)
