@@ -15,7 +15,8 @@
 
 #include "seqmorph.h"
 
-#define KLU_MAX_FLOPS 2e7
+/* KLU's estimated flops up to which it factors (see above) */
+#define SMALL_FACTOR_FLOPS 2e7
 
 struct sm_lu {
     int n;
@@ -128,7 +129,7 @@ sm_status sm_lu_factor(sm_lu **out, const sm_triplets *a)
         klu_symbolic *symbolic = klu_analyze(n, f->col_starts, f->row_indices, &common);
         if (!symbolic)
             status = klu_status_of(common.status);
-        else if (symbolic->est_flops <= KLU_MAX_FLOPS)
+        else if (symbolic->est_flops <= SMALL_FACTOR_FLOPS)
             status = factor_with_klu(f, symbolic, &common);
         else {
             klu_free_symbolic(&symbolic, &common);
