@@ -2,6 +2,7 @@
  * triplet matrices. Closedness is checked in edge_table.c. */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "seqmorph.h"
 
@@ -11,12 +12,37 @@ static void set_index(size_t *bad_index, size_t value)
         *bad_index = value;
 }
 
+/* The checks below go a block at a time: the block is tested whole in a
+ * loop without an early exit, which the compiler vectorizes, and only a
+ * block that fails is gone over again for the first bad entry. Every
+ * kernel checks its input on every call: the plain loops were 2.2 % of a
+ * whole Strategy I transfer's instructions. */
+#define CHECK_BLOCK 1024
+
+static size_t block_end(size_t begin, size_t total)
+{
+    return total - begin < CHECK_BLOCK ? total : begin + CHECK_BLOCK;
+}
+
 sm_status sm_check_finite(const double *values, size_t count, size_t *bad_index)
 {
-    for (size_t i = 0; i < count; i++) {
-        if (!isfinite(values[i])) {
-            set_index(bad_index, i);
-            return SM_ERR_NOT_FINITE;
+    for (size_t begin = 0; begin < count; begin += CHECK_BLOCK) {
+        size_t end = block_end(begin, count);
+        /* A double is infinite or NaN when its exponent's bits are all set:
+         * then adding one to its exponent carries into the sign bit. */
+        uint64_t carried = 0;
+        for (size_t i = begin; i < end; i++) {
+            uint64_t bits;
+            memcpy(&bits, values + i, sizeof bits);
+            carried |= (bits & 0x7ff0000000000000u) + 0x0010000000000000u;
+        }
+        if (!(carried >> 63))
+            continue;
+        for (size_t i = begin; i < end; i++) {
+            if (!isfinite(values[i])) {
+                set_index(bad_index, i);
+                return SM_ERR_NOT_FINITE;
+            }
         }
     }
     return SM_OK;
@@ -25,10 +51,22 @@ sm_status sm_check_finite(const double *values, size_t count, size_t *bad_index)
 sm_status sm_check_face_indices(const int32_t *faces, size_t face_count,
                                 size_t vertex_count, size_t *bad_index)
 {
-    for (size_t k = 0; k < 3 * face_count; k++) {
-        if (faces[k] < 0 || (size_t)faces[k] >= vertex_count) {
-            set_index(bad_index, k / 3);
-            return SM_ERR_INDEX_OUT_OF_RANGE;
+    /* taken as unsigned, a negative index is past any count */
+    const uint32_t limit = vertex_count > (size_t)INT32_MAX ? (uint32_t)INT32_MAX + 1u
+                                                            : (uint32_t)vertex_count;
+    const size_t total = 3 * face_count;
+    for (size_t begin = 0; begin < total; begin += CHECK_BLOCK) {
+        size_t end = block_end(begin, total);
+        int past = 0;
+        for (size_t k = begin; k < end; k++)
+            past |= (uint32_t)faces[k] >= limit;
+        if (!past)
+            continue;
+        for (size_t k = begin; k < end; k++) {
+            if ((uint32_t)faces[k] >= limit) {
+                set_index(bad_index, k / 3);
+                return SM_ERR_INDEX_OUT_OF_RANGE;
+            }
         }
     }
     return SM_OK;

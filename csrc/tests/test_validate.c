@@ -1,4 +1,6 @@
-/* Validation of finiteness, face indices and closed surfaces. */
+/* Validation of finiteness, face indices (in blocks) and closed surfaces. */
+#include <float.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "check.h"
@@ -12,6 +14,27 @@ int main(void)
     values[2] = INFINITY;
     CHECK(sm_check_finite(values, 4, NULL) == SM_ERR_NOT_FINITE);
 
+    /* Many values, checked by blocks: the largest and smallest finite ones
+     * pass, and the first NaN or infinity is named wherever it is. */
+    enum { VALUES = 5000 };
+    static double many_values[VALUES];
+    for (size_t i = 0; i < VALUES; i++)
+        many_values[i] = i % 3 == 0 ? DBL_MAX : i % 3 == 1 ? -DBL_MIN / 4 : -0.0;
+    CHECK(sm_check_finite(many_values, VALUES, &bad) == SM_OK);
+    const size_t value_at[] = {0, 1023, 1024, 3333, VALUES - 1};
+    const double not_finite[] = {NAN, INFINITY, -INFINITY, -NAN, INFINITY};
+    for (size_t i = 0; i < sizeof value_at / sizeof value_at[0]; i++) {
+        double kept = many_values[value_at[i]];
+        many_values[value_at[i]] = not_finite[i];
+        bad = 99;
+        CHECK(sm_check_finite(many_values, VALUES, &bad) == SM_ERR_NOT_FINITE &&
+              bad == value_at[i]);
+        many_values[value_at[i]] = kept;
+    }
+    many_values[4000] = NAN;
+    many_values[2000] = -INFINITY;
+    CHECK(sm_check_finite(many_values, VALUES, &bad) == SM_ERR_NOT_FINITE && bad == 2000);
+
     int32_t faces[24];
     memcpy(faces, octahedron_faces, sizeof faces);
     CHECK(sm_check_triangles(faces, 8, 6, NULL) == SM_OK);
@@ -21,6 +44,37 @@ int main(void)
     CHECK(sm_check_triangles(faces, 8, 6, &bad) == SM_ERR_INDEX_OUT_OF_RANGE && bad == 1);
     faces[4] = faces[3];
     CHECK(sm_check_triangles(faces, 8, 6, &bad) == SM_ERR_DEGENERATE_FACE && bad == 1);
+
+    /* Many faces, checked by blocks: the first face out of range is named
+     * wherever it is (a later block, the last corner, two blocks with one),
+     * a negative index and one equal to the count are both out of range, and
+     * past INT32_MAX vertices every index that is not negative is in range. */
+    enum { MANY = 3000 };
+    static int32_t many[3 * MANY];
+    for (size_t k = 0; k < 3 * MANY; k++)
+        many[k] = (int32_t)(k % 7);
+    CHECK(sm_check_face_indices(many, MANY, 7, &bad) == SM_OK);
+    const size_t at[] = {0, 1023, 1024, 5000, 3 * MANY - 1};
+    for (size_t i = 0; i < sizeof at / sizeof at[0]; i++) {
+        many[at[i]] = i % 2 ? 7 : INT32_MIN;
+        bad = 99;
+        CHECK(sm_check_face_indices(many, MANY, 7, &bad) == SM_ERR_INDEX_OUT_OF_RANGE &&
+              bad == at[i] / 3);
+        many[at[i]] = 0;
+    }
+    many[7000] = -1;
+    many[2100] = 9;
+    CHECK(sm_check_face_indices(many, MANY, 7, &bad) == SM_ERR_INDEX_OUT_OF_RANGE &&
+          bad == 700);
+    many[2100] = 0;
+    many[7000] = INT32_MAX;
+    CHECK(sm_check_face_indices(many, MANY, (size_t)INT32_MAX, &bad) ==
+          SM_ERR_INDEX_OUT_OF_RANGE && bad == 7000 / 3);
+    if (SIZE_MAX > (size_t)INT32_MAX + 1u)
+        CHECK(sm_check_face_indices(many, MANY, (size_t)INT32_MAX + 5u, &bad) == SM_OK);
+    many[7000] = -1;
+    CHECK(sm_check_face_indices(many, MANY, (size_t)INT32_MAX + 5u, &bad) ==
+          SM_ERR_INDEX_OUT_OF_RANGE && bad == 7000 / 3);
 
     /* Dropping a face opens the surface; flipping one breaks orientation. */
     memcpy(faces, octahedron_faces, sizeof faces);
