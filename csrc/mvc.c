@@ -8,6 +8,7 @@
 
 #include "edge_table.h"
 #include "fast_atan.h"
+#include "lanes.h"
 #include "parallel.h"
 #include "seqmorph.h"
 
@@ -191,55 +192,13 @@ static int point_weights(double *row, const double *x, const double *cage,
 
 /* ---- Four points at a time ----
  *
- * The general case of point_weights for LANES points at once, on GCC's
- * vector types, so square roots, divisions and the arctangent run as SIMD
- * instructions: AVX2 where the processor has it, chosen when the library
- * loads (0.77 -> 0.28 s for 42k points in a 484-face cage), two SSE2 halves
- * otherwise. The square roots vectorise because the library is built with
- * -fno-math-errno. Every lane performs the same operations in the same
- * order as point_weights, so a point gets the same coordinates either way.
- * A lane that meets any degenerate case (a cage vertex within snap, the
- * point on a face, on an edge's line or in a face's plane) is flagged and
- * left to point_weights. */
-#define LANES 4
-typedef double lanes_d __attribute__((vector_size(LANES * sizeof(double))));
-typedef int64_t lanes_i __attribute__((vector_size(LANES * sizeof(double))));
-
-/* Vector values cross no function boundary that is not inlined, so the
- * ABI note GCC gives for 32-byte vector arguments does not apply. */
-#pragma GCC diagnostic ignored "-Wpsabi"
-#define LANE_INLINE static inline __attribute__((always_inline))
-
-LANE_INLINE lanes_d lanes_sqrt(lanes_d x)
-{
-    lanes_d r;
-    for (int k = 0; k < LANES; k++)
-        r[k] = sqrt(x[k]);
-    return r;
-}
-
-LANE_INLINE lanes_d lanes_select(lanes_i mask, lanes_d yes, lanes_d no)
-{
-    return (lanes_d)(((lanes_i)yes & mask) | ((lanes_i)no & ~mask));
-}
-
-LANE_INLINE lanes_d lanes_splat(double x)
-{
-    return (lanes_d){x, x, x, x};
-}
-
-/* sm_quadrant_atan on every lane: the two branches become selects. */
-LANE_INLINE lanes_d lanes_quadrant_atan(lanes_d y, lanes_d x)
-{
-    lanes_i swapped = y > x;
-    lanes_d t = lanes_select(swapped, x, y) / lanes_select(swapped, y, x);
-    lanes_i reduced = t > SM_TAN_PI_8;
-    lanes_d base = lanes_select(reduced, lanes_splat(0.25 * SM_PI), lanes_splat(0.0));
-    t = lanes_select(reduced, (t - 1.0) / (t + 1.0), t);
-    lanes_d z = t * t;
-    lanes_d angle = base + SM_ATAN_REDUCED(t, z);
-    return lanes_select(swapped, 0.5 * SM_PI - angle, angle);
-}
+ * The general case of point_weights for LANES points at once, on lanes.h's
+ * vector types (0.77 -> 0.28 s for 42k points in a 484-face cage with
+ * AVX2). Every lane performs the same operations in the same order as
+ * point_weights, so a point gets the same coordinates either way. A lane
+ * that meets any degenerate case (a cage vertex within snap, the point on
+ * a face, on an edge's line or in a face's plane) is flagged and left to
+ * point_weights. */
 
 /* Per-batch scratch, lane-interleaved: [vertex or edge][lane]. */
 typedef struct lanes_scratch {
@@ -272,9 +231,7 @@ static void lanes_scratch_free(lanes_scratch *s)
 
 /* Coordinates of the LANES points at x into the LANES rows from `weights` on.
  * Returns a bit mask of the lanes left to point_weights. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-__attribute__((target_clones("avx2", "default")))
-#endif
+SM_LANE_CLONES
 static unsigned lanes_weights(double *weights, const double *x, const double *cage,
                               size_t vertex_count, const int32_t *faces, size_t face_count,
                               const sm_edge_table *edges, double snap, lanes_scratch *s)

@@ -1,5 +1,7 @@
 /* Winding numbers of the octahedron: 1 inside, 0 outside, -1 when the
- * faces are turned inward, and the error paths. */
+ * faces are turned inward; four points at a time (lanes) the same to the
+ * bit as one at a time, at a vertex, on an edge and on a face too; and the
+ * error paths. */
 #include <string.h>
 
 #include "check.h"
@@ -25,6 +27,20 @@ int main(void)
     /* One face removed: the surface is open, the origin sees 7/8 of it. */
     CHECK(sm_winding_numbers(w, octahedron_vertices, 6, octahedron_faces, 7, points, 1) == SM_OK);
     CHECK(fabs(w[0] - 0.875) < 1e-12);
+
+    /* Eleven points: two batches of four, then three alone; each compared
+     * with a call for it alone (which takes the one-point path). */
+    const double many[] = {0, 0, 0,     0.2, -0.3, 0.1, 2, 0, 0,      0.4, 0.4, 0.4,
+                           1, 0, 0,     0.5, 0.5, 0,    1.0 / 3, 1.0 / 3, 1.0 / 3,
+                           -0.7, 0.1, 0.05, 0, 0, -5,   0, -1, 0,     0.3, 0.3, -0.3};
+    double together[11], alone;
+    CHECK(sm_winding_numbers(together, octahedron_vertices, 6, octahedron_faces, 8, many, 11) ==
+          SM_OK);
+    for (int i = 0; i < 11; i++) {
+        CHECK(sm_winding_numbers(&alone, octahedron_vertices, 6, octahedron_faces, 8,
+                                 many + 3 * i, 1) == SM_OK);
+        CHECK(memcmp(&alone, together + i, sizeof alone) == 0);
+    }
 
     int32_t bad_faces[24];
     memcpy(bad_faces, octahedron_faces, sizeof bad_faces);
