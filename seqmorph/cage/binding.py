@@ -332,15 +332,35 @@ def extract_cages(binding: Binding, frames, pose=None) -> np.ndarray:
     check_finite(q, "frames")
     prior = carried_cages(binding, q, pose)                             # (F, c, 3)
     q = binding.weld.merge(q)
-    w = binding.rest_binding.weights
-    normal = w.T @ w
+    rest = binding.rest_binding
+    normal, rhs = _normal_equations(rest.weights, rest.labels, side_by_side(q))
     lam = REGULARIZATION * np.trace(normal) / len(normal)
     normal[np.diag_indices_from(normal)] += lam
-    rhs = w.T @ side_by_side(q) + lam * side_by_side(prior)                # (c, 3F)
+    rhs += lam * side_by_side(prior)                                     # (c, 3F)
     # One factorization of the small dense (c, c) matrix, every frame's
     # three coordinates as right-hand sides.
     solved = np.linalg.solve(normal, rhs)
     return solved.reshape(len(normal), len(q), 3).transpose(1, 0, 2).copy()
+
+
+def _normal_equations(weights: np.ndarray, labels: np.ndarray,
+                      positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """W^T W (c, c) and W^T Q (c, k) for the weights W (n, c) of vertices
+    in regions `labels` (n,) and their positions Q (n, k), a region's rows
+    at a time, each on the cage vertices its rows use: a vertex's weights
+    lie on its own region's cage and the rings it blends across (the cat's
+    34 of 264 a row), so the dense products were mostly of zeros (the cat's
+    9 poses: 21 -> 6 ms)."""
+    normal = np.zeros((weights.shape[1], weights.shape[1]))
+    rhs = np.zeros((weights.shape[1], positions.shape[1]))
+    order = np.argsort(labels, kind="stable")
+    for rows in np.split(order, np.flatnonzero(np.diff(labels[order])) + 1):
+        part = weights[rows]
+        used = np.flatnonzero((part != 0).any(axis=0))
+        part = part[:, used]
+        normal[np.ix_(used, used)] += part.T @ part
+        rhs[used] += part.T @ positions[rows]
+    return normal, rhs
 
 
 def check_pair(source: Binding, target: Binding) -> None:

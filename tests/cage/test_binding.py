@@ -46,6 +46,23 @@ def test_a_rigid_motion_gives_the_moved_rest_cage(hound):
     assert np.allclose(carried_cages(binding, moved)[1], cages[1], atol=1e-9)
 
 
+def test_extraction_solves_the_dense_least_squares_a_region_at_a_time(hound):
+    # The normal equations are summed a region's rows at a time on the
+    # cage vertices those rows use: the same as the dense products, with
+    # rows that reach into other regions, a row of zeros and a lone region.
+    from seqmorph.cage.binding import _normal_equations
+    c, frames, binding = hound
+    weights, labels = binding.weights.copy(), binding.labels.copy()
+    weights[5] = 0.0
+    labels[7] = labels.max() + 1
+    rng = np.random.default_rng(2)
+    weights[rng.choice(len(weights), 40, replace=False), rng.choice(weights.shape[1], 40)] = 0.3
+    positions = rng.normal(size=(len(weights), 6))
+    normal, rhs = _normal_equations(weights, labels, positions)
+    np.testing.assert_allclose(normal, weights.T @ weights, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rhs, weights.T @ positions, rtol=0, atol=1e-12)
+
+
 def test_extraction_rejects_bad_frames(hound):
     c, frames, binding = hound
     with pytest.raises(ValueError, match="frames"):
