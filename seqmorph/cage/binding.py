@@ -37,7 +37,7 @@ from .build import Cage, check_compatible, initial_cage
 from .enclosure import enclose
 from .limb_roots import LimbRoots, limb_roots
 from .segmentation import region_labels, segment, tree_regions
-from .weights import WeightQuality, region_weights
+from .weights import WeightQuality, region_weights, used_columns
 
 __all__ = ["Binding", "bind", "bind_pair", "bind_on", "build_cage", "carried_cages", "extract_cages",
            "check_pair", "checked_frames", "check_finite"]
@@ -347,17 +347,13 @@ def _normal_equations(weights: np.ndarray, labels: np.ndarray,
                       positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """W^T W (c, c) and W^T Q (c, k) for the weights W (n, c) of vertices
     in regions `labels` (n,) and their positions Q (n, k), a region's rows
-    at a time, each on the cage vertices its rows use: a vertex's weights
-    lie on its own region's cage and the rings it blends across (the cat's
-    34 of 264 a row), so the dense products were mostly of zeros (the cat's
-    9 poses: 21 -> 6 ms)."""
+    at a time, each on the cage vertices its rows use (used_columns): the
+    dense products were mostly of zeros (the cat's 9 poses: 21 -> 6 ms)."""
     normal = np.zeros((weights.shape[1], weights.shape[1]))
     rhs = np.zeros((weights.shape[1], positions.shape[1]))
     order = np.argsort(labels, kind="stable")
     for rows in np.split(order, np.flatnonzero(np.diff(labels[order])) + 1):
-        part = weights[rows]
-        used = np.flatnonzero((part != 0).any(axis=0))
-        part = part[:, used]
+        used, part = used_columns(weights[rows])
         normal[np.ix_(used, used)] += part.T @ part
         rhs[used] += part.T @ positions[rows]
     return normal, rhs

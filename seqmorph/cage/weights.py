@@ -35,7 +35,7 @@ from ..geometry.kernels import mvc_weights
 from .build import Cage
 from .limb_roots import LimbRoots
 
-__all__ = ["region_weights", "WeightQuality"]
+__all__ = ["region_weights", "WeightQuality", "used_columns"]
 
 BLEND_BAND = 0.5     # half-width of the blend across a cross-section, in ring radii
 BLEND_REACH = 1.5    # the blend fades out between 1 and this many ring radii from its centre
@@ -54,6 +54,16 @@ class WeightQuality:
 
     max_abs_sum: float
     fallback: int
+
+
+def used_columns(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cage vertices (u,) that a block of weight rows (k, c) uses (its
+    columns not all zero) and the rows on them (k, u). A vertex's weights
+    lie on its own region's cage and the rings it blends across (the cat's
+    34 of 264 a row): products with a region's or a piece's rows need only
+    those columns."""
+    used = np.flatnonzero((rows != 0).any(axis=0))
+    return used, rows[:, used]
 
 
 def _in_region(cage: Cage, region: int, points: np.ndarray) -> np.ndarray:

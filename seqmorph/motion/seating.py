@@ -60,6 +60,7 @@ import numpy as np
 
 from .._arrays import side_by_side
 from ..cage.binding import Binding
+from ..cage.weights import used_columns
 from ..geometry.cross_section import centroid_weights
 from ..geometry.similarity import Similarity
 from ..geometry.sparse import SparseRows
@@ -138,25 +139,35 @@ def _seated(points, slices, ends, pieces, wanted, bones, goals, cages) -> np.nda
     from one system per frame."""
     out = cages.copy()
     end_rows = np.broadcast_to(ends, (len(out),) + ends.shape)
-    frames = len(out)
-    piece_rows = np.concatenate([points] + [weights for _, weights, *_ in pieces])
-    piece_starts = np.cumsum([len(points)] + [len(rest) for _, _, rest, _ in pieces])
+    frames, c = out.shape[:2]
+    # each section's and each piece's rows on the cage vertices they use
+    # (cage.weights.used_columns): the products with whole rows of the cage
+    # were half of the seating's time (the tabby's walk: 36 of 80 ms)
+    section_rows = [used_columns(points[part]) for part, _ in slices]
+    piece_rows = [used_columns(weights) for _, weights, *_ in pieces]
+
+    def placed(block, stacked):
+        # a block's points in every frame (F, k, 3), of the cages side by side (c, 3F)
+        used, rows = block
+        return (rows @ stacked[used]).reshape(len(rows), frames, 3).transpose(1, 0, 2)
+
     for _ in range(SEATING_ROUNDS):
-        # the sections' and the pieces' points, all frames side by side (k, 3F) in one product
-        at = (piece_rows @ side_by_side(out)).reshape(len(piece_rows), frames, 3).transpose(1, 0, 2)
-        centroid_rows = [centroid_weights(at[:, part], closed)[:, None] @ points[part]
-                         for part, closed in slices]                        # each (F, 1, c)
+        stacked = side_by_side(out)
+        centroid_rows = [centroid_weights(placed(block, stacked), closed)[:, None] @ points[part]
+                         for block, (part, closed) in zip(section_rows, slices)]  # (F, 1, c)
         a = np.concatenate(centroid_rows + [end_rows], axis=1)              # (F, K, c)
         gradients = []
         if pieces:
-            excess, couplings = twist_past(
-                [rest for _, _, rest, _ in pieces],
-                [at[:, piece_starts[t]:piece_starts[t + 1]] for t in range(len(pieces))],
-                np.array([rest_v for *_, rest_v in pieces]), bones, goals)
-        for t, (_, weights, rest, _) in enumerate(pieces):
+            excess, couplings = twist_past([rest for _, _, rest, _ in pieces],
+                                           [placed(block, stacked) for block in piece_rows],
+                                           np.array([rest_v for *_, rest_v in pieces]), bones,
+                                           goals)
+        for t, ((_, _, rest, _), (used, rows)) in enumerate(zip(pieces, piece_rows)):
             along = rest @ np.swapaxes(couplings[:, t], 1, 2)                 # (F, k, 3)
-            gradients.append(weights.T @ side_by_side(along))
-        k, t, c = a.shape[1], len(pieces), out.shape[1]
+            gradient = np.zeros((c, 3 * frames))
+            gradient[used] = rows.T @ side_by_side(along)
+            gradients.append(gradient)
+        k, t = a.shape[1], len(pieces)
         g = np.zeros((frames, 0, 3 * c))                                     # (F, T, 3c)
         if pieces:
             g = (np.stack(gradients).reshape(t, c, frames, 3).transpose(2, 0, 1, 3)
