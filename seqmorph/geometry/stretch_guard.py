@@ -217,9 +217,16 @@ class StretchGuard:
                 # limit find one the last check passed)
                 near = np.flatnonzero(moved_last[self.edges[:, 0]] |
                                       moved_last[self.edges[:, 1]])
-                ends, pairs = np.unique(self.edges[near], return_inverse=True)
+                # their ends, ascending, and each edge's ends among them (what
+                # np.unique gives, by a mask: it sorted them, a third of the
+                # guard's own time)
+                at_end = np.zeros(len(positions), dtype=bool)
+                at_end[self.edges[near]] = True
+                ends = np.flatnonzero(at_end)
+                among = np.empty(len(positions), dtype=np.int32)
+                among[ends] = np.arange(len(ends), dtype=np.int32)
                 edge, frame = edges_beyond(positions[np.ix_(ends, moving)],
-                                           pairs.reshape(-1, 2), rest[near], low, high)
+                                           among[self.edges[near]], rest[near], low, high)
                 edge = near[edge]
             if not len(edge):
                 break
