@@ -1442,8 +1442,6 @@ static PyObject *py_svd3(PyObject *module, PyObject *args, PyObject *kwargs)
     Py_RETURN_NONE;
 }
 
-/* The names, buffer types and dimensions of a feature mesh's eight arrays
- * (sm_feature_mesh), in the order the wrappers take them. */
 /* The buffers of a feature mesh (objs[0..7]: vertices, faces, face_normals,
  * sides, edge_start, edge_faces, vertex_start, vertex_faces) into v[0..7]
  * and `mesh`; on failure none is held. */

@@ -1,11 +1,11 @@
 /* Placing vertices at the weighted mean of their neighbours, the others
  * held (Tutte, Floater): one sparse solve, CHOLMOD where the weights are
  * the same both ways along every edge (an SPD system), LU otherwise (KLU
- * or UMFPACK, csrc/sparse_lu.c);
- * and Floater's mean value weights for it. The unfolding's placings and
- * its disks' mean value parameterizations, some 250 a compatible mesh of a
- * few hundred vertices each: their numbering, check and assembly took a
- * quarter of their time in numpy, the weights 0.3 ms a patch. */
+ * or UMFPACK, csrc/sparse_lu.c); and Floater's mean value weights for it.
+ * The unfolding's placings and its disks' mean value parameterizations,
+ * some 250 a compatible mesh of a few hundred vertices each: their
+ * numbering, check and assembly took a quarter of their time in numpy,
+ * the weights 0.3 ms a patch. */
 #include <math.h>
 #include <stdlib.h>
 

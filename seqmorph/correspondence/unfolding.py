@@ -235,10 +235,10 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     they are, with the triangles and edges among the lifted vertices
     gathered from theirs (a look at every triangle of a fine mesh, for
     every piece, took a tenth of the unfolding's time). A part of the
-    lifted mesh with no vertex held
-    (a separate shell, an eye, that landed in the piece) keeps its place:
-    nothing around it would place it. None when nothing landed in the disk
-    (only on faces the disk leaves out, at a pinch)."""
+    lifted mesh with no vertex held (a separate shell, an eye, that landed
+    in the piece) keeps its place: nothing around it would place it. None
+    when nothing landed in the disk (only on faces the disk leaves out, at
+    a pinch)."""
     in_piece = np.full(max(int(disk.face_ids.max()), int(landed.face.max())) + 1, -1)
     in_piece[disk.face_ids] = np.arange(len(disk.face_ids))
     piece_face = in_piece[landed.face]
