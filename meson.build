@@ -92,6 +92,7 @@ shared_module('_core', 'csrc/module.c',
 py.install_sources(
   'seqmorph/__init__.py',
   'seqmorph/__main__.py',
+  'seqmorph/_allocator.py',
   'seqmorph/_arrays.py',
   'seqmorph/_memory.py',
   'seqmorph/cage/__init__.py',
