@@ -14,4 +14,37 @@
 
 #define SM_PARALLEL_WORK 65536.0
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+/* A library called between sm_serial_begin and sm_serial_end runs its
+ * OpenMP loops on the calling thread alone. CHOLMOD's supernodal
+ * factorization asks for a team of 4 (CHOLMOD_OMP_NUM_THREADS, compiled in,
+ * whatever the team size is set to) at every supernode, and each such loop
+ * woke the sleeping team: some 65,000 futex calls a factorization of the
+ * 135k-vertex template fitting's matrix, refactored in 0.60 s so and in
+ * 0.345 s alone. max-active-levels-var is the calling thread's own (OpenMP
+ * 5.0; GCC 11's libgomp on), so kernels running on other threads keep
+ * their teams. */
+static inline int sm_serial_begin(void)
+{
+#ifdef _OPENMP
+    int levels = omp_get_max_active_levels();
+    omp_set_max_active_levels(0);
+    return levels;
+#else
+    return 0;
+#endif
+}
+
+static inline void sm_serial_end(int levels)
+{
+#ifdef _OPENMP
+    omp_set_max_active_levels(levels);
+#else
+    (void)levels;
+#endif
+}
+
 #endif

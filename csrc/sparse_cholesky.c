@@ -5,6 +5,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 
+#include "parallel.h"
 #include "seqmorph.h"
 
 struct sm_cholesky {
@@ -19,6 +20,23 @@ struct sm_cholesky {
     int usable; /* 0 after a refactorization failed */
 };
 
+/* Flops per entry of L from which a factor is supernodal (BLAS on dense
+ * blocks) rather than simplicial. A factor solved many times (the LS-mesh's,
+ * a stretch guard's patches, each frame's solve) takes supernodal only for
+ * denser factors than CHOLMOD's default (40), as its solves are slower: on
+ * the LS-mesh matrices of 6-15k-vertex meshes (about 90-140) the simplicial
+ * factorization took 15-16 ms against 27-44 ms supernodal here, while at
+ * 25k vertices (about 190) supernodal was faster (106 against 180 ms), and
+ * at 135k vertices 0.9 s against 2.9 s. A refactorable factor is factored
+ * as often as it is solved (the template fitting's rounds), and there
+ * supernodal pays from CHOLMOD's own switch: cat -> lion's fitting matrix
+ * (7k unknowns, 85 flops an entry) refactored in 13.1 ms simplicial, 6.1 ms
+ * supernodal (its solves 0.7 against 2.0 ms), the fitting 182 -> 152 ms;
+ * the supernodal figures before that ran with CHOLMOD's own threads, which
+ * now run alone (sm_serial_begin). */
+#define SOLVED_MANY_TIMES_SWITCH 150
+#define REFACTORED_SWITCH 40
+
 /* A quiet CHOLMOD context: errors come back as status, nothing is printed. */
 static int start_quiet(cholmod_common *common)
 {
@@ -28,13 +46,9 @@ static int start_quiet(cholmod_common *common)
     common->error_handler = NULL;
     common->final_ll = 1; /* LL^T: a non-positive pivot then fails instead of entering D */
     /* Supernodal (BLAS on dense blocks) only for denser factors than
-     * CHOLMOD's default switch (40 flops per entry of L): on the LS-mesh
-     * matrices of 6-15k-vertex meshes (about 90-140) the simplicial
-     * factorization took 15-16 ms against 27-44 ms supernodal here, while at
-     * 25k vertices (about 190) supernodal was faster (106 against 180 ms),
-     * and at 135k vertices 0.9 s against 2.9 s. */
+     * CHOLMOD's default switch: see SOLVED_MANY_TIMES_SWITCH. */
     common->supernodal = CHOLMOD_AUTO;
-    common->supernodal_switch = 150;
+    common->supernodal_switch = SOLVED_MANY_TIMES_SWITCH;
     /* Supernodes amalgamated more freely than CHOLMOD's defaults (4/16/48
      * columns, 80/10/5 % zeros): larger dense blocks run BLAS faster than
      * the few explicit zeros they add cost. The 135k-vertex LS-mesh
@@ -101,11 +115,13 @@ static sm_status factor(sm_cholesky **out, cholmod_sparse *a, double beta, const
         common->nmethods = 1;
         common->method[0].ordering = CHOLMOD_GIVEN;
     }
+    int levels = sm_serial_begin();
     /* the cast: CHOLMOD only reads the order, its prototype lacks the const */
     cholmod_factor *l = cholmod_analyze_p(a, (int *)ordering, NULL, 0, common);
     double beta2[2] = {beta, 0.0};
-    if (!l || !cholmod_factorize_p(a, beta2, NULL, 0, l, common) ||
-        common->status != CHOLMOD_OK || l->minor < l->n) {
+    int factored = l && cholmod_factorize_p(a, beta2, NULL, 0, l, common);
+    sm_serial_end(levels);
+    if (!factored || common->status != CHOLMOD_OK || l->minor < l->n) {
         status = common->status == CHOLMOD_OK ? SM_ERR_NOT_POSITIVE_DEFINITE : status_of(common);
         goto fail;
     }
@@ -181,6 +197,8 @@ sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a, int re
         cholmod_finish(&common);
         return status;
     }
+    if (refactorable)
+        common.supernodal_switch = REFACTORED_SWITCH;
     status = factor(out, s, 0.0, NULL, a->row_count, 0, &common);
     if (status == SM_OK && refactorable) {
         (*out)->matrix = kept;
@@ -215,8 +233,10 @@ sm_status sm_cholesky_refactor(sm_cholesky *f, const double *values, size_t entr
             x[f->slot[e]] += values[e];
     /* the symbolic factor (ordering, supernodes) is kept: the pattern is
      * the one analysed, as CHOLMOD requires */
-    if (!cholmod_factorize(f->matrix, f->factor, &common) || common.status != CHOLMOD_OK ||
-        f->factor->minor < f->factor->n) {
+    int levels = sm_serial_begin();
+    int factored = cholmod_factorize(f->matrix, f->factor, &common);
+    sm_serial_end(levels);
+    if (!factored || common.status != CHOLMOD_OK || f->factor->minor < f->factor->n) {
         status = common.status == CHOLMOD_OK ? SM_ERR_NOT_POSITIVE_DEFINITE
                                              : status_of(&common);
         f->usable = 0;
@@ -286,7 +306,9 @@ sm_status sm_cholesky_solve(const sm_cholesky *f, double *x, const double *b, si
         if (!normal || !cholmod_sdmult(f->a_transpose, 0, one, zero, rhs, normal, &common))
             goto done;
     }
+    int levels = sm_serial_begin();
     solution = cholmod_solve(CHOLMOD_A, f->factor, normal ? normal : rhs, &common);
+    sm_serial_end(levels);
     if (!solution)
         goto done;
     const double *sx = solution->x;

@@ -1,9 +1,12 @@
 /* CHOLMOD and LU (KLU, UMFPACK) factorisations against known solutions,
  * an SPD factor refactored with new values; a matrix by rows times a dense
- * block against the same product from triplets, and its Gram matrix. */
+ * block against the same product from triplets, and its Gram matrix; the
+ * serial section CHOLMOD's calls run in. */
+#include <pthread.h>
 #include <stdlib.h>
 
 #include "check.h"
+#include "parallel.h"
 
 enum { N = 30 };
 
@@ -78,6 +81,58 @@ done:
     return worst;
 }
 
+#ifdef _OPENMP
+/* The team a region asking for `wanted` threads gets on this thread. */
+static int team_size(int wanted)
+{
+    int size = 0;
+#pragma omp parallel num_threads(wanted)
+#pragma omp single
+    size = omp_get_num_threads();
+    return size;
+}
+
+static void *team_of_two(void *size)
+{
+    *(int *)size = team_size(2);
+    return NULL;
+}
+
+/* Inside sm_serial_begin/end a region asking for 4 threads runs on 1 (as
+ * CHOLMOD's do), while another thread's region keeps its team; after it,
+ * and after every factorization and solve, successful or not, the
+ * thread's setting is as it was. */
+static void test_serial_section(const sm_triplets *a, const double *b)
+{
+    omp_set_max_active_levels(2); /* a setting of the caller's own, to be kept */
+    int before = omp_get_max_active_levels();
+    int alone = team_size(2) == 2; /* the machine and OMP_THREAD_LIMIT allow a team */
+    int levels = sm_serial_begin();
+    CHECK(team_size(4) == 1);
+    int other = 0;
+    pthread_t thread;
+    CHECK(pthread_create(&thread, NULL, team_of_two, &other) == 0);
+    pthread_join(thread, NULL);
+    CHECK(other == (alone ? 2 : other));
+    sm_serial_end(levels);
+    CHECK(omp_get_max_active_levels() == before);
+    CHECK(team_size(2) == (alone ? 2 : 1));
+
+    sm_cholesky *chol = NULL;
+    double got[2 * N], bad[8 * N];
+    CHECK(sm_cholesky_factor_spd(&chol, a, 1) == SM_OK);
+    CHECK(sm_cholesky_solve(chol, got, b, 2) == SM_OK);
+    for (size_t e = 0; e < a->entry_count; e++)
+        bad[e] = a->rows[e] == a->cols[e] ? -1.0 : a->values[e];
+    CHECK(sm_cholesky_refactor(chol, bad, a->entry_count) == SM_ERR_NOT_POSITIVE_DEFINITE);
+    sm_cholesky_free(chol);
+    chol = NULL;
+    sm_triplets not_positive = {N, N, a->entry_count, a->rows, a->cols, bad};
+    CHECK(sm_cholesky_factor_spd(&chol, &not_positive, 0) == SM_ERR_NOT_POSITIVE_DEFINITE);
+    CHECK(omp_get_max_active_levels() == before);
+}
+#endif
+
 int main(void)
 {
     int32_t rows[8 * N], cols[8 * N];
@@ -93,6 +148,9 @@ int main(void)
     CHECK(sm_cholesky_solve(chol, got, b, 2) == SM_OK);
     for (int i = 0; i < 2 * N; i++)
         CHECK_CLOSE(got[i], x[i], 1e-12);
+#ifdef _OPENMP
+    test_serial_section(&a, b);
+#endif
     /* Refactored: the same triplets with the diagonal 5 instead of 3. */
     double heavier[8 * N];
     for (size_t e = 0; e < a.entry_count; e++)
