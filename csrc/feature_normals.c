@@ -15,13 +15,18 @@
  * sm_faces_against asks, of triangles of another mesh, which face against
  * these normals at the points nearest their centres: the unfolding's test
  * of every placing it tries, its centres, closest points, normals and
- * signs in one pass (0.31 -> 0.23 ms for 300 triangles). */
+ * signs in one pass (0.31 -> 0.23 ms for 300 triangles). Told the faces
+ * each triangle's corners lie on, it takes a triangle with all three on one
+ * face, its centre inside it, to that face's normal without a search: half
+ * the triangles the unfolding judges at 135k vertices, whose compatible
+ * mesh is finer than the target. */
 #include <math.h>
 #include <stdlib.h>
 
 #include "seqmorph.h"
 
 #define SM_ON_FEATURE 1e-9
+#define SM_ON_PLANE 1e-12
 
 /* The barycentric coordinates w (3) of point p in the plane of triangle
  * a b c (the normal equations' solution; finite for a degenerate one). */
@@ -167,39 +172,92 @@ static int face_in_range(int32_t f[3], const int32_t *faces, size_t k, size_t ve
     return 1;
 }
 
+/* Whether the centre of a triangle whose corners lie on face `face` (in
+ * range) lies on that face (within SM_ON_PLANE of its longest edge, of its
+ * plane) and inside it (each barycentric coordinate above SM_ON_FEATURE):
+ * then its closest point is on that face, inside it, where the pseudo-normal
+ * is the face's own normal, and no search is needed. */
+static int inside_face(const sm_feature_mesh *mesh, int32_t face, const double centre[3])
+{
+    int32_t corners[3];
+    if (!corners_of(corners, mesh, face))
+        return 0;
+    const double *a = mesh->vertices + 3 * (size_t)corners[0],
+                 *b = mesh->vertices + 3 * (size_t)corners[1],
+                 *c = mesh->vertices + 3 * (size_t)corners[2], *n = mesh->face_normals + 3 * face;
+    double longest = 0.0, off = 0.0;
+    for (int d = 0; d < 3; d++) {
+        longest = fmax(longest, fmax(fabs(b[d] - a[d]), fmax(fabs(c[d] - a[d]), fabs(c[d] - b[d]))));
+        off += (centre[d] - a[d]) * n[d];
+    }
+    double w[3];
+    barycentric(w, centre, a, b, c);
+    return n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.5 && fabs(off) <= SM_ON_PLANE * longest &&
+           w[0] > SM_ON_FEATURE && w[1] > SM_ON_FEATURE && w[2] > SM_ON_FEATURE;
+}
+
 sm_status sm_faces_against(int32_t *against, const sm_triangle_tree *tree,
                            const sm_feature_mesh *mesh, const double *vertices,
                            size_t vertex_count, const int32_t *faces, size_t face_count,
-                           const int32_t *hints)
+                           const int32_t *corner_faces)
 {
     if (face_count == 0)
         return SM_OK;
     if (face_count > SIZE_MAX / (3 * sizeof(double)))
         return SM_ERR_BAD_COUNT;
     sm_status status = SM_OK;
-    double *centres = malloc(3 * face_count * sizeof *centres);
-    double *points = malloc(3 * face_count * sizeof *points);
     double *normals = malloc(3 * face_count * sizeof *normals);
+    /* the triangles searched for, their centres and hints, gathered */
+    size_t *searched = malloc(face_count * sizeof *searched);
+    double *centres = malloc(3 * face_count * sizeof *centres);
+    int32_t *hints = malloc(face_count * sizeof *hints);
+    double *points = malloc(3 * face_count * sizeof *points);
+    double *found_normals = malloc(3 * face_count * sizeof *found_normals);
     double *distance = malloc(face_count * sizeof *distance);
     int32_t *face_of = malloc(face_count * sizeof *face_of);
-    if (!centres || !points || !normals || !distance || !face_of) {
+    if (!normals || !searched || !centres || !hints || !points || !found_normals || !distance ||
+        !face_of) {
         status = SM_ERR_NO_MEMORY;
         goto done;
     }
     int32_t f[3];
+    size_t search_count = 0;
     for (size_t k = 0; k < face_count; k++) {
         if (!face_in_range(f, faces, k, vertex_count)) {
             status = SM_ERR_INDEX_OUT_OF_RANGE;
             goto done;
         }
+        double centre[3];
         for (int d = 0; d < 3; d++)
-            centres[3 * k + d] = (vertices[3 * (size_t)f[0] + d] + vertices[3 * (size_t)f[1] + d] +
-                                  vertices[3 * (size_t)f[2] + d]) / 3.0;
+            centre[d] = (vertices[3 * (size_t)f[0] + d] + vertices[3 * (size_t)f[1] + d] +
+                         vertices[3 * (size_t)f[2] + d]) / 3.0;
+        /* each named face read once: another thread may change the caller's arrays */
+        int32_t under[3] = {-1, -1, -1};
+        if (corner_faces)
+            for (int c = 0; c < 3; c++)
+                under[c] = corner_faces[3 * k + c];
+        int on_one = under[0] >= 0 && (size_t)under[0] < mesh->face_count &&
+                     under[1] == under[0] && under[2] == under[0];
+        if (on_one && inside_face(mesh, under[0], centre)) {
+            for (int d = 0; d < 3; d++)
+                normals[3 * k + d] = mesh->face_normals[3 * (size_t)under[0] + d];
+            continue;
+        }
+        searched[search_count] = k;
+        hints[search_count] = under[0];
+        for (int d = 0; d < 3; d++)
+            centres[3 * search_count + d] = centre[d];
+        search_count++;
     }
-    if ((status = sm_triangle_tree_closest(tree, points, face_of, distance, centres, face_count,
-                                           hints)) != SM_OK ||
-        (status = sm_feature_normals(normals, mesh, points, face_of, face_count)) != SM_OK)
+    if (search_count &&
+        ((status = sm_triangle_tree_closest(tree, points, face_of, distance, centres,
+                                            search_count, corner_faces ? hints : NULL)) != SM_OK ||
+         (status = sm_feature_normals(found_normals, mesh, points, face_of, search_count)) !=
+             SM_OK))
         goto done;
+    for (size_t i = 0; i < search_count; i++)
+        for (int d = 0; d < 3; d++)
+            normals[3 * searched[i] + d] = found_normals[3 * i + d];
     for (size_t k = 0; k < face_count; k++) {
         if (!face_in_range(f, faces, k, vertex_count)) {
             status = SM_ERR_INDEX_OUT_OF_RANGE;
@@ -218,9 +276,12 @@ sm_status sm_faces_against(int32_t *against, const sm_triangle_tree *tree,
         against[k] = along < 0;
     }
 done:
-    free(centres);
-    free(points);
     free(normals);
+    free(searched);
+    free(centres);
+    free(hints);
+    free(points);
+    free(found_normals);
     free(distance);
     free(face_of);
     return status;

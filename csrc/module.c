@@ -1520,18 +1520,21 @@ static PyObject *py_feature_normals(PyObject *module, PyObject *args, PyObject *
 
 PyDoc_STRVAR(faces_against_doc,
              "faces_against(tree, " FEATURE_MESH_ARGUMENTS ",\n"
-             "              triangle_vertices, triangles, hints, against)\n\n"
+             "              triangle_vertices, triangles, corner_faces, against)\n\n"
              "Write into `against` (k,) int32 1 for each of `triangles` (k, 3) int32 of\n"
              "`triangle_vertices` (p, 3) float64 whose right-hand normal points against the\n"
              "mesh's pseudo-normal at the point of `tree` (a triangle_tree of the mesh) nearest\n"
-             "its centre, else 0; hints: None or (k,) int32, as for triangle_tree_closest.\n"
+             "its centre, else 0; corner_faces: None or (k, 3) int32, the mesh's faces the\n"
+             "triangles' corners lie on (-1 where not known): one face under all three, the\n"
+             "centre on it and inside it, gives that face's normal without a search.\n"
              FEATURE_MESH_DOC);
 
 static PyObject *py_faces_against(PyObject *module, PyObject *args, PyObject *kwargs)
 {
     static char *keywords[] = {"tree", "vertices", "faces", "face_normals", "sides",
                                "edge_start", "edge_faces", "vertex_start", "vertex_faces",
-                               "triangle_vertices", "triangles", "hints", "against", NULL};
+                               "triangle_vertices", "triangles", "corner_faces", "against",
+                               NULL};
     PyObject *capsule, *objs[12];
     if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOOOOOOOOOO", keywords, &capsule,
                                      &objs[0], &objs[1], &objs[2], &objs[3], &objs[4], &objs[5],
@@ -1553,10 +1556,10 @@ static PyObject *py_faces_against(PyObject *module, PyObject *args, PyObject *kw
     if (get_array(objs[9], &v[held], "triangles", 'i', 2, tshape, 0) < 0)
         goto fail;
     held++;
-    Py_ssize_t k = v[9].shape[0], kshape[1] = {k};
+    Py_ssize_t k = v[9].shape[0], kshape[1] = {k}, cornershape[2] = {k, 3};
     int hinted = objs[10] != Py_None;
     if (hinted) {
-        if (get_array(objs[10], &v[held], "hints", 'i', 1, kshape, 0) < 0)
+        if (get_array(objs[10], &v[held], "corner_faces", 'i', 2, cornershape, 0) < 0)
             goto fail;
         held++;
     }

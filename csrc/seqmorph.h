@@ -465,12 +465,16 @@ sm_status sm_feature_normals(double *normals, const sm_feature_mesh *mesh, const
  * * 3) of `vertices` (vertex_count * 3) whose right-hand normal points
  * against the mesh's pseudo-normal at the point of `tree` nearest the
  * triangle's centre, else 0; `tree` is over the mesh `mesh` describes.
- * hints: NULL or face_count int32, as for sm_triangle_tree_closest.
+ * corner_faces: NULL or face_count * 3 int32, the mesh's faces each
+ * triangle's corners lie on (-1 where not known): a triangle with all three
+ * on one face, whose centre lies on it (within 1e-12 of its longest edge)
+ * and inside it, takes that face's normal without a search; for the others
+ * the first corner's face hints the search (sm_triangle_tree_closest).
  */
 sm_status sm_faces_against(int32_t *against, const sm_triangle_tree *tree,
                            const sm_feature_mesh *mesh, const double *vertices,
                            size_t vertex_count, const int32_t *faces, size_t face_count,
-                           const int32_t *hints);
+                           const int32_t *corner_faces);
 
 /* ---- 3 x 3 singular value decompositions ---- */
 /*

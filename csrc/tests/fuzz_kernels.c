@@ -295,9 +295,12 @@ int main(void)
             /* and the mesh's own faces against it, through a tree of it */
             sm_triangle_tree *tree = NULL;
             if (sm_triangle_tree_build(&tree, vertices, nv, faces, nf) == SM_OK) {
-                int32_t against[MAX_FACES], face_hints[MAX_FACES];
-                for (size_t k = 0; k < nf; k++)
-                    face_hints[k] = (int32_t)next((unsigned)nf + 4) - 2;
+                /* the faces under each triangle's corners: any, in range or
+                 * not, often one face for all three (the search skipped) */
+                int32_t against[MAX_FACES], face_hints[3 * MAX_FACES];
+                for (size_t k = 0; k < 3 * nf; k++)
+                    face_hints[k] = k % 3 && next(2) ? face_hints[k - 1]
+                                                     : (int32_t)next((unsigned)nf + 4) - 2;
                 s = sm_faces_against(against, tree, &mesh, vertices, nv, faces, nf,
                                      next(2) ? face_hints : NULL);
                 CHECK(known(s));

@@ -126,16 +126,17 @@ int main(void)
     CHECK(sm_feature_normals(normals, &mesh, points, on, 0) == SM_OK);
 
     /* faces_against: the octahedron's own faces face with it, reversed
-     * ones against it, hinted or not; a corner out of range is refused */
+     * ones against it, with the faces their corners lie on named wrongly (a
+     * hint only, searched) or not at all; a corner out of range is refused */
     sm_triangle_tree *tree = NULL;
     CHECK(sm_triangle_tree_build(&tree, octahedron_vertices, 6, octahedron_faces, FACES) ==
           SM_OK);
-    int32_t reversed[3 * FACES], against[FACES], hints[FACES];
+    int32_t reversed[3 * FACES], against[FACES], hints[3 * FACES];
     for (int f = 0; f < FACES; f++) {
         reversed[3 * f] = octahedron_faces[3 * f];
         reversed[3 * f + 1] = octahedron_faces[3 * f + 2];
         reversed[3 * f + 2] = octahedron_faces[3 * f + 1];
-        hints[f] = FACES - 1 - f;
+        hints[3 * f] = hints[3 * f + 1] = hints[3 * f + 2] = FACES - 1 - f;
     }
     CHECK(sm_faces_against(against, tree, &mesh, octahedron_vertices, 6, octahedron_faces, FACES,
                            NULL) == SM_OK);
@@ -145,6 +146,36 @@ int main(void)
                            hints) == SM_OK);
     for (int f = 0; f < FACES; f++)
         CHECK(against[f] == 1);
+    /* Small triangles inside each face, all three corners on it and named
+     * so (no search), half of them turned over: against where turned; and
+     * one straddling an edge, its corners on two faces (searched). Each as
+     * the search finds it with no faces named. */
+    double inner[3 * 3 * (FACES + 1)];
+    int32_t small[3 * (FACES + 1)], on_faces[3 * (FACES + 1)];
+    int32_t small_against[FACES + 1], searched[FACES + 1];
+    static const double shares[3][3] = {{0.6, 0.2, 0.2}, {0.2, 0.6, 0.2}, {0.2, 0.2, 0.6}};
+    for (int f = 0; f <= FACES; f++) {
+        for (int c = 0; c < 3; c++) {
+            int face = f < FACES ? f : c == 0 ? 0 : 1; /* faces 0 and 1 share an edge */
+            for (int d = 0; d < 3; d++) {
+                double x = 0.0;
+                for (int k = 0; k < 3; k++)
+                    x += shares[c][k] * octahedron_vertices[3 * octahedron_faces[3 * face + k] + d];
+                inner[9 * f + 3 * c + d] = x;
+            }
+            small[3 * f + c] = 3 * f + (f % 2 ? 2 - c : c);
+            on_faces[3 * f + c] = face;
+        }
+    }
+    CHECK(sm_faces_against(small_against, tree, &mesh, inner, 3 * (FACES + 1), small,
+                           FACES + 1, on_faces) == SM_OK);
+    CHECK(sm_faces_against(searched, tree, &mesh, inner, 3 * (FACES + 1), small, FACES + 1,
+                           NULL) == SM_OK);
+    for (int f = 0; f <= FACES; f++)
+        CHECK(small_against[f] == searched[f] && (f == FACES || small_against[f] == f % 2));
+    on_faces[3] = on_faces[4] = on_faces[5] = 7; /* named wrongly: searched, the same answer */
+    CHECK(sm_faces_against(small_against, tree, &mesh, inner, 3 * (FACES + 1), small,
+                           FACES + 1, on_faces) == SM_OK && small_against[1] == 1);
     reversed[4] = 6;
     CHECK(sm_faces_against(against, tree, &mesh, octahedron_vertices, 6, reversed, FACES,
                            NULL) == SM_ERR_INDEX_OUT_OF_RANGE);

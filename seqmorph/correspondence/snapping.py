@@ -128,7 +128,7 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
                        reach)
     for _ in range(SWEEPS):
         flipped = flipped_against(out.points, faces, target_tree, target_features,
-                                  out.face[faces[:, 0]])
+                                  out.face[faces])
         corners = np.unique(faces[flipped])
         removed = 0
         for batch in _apart(corners[~held[corners]], faces, start, around):

@@ -357,14 +357,15 @@ def _disk_like(faces: np.ndarray, rounds: int = 10) -> np.ndarray:
 
 
 def flipped_against(vertices: np.ndarray, faces: np.ndarray, target_tree: TriangleTree,
-                    target_features: FeatureNormals, hints: np.ndarray | None = None) -> np.ndarray:
+                    target_features: FeatureNormals,
+                    corner_faces: np.ndarray | None = None) -> np.ndarray:
     """Which triangles (m,) face against the target's normal at the point
     of the target nearest their centre (its pseudo-normal: the same
     whichever target triangle the query names where that point is on an
-    edge or a corner), in one C pass (FeatureNormals.against). hints: (m,)
-    target faces near the centres (those under a corner), which only make
-    it faster."""
-    return target_features.against(target_tree, vertices, faces, hints)
+    edge or a corner), in one C pass (FeatureNormals.against). corner_faces:
+    (m, 3) the target faces the corners lie on, where the vertices are on
+    the target (TriangleTree.faces_against)."""
+    return target_features.against(target_tree, vertices, faces, corner_faces)
 
 
 class _Coverage:
@@ -427,7 +428,7 @@ def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.n
     points = np.where(is_moved[..., None], back.points[slot], out.points[corners])
     under = np.where(is_moved, back.face[slot], out.face[corners])
     now = flipped_against(points.reshape(-1, 3), np.arange(points.size // 3).reshape(-1, 3),
-                          target_tree, target_features, under[:, 0])
+                          target_tree, target_features, under)
     gain = int(flipped[near].sum() - now.sum())
     if gain <= to_beat or not covered_as_well(moved, back.points):
         return None
@@ -524,8 +525,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     vertex may lie from the compatible surface and still count as covered;
     target_tree and target_features: of the target's surface."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
-    flipped = flipped_against(out.points, faces, target_tree, target_features,
-                              out.face[faces[:, 0]])
+    flipped = flipped_against(out.points, faces, target_tree, target_features, out.face[faces])
     coverage = _Coverage(out.points, faces, reach)
     around = faces_around(faces, len(out.points))
     edges_at = faces_around(edges, len(out.points))

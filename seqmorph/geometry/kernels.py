@@ -374,19 +374,25 @@ class TriangleTree:
             _core.triangle_tree_closest(self._capsule, q, h, *out)
         return out
 
-    def faces_against(self, mesh: tuple, vertices, faces, hints=None) -> np.ndarray:
+    def faces_against(self, mesh: tuple, vertices, faces, corner_faces=None) -> np.ndarray:
         """Which triangles `faces` (k, 3) of `vertices` (p, 3) point against
         the tree's mesh's pseudo-normal at its point nearest their centres
         (k,) bool, in one C pass: the centres, their closest points, the
         normals there and the signs. mesh: the tree's mesh as the C kernel
         takes it, (vertices, faces, face normals, sides, edge_start,
-        edge_faces, vertex_start, vertex_faces) (FeatureNormals.arrays);
-        hints as for closest_points."""
+        edge_faces, vertex_start, vertex_faces) (FeatureNormals.arrays).
+        corner_faces: None or (k, 3), the tree's faces each triangle's
+        corners lie on (the faces of their closest points; -1 where not
+        known): a triangle with all three on one face, its centre on that
+        face (to 1e-12 of its size) and inside it, takes that face's normal
+        without a search (the answer the search gives, but for a surface
+        that passes within that of itself); the others' first corner's face
+        hints their search, as for closest_points."""
         v = _coordinates(vertices, "vertices")
         f = _triangles(faces)
-        h = None if hints is None else as_int32(hints, "hints")
+        h = None if corner_faces is None else as_int32(corner_faces, "corner_faces")
         if h is not None:
-            check_shape(h, "hints", (len(f),))
+            check_shape(h, "corner_faces", (len(f), 3))
         against = np.empty(len(f), np.int32)
         with self._lock:
             _core.faces_against(self._capsule, *mesh, v, f, h, against)

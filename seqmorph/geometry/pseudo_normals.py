@@ -65,11 +65,12 @@ class FeatureNormals:
         return (self.vertices, self.faces, self.face, t.sides, t.edge_start, t.edge_faces,
                 t.vertex_start, t.vertex_faces)
 
-    def against(self, tree: TriangleTree, vertices, faces, hints=None) -> np.ndarray:
+    def against(self, tree: TriangleTree, vertices, faces, corner_faces=None) -> np.ndarray:
         """Which triangles `faces` (k, 3) of `vertices` point against this
         mesh's normal at its point nearest their centres (k,) bool; `tree`:
-        a TriangleTree of this mesh (see TriangleTree.faces_against)."""
-        return tree.faces_against(self.arrays, vertices, faces, hints)
+        a TriangleTree of this mesh; corner_faces: see
+        TriangleTree.faces_against."""
+        return tree.faces_against(self.arrays, vertices, faces, corner_faces)
 
 
 class _Topology:

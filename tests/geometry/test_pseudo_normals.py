@@ -141,9 +141,32 @@ def test_faces_against_is_the_sign_of_each_normal_at_its_centres_closest_point()
     under = tree.closest_points((a + b + c) / 3.0)
     expected = np.einsum("ij,ij->i", np.cross(b - a, c - a), features.at(under)) < 0
     np.testing.assert_array_equal(features.against(tree, moved, triangles), expected)
-    np.testing.assert_array_equal(features.against(tree, moved, triangles, under.face[::-1]),
-                                  expected)  # hints only speed it up
+    named_wrongly = np.repeat(under.face[::-1, None], 3, axis=1)  # off the faces: hints only
+    np.testing.assert_array_equal(features.against(tree, moved, triangles, named_wrongly),
+                                  expected)
     assert 0.2 < expected.mean() < 0.4  # the reversed ones, about
+
+
+def test_triangles_on_the_surface_take_the_normal_of_the_face_their_corners_lie_on():
+    # each face's inner triangle (corners a fifth of the way in), every
+    # third turned over, and one across each edge's middle: told the faces
+    # under their corners, the same answers as the search's
+    vertices, faces = icosphere(2)
+    features, tree = FeatureNormals(vertices, faces), TriangleTree(vertices, faces)
+    shares = np.array([[0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]])
+    inner = np.einsum("ck,fkd->fcd", shares, vertices[faces])
+    turned = np.arange(len(faces)) % 3 == 0
+    inner[turned] = inner[turned][:, ::-1]
+    under = tree.closest_points(inner.reshape(-1, 3)).face.reshape(-1, 3)
+    assert (under == np.arange(len(faces))[:, None]).all()
+    triangles = np.arange(inner.size // 3).reshape(-1, 3)
+    told = features.against(tree, inner.reshape(-1, 3), triangles, under)
+    np.testing.assert_array_equal(told, turned)
+    np.testing.assert_array_equal(told, features.against(tree, inner.reshape(-1, 3), triangles))
+    across = np.stack([inner[:, 0], inner[:, 1], np.roll(inner[:, 2], 1, axis=0)], axis=1)
+    under = tree.closest_points(across.reshape(-1, 3)).face.reshape(-1, 3)
+    np.testing.assert_array_equal(features.against(tree, across.reshape(-1, 3), triangles, under),
+                                  features.against(tree, across.reshape(-1, 3), triangles))
 
 
 def test_faces_against_refuses_indices_out_of_range_and_another_meshs_tree():
