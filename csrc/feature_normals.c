@@ -20,6 +20,7 @@
  * face, its centre inside it, to that face's normal without a search: half
  * the triangles the unfolding judges at 135k vertices, whose compatible
  * mesh is finer than the target. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -174,9 +175,11 @@ static int face_in_range(int32_t f[3], const int32_t *faces, size_t k, size_t ve
 
 /* Whether the centre of a triangle whose corners lie on face `face` (in
  * range) lies on that face (within SM_ON_PLANE of its longest edge, of its
- * plane) and inside it (each barycentric coordinate above SM_ON_FEATURE):
- * then its closest point is on that face, inside it, where the pseudo-normal
- * is the face's own normal, and no search is needed. */
+ * plane) and inside it (each barycentric coordinate above SM_ON_FEATURE and
+ * above what the coordinates' rounding could move it by, as
+ * settled_by_hint in closest.c): then its closest point is on that face,
+ * inside it, where the pseudo-normal is the face's own normal, and no
+ * search is needed. */
 static int inside_face(const sm_feature_mesh *mesh, int32_t face, const double centre[3])
 {
     int32_t corners[3];
@@ -185,15 +188,17 @@ static int inside_face(const sm_feature_mesh *mesh, int32_t face, const double c
     const double *a = mesh->vertices + 3 * (size_t)corners[0],
                  *b = mesh->vertices + 3 * (size_t)corners[1],
                  *c = mesh->vertices + 3 * (size_t)corners[2], *n = mesh->face_normals + 3 * face;
-    double longest = 0.0, off = 0.0;
+    double longest = 0.0, magnitude = 0.0, off = 0.0;
     for (int d = 0; d < 3; d++) {
         longest = fmax(longest, fmax(fabs(b[d] - a[d]), fmax(fabs(c[d] - a[d]), fabs(c[d] - b[d]))));
+        magnitude = fmax(magnitude, fmax(fabs(a[d]), fmax(fabs(b[d]), fabs(c[d]))));
         off += (centre[d] - a[d]) * n[d];
     }
     double w[3];
     barycentric(w, centre, a, b, c);
+    double margin = SM_ON_FEATURE + 64.0 * DBL_EPSILON * magnitude / longest;
     return n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.5 && fabs(off) <= SM_ON_PLANE * longest &&
-           w[0] > SM_ON_FEATURE && w[1] > SM_ON_FEATURE && w[2] > SM_ON_FEATURE;
+           w[0] > margin && w[1] > margin && w[2] > margin;
 }
 
 sm_status sm_faces_against(int32_t *against, const sm_triangle_tree *tree,

@@ -64,6 +64,41 @@ static int answers_as_every_triangle(const sm_triangle_tree *tree, const double 
     return ok;
 }
 
+/* Points on the grid's faces (inside them, and the middles of their
+ * sides), each hinted with its own face, answer as unhinted queries do to
+ * the bit: a hint settles a point inside its face at once, and a point on
+ * a side, between two faces, goes to the lower-numbered one either way. */
+static void check_hints_on_the_surface(const sm_triangle_tree *tree, const double *vertices,
+                                       const int32_t *faces)
+{
+    enum { ON = 2 * GRID_FACES };
+    static double on[3 * ON], hinted[3 * ON], plain[3 * ON], hinted_distance[ON], plain_distance[ON];
+    static int32_t hints[ON], hinted_face[ON], plain_face[ON];
+    for (int f = 0; f < GRID_FACES; f++)
+        for (int kind = 0; kind < 2; kind++) { /* inside, then the middle of side ab */
+            double share[3] = {kind ? 0.5 : 0.2, kind ? 0.5 : 0.3, kind ? 0.0 : 0.5};
+            for (int d = 0; d < 3; d++) {
+                double x = 0.0;
+                for (int c = 0; c < 3; c++)
+                    x += share[c] * vertices[3 * faces[3 * f + c] + d];
+                on[3 * (2 * f + kind) + d] = x;
+            }
+            hints[2 * f + kind] = f;
+        }
+    CHECK(sm_triangle_tree_closest(tree, hinted, hinted_face, hinted_distance, on, ON, hints) ==
+          SM_OK);
+    CHECK(sm_triangle_tree_closest(tree, plain, plain_face, plain_distance, on, ON, NULL) ==
+          SM_OK);
+    int same = 1, own = 1;
+    for (int q = 0; q < ON; q++) {
+        same &= memcmp(hinted + 3 * q, plain + 3 * q, 3 * sizeof *hinted) == 0 &&
+                hinted_face[q] == plain_face[q] && hinted_distance[q] == plain_distance[q];
+        own &= q % 2 || hinted_face[q] == q / 2;
+    }
+    CHECK(same);
+    CHECK(own);
+}
+
 static void check_against_every_triangle(double scale, double offset)
 {
     static double vertices[3 * SIDE * SIDE];
@@ -72,6 +107,7 @@ static void check_against_every_triangle(double scale, double offset)
     sm_triangle_tree *tree = NULL;
     CHECK(sm_triangle_tree_build(&tree, vertices, SIDE * SIDE, faces, GRID_FACES) == SM_OK);
     CHECK(answers_as_every_triangle(tree, vertices, faces, scale, offset, 7u));
+    check_hints_on_the_surface(tree, vertices, faces);
     /* a bump raised through a few vertices: their triangles' corners and
      * boxes follow */
     const int32_t raised[] = {SIDE * (SIDE / 2) + SIDE / 2, SIDE * (SIDE / 2) + SIDE / 2 + 1, 5};
