@@ -23,8 +23,8 @@
  * factorization asks for a team of 4 (CHOLMOD_OMP_NUM_THREADS, compiled in,
  * whatever the team size is set to) at every supernode, and each such loop
  * woke the sleeping team: some 65,000 futex calls a factorization of the
- * 135k-vertex template fitting's matrix, refactored in 0.60 s so and in
- * 0.345 s alone. max-active-levels-var is the calling thread's own (OpenMP
+ * 135k-vertex template fitting's matrix, refactored in 0.60 s with them and
+ * in 0.345 s alone. max-active-levels-var is the calling thread's own (OpenMP
  * 5.0; GCC 11's libgomp on), so kernels running on other threads keep
  * their teams. */
 static inline int sm_serial_begin(void)

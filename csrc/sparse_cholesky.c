@@ -31,9 +31,11 @@ struct sm_cholesky {
  * as often as it is solved (the template fitting's rounds), and there
  * supernodal pays from CHOLMOD's own switch: cat -> lion's fitting matrix
  * (7k unknowns, 85 flops an entry) refactored in 13.1 ms simplicial, 6.1 ms
- * supernodal (its solves 0.7 against 2.0 ms), the fitting 182 -> 152 ms;
- * the supernodal figures before that ran with CHOLMOD's own threads, which
- * now run alone (sm_serial_begin). */
+ * supernodal (its solves 0.7 against 2.0 ms), the fitting 182 -> 152 ms.
+ * (The cat's figures with CHOLMOD's own threads run alone, sm_serial_begin;
+ * the LS-mesh's above from before that. Run alone, a switch of 40 for every
+ * factor still made the stretch guard's patches slower: Strategy I
+ * cat -> lion's transfer 138 -> 158 ms.) */
 #define SOLVED_MANY_TIMES_SWITCH 150
 #define REFACTORED_SWITCH 40
 
