@@ -958,7 +958,8 @@ PyDoc_STRVAR(triangle_tree_closest_doc,
              "For each of `queries` (k, 3) float64, write the closest point of the tree's mesh\n"
              "into `points` (k, 3) float64, its triangle into `face_of` (k,) int32 and the\n"
              "distance into `distance` (k,). `hints`: None or (k,) int32, a triangle near each\n"
-             "query (-1: none), which only speeds the search.");
+             "query (-1: none), which only speeds the search (a query on its hinted triangle\n"
+             "and inside it is answered there at once).");
 
 static PyObject *py_triangle_tree_closest(PyObject *module, PyObject *args, PyObject *kwargs)
 {

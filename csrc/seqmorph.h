@@ -151,8 +151,10 @@ sm_status sm_triangle_tree_move_some(sm_triangle_tree *tree, const int32_t *ids,
  * query_count int32, a triangle near each query (-1 or out of range: none),
  * which only speeds the search: where several triangles are equally near
  * (a query on an edge they share) the lowest-numbered is the answer, hint
- * or not. Queries run in parallel; several threads may query one tree at
- * once.
+ * or not. A query lying on its hinted triangle (within 1e-12 of its size)
+ * and inside it is answered there without a search, which only a surface
+ * passing that near itself could make differ. Queries run in parallel;
+ * several threads may query one tree at once.
  */
 sm_status sm_triangle_tree_closest(const sm_triangle_tree *tree, double *points,
                                    int32_t *face_of, double *distance, const double *queries,

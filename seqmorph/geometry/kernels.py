@@ -364,7 +364,9 @@ class TriangleTree:
         without the GIL. hints: None or (k,) triangles near the queries (the
         faces of an earlier answer, say), which only make the search faster:
         of equally near triangles the lowest-numbered is the answer either
-        way."""
+        way, and a query lying on its hinted triangle (to 1e-12 of its size)
+        and inside it is answered there without a search (the same answer,
+        but for a surface that passes that near itself)."""
         q = _coordinates(queries, "queries")
         h = None if hints is None else as_int32(hints, "hints")
         if h is not None:
