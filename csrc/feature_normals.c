@@ -190,7 +190,8 @@ static int inside_face(const sm_feature_mesh *mesh, int32_t face, const double c
                  *c = mesh->vertices + 3 * (size_t)corners[2], *n = mesh->face_normals + 3 * face;
     double longest = 0.0, magnitude = 0.0, off = 0.0;
     for (int d = 0; d < 3; d++) {
-        longest = fmax(longest, fmax(fabs(b[d] - a[d]), fmax(fabs(c[d] - a[d]), fabs(c[d] - b[d]))));
+        longest = fmax(longest,
+                       fmax(fabs(b[d] - a[d]), fmax(fabs(c[d] - a[d]), fabs(c[d] - b[d]))));
         magnitude = fmax(magnitude, fmax(fabs(a[d]), fmax(fabs(b[d]), fabs(c[d]))));
         off += (centre[d] - a[d]) * n[d];
     }

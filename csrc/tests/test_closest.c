@@ -72,7 +72,8 @@ static void check_hints_on_the_surface(const sm_triangle_tree *tree, const doubl
                                        const int32_t *faces)
 {
     enum { ON = 2 * GRID_FACES };
-    static double on[3 * ON], hinted[3 * ON], plain[3 * ON], hinted_distance[ON], plain_distance[ON];
+    static double on[3 * ON], hinted[3 * ON], plain[3 * ON];
+    static double hinted_distance[ON], plain_distance[ON];
     static int32_t hints[ON], hinted_face[ON], plain_face[ON];
     for (int f = 0; f < GRID_FACES; f++)
         for (int kind = 0; kind < 2; kind++) { /* inside, then the middle of side ab */
