@@ -136,7 +136,9 @@ class _Lifted:
     disk's triangle each lies on (k,) (-1 for the enclosed ones); `fixed`
     (k,) bool; `loose` (k,) bool: vertices of enclosed parts, to be placed
     first; the triangles wholly among them (m, 3) and their edges both
-    ways, in their own numbers."""
+    ways, in their own numbers, as tails and heads (2e,) each (contiguous:
+    the rings grown round the folds gather through them, a third faster
+    than through the columns of one (2e, 2) array)."""
 
     ids: np.ndarray
     uv: np.ndarray
@@ -144,7 +146,8 @@ class _Lifted:
     fixed: np.ndarray
     loose: np.ndarray
     faces: np.ndarray
-    both: np.ndarray
+    tails: np.ndarray
+    heads: np.ndarray
     disk: _Disk
 
 
@@ -267,7 +270,8 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     weights = barycentric(landed.points[ids[landed_in]], target_vertices[disk.corners[corners]])
     uv[landed_in] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
     return _Lifted(ids, uv, piece_face[ids], fixed, loose[ids] & ~fixed,
-                   local[faces[near[whole]]], np.concatenate([kept, kept[:, ::-1]]), disk)
+                   local[faces[near[whole]]], np.concatenate([kept[:, 0], kept[:, 1]]),
+                   np.concatenate([kept[:, 1], kept[:, 0]]), disk)
 
 
 def _fold_rings(points: np.ndarray, edges: np.ndarray, target) -> int:
@@ -298,7 +302,7 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
         uv[rim[0]] = rim[1]
         shifted[rim[0]] = True
         fixed |= shifted
-        placed[lifted.both[shifted[lifted.both[:, 0]], 1]] = True
+        placed[lifted.heads[shifted[lifted.tails]]] = True
         placed &= ~fixed
     if placed.any():
         uv = place(uv, placed)
@@ -306,7 +310,7 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
     if folded.any():
         placed[lifted.faces[folded].ravel()] = True
         for _ in range(rings):
-            placed[lifted.both[placed[lifted.both[:, 0]], 1]] = True
+            placed[lifted.heads[placed[lifted.tails]]] = True
         placed &= ~fixed
         uv = place(uv, placed)
     areas = plane_doubled_areas(uv, lifted.faces)
@@ -484,8 +488,8 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
     open (cat -> lion: 21 of 77 attempts, none of which had removed a fold)."""
     if not lifted.loose.any() and not (plane_doubled_areas(lifted.uv, lifted.faces) <= 0).any():
         return None
-    uniform = dict(rows=lifted.both[:, 0], cols=lifted.both[:, 1],
-                   weights=np.ones(len(lifted.both)), symmetric=True)
+    uniform = dict(rows=lifted.tails, cols=lifted.heads, weights=np.ones(len(lifted.tails)),
+                   symmetric=True)
     source = source_vertices[lifted.ids]
     ways = [(lambda: uniform, lambda: None),
             (lambda: dict(zip(("rows", "cols", "weights"),
