@@ -567,6 +567,10 @@ static sm_status make_move_maps(sm_triangle_tree *t)
     return SM_OK;
 }
 
+/* Stale nodes fewer than 1 / STALE_SORTED of all are sorted, more are found
+ * by a pass over every node. */
+#define STALE_SORTED 16
+
 static int later_node(const void *x, const void *y)
 {
     size_t a = *(const size_t *)x, b = *(const size_t *)y;
@@ -606,11 +610,22 @@ sm_status sm_triangle_tree_move_some(sm_triangle_tree *t, const int32_t *ids,
             t->stale[stale_count++] = up;
         }
     }
-    /* children come after their parent in `nodes`: refitted last first */
-    qsort(t->stale, stale_count, sizeof *t->stale, later_node);
-    for (size_t i = 0; i < stale_count; i++) {
-        bound(&t->nodes[t->stale[i]], t);
-        t->is_stale[t->stale[i]] = 0;
+    /* Children come after their parent in `nodes`: refitted last first, the
+     * few sorted, the many found by one pass down all the nodes (the
+     * unfolding's moves of thousands of vertices of the 135k-vertex horse,
+     * where the sort took 0.13 s). Either way in the same order. */
+    if (stale_count * STALE_SORTED < t->node_count) {
+        qsort(t->stale, stale_count, sizeof *t->stale, later_node);
+        for (size_t i = 0; i < stale_count; i++) {
+            bound(&t->nodes[t->stale[i]], t);
+            t->is_stale[t->stale[i]] = 0;
+        }
+    } else {
+        for (size_t k = t->node_count; k-- > 0;)
+            if (t->is_stale[k]) {
+                bound(&t->nodes[k], t);
+                t->is_stale[k] = 0;
+            }
     }
     return SM_OK;
 }

@@ -120,6 +120,18 @@ static void check_against_every_triangle(double scale, double offset)
     }
     CHECK(sm_triangle_tree_move_some(tree, raised, positions, 3) == SM_OK);
     CHECK(answers_as_every_triangle(tree, vertices, faces, scale, offset, 11u));
+    /* every third vertex lowered: most boxes go stale, refitted by a pass
+     * over all the nodes rather than a sort of them */
+    static int32_t many[SIDE * SIDE / 3 + 1];
+    static double lowered[3 * (SIDE * SIDE / 3 + 1)];
+    int moved = 0;
+    for (int v = 0; v < SIDE * SIDE; v += 3, moved++) {
+        many[moved] = v;
+        vertices[3 * v + 2] -= (0.5 + (v % 7) / 7.0) * scale;
+        memcpy(lowered + 3 * moved, vertices + 3 * v, 3 * sizeof *lowered);
+    }
+    CHECK(sm_triangle_tree_move_some(tree, many, lowered, (size_t)moved) == SM_OK);
+    CHECK(answers_as_every_triangle(tree, vertices, faces, scale, offset, 13u));
     sm_triangle_tree_free(tree);
 }
 
