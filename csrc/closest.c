@@ -21,6 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "inside_triangle.h"
 #include "parallel.h"
 #include "seqmorph.h"
 
@@ -415,6 +416,7 @@ static void closest_on_triangle(double out[3], const double p[3], const double a
     for (int d = 0; d < 3; d++)
         out[d] = a[d] + sv * ab[d] + sw * ac[d];
 }
+#undef DOT
 
 static double box_distance2(const node *n, const double p[3])
 {
@@ -653,40 +655,19 @@ static double face_distance2(double out[3], const sm_triangle_tree *t, size_t f,
 
 /* Whether a query whose hinted face f is at squared distance d2, its
  * closest point `on` that face, has its answer there without a search: the
- * query lies on the face (within ON_SURFACE of its longest edge) and inside
- * it, each barycentric coordinate of `on` above INSIDE and above what the
- * coordinates' own rounding could move it by (far from the origin a point
- * on a side reads as a little inside either face). Only a surface passing
- * that near itself could have another face as near. The unfolding asks
- * where points it placed on the target's faces, and on its disks'
- * triangles in their plane, lie: most already lie on their hinted face. */
-#define ON_SURFACE 1e-12
-#define INSIDE 1e-9
+ * query lies on the face (within SM_ON_SURFACE of its extent) and well
+ * inside it (sm_well_inside). Only a surface passing that near itself could
+ * have another face as near. The unfolding asks where points it placed on
+ * the target's faces, and on its disks' triangles in their plane, lie: most
+ * already lie on their hinted face. */
 static int settled_by_hint(const sm_triangle_tree *t, size_t f, const double on[3], double d2)
 {
     const int32_t *tri = t->faces + 3 * f;
     const double *a = t->vertices + 3 * (size_t)tri[0], *b = t->vertices + 3 * (size_t)tri[1],
                  *c = t->vertices + 3 * (size_t)tri[2];
-    double v0[3], v1[3], v2[3], longest = 0.0, magnitude = 0.0;
-    for (int d = 0; d < 3; d++) {
-        v0[d] = b[d] - a[d];
-        v1[d] = c[d] - a[d];
-        v2[d] = on[d] - a[d];
-        longest = larger(longest, larger(fabs(v0[d]), larger(fabs(v1[d]), fabs(c[d] - b[d]))));
-        magnitude = larger(magnitude, larger(fabs(a[d]), larger(fabs(b[d]), fabs(c[d]))));
-    }
-    double reach = ON_SURFACE * longest;
-    if (!(d2 <= reach * reach))
-        return 0;
-    double d00 = DOT(v0, v0), d01 = DOT(v0, v1), d11 = DOT(v1, v1);
-    double d20 = DOT(v2, v0), d21 = DOT(v2, v1), det = d00 * d11 - d01 * d01;
-    if (!(det > 1e-24 * d00 * d11)) /* no area: its closest points are on its edges */
-        return 0;
-    double w1 = (d11 * d20 - d01 * d21) / det, w2 = (d00 * d21 - d01 * d20) / det;
-    double margin = INSIDE + 64.0 * DBL_EPSILON * magnitude / longest;
-    return w1 > margin && w2 > margin && 1.0 - w1 - w2 > margin;
+    double extent = sm_extent(a, b, c), reach = SM_ON_SURFACE * extent;
+    return d2 <= reach * reach && sm_well_inside(on, a, b, c, extent);
 }
-#undef DOT
 
 sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, int32_t *face_of,
                                    double *distance, const double *queries, size_t query_count,

@@ -20,38 +20,11 @@
  * face, its centre inside it, to that face's normal without a search: half
  * the triangles the unfolding judges at 135k vertices, whose compatible
  * mesh is finer than the target. */
-#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 
+#include "inside_triangle.h"
 #include "seqmorph.h"
-
-#define SM_ON_FEATURE 1e-9
-#define SM_ON_PLANE 1e-12
-
-/* The barycentric coordinates w (3) of point p in the plane of triangle
- * a b c (the normal equations' solution; finite for a degenerate one). */
-static void barycentric(double w[3], const double *p, const double *a, const double *b,
-                        const double *c)
-{
-    double v0[3], v1[3], v2[3];
-    for (int k = 0; k < 3; k++) {
-        v0[k] = b[k] - a[k];
-        v1[k] = c[k] - a[k];
-        v2[k] = p[k] - a[k];
-    }
-    double d00 = v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2];
-    double d01 = v0[0] * v1[0] + v0[1] * v1[1] + v0[2] * v1[2];
-    double d11 = v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2];
-    double d20 = v2[0] * v0[0] + v2[1] * v0[1] + v2[2] * v0[2];
-    double d21 = v2[0] * v1[0] + v2[1] * v1[1] + v2[2] * v1[2];
-    double det = d00 * d11 - d01 * d01;
-    if (!(fabs(det) > 1e-300))
-        det = 1.0;
-    w[1] = (d11 * d20 - d01 * d21) / det;
-    w[2] = (d00 * d21 - d01 * d20) / det;
-    w[0] = 1 - w[1] - w[2];
-}
 
 /* The angle of the triangle with corners `corners` (in range) at its corner `vertex`. */
 static double angle_at(const sm_feature_mesh *mesh, const int32_t corners[3], int32_t vertex)
@@ -104,7 +77,7 @@ static int normal_at(double out[3], const sm_feature_mesh *mesh, const double *p
     if (!corners_of(corners, mesh, face))
         return 0;
     double w[3];
-    barycentric(w, point, mesh->vertices + 3 * (size_t)corners[0],
+    sm_barycentric(w, point, mesh->vertices + 3 * (size_t)corners[0],
                 mesh->vertices + 3 * (size_t)corners[1], mesh->vertices + 3 * (size_t)corners[2]);
     int off[3] = {w[0] <= SM_ON_FEATURE, w[1] <= SM_ON_FEATURE, w[2] <= SM_ON_FEATURE};
     int off_count = off[0] + off[1] + off[2];
@@ -174,12 +147,10 @@ static int face_in_range(int32_t f[3], const int32_t *faces, size_t k, size_t ve
 }
 
 /* Whether the centre of a triangle whose corners lie on face `face` (in
- * range) lies on that face (within SM_ON_PLANE of its longest edge, of its
- * plane) and inside it (each barycentric coordinate above SM_ON_FEATURE and
- * above what the coordinates' rounding could move it by, as
- * settled_by_hint in closest.c): then its closest point is on that face,
- * inside it, where the pseudo-normal is the face's own normal, and no
- * search is needed. */
+ * range) lies on that face (within SM_ON_SURFACE of its extent, of its
+ * plane) and well inside it (sm_well_inside): then its closest point is on
+ * that face, inside it, where the pseudo-normal is the face's own normal,
+ * and no search is needed. */
 static int inside_face(const sm_feature_mesh *mesh, int32_t face, const double centre[3])
 {
     int32_t corners[3];
@@ -188,18 +159,11 @@ static int inside_face(const sm_feature_mesh *mesh, int32_t face, const double c
     const double *a = mesh->vertices + 3 * (size_t)corners[0],
                  *b = mesh->vertices + 3 * (size_t)corners[1],
                  *c = mesh->vertices + 3 * (size_t)corners[2], *n = mesh->face_normals + 3 * face;
-    double longest = 0.0, magnitude = 0.0, off = 0.0;
-    for (int d = 0; d < 3; d++) {
-        longest = fmax(longest,
-                       fmax(fabs(b[d] - a[d]), fmax(fabs(c[d] - a[d]), fabs(c[d] - b[d]))));
-        magnitude = fmax(magnitude, fmax(fabs(a[d]), fmax(fabs(b[d]), fabs(c[d]))));
+    double extent = sm_extent(a, b, c), off = 0.0;
+    for (int d = 0; d < 3; d++)
         off += (centre[d] - a[d]) * n[d];
-    }
-    double w[3];
-    barycentric(w, centre, a, b, c);
-    double margin = SM_ON_FEATURE + 64.0 * DBL_EPSILON * magnitude / longest;
-    return n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.5 && fabs(off) <= SM_ON_PLANE * longest &&
-           w[0] > margin && w[1] > margin && w[2] > margin;
+    return n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.5 && fabs(off) <= SM_ON_SURFACE * extent &&
+           sm_well_inside(centre, a, b, c, extent);
 }
 
 sm_status sm_faces_against(int32_t *against, const sm_triangle_tree *tree,
@@ -257,7 +221,7 @@ sm_status sm_faces_against(int32_t *against, const sm_triangle_tree *tree,
     }
     if (search_count &&
         ((status = sm_triangle_tree_closest(tree, points, face_of, distance, centres,
-                                            search_count, corner_faces ? hints : NULL)) != SM_OK ||
+                                            search_count, hints)) != SM_OK ||
          (status = sm_feature_normals(found_normals, mesh, points, face_of, search_count)) !=
              SM_OK))
         goto done;
