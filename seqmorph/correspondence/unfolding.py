@@ -57,8 +57,8 @@ from ..errors import MeshError
 from ..geometry.kernels import (ClosestPoints, TriangleTree, VertexGraph, connected_components,
                                 nearest_on_loops, plane_doubled_areas, untangle_plane)
 from ..geometry.pseudo_normals import FeatureNormals
-from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges,
-                                  faces_around, spans, used_vertices)
+from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, distinct,
+                                  faces_around, numbering, spans, used_vertices)
 from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
@@ -82,7 +82,6 @@ RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the piece, to be 
 # Measured from 0.02 to 0.3 each, flipped triangles moved within half a point.
 MIN_AREA = 0.1
 SMOOTHING = 0.1
-SORT_BELOW = 32      # ids fewer than 1/SORT_BELOW of their range are sorted, not marked
 
 
 @dataclasses.dataclass
@@ -149,27 +148,6 @@ class _Lifted:
     tails: np.ndarray
     heads: np.ndarray
     disk: _Disk
-
-
-def _distinct(values: np.ndarray, count: int) -> np.ndarray:
-    """np.unique of values in [0, count): by marking them in a mask where
-    they are many (a piece's repeated ids cost more to sort than one pass
-    over the mask), by sorting where they are few beside count (the faces
-    round a thin strand's few moved vertices, of a fine mesh)."""
-    if len(values) * SORT_BELOW < count:
-        return np.unique(values)
-    mark = np.zeros(count, dtype=bool)
-    mark[values] = True
-    return np.flatnonzero(mark)
-
-
-def _numbering(ids: np.ndarray, count: int) -> np.ndarray:
-    """Where each of `ids` (ascending, in [0, count)) stands among them, as
-    an array to index by id (others undefined): a lookup, faster than a
-    search for the many corners of a piece."""
-    local = np.empty(count, dtype=np.int64)
-    local[ids] = np.arange(len(ids))
-    return local
 
 
 def _enclosed(inside: np.ndarray, graph: VertexGraph, held: np.ndarray) -> np.ndarray:
@@ -251,14 +229,14 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     loose = _enclosed(inside, graph, held)
     member = inside | loose
     ids = np.flatnonzero(member)
-    local = _numbering(ids, len(member))
-    near = _distinct(faces_at[1][spans(faces_at[0], ids)[1]], len(faces))
+    local = numbering(ids, len(member))
+    near = distinct(faces_at[1][spans(faces_at[0], ids)[1]], len(faces))
     whole = all_of(member, faces[near])
     fixed = held[ids]
     # the corners of the faces that leave the piece
     leaving = faces[near[~whole]].ravel()
     fixed[local[leaving[member[leaving]]]] = True
-    kept = edges[_distinct(edges_at[1][spans(edges_at[0], ids)[1]], len(edges))]
+    kept = edges[distinct(edges_at[1][spans(edges_at[0], ids)[1]], len(edges))]
     kept = local[kept[all_of(member, kept)]]
     part = connected_components(len(ids), kept)
     anchored = np.zeros(int(part.max(initial=-1)) + 1, dtype=bool)
@@ -422,13 +400,13 @@ def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.n
     back = target_tree.closest_points(positions, np.where(lies_on >= 0, lies_on,
                                                           out.face[moved]))
     start, face_ids = around
-    near = _distinct(face_ids[spans(start, moved)[1]], len(faces))
+    near = distinct(face_ids[spans(start, moved)[1]], len(faces))
     corners = faces[near]
     # the corners of the triangles around, the moved ones where they go
     is_moved = np.zeros(len(out.points), dtype=bool)
     is_moved[moved] = True
     is_moved = is_moved[corners]
-    slot = np.where(is_moved, _numbering(moved, len(out.points))[corners], 0)
+    slot = np.where(is_moved, numbering(moved, len(out.points))[corners], 0)
     points = np.where(is_moved[..., None], back.points[slot], out.points[corners])
     under = np.where(is_moved, back.face[slot], out.face[corners])
     now = flipped_against(points.reshape(-1, 3), np.arange(points.size // 3).reshape(-1, 3),

@@ -50,7 +50,7 @@ import numpy as np
 
 from .kernels import edge_length_totals, edges_beyond, svd3
 from .sparse import CholeskyFactor, SparseRows
-from .triangles import face_edges, faces_around, spans
+from .triangles import distinct, face_edges, faces_around, numbering, spans
 
 __all__ = ["StretchGuard", "vertex_gradients", "bounded", "GUARD_LIMIT"]
 
@@ -218,13 +218,9 @@ class StretchGuard:
                 near = np.flatnonzero(moved_last[self.edges[:, 0]] |
                                       moved_last[self.edges[:, 1]])
                 # their ends, ascending, and each edge's ends among them (what
-                # np.unique gives, by a mask: it sorted them, a third of the
-                # guard's own time)
-                at_end = np.zeros(len(positions), dtype=bool)
-                at_end[self.edges[near]] = True
-                ends = np.flatnonzero(at_end)
-                among = np.empty(len(positions), dtype=np.int32)
-                among[ends] = np.arange(len(ends), dtype=np.int32)
+                # np.unique gives; its sort was a third of the guard's own time)
+                ends = distinct(self.edges[near].ravel(), len(positions))
+                among = numbering(ends, len(positions))
                 edge, frame = edges_beyond(positions[np.ix_(ends, moving)],
                                            among[self.edges[near]], rest[near], low, high)
                 edge = near[edge]

@@ -8,10 +8,11 @@ import numpy as np
 from .kernels import boundary_edges, connected_components
 
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
-           "spans", "all_of", "any_of", "areas", "used_vertices", "surface_pieces",
+           "spans", "distinct", "numbering", "all_of", "any_of", "areas", "used_vertices", "surface_pieces",
            "surface_diagonal", "outward", "face_normals", "vertex_normals", "scatter_add",
            "barycentric"]
 
+SORT_BELOW = 32      # ids fewer than 1/SORT_BELOW of their range are sorted, not marked
 OUTWARD_SHARE = 0.1  # of the faces' volumes summed unsigned: a winding less clear is left
 
 
@@ -84,6 +85,27 @@ def spans(starts: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray
     in `which` of its item: (owner, entry)."""
     counts = starts[which + 1] - starts[which]
     return np.repeat(np.arange(len(which)), counts), ranges(starts[which], counts)
+
+
+def distinct(values: np.ndarray, count: int) -> np.ndarray:
+    """np.unique of values in [0, count): by marking them in a mask where
+    they are many (a piece's repeated ids cost more to sort than one pass
+    over the mask), by sorting where they are few beside count (the faces
+    round a thin strand's few moved vertices, of a fine mesh)."""
+    if len(values) * SORT_BELOW < count:
+        return np.unique(values)
+    mark = np.zeros(count, dtype=bool)
+    mark[values] = True
+    return np.flatnonzero(mark)
+
+
+def numbering(ids: np.ndarray, count: int) -> np.ndarray:
+    """Where each of `ids` (ascending, in [0, count)) stands among them, as
+    an array to index by id (others undefined): a lookup, faster than a
+    search for the many corners of a piece."""
+    local = np.empty(count, dtype=np.int64)
+    local[ids] = np.arange(len(ids))
+    return local
 
 
 def all_of(mask: np.ndarray, items: np.ndarray) -> np.ndarray:
