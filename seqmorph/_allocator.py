@@ -51,9 +51,11 @@ def restart_tuned() -> None:
     when it is a seqmorph command (`python -m seqmorph...`: while the
     package loads for -m, sys.argv[0] is "-m") on glibc 2.35 or later not
     tuned yet; else return and run as it is (an exec that fails too)."""
+    if sys.argv[:1] != ["-m"]:
+        return  # a library import: the common case, decided first
     tunables = os.environ.get("GLIBC_TUNABLES", "")
     version = _glibc_version()
-    if (sys.argv[:1] != ["-m"] or not sys.executable or not getattr(sys, "orig_argv", None)
+    if (not sys.executable or not getattr(sys, "orig_argv", None)
             or "glibc.malloc.hugetlb" in tunables or version is None or version < FIRST_GLIBC
             or os.environ.get("SEQMORPH_TUNE_ALLOCATOR") == "0"):
         return
