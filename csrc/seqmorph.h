@@ -273,9 +273,11 @@ sm_status sm_plane_sections(int32_t *point_edges, double *point_t, int32_t *chai
  * min_area (>= 0): at most `sweeps` sweeps over the movable corners of the
  * triangles still below it, each vertex taking damped Newton steps on a
  * convex penalty of its triangles' areas that is smooth over `smoothing`
- * (> 0, an area). folded_left: out, the triangles still at or below zero
- * area. SM_ERR_NOT_FINITE also for a negative min_area or a smoothing not
- * above zero.
+ * (> 0, an area); the sweeps end early once several in a row have left no
+ * fewer folded triangles, and uv is given back as it was with the fewest
+ * (never more than it came with). folded_left: out, the triangles of that
+ * uv at or below zero area. SM_ERR_NOT_FINITE also for a negative min_area
+ * or a smoothing not above zero.
  */
 sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *faces,
                             size_t face_count, const int32_t *movable, double min_area,

@@ -15,6 +15,7 @@
  * compatible mesh; 0.7 ms a call in numpy at 135k vertices). */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "seqmorph.h"
 
@@ -25,6 +26,14 @@
  * (135k vertices onto the lion: 6.2 -> 2.7 s, flipped triangles 0.32 %
  * either way). */
 #define SETTLED 1e-3
+/* Sweeps go on while they remove folds: they stop once this many in a row
+ * have left no fewer folded triangles than the fewest seen, and the
+ * vertices are given back as they were then. Sweeps only creep once the
+ * folds left are held in place (by held vertices around them), and later
+ * sweeps sometimes fold more again: the 135k horse onto the lion's 349
+ * untanglings, every one of which had run all 30 sweeps, took 55 % of the
+ * sweeps and left 82.6k triangles folded in their planes instead of 87.2k. */
+#define PATIENCE 8
 
 static double doubled_area(const double *uv, const int32_t *f)
 {
@@ -161,9 +170,14 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
     int32_t *below_at = calloc(vertex_count, sizeof *below_at);
     unsigned char *is_stale = calloc(face_count + 1, 1);
     int32_t *stale = malloc((face_count + 1) * sizeof *stale);
+    /* which triangles are folded (area <= 0), and the vertices where the
+     * fewest were */
+    unsigned char *folded = malloc(face_count + 1);
+    double *fewest_uv = malloc(2 * vertex_count * sizeof *fewest_uv);
     double *corners = NULL; /* a vertex's triangles' other corners, 4 per triangle */
     double *rq = NULL;      /* settle()'s r and q, 2 per triangle, twice */
-    if (!start || !fill || !around || !below || !below_at || !is_stale || !stale) {
+    if (!start || !fill || !around || !below || !below_at || !is_stale || !stale || !folded ||
+        !fewest_uv) {
         status = SM_ERR_NO_MEMORY;
         goto done;
     }
@@ -190,15 +204,20 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
         goto done;
     }
 
-    size_t below_count = 0, stale_count = 0;
+    size_t below_count = 0, stale_count = 0, folded_count = 0;
     for (size_t k = 0; k < face_count; k++) {
         const int32_t *f = faces + 3 * k;
-        below[k] = !repeats_a_corner(f) && doubled_area(uv, f) < min_area;
+        double area = doubled_area(uv, f);
+        folded[k] = area <= 0.0;
+        folded_count += folded[k];
+        below[k] = !repeats_a_corner(f) && area < min_area;
         below_count += below[k];
         for (int c = 0; c < 3 && below[k]; c++)
             below_at[f[c]]++;
     }
-    for (size_t sweep = 0; sweep < sweeps && below_count > 0; sweep++) {
+    size_t fewest = folded_count, fewest_at = 0, sweep = 0;
+    memcpy(fewest_uv, uv, 2 * vertex_count * sizeof *uv);
+    while (sweep < sweeps && below_count > 0 && sweep - fewest_at < PATIENCE) {
         /* a sweep moves the vertices with a triangle below min_area as it began */
         int moved = 0;
         for (size_t v = 0; v < vertex_count; v++) {
@@ -220,8 +239,11 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
         for (size_t i = 0; i < stale_count; i++) {
             int32_t k = stale[i];
             const int32_t *f = faces + 3 * k;
-            unsigned char now = doubled_area(uv, f) < min_area;
+            double area = doubled_area(uv, f);
+            unsigned char now = area < min_area;
             is_stale[k] = 0;
+            folded_count = folded_count - folded[k] + (area <= 0.0);
+            folded[k] = area <= 0.0;
             if (now == below[k])
                 continue;
             below[k] = now;
@@ -230,11 +252,16 @@ sm_status sm_untangle_plane(double *uv, size_t vertex_count, const int32_t *face
                 below_at[f[c]] += now ? 1 : -1;
         }
         stale_count = 0;
+        sweep++;
+        if (folded_count < fewest) {
+            fewest = folded_count;
+            fewest_at = sweep;
+            memcpy(fewest_uv, uv, 2 * vertex_count * sizeof *uv);
+        }
     }
-    size_t folded = 0;
-    for (size_t k = 0; k < face_count; k++)
-        folded += doubled_area(uv, faces + 3 * k) <= 0.0;
-    *folded_left = folded;
+    if (folded_count > fewest)
+        memcpy(uv, fewest_uv, 2 * vertex_count * sizeof *uv);
+    *folded_left = fewest;
 done:
     free(start);
     free(fill);
@@ -243,6 +270,8 @@ done:
     free(below_at);
     free(is_stale);
     free(stale);
+    free(folded);
+    free(fewest_uv);
     free(corners);
     free(rq);
     return status;

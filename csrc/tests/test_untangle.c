@@ -1,20 +1,21 @@
 /* Untangling a plane mesh: a centre vertex pushed out of its star comes
- * back inside it with every triangle open, held vertices stay put, and the
- * error paths; and the doubled signed areas. */
+ * back inside it with every triangle open, held vertices stay put, a mesh
+ * whose sweeps fold more than they open is given back no more folded than
+ * it came, and the error paths; and the doubled signed areas. */
 #include "check.h"
 
-/* A 3 x 3 grid on [0, 1]^2, counter-clockwise triangles. */
-static void grid(double *uv, int32_t *faces)
+/* An n x n grid on [0, 1]^2, counter-clockwise triangles. */
+static void grid(int n, double *uv, int32_t *faces)
 {
-    for (int j = 0; j < 3; j++)
-        for (int i = 0; i < 3; i++) {
-            uv[2 * (3 * j + i)] = 0.5 * i;
-            uv[2 * (3 * j + i) + 1] = 0.5 * j;
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++) {
+            uv[2 * (n * j + i)] = (double)i / (n - 1);
+            uv[2 * (n * j + i) + 1] = (double)j / (n - 1);
         }
     int k = 0;
-    for (int j = 0; j < 2; j++)
-        for (int i = 0; i < 2; i++) {
-            int32_t a = 3 * j + i, b = a + 1, c = a + 4, d = a + 3;
+    for (int j = 0; j < n - 1; j++)
+        for (int i = 0; i < n - 1; i++) {
+            int32_t a = n * j + i, b = a + 1, c = a + n + 1, d = a + n;
             int32_t cell[6] = {a, b, c, a, c, d};
             for (int e = 0; e < 6; e++)
                 faces[k++] = cell[e];
@@ -27,11 +28,45 @@ static double doubled_area(const double *uv, const int32_t *f)
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
 }
 
+static size_t folded_in(const double *uv, const int32_t *faces, size_t face_count)
+{
+    size_t folded = 0;
+    for (size_t k = 0; k < face_count; k++)
+        folded += doubled_area(uv, faces + 3 * k) <= 0.0;
+    return folded;
+}
+
+/* A 4 x 4 grid with its four inner vertices thrown about (found by a random
+ * search), two of them movable: one triangle folded. Settling the two
+ * vertices, sweep after sweep, left two folded (every one of 30 sweeps
+ * kept); the fewest seen are given back, and counted. */
+static void fewest_folds_kept(void)
+{
+    double uv[32];
+    int32_t faces[54], movable[16] = {0};
+    grid(4, uv, faces);
+    const double inner[4][2] = {{0.11445129647581029, 0.06765312627862485},
+                                {0.4369708227724115, 1.1951486884368048},
+                                {0.7143782655248505, 0.7137444529957069},
+                                {0.8881367141301331, 0.8532025033592342}};
+    const int32_t inner_ids[4] = {5, 6, 9, 10};
+    for (int i = 0; i < 4; i++) {
+        uv[2 * inner_ids[i]] = inner[i][0];
+        uv[2 * inner_ids[i] + 1] = inner[i][1];
+    }
+    movable[5] = movable[10] = 1;
+    size_t before = folded_in(uv, faces, 18), folded = 99;
+    CHECK(before == 1);
+    CHECK(sm_untangle_plane(uv, 16, faces, 18, movable, 0.02, 0.005, 30, &folded) == SM_OK);
+    CHECK(folded <= before);
+    CHECK(folded == folded_in(uv, faces, 18));
+}
+
 int main(void)
 {
     double uv[18], start[18];
     int32_t faces[24], movable[9] = {0};
-    grid(uv, faces);
+    grid(3, uv, faces);
     uv[8] = 1.7; /* the centre, vertex 4, pushed out through the right side */
     uv[9] = 0.8;
     movable[4] = 1;
@@ -56,6 +91,8 @@ int main(void)
         uv[i] = start[i];
     CHECK(sm_untangle_plane(uv, 9, faces, 8, none, 0.05, 0.01, 20, &folded) == SM_OK);
     CHECK(folded == before && uv[8] == start[8]);
+
+    fewest_folds_kept();
 
     /* errors */
     int32_t bad_faces[24];

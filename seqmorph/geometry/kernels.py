@@ -292,9 +292,11 @@ def untangle_plane(uv, faces, movable, min_area: float, smoothing: float,
     """(new uv (n, 2), triangles still folded): the plane mesh uv (n, 2),
     faces (m, 3) counter-clockwise, with its `movable` (n,) bool vertices
     moved one at a time, at most `sweeps` times, until every triangle has a
-    doubled signed area of `min_area` (>= 0) or no vertex can gain; each
-    minimises a convex penalty of its triangles' areas, smooth over
-    `smoothing` (> 0, an area). In C, without the GIL."""
+    doubled signed area of `min_area` (>= 0), no vertex can gain or several
+    sweeps in a row remove no fold; each minimises a convex penalty of its
+    triangles' areas, smooth over `smoothing` (> 0, an area). The uv with
+    the fewest folded triangles seen is given back (never more folded than
+    it came). In C, without the GIL."""
     out = as_float64(uv, "uv").copy()
     check_shape(out, "uv", (None, 2))
     f = _triangles(faces)

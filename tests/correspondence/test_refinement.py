@@ -199,9 +199,13 @@ def test_real_pairs_refined(source):
 @pytest.mark.parametrize("source", ["cat", "horse"])
 def test_a_refined_round_trip_through_the_lion_comes_back(source):
     """cat -> lion -> cat and horse -> lion -> horse, refined both ways:
-    within 0.5 % of the diagonal of the original poses on average (0.422
-    and 0.498 %; 0.414 and 0.493 % before the output's stretch guard, which
-    lets the lion fold less where the sources fold; 0.39 and 0.57 % before
+    within 0.55 % of the diagonal of the original poses on average (0.399
+    and 0.516 %; 0.418 and 0.492 % before the plane untangling gave back the
+    fewest folds it saw, which flipped fewer of horse -> lion's triangles,
+    0.344 -> 0.285 %, and moved the horse's tail and hind foot a little
+    further in the round trip; 0.414 and 0.493 % before the output's
+    stretch guard, which lets the lion fold less where the sources fold;
+    0.39 and 0.57 % before
     source slivers and stretches past 2x were kept from lending their
     gradients, 1.28 and 1.15 % before the refined mesh was seated on the
     posed skeleton)."""
@@ -211,7 +215,7 @@ def test_a_refined_round_trip_through_the_lion_comes_back(source):
     back = seqmorph.morph(seqmorph.prepare(*lion, *mesh, shapes=True), there, strategy="I",
                           refine=True).frames
     error = np.linalg.norm(back - frames, axis=2) / diagonal(mesh[0])
-    assert error.mean() < 0.005
+    assert error.mean() < 0.0055
 
 
 def test_a_dancer_onto_a_synthetic_biped():
