@@ -31,7 +31,7 @@ import numpy as np
 
 from ..geometry.kernels import ClosestPoints, TriangleTree
 from ..geometry.pseudo_normals import FeatureNormals
-from ..geometry.triangles import faces_around, ranges, spans, used_vertices
+from ..geometry.triangles import distinct, faces_around, ranges, spans, used_vertices
 from .unfolding import flipped_against
 
 __all__ = ["snap_to_target_vertices"]
@@ -126,11 +126,17 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
     covered = _Covered(out.points, faces, target_vertices[used_vertices(target_faces,
                                                                         len(target_vertices))],
                        reach)
+    flipped = flipped_against(out.points, faces, target_tree, target_features, out.face[faces])
+    snapped = []  # the corners the last sweep moved
     for _ in range(SWEEPS):
-        flipped = flipped_against(out.points, faces, target_tree, target_features,
-                                  out.face[faces])
+        if snapped:
+            # only the triangles around them can have turned (all of them
+            # again, 3 x 51 ms at 135k vertices)
+            near = distinct(around[spans(start, np.concatenate(snapped))[1]], len(faces))
+            flipped[near] = flipped_against(out.points, faces[near], target_tree,
+                                            target_features, out.face[faces[near]])
         corners = np.unique(faces[flipped])
-        removed = 0
+        removed, snapped = 0, []
         for batch in _apart(corners[~held[corners]], faces, start, around):
             chosen, fewer = _fewest_flips(out.points, faces, batch, start, around, out.face,
                                              target_vertices, target_faces, target_tree,
@@ -143,6 +149,7 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
             out.points[vertex] = target_vertices[chosen]
             out.face[vertex] = target_around[target_start[chosen]]
             out.distance[vertex] = 0.0
+            snapped.append(vertex)
         if removed == 0:
             break
     return out
