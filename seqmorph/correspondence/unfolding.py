@@ -402,15 +402,16 @@ def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.n
     start, face_ids = around
     near = distinct(face_ids[spans(start, moved)[1]], len(faces))
     corners = faces[near]
-    # the corners of the triangles around, the moved ones where they go
-    is_moved = np.zeros(len(out.points), dtype=bool)
-    is_moved[moved] = True
-    is_moved = is_moved[corners]
-    slot = np.where(is_moved, numbering(moved, len(out.points))[corners], 0)
-    points = np.where(is_moved[..., None], back.points[slot], out.points[corners])
-    under = np.where(is_moved, back.face[slot], out.face[corners])
-    now = flipped_against(points.reshape(-1, 3), np.arange(points.size // 3).reshape(-1, 3),
-                          target_tree, target_features, under)
+    # The triangles around, judged with the moved vertices put where they
+    # go for the C pass, and then back: no gathering of their corners
+    # (that was half of the judge's time at 135k vertices).
+    was = out.points[moved], out.face[moved]
+    out.points[moved], out.face[moved] = back.points, back.face
+    try:
+        now = flipped_against(out.points, corners, target_tree, target_features,
+                              out.face[corners])
+    finally:
+        out.points[moved], out.face[moved] = was
     gain = int(flipped[near].sum() - now.sum())
     if gain <= to_beat or not covered_as_well(moved, back.points):
         return None
