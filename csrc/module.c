@@ -1048,6 +1048,46 @@ static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObj
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(faces_around_doc,
+             "faces_around(faces, vertex_count, start, ids)\n\n"
+             "Write each vertex's faces of `faces` (m, w) int32 (w corners each) over\n"
+             "`vertex_count` vertices: vertex v's are ids[start[v]:start[v + 1]], ascending;\n"
+             "start (vertex_count + 1,) and ids (m w,) int32.");
+
+static PyObject *py_faces_around(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"faces", "vertex_count", "start", "ids", NULL};
+    Py_ssize_t n;
+    PyObject *objs[3];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OnOO", keywords, &objs[0], &n, &objs[1],
+                                     &objs[2]))
+        return NULL;
+    if (n < 0 || n >= INT32_MAX)
+        return raise_status(module, SM_ERR_BAD_COUNT, "vertex_count", (size_t)-1);
+    Py_buffer v[3];
+    Py_ssize_t fshape[2] = {ANY, ANY}, sshape[1] = {n + 1};
+    if (get_array(objs[0], &v[0], "faces", 'i', 2, fshape, 0) < 0)
+        return NULL;
+    Py_ssize_t ishape[1] = {v[0].shape[0] * v[0].shape[1]};
+    if (get_array(objs[1], &v[1], "start", 'i', 1, sshape, 1) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    if (get_array(objs[2], &v[2], "ids", 'i', 1, ishape, 1) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_faces_around(v[1].buf, v[2].buf, v[0].buf, (size_t)v[0].shape[0],
+                             (size_t)v[0].shape[1], (size_t)n);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status, "faces", (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(boundary_edges_doc,
              "boundary_edges(faces, vertex_count, boundary) -> int\n\n"
              "Write the directed sides (a, b) of `faces` (m, 3) int32 over `vertex_count`\n"
@@ -1807,6 +1847,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, triangle_tree_closest_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
+    {"faces_around", (PyCFunction)(void (*)(void))py_faces_around,
+     METH_VARARGS | METH_KEYWORDS, faces_around_doc},
     {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
      METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
     {"plane_doubled_areas", (PyCFunction)(void (*)(void))py_plane_doubled_areas,

@@ -176,6 +176,18 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
 sm_status sm_connected_components(int32_t *labels, size_t *component_count, size_t vertex_count,
                                   const int32_t *edges, size_t edge_count);
 
+/* ---- each vertex's faces ---- */
+/*
+ * start: out, vertex_count + 1; ids: out, face_count * width: the faces
+ * (face_count * width int32, width corners each: 3 for triangles, 2 for
+ * edges) around each vertex v are ids[start[v]] .. ids[start[v + 1] - 1],
+ * ascending, a face with a corner twice listed twice there. Every corner
+ * must be below vertex_count (SM_ERR_INDEX_OUT_OF_RANGE, the outputs then
+ * unfinished).
+ */
+sm_status sm_faces_around(int32_t *start, int32_t *ids, const int32_t *faces, size_t face_count,
+                          size_t width, size_t vertex_count);
+
 /* ---- patch boundaries ---- */
 /*
  * boundary: out, room for 2 x 3 x face_count int32, the directed edges (a, b)

@@ -201,6 +201,20 @@ int main(void)
             CHECK(known(sm_plane_doubled_areas(doubled, plane, nv, faces, nf)));
         }
 
+        {   /* each vertex's faces: every face once at each corner, ascending */
+            int32_t start[MAX_VERTICES + 1], around[3 * MAX_FACES];
+            s = sm_faces_around(start, around, faces, nf, 3, nv);
+            CHECK(known(s));
+            for (size_t v = 0; s == SM_OK && v < nv; v++)
+                for (int32_t e = start[v]; e < start[v + 1]; e++) {
+                    const int32_t *f = faces + 3 * around[e];
+                    CHECK(around[e] >= 0 && (size_t)around[e] < nf &&
+                          (f[0] == (int32_t)v || f[1] == (int32_t)v || f[2] == (int32_t)v));
+                    CHECK(e == start[v] || around[e - 1] <= around[e]);
+                }
+            CHECK(s != SM_OK || (size_t)start[nv] == 3 * nf);
+        }
+
         {   /* every boundary edge is a side of a face */
             int32_t boundary[2 * 3 * MAX_FACES];
             size_t boundary_count = 0;

@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _core
+from .._arrays import as_int32
+from ..errors import ArgumentError
 from .kernels import boundary_edges, connected_components
 
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
@@ -64,11 +67,17 @@ def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
 
 def faces_around(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
     """Each vertex's triangles (or edges, for faces (m, 2)): (start
-    (vertex_count + 1,), face ids (m * width,)), vertex v's being
-    face_ids[start[v]:start[v + 1]], ascending."""
-    corner_order = np.argsort(faces.ravel(), kind="stable")
-    start = np.searchsorted(faces.ravel()[corner_order], np.arange(vertex_count + 1))
-    return start, corner_order // faces.shape[1]
+    (vertex_count + 1,), face ids (m * width,)), int32, vertex v's being
+    face_ids[start[v]:start[v + 1]], ascending; a corner not below
+    vertex_count raises MeshError. In C (a counting sort; numpy's
+    stable argsort of the corners took 29 ms of 270k triangles)."""
+    f = as_int32(faces, "faces")
+    if f.ndim != 2:
+        raise ArgumentError(f"faces: expected (m, width), got shape {f.shape}")
+    start = np.empty(int(vertex_count) + 1, dtype=np.int32)
+    face_ids = np.empty(f.size, dtype=np.int32)
+    _core.faces_around(f, int(vertex_count), start, face_ids)
+    return start, face_ids
 
 
 def ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:

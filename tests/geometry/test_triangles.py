@@ -59,6 +59,30 @@ def test_all_of_and_any_of_are_numpys_row_reductions(rng):
     np.testing.assert_array_equal(mask, before)  # the mask is not written
 
 
+def test_faces_around_lists_each_vertexs_faces_ascending(rng):
+    """Against the definition, on a shuffled icosphere with two vertices in
+    no face and a triangle with a corner twice (listed twice there); a
+    corner past vertex_count and faces that are not (m, width) refused."""
+    v, f = icosphere(2)
+    f = np.vstack([f[rng.permutation(len(f))], [[5, 5, 7]]])
+    count = len(v) + 2
+    start, around = faces_around(f, count)
+    assert start.dtype == around.dtype == np.int32
+    assert start[0] == 0 and start[-1] == f.size and np.all(np.diff(start) >= 0)
+    for vertex in range(count):
+        expected = [k for k in range(len(f)) for corner in f[k] if corner == vertex]
+        assert around[start[vertex]:start[vertex + 1]].tolist() == expected
+    assert start[len(v)] == start[count]  # the two vertices in no face have none
+    with pytest.raises(MeshError, match="out of range"):
+        faces_around(f, len(v) - 1)
+    with pytest.raises(MeshError, match="out of range"):
+        faces_around(np.array([[0, -1, 2]]), 3)
+    with pytest.raises(ArgumentError, match="width"):
+        faces_around(np.arange(6), 6)
+    empty_start, empty_around = faces_around(np.zeros((0, 3), dtype=np.int32), 4)
+    assert empty_start.tolist() == [0] * 5 and empty_around.size == 0
+
+
 def test_spans_are_each_chosen_vertexs_triangles_in_order(rng):
     v, f = icosphere(2)
     start, around = faces_around(f, len(v))
