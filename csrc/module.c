@@ -1088,6 +1088,55 @@ static PyObject *py_faces_around(PyObject *module, PyObject *args, PyObject *kwa
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(faces_of_doc,
+             "faces_of(start, ids, face_count, vertices, out) -> int\n\n"
+             "Write the faces around `vertices` (k,) int32, in faces_around's layout (start,\n"
+             "ids) int32 of faces below `face_count`, into `out` (face_count,) int32, each\n"
+             "once, ascending; return how many.");
+
+static PyObject *py_faces_of(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"start", "ids", "face_count", "vertices", "out", NULL};
+    Py_ssize_t face_count;
+    PyObject *objs[4];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOnOO", keywords, &objs[0], &objs[1],
+                                     &face_count, &objs[2], &objs[3]))
+        return NULL;
+    if (face_count < 0)
+        return raise_status(module, SM_ERR_BAD_COUNT, "face_count", (size_t)-1);
+    Py_buffer v[4];
+    Py_ssize_t any[1] = {ANY}, oshape[1] = {face_count};
+    if (get_array(objs[0], &v[0], "start", 'i', 1, any, 0) < 0)
+        return NULL;
+    if (v[0].shape[0] < 1) {
+        release_all(v, 1);
+        return raise_status(module, SM_ERR_BAD_COUNT, "start", (size_t)-1);
+    }
+    if (get_array(objs[1], &v[1], "ids", 'i', 1, any, 0) < 0) {
+        release_all(v, 1);
+        return NULL;
+    }
+    if (get_array(objs[2], &v[2], "vertices", 'i', 1, any, 0) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    if (get_array(objs[3], &v[3], "out", 'i', 1, oshape, 1) < 0) {
+        release_all(v, 3);
+        return NULL;
+    }
+    size_t count = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_faces_of(v[3].buf, &count, v[0].buf, v[1].buf, (size_t)v[1].shape[0],
+                         (size_t)v[0].shape[0] - 1, (size_t)face_count, v[2].buf,
+                         (size_t)v[2].shape[0]);
+    Py_END_ALLOW_THREADS
+    release_all(v, 4);
+    if (status != SM_OK)
+        return raise_status(module, status, "vertices", (size_t)-1);
+    return PyLong_FromSize_t(count);
+}
+
 PyDoc_STRVAR(boundary_edges_doc,
              "boundary_edges(faces, vertex_count, boundary) -> int\n\n"
              "Write the directed sides (a, b) of `faces` (m, 3) int32 over `vertex_count`\n"
@@ -1849,6 +1898,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
     {"faces_around", (PyCFunction)(void (*)(void))py_faces_around,
      METH_VARARGS | METH_KEYWORDS, faces_around_doc},
+    {"faces_of", (PyCFunction)(void (*)(void))py_faces_of, METH_VARARGS | METH_KEYWORDS,
+     faces_of_doc},
     {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
      METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
     {"plane_doubled_areas", (PyCFunction)(void (*)(void))py_plane_doubled_areas,

@@ -188,6 +188,18 @@ sm_status sm_connected_components(int32_t *labels, size_t *component_count, size
 sm_status sm_faces_around(int32_t *start, int32_t *ids, const int32_t *faces, size_t face_count,
                           size_t width, size_t vertex_count);
 
+/*
+ * out: out, room for face_count; out_count: out, how many written: the
+ * faces around `vertices` (count) in the layout sm_faces_around made
+ * (start, vertex_count + 1; ids, id_count, of faces below face_count), each
+ * once, ascending. SM_ERR_INDEX_OUT_OF_RANGE for a vertex not below
+ * vertex_count, a span of start not within ids, or an id not below
+ * face_count.
+ */
+sm_status sm_faces_of(int32_t *out, size_t *out_count, const int32_t *start, const int32_t *ids,
+                      size_t id_count, size_t vertex_count, size_t face_count,
+                      const int32_t *vertices, size_t count);
+
 /* ---- patch boundaries ---- */
 /*
  * boundary: out, room for 2 x 3 x face_count int32, the directed edges (a, b)

@@ -213,6 +213,32 @@ int main(void)
                     CHECK(e == start[v] || around[e - 1] <= around[e]);
                 }
             CHECK(s != SM_OK || (size_t)start[nv] == 3 * nf);
+            /* the faces around some vertices: each once, ascending, each holding one */
+            int32_t some[MAX_POINTS], near[MAX_FACES];
+            size_t some_count = next(MAX_POINTS), near_count = 0;
+            for (size_t k = 0; k < some_count; k++)
+                some[k] = (int32_t)next((unsigned)nv + 2) - 1;
+            sm_status near_status = s == SM_OK ? sm_faces_of(near, &near_count, start, around,
+                                                             3 * nf, nv, nf, some, some_count)
+                                               : SM_ERR_BAD_COUNT; /* nothing to ask */
+            CHECK(known(near_status) && near_count <= nf);
+            for (size_t k = 0; near_status == SM_OK && k < near_count; k++) {
+                CHECK(k == 0 || near[k - 1] < near[k]);
+                int holds = 0;
+                for (size_t j = 0; j < some_count; j++)
+                    for (int c = 0; c < 3; c++)
+                        holds |= faces[3 * near[k] + c] == some[j];
+                CHECK(holds);
+            }
+            size_t holding = 0; /* and none left out */
+            for (size_t k = 0; near_status == SM_OK && k < nf; k++) {
+                int holds = 0;
+                for (size_t j = 0; j < some_count; j++)
+                    for (int c = 0; c < 3; c++)
+                        holds |= faces[3 * k + c] == some[j];
+                holding += holds;
+            }
+            CHECK(near_status != SM_OK || holding == near_count);
         }
 
         {   /* every boundary edge is a side of a face */

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..geometry.kernels import ClosestPoints, TriangleTree
 from ..geometry.pseudo_normals import FeatureNormals
-from ..geometry.triangles import distinct, faces_around, ranges, spans, used_vertices
+from ..geometry.triangles import faces_around, faces_of, ranges, spans, used_vertices
 from .unfolding import flipped_against
 
 __all__ = ["snap_to_target_vertices"]
@@ -132,7 +132,7 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
         if snapped:
             # only the triangles around them can have turned (all of them
             # again, 3 x 51 ms at 135k vertices)
-            near = distinct(around[spans(start, np.concatenate(snapped))[1]], len(faces))
+            near = faces_of((start, around), np.concatenate(snapped), len(faces))
             flipped[near] = flipped_against(out.points, faces[near], target_tree,
                                             target_features, out.face[faces[near]])
         corners = np.unique(faces[flipped])

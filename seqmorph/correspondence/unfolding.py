@@ -57,8 +57,8 @@ from ..errors import MeshError
 from ..geometry.kernels import (ClosestPoints, TriangleTree, VertexGraph, connected_components,
                                 nearest_on_loops, plane_doubled_areas, untangle_plane)
 from ..geometry.pseudo_normals import FeatureNormals
-from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, distinct,
-                                  faces_around, numbering, spans, used_vertices)
+from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, faces_around,
+                                  faces_of, numbering, used_vertices)
 from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
@@ -230,13 +230,13 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     member = inside | loose
     ids = np.flatnonzero(member)
     local = numbering(ids, len(member))
-    near = distinct(faces_at[1][spans(faces_at[0], ids)[1]], len(faces))
+    near = faces_of(faces_at, ids, len(faces))
     whole = all_of(member, faces[near])
     fixed = held[ids]
     # the corners of the faces that leave the piece
     leaving = faces[near[~whole]].ravel()
     fixed[local[leaving[member[leaving]]]] = True
-    kept = edges[distinct(edges_at[1][spans(edges_at[0], ids)[1]], len(edges))]
+    kept = edges[faces_of(edges_at, ids, len(edges))]
     kept = local[kept[all_of(member, kept)]]
     part = connected_components(len(ids), kept)
     anchored = np.zeros(int(part.max(initial=-1)) + 1, dtype=bool)
@@ -399,8 +399,7 @@ def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.n
     # it loosely).
     back = target_tree.closest_points(positions, np.where(lies_on >= 0, lies_on,
                                                           out.face[moved]))
-    start, face_ids = around
-    near = distinct(face_ids[spans(start, moved)[1]], len(faces))
+    near = faces_of(around, moved, len(faces))
     corners = faces[near]
     # The triangles around, judged with the moved vertices put where they
     # go for the C pass, and then back: no gathering of their corners

@@ -10,10 +10,10 @@ from .._arrays import as_int32
 from ..errors import ArgumentError
 from .kernels import boundary_edges, connected_components
 
-__all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "ranges",
-           "spans", "distinct", "numbering", "all_of", "any_of", "areas", "used_vertices", "surface_pieces",
-           "surface_diagonal", "outward", "face_normals", "vertex_normals", "scatter_add",
-           "barycentric"]
+__all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "faces_of",
+           "ranges", "spans", "distinct", "numbering", "all_of", "any_of", "areas",
+           "used_vertices", "surface_pieces", "surface_diagonal", "outward", "face_normals",
+           "vertex_normals", "scatter_add", "barycentric"]
 
 SORT_BELOW = 32      # ids fewer than 1/SORT_BELOW of their range are sorted, not marked
 OUTWARD_SHARE = 0.1  # of the faces' volumes summed unsigned: a winding less clear is left
@@ -78,6 +78,19 @@ def faces_around(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.n
     face_ids = np.empty(f.size, dtype=np.int32)
     _core.faces_around(f, int(vertex_count), start, face_ids)
     return start, face_ids
+
+
+def faces_of(layout: tuple[np.ndarray, np.ndarray], vertices: np.ndarray,
+             face_count: int) -> np.ndarray:
+    """The faces around `vertices` (k,), each once, ascending (int32): in
+    `layout`, faces_around's (start, face ids) of face_count faces. In C
+    (numpy's gather of their spans, mask and flatnonzero took 0.3 ms a call
+    at 135k vertices, some 650 calls an xparam). A vertex or an id out of
+    range raises MeshError."""
+    start, face_ids = (np.ascontiguousarray(a, dtype=np.int32) for a in layout)
+    out = np.empty(int(face_count), dtype=np.int32)
+    count = _core.faces_of(start, face_ids, int(face_count), as_int32(vertices, "vertices"), out)
+    return out[:count].copy()
 
 
 def ranges(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from seqmorph.errors import ArgumentError, MeshError
-from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, edge_stretch, extents,
-                                        faces_around, outward, spans)
+from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, edge_stretch, edges,
+                                        extents, faces_around, faces_of, outward, spans)
 from conftest import icosphere
 
 
@@ -81,6 +81,31 @@ def test_faces_around_lists_each_vertexs_faces_ascending(rng):
         faces_around(np.arange(6), 6)
     empty_start, empty_around = faces_around(np.zeros((0, 3), dtype=np.int32), 4)
     assert empty_start.tolist() == [0] * 5 and empty_around.size == 0
+
+
+def test_faces_of_are_the_distinct_faces_around_some_vertices(rng):
+    """Against np.unique of the faces that hold any of the vertices, for
+    none, one, some (repeated, unsorted) and all of an icosphere's vertices
+    and for its edges; a vertex or a layout out of range refused."""
+    v, f = icosphere(2)
+    layout = faces_around(f, len(v))
+    for which in (np.zeros(0, dtype=int), np.array([7]), rng.integers(0, len(v), 40),
+                  np.arange(len(v))):
+        near = faces_of(layout, which, len(f))
+        assert near.dtype == np.int32
+        assert near.tolist() == np.flatnonzero(np.isin(f, which).any(axis=1)).tolist()
+    pairs = edges(f, len(v))
+    assert faces_of(faces_around(pairs, len(v)), [3, 4], len(pairs)).tolist() == (
+        np.flatnonzero(np.isin(pairs, [3, 4]).any(axis=1)).tolist())
+    with pytest.raises(MeshError, match="out of range"):
+        faces_of(layout, [len(v)], len(f))
+    with pytest.raises(MeshError, match="out of range"):
+        faces_of(layout, [-1], len(f))
+    with pytest.raises(MeshError, match="out of range"):  # ids past face_count
+        faces_of(layout, [f[-1, 0]], len(f) - 1)
+    start, ids = layout
+    with pytest.raises(MeshError, match="out of range"):  # a span past the ids
+        faces_of((start, ids[:10]), [len(v) - 1], len(f))
 
 
 def test_spans_are_each_chosen_vertexs_triangles_in_order(rng):
