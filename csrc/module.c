@@ -1288,6 +1288,51 @@ static PyObject *py_enclosed_parts(PyObject *module, PyObject *args, PyObject *k
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(surface_normals_doc,
+             "surface_normals(vertices, faces, face_normals, vertex_normals)\n\n"
+             "Write the unit normals of the mesh `vertices` (n, 3) float64, `faces` (m, 3)\n"
+             "int32: each face's into `face_normals` (m, 3) float64, each vertex's area-\n"
+             "weighted one into `vertex_normals` (n, 3) float64; either may be None.");
+
+static PyObject *py_surface_normals(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertices", "faces", "face_normals", "vertex_normals", NULL};
+    PyObject *objs[4];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3]))
+        return NULL;
+    Py_buffer v[4];
+    array_spec specs[4] = {{"vertices", 'd', 2, {ANY, 3}, 0}, {"faces", 'i', 2, {ANY, 3}, 0},
+                           {"face_normals", 'd', 2, {ANY, 3}, 1},
+                           {"vertex_normals", 'd', 2, {ANY, 3}, 1}};
+    if (get_arrays(objs, v, specs, 0, 2) < 0)
+        return NULL;
+    specs[2].shape[0] = v[1].shape[0];
+    specs[3].shape[0] = v[0].shape[0];
+    /* the outputs asked for, packed after the inputs */
+    int held = 2;
+    double *out[2] = {NULL, NULL};
+    for (int i = 0; i < 2; i++) {
+        if (objs[2 + i] == Py_None)
+            continue;
+        if (get_array(objs[2 + i], &v[held], specs[2 + i].name, 'd', 2, specs[2 + i].shape, 1) <
+            0) {
+            release_all(v, held);
+            return NULL;
+        }
+        out[i] = v[held++].buf;
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_surface_normals(out[0], out[1], v[0].buf, (size_t)v[0].shape[0], v[1].buf,
+                                (size_t)v[1].shape[0]);
+    Py_END_ALLOW_THREADS
+    release_all(v, held);
+    if (status != SM_OK)
+        return raise_status(module, status, "faces", (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(plane_doubled_areas_doc,
              "plane_doubled_areas(uv, faces, areas)\n\n"
              "Write each triangle's doubled signed area (counter-clockwise positive) of the\n"
@@ -1902,6 +1947,8 @@ static PyMethodDef methods[] = {
      faces_of_doc},
     {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
      METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
+    {"surface_normals", (PyCFunction)(void (*)(void))py_surface_normals,
+     METH_VARARGS | METH_KEYWORDS, surface_normals_doc},
     {"plane_doubled_areas", (PyCFunction)(void (*)(void))py_plane_doubled_areas,
      METH_VARARGS | METH_KEYWORDS, plane_doubled_areas_doc},
     {"mean_value_weights", (PyCFunction)(void (*)(void))py_mean_value_weights,

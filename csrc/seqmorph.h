@@ -176,6 +176,18 @@ sm_status sm_closest_points(double *points, int32_t *face_of, double *distance,
 sm_status sm_connected_components(int32_t *labels, size_t *component_count, size_t vertex_count,
                                   const int32_t *edges, size_t edge_count);
 
+/* ---- face and vertex normals ---- */
+/*
+ * face_normals: out, face_count * 3, or NULL: each triangle's unit normal
+ * by the right-hand rule; vertex_normals: out, vertex_count * 3, or NULL:
+ * each vertex's unit area-weighted mean of its triangles' normals (0 for a
+ * vertex in none, and a degenerate triangle's normal 0). vertices:
+ * vertex_count * 3; faces: face_count * 3.
+ */
+sm_status sm_surface_normals(double *face_normals, double *vertex_normals,
+                             const double *vertices, size_t vertex_count, const int32_t *faces,
+                             size_t face_count);
+
 /* ---- each vertex's faces ---- */
 /*
  * start: out, vertex_count + 1; ids: out, face_count * width: the faces

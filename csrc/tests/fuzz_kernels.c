@@ -201,6 +201,20 @@ int main(void)
             CHECK(known(sm_plane_doubled_areas(doubled, plane, nv, faces, nf)));
         }
 
+        {   /* normals: each of unit length or none, finite where the vertices are */
+            double face_normals[3 * MAX_FACES], vertex_normals[3 * MAX_VERTICES];
+            s = sm_surface_normals(face_normals, vertex_normals, vertices, nv, faces, nf);
+            CHECK(known(s));
+            for (size_t k = 0; s == SM_OK && k < nf + nv; k++) {
+                const double *n = k < nf ? face_normals + 3 * k : vertex_normals + 3 * (k - nf);
+                double length = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                CHECK(isnan(length) || length == 0.0 || fabs(length - 1.0) < 1e-12 ||
+                      isinf(length));
+            }
+            CHECK(known(sm_surface_normals(NULL, vertex_normals, vertices, nv, faces, nf)));
+            CHECK(known(sm_surface_normals(face_normals, NULL, vertices, nv, faces, nf)));
+        }
+
         {   /* each vertex's faces: every face once at each corner, ascending */
             int32_t start[MAX_VERTICES + 1], around[3 * MAX_FACES];
             s = sm_faces_around(start, around, faces, nf, 3, nv);

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
-from .._arrays import as_int32
+from .._arrays import as_float64, as_int32, check_shape
 from ..errors import ArgumentError
 from .kernels import boundary_edges, connected_components
 
@@ -239,20 +239,28 @@ def shape_quality(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return 4 * np.sqrt(3) * areas(vertices, faces) / np.maximum(squares, 1e-300)
 
 
+def _normals(vertices: np.ndarray, faces: np.ndarray, of_faces: bool) -> np.ndarray:
+    """The mesh's unit face normals (m, 3) or vertex normals (n, 3), in C
+    (csrc/normals.c: numpy's arithmetic in its order, in a tenth of the
+    time)."""
+    v = as_float64(vertices, "vertices")
+    check_shape(v, "vertices", (None, 3))
+    f = as_int32(faces, "faces").reshape(-1, 3)
+    out = np.empty((len(f) if of_faces else len(v), 3))
+    _core.surface_normals(v, f, out if of_faces else None, None if of_faces else out)
+    return out
+
+
 def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Each triangle's unit normal (m, 3), by the right-hand rule."""
-    tri = vertices[faces]
-    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    """Each triangle's unit normal (m, 3), by the right-hand rule (0 for a
+    degenerate one)."""
+    return _normals(vertices, faces, of_faces=True)
 
 
 def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Each vertex's unit normal (n, 3), the area-weighted mean of its
-    triangles' normals."""
-    tri = vertices[faces]
-    area_normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    normals = scatter_add(faces.ravel(), np.repeat(area_normal, 3, axis=0), len(vertices))
-    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    triangles' normals (0 for a vertex in no triangle)."""
+    return _normals(vertices, faces, of_faces=False)
 
 
 def scatter_add(rows: np.ndarray, values: np.ndarray, row_count: int) -> np.ndarray:

@@ -9,7 +9,8 @@ import pytest
 
 from seqmorph.errors import ArgumentError, MeshError
 from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, edge_stretch, edges,
-                                        extents, faces_around, faces_of, outward, spans)
+                                        extents, face_normals, faces_around, faces_of,
+                                        outward, spans, vertex_normals)
 from conftest import icosphere
 
 
@@ -81,6 +82,27 @@ def test_faces_around_lists_each_vertexs_faces_ascending(rng):
         faces_around(np.arange(6), 6)
     empty_start, empty_around = faces_around(np.zeros((0, 3), dtype=np.int32), 4)
     assert empty_start.tolist() == [0] * 5 and empty_around.size == 0
+
+
+def test_face_and_vertex_normals_are_numpys_to_the_bit(rng):
+    """Against numpy's cross product, sums by vertex and norms, on a
+    shuffled, scaled, displaced icosphere with a degenerate triangle and a
+    vertex in none (their normals 0), and faces out of range refused."""
+    v, f = icosphere(2)
+    v = np.vstack([v * 3.7 + rng.normal(0, 0.05, v.shape) + [1e3, 0, -2], [[9, 9, 9]]])
+    f = np.vstack([f[rng.permutation(len(f))], [[4, 4, 8]]])
+    corners = v[f]
+    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    by_vertex = np.stack([np.bincount(f.ravel(), np.repeat(cross[:, d], 3), len(v))
+                          for d in range(3)], axis=1)
+    unit = (lambda n: n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300))
+    np.testing.assert_array_equal(face_normals(v, f), unit(cross))
+    np.testing.assert_array_equal(vertex_normals(v, f), unit(by_vertex))
+    assert not face_normals(v, f)[-1].any() and not vertex_normals(v, f)[-1].any()
+    with pytest.raises(MeshError, match="out of range"):
+        face_normals(v[:10], f)
+    with pytest.raises(MeshError, match="out of range"):
+        vertex_normals(v, -f)
 
 
 def test_faces_of_are_the_distinct_faces_around_some_vertices(rng):
