@@ -1048,6 +1048,45 @@ static PyObject *py_connected_components(PyObject *module, PyObject *args, PyObj
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(face_edges_doc,
+             "face_edges(faces, vertex_count, edges, sides) -> int\n\n"
+             "Write the undirected edges of `faces` (m, 3) int32 over `vertex_count` vertices,\n"
+             "each once, ordered by lower then higher vertex, into `edges` (3 m, 2) int32,\n"
+             "and each face's sides (corner k to k + 1) as edge numbers into `sides` (m, 3)\n"
+             "int32; return how many edges.");
+
+static PyObject *py_face_edges(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"faces", "vertex_count", "edges", "sides", NULL};
+    Py_ssize_t n;
+    PyObject *objs[3];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OnOO", keywords, &objs[0], &n, &objs[1],
+                                     &objs[2]))
+        return NULL;
+    if (n < 0)
+        return raise_status(module, SM_ERR_BAD_COUNT, "vertex_count", (size_t)-1);
+    Py_buffer v[3];
+    array_spec specs[3] = {{"faces", 'i', 2, {ANY, 3}, 0}, {"edges", 'i', 2, {ANY, 2}, 1},
+                           {"sides", 'i', 2, {ANY, 3}, 1}};
+    if (get_arrays(objs, v, specs, 0, 1) < 0)
+        return NULL;
+    specs[1].shape[0] = 3 * v[0].shape[0];
+    specs[2].shape[0] = v[0].shape[0];
+    if (get_arrays(objs, v, specs, 1, 3) < 0) /* releases the faces too */
+        return NULL;
+    size_t count = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_face_edges(v[1].buf, &count, v[2].buf, v[0].buf, (size_t)v[0].shape[0],
+                           (size_t)n);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status, status == SM_ERR_BAD_COUNT ? "vertex_count" : "faces",
+                            (size_t)-1);
+    return PyLong_FromSize_t(count);
+}
+
 PyDoc_STRVAR(faces_around_doc,
              "faces_around(faces, vertex_count, start, ids)\n\n"
              "Write each vertex's faces of `faces` (m, w) int32 (w corners each) over\n"
@@ -1941,6 +1980,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, triangle_tree_closest_doc},
     {"connected_components", (PyCFunction)(void (*)(void))py_connected_components,
      METH_VARARGS | METH_KEYWORDS, connected_components_doc},
+    {"face_edges", (PyCFunction)(void (*)(void))py_face_edges, METH_VARARGS | METH_KEYWORDS,
+     face_edges_doc},
     {"faces_around", (PyCFunction)(void (*)(void))py_faces_around,
      METH_VARARGS | METH_KEYWORDS, faces_around_doc},
     {"faces_of", (PyCFunction)(void (*)(void))py_faces_of, METH_VARARGS | METH_KEYWORDS,

@@ -188,6 +188,18 @@ sm_status sm_surface_normals(double *face_normals, double *vertex_normals,
                              const double *vertices, size_t vertex_count, const int32_t *faces,
                              size_t face_count);
 
+/* ---- a mesh's edges ---- */
+/*
+ * edges: out, room for 3 * face_count pairs; edge_count: out, how many: the
+ * undirected edges (lower vertex, higher vertex) of the triangles `faces`
+ * (face_count * 3, each corner below vertex_count), each once, ordered by
+ * the lower vertex, then the higher (a side from a vertex to itself is an
+ * edge too); sides: out, face_count * 3, the edge that side k of each face
+ * (corner k to corner k + 1) runs along.
+ */
+sm_status sm_face_edges(int32_t *edges, size_t *edge_count, int32_t *sides,
+                        const int32_t *faces, size_t face_count, size_t vertex_count);
+
 /* ---- each vertex's faces ---- */
 /*
  * start: out, vertex_count + 1; ids: out, face_count * width: the faces

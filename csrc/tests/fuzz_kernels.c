@@ -215,6 +215,23 @@ int main(void)
             CHECK(known(sm_surface_normals(face_normals, NULL, vertices, nv, faces, nf)));
         }
 
+        {   /* edges: strictly ascending, each side on its own */
+            int32_t pairs[2 * 3 * MAX_FACES], sides[3 * MAX_FACES];
+            size_t pair_count = 0;
+            s = sm_face_edges(pairs, &pair_count, sides, faces, nf, nv);
+            CHECK(known(s) && pair_count <= 3 * nf);
+            for (size_t k = 0; s == SM_OK && k < pair_count; k++)
+                CHECK(pairs[2 * k] <= pairs[2 * k + 1] &&
+                      (k == 0 || pairs[2 * k - 2] < pairs[2 * k] ||
+                       (pairs[2 * k - 2] == pairs[2 * k] && pairs[2 * k - 1] < pairs[2 * k + 1])));
+            for (size_t e = 0; s == SM_OK && e < 3 * nf; e++) {
+                int32_t a = faces[e], b = faces[e - e % 3 + (e % 3 + 1) % 3];
+                const int32_t *p = pairs + 2 * sides[e];
+                CHECK(sides[e] >= 0 && (size_t)sides[e] < pair_count &&
+                      p[0] == (a < b ? a : b) && p[1] == (a < b ? b : a));
+            }
+        }
+
         {   /* each vertex's faces: every face once at each corner, ascending */
             int32_t start[MAX_VERTICES + 1], around[3 * MAX_FACES];
             s = sm_faces_around(start, around, faces, nf, 3, nv);

@@ -19,24 +19,22 @@ SORT_BELOW = 32      # ids fewer than 1/SORT_BELOW of their range are sorted, no
 OUTWARD_SHARE = 0.1  # of the faces' volumes summed unsigned: a winding less clear is left
 
 
-def _edge_keys(faces: np.ndarray, vertex_count: int) -> np.ndarray:
-    """Each face's sides ab, bc, ca (m, 3) as keys low * vertex_count + high."""
-    faces = np.asarray(faces).astype(np.int64)
-    following = np.roll(faces, -1, axis=1)
-    return np.minimum(faces, following) * vertex_count + np.maximum(faces, following)
-
-
 def edges(faces: np.ndarray, vertex_count: int) -> np.ndarray:
-    """The mesh's edges (e, 2), each once, lower vertex first."""
-    keys = np.unique(_edge_keys(faces, vertex_count))
-    return np.stack([keys // vertex_count, keys % vertex_count], axis=1)
+    """The mesh's edges (e, 2) int64, each once, lower vertex first, in the
+    order of their lower vertex, then their higher."""
+    return face_edges(faces, vertex_count)[0]
 
 
 def face_edges(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.ndarray]:
     """(edges, sides): the mesh's edges (e, 2) as edges() gives them, and
-    each face's sides ab, bc, ca as indices into them (m, 3)."""
-    keys, sides = np.unique(_edge_keys(faces, vertex_count), return_inverse=True)
-    return np.stack([keys // vertex_count, keys % vertex_count], axis=1), sides.reshape(-1, 3)
+    each face's sides ab, bc, ca as indices into them (m, 3), int64. In C
+    (a counting sort by lower vertex; np.unique of the sides' keys took
+    65 ms of 270k triangles)."""
+    f = as_int32(faces, "faces").reshape(-1, 3)
+    pairs = np.empty((3 * len(f), 2), dtype=np.int32)
+    sides = np.empty((len(f), 3), dtype=np.int32)
+    count = _core.face_edges(f, int(vertex_count), pairs, sides)
+    return pairs[:count].astype(np.int64), sides.astype(np.int64)
 
 
 def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
@@ -191,11 +189,11 @@ def _wound_alike(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.n
     whose two nodes fall apart is reversed when its reversed node lies with
     its piece's lowest face as wound."""
     m = len(faces)
-    keys = _edge_keys(faces, vertex_count).ravel()
+    edge_list, sides = face_edges(faces, vertex_count)
     ascending = (faces < np.roll(faces, -1, axis=1)).ravel()  # the side runs low to high
-    order = np.argsort(keys, kind="stable")
-    run_start = np.flatnonzero(np.r_[True, keys[order][1:] != keys[order][:-1]])
-    twice = run_start[np.diff(np.r_[run_start, len(keys)]) == 2]
+    # each edge's sides (3 * face + corner), ascending: its two where it has two
+    start, order = faces_around(sides.reshape(-1, 1), len(edge_list))
+    twice = start[:-1][np.diff(start) == 2]
     a, b = order[twice], order[twice + 1]
     same = ascending[a] == ascending[b]
     fa, fb = a // 3, b // 3

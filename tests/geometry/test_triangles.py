@@ -9,7 +9,7 @@ import pytest
 
 from seqmorph.errors import ArgumentError, MeshError
 from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, edge_stretch, edges,
-                                        extents, face_normals, faces_around, faces_of,
+                                        extents, face_edges, face_normals, faces_around, faces_of,
                                         outward, spans, vertex_normals)
 from conftest import icosphere
 
@@ -82,6 +82,29 @@ def test_faces_around_lists_each_vertexs_faces_ascending(rng):
         faces_around(np.arange(6), 6)
     empty_start, empty_around = faces_around(np.zeros((0, 3), dtype=np.int32), 4)
     assert empty_start.tolist() == [0] * 5 and empty_around.size == 0
+
+
+def test_face_edges_are_the_sorted_distinct_sides(rng):
+    """Against np.unique of the sides' (low, high) keys: a shuffled
+    icosphere with a fan of 40 triangles round one vertex (more sides than
+    a vertex's few, sorted otherwise) and a triangle with a corner twice
+    (its side from the vertex to itself an edge); faces out of range
+    refused."""
+    v, f = icosphere(1)
+    n = len(v)
+    fan = np.array([[n, n + 1 + k, n + 2 + k] for k in range(40)])
+    f = np.vstack([f[rng.permutation(len(f))], fan, [[3, 3, 5]]])
+    count = n + 42
+    ends = np.stack([f, np.roll(f, -1, axis=1)], axis=2)
+    keys = ends.min(axis=2) * count + ends.max(axis=2)
+    unique, inverse = np.unique(keys, return_inverse=True)
+    pairs, sides = face_edges(f, count)
+    np.testing.assert_array_equal(pairs, np.stack([unique // count, unique % count], axis=1))
+    np.testing.assert_array_equal(sides, inverse.reshape(-1, 3))
+    np.testing.assert_array_equal(edges(f, count), pairs)
+    assert [3, 3] in pairs.tolist()
+    with pytest.raises(MeshError, match="out of range"):
+        face_edges(f, count - 1)
 
 
 def test_face_and_vertex_normals_are_numpys_to_the_bit(rng):
