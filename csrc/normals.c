@@ -4,7 +4,9 @@
  * cross product and sums took 21 and 28 ms of 270k triangles, 6 rounds).
  * The operations are numpy's, in its order (np.cross, sums by vertex in the
  * faces' order, norm as the square root of x^2 + y^2 + z^2 summed in that
- * order, one division per coordinate), so either way gives the same bits. */
+ * order, one division per coordinate), so either way gives the same bits,
+ * but for normals so short or long that their squares leave a double's
+ * range, which are scaled first. */
 #include <math.h>
 
 #include "seqmorph.h"
@@ -23,7 +25,16 @@ static void area_normal(const double *vertices, const int32_t *f, double n[3])
 
 static void normalise(double *n)
 {
-    double length = fmax(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1e-300);
+    double squares = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    double largest = fmax(fabs(n[0]), fmax(fabs(n[1]), fabs(n[2])));
+    if (!(squares > 1e-280 && squares < 1e280) && largest > 0.0 && isfinite(largest)) {
+        /* squares that underflow or overflow (numpy's formula made a sliver's
+         * normal 1e140 long): scaled by the largest coordinate first */
+        for (int d = 0; d < 3; d++)
+            n[d] /= largest;
+        squares = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    }
+    double length = fmax(sqrt(squares), 1e-300);
     for (int d = 0; d < 3; d++)
         n[d] /= length;
 }

@@ -110,7 +110,8 @@ def test_face_edges_are_the_sorted_distinct_sides(rng):
 def test_face_and_vertex_normals_are_numpys_to_the_bit(rng):
     """Against numpy's cross product, sums by vertex and norms, on a
     shuffled, scaled, displaced icosphere with a degenerate triangle and a
-    vertex in none (their normals 0), and faces out of range refused."""
+    vertex in none (their normals 0); unit normals where numpy's squares
+    leave a double's range; faces out of range refused."""
     v, f = icosphere(2)
     v = np.vstack([v * 3.7 + rng.normal(0, 0.05, v.shape) + [1e3, 0, -2], [[9, 9, 9]]])
     f = np.vstack([f[rng.permutation(len(f))], [[4, 4, 8]]])
@@ -122,6 +123,11 @@ def test_face_and_vertex_normals_are_numpys_to_the_bit(rng):
     np.testing.assert_array_equal(face_normals(v, f), unit(cross))
     np.testing.assert_array_equal(vertex_normals(v, f), unit(by_vertex))
     assert not face_normals(v, f)[-1].any() and not vertex_normals(v, f)[-1].any()
+    # a sliver whose cross product's squares underflow (numpy's formula made
+    # its normal 1e140 long) and a huge triangle whose squares overflow: unit
+    tiny = np.array([[0, 0, 0], [1e-85, 0, 0], [0, 1e-85, 0], [1e100, 0, 0], [0, 1e100, 0]])
+    both = face_normals(tiny, [[0, 1, 2], [0, 3, 4]])
+    np.testing.assert_allclose(both, [[0, 0, 1], [0, 0, 1]], rtol=0, atol=1e-15)
     with pytest.raises(MeshError, match="out of range"):
         face_normals(v[:10], f)
     with pytest.raises(MeshError, match="out of range"):
