@@ -1327,6 +1327,47 @@ static PyObject *py_enclosed_parts(PyObject *module, PyObject *args, PyObject *k
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(vertex_graph_grow_doc,
+             "vertex_graph_grow(graph, local_of, ids, rings, reached)\n\n"
+             "Mark in `reached` (k,) bool every vertex of the part `ids` (k,) int32 (each\n"
+             "graph vertex's place in it `local_of` (n,) int32, -1 outside) within `rings`\n"
+             "edges of one already reached, through the part only.");
+
+static PyObject *py_vertex_graph_grow(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"graph", "local_of", "ids", "rings", "reached", NULL};
+    PyObject *capsule, *objs[3];
+    Py_ssize_t rings;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnO", keywords, &capsule, &objs[0],
+                                     &objs[1], &rings, &objs[2]))
+        return NULL;
+    if (!PyCapsule_IsValid(capsule, GRAPH_CAPSULE)) {
+        PyErr_SetString(PyExc_TypeError, "graph: expected a capsule from vertex_graph");
+        return NULL;
+    }
+    if (rings < 0)
+        return raise_status(module, SM_ERR_BAD_COUNT, "rings", (size_t)-1);
+    const sm_vertex_graph *graph = PyCapsule_GetPointer(capsule, GRAPH_CAPSULE);
+    Py_ssize_t n = (Py_ssize_t)sm_vertex_graph_vertex_count(graph);
+    Py_buffer v[3];
+    array_spec specs[3] = {{"local_of", 'i', 1, {n}, 0}, {"ids", 'i', 1, {ANY}, 0},
+                           {"reached", '?', 1, {ANY}, 1}};
+    if (get_arrays(objs, v, specs, 0, 2) < 0)
+        return NULL;
+    specs[2].shape[0] = v[1].shape[0];
+    if (get_arrays(objs, v, specs, 2, 3) < 0)
+        return NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_vertex_graph_grow(graph, v[0].buf, v[1].buf, (size_t)v[1].shape[0],
+                                  (size_t)rings, v[2].buf);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status, "ids", (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(surface_normals_doc,
              "surface_normals(vertices, faces, face_normals, vertex_normals)\n\n"
              "Write the unit normals of the mesh `vertices` (n, 3) float64, `faces` (m, 3)\n"
@@ -2002,6 +2043,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, vertex_graph_doc},
     {"enclosed_parts", (PyCFunction)(void (*)(void))py_enclosed_parts,
      METH_VARARGS | METH_KEYWORDS, enclosed_parts_doc},
+    {"vertex_graph_grow", (PyCFunction)(void (*)(void))py_vertex_graph_grow,
+     METH_VARARGS | METH_KEYWORDS, vertex_graph_grow_doc},
     {"edges_beyond", (PyCFunction)(void (*)(void))py_edges_beyond, METH_VARARGS | METH_KEYWORDS,
      edges_beyond_doc},
     {"svd3", (PyCFunction)(void (*)(void))py_svd3, METH_VARARGS | METH_KEYWORDS, svd3_doc},

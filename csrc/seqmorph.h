@@ -275,6 +275,17 @@ size_t sm_vertex_graph_vertex_count(const sm_vertex_graph *graph);
 sm_status sm_enclosed_parts(const sm_vertex_graph *graph, const unsigned char *inside,
                             const unsigned char *held, double limit, unsigned char *enclosed);
 
+/*
+ * reached: in/out, one byte per vertex of a part of the graph's vertices:
+ * the part's `count` vertices are ids (their numbers in the graph), and
+ * local_of (one int32 per graph vertex) gives each graph vertex's place in
+ * the part, -1 outside it. Marks every vertex of the part within `rings`
+ * edges of one reached, through the part's own vertices only.
+ */
+sm_status sm_vertex_graph_grow(const sm_vertex_graph *graph, const int32_t *local_of,
+                               const int32_t *ids, size_t count, size_t rings,
+                               unsigned char *reached);
+
 /* ---- edge strain ---- */
 /*
  * The (edge, frame) pairs whose squared length leaves [low[f], high[f]]

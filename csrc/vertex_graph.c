@@ -204,3 +204,51 @@ done:
     free(p.growing);
     return status;
 }
+
+sm_status sm_vertex_graph_grow(const sm_vertex_graph *graph, const int32_t *local_of,
+                               const int32_t *ids, size_t count, size_t rings,
+                               unsigned char *reached)
+{
+    if (count > INT32_MAX)
+        return SM_ERR_BAD_COUNT;
+    for (size_t i = 0; i < count; i++)
+        if (ids[i] < 0 || (size_t)ids[i] >= graph->vertex_count)
+            return SM_ERR_INDEX_OUT_OF_RANGE;
+    /* ring by ring from the vertices reached last: the cost follows the
+     * rings grown, not the part (numpy's pass over all the part's edges
+     * for each ring took 190 ms of the unfolding at 135k vertices) */
+    int32_t *room = malloc((2 * count + 1) * sizeof *room), *frontier = room, *next = room + count;
+    if (!room)
+        return SM_ERR_NO_MEMORY;
+    size_t size = 0;
+    for (size_t i = 0; i < count; i++)
+        if (reached[i])
+            frontier[size++] = (int32_t)i;
+    sm_status status = SM_OK;
+    for (size_t ring = 0; ring < rings && size > 0; ring++) {
+        size_t next_size = 0;
+        for (size_t f = 0; f < size; f++) {
+            int32_t v = ids[frontier[f]];
+            for (int32_t e = graph->start[v]; e < graph->start[v + 1]; e++) {
+                int32_t local = local_of[graph->neighbour[e]];
+                if (local < 0)
+                    continue; /* not in the part */
+                if ((size_t)local >= count) {
+                    status = SM_ERR_INDEX_OUT_OF_RANGE;
+                    goto done;
+                }
+                if (!reached[local]) {
+                    reached[local] = 1;
+                    next[next_size++] = local;
+                }
+            }
+        }
+        int32_t *kept = frontier;
+        frontier = next;
+        next = kept;
+        size = next_size;
+    }
+done:
+    free(room);
+    return status;
+}

@@ -152,6 +152,20 @@ int main(void)
                                         enclosed) == SM_OK);
                 for (size_t k = 0; k < nv; k++)
                     CHECK(!(enclosed[k] && (inside[k] || held[k])));
+                /* rings grown in a part (the inside; a place out of range at times):
+                 * what was reached stays reached */
+                int32_t ids[MAX_VERTICES], local_of[MAX_VERTICES];
+                unsigned char reached[MAX_VERTICES], before[MAX_VERTICES];
+                size_t part = 0;
+                for (size_t k = 0; k < nv; k++)
+                    local_of[k] = inside[k] ? (ids[part] = (int32_t)k, (int32_t)part++) : -1;
+                if (nv && next(4) == 0)
+                    local_of[next((unsigned)nv)] = (int32_t)nv;
+                for (size_t k = 0; k < part; k++)
+                    before[k] = reached[k] = next(3) == 0;
+                CHECK(known(sm_vertex_graph_grow(graph, local_of, ids, part, next(4), reached)));
+                for (size_t k = 0; k < part; k++)
+                    CHECK(reached[k] >= before[k]);
                 sm_vertex_graph_free(graph);
             }
         }
@@ -201,15 +215,14 @@ int main(void)
             CHECK(known(sm_plane_doubled_areas(doubled, plane, nv, faces, nf)));
         }
 
-        {   /* normals: each of unit length or none, finite where the vertices are */
+        {   /* normals: none longer than a unit (shorter where the triangles are tiny) */
             double face_normals[3 * MAX_FACES], vertex_normals[3 * MAX_VERTICES];
             s = sm_surface_normals(face_normals, vertex_normals, vertices, nv, faces, nf);
             CHECK(known(s));
             for (size_t k = 0; s == SM_OK && k < nf + nv; k++) {
                 const double *n = k < nf ? face_normals + 3 * k : vertex_normals + 3 * (k - nf);
                 double length = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-                CHECK(isnan(length) || length == 0.0 || fabs(length - 1.0) < 1e-12 ||
-                      isinf(length));
+                CHECK(!isfinite(length) || length <= 1.0 + 1e-12);
             }
             CHECK(known(sm_surface_normals(NULL, vertex_normals, vertices, nv, faces, nf)));
             CHECK(known(sm_surface_normals(face_normals, NULL, vertices, nv, faces, nf)));

@@ -58,7 +58,7 @@ from ..geometry.kernels import (ClosestPoints, TriangleTree, VertexGraph, connec
                                 nearest_on_loops, plane_doubled_areas, untangle_plane)
 from ..geometry.pseudo_normals import FeatureNormals
 from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, faces_around,
-                                  faces_of, numbering, used_vertices)
+                                  faces_of, used_vertices)
 from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
@@ -136,8 +136,10 @@ class _Lifted:
     (k,) bool; `loose` (k,) bool: vertices of enclosed parts, to be placed
     first; the triangles wholly among them (m, 3) and their edges both
     ways, in their own numbers, as tails and heads (2e,) each (contiguous:
-    the rings grown round the folds gather through them, a third faster
-    than through the columns of one (2e, 2) array)."""
+    the rim's neighbours gather through them, a third faster than through
+    the columns of one (2e, 2) array); local_of (n,) int32, each compatible
+    vertex's number among them, -1 for the others, and the compatible
+    mesh's graph, in which the rings round the folds are grown."""
 
     ids: np.ndarray
     uv: np.ndarray
@@ -148,6 +150,8 @@ class _Lifted:
     tails: np.ndarray
     heads: np.ndarray
     disk: _Disk
+    local_of: np.ndarray
+    graph: VertexGraph
 
 
 def _enclosed(inside: np.ndarray, graph: VertexGraph, held: np.ndarray) -> np.ndarray:
@@ -229,7 +233,8 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     loose = _enclosed(inside, graph, held)
     member = inside | loose
     ids = np.flatnonzero(member)
-    local = numbering(ids, len(member))
+    local = np.full(len(member), -1, dtype=np.int32)
+    local[ids] = np.arange(len(ids))
     near = faces_of(faces_at, ids, len(faces))
     whole = all_of(member, faces[near])
     fixed = held[ids]
@@ -249,7 +254,7 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     uv[landed_in] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
     return _Lifted(ids, uv, piece_face[ids], fixed, loose[ids] & ~fixed,
                    local[faces[near[whole]]], np.concatenate([kept[:, 0], kept[:, 1]]),
-                   np.concatenate([kept[:, 1], kept[:, 0]]), disk)
+                   np.concatenate([kept[:, 1], kept[:, 0]]), disk, local, graph)
 
 
 def _fold_rings(points: np.ndarray, edges: np.ndarray, target) -> int:
@@ -287,9 +292,7 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
     folded = plane_doubled_areas(uv, lifted.faces) <= 0
     if folded.any():
         placed[lifted.faces[folded].ravel()] = True
-        for _ in range(rings):
-            placed[lifted.heads[placed[lifted.tails]]] = True
-        placed &= ~fixed
+        placed = lifted.graph.grown(lifted.local_of, lifted.ids, placed, rings) & ~fixed
         uv = place(uv, placed)
     areas = plane_doubled_areas(uv, lifted.faces)
     scale = float(np.median(np.abs(areas))) if len(areas) else 0.0

@@ -231,6 +231,21 @@ class VertexGraph:
                              self._mask(held, "held"), float(limit), enclosed)
         return enclosed
 
+    def grown(self, local_of, ids, reached, rings: int) -> np.ndarray:
+        """`reached` (k,) bool of the part `ids` (k,) of the graph's
+        vertices (each vertex's place in it `local_of` (n,), -1 outside),
+        with every vertex of the part within `rings` edges of one reached
+        through the part's own vertices marked too: ring by ring from the
+        vertices reached last, in C, at a cost that follows the rings."""
+        local = as_int32(local_of, "local_of")
+        check_shape(local, "local_of", (self.vertex_count,))
+        part = as_int32(ids, "ids")
+        check_shape(part, "ids", (None,))
+        out = np.array(reached, dtype=bool, order="C")
+        check_shape(out, "reached", (len(part),))
+        _core.vertex_graph_grow(self._capsule, local, part, int(rings), out)
+        return out
+
 
 def _edge_frames(positions, edges) -> tuple[np.ndarray, np.ndarray]:
     """positions as float64 (n, F, 3) and edges as int32 (e, 2), checked."""

@@ -104,6 +104,29 @@ def test_enclosed_parts_of_a_random_graph_are_its_small_outside_parts_next_to_th
                                       wanted[part] & outside)
 
 
+def test_rings_grown_in_a_part_are_the_rings_of_its_own_edges(rng):
+    """Against the part's own edges, ring by ring as the unfolding grew
+    them in numpy (every edge whose tail is reached marks its head), on
+    random graphs and parts, with 0 to 5 rings."""
+    from seqmorph.geometry.kernels import VertexGraph
+    n = 300
+    for _ in range(30):
+        edges = rng.integers(0, n, size=(rng.integers(150, 600), 2))
+        graph = VertexGraph(n, edges)
+        ids = np.flatnonzero(rng.random(n) < 0.6)
+        local_of = np.full(n, -1)
+        local_of[ids] = np.arange(len(ids))
+        among = edges[(local_of[edges] >= 0).all(axis=1)]
+        tails = local_of[np.concatenate([among[:, 0], among[:, 1]])]
+        heads = local_of[np.concatenate([among[:, 1], among[:, 0]])]
+        start = rng.random(len(ids)) < 0.05
+        for rings in range(6):
+            expected = start.copy()
+            for _ in range(rings):
+                expected[heads[expected[tails]]] = True
+            np.testing.assert_array_equal(graph.grown(local_of, ids, start, rings), expected)
+
+
 def test_vertex_graph_errors():
     from seqmorph.geometry.kernels import VertexGraph
     with pytest.raises(seqmorph.MeshError, match="edges"):
@@ -119,6 +142,17 @@ def test_vertex_graph_errors():
         graph.enclosed_parts(np.ones(3, dtype=bool), np.zeros((3, 1), dtype=bool), 2)
     with pytest.raises(ValueError, match="limit"):
         graph.enclosed_parts(np.ones(3, dtype=bool), np.zeros(3, dtype=bool), np.nan)
+    part, local_of, seed = np.array([0, 1]), np.array([0, 1, -1]), np.array([True, False])
+    with pytest.raises(seqmorph.MeshError, match="ids"):  # a vertex past the graph
+        graph.grown(local_of, np.array([0, 3]), seed, 1)
+    with pytest.raises(seqmorph.MeshError, match="ids"):  # a place past the part
+        graph.grown(np.array([0, 5, -1]), part, seed, 1)
+    with pytest.raises(ValueError, match="local_of"):
+        graph.grown(local_of[:2], part, seed, 1)
+    with pytest.raises(ValueError, match="reached"):
+        graph.grown(local_of, part, np.ones(3, dtype=bool), 1)
+    with pytest.raises(seqmorph.MeshError, match="rings"):
+        graph.grown(local_of, part, seed, -1)
 
 
 def test_closest_points_lie_on_their_face_and_beat_every_sample(rng):
