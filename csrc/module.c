@@ -1292,6 +1292,15 @@ static PyObject *py_vertex_graph(PyObject *module, PyObject *args, PyObject *kwa
     return result;
 }
 
+/* The graph in a capsule from vertex_graph, or NULL with TypeError set. */
+static const sm_vertex_graph *graph_of(PyObject *capsule)
+{
+    if (PyCapsule_IsValid(capsule, GRAPH_CAPSULE))
+        return PyCapsule_GetPointer(capsule, GRAPH_CAPSULE);
+    PyErr_SetString(PyExc_TypeError, "graph: expected a capsule from vertex_graph");
+    return NULL;
+}
+
 PyDoc_STRVAR(enclosed_parts_doc,
              "enclosed_parts(graph, inside, held, limit, enclosed)\n\n"
              "Mark in `enclosed` (v,) bool the vertices outside `inside` (v,) bool in a part\n"
@@ -1306,11 +1315,9 @@ static PyObject *py_enclosed_parts(PyObject *module, PyObject *args, PyObject *k
     if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOdO", keywords, &capsule, &objs[0],
                                      &objs[1], &limit, &objs[2]))
         return NULL;
-    if (!PyCapsule_IsValid(capsule, GRAPH_CAPSULE)) {
-        PyErr_SetString(PyExc_TypeError, "graph: expected a capsule from vertex_graph");
+    const sm_vertex_graph *graph = graph_of(capsule);
+    if (!graph)
         return NULL;
-    }
-    const sm_vertex_graph *graph = PyCapsule_GetPointer(capsule, GRAPH_CAPSULE);
     Py_ssize_t n = (Py_ssize_t)sm_vertex_graph_vertex_count(graph);
     Py_buffer v[3];
     const array_spec specs[3] = {{"inside", '?', 1, {n}, 0}, {"held", '?', 1, {n}, 0},
@@ -1341,13 +1348,11 @@ static PyObject *py_vertex_graph_grow(PyObject *module, PyObject *args, PyObject
     if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOnO", keywords, &capsule, &objs[0],
                                      &objs[1], &rings, &objs[2]))
         return NULL;
-    if (!PyCapsule_IsValid(capsule, GRAPH_CAPSULE)) {
-        PyErr_SetString(PyExc_TypeError, "graph: expected a capsule from vertex_graph");
+    const sm_vertex_graph *graph = graph_of(capsule);
+    if (!graph)
         return NULL;
-    }
     if (rings < 0)
         return raise_status(module, SM_ERR_BAD_COUNT, "rings", (size_t)-1);
-    const sm_vertex_graph *graph = PyCapsule_GetPointer(capsule, GRAPH_CAPSULE);
     Py_ssize_t n = (Py_ssize_t)sm_vertex_graph_vertex_count(graph);
     Py_buffer v[3];
     array_spec specs[3] = {{"local_of", 'i', 1, {n}, 0}, {"ids", 'i', 1, {ANY}, 0},
