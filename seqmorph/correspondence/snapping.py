@@ -130,8 +130,8 @@ def snap_to_target_vertices(landed: ClosestPoints, faces: np.ndarray, held: np.n
     snapped = []  # the corners the last sweep moved
     for _ in range(SWEEPS):
         if snapped:
-            # only the triangles around them can have turned (all of them
-            # again, 3 x 51 ms at 135k vertices)
+            # only the triangles around them can have turned (judging all
+            # of them again took 51 ms a sweep at 135k vertices)
             near = faces_of((start, around), np.concatenate(snapped), len(faces))
             flipped[near] = flipped_against(out.points, faces[near], target_tree,
                                             target_features, out.face[faces[near]])

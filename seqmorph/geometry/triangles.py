@@ -29,7 +29,7 @@ def face_edges(faces: np.ndarray, vertex_count: int) -> tuple[np.ndarray, np.nda
     """(edges, sides): the mesh's edges (e, 2) as edges() gives them, and
     each face's sides ab, bc, ca as indices into them (m, 3), int64. In C
     (a counting sort by lower vertex; np.unique of the sides' keys took
-    65 ms of 270k triangles)."""
+    52 ms of 270k triangles)."""
     f = as_int32(faces, "faces").reshape(-1, 3)
     pairs = np.empty((3 * len(f), 2), dtype=np.int32)
     sides = np.empty((len(f), 3), dtype=np.int32)
