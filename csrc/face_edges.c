@@ -1,7 +1,7 @@
 /* A triangle mesh's undirected edges, each once, ordered by their lower
  * then their higher vertex, and each face's sides as edge numbers: the
  * sides counted and placed by their lower vertex, each vertex's few sorted
- * by the higher (numpy's np.unique of the sides' keys took 65 ms of 270k
+ * by the higher (numpy's np.unique of the sides' keys took 52 ms of 270k
  * triangles, asked three times an xparam). */
 #include <stdlib.h>
 

@@ -30,9 +30,11 @@
  * have left no fewer folded triangles than the fewest seen, and the
  * vertices are given back as they were then. Sweeps only creep once the
  * folds left are held in place (by held vertices around them), and later
- * sweeps sometimes fold more again: the 135k horse onto the lion's 349
- * untanglings, every one of which had run all 30 sweeps, took 55 % of the
- * sweeps and left 82.6k triangles folded in their planes instead of 87.2k. */
+ * sweeps sometimes fold more again. The 135k horse onto the lion's 349
+ * untanglings, all but 13 of which had run all 30 sweeps: 68 % of the
+ * sweeps (1.80 -> 1.38 s), 82.2k triangles left folded in their planes
+ * instead of 87.2k; 4 or 6 in a row flipped 20-40 more triangles in the end
+ * at 135k vertices, 8 no more than before. */
 #define PATIENCE 8
 
 static double doubled_area(const double *uv, const int32_t *f)
