@@ -3,7 +3,8 @@ take (float64 or int32, C-contiguous), with errors that name the argument.
 
 The public functions accept anything numpy can turn into an array of real
 numbers; seqmorph._core itself accepts only the exact layouts. Also the
-layout the per-sequence products take (side_by_side)."""
+layout the per-sequence products take (side_by_side), and row sums of |w|
+of a large weight matrix (abs_row_sums)."""
 from __future__ import annotations
 
 import numpy as np
@@ -57,3 +58,14 @@ def side_by_side(frames: np.ndarray) -> np.ndarray:
     for axis in range(3):
         out[:, :, axis] = frames[:, :, axis].T
     return out.reshape(frames.shape[1], -1)
+
+
+ROW_BLOCK = 4096  # rows of a weight matrix at a time
+
+
+def abs_row_sums(rows: np.ndarray) -> np.ndarray:
+    """The sum of |w| of each row (n,) of `rows` (n, c), ROW_BLOCK rows at a
+    time: np.abs of all at once is a second (n, c) array, whose first touch
+    alone took 0.6 s for 135k rows of 264 columns."""
+    return np.concatenate([np.abs(rows[start:start + ROW_BLOCK]).sum(axis=1)
+                           for start in range(0, len(rows), ROW_BLOCK)] or [np.zeros(0)])

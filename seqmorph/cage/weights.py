@@ -31,6 +31,7 @@ import dataclasses
 
 import numpy as np
 
+from .._arrays import abs_row_sums
 from ..geometry.kernels import mvc_weights
 from .build import Cage
 from .limb_roots import LimbRoots
@@ -199,7 +200,7 @@ def region_weights(cage: Cage, points, labels,
             weights[np.ix_(ids, cage.regions[r].vertices)] = _over_own(cage, r, points[ids])
     _blend_across_sections(cage, points, labels, weights)
     _take_limb_roots(cage, points, roots, weights)
-    total = np.abs(weights).sum(axis=1)
+    total = abs_row_sums(weights)
     wild = np.flatnonzero(total > SAFE_SUM)
     for r in np.unique(labels[wild]):
         ids = wild[labels[wild] == r]

@@ -63,6 +63,7 @@ import time
 
 import numpy as np
 
+from .._arrays import ROW_BLOCK, abs_row_sums
 from ..cage.binding import Binding, check_pair
 from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
 from ..geometry.pseudo_normals import FeatureNormals
@@ -77,7 +78,6 @@ __all__ = ["CompatibleMesh", "cross_parameterize", "surface_quality"]
 ROUNDS = 6
 WHOLE_CAGE_SUM = 1.25          # sum of |w| up to which the whole cage aligns a vertex
 WHOLE_CAGE_SUM_BAND = 0.5       # over which the region weights take over from it
-ALIGN_BLOCK = 4096              # rows of the whole cage's weights at a time
 REJECT_DISTANCE = 0.10          # of the target's bounding-box diagonal
 WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per round
 MARKER_WEIGHT = 30.0
@@ -158,14 +158,19 @@ def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
     binding's own region weights where the whole cage passes too close
     (two legs' cages overlapping); the two positions mixed in between
     (mixing the (n, c) weights instead took 0.47-1.58 s against 0.42 s at
-    135k vertices, for three more arrays of that size)."""
-    whole = mvc_weights(source.cage.vertices, source.cage.faces, source.vertices)
-    # |w| summed a block of rows at a time: |w| of all at once is a second
-    # (n, c) array, whose first touch alone took 0.6 s at 135k vertices
-    excess = np.concatenate([np.abs(whole[start:start + ALIGN_BLOCK]).sum(axis=1)
-                             for start in range(0, len(whole), ALIGN_BLOCK)]) - WHOLE_CAGE_SUM
-    mix = np.clip(excess / WHOLE_CAGE_SUM_BAND, 0.0, 1.0)[:, None]
-    return (1.0 - mix) * (whole @ target_cage) + mix * (source.weights @ target_cage)
+    135k vertices, for three more arrays of that size). The whole cage's
+    weights are made ROW_BLOCK rows at a time and only their positions
+    kept: all of them at once were an (n, c) array used once (285 MB at
+    135k vertices, 0.3-0.6 s of first touch alone)."""
+    points, out = source.vertices, np.empty((len(source.vertices), 3))
+    region = source.weights @ target_cage
+    for start in range(0, len(points), ROW_BLOCK):
+        block = slice(start, start + ROW_BLOCK)
+        whole = mvc_weights(source.cage.vertices, source.cage.faces, points[block])
+        mix = np.clip((abs_row_sums(whole) - WHOLE_CAGE_SUM) / WHOLE_CAGE_SUM_BAND,
+                      0.0, 1.0)[:, None]
+        out[block] = (1.0 - mix) * (whole @ target_cage) + mix * region[block]
+    return out
 
 
 def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:

@@ -605,3 +605,23 @@ def test_snapping_leaves_no_target_vertex_uncovered_that_the_unfolding_covered(p
     quality = surface_quality(cross_parameterize(source, target), source, target)
     assert quality["target vertices beyond 1 %"] < 0.002
     assert quality["flipped triangles"] < 0.005
+
+
+def test_the_alignment_made_a_block_of_rows_at_a_time_is_that_of_the_whole_cage_at_once(
+        pair, monkeypatch):
+    # The whole cage's weights are made a block of rows at a time (all at
+    # once were a 285 MB array at 135k vertices): blocks that cut the mesh
+    # anywhere, the last one short, give the positions of all at once.
+    import seqmorph.correspondence.xparam as xparam
+    from seqmorph.geometry.kernels import mvc_weights
+    source, target = pair["sphinx"][1], pair["elephant"][1]
+    whole = mvc_weights(source.cage.vertices, source.cage.faces, source.vertices)
+    mix = np.clip((np.abs(whole).sum(axis=1) - xparam.WHOLE_CAGE_SUM) /
+                  xparam.WHOLE_CAGE_SUM_BAND, 0.0, 1.0)[:, None]
+    assert 0 < (mix > 0).sum() < len(mix)  # both ways of aligning are in use
+    at_once = ((1 - mix) * (whole @ target.cage.vertices) +
+               mix * (source.weights @ target.cage.vertices))
+    for block in (97, len(source.vertices) - 1, len(source.vertices) + 5):
+        monkeypatch.setattr(xparam, "ROW_BLOCK", block)
+        assert np.allclose(xparam._aligned(source, target.cage.vertices), at_once,
+                           rtol=0, atol=1e-12)
