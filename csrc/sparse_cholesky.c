@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "parallel.h"
 #include "seqmorph.h"
@@ -66,32 +67,91 @@ static int start_quiet(cholmod_common *common)
 
 /* Triplets into a CHOLMOD sparse matrix. `transpose` swaps rows and
  * columns; `upper_only` keeps the entries on or above the diagonal and
- * marks the matrix symmetric. */
+ * marks the matrix symmetric. Each column's rows come out sorted, and
+ * duplicates are summed in the triplets' order, as
+ * cholmod_triplet_to_sparse sums them (the same values to the bit), but by
+ * two stable counting sorts (by row, then by column) straight from the
+ * given arrays, with no CHOLMOD triplet copy of them (50 MB for the
+ * 135k-vertex fitting matrix's 3.1M triplets) and no row form: memory
+ * touched for the first time is slow, and that matrix's first
+ * factorization in a new process went 0.93-0.97 -> 0.55-0.68 s (warm, the
+ * same 0.52 s). The slots come from the sort, not from a search. `slot` (entry_count, may be NULL) receives where each
+ * triplet's value went in the matrix's values (SIZE_MAX where left out),
+ * for refactoring with new values. A failure sets common->status. */
 static cholmod_sparse *to_sparse(const sm_triplets *m, int transpose, int upper_only,
-                                 cholmod_common *common)
+                                 size_t *slot, cholmod_common *common)
 {
     size_t nrow = transpose ? m->col_count : m->row_count;
     size_t ncol = transpose ? m->row_count : m->col_count;
-    cholmod_triplet *t = cholmod_allocate_triplet(nrow, ncol, m->entry_count ? m->entry_count : 1,
-                                                  upper_only ? 1 : 0, CHOLMOD_REAL, common);
-    if (!t)
-        return NULL;
-    int *ti = t->i, *tj = t->j;
-    double *tx = t->x;
-    size_t k = 0;
-    for (size_t e = 0; e < m->entry_count; e++) {
-        int r = transpose ? m->cols[e] : m->rows[e];
-        int c = transpose ? m->rows[e] : m->cols[e];
-        if (upper_only && r > c)
-            continue;
-        ti[k] = r;
-        tj[k] = c;
-        tx[k] = m->values[e];
-        k++;
+    const int32_t *row_of = transpose ? m->cols : m->rows;
+    const int32_t *col_of = transpose ? m->rows : m->cols;
+    size_t count = m->entry_count, most = nrow > ncol ? nrow : ncol;
+    size_t *row_start = calloc(nrow + 1, sizeof *row_start);
+    size_t *col_start = calloc(ncol + 1, sizeof *col_start);
+    size_t *next = malloc(most * sizeof *next);
+    int32_t *by_row = malloc((count ? count : 1) * sizeof *by_row);
+    int32_t *by_col = malloc((count ? count : 1) * sizeof *by_col);
+    cholmod_sparse *s = NULL;
+    if (!row_start || !col_start || !next || !by_row || !by_col) {
+        common->status = CHOLMOD_OUT_OF_MEMORY;
+        goto done;
     }
-    t->nnz = k;
-    cholmod_sparse *s = cholmod_triplet_to_sparse(t, k, common);
-    cholmod_free_triplet(&t, common);
+    size_t kept = 0;
+    for (size_t e = 0; e < count; e++) {
+        if (upper_only && row_of[e] > col_of[e])
+            continue;
+        row_start[row_of[e] + 1]++;
+        col_start[col_of[e] + 1]++;
+        kept++;
+    }
+    for (size_t r = 0; r < nrow; r++)
+        row_start[r + 1] += row_start[r];
+    for (size_t c = 0; c < ncol; c++)
+        col_start[c + 1] += col_start[c];
+    memcpy(next, row_start, nrow * sizeof *next);
+    for (size_t e = 0; e < count; e++)
+        if (!upper_only || row_of[e] <= col_of[e])
+            by_row[next[row_of[e]]++] = (int32_t)e;
+    memcpy(next, col_start, ncol * sizeof *next);
+    for (size_t k = 0; k < kept; k++)
+        by_col[next[col_of[by_row[k]]]++] = by_row[k];
+    /* each column now holds its rows ascending, duplicates in the triplets' order */
+    size_t distinct = 0;
+    for (size_t c = 0; c < ncol; c++)
+        for (size_t k = col_start[c]; k < col_start[c + 1]; k++)
+            distinct += k == col_start[c] || row_of[by_col[k]] != row_of[by_col[k - 1]];
+    s = cholmod_allocate_sparse(nrow, ncol, distinct ? distinct : 1, 1, 1, upper_only ? 1 : 0,
+                                CHOLMOD_REAL, common);
+    if (!s)
+        goto done;
+    int *start = s->p, *rows = s->i;
+    double *values = s->x;
+    size_t at = 0;
+    for (size_t c = 0; c < ncol; c++) {
+        start[c] = (int)at;
+        for (size_t k = col_start[c]; k < col_start[c + 1]; k++) {
+            int32_t e = by_col[k];
+            if (k == col_start[c] || row_of[e] != row_of[by_col[k - 1]]) {
+                rows[at] = row_of[e];
+                values[at++] = m->values[e];
+            } else {
+                values[at - 1] += m->values[e];
+            }
+            if (slot)
+                slot[e] = at - 1;
+        }
+    }
+    start[ncol] = (int)at;
+    if (slot)
+        for (size_t e = 0; e < count; e++)
+            if (upper_only && row_of[e] > col_of[e])
+                slot[e] = SIZE_MAX;
+done:
+    free(row_start);
+    free(col_start);
+    free(next);
+    free(by_row);
+    free(by_col);
     return s;
 }
 
@@ -150,33 +210,6 @@ fail:
     return status;
 }
 
-/* Where each triplet of `a` (on or above the diagonal) lies in the values
- * of s, its upper triangle as CHOLMOD packed it (columns' rows sorted,
- * duplicates summed into one entry); SIZE_MAX below the diagonal. */
-static size_t *triplet_slots(const sm_triplets *a, const cholmod_sparse *s)
-{
-    size_t *slot = malloc((a->entry_count ? a->entry_count : 1) * sizeof *slot);
-    if (!slot)
-        return NULL;
-    const int *start = s->p, *row = s->i;
-    for (size_t e = 0; e < a->entry_count; e++) {
-        int r = a->rows[e], c = a->cols[e];
-        slot[e] = SIZE_MAX;
-        if (r > c)
-            continue;
-        int lo = start[c], hi = start[c + 1] - 1; /* r is in column c: find it */
-        while (lo < hi) {
-            int mid = lo + (hi - lo) / 2;
-            if (row[mid] < r)
-                lo = mid + 1;
-            else
-                hi = mid;
-        }
-        slot[e] = (size_t)lo;
-    }
-    return slot;
-}
-
 sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a, int refactorable)
 {
     sm_status status = sm_check_triplets(a, NULL);
@@ -187,11 +220,13 @@ sm_status sm_cholesky_factor_spd(sm_cholesky **out, const sm_triplets *a, int re
     cholmod_common common;
     if (!start_quiet(&common))
         return SM_ERR_NO_MEMORY;
-    cholmod_sparse *s = to_sparse(a, 0, 1, &common), *kept = NULL;
     size_t *slot = NULL;
-    if (!s || (refactorable && (!s->sorted || !s->packed ||
-                                !(kept = cholmod_copy_sparse(s, &common)) ||
-                                !(slot = triplet_slots(a, s))))) {
+    if (refactorable && !(slot = malloc((a->entry_count ? a->entry_count : 1) * sizeof *slot))) {
+        cholmod_finish(&common);
+        return SM_ERR_NO_MEMORY;
+    }
+    cholmod_sparse *s = to_sparse(a, 0, 1, slot, &common), *kept = NULL;
+    if (!s || (refactorable && !(kept = cholmod_copy_sparse(s, &common)))) {
         status = common.status == CHOLMOD_OK ? SM_ERR_NO_MEMORY : status_of(&common);
         cholmod_free_sparse(&s, &common);
         cholmod_free_sparse(&kept, &common);
@@ -270,7 +305,7 @@ sm_status sm_cholesky_factor_least_squares_like(sm_cholesky **out, const sm_trip
         return SM_ERR_NO_MEMORY;
     /* CHOLMOD factors M M^T + beta I of an unsymmetric M: with M = A^T
      * that is the normal matrix A^T A + beta I. */
-    cholmod_sparse *at = to_sparse(a, 1, 0, &common);
+    cholmod_sparse *at = to_sparse(a, 1, 0, NULL, &common);
     const int *ordering = like ? (const int *)like->factor->Perm : NULL;
     status = at ? factor(out, at, regularization, ordering, a->row_count, 1, &common)
                 : status_of(&common);

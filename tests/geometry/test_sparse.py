@@ -77,6 +77,43 @@ def test_duplicates_are_summed_and_scipy_matrices_accepted(rng):
                                np.linalg.solve(a.toarray(), rhs), atol=1e-10)
 
 
+def test_triplets_in_any_order_with_duplicates_spread_give_the_matrix_they_sum_to(rng):
+    # The triplets are sorted into columns by two counting sorts (by row,
+    # then by column): shuffled, each entry split in three parts far apart
+    # in the list (of _spd_triplets, which gives each upper entry twice),
+    # and with ignored lower entries among them, they stand for the same
+    # matrix, for an SPD factor, its refactorization and a least squares
+    # factor (whose matrix is sorted transposed).
+    n = 90
+    rows, cols, dense = _spd_triplets(rng, n, 0.05)
+    upper = rows <= cols
+    parts = np.array([0.25, 0.5, 0.25])
+    order = rng.permutation(3 * len(rows))
+    r, c = np.tile(rows, 3)[order], np.tile(cols, 3)[order]
+    share = np.repeat(parts, len(rows))[order]
+
+    def values_of(matrix):
+        return np.where(np.tile(upper, 3)[order], share * matrix[r, c] / 2, np.nan)  # given twice
+
+    b = rng.normal(size=(n, 2))
+    with pytest.raises(ValueError):  # the lower entries' NaN is checked, not ignored
+        seqmorph.CholeskyFactor.spd((r, c, values_of(dense), (n, n)))
+    junk = lambda matrix: np.nan_to_num(values_of(matrix), nan=1e6)  # noqa: E731
+    factor = seqmorph.CholeskyFactor.spd((r, c, junk(dense), (n, n)), refactorable=True)
+    np.testing.assert_allclose(factor.solve(b), np.linalg.solve(dense, b), atol=1e-10)
+    other = dense + np.diag(rng.uniform(1.0, 2.0, n))
+    factor.refactor(junk(other))
+    np.testing.assert_allclose(factor.solve(b), np.linalg.solve(other, b), atol=1e-10)
+    a = random_sparse(rng, 200, 60, 0.05) + np.eye(200, 60)
+    ar, ac = np.nonzero(a)
+    order = rng.permutation(2 * len(ar))
+    halves = (np.tile(ar, 2)[order], np.tile(ac, 2)[order], np.tile(a[ar, ac] / 2, 2)[order])
+    rhs = rng.normal(size=(200, 2))
+    np.testing.assert_allclose(
+        seqmorph.CholeskyFactor.least_squares((*halves, a.shape)).solve(rhs),
+        np.linalg.solve(a.T @ a, a.T @ rhs), atol=1e-9)
+
+
 @pytest.mark.parametrize("kind", ["cholesky", "lu"])
 def test_concurrent_solves_on_one_factor(rng, kind):
     # an LU factor this small is KLU's, whose solves take turns in its workspace
