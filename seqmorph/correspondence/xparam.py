@@ -63,7 +63,7 @@ import time
 
 import numpy as np
 
-from .._arrays import ROW_BLOCK, abs_row_sums
+from .._arrays import abs_row_sums
 from ..cage.binding import Binding, check_pair
 from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
 from ..geometry.pseudo_normals import FeatureNormals
@@ -78,6 +78,7 @@ __all__ = ["CompatibleMesh", "cross_parameterize", "surface_quality"]
 ROUNDS = 6
 WHOLE_CAGE_SUM = 1.25          # sum of |w| up to which the whole cage aligns a vertex
 WHOLE_CAGE_SUM_BAND = 0.5       # over which the region weights take over from it
+ALIGN_BLOCK = 4096              # rows of the whole cage's weights at a time
 REJECT_DISTANCE = 0.10          # of the target's bounding-box diagonal
 WEIGHTS = np.geomspace(0.3, 10.0, ROUNDS)  # closest-point constraints, per round
 MARKER_WEIGHT = 30.0
@@ -159,13 +160,13 @@ def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
     (two legs' cages overlapping); the two positions mixed in between
     (mixing the (n, c) weights instead took 0.47-1.58 s against 0.42 s at
     135k vertices, for three more arrays of that size). The whole cage's
-    weights are made ROW_BLOCK rows at a time and only their positions
+    weights are made ALIGN_BLOCK rows at a time and only their positions
     kept: all of them at once were an (n, c) array used once (285 MB at
     135k vertices, 0.3-0.6 s of first touch alone)."""
     points, out = source.vertices, np.empty((len(source.vertices), 3))
     region = source.weights @ target_cage
-    for start in range(0, len(points), ROW_BLOCK):
-        block = slice(start, start + ROW_BLOCK)
+    for start in range(0, len(points), ALIGN_BLOCK):
+        block = slice(start, start + ALIGN_BLOCK)
         whole = mvc_weights(source.cage.vertices, source.cage.faces, points[block])
         mix = np.clip((abs_row_sums(whole) - WHOLE_CAGE_SUM) / WHOLE_CAGE_SUM_BAND,
                       0.0, 1.0)[:, None]

@@ -622,6 +622,6 @@ def test_the_alignment_made_a_block_of_rows_at_a_time_is_that_of_the_whole_cage_
     at_once = ((1 - mix) * (whole @ target.cage.vertices) +
                mix * (source.weights @ target.cage.vertices))
     for block in (97, len(source.vertices) - 1, len(source.vertices) + 5):
-        monkeypatch.setattr(xparam, "ROW_BLOCK", block)
+        monkeypatch.setattr(xparam, "ALIGN_BLOCK", block)
         assert np.allclose(xparam._aligned(source, target.cage.vertices), at_once,
                            rtol=0, atol=1e-12)
