@@ -54,14 +54,18 @@ static int start_quiet(cholmod_common *common)
     common->supernodal_switch = SOLVED_MANY_TIMES_SWITCH;
     /* Supernodes amalgamated more freely than CHOLMOD's defaults (4/16/48
      * columns, 80/10/5 % zeros): larger dense blocks run BLAS faster than
-     * the few explicit zeros they add cost. The 135k-vertex LS-mesh
-     * matrix: 0.72-0.78 -> 0.55-0.58 s a factorization on one thread. */
-    common->nrelax[0] = 32;
-    common->nrelax[1] = 96;
-    common->nrelax[2] = 256;
-    common->zrelax[0] = 0.9;
-    common->zrelax[1] = 0.3;
-    common->zrelax[2] = 0.18;
+     * the explicit zeros they add cost, up to a point. The 135k-vertex
+     * fitting matrix (xparam), a refactorization on one thread and its
+     * factor: defaults 0.415 s, 176 MB; 32/96/256 columns with 90/30/18 %
+     * zeros 0.36 s, 296 MB; these 0.31-0.32 s, 220 MB (at 34k vertices the
+     * same time as those, 20 MB less). Memory first touched is slow, so
+     * the first factorization gains too. */
+    common->nrelax[0] = 16;
+    common->nrelax[1] = 48;
+    common->nrelax[2] = 128;
+    common->zrelax[0] = 0.8;
+    common->zrelax[1] = 0.15;
+    common->zrelax[2] = 0.08;
     return 1;
 }
 
