@@ -79,9 +79,10 @@ static int start_quiet(cholmod_common *common)
  * 135k-vertex fitting matrix's 3.1M triplets) and no row form: memory
  * touched for the first time is slow, and that matrix's first
  * factorization in a new process went 0.93-0.97 -> 0.55-0.68 s (warm, the
- * same 0.52 s). The slots come from the sort, not from a search. `slot` (entry_count, may be NULL) receives where each
+ * same 0.52 s). `slot` (entry_count, may be NULL) receives where each
  * triplet's value went in the matrix's values (SIZE_MAX where left out),
- * for refactoring with new values. A failure sets common->status. */
+ * for refactoring with new values: from the sort, not from a search. A
+ * failure sets common->status. */
 static cholmod_sparse *to_sparse(const sm_triplets *m, int transpose, int upper_only,
                                  size_t *slot, cholmod_common *common)
 {
@@ -102,8 +103,11 @@ static cholmod_sparse *to_sparse(const sm_triplets *m, int transpose, int upper_
     }
     size_t kept = 0;
     for (size_t e = 0; e < count; e++) {
-        if (upper_only && row_of[e] > col_of[e])
+        if (upper_only && row_of[e] > col_of[e]) {
+            if (slot)
+                slot[e] = SIZE_MAX;
             continue;
+        }
         row_start[row_of[e] + 1]++;
         col_start[col_of[e] + 1]++;
         kept++;
@@ -146,10 +150,6 @@ static cholmod_sparse *to_sparse(const sm_triplets *m, int transpose, int upper_
         }
     }
     start[ncol] = (int)at;
-    if (slot)
-        for (size_t e = 0; e < count; e++)
-            if (upper_only && row_of[e] > col_of[e])
-                slot[e] = SIZE_MAX;
 done:
     free(row_start);
     free(col_start);
