@@ -67,7 +67,7 @@ def abs_row_sums(rows: np.ndarray) -> np.ndarray:
     """The sum of |w| of each row (n,) of `rows` (n, c), ABS_BLOCK rows at a
     time: np.abs of all at once is a second (n, c) array, whose first touch
     alone took 0.6 s for 135k rows of 264 columns; a block this small stays
-    in the cache and its memory is used again (the cat's 7207 rows: 24 ms
-    at once, 22 ms in blocks of 4096 the first time, 0.8 ms in these)."""
+    in the cache and its memory is used again (the cat's 7207 rows in a new
+    process: 24 ms at once, 22 ms in blocks of 4096, 0.8 ms in these)."""
     return np.concatenate([np.abs(rows[start:start + ABS_BLOCK]).sum(axis=1)
                            for start in range(0, len(rows), ABS_BLOCK)] or [np.zeros(0)])

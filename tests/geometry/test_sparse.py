@@ -98,7 +98,10 @@ def test_triplets_in_any_order_with_duplicates_spread_give_the_matrix_they_sum_t
     b = rng.normal(size=(n, 2))
     with pytest.raises(ValueError):  # the lower entries' NaN is checked, not ignored
         seqmorph.CholeskyFactor.spd((r, c, values_of(dense), (n, n)))
-    junk = lambda matrix: np.nan_to_num(values_of(matrix), nan=1e6)  # noqa: E731
+
+    def junk(matrix):  # the lower entries' values, which are ignored
+        return np.nan_to_num(values_of(matrix), nan=1e6)
+
     factor = seqmorph.CholeskyFactor.spd((r, c, junk(dense), (n, n)), refactorable=True)
     np.testing.assert_allclose(factor.solve(b), np.linalg.solve(dense, b), atol=1e-10)
     other = dense + np.diag(rng.uniform(1.0, 2.0, n))
