@@ -164,13 +164,16 @@ def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
     kept: all of them at once were an (n, c) array used once (285 MB at
     135k vertices, 0.3-0.6 s of first touch alone)."""
     points, out = source.vertices, np.empty((len(source.vertices), 3))
-    region = source.weights @ target_cage
     for start in range(0, len(points), ALIGN_BLOCK):
         block = slice(start, start + ALIGN_BLOCK)
         whole = mvc_weights(source.cage.vertices, source.cage.faces, points[block])
         mix = np.clip((abs_row_sums(whole) - WHOLE_CAGE_SUM) / WHOLE_CAGE_SUM_BAND,
                       0.0, 1.0)[:, None]
-        out[block] = (1.0 - mix) * (whole @ target_cage) + mix * region[block]
+        out[block] = (1.0 - mix) * (whole @ target_cage)
+        # the region weights' positions only where they are mixed in (a few
+        # rows), not a product over all of the binding's (n, c) weights
+        wild = np.flatnonzero(mix[:, 0] > 0)
+        out[start + wild] += mix[wild] * (source.weights[start + wild] @ target_cage)
     return out
 
 
