@@ -15,11 +15,22 @@
  * to 160k, queries in random order, 8.3-11.4 -> 4.2-4.5 us (the layout:
  * the split alone 6.9-10.4). Building takes 1.5-2x as long (lion 2.1 ->
  * 3.2 ms), refitting 2-3x (the corners copied): in the 135k-vertex
- * compatible mesh, queries 4.4 -> 3.7 s but builds and refits 0.4 -> 0.7 s. */
+ * compatible mesh, queries 4.4 -> 3.7 s but builds and refits 0.4 -> 0.7 s.
+ *
+ * Queries walk the tree four children at a time (wide nodes, made from the
+ * binary tree by opening its larger boxes; the four boxes tested at once
+ * in SSE2): half the nodes to open. The binary tree stays: it is what is
+ * built and refitted, and each refitted box is copied to its lane. The
+ * answers are the same to the bit (they do not depend on the order of the
+ * search). Measured on the lion's 10k triangles, one thread: a query near
+ * the surface 1.46 -> 1.07 us, one far off 2.27 -> 1.91 us. */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "inside_triangle.h"
 #include "parallel.h"
@@ -40,6 +51,16 @@ typedef struct node {
     uint32_t count;
 } node;
 
+/* Up to WIDTH children's boxes, axis by axis so that each axis loads as
+ * lanes; a child is a leaf (count > 0: triangles order[first .. first +
+ * count)) or an inner node (count == 0: wide node `first`). */
+#define WIDTH 4
+typedef struct wide_node {
+    float lo[3][WIDTH], hi[3][WIDTH];
+    uint32_t first[WIDTH], count[WIDTH];
+    uint32_t used; /* children in lanes 0 .. used */
+} wide_node;
+
 typedef struct keyed {
     double key;
     size_t triangle;
@@ -48,6 +69,10 @@ typedef struct keyed {
 struct sm_triangle_tree {
     node *nodes;
     size_t node_count;
+    wide_node *wide; /* what queries walk; wide[0] the root */
+    size_t wide_count;
+    int64_t *lane_of; /* each node's lane among the wide nodes' children (WIDTH * wide
+                       * node + lane), -1 for a node opened into its children */
     size_t *order;     /* triangles in leaf order */
     double *corners;   /* (face_count, 3, 3): each triangle's corners, in leaf order */
     double *vertices;  /* the tree's own copies */
@@ -163,12 +188,95 @@ static void bound(node *n, const sm_triangle_tree *t)
     }
 }
 
+/* A node's box from its triangles or children, copied to its lane. */
+static void refit(sm_triangle_tree *t, size_t k)
+{
+    node *n = &t->nodes[k];
+    bound(n, t);
+    int64_t lane = t->lane_of[k];
+    if (lane < 0)
+        return;
+    wide_node *w = &t->wide[lane / WIDTH];
+    for (int d = 0; d < 3; d++) {
+        w->lo[d][lane % WIDTH] = n->lo[d];
+        w->hi[d][lane % WIDTH] = n->hi[d];
+    }
+}
+
 /* Every box from the current vertices: children come after their parent
  * in `nodes`, so one backward pass sees children first. */
 static void bound_all(sm_triangle_tree *t)
 {
     for (size_t k = t->node_count; k-- > 0;)
-        bound(&t->nodes[k], t);
+        refit(t, k);
+}
+
+static double box_half_area(const node *n)
+{
+    double x = (double)n->hi[0] - n->lo[0], y = (double)n->hi[1] - n->lo[1],
+           z = (double)n->hi[2] - n->lo[2];
+    return x * y + y * z + z * x;
+}
+
+/* The wide node of inner node `at` and, depth first, those below it: its
+ * two children, then, while fewer than WIDTH, the inner one of largest box
+ * area opened into its own two (the one a query is likeliest to open).
+ * Returns the wide node's index. */
+static uint32_t widen(sm_triangle_tree *t, size_t at)
+{
+    size_t children[WIDTH] = {t->nodes[at].first, (size_t)t->nodes[at].first + 1};
+    uint32_t used = 2;
+    while (used < WIDTH) {
+        int widest = -1;
+        double area = -1.0;
+        for (uint32_t i = 0; i < used; i++) {
+            const node *c = &t->nodes[children[i]];
+            if (c->count == 0 && box_half_area(c) > area) {
+                area = box_half_area(c);
+                widest = (int)i;
+            }
+        }
+        if (widest < 0)
+            break;
+        size_t opened = children[widest];
+        children[widest] = t->nodes[opened].first;
+        children[used++] = (size_t)t->nodes[opened].first + 1;
+    }
+    uint32_t w = (uint32_t)t->wide_count++;
+    memset(&t->wide[w], 0, sizeof t->wide[w]); /* the unused lanes are read, not used */
+    t->wide[w].used = used;
+    for (uint32_t i = 0; i < used; i++) {
+        const node *c = &t->nodes[children[i]];
+        t->lane_of[children[i]] = (int64_t)WIDTH * w + i;
+        for (int d = 0; d < 3; d++) {
+            t->wide[w].lo[d][i] = c->lo[d];
+            t->wide[w].hi[d][i] = c->hi[d];
+        }
+        t->wide[w].count[i] = c->count;
+        t->wide[w].first[i] = c->count ? c->first : widen(t, children[i]);
+    }
+    return w;
+}
+
+/* The wide nodes over the binary tree, its boxes made: a root that is a
+ * leaf is the one child of a wide root. */
+static void widen_all(sm_triangle_tree *t)
+{
+    t->wide_count = 0;
+    if (t->nodes[0].count == 0) {
+        widen(t, 0);
+        return;
+    }
+    wide_node *root = &t->wide[t->wide_count++];
+    memset(root, 0, sizeof *root);
+    root->used = 1;
+    root->first[0] = t->nodes[0].first;
+    root->count[0] = t->nodes[0].count;
+    t->lane_of[0] = 0;
+    for (int d = 0; d < 3; d++) {
+        root->lo[d][0] = t->nodes[0].lo[d];
+        root->hi[d][0] = t->nodes[0].hi[d];
+    }
 }
 
 /* What the build reads of each triangle, 9 doubles: its centre, then its
@@ -418,14 +526,39 @@ static void closest_on_triangle(double out[3], const double p[3], const double a
 }
 #undef DOT
 
-static double box_distance2(const node *n, const double p[3])
+/* The squared distances from p to a wide node's children's boxes, the
+ * same operations in the same order as one box at a time: two lanes at a
+ * time with SSE2, which every x86-64 has (GCC's generic vectors compared
+ * and selected lane by lane there: queries 1.46 -> 1.73 us, slower than
+ * one box at a time). MAXPD is `larger`: the first operand where it is
+ * greater, else the second. */
+static void box_distances2(double out[WIDTH], const wide_node *n, const double p[3])
 {
-    double total = 0.0;
+#ifdef __SSE2__
+    __m128d total_low = _mm_setzero_pd(), total_high = _mm_setzero_pd();
     for (int d = 0; d < 3; d++) {
-        double gap = larger(larger(n->lo[d] - p[d], p[d] - n->hi[d]), 0.0);
-        total += gap * gap;
+        __m128 lo = _mm_loadu_ps(n->lo[d]), hi = _mm_loadu_ps(n->hi[d]);
+        __m128d at = _mm_set1_pd(p[d]), zero = _mm_setzero_pd();
+        __m128d lo_low = _mm_cvtps_pd(lo), lo_high = _mm_cvtps_pd(_mm_movehl_ps(lo, lo));
+        __m128d hi_low = _mm_cvtps_pd(hi), hi_high = _mm_cvtps_pd(_mm_movehl_ps(hi, hi));
+        __m128d gap_low = _mm_max_pd(_mm_max_pd(_mm_sub_pd(lo_low, at), _mm_sub_pd(at, hi_low)),
+                                     zero);
+        __m128d gap_high = _mm_max_pd(
+            _mm_max_pd(_mm_sub_pd(lo_high, at), _mm_sub_pd(at, hi_high)), zero);
+        total_low = _mm_add_pd(total_low, _mm_mul_pd(gap_low, gap_low));
+        total_high = _mm_add_pd(total_high, _mm_mul_pd(gap_high, gap_high));
     }
-    return total;
+    _mm_storeu_pd(out, total_low);
+    _mm_storeu_pd(out + 2, total_high);
+#else
+    for (int k = 0; k < WIDTH; k++)
+        out[k] = 0.0;
+    for (int d = 0; d < 3; d++)
+        for (int k = 0; k < WIDTH; k++) {
+            double gap = larger(larger(n->lo[d][k] - p[d], p[d] - n->hi[d][k]), 0.0);
+            out[k] += gap * gap;
+        }
+#endif
 }
 
 void sm_triangle_tree_free(sm_triangle_tree *t)
@@ -433,6 +566,8 @@ void sm_triangle_tree_free(sm_triangle_tree *t)
     if (!t)
         return;
     free(t->nodes);
+    free(t->wide);
+    free(t->lane_of);
     free(t->order);
     free(t->corners);
     free(t->vertices);
@@ -491,11 +626,22 @@ sm_status sm_triangle_tree_build(sm_triangle_tree **out, const double *vertices,
     t->nodes[0] = (node){.first = 0, .count = (uint32_t)face_count};
     t->node_count = 1;
     split(t, 0, shapes, scratch, 0);
-    for (size_t k = 0; k < face_count; k++)
-        copy_corners(t, k);
-    bound_all(t);
     free(shapes);
     free(scratch);
+    /* a wide node opens at least one inner node of its own, and there are
+     * (node_count - 1) / 2 of them */
+    t->wide = malloc((t->node_count / 2 + 1) * sizeof *t->wide);
+    t->lane_of = malloc(t->node_count * sizeof *t->lane_of);
+    if (!t->wide || !t->lane_of) {
+        sm_triangle_tree_free(t);
+        return SM_ERR_NO_MEMORY;
+    }
+    for (size_t k = 0; k < face_count; k++)
+        copy_corners(t, k);
+    for (size_t k = 0; k < t->node_count; k++)
+        t->lane_of[k] = -1;
+    bound_all(t);
+    widen_all(t);
     *out = t;
     return SM_OK;
 }
@@ -619,13 +765,13 @@ sm_status sm_triangle_tree_move_some(sm_triangle_tree *t, const int32_t *ids,
     if (stale_count * STALE_SORTED < t->node_count) {
         qsort(t->stale, stale_count, sizeof *t->stale, later_node);
         for (size_t i = 0; i < stale_count; i++) {
-            bound(&t->nodes[t->stale[i]], t);
+            refit(t, t->stale[i]);
             t->is_stale[t->stale[i]] = 0;
         }
     } else {
         for (size_t k = t->node_count; k-- > 0;)
             if (t->is_stale[k]) {
-                bound(&t->nodes[k], t);
+                refit(t, k);
                 t->is_stale[k] = 0;
             }
     }
@@ -697,41 +843,46 @@ sm_status sm_triangle_tree_closest(const sm_triangle_tree *t, double *points, in
          * lower face. So it does not depend on the hint or the order of the
          * search (but for settled_by_hint's surface passing within 1e-12 of
          * itself): a hinted query answers as an unhinted one does. */
-        /* Each pending node keeps its box's distance, found once when its
-         * parent was opened; a node is opened only while that distance is
-         * within the best found so far. */
-        size_t stack[2 * MAX_DEPTH + 2];
-        double stack_distance[2 * MAX_DEPTH + 2];
-        stack[top] = 0;
-        stack_distance[top++] = box_distance2(&t->nodes[0], p);
-        while (top) {
+        /* Each pending child (WIDTH * wide node + lane) keeps its box's
+         * distance, found once when its parent was opened; a child is opened
+         * only while that distance is within the best found so far. A wide
+         * node's children within it are pushed farthest first, so the
+         * nearest is opened next. */
+        size_t stack[WIDTH * (MAX_DEPTH + 2)];
+        double stack_distance[WIDTH * (MAX_DEPTH + 2)];
+        size_t open = 0; /* the wide node to open, or SIZE_MAX to take from the stack */
+        for (;;) {
+            if (open != SIZE_MAX) {
+                const wide_node *n = &t->wide[open];
+                double d[WIDTH];
+                box_distances2(d, n, p);
+                size_t pushed = top;
+                for (uint32_t k = 0; k < n->used; k++) {
+                    if (!(d[k] <= best))
+                        continue;
+                    size_t at = top++; /* sorted in, farthest lowest */
+                    while (at > pushed && stack_distance[at - 1] < d[k]) {
+                        stack[at] = stack[at - 1];
+                        stack_distance[at] = stack_distance[at - 1];
+                        at--;
+                    }
+                    stack[at] = WIDTH * open + k;
+                    stack_distance[at] = d[k];
+                }
+                open = SIZE_MAX;
+            }
+            if (!top)
+                break;
             top--;
             if (stack_distance[top] > best)
                 continue;
-            const node *at = &t->nodes[stack[top]];
-            if (at->count == 0) { /* visit the nearer child first */
-                size_t near = at->first, far = (size_t)at->first + 1;
-                double near_distance = box_distance2(&t->nodes[near], p);
-                double far_distance = box_distance2(&t->nodes[far], p);
-                if (far_distance < near_distance) {
-                    size_t swap = near;
-                    double swap_distance = near_distance;
-                    near = far;
-                    near_distance = far_distance;
-                    far = swap;
-                    far_distance = swap_distance;
-                }
-                if (far_distance <= best) {
-                    stack[top] = far;
-                    stack_distance[top++] = far_distance;
-                }
-                if (near_distance <= best) {
-                    stack[top] = near;
-                    stack_distance[top++] = near_distance;
-                }
+            const wide_node *n = &t->wide[stack[top] / WIDTH];
+            size_t lane = stack[top] % WIDTH;
+            if (n->count[lane] == 0) {
+                open = n->first[lane];
                 continue;
             }
-            for (size_t k = at->first; k < (size_t)at->first + at->count; k++) {
+            for (size_t k = n->first[lane]; k < (size_t)n->first[lane] + n->count[lane]; k++) {
                 double c[3], d2 = triangle_distance2(c, t->corners + 9 * k, p);
                 if (d2 < best || (d2 == best && (int32_t)t->order[k] < best_face)) {
                     best = d2;

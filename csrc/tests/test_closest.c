@@ -2,8 +2,8 @@
  * from inside; a tree queried with hints (good, bad and out of range) and
  * moved; a tree of a thousand triangles against every triangle tried, as
  * built, with a few vertices moved, far from the origin and beyond a
- * float's range (its boxes are floats rounded outwards); and the error
- * paths. */
+ * float's range (its boxes are floats rounded outwards); a tree of one
+ * leaf moved; and the error paths. */
 #include <string.h>
 
 #include "check.h"
@@ -135,6 +135,31 @@ static void check_against_every_triangle(double scale, double offset)
     sm_triangle_tree_free(tree);
 }
 
+/* A tree of fewer triangles than a leaf holds (its root a leaf, the one
+ * child of its wide root) follows a vertex moved, as a new tree would:
+ * hinted with the second of two faces as near, its root's box must be
+ * the moved one not to be pruned before the first is found. */
+static void check_a_tree_of_one_leaf(void)
+{
+    double square[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+    const int32_t halves[6] = {0, 1, 2, 0, 2, 3};
+    sm_triangle_tree *tree = NULL;
+    CHECK(sm_triangle_tree_build(&tree, square, 4, halves, 2) == SM_OK);
+    const int32_t corner[] = {2};
+    const double lifted[] = {1.0, 1.0, 5.0}, query[] = {1.0, 1.0, 6.0};
+    CHECK(sm_triangle_tree_move_some(tree, corner, lifted, 1) == SM_OK);
+    memcpy(square + 6, lifted, sizeof lifted);
+    double point[3], fresh_point[3], distance, fresh_distance;
+    int32_t face, fresh_face;
+    const int32_t second[] = {1};
+    CHECK(sm_triangle_tree_closest(tree, point, &face, &distance, query, 1, second) == SM_OK);
+    CHECK(sm_closest_points(fresh_point, &fresh_face, &fresh_distance, square, 4, halves, 2, query,
+                            1) == SM_OK);
+    CHECK_CLOSE(distance, 1.0, 1e-12);
+    CHECK(distance == fresh_distance && face == fresh_face);
+    sm_triangle_tree_free(tree);
+}
+
 int main(void)
 {
     const double queries[] = {1, 1, 1, 2, 2, 0, 3, 0, 0, 0.1, 0, 0};
@@ -196,6 +221,7 @@ int main(void)
     check_against_every_triangle(1.0, 0.0);
     check_against_every_triangle(1e-3, 1e7); /* far from the origin: coarse float boxes */
     check_against_every_triangle(1e38, 0.0); /* past a float's largest value */
+    check_a_tree_of_one_leaf();
     /* errors */
     const int32_t bad[] = {0, 1, 6};
     CHECK(sm_closest_points(points, face, distance, octahedron_vertices, 6, bad, 1, queries, 1) ==
