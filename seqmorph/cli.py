@@ -11,7 +11,7 @@ import warnings
 import numpy as np
 
 from . import __version__, io
-from .cage.binding import bind, bind_pair, extract_cages
+from .cage.binding import bind, bind_pair, cage_mesh, extract_cages
 from .cage.fitting import fit_to_frames
 from .correspondence.refinement import face_correspondence, prepare_refinement, refined_frames
 from .correspondence.xparam import cross_parameterize, surface_quality
@@ -284,13 +284,16 @@ def _morph(args) -> None:
 def _xparam(args) -> None:
     source_mesh, target_mesh = _mesh_pair(args)
     start = time.perf_counter()
-    source, target = bind_pair(source_mesh, target_mesh)
+    source = bind(*source_mesh)
+    # the target's weights are not read (cross_parameterize)
+    target = cage_mesh(*target_mesh, layout=source.cage.layout, like=source.rig)
     bound = time.perf_counter() - start
     compatible = cross_parameterize(source, target)
     io.write_obj(args.out, compatible.vertices, compatible.faces)
     print(f"compatible mesh: {len(compatible.vertices)} vertices of {args.source_rest} on "
           f"{args.target_rest}")
-    print("time: " + ", ".join([f"binding both meshes {bound * 1000:.0f} ms"] +
+    print("time: " + ", ".join([f"binding the source and caging the target "
+                                f"{bound * 1000:.0f} ms"] +
                                [f"{stage} {seconds * 1000:.0f} ms"
                                 for stage, seconds in compatible.timings.items()]))
     quality = surface_quality(compatible, source, target)

@@ -39,8 +39,8 @@ from .limb_roots import LimbRoots, limb_roots
 from .segmentation import region_labels, segment, tree_regions
 from .weights import WeightQuality, region_weights, used_columns
 
-__all__ = ["Binding", "bind", "bind_pair", "bind_on", "build_cage", "carried_cages", "extract_cages",
-           "check_pair", "checked_frames", "check_finite"]
+__all__ = ["CagedMesh", "Binding", "cage_mesh", "bind", "bind_pair", "bind_on", "build_cage",
+           "carried_cages", "extract_cages", "check_pair", "checked_frames", "check_finite"]
 
 # lam relative to the mean diagonal of W^T W.
 REGULARIZATION = 1e-3
@@ -49,20 +49,14 @@ UNITS_APART = 10.0  # a frame this many times larger or smaller than the rest me
 
 
 @dataclasses.dataclass
-class Binding:
-    """Everything computed once per rest mesh: the mesh it works on
-    (`vertices` (n, 3), `faces`: the given mesh with coincident vertices
-    welded, `weld` saying which of the given vertices became which, and
-    the given faces `input_faces`), its skeleton and cage, the region of
-    the cage each vertex is bound in (labels (n,)) and its share in a
-    limb's weights at the limbs' roots (seqmorph.cage.limb_roots), the
-    weights of its vertices and their quality, and its rest pose (joint
-    positions (J, 3), frames (J, 3, 3)). timings: seconds per stage.
-
-    Frames go in, and meshes come out, in the given mesh's own vertex order
-    and count (every method and function taking a Binding), so a mesh
-    imported with every triangle corner its own vertex is bound whole and
-    played back as it came."""
+class CagedMesh:
+    """A rest mesh located and caged, not yet weighted (cage_mesh): the
+    mesh it works on (`vertices` (n, 3), `faces`: the given mesh with
+    coincident vertices welded, `weld` saying which of the given vertices
+    became which, and the given faces `input_faces`), its skeleton and
+    cage, and the region of the cage each vertex is bound in (labels (n,)).
+    timings: seconds per stage. What a cross-parameterization reads of its
+    target (seqmorph.correspondence.xparam), which needs no weights."""
 
     vertices: np.ndarray
     faces: np.ndarray
@@ -71,11 +65,29 @@ class Binding:
     skeleton: Skeleton
     cage: Cage
     labels: np.ndarray
+    timings: dict[str, float]
+
+    @property
+    def rig(self) -> Rig:
+        return self.skeleton.rig
+
+
+@dataclasses.dataclass
+class Binding(CagedMesh):
+    """Everything computed once per rest mesh: a CagedMesh with each
+    vertex's share in a limb's weights at the limbs' roots
+    (seqmorph.cage.limb_roots), the weights of its vertices and their
+    quality, and its rest pose (joint positions (J, 3), frames (J, 3, 3)).
+
+    Frames go in, and meshes come out, in the given mesh's own vertex order
+    and count (every method and function taking a Binding), so a mesh
+    imported with every triangle corner its own vertex is bound whole and
+    played back as it came."""
+
     limb_roots: LimbRoots
     weights: np.ndarray
     quality: WeightQuality
     rest_pose: tuple[np.ndarray, np.ndarray]
-    timings: dict[str, float]
     own_skeleton: bool = True  # False for bind_on's: its skeleton was found on another mesh
     # the binding whose weights this one's were fitted from (seqmorph.cage.fitting): it
     # plays the motions read off that one's frames as its own
@@ -85,10 +97,6 @@ class Binding:
     # seating.own_mesh_seat); never stored (seqmorph.cage.store)
     derived: dict = dataclasses.field(default_factory=dict, repr=False, compare=False,
                                       metadata={"stored": False})
-
-    @property
-    def rig(self) -> Rig:
-        return self.skeleton.rig
 
     @property
     def rest_binding(self) -> Binding:
@@ -232,12 +240,13 @@ def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
     return fitted_cage(skeleton, v, f, layout)[0]
 
 
-def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Binding:
-    """Locate the joints, build the cage and compute the weights of the
-    rest mesh (vertices (n, 3), faces (m, 3)). The binding's rig is `rig`
-    rooted and ordered as seqmorph binds it (seqmorph.skeleton.rig.
-    bound_rig), or as `like` (another binding's rig) is. `layout`: see
-    build_cage."""
+def cage_mesh(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> CagedMesh:
+    """Locate the joints of the rest mesh (vertices (n, 3), faces (m, 3))
+    and build its cage: bind's first two stages, all that the target of a
+    cross-parameterization needs (bind's weights took a third of its
+    binding's time). The rig is `rig` rooted and ordered as seqmorph binds
+    it (seqmorph.skeleton.rig.bound_rig), or as `like` (another binding's
+    rig) is. `layout`: see build_cage."""
     given, input_faces = _check_mesh(vertices, faces)
     rig.check(len(given))
     timings = {}
@@ -251,13 +260,21 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
     start = time.perf_counter()
     cage, labels = fitted_cage(skeleton, v, f, layout)
     timings["cage"] = time.perf_counter() - start
+    return CagedMesh(v, f, welded, input_faces, skeleton, cage, labels, timings)
+
+
+def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Binding:
+    """Locate the joints, build the cage (cage_mesh, whose arguments these
+    are) and compute the weights of the rest mesh."""
+    caged = cage_mesh(vertices, faces, rig, layout, like)
+    v, f, cage, skeleton = caged.vertices, caged.faces, caged.cage, caged.skeleton
     start = time.perf_counter()
-    roots = limb_roots(cage, skeleton, v, f, labels)
-    weights, quality = region_weights(cage, v, labels, roots)
-    timings["mvc"] = time.perf_counter() - start
+    roots = limb_roots(cage, skeleton, v, f, caged.labels)
+    weights, quality = region_weights(cage, v, caged.labels, roots)
+    timings = {**caged.timings, "mvc": time.perf_counter() - start}
     positions = skeleton.positions(v)
-    return Binding(v, f, welded, input_faces, skeleton, cage, labels, roots, weights, quality,
-                   (positions, bone_frames(positions, rig)), timings)
+    return Binding(**{**vars(caged), "timings": timings}, limb_roots=roots, weights=weights,
+                   quality=quality, rest_pose=(positions, bone_frames(positions, caged.rig)))
 
 
 def warn_of_a_wrong_up(vertices: np.ndarray, faces: np.ndarray, rig: Rig) -> None:
@@ -359,7 +376,7 @@ def _normal_equations(weights: np.ndarray, labels: np.ndarray,
     return normal, rhs
 
 
-def check_pair(source: Binding, target: Binding) -> None:
+def check_pair(source: CagedMesh, target: CagedMesh) -> None:
     """RigError naming the first joint whose tree differs, MeshError when
     the two cages differ in connectivity."""
     check_same_tree(source.rig, target.rig)

@@ -505,7 +505,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     """The compatible mesh (its projection onto the target, `landed`; its
     faces and edges (e, 2); the source rest mesh's vertices, which space the
     rims and weight one of the placements) with its folds undone piece by
-    piece of `target` (a Binding; see _pieces), PASSES times over; `held`
+    piece of `target` (a CagedMesh; see _pieces), PASSES times over; `held`
     (n,) bool: vertices that must not move; `reach`: how far a target
     vertex may lie from the compatible surface and still count as covered;
     target_tree and target_features: of the target's surface."""

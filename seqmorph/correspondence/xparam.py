@@ -64,7 +64,7 @@ import time
 import numpy as np
 
 from .._arrays import abs_row_sums
-from ..cage.binding import Binding, check_pair
+from ..cage.binding import Binding, CagedMesh, check_pair
 from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
 from ..geometry.pseudo_normals import FeatureNormals
 from ..geometry.triangles import (areas, barycentric, edges, outward, scatter_add,
@@ -110,7 +110,7 @@ def _uniform_laplacian(vertex_count: int, edges: np.ndarray):
     return rows, cols, values
 
 
-def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, target: Binding,
+def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, target: CagedMesh,
                   tiny_area: float, rounds: int = 3) -> np.ndarray:
     """Projection flattens a few triangles that the source did not have
     flat: two neighbours sent to one point where the target has a spike
@@ -177,9 +177,11 @@ def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
     return out
 
 
-def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
+def cross_parameterize(source: Binding, target: CagedMesh) -> CompatibleMesh:
     """The source rest mesh's connectivity with every vertex placed on the
-    target rest mesh's surface (see the module docstring)."""
+    target rest mesh's surface (see the module docstring). Of the target
+    it reads the mesh, skeleton and cage only: a Binding, or a CagedMesh
+    (seqmorph.cage.binding.cage_mesh) where its weights are not wanted."""
     check_pair(source, target)
     # Normals are compared across the two meshes: each is taken outward
     # (an inside-out source or target flipped 13 % of the triangles).
@@ -260,7 +262,7 @@ def cross_parameterize(source: Binding, target: Binding) -> CompatibleMesh:
     return CompatibleMesh(projected, source.faces.copy(), timings)
 
 
-def surface_quality(compatible: CompatibleMesh, source: Binding, target: Binding) -> dict:
+def surface_quality(compatible: CompatibleMesh, source: CagedMesh, target: CagedMesh) -> dict:
     """The measures of issue 5, each as a fraction of the target's diagonal
     or of a count: vertices' distance to the target surface (max), target
     vertices (of its faces) farther than 1 % from the compatible surface, flipped and

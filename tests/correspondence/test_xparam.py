@@ -7,6 +7,7 @@ import pytest
 
 import seqmorph
 from seqmorph import synthetic
+from seqmorph.cage.binding import Binding, cage_mesh
 from seqmorph.geometry.kernels import closest_points
 from seqmorph.correspondence.xparam import _undegenerate, cross_parameterize, surface_quality
 
@@ -40,6 +41,20 @@ def test_compatible_mesh_is_as_fine_at_the_tips_as_the_target(pair):
             fitted = _tip_spacing(compatible.vertices, source.faces, source.rig.markers[j])
             own = _tip_spacing(target.vertices, target.faces, target.rig.markers[j])
             assert fitted < 2.0 * own, source.rig.names[j]
+
+
+def test_a_target_only_caged_gives_the_compatible_mesh_its_binding_gives(pair):
+    # The xparam command cages its target without weighting it (cage_mesh): nothing
+    # a binding holds beyond its cage may be read, nor the cage differ from bind's.
+    source = pair["tabby"][1]
+    character, target = pair["hound"]
+    caged = cage_mesh(character.vertices, character.faces, character.rig)
+    assert not isinstance(caged, Binding) and not hasattr(caged, "weights")
+    assert np.array_equal(caged.cage.vertices, target.cage.vertices)
+    assert np.array_equal(caged.labels, target.labels)
+    assert set(target.timings) - set(caged.timings) == {"mvc"}
+    assert np.array_equal(cross_parameterize(source, caged).vertices,
+                          cross_parameterize(source, target).vertices)
 
 
 def test_cli_xparam_writes_the_compatible_mesh_and_its_figures(tmp_path, capsys):
