@@ -1449,6 +1449,41 @@ static PyObject *py_plane_doubled_areas(PyObject *module, PyObject *args, PyObje
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(barycentric_doc,
+             "barycentric(points, vertices, corners, weights)\n\n"
+             "Write the barycentric coordinates of `points` (k, d) float64 in their\n"
+             "triangles `corners` (k, 3) int32 of `vertices` (n, d) float64, d 2 or 3,\n"
+             "into `weights` (k, 3) float64.");
+
+static PyObject *py_barycentric(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"points", "vertices", "corners", "weights", NULL};
+    PyObject *objs[4];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3]))
+        return NULL;
+    Py_buffer v[4];
+    array_spec specs[4] = {{"points", 'd', 2, {ANY, ANY}, 0}, {"vertices", 'd', 2, {ANY, ANY}, 0},
+                           {"corners", 'i', 2, {ANY, 3}, 0}, {"weights", 'd', 2, {ANY, 3}, 1}};
+    if (get_arrays(objs, v, specs, 0, 1) < 0)
+        return NULL;
+    Py_ssize_t count = v[0].shape[0], dimension = v[0].shape[1];
+    specs[1].shape[1] = dimension;
+    specs[2].shape[0] = specs[3].shape[0] = count;
+    if (get_arrays(objs, v, specs, 1, 4) < 0)
+        return NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_barycentric_coordinates(v[3].buf, v[0].buf, v[1].buf, (size_t)v[1].shape[0],
+                                        v[2].buf, (size_t)count, (int)dimension);
+    Py_END_ALLOW_THREADS
+    release_all(v, 4);
+    if (status != SM_OK)
+        return raise_status(module, status, status == SM_ERR_BAD_COUNT ? "points" : "corners",
+                            (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(mean_value_weights_doc,
              "mean_value_weights(vertices, faces, rows, cols, weights)\n\n"
              "Write Floater's mean value weights of the patch (`vertices` (n, 3) float64,\n"
@@ -2038,6 +2073,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, surface_normals_doc},
     {"plane_doubled_areas", (PyCFunction)(void (*)(void))py_plane_doubled_areas,
      METH_VARARGS | METH_KEYWORDS, plane_doubled_areas_doc},
+    {"barycentric", (PyCFunction)(void (*)(void))py_barycentric, METH_VARARGS | METH_KEYWORDS,
+     barycentric_doc},
     {"mean_value_weights", (PyCFunction)(void (*)(void))py_mean_value_weights,
      METH_VARARGS | METH_KEYWORDS, mean_value_weights_doc},
     {"place_by_weights", (PyCFunction)(void (*)(void))py_place_by_weights,

@@ -188,6 +188,16 @@ sm_status sm_surface_normals(double *face_normals, double *vertex_normals,
                              const double *vertices, size_t vertex_count, const int32_t *faces,
                              size_t face_count);
 
+/*
+ * weights: out, count * 3: the barycentric coordinates of each of `count`
+ * points (count * dimension) in the plane of its triangle, whose corners
+ * `corners` (count * 3) index `vertices` (vertex_count * dimension);
+ * dimension 2 or 3; finite, if meaningless, for a degenerate triangle.
+ */
+sm_status sm_barycentric_coordinates(double *weights, const double *points,
+                                     const double *vertices, size_t vertex_count,
+                                     const int32_t *corners, size_t count, int dimension);
+
 /* ---- a mesh's edges ---- */
 /*
  * edges: out, room for 3 * face_count pairs; edge_count: out, how many: the

@@ -250,7 +250,7 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     uv = np.zeros((len(ids), 2))
     landed_in = np.flatnonzero(inside[ids])
     corners = disk.faces[piece_face[ids[landed_in]]]
-    weights = barycentric(landed.points[ids[landed_in]], target_vertices[disk.corners[corners]])
+    weights = barycentric(landed.points[ids[landed_in]], target_vertices, disk.corners[corners])
     uv[landed_in] = np.einsum("ij,ijk->ik", weights, disk.uv[corners])
     return _Lifted(ids, uv, piece_face[ids], fixed, loose[ids] & ~fixed,
                    local[faces[near[whole]]], np.concatenate([kept[:, 0], kept[:, 1]]),
@@ -312,7 +312,7 @@ def _untangle(lifted: _Lifted, place, rings: int, rim: tuple[np.ndarray, np.ndar
     found = disk.tree.closest_points(np.column_stack([uv[moved], np.zeros(len(moved))]),
                                      lifted.disk_face[moved])
     corners = disk.closed_faces[found.face]
-    weights = barycentric(found.points[:, :2], disk.uv[corners])
+    weights = barycentric(found.points[:, :2], disk.uv, corners)
     # the disk's first faces are the piece's target faces, its fans' after them
     on_target = found.face < len(disk.face_ids)
     lies_on = np.where(on_target, disk.face_ids[np.where(on_target, found.face, 0)], -1)

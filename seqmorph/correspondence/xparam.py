@@ -232,7 +232,7 @@ def cross_parameterize(source: Binding, target: CagedMesh) -> CompatibleMesh:
                 (np.einsum("ij,ij->i", fitted_features.at(backward),
                            target_vertex_normals) > 0))
         pulling = np.flatnonzero(keep)
-        bary = barycentric(backward.points[pulling], current[faces[backward.face[pulling]]])
+        bary = barycentric(backward.points[pulling], current, faces[backward.face[pulling]])
         values, rhs = system.equations(
             [(pulled, weight, forward.points[pulled]),
              (marker_rows, MARKER_WEIGHT, marker_targets),  # markers on markers

@@ -283,16 +283,19 @@ def _lengths(vectors: np.ndarray) -> np.ndarray:
     return np.sqrt(_rows_dot(vectors, vectors))
 
 
-def barycentric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+def barycentric(points, vertices, corners) -> np.ndarray:
     """Barycentric coordinates (k, 3) of points (k, d) in the planes of
-    triangles (k, 3, d), d = 2 or 3; finite, if meaningless, for a
-    degenerate triangle."""
-    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    v0, v1, v2 = b - a, c - a, points - a
-    d00, d01, d11 = _rows_dot(v0, v0), _rows_dot(v0, v1), _rows_dot(v1, v1)
-    d20, d21 = _rows_dot(v2, v0), _rows_dot(v2, v1)
-    det = d00 * d11 - d01 * d01
-    det = np.where(np.abs(det) > 1e-300, det, 1.0)
-    v = (d11 * d20 - d01 * d21) / det
-    w = (d00 * d21 - d01 * d20) / det
-    return np.stack([1 - v - w, v, w], axis=1)
+    their triangles, whose corners `corners` (k, 3) index `vertices`
+    (n, d), d = 2 or 3; finite, if meaningless, for a degenerate triangle.
+    In C (in numpy, some 25 calls over small arrays: a tenth of the
+    unfolding's time outside its kernels)."""
+    p, v = as_float64(points, "points"), as_float64(vertices, "vertices")
+    c = as_int32(corners, "corners")
+    check_shape(p, "points", (None, None))
+    if p.shape[1] not in (2, 3):
+        raise ArgumentError(f"points: must be 2-D or 3-D, got {p.shape[1]} coordinates")
+    check_shape(v, "vertices", (None, p.shape[1]))
+    check_shape(c, "corners", (len(p), 3))
+    weights = np.empty((len(p), 3))
+    _core.barycentric(p, v, c, weights)
+    return weights

@@ -229,7 +229,7 @@ def test_placing_by_the_source_shape_puts_a_fold_of_the_target_itself_back_exact
     # each on the target face it names, one of the cap's (a cap has no hole's fan)
     assert lies_on.min() >= 0 and in_cap[lies_on].all()
     corners = v[f[lies_on]]
-    inside_face = barycentric(positions, corners)
+    inside_face = barycentric(positions, v, f[lies_on])
     assert (inside_face >= -1e-9).all()
     np.testing.assert_allclose(np.einsum("ij,ijk->ik", inside_face, corners), positions,
                                atol=1e-9 * np.ptp(v))

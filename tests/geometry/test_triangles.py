@@ -2,15 +2,16 @@
 definitions: boundary edges (a directed edge no face runs the other way),
 all_of / any_of (numpy's mask[items].all / .any along rows), and spans
 (the entries of some items of a faces_around layout), extents (np.ptp over
-each frame's points) and edge_stretch (the share of edges past a factor of
-their rest length, and the worst long one)."""
+each frame's points), edge_stretch (the share of edges past a factor of
+their rest length, and the worst long one) and barycentric coordinates
+(the normal equations' solution, as numpy computed them)."""
 import numpy as np
 import pytest
 
 from seqmorph.errors import ArgumentError, MeshError
-from seqmorph.geometry.triangles import (all_of, any_of, boundary_edges, edge_stretch, edges,
-                                        extents, face_edges, face_normals, faces_around, faces_of,
-                                        outward, spans, vertex_normals)
+from seqmorph.geometry.triangles import (all_of, any_of, barycentric, boundary_edges,
+                                        edge_stretch, edges, extents, face_edges, face_normals,
+                                        faces_around, faces_of, outward, spans, vertex_normals)
 from conftest import icosphere
 
 
@@ -220,3 +221,48 @@ def test_edge_stretch_counts_the_edges_past_the_factor_and_the_worst_long_one():
     assert worst == max(ratio[:, long].max(), 1 / ratio[:, long].min())
     # the same against each frame's own rest shape, the rest repeated
     assert edge_stretch(np.repeat(v[None], 4, axis=0), f, frames) == (share, worst)
+
+
+def _numpy_barycentric(points, triangles):
+    """The normal equations' solution in numpy, each sum of products taken
+    a coordinate at a time in order (barycentric's definition before C)."""
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    v0, v1, v2 = b - a, c - a, points - a
+
+    def dot(u, w):
+        total = u[:, 0] * w[:, 0]
+        for column in range(1, u.shape[1]):
+            total += u[:, column] * w[:, column]
+        return total
+    d00, d01, d11, d20, d21 = dot(v0, v0), dot(v0, v1), dot(v1, v1), dot(v2, v0), dot(v2, v1)
+    det = d00 * d11 - d01 * d01
+    det = np.where(np.abs(det) > 1e-300, det, 1.0)
+    v = (d11 * d20 - d01 * d21) / det
+    w = (d00 * d21 - d01 * d20) / det
+    return np.stack([1 - v - w, v, w], axis=1)
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_barycentric_coordinates_are_numpys_to_the_bit(rng, dimension):
+    """Points in, on and off random triangles of a displaced icosphere (or
+    its first two coordinates), a degenerate triangle among them: the same
+    bits as numpy's solution, reproducing points in their triangles' plane;
+    wrong shapes and corners out of range refused."""
+    v, f = icosphere(2)
+    v = (v * 3.7 + rng.normal(0, 0.05, v.shape) + [1e3, 0, -2])[:, :dimension]
+    corners = np.vstack([f[rng.integers(0, len(f), 300)], [[4, 4, 8]]])
+    share = rng.uniform(-0.5, 1.5, (len(corners), 3))
+    share /= share.sum(axis=1, keepdims=True)
+    points = np.einsum("ij,ijk->ik", share, v[corners])
+    weights = barycentric(points, v, corners)
+    np.testing.assert_array_equal(weights, _numpy_barycentric(points, v[corners]))
+    assert np.isfinite(weights).all()
+    np.testing.assert_allclose(weights[:-1], share[:-1], atol=1e-6)
+    with pytest.raises(ArgumentError, match="2-D or 3-D"):
+        barycentric(np.zeros((3, 4)), np.zeros((5, 4)), corners[:3])
+    with pytest.raises(ArgumentError, match="vertices"):
+        barycentric(points, v[:, :1], corners)
+    with pytest.raises(ArgumentError, match="corners"):
+        barycentric(points, v, corners[:-1])
+    with pytest.raises(MeshError, match="out of range"):
+        barycentric(points, v[:8], corners)
