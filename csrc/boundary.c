@@ -65,3 +65,60 @@ done:
     free(ends);
     return status;
 }
+
+sm_status sm_boundary_loops(int32_t *vertices, int32_t *loop_ends, size_t *loop_count,
+                            int *fault, const int32_t *boundary, size_t boundary_count)
+{
+    *loop_count = 0;
+    *fault = 0;
+    if (boundary_count > INT32_MAX)
+        return SM_ERR_BAD_COUNT;
+    int32_t top = -1;
+    for (size_t e = 0; e < 2 * boundary_count; e++) {
+        if (boundary[e] < 0)
+            return SM_ERR_INDEX_OUT_OF_RANGE;
+        top = boundary[e] > top ? boundary[e] : top;
+    }
+    if (boundary_count == 0)
+        return SM_OK;
+    size_t span = (size_t)top + 1;
+    int32_t *next = malloc(span * sizeof *next);
+    unsigned char *seen = calloc(span, 1);
+    if (!next || !seen) {
+        free(next);
+        free(seen);
+        return SM_ERR_NO_MEMORY;
+    }
+    for (size_t v = 0; v < span; v++)
+        next[v] = -1;
+    /* Each vertex starts one edge, or the boundary passes it twice (judged
+     * before any walk, as the first fault found). */
+    for (size_t e = 0; e < boundary_count && !*fault; e++) {
+        if (next[boundary[2 * e]] >= 0)
+            *fault = 1;
+        next[boundary[2 * e]] = boundary[2 * e + 1];
+    }
+    /* loops walked from each edge's start not yet seen, in the edges' order */
+    size_t count = 0;
+    for (size_t e = 0; e < boundary_count && !*fault; e++) {
+        int32_t start = boundary[2 * e];
+        if (seen[start])
+            continue;
+        vertices[count++] = start;
+        seen[start] = 1;
+        for (int32_t step = next[start]; step != start && !*fault; step = next[step]) {
+            if (seen[step] || next[step] < 0) {
+                *fault = 2; /* it runs into a loop already walked, or stops */
+                break;
+            }
+            vertices[count++] = step;
+            seen[step] = 1;
+        }
+        loop_ends[(*loop_count)++] = (int32_t)count;
+    }
+    if (*fault)
+        *loop_count = 0;
+    free(next);
+    free(seen);
+    return SM_OK;
+}

@@ -1210,6 +1210,41 @@ static PyObject *py_boundary_edges(PyObject *module, PyObject *args, PyObject *k
     return PyLong_FromSize_t(count);
 }
 
+PyDoc_STRVAR(boundary_loops_doc,
+             "boundary_loops(boundary, vertices, loop_ends) -> (loop_count, fault)\n\n"
+             "Walk the boundary edges `boundary` (b, 2) int32 (boundary_edges') into loops:\n"
+             "their vertices one loop after another into `vertices` (b,) int32, where each\n"
+             "ends into `loop_ends` (b,) int32. fault: 0, 1 where a vertex starts two\n"
+             "edges, 2 where a walk does not close (no loops then).");
+
+static PyObject *py_boundary_loops(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"boundary", "vertices", "loop_ends", NULL};
+    PyObject *objs[3];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO", keywords, &objs[0], &objs[1],
+                                     &objs[2]))
+        return NULL;
+    Py_buffer v[3];
+    array_spec specs[3] = {{"boundary", 'i', 2, {ANY, 2}, 0}, {"vertices", 'i', 1, {ANY}, 1},
+                           {"loop_ends", 'i', 1, {ANY}, 1}};
+    if (get_arrays(objs, v, specs, 0, 1) < 0)
+        return NULL;
+    specs[1].shape[0] = specs[2].shape[0] = v[0].shape[0];
+    if (get_arrays(objs, v, specs, 1, 3) < 0)
+        return NULL;
+    size_t count = 0;
+    int fault = 0;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_boundary_loops(v[1].buf, v[2].buf, &count, &fault, v[0].buf,
+                               (size_t)v[0].shape[0]);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status, "boundary", (size_t)-1);
+    return Py_BuildValue("ni", (Py_ssize_t)count, fault);
+}
+
 PyDoc_STRVAR(nearest_on_loops_doc,
              "nearest_on_loops(points, loop_points, loop_ends, which, fraction)\n\n"
              "For `points` (k, 3) float64, write into `which` (k,) int32 the closed polyline\n"
@@ -2067,6 +2102,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, faces_around_doc},
     {"faces_of", (PyCFunction)(void (*)(void))py_faces_of, METH_VARARGS | METH_KEYWORDS,
      faces_of_doc},
+    {"boundary_loops", (PyCFunction)(void (*)(void))py_boundary_loops,
+     METH_VARARGS | METH_KEYWORDS, boundary_loops_doc},
     {"boundary_edges", (PyCFunction)(void (*)(void))py_boundary_edges,
      METH_VARARGS | METH_KEYWORDS, boundary_edges_doc},
     {"surface_normals", (PyCFunction)(void (*)(void))py_surface_normals,

@@ -213,6 +213,24 @@ int main(void)
                 plane[2 * k + 1] = vertices[3 * k + 1];
             }
             CHECK(known(sm_plane_doubled_areas(doubled, plane, nv, faces, nf)));
+            /* each face's centre in it, in the plane and in 3-D: finite where
+             * the corners are ordinary */
+            double centres[3 * MAX_FACES], weights[3 * MAX_FACES];
+            for (int dimension = 2; dimension <= 3; dimension++) {
+                const double *mesh = dimension == 2 ? plane : vertices;
+                for (size_t k = 0; k < nf; k++)
+                    for (int d = 0; d < dimension; d++) {
+                        centres[dimension * k + d] = 0.0;
+                        for (int c = 0; c < 3 && faces[3 * k + c] >= 0 &&
+                                        (size_t)faces[3 * k + c] < nv; c++)
+                            centres[dimension * k + d] +=
+                                mesh[dimension * (size_t)faces[3 * k + c] + d] / 3.0;
+                    }
+                s = sm_barycentric_coordinates(weights, centres, mesh, nv, faces, nf, dimension);
+                CHECK(known(s));
+                if (s == SM_OK && all_ordinary(vertices, 3 * nv))
+                    CHECK(all_finite(weights, 3 * nf));
+            }
         }
 
         {   /* normals: none longer than a unit (shorter where the triangles are tiny) */
@@ -295,6 +313,17 @@ int main(void)
             for (size_t k = 0; s == SM_OK && k < boundary_count; k++)
                 CHECK(boundary[2 * k] != boundary[2 * k + 1] &&
                       (size_t)boundary[2 * k] < nv && (size_t)boundary[2 * k + 1] < nv);
+            /* walked into loops: every vertex in one, the loops ending in order */
+            int32_t loop_vertices[3 * MAX_FACES], loop_ends[3 * MAX_FACES];
+            size_t loops = 0;
+            int fault = 0;
+            s = sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, boundary,
+                                  boundary_count);
+            CHECK(s == SM_OK && fault >= 0 && fault <= 2 && (fault == 0 || loops == 0));
+            for (size_t k = 0; k < loops; k++)
+                CHECK(loop_ends[k] > (k ? loop_ends[k - 1] : 0) &&
+                      (size_t)loop_ends[k] <= boundary_count);
+            CHECK(fault || boundary_count == 0 || (size_t)loop_ends[loops - 1] == boundary_count);
         }
 
         {   /* the faces' first corners as edges; vertices as nv / 2 vertices x 2 frames */

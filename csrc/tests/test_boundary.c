@@ -1,6 +1,8 @@
 /* Patch boundaries: a closed surface has none, a square's runs round it in
  * the faces' order, a face with a repeated corner or a face given twice,
- * and the error paths. */
+ * and the error paths; boundaries walked into loops (two, in the edges'
+ * order), and the faults: a vertex started twice, a walk into a walked
+ * loop, a walk that stops. */
 #include "check.h"
 
 static int same(const int32_t *got, size_t count, const int32_t *want, size_t want_count)
@@ -55,5 +57,30 @@ int main(void)
     const int32_t negative[] = {0, -1, 2};
     CHECK(sm_boundary_edges(boundary, &count, negative, 1, 3) == SM_ERR_INDEX_OUT_OF_RANGE);
     CHECK(sm_boundary_edges(boundary, &count, square, 2, 0) == SM_ERR_BAD_COUNT);
+
+    /* a triangle's loop and a square's, the square's edges first */
+    const int32_t two[] = {5, 6, 6, 7, 7, 8, 8, 5, 0, 1, 1, 2, 2, 0};
+    const int32_t walked[] = {5, 6, 7, 8, 0, 1, 2};
+    int32_t loop_vertices[7], loop_ends[7];
+    size_t loops = 99;
+    int fault = 99;
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, two, 7) == SM_OK);
+    CHECK(fault == 0 && loops == 2 && loop_ends[0] == 4 && loop_ends[1] == 7);
+    for (int k = 0; k < 7; k++)
+        CHECK(loop_vertices[k] == walked[k]);
+    const int32_t started_twice[] = {0, 1, 1, 0, 0, 2, 2, 0};
+    const int32_t runs_into[] = {1, 3, 2, 3, 3, 4, 4, 1}, stops[] = {0, 1, 1, 0, 2, 3};
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, started_twice, 4) ==
+          SM_OK);
+    CHECK(fault == 1 && loops == 0);
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, runs_into, 4) == SM_OK);
+    CHECK(fault == 2 && loops == 0);
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, stops, 3) == SM_OK);
+    CHECK(fault == 2 && loops == 0);
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, two, 0) == SM_OK);
+    CHECK(fault == 0 && loops == 0);
+    const int32_t below_zero[] = {0, -2, -2, 0};
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, below_zero, 2) ==
+          SM_ERR_INDEX_OUT_OF_RANGE);
     return check_report("test_boundary");
 }

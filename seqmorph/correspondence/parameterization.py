@@ -29,21 +29,16 @@ def boundary_loops(faces) -> list[np.ndarray]:
     f = as_int32(faces, "faces")
     check_shape(f, "faces", (None, 3))
     boundary = boundary_edges(f)
-    following = dict(zip(boundary[:, 0].tolist(), boundary[:, 1].tolist()))
-    if len(following) != len(boundary):
+    # walked in C, from each edge's start not walked yet (in Python, a
+    # dictionary walk took 70 us a patch of the unfolding's 100)
+    vertices = np.empty(len(boundary), dtype=np.int32)
+    ends = np.empty(len(boundary), dtype=np.int32)
+    count, fault = _core.boundary_loops(boundary, vertices, ends)
+    if fault == 1:
         raise MeshError("faces: the patch's boundary passes a vertex twice")
-    loops, seen = [], set()
-    for start in following:
-        if start in seen:
-            continue
-        loop = [start]
-        seen.add(start)
-        while (step := following[loop[-1]]) != start:
-            if step in seen or step not in following:
-                raise MeshError("faces: the patch's boundary is not a set of closed loops")
-            loop.append(step)
-            seen.add(step)
-        loops.append(np.array(loop))
+    if fault:
+        raise MeshError("faces: the patch's boundary is not a set of closed loops")
+    loops = np.split(vertices.astype(np.int64), ends[:count - 1]) if count else []
     return sorted(loops, key=len, reverse=True)
 
 

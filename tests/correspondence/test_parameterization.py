@@ -1,10 +1,13 @@
 """Mean value parameterization (Floater 2003) of patches: a planar patch
 maps to itself, curved caps and caps with holes lie in the disk without a
-folded triangle, and the error paths."""
+folded triangle, boundary loops walked as a dictionary walk finds them,
+and the error paths."""
 import numpy as np
 import pytest
 
 import seqmorph
+from seqmorph import _core
+from seqmorph.geometry.triangles import boundary_edges
 from seqmorph.correspondence.parameterization import (boundary_loops, disk_parameterization,
                                        mean_value_parameterization)
 from conftest import icosphere
@@ -75,6 +78,74 @@ def test_patch_errors_are_reported():
         # two squares sharing one corner: the boundary passes it twice
         sq, sf = _grid(2, np.random.default_rng(0))
         boundary_loops(np.vstack([sf, np.where(sf == 0, 0, sf + 3)]))
+
+
+def _walked_loops(boundary):
+    """Boundary loops by a dictionary walk (boundary_loops before C): from
+    each edge's start not walked yet, in the edges' order; "twice" or "open"
+    where the boundary is no set of simple loops."""
+    following = dict(zip(boundary[:, 0].tolist(), boundary[:, 1].tolist()))
+    if len(following) != len(boundary):
+        return "twice"
+    loops, seen = [], set()
+    for start in following:
+        if start in seen:
+            continue
+        loop = [start]
+        seen.add(start)
+        while (step := following[loop[-1]]) != start:
+            if step in seen or step not in following:
+                return "open"
+            loop.append(step)
+            seen.add(step)
+        loops.append(loop)
+    return loops
+
+
+def _kernel_loops(boundary):
+    vertices, ends = (np.empty(len(boundary), dtype=np.int32) for _ in range(2))
+    count, fault = _core.boundary_loops(np.ascontiguousarray(boundary, dtype=np.int32), vertices,
+                                        ends)
+    if fault:
+        return "twice" if fault == 1 else "open"
+    return [part.tolist() for part in np.split(vertices, ends[:count - 1])] if count else []
+
+
+def test_boundary_loops_are_those_a_walk_by_dictionary_finds(rng):
+    """Patches cut from a sphere (one loop, several, a boundary passing a
+    vertex twice) and hand-made edge lists that run into a walked loop or
+    stop: the same loops in the same order, or the same fault; longest
+    first from boundary_loops, ties in the walk's order."""
+    v, f = icosphere(3)
+    seen_faults = set()
+    for trial in range(40):
+        keep = np.ones(len(f), dtype=bool)
+        for centre in rng.integers(0, len(v), rng.integers(1, 6)):
+            keep &= ~(np.linalg.norm(v[f].mean(axis=1) - v[centre], axis=1) <
+                      rng.uniform(0.1, 0.6))
+        patch = f[keep]
+        if not len(patch):
+            continue
+        boundary = boundary_edges(patch)
+        walked = _walked_loops(boundary)
+        assert _kernel_loops(boundary) == walked
+        if isinstance(walked, str):
+            seen_faults.add(walked)
+            with pytest.raises(seqmorph.MeshError):
+                boundary_loops(patch)
+        else:
+            loops = boundary_loops(patch)
+            assert [loop.tolist() for loop in loops] == sorted(walked, key=len, reverse=True)
+            assert all(loop.dtype == np.int64 for loop in loops)
+    runs_into = np.array([[1, 3], [2, 3], [3, 4], [4, 1]])    # 2 -> 3 meets the walked loop
+    stops = np.array([[5, 6], [6, 7], [7, 5], [8, 9]])         # 9 starts no edge
+    twice = np.array([[1, 2], [2, 1], [1, 3], [3, 1]])
+    assert seen_faults == {"twice"}  # a consistent patch does not stop, but may pinch
+    for edges, fault in ((runs_into, "open"), (stops, "open"), (twice, "twice")):
+        assert _walked_loops(edges) == fault and _kernel_loops(edges) == fault
+    assert _kernel_loops(np.zeros((0, 2))) == [] == boundary_loops(np.zeros((0, 3), dtype=int))
+    with pytest.raises(seqmorph.MeshError, match="out of range"):
+        _kernel_loops(np.array([[0, -1], [-1, 0]]))
 
 
 def test_bad_input_is_refused_naming_the_argument(rng):
