@@ -2,7 +2,8 @@
  * each frame's total edge length (its size): what the stretch guard reads
  * of every frame, over edges x frames (some 1.4 million pairs for a
  * 10k-vertex mesh and 48 frames), which in numpy took several passes over
- * arrays of that size. */
+ * arrays of that size. And every edge's length in every frame, for the
+ * stretch the commands print. */
 #include <math.h>
 
 #include "seqmorph.h"
@@ -42,6 +43,22 @@ sm_status sm_edge_length_totals(const double *positions, size_t vertex_count, si
         const double *b = positions + (size_t)edges[2 * e + 1] * row;
         for (size_t f = 0; f < frame_count; f++)
             totals[f] += sqrt(edge_square(a, b, f));
+    }
+    return SM_OK;
+}
+
+sm_status sm_edge_lengths(const double *positions, size_t vertex_count, size_t frame_count,
+                          const int32_t *edges, size_t edge_count, double *lengths)
+{
+    sm_status status = check_edges(vertex_count, frame_count, edges, edge_count);
+    if (status != SM_OK)
+        return status;
+    const size_t row = 3 * frame_count;
+    for (size_t e = 0; e < edge_count; e++) {
+        const double *a = positions + (size_t)edges[2 * e] * row;
+        const double *b = positions + (size_t)edges[2 * e + 1] * row;
+        for (size_t f = 0; f < frame_count; f++)
+            lengths[e * frame_count + f] = sqrt(edge_square(a, b, f));
     }
     return SM_OK;
 }

@@ -1697,6 +1697,40 @@ static PyObject *py_edge_length_totals(PyObject *module, PyObject *args, PyObjec
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(edge_lengths_doc,
+             "edge_lengths(positions, edges, lengths)\n\n"
+             "Write the length of each of `edges` (e, 2) int32 in each frame of `positions`\n"
+             "(n, F, 3) float64 (each vertex's frames side by side) into `lengths` (e, F)\n"
+             "float64.");
+
+static PyObject *py_edge_lengths(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"positions", "edges", "lengths", NULL};
+    PyObject *objs[3];
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO", keywords, &objs[0], &objs[1],
+                                     &objs[2]))
+        return NULL;
+    Py_buffer v[3];
+    if (get_positions_and_edges(objs, v) < 0)
+        return NULL;
+    Py_ssize_t lshape[2] = {v[1].shape[0], v[0].shape[1]};
+    if (get_array(objs[2], &v[2], "lengths", 'd', 2, lshape, 1) < 0) {
+        release_all(v, 2);
+        return NULL;
+    }
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_edge_lengths(v[0].buf, (size_t)v[0].shape[0], (size_t)v[0].shape[1], v[1].buf,
+                             (size_t)v[1].shape[0], v[2].buf);
+    Py_END_ALLOW_THREADS
+    release_all(v, 3);
+    if (status != SM_OK)
+        return raise_status(module, status,
+                            status == SM_ERR_INDEX_OUT_OF_RANGE ? "edges" : "positions",
+                            (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(svd3_doc,
              "svd3(matrices, u, s, vt)\n\n"
              "The singular value decompositions matrices[k] = u[k] diag(s[k]) vt[k] of\n"
@@ -2131,6 +2165,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, feature_normals_doc},
     {"faces_against", (PyCFunction)(void (*)(void))py_faces_against,
      METH_VARARGS | METH_KEYWORDS, faces_against_doc},
+    {"edge_lengths", (PyCFunction)(void (*)(void))py_edge_lengths, METH_VARARGS | METH_KEYWORDS,
+     edge_lengths_doc},
     {"edge_length_totals", (PyCFunction)(void (*)(void))py_edge_length_totals,
      METH_VARARGS | METH_KEYWORDS, edge_length_totals_doc},
     {"plane_sections", (PyCFunction)(void (*)(void))py_plane_sections,

@@ -323,6 +323,12 @@ sm_status sm_edges_beyond(const double *positions, size_t vertex_count, size_t f
                           const double *low, const double *high, size_t capacity,
                           int32_t *out_edges, int32_t *out_frames, size_t *found);
 
+/* lengths: out, edge_count * frame_count, each edge's length in each frame
+ * (positions and edges as for sm_edges_beyond), the square root of
+ * dx^2 + dy^2 + dz^2 summed in that order (numpy's norm along the last axis). */
+sm_status sm_edge_lengths(const double *positions, size_t vertex_count, size_t frame_count,
+                          const int32_t *edges, size_t edge_count, double *lengths);
+
 /* totals: out, frame_count, each frame's sum of its edges' lengths
  * (positions and edges as for sm_edges_beyond). */
 sm_status sm_edge_length_totals(const double *positions, size_t vertex_count, size_t frame_count,

@@ -342,6 +342,11 @@ int main(void)
             CHECK(known(s));
             if (s == SM_OK && finite)
                 CHECK(all_finite(totals, 2));
+            double lengths[2 * MAX_FACES];
+            s = sm_edge_lengths(vertices, nv / 2, 2, faces, edge_count, lengths);
+            CHECK(known(s));
+            if (s == SM_OK && finite)
+                CHECK(all_finite(lengths, 2 * edge_count));
         }
 
         {

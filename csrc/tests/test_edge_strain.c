@@ -51,6 +51,13 @@ int main(void)
     CHECK_CLOSE(totals[1], 2.6, 1e-12);
     CHECK(sm_edge_length_totals(positions, 4, 2, past, 1, totals) == SM_ERR_INDEX_OUT_OF_RANGE);
     CHECK(sm_edge_length_totals(positions, 4, 0, edges, 4, totals) == SM_ERR_BAD_COUNT);
+    /* each edge's lengths, frame by frame: they sum to the totals */
+    double lengths[8];
+    CHECK(sm_edge_lengths(positions, 4, 2, edges, 4, lengths) == SM_OK);
+    CHECK_CLOSE(lengths[0] + lengths[2] + lengths[4] + lengths[6], totals[0], 1e-12);
+    CHECK_CLOSE(lengths[1] + lengths[3] + lengths[5] + lengths[7], totals[1], 1e-12);
+    CHECK(sm_edge_lengths(positions, 4, 2, past, 1, lengths) == SM_ERR_INDEX_OUT_OF_RANGE);
+    CHECK(sm_edge_lengths(positions, 4, 0, edges, 4, lengths) == SM_ERR_BAD_COUNT);
 
     /* bad input */
     const int32_t negative[2] = {-1, 0};

@@ -18,8 +18,8 @@ from .._memory import check_fits
 __all__ = ["set_threads", "mvc_weights", "cage_deform", "winding_numbers", "RayHits", "ray_hits",
            "ClosestPoints", "TriangleTree", "closest_points", "connected_components",
            "boundary_edges", "nearest_on_loops", "VertexGraph",
-           "edges_beyond", "edge_length_totals", "untangle_plane", "plane_doubled_areas",
-           "svd3"]
+           "edges_beyond", "edge_lengths", "edge_length_totals", "untangle_plane",
+           "plane_doubled_areas", "svd3"]
 
 
 def set_threads(count: int) -> int:
@@ -254,6 +254,16 @@ def _edge_frames(positions, edges) -> tuple[np.ndarray, np.ndarray]:
     e = as_int32(edges, "edges")
     check_shape(e, "edges", (None, 2))
     return p, e
+
+
+def edge_lengths(positions, edges) -> np.ndarray:
+    """Each of `edges` (e, 2)'s length in each frame of `positions` (n, F,
+    3: each vertex's frames side by side), (e, F): numpy's norm of the
+    differences, without their (F, e, 3) arrays."""
+    p, e = _edge_frames(positions, edges)
+    lengths = np.empty((len(e), p.shape[1]))
+    _core.edge_lengths(p, e, lengths)
+    return lengths
 
 
 def edge_length_totals(positions, edges) -> np.ndarray:

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
-from .._arrays import as_float64, as_int32, check_shape
+from .._arrays import as_float64, as_int32, check_shape, side_by_side
 from ..errors import ArgumentError
-from .kernels import boundary_edges, connected_components
+from .kernels import boundary_edges, connected_components, edge_lengths
 
 __all__ = ["edges", "face_edges", "boundary_edges", "edge_stretch", "faces_around", "faces_of",
            "ranges", "spans", "distinct", "numbering", "all_of", "any_of", "areas",
@@ -48,10 +48,14 @@ def edge_stretch(rest: np.ndarray, faces: np.ndarray, frames: np.ndarray,
     quarter of the median length (a sliver's tiny edge may double or halve
     without anything going wrong)."""
     rest, frames = np.asarray(rest, dtype=np.float64), np.asarray(frames, dtype=np.float64)
-    e = edges(np.asarray(faces), rest.shape[-2])
-    rest_length = _lengths(rest[..., e[:, 0], :] - rest[..., e[:, 1], :])
-    length = np.broadcast_to(rest_length, frames.shape[:-2] + (len(e),))
-    moved = _lengths(frames[..., e[:, 0], :] - frames[..., e[:, 1], :])
+    n = rest.shape[-2]
+    e = edges(np.asarray(faces), n)
+    # each edge's lengths (e, F), in C: the differences gathered in numpy, (F, e, 3)
+    # each, took 12 of a Strategy I command's 570 ms for each of its two prints
+    moved = edge_lengths(side_by_side(frames.reshape(-1, n, 3)).reshape(n, -1, 3), e)
+    rest_length = edge_lengths((side_by_side(rest) if rest.ndim == 3 else rest).reshape(n, -1, 3),
+                               e)
+    length = np.broadcast_to(rest_length, moved.shape)
     kept = length > 0
     if not kept.any():
         return 0.0, 1.0
@@ -266,21 +270,6 @@ def scatter_add(rows: np.ndarray, values: np.ndarray, row_count: int) -> np.ndar
     np.add.at does, several times faster)."""
     return np.stack([np.bincount(rows, values[:, axis], minlength=row_count)
                      for axis in range(3)], axis=1)
-
-
-def _rows_dot(u: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """(u * w).sum(axis=-1), summed a column at a time in the same order:
-    numpy's sum along a last axis of 2 or 3 values is some 10x slower than
-    these column products."""
-    total = u[..., 0] * w[..., 0]
-    for column in range(1, u.shape[-1]):
-        total += u[..., column] * w[..., column]
-    return total
-
-
-def _lengths(vectors: np.ndarray) -> np.ndarray:
-    """np.linalg.norm(vectors, axis=-1), in the same order (see _rows_dot)."""
-    return np.sqrt(_rows_dot(vectors, vectors))
 
 
 def barycentric(points, vertices, corners) -> np.ndarray:

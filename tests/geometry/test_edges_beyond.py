@@ -1,11 +1,11 @@
-"""The edges past their bounds and each frame's total edge length against
-the same in numpy; the search for room when there are many; argument
-errors."""
+"""The edges past their bounds, each edge's length in each frame and each
+frame's total edge length against the same in numpy; the search for room
+when there are many; argument errors."""
 import numpy as np
 import pytest
 
 import seqmorph
-from seqmorph.geometry.kernels import edge_length_totals, edges_beyond
+from seqmorph.geometry.kernels import edge_length_totals, edge_lengths, edges_beyond
 from seqmorph.geometry.triangles import edges, face_edges
 from conftest import icosphere
 
@@ -80,3 +80,19 @@ def test_edge_length_totals_are_numpys(rng):
         edge_length_totals(positions, [[0, len(vertices)]])
     with pytest.raises(ValueError, match="positions"):
         edge_length_totals(positions[:, 0], pairs)
+
+
+def test_edge_lengths_are_numpys_norms_to_the_bit(rng):
+    vertices, faces = icosphere(2)
+    pairs = edges(faces, len(vertices))
+    positions = vertices[:, None] * rng.uniform(0.5, 2.0, (len(vertices), 5, 3)) + 1e3
+    along = positions[pairs[:, 0]] - positions[pairs[:, 1]]                # (e, F, 3)
+    squares = along[..., 0] * along[..., 0]
+    for axis in (1, 2):  # x^2 + y^2 + z^2 in that order, as the kernel sums them
+        squares += along[..., axis] * along[..., axis]
+    np.testing.assert_array_equal(edge_lengths(positions, pairs), np.sqrt(squares))
+    assert edge_lengths(positions, np.zeros((0, 2), dtype=int)).shape == (0, 5)
+    with pytest.raises(seqmorph.MeshError, match="edges"):
+        edge_lengths(positions, [[0, len(vertices)]])
+    with pytest.raises(ValueError, match="positions"):
+        edge_lengths(positions[:, 0], pairs)
