@@ -247,6 +247,12 @@ def cage_mesh(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -
     binding's time). The rig is `rig` rooted and ordered as seqmorph binds
     it (seqmorph.skeleton.rig.bound_rig), or as `like` (another binding's
     rig) is. `layout`: see build_cage."""
+    return _caged(vertices, faces, rig, layout, like)
+
+
+def _caged(vertices, faces, rig: Rig, layout, like: Rig | None) -> CagedMesh:
+    """cage_mesh's work, for it and bind alike: a wrong up's warning names
+    the line that called either (two frames above this one)."""
     given, input_faces = _check_mesh(vertices, faces)
     rig.check(len(given))
     timings = {}
@@ -255,7 +261,7 @@ def cage_mesh(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -
     rig = bound_rig(dataclasses.replace(rig, markers=np.where(
         rig.markers >= 0, welded.index[np.maximum(rig.markers, 0)], -1).astype(np.int32)), like)
     skeleton = locate_joints(v, f, rig)
-    warn_of_a_wrong_up(v, f, rig)
+    warn_of_a_wrong_up(v, f, rig, stacklevel=4)
     timings["skeleton"] = time.perf_counter() - start
     start = time.perf_counter()
     cage, labels = fitted_cage(skeleton, v, f, layout)
@@ -266,7 +272,7 @@ def cage_mesh(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -
 def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Binding:
     """Locate the joints, build the cage (cage_mesh, whose arguments these
     are) and compute the weights of the rest mesh."""
-    caged = cage_mesh(vertices, faces, rig, layout, like)
+    caged = _caged(vertices, faces, rig, layout, like)
     v, f, cage, skeleton = caged.vertices, caged.faces, caged.cage, caged.skeleton
     start = time.perf_counter()
     roots = limb_roots(cage, skeleton, v, f, caged.labels)
@@ -277,10 +283,12 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
                    quality=quality, rest_pose=(positions, bone_frames(positions, caged.rig)))
 
 
-def warn_of_a_wrong_up(vertices: np.ndarray, faces: np.ndarray, rig: Rig) -> None:
+def warn_of_a_wrong_up(vertices: np.ndarray, faces: np.ndarray, rig: Rig,
+                       stacklevel: int = 3) -> None:
     """A RigWarning when the rig's up does not look like the mesh's
     (seqmorph.skeleton.up_axis): given by bind, and again for a binding
-    read back from a cache."""
+    read back from a cache; `stacklevel` as warnings.warn's, counted from
+    this function's caller (the default names the line that called it)."""
     found = better_up(vertices, faces, rig)
     if found is not None:
         axis, there, along_up = found
@@ -289,7 +297,7 @@ def warn_of_a_wrong_up(vertices: np.ndarray, faces: np.ndarray, rig: Rig) -> Non
                       f"{along_up} of its limb ends are at the bottom of the mesh along it, "
                       f"{there} along {name}; if the character stands along {name} (a Z-up "
                       "export, a rig made for a Y-up mesh), give the rig that up (a rest pose "
-                      "lying down also looks like this)", RigWarning, stacklevel=3)
+                      "lying down also looks like this)", RigWarning, stacklevel=stacklevel)
 
 
 def bind_pair(source: tuple, target: tuple) -> tuple[Binding, Binding]:

@@ -10,6 +10,7 @@ import pytest
 
 import seqmorph
 from seqmorph import synthetic
+from seqmorph.cage.binding import cage_mesh
 from seqmorph.geometry.triangles import edge_stretch
 from seqmorph.skeleton.rig import rig_from_dict
 from conftest import REPO, assert_regions_hold_the_mesh, shared_data
@@ -222,8 +223,11 @@ def test_a_rig_whose_up_is_not_the_meshs_is_warned_of(bound):
     with pytest.warns(seqmorph.RigWarning, match=r"along \+z"):
         seqmorph.bind(z_up, tabby.faces, tabby.rig)
     upside_down = dataclasses.replace(tabby.rig, up=np.array([0.0, -1.0, 0.0]))
-    with pytest.warns(seqmorph.RigWarning, match=r"4 along \+y"):
-        seqmorph.bind(tabby.vertices, tabby.faces, upside_down)
+    # bind and cage_mesh alike name the caller's line, not their own
+    for locate in (seqmorph.bind, cage_mesh):
+        with pytest.warns(seqmorph.RigWarning, match=r"4 along \+y") as caught:
+            locate(tabby.vertices, tabby.faces, upside_down)
+        assert {w.filename for w in caught} == {__file__}
     with warnings.catch_warnings():
         warnings.simplefilter("error", seqmorph.RigWarning)
         for name in ("tabby", "hound", "walker", "snake"):
