@@ -67,29 +67,26 @@ done:
 }
 
 sm_status sm_boundary_loops(int32_t *vertices, int32_t *loop_ends, size_t *loop_count,
-                            int *fault, const int32_t *boundary, size_t boundary_count)
+                            int *fault, const int32_t *boundary, size_t boundary_count,
+                            size_t vertex_count)
 {
     *loop_count = 0;
     *fault = 0;
-    if (boundary_count > INT32_MAX)
+    if (vertex_count == 0 || vertex_count > INT32_MAX || boundary_count > INT32_MAX)
         return SM_ERR_BAD_COUNT;
-    int32_t top = -1;
-    for (size_t e = 0; e < 2 * boundary_count; e++) {
-        if (boundary[e] < 0)
+    for (size_t e = 0; e < 2 * boundary_count; e++)
+        if (boundary[e] < 0 || (size_t)boundary[e] >= vertex_count)
             return SM_ERR_INDEX_OUT_OF_RANGE;
-        top = boundary[e] > top ? boundary[e] : top;
-    }
     if (boundary_count == 0)
         return SM_OK;
-    size_t span = (size_t)top + 1;
-    int32_t *next = malloc(span * sizeof *next);
-    unsigned char *seen = calloc(span, 1);
+    int32_t *next = malloc(vertex_count * sizeof *next);
+    unsigned char *seen = calloc(vertex_count, 1);
     if (!next || !seen) {
         free(next);
         free(seen);
         return SM_ERR_NO_MEMORY;
     }
-    for (size_t v = 0; v < span; v++)
+    for (size_t v = 0; v < vertex_count; v++)
         next[v] = -1;
     /* Each vertex starts one edge, or the boundary passes it twice (judged
      * before any walk, as the first fault found). */

@@ -1211,19 +1211,24 @@ static PyObject *py_boundary_edges(PyObject *module, PyObject *args, PyObject *k
 }
 
 PyDoc_STRVAR(boundary_loops_doc,
-             "boundary_loops(boundary, vertices, loop_ends) -> (loop_count, fault)\n\n"
-             "Walk the boundary edges `boundary` (b, 2) int32 (boundary_edges') into loops:\n"
+             "boundary_loops(boundary, vertex_count, vertices, loop_ends)\n"
+             "    -> (loop_count, fault)\n\n"
+             "Walk the boundary edges `boundary` (b, 2) int32 (boundary_edges') of\n"
+             "`vertex_count` vertices into loops:\n"
              "their vertices one loop after another into `vertices` (b,) int32, where each\n"
              "ends into `loop_ends` (b,) int32. fault: 0, 1 where a vertex starts two\n"
              "edges, 2 where a walk does not close (no loops then).");
 
 static PyObject *py_boundary_loops(PyObject *module, PyObject *args, PyObject *kwargs)
 {
-    static char *keywords[] = {"boundary", "vertices", "loop_ends", NULL};
+    static char *keywords[] = {"boundary", "vertex_count", "vertices", "loop_ends", NULL};
+    Py_ssize_t n;
     PyObject *objs[3];
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO", keywords, &objs[0], &objs[1],
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OnOO", keywords, &objs[0], &n, &objs[1],
                                      &objs[2]))
         return NULL;
+    if (n < 0)
+        return raise_status(module, SM_ERR_BAD_COUNT, "vertex_count", (size_t)-1);
     Py_buffer v[3];
     array_spec specs[3] = {{"boundary", 'i', 2, {ANY, 2}, 0}, {"vertices", 'i', 1, {ANY}, 1},
                            {"loop_ends", 'i', 1, {ANY}, 1}};
@@ -1237,11 +1242,12 @@ static PyObject *py_boundary_loops(PyObject *module, PyObject *args, PyObject *k
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
     status = sm_boundary_loops(v[1].buf, v[2].buf, &count, &fault, v[0].buf,
-                               (size_t)v[0].shape[0]);
+                               (size_t)v[0].shape[0], (size_t)n);
     Py_END_ALLOW_THREADS
     release_all(v, 3);
     if (status != SM_OK)
-        return raise_status(module, status, "boundary", (size_t)-1);
+        return raise_status(module, status,
+                            status == SM_ERR_BAD_COUNT ? "vertex_count" : "boundary", (size_t)-1);
     return Py_BuildValue("ni", (Py_ssize_t)count, fault);
 }
 

@@ -247,16 +247,18 @@ sm_status sm_boundary_edges(int32_t *boundary, size_t *boundary_count, const int
                             size_t face_count, size_t vertex_count);
 
 /*
- * The boundary edges (boundary_count pairs (a, b), as sm_boundary_edges
- * gives them) walked into loops, from each edge's start not walked yet, in
- * the edges' order: vertices: out, boundary_count, the loops' vertices one
- * loop after another; loop_ends: out, room for boundary_count, where each
- * loop's end is in `vertices`; loop_count: out. fault: out, 0, or 1 where a
- * vertex starts two edges (the boundary passes it twice), 2 where a walk
- * does not close (it runs into a walked loop, or stops): no loops then.
+ * The boundary edges (boundary_count pairs (a, b) of vertex_count vertices,
+ * as sm_boundary_edges gives them) walked into loops, from each edge's
+ * start not walked yet, in the edges' order: vertices: out, boundary_count,
+ * the loops' vertices one loop after another; loop_ends: out, room for
+ * boundary_count, where each loop's end is in `vertices`; loop_count: out.
+ * fault: out, 0, or 1 where a vertex starts two edges (the boundary passes
+ * it twice), 2 where a walk does not close (it runs into a walked loop, or
+ * stops): no loops then.
  */
 sm_status sm_boundary_loops(int32_t *vertices, int32_t *loop_ends, size_t *loop_count,
-                            int *fault, const int32_t *boundary, size_t boundary_count);
+                            int *fault, const int32_t *boundary, size_t boundary_count,
+                            size_t vertex_count);
 
 /* ---- nearest points on closed polylines ---- */
 /*

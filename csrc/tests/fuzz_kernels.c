@@ -318,8 +318,9 @@ int main(void)
             size_t loops = 0;
             int fault = 0;
             s = sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, boundary,
-                                  boundary_count);
-            CHECK(s == SM_OK && fault >= 0 && fault <= 2 && (fault == 0 || loops == 0));
+                                  boundary_count, nv);
+            CHECK(s == SM_OK || boundary_count == 0);
+            CHECK(fault >= 0 && fault <= 2 && (fault == 0 || loops == 0));
             for (size_t k = 0; k < loops; k++)
                 CHECK(loop_ends[k] > (k ? loop_ends[k - 1] : 0) &&
                       (size_t)loop_ends[k] <= boundary_count);

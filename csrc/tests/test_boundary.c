@@ -64,23 +64,27 @@ int main(void)
     int32_t loop_vertices[7], loop_ends[7];
     size_t loops = 99;
     int fault = 99;
-    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, two, 7) == SM_OK);
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, two, 7, 9) == SM_OK);
     CHECK(fault == 0 && loops == 2 && loop_ends[0] == 4 && loop_ends[1] == 7);
     for (int k = 0; k < 7; k++)
         CHECK(loop_vertices[k] == walked[k]);
     const int32_t started_twice[] = {0, 1, 1, 0, 0, 2, 2, 0};
     const int32_t runs_into[] = {1, 3, 2, 3, 3, 4, 4, 1}, stops[] = {0, 1, 1, 0, 2, 3};
-    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, started_twice, 4) ==
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, started_twice, 4, 3) ==
           SM_OK);
     CHECK(fault == 1 && loops == 0);
-    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, runs_into, 4) == SM_OK);
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, runs_into, 4, 5) == SM_OK);
     CHECK(fault == 2 && loops == 0);
-    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, stops, 3) == SM_OK);
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, stops, 3, 4) == SM_OK);
     CHECK(fault == 2 && loops == 0);
-    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, two, 0) == SM_OK);
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, two, 0, 9) == SM_OK);
     CHECK(fault == 0 && loops == 0);
     const int32_t below_zero[] = {0, -2, -2, 0};
-    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, below_zero, 2) ==
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, below_zero, 2, 3) ==
           SM_ERR_INDEX_OUT_OF_RANGE);
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, two, 7, 8) ==
+          SM_ERR_INDEX_OUT_OF_RANGE); /* vertex 8 of 8 */
+    CHECK(sm_boundary_loops(loop_vertices, loop_ends, &loops, &fault, two, 7, 0) ==
+          SM_ERR_BAD_COUNT);
     return check_report("test_boundary");
 }

@@ -33,7 +33,7 @@ def boundary_loops(faces) -> list[np.ndarray]:
     # dictionary walk took 70 us a patch of the unfolding's 100)
     vertices = np.empty(len(boundary), dtype=np.int32)
     ends = np.empty(len(boundary), dtype=np.int32)
-    count, fault = _core.boundary_loops(boundary, vertices, ends)
+    count, fault = _core.boundary_loops(boundary, int(f.max(initial=0)) + 1, vertices, ends)
     if fault == 1:
         raise MeshError("faces: the patch's boundary passes a vertex twice")
     if fault:

@@ -104,8 +104,8 @@ def _walked_loops(boundary):
 
 def _kernel_loops(boundary):
     vertices, ends = (np.empty(len(boundary), dtype=np.int32) for _ in range(2))
-    count, fault = _core.boundary_loops(np.ascontiguousarray(boundary, dtype=np.int32), vertices,
-                                        ends)
+    edges = np.ascontiguousarray(boundary, dtype=np.int32)
+    count, fault = _core.boundary_loops(edges, int(edges.max(initial=0)) + 1, vertices, ends)
     if fault:
         return "twice" if fault == 1 else "open"
     return [part.tolist() for part in np.split(vertices, ends[:count - 1])] if count else []
@@ -146,6 +146,9 @@ def test_boundary_loops_are_those_a_walk_by_dictionary_finds(rng):
     assert _kernel_loops(np.zeros((0, 2))) == [] == boundary_loops(np.zeros((0, 3), dtype=int))
     with pytest.raises(seqmorph.MeshError, match="out of range"):
         _kernel_loops(np.array([[0, -1], [-1, 0]]))
+    with pytest.raises(seqmorph.MeshError, match="out of range"):
+        _core.boundary_loops(np.array([[0, 5], [5, 0]], dtype=np.int32), 5,
+                             *(np.empty(2, dtype=np.int32) for _ in range(2)))
 
 
 def test_bad_input_is_refused_naming_the_argument(rng):
