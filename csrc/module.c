@@ -1515,8 +1515,10 @@ static PyObject *py_barycentric(PyObject *module, PyObject *args, PyObject *kwar
         return NULL;
     sm_status status;
     Py_BEGIN_ALLOW_THREADS
+    /* any other dimension is refused whole, not cut to an int */
     status = sm_barycentric_coordinates(v[3].buf, v[0].buf, v[1].buf, (size_t)v[1].shape[0],
-                                        v[2].buf, (size_t)count, (int)dimension);
+                                        v[2].buf, (size_t)count,
+                                        dimension == 2 || dimension == 3 ? (int)dimension : 0);
     Py_END_ALLOW_THREADS
     release_all(v, 4);
     if (status != SM_OK)

@@ -8,6 +8,7 @@ their rest length, and the worst long one) and barycentric coordinates
 import numpy as np
 import pytest
 
+from seqmorph import _core
 from seqmorph.errors import ArgumentError, MeshError
 from seqmorph.geometry.triangles import (all_of, any_of, barycentric, boundary_edges,
                                         edge_stretch, edges, extents, face_edges, face_normals,
@@ -260,6 +261,9 @@ def test_barycentric_coordinates_are_numpys_to_the_bit(rng, dimension):
     np.testing.assert_allclose(weights[:-1], share[:-1], atol=1e-6)
     with pytest.raises(ArgumentError, match="2-D or 3-D"):
         barycentric(np.zeros((3, 4)), np.zeros((5, 4)), corners[:3])
+    with pytest.raises(MeshError, match="points"):  # the kernel refuses it as well
+        _core.barycentric(np.zeros((3, 4)), np.zeros((5, 4)), corners[:3].astype(np.int32),
+                          np.empty((3, 3)))
     with pytest.raises(ArgumentError, match="vertices"):
         barycentric(points, v[:, :1], corners)
     with pytest.raises(ArgumentError, match="corners"):
