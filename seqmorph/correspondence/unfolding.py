@@ -359,30 +359,47 @@ class _Coverage:
     and reports with :meth:`moved`) or with a few vertices placed anew: one
     tree over the whole compatible mesh, in which a placing tried moves only
     its vertices' boxes, and back (refitting the whole tree for each took a
-    tenth of the unfolding's time at 135k vertices)."""
+    tenth of the unfolding's time at 135k vertices).
+
+    A placing tried asks again only for the points it can change: those
+    uncovered as the surface is, and those whose nearest triangle it moves.
+    Any other point is covered by a triangle that stays, and nearer ones can
+    only come closer (the count is the same as a query of them all)."""
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, reach: float):
-        self.vertices, self.reach = vertices, reach
+        self.vertices, self.faces, self.reach = vertices, faces, reach
         self.tree = TriangleTree(vertices, faces)
+        self.around = faces_around(faces, len(vertices))
         self.last_faces = {}  # id of a points array -> its last answer, to hint the next
+        # id of a points array -> (nearest face, uncovered) as the surface is, until it moves
+        self.as_is = {}
 
     def uncovered(self, points: np.ndarray, moved: np.ndarray | None = None,
                   positions: np.ndarray | None = None) -> int:
         """Of `points`, how many are uncovered, with the vertices `moved` at
         `positions` (none moved when None)."""
-        if moved is not None:
-            self.tree.move_some(moved, positions)
-        try:
+        if moved is None:
             found = self.tree.closest_points(points, self.last_faces.get(id(points)))
+            self.last_faces[id(points)] = found.face
+            self.as_is[id(points)] = found.face, found.distance > self.reach
+            return int(self.as_is[id(points)][1].sum())
+        face, uncovered = self.as_is.get(id(points)) or (self.last_faces.get(id(points)), None)
+        asked = slice(None)
+        if uncovered is not None:
+            touched = np.zeros(len(self.faces), dtype=bool)
+            touched[faces_of(self.around, moved, len(self.faces))] = True
+            asked = np.flatnonzero(uncovered | touched[face])
+        self.tree.move_some(moved, positions)
+        try:
+            found = self.tree.closest_points(points[asked], None if face is None else face[asked])
         finally:
-            if moved is not None:
-                self.tree.move_some(moved, self.vertices[moved])
-        self.last_faces[id(points)] = found.face
+            self.tree.move_some(moved, self.vertices[moved])
         return int((found.distance > self.reach).sum())
 
     def moved(self, ids: np.ndarray) -> None:
         """The vertices `ids` were moved in `vertices`."""
         self.tree.move_some(ids, self.vertices[ids])
+        self.as_is.clear()
 
 
 def _judge(out: ClosestPoints, faces: np.ndarray, around: tuple[np.ndarray, np.ndarray],
@@ -544,7 +561,8 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
             uncovered_now = functools.cache(lambda: coverage.uncovered(disk.points))
 
             def covered_as_well(moved, positions):
-                return coverage.uncovered(disk.points, moved, positions) <= uncovered_now()
+                now = uncovered_now()  # first: the placing's count asks only what it can change
+                return coverage.uncovered(disk.points, moved, positions) <= now
 
             best = _best_placing(lifted, out, faces, around, flipped, held, source_vertices,
                                  target.vertices, target_tree, target_features, rings,

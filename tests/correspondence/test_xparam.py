@@ -414,6 +414,14 @@ def test_coverage_counts_a_placing_tried_and_follows_the_one_kept():
     mesh[moved] = pushed                            # the placing kept
     coverage.moved(moved)
     assert coverage.uncovered(points) == fresh(tried)
+    # tried against the surface as it is now, which it has counted: a placing
+    # that covers its uncovered points again, and one that uncovers others
+    # while those stay uncovered, count as a query of every point does
+    assert coverage.uncovered(points, moved, vertices[moved]) == fresh(vertices) == 0
+    lowered = np.flatnonzero(vertices[:, 2] < -0.7)
+    both = tried.copy()
+    both[lowered] = vertices[lowered] * 0.8
+    assert coverage.uncovered(points, lowered, both[lowered]) == fresh(both) > fresh(tried)
 
 
 def test_an_eye_of_its_own_does_not_keep_the_body_from_unfolding(pair, monkeypatch):
