@@ -58,7 +58,7 @@ from ..geometry.kernels import (ClosestPoints, TriangleTree, VertexGraph, connec
                                 nearest_on_loops, plane_doubled_areas, untangle_plane)
 from ..geometry.pseudo_normals import FeatureNormals
 from ..geometry.triangles import (all_of, any_of, barycentric, boundary_edges, faces_around,
-                                  faces_of, used_vertices)
+                                  faces_of, numbering, used_vertices)
 from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
@@ -233,8 +233,7 @@ def _lift(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.
     loose = _enclosed(inside, graph, held)
     member = inside | loose
     ids = np.flatnonzero(member)
-    local = np.full(len(member), -1, dtype=np.int32)
-    local[ids] = np.arange(len(ids))
+    local = numbering(ids, len(member))
     near = faces_of(faces_at, ids, len(faces))
     whole = all_of(member, faces[near])
     fixed = held[ids]

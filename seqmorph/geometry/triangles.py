@@ -125,9 +125,10 @@ def distinct(values: np.ndarray, count: int) -> np.ndarray:
 
 def numbering(ids: np.ndarray, count: int) -> np.ndarray:
     """Where each of `ids` (ascending, in [0, count)) stands among them, as
-    an array to index by id (others undefined): a lookup, faster than a
-    search for the many corners of a piece."""
-    local = np.empty(count, dtype=np.int64)
+    an int32 array to index by id, -1 for the others (as the C kernels take
+    a part's numbering: VertexGraph.grown): a lookup, faster than a search
+    for the many corners of a piece."""
+    local = np.full(count, -1, dtype=np.int32)
     local[ids] = np.arange(len(ids))
     return local
 
