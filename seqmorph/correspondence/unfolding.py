@@ -365,10 +365,11 @@ class _Coverage:
     Any other point is covered by a triangle that stays, and nearer ones can
     only come closer (the count is the same as a query of them all)."""
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, reach: float):
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, reach: float,
+                 around: tuple[np.ndarray, np.ndarray]):
         self.vertices, self.faces, self.reach = vertices, faces, reach
         self.tree = TriangleTree(vertices, faces)
-        self.around = faces_around(faces, len(vertices))
+        self.around = around  # each vertex's triangles (faces_around), the caller's
         self.last_faces = {}  # id of a points array -> its last answer, to hint the next
         # id of a points array -> (nearest face, uncovered) as the surface is, until it moves
         self.as_is = {}
@@ -527,8 +528,8 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     target_tree and target_features: of the target's surface."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
     flipped = flipped_against(out.points, faces, target_tree, target_features, out.face[faces])
-    coverage = _Coverage(out.points, faces, reach)
     around = faces_around(faces, len(out.points))
+    coverage = _Coverage(out.points, faces, reach, around)
     edges_at = faces_around(edges, len(out.points))
     graph = VertexGraph(len(out.points), edges)
     rings = _fold_rings(out.points, edges, target)

@@ -395,11 +395,12 @@ def test_coverage_counts_a_placing_tried_and_follows_the_one_kept():
     from conftest import icosphere
     from seqmorph.geometry.kernels import closest_points
     from seqmorph.correspondence.unfolding import _Coverage
+    from seqmorph.geometry.triangles import faces_around
     vertices, faces = icosphere(3)
     points = vertices * 1.02
     reach = 0.03
     mesh = vertices.copy()
-    coverage = _Coverage(mesh, faces, reach)
+    coverage = _Coverage(mesh, faces, reach, faces_around(faces, len(mesh)))
 
     def fresh(placed):
         return int((closest_points(placed, faces, points).distance > reach).sum())
