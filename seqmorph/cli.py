@@ -284,15 +284,15 @@ def _morph(args) -> None:
 def _xparam(args) -> None:
     source_mesh, target_mesh = _mesh_pair(args)
     start = time.perf_counter()
-    source = bind(*source_mesh)
-    # the target's weights are not read (cross_parameterize)
+    # neither mesh's weights are read (cross_parameterize makes the few it needs)
+    source = cage_mesh(*source_mesh)
     target = cage_mesh(*target_mesh, layout=source.cage.layout, like=source.rig)
     bound = time.perf_counter() - start
     compatible = cross_parameterize(source, target)
     io.write_obj(args.out, compatible.vertices, compatible.faces)
     print(f"compatible mesh: {len(compatible.vertices)} vertices of {args.source_rest} on "
           f"{args.target_rest}")
-    print("time: " + ", ".join([f"binding the source and caging the target "
+    print("time: " + ", ".join([f"caging both meshes "
                                 f"{bound * 1000:.0f} ms"] +
                                [f"{stage} {seconds * 1000:.0f} ms"
                                 for stage, seconds in compatible.timings.items()]))

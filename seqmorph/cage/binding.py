@@ -71,6 +71,20 @@ class CagedMesh:
     def rig(self) -> Rig:
         return self.skeleton.rig
 
+    def weights_of(self, rows: np.ndarray) -> np.ndarray:
+        """bind's weights (k, c) of the vertices `rows` alone, for a caller
+        that reads a few of them (seqmorph.correspondence.xparam): the same
+        asked of a CagedMesh or of its Binding. A Binding's own rows can
+        differ from these in the last bit (products over fewer rows round
+        otherwise), so every caller asks this, never a Binding's rows."""
+        rows = np.asarray(rows, dtype=np.intp)
+        if rows.size == 0:  # nothing to weigh: no limb roots to find either
+            return np.zeros((0, len(self.cage.vertices)))
+        return region_weights(self.cage, self.vertices, self.labels, self._limb_roots(), rows)[0]
+
+    def _limb_roots(self) -> LimbRoots:
+        return limb_roots(self.cage, self.skeleton, self.vertices, self.faces, self.labels)
+
 
 @dataclasses.dataclass
 class Binding(CagedMesh):
@@ -103,6 +117,9 @@ class Binding(CagedMesh):
         """The binding whose weights this one's were fitted from, or this
         one: the binding every cage sequence of the mesh is extracted with."""
         return self if self.fitted_from is None else self.fitted_from
+
+    def _limb_roots(self) -> LimbRoots:
+        return self.limb_roots  # found when it was bound (or, by bind_on, on another mesh)
 
     @property
     def input_count(self) -> int:

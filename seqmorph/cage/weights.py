@@ -185,14 +185,23 @@ def _take_limb_roots(cage: Cage, points: np.ndarray, roots: LimbRoots,
         weights[ids] = (1 - share) * weights[ids] + share * limb_weights
 
 
-def region_weights(cage: Cage, points, labels,
-                   roots: LimbRoots) -> tuple[np.ndarray, WeightQuality]:
+def region_weights(cage: Cage, points, labels, roots: LimbRoots,
+                   rows: np.ndarray | None = None) -> tuple[np.ndarray, WeightQuality]:
     """Weights (n, c) of `points` (n, 3), each bound in the cage of its
     region `labels` (n,), with the shares `roots` of the points at the
     limbs' roots in their limbs (seqmorph.cage.limb_roots), and their
-    quality (see the module docstring)."""
+    quality (see the module docstring). rows: only the weights (k, c) of
+    these points (and their quality), each row as among all of them: the
+    rows are made one by one, and only the exactness mended (below) is
+    measured against the size of all the points."""
     points = np.asarray(points, dtype=np.float64)
     labels = np.asarray(labels)
+    # mean value coordinates of a point all but on a face (a vertex beside
+    # a cross-section, near its ring's fan) lose digits: rows reproducing
+    # their point worse than EXACT of this are made exact again (below)
+    scale = max(float(np.ptp(points, axis=0).max(initial=0.0)), 1e-300) if len(points) else 1.0
+    if rows is not None:
+        points, labels, roots = points[rows], labels[rows], roots.of(rows)
     weights = np.zeros((len(points), len(cage.vertices)))
     for r in range(len(cage.regions)):
         ids = np.flatnonzero(labels == r)
@@ -206,10 +215,6 @@ def region_weights(cage: Cage, points, labels,
         ids = wild[labels[wild] == r]
         mix = np.clip((total[ids] - SAFE_SUM) / (FALLBACK_SUM - SAFE_SUM), 0.0, 1.0)[:, None]
         weights[ids] = (1 - mix) * weights[ids] + mix * _fallback(cage, int(r), points[ids])
-    # Mean value coordinates of a point all but on a face (a vertex beside a
-    # cross-section, near its ring's fan) lose digits: such rows are made
-    # exact again.
-    scale = max(float(np.ptp(points, axis=0).max(initial=0.0)), 1e-300)
     off = np.linalg.norm(weights @ cage.vertices - points, axis=1) > EXACT * scale
     for r in np.unique(labels[off]):
         ids = np.flatnonzero(off & (labels == r))

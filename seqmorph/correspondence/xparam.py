@@ -64,7 +64,7 @@ import time
 import numpy as np
 
 from .._arrays import abs_row_sums
-from ..cage.binding import Binding, CagedMesh, check_pair
+from ..cage.binding import CagedMesh, check_pair
 from ..geometry.kernels import ClosestPoints, TriangleTree, closest_points, mvc_weights
 from ..geometry.pseudo_normals import FeatureNormals
 from ..geometry.triangles import (areas, barycentric, edges, outward, scatter_add,
@@ -110,7 +110,7 @@ def _uniform_laplacian(vertex_count: int, edges: np.ndarray):
     return rows, cols, values
 
 
-def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: Binding, target: CagedMesh,
+def _undegenerate(projected: ClosestPoints, faces: np.ndarray, source: CagedMesh, target: CagedMesh,
                   tiny_area: float, rounds: int = 3) -> np.ndarray:
     """Projection flattens a few triangles that the source did not have
     flat: two neighbours sent to one point where the target has a spike
@@ -151,7 +151,7 @@ def _body(vertices: np.ndarray, faces: np.ndarray, markers: np.ndarray,
     return (marked | np.isin(piece, attached)) & on_surface
 
 
-def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
+def _aligned(source: CagedMesh, target_cage: np.ndarray) -> np.ndarray:
     """The source rest mesh carried into the target's cage (c, 3) for the
     first guess: by mean value coordinates in the whole cage where they are
     tame (sum of |w| up to WHOLE_CAGE_SUM), which vary smoothly across the
@@ -162,26 +162,28 @@ def _aligned(source: Binding, target_cage: np.ndarray) -> np.ndarray:
     135k vertices, for three more arrays of that size). The whole cage's
     weights are made ALIGN_BLOCK rows at a time and only their positions
     kept: all of them at once were an (n, c) array used once (285 MB at
-    135k vertices, 0.3-0.6 s of first touch alone)."""
+    135k vertices, 0.3-0.6 s of first touch alone). The region weights
+    are made for the rows mixed in only (CagedMesh.weights_of: the cat's
+    139 of 7,207), so the source needs no weights of its own."""
     points, out = source.vertices, np.empty((len(source.vertices), 3))
+    mix = np.empty((len(points), 1))
     for start in range(0, len(points), ALIGN_BLOCK):
         block = slice(start, start + ALIGN_BLOCK)
         whole = mvc_weights(source.cage.vertices, source.cage.faces, points[block])
-        mix = np.clip((abs_row_sums(whole) - WHOLE_CAGE_SUM) / WHOLE_CAGE_SUM_BAND,
-                      0.0, 1.0)[:, None]
-        out[block] = (1.0 - mix) * (whole @ target_cage)
-        # the region weights' positions only where they are mixed in (a few
-        # rows), not a product over all of the binding's (n, c) weights
-        wild = np.flatnonzero(mix[:, 0] > 0)
-        out[start + wild] += mix[wild] * (source.weights[start + wild] @ target_cage)
+        mix[block] = np.clip((abs_row_sums(whole) - WHOLE_CAGE_SUM) / WHOLE_CAGE_SUM_BAND,
+                             0.0, 1.0)[:, None]
+        out[block] = (1.0 - mix[block]) * (whole @ target_cage)
+    wild = np.flatnonzero(mix[:, 0] > 0)
+    out[wild] += mix[wild] * (source.weights_of(wild) @ target_cage)
     return out
 
 
-def cross_parameterize(source: Binding, target: CagedMesh) -> CompatibleMesh:
+def cross_parameterize(source: CagedMesh, target: CagedMesh) -> CompatibleMesh:
     """The source rest mesh's connectivity with every vertex placed on the
-    target rest mesh's surface (see the module docstring). Of the target
-    it reads the mesh, skeleton and cage only: a Binding, or a CagedMesh
-    (seqmorph.cage.binding.cage_mesh) where its weights are not wanted."""
+    target rest mesh's surface (see the module docstring). It reads the
+    meshes, skeletons and cages, and the source's weights of a few rows it
+    makes itself: each side a Binding, or a CagedMesh (seqmorph.cage.
+    binding.cage_mesh) where its weights are not wanted, alike."""
     check_pair(source, target)
     # Normals are compared across the two meshes: each is taken outward
     # (an inside-out source or target flipped 13 % of the triangles).

@@ -9,6 +9,7 @@ import pytest
 
 import seqmorph
 from seqmorph import synthetic
+from seqmorph.cage.binding import cage_mesh
 from seqmorph.cage.limb_roots import LimbRoots, _fold_depths
 from seqmorph.cage.weights import region_weights
 from seqmorph.skeleton.frames import axis_angle_rotation
@@ -82,3 +83,21 @@ def test_the_shares_do_not_depend_on_the_horses_place_size_or_facing(horse):
     assert (~same).sum() <= 3
     difference = np.abs(other.limb_roots.share - binding.limb_roots.share)[same]
     assert binding.limb_roots.share.any() and difference.max() < 1e-6
+
+
+def test_weights_of_a_few_rows_are_binds_rows_made_alone(horse):
+    # What reads a few rows of the weights (the compatible mesh's alignment) makes those
+    # alone, with the limb roots found on the whole mesh: the same of a mesh only caged
+    # as of its binding, and bind's rows to rounding (products over fewer rows).
+    binding, _ = horse
+    v, f = seqmorph.io.read_obj(shared_data("horse-gallop", "horse-gallop-01.obj"))
+    rig = seqmorph.load_rig(REPO / "examples" / "rigs" / "horse-gallop-01.json", len(v))
+    caged = cage_mesh(v, f, rig)
+    rows = np.concatenate([np.flatnonzero(binding.limb_roots.share > 0)[::5],
+                           np.flatnonzero(binding.limb_roots.share == 0)[::97]])
+    assert (binding.limb_roots.share[rows] > 0).sum() > 20  # the limb roots' rows are asked
+    made = binding.weights_of(rows)
+    assert np.array_equal(caged.weights_of(rows), made)
+    assert np.allclose(made, binding.weights[rows], rtol=0, atol=1e-14)
+    assert np.allclose(made @ binding.cage.vertices, binding.vertices[rows], rtol=0, atol=1e-12)
+    assert caged.weights_of(np.zeros(0, dtype=int)).shape == (0, len(binding.cage.vertices))

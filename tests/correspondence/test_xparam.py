@@ -8,8 +8,10 @@ import pytest
 import seqmorph
 from seqmorph import synthetic
 from seqmorph.cage.binding import Binding, cage_mesh
-from seqmorph.geometry.kernels import closest_points
-from seqmorph.correspondence.xparam import _undegenerate, cross_parameterize, surface_quality
+from seqmorph._arrays import abs_row_sums
+from seqmorph.geometry.kernels import closest_points, mvc_weights
+from seqmorph.correspondence.xparam import (WHOLE_CAGE_SUM, WHOLE_CAGE_SUM_BAND, _aligned,
+                                            _undegenerate, cross_parameterize, surface_quality)
 
 
 @pytest.mark.parametrize("source_name, target_name", [("tabby", "hound"), ("hound", "tabby")])
@@ -55,6 +57,23 @@ def test_a_target_only_caged_gives_the_compatible_mesh_its_binding_gives(pair):
     assert set(target.timings) - set(caged.timings) == {"mvc"}
     assert np.array_equal(cross_parameterize(source, caged).vertices,
                           cross_parameterize(source, target).vertices)
+
+
+def test_a_source_only_caged_is_aligned_as_its_binding_is(pair):
+    # The xparam command cages its source without weights too: the alignment makes the
+    # region weights of the rows it mixes in (where the whole cage passes too close),
+    # so a caged source and its binding start the fitting from the same mesh.
+    character, source = pair["sphinx"]
+    caged = cage_mesh(character.vertices, character.faces, character.rig)
+    target_cage = pair["elephant"][1].cage.vertices
+    whole = mvc_weights(source.cage.vertices, source.cage.faces, source.vertices)
+    assert (abs_row_sums(whole) > WHOLE_CAGE_SUM).sum() > 100  # rows that mix them in
+    aligned = _aligned(caged, target_cage)
+    assert np.array_equal(aligned, _aligned(source, target_cage))
+    # the binding's own rows, as a product over them all, give the same mesh to rounding
+    mix = np.clip((abs_row_sums(whole) - WHOLE_CAGE_SUM) / WHOLE_CAGE_SUM_BAND, 0, 1)[:, None]
+    expected = (1 - mix) * (whole @ target_cage) + mix * (source.weights @ target_cage)
+    assert np.allclose(aligned, expected, rtol=0, atol=1e-12)
 
 
 def test_cli_xparam_writes_the_compatible_mesh_and_its_figures(tmp_path, capsys):
