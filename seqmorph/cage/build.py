@@ -379,8 +379,7 @@ def _branch(rig, j: int, openings: dict, positions: np.ndarray, frames: np.ndarr
     for polygon in polygons:
         if set(polygon) in openings:
             continue
-        start = polygon.index(min(polygon))  # fan from the lowest index: deterministic
-        polygon = polygon[start:] + polygon[:start]
+        # a fan from its first, lowest, index: the same for every mesh of the layout
         faces += [[ids[polygon[0]], ids[polygon[i]], ids[polygon[i + 1]]]
                   for i in range(1, len(polygon) - 1)]
     return faces

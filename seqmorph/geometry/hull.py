@@ -34,10 +34,13 @@ def _polygons(points: np.ndarray, tolerance: float) -> list[list[int]] | None:
     distance = normal @ points.T - np.einsum("tk,tk->t", normal, a)[:, None]  # (t, n)
     below, above = (distance <= tolerance).all(axis=1), (distance >= -tolerance).all(axis=1)
     # Each supporting plane's set of points on it, once (its first triple's
-    # normal, turned outward), in the order of the triples.
+    # normal, turned outward), in the order of the triples; a set's key is
+    # its row of bits as one opaque value (np.unique over rows sorts
+    # columns one by one).
     supporting = np.flatnonzero(below | above)
     on = np.abs(distance[supporting]) <= tolerance                        # (k, n)
-    _, first = np.unique(np.packbits(on, axis=1), axis=0, return_index=True)
+    bits = np.ascontiguousarray(np.packbits(on, axis=1))
+    _, first = np.unique(bits.view(f"V{bits.shape[1]}").ravel(), return_index=True)
     first = np.sort(first)
     on, t = on[first], supporting[first]
     outward = np.where(below[t, None], normal[t], -normal[t])
@@ -47,32 +50,38 @@ def _polygons(points: np.ndarray, tolerance: float) -> list[list[int]] | None:
     within = (count @ count.T) == count.sum(axis=1)[:, None]
     np.fill_diagonal(within, False)
     maximal = ~within.any(axis=1)
-    facets = [(np.flatnonzero(row), direction) for row, direction in
-              zip(on[maximal], outward[maximal])]
-    polygons = []
-    for ids, outward in facets:
-        p = points[ids] - points[ids].mean(axis=0)
-        e1 = p[0] / np.linalg.norm(p[0])
-        e2 = np.cross(outward, e1)
-        order = np.argsort(np.arctan2(p @ e2, p @ e1))  # counter-clockwise seen from outside
-        polygons.append([int(i) for i in ids[order]])
+    # Every facet's points (ascending) counter-clockwise seen from outside,
+    # all facets at once: by their angle about the facet's centre, from its
+    # first point.
+    facet, ids = np.nonzero(on[maximal])
+    starts = np.flatnonzero(np.diff(facet, prepend=-1))
+    sizes = np.diff(np.append(starts, len(facet)))
+    p = points[ids] - (np.add.reduceat(points[ids], starts, axis=0) / sizes[:, None])[facet]
+    e1 = p[starts] / np.linalg.norm(p[starts], axis=1)[:, None]
+    e2 = np.cross(outward[maximal], e1)
+    angle = np.arctan2(np.einsum("ij,ij->i", p, e2[facet]), np.einsum("ij,ij->i", p, e1[facet]))
+    ordered = ids[np.lexsort((angle, facet))]
+    following = np.roll(ordered, -1)
+    following[starts + sizes - 1] = ordered[starts]
     # A valid hull uses every polygon edge exactly once in each direction.
-    directed = [(p[i], p[(i + 1) % len(p)]) for p in polygons for i in range(len(p))]
-    unique = set(directed)
-    if len(unique) != len(directed) or any((b, a) not in unique for a, b in directed):
+    step, back = ordered * len(points) + following, following * len(points) + ordered
+    if len(np.unique(step)) != len(step) or not np.isin(back, step).all():
         return None
-    return polygons
+    # each from its lowest index, so that a fan from its first vertex is
+    # the same whatever rounding chose as the first angle
+    return [np.roll(polygon, -int(np.argmin(polygon))).tolist()
+            for polygon in np.split(ordered, starts[1:])]
 
 
 def hull_polygons(points, tolerance: float = 0.02,
                   required: list[set[int]] = ()) -> list[list[int]]:
     """Facets of the convex hull of `points` (n, 3) as vertex-index polygons,
-    counter-clockwise seen from outside. Points within `tolerance` of a
-    facet's plane belong to it; the tolerance is lowered until the facets
-    close up and each `required` index set is a facet of its own (not merged
-    into a larger one). Raises ValueError when the points are (nearly) flat
-    or a required set is no facet. Results are remembered: every mesh of a
-    standard skeleton asks for the same hulls."""
+    counter-clockwise seen from outside, each from its lowest index. Points
+    within `tolerance` of a facet's plane belong to it; the tolerance is
+    lowered until the facets close up and each `required` index set is a
+    facet of its own (not merged into a larger one). Raises ValueError when
+    the points are (nearly) flat or a required set is no facet. Results are
+    remembered: every mesh of a standard skeleton asks for the same hulls."""
     p = np.ascontiguousarray(points, dtype=np.float64)
     key = tuple(frozenset(r) for r in required)
     return [list(polygon) for polygon in _hull(p.tobytes(), p.shape, float(tolerance), key)]

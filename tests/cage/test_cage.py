@@ -126,6 +126,38 @@ def test_hull_polygons_of_a_cube():
         hull_polygons(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.0]]))
 
 
+def _outward_and_from_lowest(points, polygons):
+    centre = points.mean(axis=0)
+    for polygon in polygons:
+        p = points[polygon]
+        assert np.cross(p[1] - p[0], p[2] - p[1]) @ (p[0] - centre) > 0
+        assert polygon[0] == min(polygon)
+
+
+def test_hull_polygons_of_points_in_general_position_are_scipys_hull(rng):
+    from scipy.spatial import ConvexHull
+    for _ in range(20):
+        points = rng.normal(size=(int(rng.integers(6, 30)), 3))
+        polygons = hull_polygons(points, tolerance=1e-9)
+        assert sorted(map(sorted, polygons)) == sorted(map(sorted,
+                                                           ConvexHull(points).simplices.tolist()))
+        _outward_and_from_lowest(points, polygons)
+
+
+def test_hull_polygons_merge_a_rings_points_into_one_facet(rng):
+    # two parallel rings of 8, turned anyhow: two octagons and 8 rectangles between
+    angle = 2 * np.pi * np.arange(8) / 8
+    ring = np.column_stack([np.cos(angle), np.sin(angle), np.zeros(8)])
+    turn = minimal_rotation(np.array([0, 0, 1.0]), rng.normal(size=3))
+    points = np.vstack([ring, ring + [0, 0, 1.5]]) @ turn.T + rng.normal(size=3)
+    polygons = hull_polygons(points, required=[set(range(8)), set(range(8, 16))])
+    assert sorted(len(p) for p in polygons) == [4] * 8 + [8, 8]
+    _outward_and_from_lowest(points, polygons)
+    octagons = [p for p in polygons if len(p) == 8]
+    # round each ring in order, one way for the bottom and the other for the top
+    assert sorted(octagons) == [[0, 7, 6, 5, 4, 3, 2, 1], [8, 9, 10, 11, 12, 13, 14, 15]]
+
+
 def test_a_virtual_joint_gets_a_ring_that_encloses_the_mesh():
     c = synthetic.make_character("hound")
     data = c.rig.to_dict()
