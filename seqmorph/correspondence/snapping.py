@@ -31,7 +31,7 @@ import numpy as np
 
 from ..geometry.kernels import ClosestPoints, TriangleTree
 from ..geometry.pseudo_normals import FeatureNormals
-from ..geometry.triangles import faces_around, faces_of, ranges, spans, used_vertices
+from ..geometry.triangles import distinct, faces_around, faces_of, ranges, spans, used_vertices
 from .unfolding import flipped_against
 
 __all__ = ["snap_to_target_vertices"]
@@ -75,8 +75,12 @@ def _fewest_flips(points: np.ndarray, faces: np.ndarray, vertices: np.ndarray,
     star_faces = around[star_entries]                                   # (S,)
     # spots: the target triangles' corners under the star's corners, per vertex
     under = target_faces[landed_face[faces[star_faces]]].reshape(len(star_faces), -1)
-    pairs = np.unique(np.column_stack([np.repeat(star_owner, under.shape[1]), under.ravel()]),
-                      axis=0)
+    # each (vertex, target corner) once, by vertex then corner, as one key each
+    # (np.unique over rows sorts their columns one by one)
+    width = len(target_vertices)
+    keys = distinct(np.repeat(star_owner, under.shape[1]) * width + under.ravel(),
+                    len(vertices) * width)
+    pairs = np.column_stack([keys // width, keys % width])
     spot_count = np.bincount(pairs[:, 0], minlength=len(vertices)) + 1  # + where it is
     spot_first = np.cumsum(spot_count) - spot_count
     spot_vertex = np.full(int(spot_count.sum()), -1)
