@@ -1705,6 +1705,45 @@ static PyObject *py_edge_length_totals(PyObject *module, PyObject *args, PyObjec
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(edge_path_distances_doc,
+             "edge_path_distances(vertices, edges, seeds, start, limit, distance)\n\n"
+             "Write into `distance` (n,) float64 each vertex's shortest path length along\n"
+             "`edges` (e, 2) int32 of `vertices` (n, 3) float64 from any of `seeds` (k,) int32,\n"
+             "seed i being start[i] ((k,) float64) away from where the paths begin; inf where\n"
+             "no path is shorter than `limit`.");
+
+static PyObject *py_edge_path_distances(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"vertices", "edges", "seeds", "start", "limit", "distance", NULL};
+    PyObject *objs[5];
+    double limit;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOdO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &limit, &objs[4]))
+        return NULL;
+    Py_buffer v[5];
+    array_spec specs[5] = {{"vertices", 'd', 2, {ANY, 3}, 0}, {"edges", 'i', 2, {ANY, 2}, 0},
+                           {"seeds", 'i', 1, {ANY}, 0}, {"start", 'd', 1, {ANY}, 0},
+                           {"distance", 'd', 1, {ANY}, 1}};
+    if (get_arrays(objs, v, specs, 0, 3) < 0)
+        return NULL;
+    specs[3].shape[0] = v[2].shape[0];
+    specs[4].shape[0] = v[0].shape[0];
+    if (get_arrays(objs, v, specs, 3, 5) < 0)
+        return NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_edge_path_distances(v[4].buf, v[0].buf, (size_t)v[0].shape[0], v[1].buf,
+                                    (size_t)v[1].shape[0], v[2].buf, v[3].buf,
+                                    (size_t)v[2].shape[0], limit);
+    Py_END_ALLOW_THREADS
+    release_all(v, 5);
+    if (status != SM_OK)
+        return raise_status(module, status,
+                            status == SM_ERR_INDEX_OUT_OF_RANGE ? "edges" : "vertices",
+                            (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(edge_lengths_doc,
              "edge_lengths(positions, edges, lengths)\n\n"
              "Write the length of each of `edges` (e, 2) int32 in each frame of `positions`\n"
@@ -2173,6 +2212,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, feature_normals_doc},
     {"faces_against", (PyCFunction)(void (*)(void))py_faces_against,
      METH_VARARGS | METH_KEYWORDS, faces_against_doc},
+    {"edge_path_distances", (PyCFunction)(void (*)(void))py_edge_path_distances,
+     METH_VARARGS | METH_KEYWORDS, edge_path_distances_doc},
     {"edge_lengths", (PyCFunction)(void (*)(void))py_edge_lengths, METH_VARARGS | METH_KEYWORDS,
      edge_lengths_doc},
     {"edge_length_totals", (PyCFunction)(void (*)(void))py_edge_length_totals,

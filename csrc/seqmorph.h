@@ -310,6 +310,20 @@ sm_status sm_vertex_graph_grow(const sm_vertex_graph *graph, const int32_t *loca
                                const int32_t *ids, size_t count, size_t rings,
                                unsigned char *reached);
 
+/* ---- shortest paths along edges ---- */
+/*
+ * distance: out, vertex_count, each vertex's shortest path length along the
+ * edges (edge_count pairs of vertex indices) from any of the seeds
+ * (seed_count vertex indices), seed s being start[s] away from where the
+ * paths begin: the least over paths of the start plus each edge's length
+ * (the square root of dx^2 + dy^2 + dz^2 of its ends' vertices, 3 doubles
+ * each) added in the path's order; INFINITY where no path is shorter than
+ * `limit`. Seeds whose start is not below the limit (or NaN) start nothing.
+ */
+sm_status sm_edge_path_distances(double *distance, const double *vertices, size_t vertex_count,
+                                 const int32_t *edges, size_t edge_count, const int32_t *seeds,
+                                 const double *start, size_t seed_count, double limit);
+
 /* ---- edge strain ---- */
 /*
  * The (edge, frame) pairs whose squared length leaves [low[f], high[f]]

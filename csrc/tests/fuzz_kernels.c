@@ -327,6 +327,18 @@ int main(void)
             CHECK(fault || boundary_count == 0 || (size_t)loop_ends[loops - 1] == boundary_count);
         }
 
+        {   /* shortest edge paths: the faces' corners as edges, the hints as seeds */
+            double path[MAX_VERTICES], path_start[MAX_POINTS];
+            double limit = next(4) ? uniform(&state, 0.0, 4.0) : next(2) ? INFINITY : NAN;
+            for (size_t k = 0; k < np; k++)
+                path_start[k] = coordinate(hostile);
+            s = sm_edge_path_distances(path, vertices, nv, faces, (3 * nf) / 2, hints, path_start,
+                                       np, limit);
+            CHECK(known(s));
+            for (size_t k = 0; s == SM_OK && k < nv; k++)
+                CHECK(path[k] == INFINITY || path[k] < limit);
+        }
+
         {   /* the faces' first corners as edges; vertices as nv / 2 vertices x 2 frames */
             double rest[MAX_FACES], low[2] = {0.25, 0.5}, high[2] = {4.0, 2.0};
             int32_t beyond_edges[4], beyond_frames[4];

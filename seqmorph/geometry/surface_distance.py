@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .triangles import spans
+from .. import _core
+from .._arrays import as_float64, as_int32, check_shape
+from ..errors import ArgumentError
 
 __all__ = ["edge_path_distances"]
 
@@ -17,33 +19,17 @@ def edge_path_distances(vertices: np.ndarray, edges: np.ndarray, seeds: np.ndarr
     vertex from any of the `seeds` (k,), seed i being `start[i]` away from
     where the paths begin; inf where no path is shorter than `limit`.
 
-    Label-correcting: each round relaxes only the edges leaving the
-    vertices the previous round improved, so a band of the mesh near the
-    seeds costs in proportion to that band, not to the mesh."""
-    v = np.asarray(vertices, dtype=np.float64)
-    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    distance = np.full(len(v), np.inf)
-    seeds = np.asarray(seeds, dtype=np.int64)
-    start = np.asarray(start, dtype=np.float64)
-    near = start < limit
-    np.minimum.at(distance, seeds[near], start[near])
-    # Both directions of every edge, grouped by the vertex they leave.
-    tail = np.concatenate([e[:, 0], e[:, 1]])
-    head = np.concatenate([e[:, 1], e[:, 0]])
-    order = np.argsort(tail, kind="stable")
-    tail, head = tail[order], head[order]
-    length = np.linalg.norm(v[tail] - v[head], axis=1)
-    first = np.searchsorted(tail, np.arange(len(v) + 1))
-    frontier = np.unique(seeds[near])
-    best = np.full(len(v), np.inf)
-    while frontier.size:
-        out = spans(first, frontier)[1]
-        reach = distance[tail[out]] + length[out]
-        to = head[out]
-        better = (reach < distance[to]) & (reach < limit)
-        to, reach = to[better], reach[better]
-        np.minimum.at(best, to, reach)
-        frontier = np.unique(to)
-        distance[frontier] = best[frontier]
-        best[frontier] = np.inf
+    Dijkstra's algorithm in C (csrc/surface_distance.c), over the band of
+    the mesh nearer the seeds than `limit` only: the cost follows that
+    band, not the mesh."""
+    v = as_float64(vertices, "vertices")
+    check_shape(v, "vertices", (None, 3))
+    e = as_int32(np.asarray(edges).reshape(-1, 2), "edges")
+    s = as_int32(np.asarray(seeds).ravel(), "seeds")
+    begin = as_float64(np.asarray(start).ravel(), "start")
+    check_shape(begin, "start", (len(s),))
+    if s.size and (s.min() < 0 or s.max() >= len(v)):
+        raise ArgumentError("seeds: vertex index out of range")
+    distance = np.empty(len(v))
+    _core.edge_path_distances(v, e, s, begin, float(limit), distance)
     return distance
