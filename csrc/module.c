@@ -1744,6 +1744,47 @@ static PyObject *py_edge_path_distances(PyObject *module, PyObject *args, PyObje
     Py_RETURN_NONE;
 }
 
+PyDoc_STRVAR(fold_depths_doc,
+             "fold_depths(points, along, queries, pool, near, depth)\n\n"
+             "Write into `depth` (k,) float64, for each of `queries` (k,) int32, the most by\n"
+             "which a vertex of `pool` (p,) int32 of `points` (n, 3) float64 nearer than `near`\n"
+             "to it is farther along the surface (`along` (n,) float64), beyond their distance\n"
+             "apart; 0 where none is.");
+
+static PyObject *py_fold_depths(PyObject *module, PyObject *args, PyObject *kwargs)
+{
+    static char *keywords[] = {"points", "along", "queries", "pool", "near", "depth", NULL};
+    PyObject *objs[5];
+    double near;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOOOdO", keywords, &objs[0], &objs[1],
+                                     &objs[2], &objs[3], &near, &objs[4]))
+        return NULL;
+    Py_buffer v[5];
+    array_spec specs[5] = {{"points", 'd', 2, {ANY, 3}, 0}, {"along", 'd', 1, {ANY}, 0},
+                           {"queries", 'i', 1, {ANY}, 0}, {"pool", 'i', 1, {ANY}, 0},
+                           {"depth", 'd', 1, {ANY}, 1}};
+    if (get_arrays(objs, v, specs, 0, 1) < 0)
+        return NULL;
+    specs[1].shape[0] = v[0].shape[0];
+    if (get_arrays(objs, v, specs, 1, 4) < 0)
+        return NULL;
+    specs[4].shape[0] = v[2].shape[0];
+    if (get_arrays(objs, v, specs, 4, 5) < 0)
+        return NULL;
+    sm_status status;
+    Py_BEGIN_ALLOW_THREADS
+    status = sm_fold_depths(v[4].buf, v[0].buf, (size_t)v[0].shape[0], v[1].buf, v[2].buf,
+                            (size_t)v[2].shape[0], v[3].buf, (size_t)v[3].shape[0], near);
+    Py_END_ALLOW_THREADS
+    release_all(v, 5);
+    if (status != SM_OK)
+        return raise_status(module, status,
+                            status == SM_ERR_INDEX_OUT_OF_RANGE ? "queries and pool"
+                                                                : "points, along and near",
+                            (size_t)-1);
+    Py_RETURN_NONE;
+}
+
 PyDoc_STRVAR(edge_lengths_doc,
              "edge_lengths(positions, edges, lengths)\n\n"
              "Write the length of each of `edges` (e, 2) int32 in each frame of `positions`\n"
@@ -2214,6 +2255,8 @@ static PyMethodDef methods[] = {
      METH_VARARGS | METH_KEYWORDS, faces_against_doc},
     {"edge_path_distances", (PyCFunction)(void (*)(void))py_edge_path_distances,
      METH_VARARGS | METH_KEYWORDS, edge_path_distances_doc},
+    {"fold_depths", (PyCFunction)(void (*)(void))py_fold_depths, METH_VARARGS | METH_KEYWORDS,
+     fold_depths_doc},
     {"edge_lengths", (PyCFunction)(void (*)(void))py_edge_lengths, METH_VARARGS | METH_KEYWORDS,
      edge_lengths_doc},
     {"edge_length_totals", (PyCFunction)(void (*)(void))py_edge_length_totals,

@@ -324,6 +324,20 @@ sm_status sm_edge_path_distances(double *distance, const double *vertices, size_
                                  const int32_t *edges, size_t edge_count, const int32_t *seeds,
                                  const double *start, size_t seed_count, double limit);
 
+/* ---- fold depths ---- */
+/*
+ * depth: out, query_count: for each vertex queries[q] of `points`
+ * (point_count x 3), the most by which a vertex of `pool` (pool_count
+ * indices) nearer than `near` to it in space is farther along the surface
+ * (along, point_count), beyond their distance apart: (along[o] - along[q])
+ * - |o - q|, 0 where none is (or the largest is below 0).
+ * SM_ERR_NOT_FINITE for NaN or infinite points or along, a `near` not
+ * above 0, or a point beyond 2^52 cells of `near` from the origin.
+ */
+sm_status sm_fold_depths(double *depth, const double *points, size_t point_count,
+                         const double *along, const int32_t *queries, size_t query_count,
+                         const int32_t *pool, size_t pool_count, double near);
+
 /* ---- edge strain ---- */
 /*
  * The (edge, frame) pairs whose squared length leaves [low[f], high[f]]

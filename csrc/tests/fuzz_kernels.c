@@ -339,6 +339,17 @@ int main(void)
                 CHECK(path[k] == INFINITY || path[k] < limit);
         }
 
+        {   /* fold depths: the hints as queries, the faces' corners as the pool */
+            double depth[MAX_POINTS], along[MAX_VERTICES];
+            for (size_t k = 0; k < nv; k++)
+                along[k] = coordinate(hostile);
+            s = sm_fold_depths(depth, vertices, nv, along, hints, np, faces, nf,
+                               next(4) ? uniform(&state, 0.0, 2.0) : coordinate(1));
+            CHECK(known(s));
+            for (size_t k = 0; s == SM_OK && k < np; k++)
+                CHECK(depth[k] >= 0.0);
+        }
+
         {   /* the faces' first corners as edges; vertices as nv / 2 vertices x 2 frames */
             double rest[MAX_FACES], low[2] = {0.25, 0.5}, high[2] = {4.0, 2.0};
             int32_t beyond_edges[4], beyond_frames[4];

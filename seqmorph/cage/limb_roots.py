@@ -39,8 +39,10 @@ import dataclasses
 
 import numpy as np
 
+from .. import _core
+from .._arrays import as_int32
 from ..geometry.surface_distance import edge_path_distances
-from ..geometry.triangles import all_of, edges, ranges
+from ..geometry.triangles import all_of, edges
 from ..skeleton.joints import Skeleton
 from .build import Cage, vertex_scales
 from .segmentation import tree_regions
@@ -100,31 +102,13 @@ def _fold_depths(points: np.ndarray, along: np.ndarray, queries: np.ndarray,
     """For each vertex `queries` (k,), the most by which a vertex of `pool`
     within `near` of it in space is farther along the surface (`along`
     (n,)) than it is, beyond their distance apart: (k,), 0 where the
-    surface does not fold. The pool is bucketed on a grid of cells `near`
-    wide, so each query looks at the 27 cells round its own only."""
-    cells = np.floor(points[pool] / near).astype(np.int64)
-    low = cells.min(axis=0) - 1
-    span = np.ptp(cells, axis=0) + 3
-    keys = _cell_keys(cells, low, span)
-    order = np.argsort(keys, kind="stable")
-    keys, pool = keys[order], pool[order]
-    mine = np.floor(points[queries] / near).astype(np.int64)
-    offsets = np.stack(np.meshgrid(*[[-1, 0, 1]] * 3, indexing="ij"), -1).reshape(-1, 3)
-    wanted = _cell_keys((mine[:, None] + offsets[None]).reshape(-1, 3), low, span)
-    first = np.searchsorted(keys, wanted, side="left")
-    count = np.searchsorted(keys, wanted, side="right") - first
-    # each query's candidates, from its 27 cells, are contiguous: one
-    # reduction per query
-    per_query = count.reshape(len(queries), -1).sum(axis=1)
-    owner = np.repeat(np.arange(len(queries)), per_query)
-    other = pool[ranges(first, count)]
-    gap = np.linalg.norm(points[other] - points[queries[owner]], axis=1)
-    excess = np.where(gap < near, along[other] - along[queries[owner]] - gap, 0.0)
-    depth = np.zeros(len(queries))
-    some = per_query > 0
-    if some.any():
-        starts = (np.cumsum(per_query) - per_query)[some]
-        depth[some] = np.maximum(np.maximum.reduceat(excess, starts), 0.0)
+    surface does not fold. In C (csrc/fold_depths.c): the pool sorted by
+    grid cells `near` wide, each query looking at the 27 cells round its
+    own only."""
+    depth = np.empty(len(queries))
+    _core.fold_depths(np.ascontiguousarray(points, dtype=np.float64),
+                      np.ascontiguousarray(along, dtype=np.float64), as_int32(queries, "queries"),
+                      as_int32(pool, "pool"), float(near), depth)
     return depth
 
 

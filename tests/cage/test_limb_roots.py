@@ -23,8 +23,26 @@ def test_fold_depths_are_the_plain_definition(rng):
     near = 0.15
     gap = np.linalg.norm(points[queries, None] - points[None, pool], axis=2)
     expected = np.where(gap < near, along[pool][None] - along[queries][:, None] - gap, 0.0)
-    assert np.allclose(_fold_depths(points, along, queries, pool, near),
-                       np.maximum(expected.max(axis=1), 0.0), rtol=0, atol=1e-15)
+    # to the bit: the same gaps and excesses, whichever cells the kernel looked in
+    assert np.array_equal(_fold_depths(points, along, queries, pool, near),
+                          np.maximum(expected.max(axis=1), 0.0))
+    assert _fold_depths(points, along, queries[:0], pool, near).shape == (0,)
+    assert not _fold_depths(points, along, queries, pool[:0], near).any()
+
+
+def test_bad_fold_depth_input_is_refused(rng):
+    points, along = rng.random((20, 3)), rng.random(20)
+    everyone = np.arange(20)
+    with pytest.raises(seqmorph.MeshError, match="queries and pool"):
+        _fold_depths(points, along, np.array([20]), everyone, 0.1)
+    with pytest.raises(seqmorph.MeshError, match="queries and pool"):
+        _fold_depths(points, along, everyone, np.array([-1]), 0.1)
+    for near in (0.0, np.nan):
+        with pytest.raises(seqmorph.MeshError, match="near"):
+            _fold_depths(points, along, everyone, everyone, near)
+    along[4] = np.inf
+    with pytest.raises(seqmorph.MeshError, match="along"):
+        _fold_depths(points, along, everyone, everyone, 0.1)
 
 
 @pytest.mark.parametrize("name", ["tabby", "hound", "walker", "brawler"])
