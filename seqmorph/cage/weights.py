@@ -190,10 +190,11 @@ def region_weights(cage: Cage, points, labels, roots: LimbRoots,
     """Weights (n, c) of `points` (n, 3), each bound in the cage of its
     region `labels` (n,), with the shares `roots` of the points at the
     limbs' roots in their limbs (seqmorph.cage.limb_roots), and their
-    quality (see the module docstring). rows: only the weights (k, c) of
-    these points (and their quality), each row as among all of them: the
-    rows are made one by one, and only the exactness mended (below) is
-    measured against the size of all the points."""
+    quality (see the module docstring). rows: the weights (k, c) and
+    quality of these points only; each row depends on its own point alone
+    (its exactness judged against the size of all the points, as below),
+    so they are all the points' rows, up to the rounding of products over
+    fewer rows."""
     points = np.asarray(points, dtype=np.float64)
     labels = np.asarray(labels)
     # mean value coordinates of a point all but on a face (a vertex beside
