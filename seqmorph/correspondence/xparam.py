@@ -178,43 +178,28 @@ def _aligned(source: CagedMesh, target_cage: np.ndarray) -> np.ndarray:
     return out
 
 
-def cross_parameterize(source: CagedMesh, target: CagedMesh) -> CompatibleMesh:
-    """The source rest mesh's connectivity with every vertex placed on the
-    target rest mesh's surface (see the module docstring). It reads the
-    meshes, skeletons and cages, and the source's weights of a few rows it
-    makes itself: each side a Binding, or a CagedMesh (seqmorph.cage.
-    binding.cage_mesh) where its weights are not wanted, alike."""
-    check_pair(source, target)
-    # Normals are compared across the two meshes: each is taken outward
-    # (an inside-out source or target flipped 13 % of the triangles).
-    target_faces = outward(target.vertices, target.faces)
-    if target_faces is not target.faces:
-        target = dataclasses.replace(target, faces=target_faces)
-    timings = {}
-    start = time.perf_counter()
-    aligned = _aligned(source, target.cage.vertices)
-    timings["alignment"] = time.perf_counter() - start
-
-    start = time.perf_counter()
+def _fitted(aligned: np.ndarray, faces: np.ndarray, mesh_edges: np.ndarray,
+            marker_rows: np.ndarray, marker_targets: np.ndarray, target: CagedMesh,
+            target_tree: TriangleTree, target_features: FeatureNormals,
+            diagonal: float) -> tuple[np.ndarray, np.ndarray]:
+    """Step 2: the aligned source (vertices (n, 3), outward `faces`, their
+    edges) fitted onto the target (its outward faces; its tree and
+    normals) over the rounds; (fitted vertices, the target face each was
+    last closest to). Its own system and the fitted mesh's tree are gone
+    when it returns: the factor alone was 220 MB at 135k vertices, and the
+    unfolding takes that memory again instead of fresh."""
     n = len(aligned)
-    faces = outward(source.vertices, source.faces)
     tv, tf = target.vertices, target.faces
-    diagonal = surface_diagonal(tv, tf)
     target_vertex_normals = vertex_normals(tv, tf)
     body = _body(tv, tf, target.rig.markers, diagonal)
-    mesh_edges = edges(faces, n)
     lap_rows, lap_cols, lap_values = _uniform_laplacian(n, mesh_edges)
     detail = scatter_add(lap_rows, lap_values[:, None] * aligned[lap_cols], n)
-    markers = source.rig.markers >= 0
-    marker_rows = source.rig.markers[markers]
-    marker_targets = tv[target.rig.markers[markers]]
     current = aligned
-    # Both trees live through the rounds: the target's as it is, the fitted
-    # mesh's refitted as it moves; each query starts from its last answer.
-    target_tree, fitted_tree = TriangleTree(tv, tf), TriangleTree(current, faces)
+    # The fitted mesh's tree lives through the rounds, refitted as it moves.
+    fitted_tree = TriangleTree(current, faces)
     forward_faces = backward_faces = None
     # each pair's normals compared at the feature its closest point lies on
-    target_features, fitted_features = FeatureNormals(tv, tf), FeatureNormals(current, faces)
+    fitted_features = FeatureNormals(current, faces)
     system = FittingSystem((lap_rows, lap_cols, lap_values), detail, faces)
     everywhere = np.arange(n)
     for weight in WEIGHTS:
@@ -246,6 +231,39 @@ def cross_parameterize(source: CagedMesh, target: CagedMesh) -> CompatibleMesh:
         # Every round's normal matrix has one pattern (FittingSystem): it
         # is analysed in the first round only, then refactored.
         current = system.solve(values, rhs)
+    return current, forward_faces
+
+
+def cross_parameterize(source: CagedMesh, target: CagedMesh) -> CompatibleMesh:
+    """The source rest mesh's connectivity with every vertex placed on the
+    target rest mesh's surface (see the module docstring). It reads the
+    meshes, skeletons and cages, and the source's weights of a few rows it
+    makes itself: each side a Binding, or a CagedMesh (seqmorph.cage.
+    binding.cage_mesh) where its weights are not wanted, alike."""
+    check_pair(source, target)
+    # Normals are compared across the two meshes: each is taken outward
+    # (an inside-out source or target flipped 13 % of the triangles).
+    target_faces = outward(target.vertices, target.faces)
+    if target_faces is not target.faces:
+        target = dataclasses.replace(target, faces=target_faces)
+    timings = {}
+    start = time.perf_counter()
+    aligned = _aligned(source, target.cage.vertices)
+    timings["alignment"] = time.perf_counter() - start
+
+    start = time.perf_counter()
+    n = len(aligned)
+    faces = outward(source.vertices, source.faces)
+    tv, tf = target.vertices, target.faces
+    diagonal = surface_diagonal(tv, tf)
+    mesh_edges = edges(faces, n)
+    markers = source.rig.markers >= 0
+    marker_rows = source.rig.markers[markers]
+    # The target's tree and normals serve every stage; each query starts from its last answer.
+    target_tree, target_features = TriangleTree(tv, tf), FeatureNormals(tv, tf)
+    current, forward_faces = _fitted(aligned, faces, mesh_edges, marker_rows,
+                                     tv[target.rig.markers[markers]], target, target_tree,
+                                     target_features, diagonal)
     timings["template fitting"] = time.perf_counter() - start
     start = time.perf_counter()
     projected = target_tree.closest_points(current, forward_faces)
