@@ -285,6 +285,10 @@ sm_status sm_vertex_graph_build(sm_vertex_graph **out, size_t vertex_count, cons
                                 size_t edge_count);
 void sm_vertex_graph_free(sm_vertex_graph *graph);
 size_t sm_vertex_graph_vertex_count(const sm_vertex_graph *graph);
+/* vertex's neighbours (vertex below the vertex count), `count` of them:
+ * each edge's other end, in the order of the edges. */
+const int32_t *sm_vertex_graph_neighbours(const sm_vertex_graph *graph, size_t vertex,
+                                          size_t *count);
 
 /*
  * enclosed: out, one byte per vertex, 1 for the vertices outside `inside`
@@ -319,6 +323,7 @@ sm_status sm_vertex_graph_grow(const sm_vertex_graph *graph, const int32_t *loca
  * (the square root of dx^2 + dy^2 + dz^2 of its ends' vertices, 3 doubles
  * each) added in the path's order; INFINITY where no path is shorter than
  * `limit`. Seeds whose start is not below the limit (or NaN) start nothing.
+ * SM_ERR_BAD_COUNT for no vertices.
  */
 sm_status sm_edge_path_distances(double *distance, const double *vertices, size_t vertex_count,
                                  const int32_t *edges, size_t edge_count, const int32_t *seeds,

@@ -57,6 +57,13 @@ void sm_vertex_graph_free(sm_vertex_graph *graph)
 
 size_t sm_vertex_graph_vertex_count(const sm_vertex_graph *graph) { return graph->vertex_count; }
 
+const int32_t *sm_vertex_graph_neighbours(const sm_vertex_graph *graph, size_t vertex,
+                                          size_t *count)
+{
+    *count = (size_t)(graph->start[vertex + 1] - graph->start[vertex]);
+    return graph->neighbour + graph->start[vertex];
+}
+
 /* The part grown so far: its vertices in the order they joined, each
  * vertex's place among them (valid where in_part), and its pieces: each
  * place's piece, and per piece its size, lowest vertex id and whether it

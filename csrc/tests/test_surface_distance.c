@@ -49,7 +49,9 @@ int main(void)
     CHECK(sm_edge_path_distances(d, row, 5, chain, 3, seeds, start, 0, 10.0) == SM_OK);
     CHECK(isinf(d[0]) && isinf(d[3]));
 
-    /* errors: an edge or a seed past the vertices, a NaN vertex */
+    /* errors: no vertices, an edge or a seed past the vertices, a NaN vertex */
+    CHECK(sm_edge_path_distances(d, row, 0, chain, 0, seeds, start, 0, 10.0) ==
+          SM_ERR_BAD_COUNT);
     const int32_t past[] = {0, 5};
     CHECK(sm_edge_path_distances(d, row, 5, past, 1, seeds, start, 1, 10.0) ==
           SM_ERR_INDEX_OUT_OF_RANGE);

@@ -31,5 +31,6 @@ def edge_path_distances(vertices: np.ndarray, edges: np.ndarray, seeds: np.ndarr
     if s.size and (s.min() < 0 or s.max() >= len(v)):
         raise ArgumentError("seeds: vertex index out of range")
     distance = np.empty(len(v))
-    _core.edge_path_distances(v, e, s, begin, float(limit), distance)
+    if len(v):
+        _core.edge_path_distances(v, e, s, begin, float(limit), distance)
     return distance

@@ -92,6 +92,9 @@ def test_distances_are_the_label_correcting_loops_to_the_bit(rng):
 
 
 def test_bad_paths_are_refused():
+    # (no vertices is no error: nothing to measure)
+    assert edge_path_distances(np.zeros((0, 3)), np.zeros((0, 2), dtype=int), np.zeros(0, int),
+                               np.zeros(0), 1.0).shape == (0,)
     v, f = icosphere(1)
     mesh_edges = edges(f, len(v))
     seed, start = np.array([0]), np.array([0.0])
