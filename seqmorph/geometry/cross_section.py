@@ -41,8 +41,8 @@ class CrossSection:
         """Start and end points of the polyline's segments (closing segment
         included when closed), for one pose or a sequence."""
         p = self.points(vertices)
-        if self.closed:
-            return p, np.roll(p, -1, axis=-2)
+        if self.closed:  # np.roll(p, -1, axis=-2), without its overhead (some 600 calls a bind)
+            return p, np.concatenate([p[..., 1:, :], p[..., :1, :]], axis=-2)
         return p[..., :-1, :], p[..., 1:, :]
 
     def centroid(self, vertices: np.ndarray) -> np.ndarray:
