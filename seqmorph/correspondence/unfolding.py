@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import threading
 
 import numpy as np
 
@@ -63,7 +64,7 @@ from ..geometry.triangles import edges as unique_edges
 from .parameterization import (boundary_loops, disk_parameterization, mean_value_weights,
                                place_by_weights)
 
-__all__ = ["unfold", "flipped_against"]
+__all__ = ["unfold", "flipped_against", "TargetPieces"]
 
 RINGS = 3            # placed afresh around the folds (as good as growing 2 x 2, one solve less)
 # ... for a compatible mesh with up to FINE_SOURCE edges per target edge;
@@ -471,6 +472,51 @@ def _pieces(labels: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
     return pieces
 
 
+class TargetPieces:
+    """The target's pieces to unfold (_pieces), each laid in its disk
+    (_lay_in_disk: None where it cannot be), made on a thread of their own
+    from the moment the target is known: they depend on the target alone,
+    and the alignment and the template fitting run meanwhile, mostly in C
+    without the GIL (cat -> lion in-process 0.47-0.48 -> 0.44-0.46 s, with
+    one core busy 0.52 -> 0.51 s). Every piece is laid, not only those a
+    fold lands in: the same disks, each being its piece's alone. A piece
+    whose laying raised raises when the unfolding asks for it, as when each
+    was laid on demand."""
+
+    def __init__(self, target):
+        self._target = target
+        self._pieces, self._disks, self._failure = [], [], None
+        self._thread = threading.Thread(target=self._lay, name="seqmorph target pieces",
+                                        daemon=True)
+        self._thread.start()
+
+    def _lay(self) -> None:
+        t = self._target
+        try:
+            self._pieces = _pieces(segment(t.skeleton, t.vertices, t.faces).labels, t.faces)
+            for in_piece in self._pieces:
+                try:
+                    self._disks.append(_lay_in_disk(t.vertices, t.faces, in_piece))
+                except Exception as error:  # the caller's, if it asks for this piece
+                    self._disks.append(error)
+        except Exception as error:  # the caller's, when it asks for the pieces
+            self._failure = error
+
+    def pieces(self) -> list[np.ndarray]:
+        """The pieces, in order (see _pieces), once all are laid."""
+        self._thread.join()
+        if self._failure is not None:
+            raise self._failure
+        return self._pieces
+
+    def disk(self, index: int) -> _Disk | None:
+        """Piece `index`'s disk (pieces() first)."""
+        laid = self._disks[index]
+        if isinstance(laid, Exception):
+            raise laid
+        return laid
+
+
 def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
                   around: tuple[np.ndarray, np.ndarray], flipped: np.ndarray, held: np.ndarray,
                   source_vertices: np.ndarray, target_vertices: np.ndarray,
@@ -518,14 +564,16 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
 
 def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np.ndarray,
            source_vertices: np.ndarray, target, target_tree: TriangleTree,
-           target_features: FeatureNormals, reach: float) -> ClosestPoints:
+           target_features: FeatureNormals, reach: float,
+           laid: TargetPieces | None = None) -> ClosestPoints:
     """The compatible mesh (its projection onto the target, `landed`; its
     faces and edges (e, 2); the source rest mesh's vertices, which space the
     rims and weight one of the placements) with its folds undone piece by
     piece of `target` (a CagedMesh; see _pieces), PASSES times over; `held`
     (n,) bool: vertices that must not move; `reach`: how far a target
     vertex may lie from the compatible surface and still count as covered;
-    target_tree and target_features: of the target's surface."""
+    target_tree and target_features: of the target's surface; laid: the
+    target's TargetPieces, where the caller started them earlier."""
     out = ClosestPoints(landed.points.copy(), landed.face.copy(), landed.distance.copy())
     flipped = flipped_against(out.points, faces, target_tree, target_features, out.face[faces])
     around = faces_around(faces, len(out.points))
@@ -533,9 +581,9 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     edges_at = faces_around(edges, len(out.points))
     graph = VertexGraph(len(out.points), edges)
     rings = _fold_rings(out.points, edges, target)
-    pieces = _pieces(segment(target.skeleton, target.vertices, target.faces).labels,
-                     target.faces)
-    disks, tried_at = {}, {}
+    laid = TargetPieces(target) if laid is None else laid
+    pieces = laid.pieces()
+    tried_at = {}
     moved_at = np.zeros(len(out.points), dtype=int)  # the attempt that last moved each vertex
     attempt = 0
     for _ in range(PASSES):
@@ -547,9 +595,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
                 continue  # nothing folded landed here
             if index in tried_at and moved_at[in_piece[out.face]].max(initial=0) < tried_at[index]:
                 continue  # tried in vain, and nothing there has moved since
-            if index not in disks:
-                disks[index] = _lay_in_disk(target.vertices, target.faces, in_piece)
-            disk = disks[index]
+            disk = laid.disk(index)
             if disk is None:
                 continue
             attempt += 1

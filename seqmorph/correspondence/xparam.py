@@ -71,7 +71,7 @@ from ..geometry.triangles import (areas, barycentric, edges, outward, scatter_ad
                                   surface_diagonal, surface_pieces, used_vertices, vertex_normals)
 from .fitting_system import FittingSystem
 from .snapping import snap_to_target_vertices
-from .unfolding import flipped_against, unfold
+from .unfolding import TargetPieces, flipped_against, unfold
 
 __all__ = ["CompatibleMesh", "cross_parameterize", "surface_quality"]
 
@@ -246,6 +246,7 @@ def cross_parameterize(source: CagedMesh, target: CagedMesh) -> CompatibleMesh:
     target_faces = outward(target.vertices, target.faces)
     if target_faces is not target.faces:
         target = dataclasses.replace(target, faces=target_faces)
+    laid = TargetPieces(target)  # the unfolding's disks, laid while the fitting runs
     timings = {}
     start = time.perf_counter()
     aligned = _aligned(source, target.cage.vertices)
@@ -272,7 +273,7 @@ def cross_parameterize(source: CagedMesh, target: CagedMesh) -> CompatibleMesh:
     held = np.zeros(n, dtype=bool)
     held[marker_rows] = True
     unfolded = unfold(projected, faces, mesh_edges, held, source.vertices, target, target_tree,
-                      target_features, COVER_DISTANCE * diagonal)
+                      target_features, COVER_DISTANCE * diagonal, laid)
     timings["unfolding"] = time.perf_counter() - start
     start = time.perf_counter()
     snapped = snap_to_target_vertices(unfolded, faces, held, tv, tf, target_tree, target_features,

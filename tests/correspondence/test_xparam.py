@@ -668,3 +668,34 @@ def test_the_alignment_made_a_block_of_rows_at_a_time_is_that_of_the_whole_cage_
         monkeypatch.setattr(xparam, "ALIGN_BLOCK", block)
         assert np.allclose(xparam._aligned(source, target.cage.vertices), at_once,
                            rtol=0, atol=1e-12)
+
+
+def test_target_pieces_laid_ahead_are_those_laid_on_demand_and_fail_where_asked(pair,
+                                                                                monkeypatch):
+    # The unfolding's disks are laid on a thread while the fitting runs, all of them: each
+    # the disk the unfolding laid itself, and a piece that cannot be laid fails only the
+    # unfolding that asks for it, as it did when laid on demand.
+    import seqmorph.correspondence.unfolding as unfolding
+    target = pair["hound"][1]
+    real = unfolding._lay_in_disk
+    calls = []
+
+    def lay(vertices, faces, in_piece):
+        calls.append(in_piece)
+        if len(calls) == 2:
+            raise seqmorph.SolverError("this piece cannot be laid")
+        return real(vertices, faces, in_piece)
+
+    monkeypatch.setattr(unfolding, "_lay_in_disk", lay)
+    laid = unfolding.TargetPieces(target)
+    pieces = laid.pieces()
+    assert len(calls) == len(pieces) > 2
+    for index in (0, 2):
+        disk, alone = laid.disk(index), real(target.vertices, target.faces, pieces[index])
+        assert np.array_equal(disk.uv, alone.uv) and np.array_equal(disk.face_ids, alone.face_ids)
+    with pytest.raises(seqmorph.SolverError, match="cannot be laid"):
+        laid.disk(1)
+    # a failure before any piece (the segmentation's) is raised where the pieces are asked for
+    monkeypatch.setattr(unfolding, "segment", lambda *args: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        unfolding.TargetPieces(target).pieces()
