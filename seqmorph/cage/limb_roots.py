@@ -40,7 +40,7 @@ import dataclasses
 import numpy as np
 
 from .. import _core
-from .._arrays import as_int32
+from .._arrays import as_float64, as_int32
 from ..geometry.surface_distance import edge_path_distances
 from ..geometry.triangles import all_of, edges
 from ..skeleton.joints import Skeleton
@@ -106,9 +106,8 @@ def _fold_depths(points: np.ndarray, along: np.ndarray, queries: np.ndarray,
     grid cells `near` wide, each query looking at the 27 cells round its
     own only."""
     depth = np.empty(len(queries))
-    _core.fold_depths(np.ascontiguousarray(points, dtype=np.float64),
-                      np.ascontiguousarray(along, dtype=np.float64), as_int32(queries, "queries"),
-                      as_int32(pool, "pool"), float(near), depth)
+    _core.fold_depths(as_float64(points, "points"), as_float64(along, "along"),
+                      as_int32(queries, "queries"), as_int32(pool, "pool"), float(near), depth)
     return depth
 
 
