@@ -55,8 +55,9 @@ class CagedMesh:
     coincident vertices welded, `weld` saying which of the given vertices
     became which, and the given faces `input_faces`), its skeleton and
     cage, and the region of the cage each vertex is bound in (labels (n,)).
-    timings: seconds per stage. What a cross-parameterization reads of its
-    target (seqmorph.correspondence.xparam), which needs no weights."""
+    timings: seconds per stage. What a cross-parameterization reads of
+    either mesh (seqmorph.correspondence.xparam), which makes the few
+    weights it needs itself (weights_of)."""
 
     vertices: np.ndarray
     faces: np.ndarray
@@ -259,7 +260,7 @@ def build_cage(skeleton: Skeleton, vertices, faces, layout=None) -> Cage:
 
 def cage_mesh(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> CagedMesh:
     """Locate the joints of the rest mesh (vertices (n, 3), faces (m, 3))
-    and build its cage: bind's first two stages, all that the target of a
+    and build its cage: bind's first two stages, all that either mesh of a
     cross-parameterization needs (bind's weights took a third of its
     binding's time). The rig is `rig` rooted and ordered as seqmorph binds
     it (seqmorph.skeleton.rig.bound_rig), or as `like` (another binding's
@@ -290,9 +291,9 @@ def bind(vertices, faces, rig: Rig, layout=None, like: Rig | None = None) -> Bin
     """Locate the joints, build the cage (cage_mesh, whose arguments these
     are) and compute the weights of the rest mesh."""
     caged = _caged(vertices, faces, rig, layout, like)
-    v, f, cage, skeleton = caged.vertices, caged.faces, caged.cage, caged.skeleton
+    v, cage, skeleton = caged.vertices, caged.cage, caged.skeleton
     start = time.perf_counter()
-    roots = limb_roots(cage, skeleton, v, f, caged.labels)
+    roots = caged._limb_roots()
     weights, quality = region_weights(cage, v, caged.labels, roots)
     timings = {**caged.timings, "mvc": time.perf_counter() - start}
     positions = skeleton.positions(v)
