@@ -17,9 +17,9 @@ one; xparam no faster with two).
 """
 import os as _os
 
-from ._allocator import restart_tuned as _restart_tuned
+from ._allocator import tune_in_place as _tune_in_place
 
-_restart_tuned()  # a `python -m seqmorph` command: before numpy loads (seqmorph/_allocator.py)
+_tune_in_place()  # a `python -m seqmorph` command: before numpy loads (seqmorph/_allocator.py)
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read when _core loads OpenMP
 _ONE_BLAS_THREAD = "OPENBLAS_NUM_THREADS" not in _os.environ
 if _ONE_BLAS_THREAD:  # read when numpy loads OpenBLAS, if it has not yet

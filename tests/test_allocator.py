@@ -1,6 +1,6 @@
-"""A `python -m seqmorph` command restarts once with glibc's allocator tuned
-(seqmorph/_allocator.py, issue 20); a library import, a user's own
-settings and a failed exec leave the process as it is."""
+"""A `python -m seqmorph` command tunes glibc's allocator in place
+(seqmorph/_allocator.py, issue 20); a library import, a user's own settings
+and a C library out of reach leave the process as it is."""
 import os
 import pathlib
 import subprocess
@@ -10,61 +10,99 @@ import pytest
 
 from seqmorph import _allocator
 
-OURS = ":".join(_allocator.TUNABLES)
+MB = 1 << 20
+HEAP_TOP = 0x7000000  # where the fake heap ends once grown
+
+
+class FakeLibc:
+    """The calls tune_in_place makes, recorded: a heap that grows to
+    HEAP_TOP when asked for a block (or cannot grow, `grows` False)."""
+
+    def __init__(self, grows=True):
+        self.calls, self.grows = [], grows
+
+    def mallopt(self, parameter, value):
+        self.calls.append(("mallopt", parameter, value))
+        return 1
+
+    def malloc(self, size):
+        self.calls.append(("malloc", size))
+        return 0x1234567
+
+    def free(self, block):
+        self.calls.append(("free", block))
+
+    def sbrk(self, increment):
+        return HEAP_TOP if self.grows else 2 ** 64 - 1
+
+    def madvise(self, start, length, advice):
+        self.calls.append(("madvise", start, length, advice))
+        return 0
 
 
 @pytest.fixture
-def execs(monkeypatch):
-    """The execve calls restart_tuned makes, recorded instead of made, in a
-    process that looks like a `-m seqmorph` command on glibc 2.36."""
-    calls = []
-    monkeypatch.setattr(_allocator.os, "execve", lambda *call: calls.append(call))
+def libc(monkeypatch):
+    """A fake C library in a process that looks like a `-m seqmorph`
+    command on glibc 2.36, with no settings of the user's."""
+    fake = FakeLibc()
+    monkeypatch.setattr(_allocator, "_libc", lambda: fake)
     monkeypatch.setattr(sys, "argv", ["-m"])
-    monkeypatch.setattr(sys, "orig_argv", ["python3", "-m", "seqmorph", "transfer"])
     monkeypatch.setattr(_allocator, "_glibc_version", lambda: (2, 36))
     monkeypatch.delenv("GLIBC_TUNABLES", raising=False)
     monkeypatch.delenv("SEQMORPH_TUNE_ALLOCATOR", raising=False)
-    return calls
+    return fake
 
 
-def test_a_command_restarts_with_the_same_arguments_and_the_tunables(execs):
-    _allocator.restart_tuned()
-    [(path, arguments, environment)] = execs
-    assert path == sys.executable
-    assert arguments == ["python3", "-m", "seqmorph", "transfer"]
-    assert environment["GLIBC_TUNABLES"] == OURS
-    assert all(environment[k] == v for k, v in os.environ.items())
+def test_a_command_keeps_freed_memory_and_advises_its_heap_whole(libc):
+    _allocator.tune_in_place()
+    start = 0x1400000  # the block's address rounded up to a huge page
+    assert libc.calls == [
+        ("mallopt", _allocator.M_MMAP_THRESHOLD, 32 * MB),
+        ("mallopt", _allocator.M_TRIM_THRESHOLD, 1024 * MB),
+        ("mallopt", _allocator.M_TOP_PAD, _allocator.HEAP_RESERVE),
+        ("malloc", MB),
+        ("madvise", start, HEAP_TOP - start, _allocator.MADV_HUGEPAGE),
+        ("free", 0x1234567),
+        ("mallopt", _allocator.M_TOP_PAD, _allocator.DEFAULT_TOP_PAD)]
 
 
-def test_the_users_tunables_are_kept_and_added_to(execs, monkeypatch):
+def test_the_users_tunables_are_kept(libc, monkeypatch):
     monkeypatch.setenv("GLIBC_TUNABLES", "glibc.malloc.mmap_threshold=65536:glibc.rtld.x=1")
-    _allocator.restart_tuned()
-    [(_, _, environment)] = execs
-    assert environment["GLIBC_TUNABLES"] == ("glibc.malloc.mmap_threshold=65536:glibc.rtld.x=1:"
-                                             "glibc.malloc.hugetlb=1:"
-                                             "glibc.malloc.trim_threshold=1073741824")
+    _allocator.tune_in_place()
+    assert ("mallopt", _allocator.M_TRIM_THRESHOLD, 1024 * MB) in libc.calls
+    assert not any(call[:2] == ("mallopt", _allocator.M_MMAP_THRESHOLD) for call in libc.calls)
+    assert any(call[0] == "madvise" for call in libc.calls)
+    libc.calls.clear()
+    monkeypatch.setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=0")
+    _allocator.tune_in_place()
+    assert [call[0] for call in libc.calls] == ["mallopt", "mallopt"]  # the thresholds only
+
+
+def test_a_heap_that_cannot_grow_is_not_advised_and_the_padding_is_restored(libc):
+    libc.grows = False
+    _allocator.tune_in_place()
+    assert not any(call[0] == "madvise" for call in libc.calls)
+    assert libc.calls[-2:] == [("free", 0x1234567),
+                               ("mallopt", _allocator.M_TOP_PAD, _allocator.DEFAULT_TOP_PAD)]
 
 
 @pytest.mark.parametrize("change", [
-    lambda m: m.setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=0"),  # the user's, or ours already
     lambda m: m.setenv("SEQMORPH_TUNE_ALLOCATOR", "0"),
     lambda m: m.setattr(sys, "argv", ["/some/script.py"]),           # a library import
     lambda m: m.setattr(sys, "argv", ["-c"]),
     lambda m: m.setattr(_allocator, "_glibc_version", lambda: None),  # musl, another system
-    lambda m: m.setattr(_allocator, "_glibc_version", lambda: (2, 34)),
-    lambda m: m.setattr(sys, "executable", ""),
 ])
-def test_no_restart_where_it_does_not_belong(execs, monkeypatch, change):
+def test_no_tuning_where_it_does_not_belong(libc, monkeypatch, change):
     change(monkeypatch)
-    _allocator.restart_tuned()
-    assert execs == []
+    _allocator.tune_in_place()
+    assert libc.calls == []
 
 
-def test_a_failed_exec_runs_on_as_it_is(execs, monkeypatch):
-    def refuse(*_):
-        raise PermissionError("no exec here")
-    monkeypatch.setattr(_allocator.os, "execve", refuse)
-    _allocator.restart_tuned()  # returns
+def test_a_c_library_out_of_reach_runs_on_as_it_is(libc, monkeypatch):
+    def refuse():
+        raise OSError("no C library here")
+    monkeypatch.setattr(_allocator, "_libc", refuse)
+    _allocator.tune_in_place()  # returns
 
 
 def test_the_glibc_version_is_read_or_none():
@@ -72,19 +110,41 @@ def test_the_glibc_version_is_read_or_none():
     assert version is None or (len(version) == 2 and version >= (2, 0))
 
 
-@pytest.mark.skipif((_allocator._glibc_version() or (0, 0)) < _allocator.FIRST_GLIBC,
-                    reason="no glibc with glibc.malloc.hugetlb here")
-def test_the_restarted_process_is_the_same_one_with_the_tunables():
-    # sys.argv[0] is "-m" while `python -m seqmorph` loads the package: the
-    # child restarts itself (the same -c code), then runs on tuned
-    code = ("import sys; sys.argv[0] = '-m'; import seqmorph, os; "
-            "print(os.getpid(), os.environ['GLIBC_TUNABLES'])")
+HEAP_REPORT = """
+import sys; sys.argv[0] = '-m'
+import seqmorph, ctypes, os
+libc = ctypes.CDLL(None)
+libc.malloc.restype = libc.sbrk.restype = ctypes.c_void_p
+libc.free.argtypes = [ctypes.c_void_p]
+libc.sbrk.argtypes = [ctypes.c_ssize_t]
+heaps = [line.split()[0].split("-") for line in open("/proc/self/maps") if "[heap]" in line]
+low, high = int(heaps[0][0], 16), int(heaps[-1][1], 16)
+block = libc.malloc(8 << 20)
+in_heap = low <= block < high
+top = libc.sbrk(0)
+libc.free(block)
+heap_flags, in_heap_entry = [], False
+for line in open("/proc/self/smaps"):
+    if "-" in line.split()[0]:
+        in_heap_entry = "[heap]" in line
+    elif line.startswith("VmFlags") and in_heap_entry:
+        heap_flags += line.split()[1:]
+print(in_heap, libc.sbrk(0) == top, "hg" in heap_flags, "GLIBC_TUNABLES" in os.environ)
+"""
+
+
+@pytest.mark.skipif(_allocator._glibc_version() is None or not sys.platform.startswith("linux"),
+                    reason="glibc's mallopt and Linux's /proc only")
+def test_a_tuned_process_takes_arrays_from_its_advised_heap_and_keeps_them():
+    # an 8 MB block, over glibc's own mmap threshold, comes from the heap
+    # (which was grown HEAP_RESERVE at once), and freeing it gives nothing
+    # back; the heap is advised huge pages; nothing was restarted to do it
     environment = {k: v for k, v in os.environ.items()
                    if k not in ("GLIBC_TUNABLES", "SEQMORPH_TUNE_ALLOCATOR")}
-    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
-                             env=environment, cwd=pathlib.Path(__file__).parents[1])
-    out, _ = child.communicate(timeout=60)
-    assert child.returncode == 0
-    pid, tunables = out.split()
-    assert int(pid) == child.pid  # replaced in place: the caller's process, not a new one
-    assert tunables == OURS
+    out = subprocess.run([sys.executable, "-c", HEAP_REPORT], capture_output=True, text=True,
+                         env=environment, cwd=pathlib.Path(__file__).parents[1], timeout=60)
+    assert out.returncode == 0, out.stderr
+    in_heap, kept, advised, restarted = out.stdout.split()
+    assert (in_heap, kept, restarted) == ("True", "True", "False")
+    thp = pathlib.Path("/sys/kernel/mm/transparent_hugepage/enabled")
+    assert advised == str(thp.exists())  # a kernel without huge pages refuses the advice
