@@ -82,9 +82,11 @@ def _advise_heap(libc) -> None:
     block = libc.malloc(1 << 20)
     try:
         end = libc.sbrk(0)
-        if block and end and end != 2 ** 64 - 1:  # sbrk's (void *) -1: no heap to grow
+        if block and end:
             start = -(-block // HUGE_PAGE) * HUGE_PAGE
-            if end > start:
+            # only the heap just grown: a block glibc had to map elsewhere
+            # (a heap that cannot grow; sbrk's (void *) -1) is not below it
+            if 0 < end - start <= HEAP_RESERVE + 2 * HUGE_PAGE:
                 libc.madvise(start, end - start, MADV_HUGEPAGE)  # refused: small pages
     finally:
         libc.free(block)

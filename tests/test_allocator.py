@@ -15,11 +15,11 @@ HEAP_TOP = 0x7000000  # where the fake heap ends once grown
 
 
 class FakeLibc:
-    """The calls tune_in_place makes, recorded: a heap that grows to
-    HEAP_TOP when asked for a block (or cannot grow, `grows` False)."""
+    """The calls tune_in_place makes, recorded: a heap that ends at `top`
+    once asked for a block, which it gives at `block`."""
 
-    def __init__(self, grows=True):
-        self.calls, self.grows = [], grows
+    def __init__(self, block=0x1234567, top=HEAP_TOP):
+        self.calls, self.block, self.top = [], block, top
 
     def mallopt(self, parameter, value):
         self.calls.append(("mallopt", parameter, value))
@@ -27,13 +27,13 @@ class FakeLibc:
 
     def malloc(self, size):
         self.calls.append(("malloc", size))
-        return 0x1234567
+        return self.block
 
     def free(self, block):
         self.calls.append(("free", block))
 
     def sbrk(self, increment):
-        return HEAP_TOP if self.grows else 2 ** 64 - 1
+        return self.top
 
     def madvise(self, start, length, advice):
         self.calls.append(("madvise", start, length, advice))
@@ -78,11 +78,17 @@ def test_the_users_tunables_are_kept(libc, monkeypatch):
     assert [call[0] for call in libc.calls] == ["mallopt", "mallopt"]  # the thresholds only
 
 
-def test_a_heap_that_cannot_grow_is_not_advised_and_the_padding_is_restored(libc):
-    libc.grows = False
+@pytest.mark.parametrize("block, top", [
+    (0x1234567, 2 ** 64 - 1),         # sbrk's (void *) -1: no heap
+    (0x7F0000000000, HEAP_TOP),       # the block mapped above the heap, which did not grow
+    (0x1000, 0x1000 + 1024 * MB),     # ... or far below its end
+])
+def test_a_block_not_from_a_grown_heap_advises_nothing_and_the_padding_is_restored(
+        libc, block, top):
+    libc.block, libc.top = block, top
     _allocator.tune_in_place()
     assert not any(call[0] == "madvise" for call in libc.calls)
-    assert libc.calls[-2:] == [("free", 0x1234567),
+    assert libc.calls[-2:] == [("free", block),
                                ("mallopt", _allocator.M_TOP_PAD, _allocator.DEFAULT_TOP_PAD)]
 
 
