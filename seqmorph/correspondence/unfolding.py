@@ -9,8 +9,9 @@ area. The pieces are the regions (end caps, tubes between two cross-
 sections, branch regions), smallest first, then bands across each seam
 between two regions, 2, 4 and 6 rings either side, where the triangles
 that cross a cross-section are whole (about half the flips left after the
-regions crossed one). Every piece is gone over twice while that removes
-folds, a piece skipped when nothing in it moved since it was tried in vain.
+regions crossed one). Every piece is gone over up to PASSES times while
+that removes folds, a piece skipped when nothing in it moved since it was
+tried in vain.
 
 The compatible vertices that landed in a piece are carried into its disk
 through their target triangles; the corners of folded triangles and three
@@ -33,7 +34,7 @@ on a convex polygon), and each is met:
   cross-section (measured: 20 of 109 steps backwards round a lion's neck).
   When folds are left, the rim is laid on the piece's loop in its own
   order (by the source's arc length, turned to fit where it landed) and
-  the placing tried again.
+  the placing tried again, in the first pass only (RIM_PASSES).
 
 Placings tried: the mean of the neighbours (Tutte's embedding), the mean
 value combination weighted by the source's own shape (which keeps folded
@@ -75,7 +76,18 @@ RINGS = 3            # placed afresh around the folds (as good as growing 2 x 2,
 # 10, in the same time; at 5-8k, 4 or 5 rings flipped more than 3.
 FINE_SOURCE = 1.5
 SEAM_BANDS = (2, 4, 6)  # rings on either side of a seam, in its bands
-PASSES = 2           # times over every piece, while folds are removed
+# Times over every piece, while folds are removed, the ordered rim tried in
+# the first RIM_PASSES of them. Over the ensemble of 21 pairs (7 pairs of
+# real and synthetic characters, as given, turned 90 degrees, renumbered)
+# the ordered rim won 46 of 513 placings tried in the first pass and 1 of
+# 358 in the second, which is a second pass's dearest placing; 2 passes with
+# it in both flipped 0.4388 % of the triangles on average (largest 1.2518),
+# 3 with it in the first only 0.4331 % (1.2458), no pair worse and 6 better,
+# in 1 % less time (cat -> lion 0.49 -> 0.46 s, the same triangles); the
+# horse split to 135k vertices onto the lion 0.34 -> 0.20 %, its unfolding
+# 4.75 -> 4.91 s (2 passes with the rim in the first only: 0.37 %, 4.0 s).
+PASSES = 3
+RIM_PASSES = 1
 ISLAND_FRACTION = 0.1  # an enclosed part is smaller than this fraction of the lifted mesh
 RIM_AGREEMENT = 0.8  # of a rim's vertices nearest one loop of the piece, to be laid on it
 # Opening what folds the placings leave, as parts of the lifted triangles'
@@ -521,15 +533,16 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
                   around: tuple[np.ndarray, np.ndarray], flipped: np.ndarray, held: np.ndarray,
                   source_vertices: np.ndarray, target_vertices: np.ndarray,
                   target_tree: TriangleTree, target_features: FeatureNormals, rings: int,
-                  covered_as_well) -> tuple | None:
+                  covered_as_well, ordered_rim: bool) -> tuple | None:
     """The judged placing (see _judge) that removes the most folds, or None.
     Uniform weights (Tutte) suit most pieces; the source's own mean value
     weights keep folded detail of the source (a lion's mane strands) from
     being crushed; the rim is laid in order (uniform weights inside it) only
-    when folds are left with it held where it landed. A piece with nothing
-    folded in its plane and no enclosed part to place is not tried: the
-    held placings would move nothing, and it has no fold for the rim to
-    open (cat -> lion: 21 of 77 attempts, none of which had removed a fold)."""
+    when folds are left with it held where it landed, and `ordered_rim`
+    (see RIM_PASSES). A piece with nothing folded in its plane and no
+    enclosed part to place is not tried: the held placings would move
+    nothing, and it has no fold for the rim to open (cat -> lion: 21 of 77
+    attempts, none of which had removed a fold)."""
     if not lifted.loose.any() and not (plane_doubled_areas(lifted.uv, lifted.faces) <= 0).any():
         return None
     uniform = dict(rows=lifted.tails, cols=lifted.heads, weights=np.ones(len(lifted.tails)),
@@ -542,6 +555,8 @@ def _best_placing(lifted: _Lifted, out: ClosestPoints, faces: np.ndarray,
                                                     lifted.disk, target_vertices,
                                                     held[lifted.ids]))]
     best = None
+    if not ordered_rim:
+        ways = ways[:2]
     for weights, laid_rim in ways:
         if best is not None and not best[4].any():
             break  # nothing left folded there
@@ -586,7 +601,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
     tried_at = {}
     moved_at = np.zeros(len(out.points), dtype=int)  # the attempt that last moved each vertex
     attempt = 0
-    for _ in range(PASSES):
+    for pass_index in range(PASSES):
         folds_before = int(flipped.sum())
         for index, in_piece in enumerate(pieces):
             # where the folded triangles' corners landed: a few faces to
@@ -612,7 +627,7 @@ def unfold(landed: ClosestPoints, faces: np.ndarray, edges: np.ndarray, held: np
 
             best = _best_placing(lifted, out, faces, around, flipped, held, source_vertices,
                                  target.vertices, target_tree, target_features, rings,
-                                 covered_as_well)
+                                 covered_as_well, pass_index < RIM_PASSES)
             if best is not None:
                 _, moved, back, near, now = best
                 out.points[moved], out.face[moved], out.distance[moved] = back

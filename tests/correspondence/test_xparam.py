@@ -699,3 +699,32 @@ def test_target_pieces_laid_ahead_are_those_laid_on_demand_and_fail_where_asked(
     monkeypatch.setattr(unfolding, "segment", lambda *args: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         unfolding.TargetPieces(target).pieces()
+
+
+def test_the_ordered_rim_is_tried_in_the_first_pass_only_and_a_later_pass_flips_no_more(
+        pair, monkeypatch):
+    # hound -> elephant has folds left after the first pass: the later passes try the
+    # held placings only (unfolding.RIM_PASSES), and flip no more triangles than
+    # trying the ordered rim in every pass does
+    import seqmorph.correspondence.unfolding as unfolding
+    source, target = pair["hound"][1], pair["elephant"][1]
+    seen, laid = [], []
+    best_placing, ordered_rims = unfolding._best_placing, unfolding._ordered_rims
+
+    def watched_placing(*arguments):
+        seen.append(arguments[-1])
+        return best_placing(*arguments)
+
+    def watched_rims(*arguments):
+        laid.append(seen[-1])
+        return ordered_rims(*arguments)
+    monkeypatch.setattr(unfolding, "_best_placing", watched_placing)
+    monkeypatch.setattr(unfolding, "_ordered_rims", watched_rims)
+    first_only = surface_quality(cross_parameterize(source, target), source, target)
+    assert unfolding.RIM_PASSES < unfolding.PASSES
+    assert True in seen and False in seen and seen.index(False) > seen.index(True)
+    assert laid and all(laid)  # a rim laid only while the ordered rim may be tried
+    monkeypatch.setattr(unfolding, "RIM_PASSES", unfolding.PASSES)
+    every_pass = surface_quality(cross_parameterize(source, target), source, target)
+    assert first_only["flipped triangles"] <= every_pass["flipped triangles"]
+    assert first_only["target vertices beyond 1 %"] <= every_pass["target vertices beyond 1 %"]
