@@ -44,6 +44,7 @@ M_TRIM_THRESHOLD, M_TOP_PAD, M_MMAP_THRESHOLD = -1, -2, -3
 SETTINGS = (("glibc.malloc.mmap_threshold", M_MMAP_THRESHOLD, 32 << 20),
             ("glibc.malloc.trim_threshold", M_TRIM_THRESHOLD, 1 << 30))
 HEAP_RESERVE = 256 << 20   # the heap grown by this much at once, to advise it whole
+GROW_BLOCK = 8 << 20       # asked for to make it grow: more than its top has free
 DEFAULT_TOP_PAD = 128 << 10  # glibc's own growth step, restored after
 HUGE_PAGE = 2 << 20
 MADV_HUGEPAGE = 14
@@ -75,18 +76,18 @@ def _libc():
 
 def _advise_heap(libc) -> None:
     """Grow the heap by HEAP_RESERVE now and advise huge pages for it: a
-    block larger than the space left at the heap's top (Python's start
-    leaves well under 1 MB there) makes glibc grow it, by the block and
-    the padding."""
+    block larger than the space left at the heap's top (glibc gives back
+    all but 128 kB there, and Python's start has freed little) makes glibc
+    grow it, by the block and the padding."""
     libc.mallopt(M_TOP_PAD, HEAP_RESERVE)
-    block = libc.malloc(1 << 20)
+    block = libc.malloc(GROW_BLOCK)
     try:
         end = libc.sbrk(0)
         if block and end:
             start = -(-block // HUGE_PAGE) * HUGE_PAGE
             # only the heap just grown: a block glibc had to map elsewhere
             # (a heap that cannot grow; sbrk's (void *) -1) is not below it
-            if 0 < end - start <= HEAP_RESERVE + 2 * HUGE_PAGE:
+            if 0 < end - start <= GROW_BLOCK + HEAP_RESERVE + HUGE_PAGE:
                 libc.madvise(start, end - start, MADV_HUGEPAGE)  # refused: small pages
     finally:
         libc.free(block)

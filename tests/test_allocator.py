@@ -60,7 +60,7 @@ def test_a_command_keeps_freed_memory_and_advises_its_heap_whole(libc):
         ("mallopt", _allocator.M_MMAP_THRESHOLD, 32 * MB),
         ("mallopt", _allocator.M_TRIM_THRESHOLD, 1024 * MB),
         ("mallopt", _allocator.M_TOP_PAD, _allocator.HEAP_RESERVE),
-        ("malloc", MB),
+        ("malloc", _allocator.GROW_BLOCK),
         ("madvise", start, HEAP_TOP - start, _allocator.MADV_HUGEPAGE),
         ("free", 0x1234567),
         ("mallopt", _allocator.M_TOP_PAD, _allocator.DEFAULT_TOP_PAD)]
