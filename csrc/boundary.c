@@ -74,9 +74,8 @@ sm_status sm_boundary_loops(int32_t *vertices, int32_t *loop_ends, size_t *loop_
     *fault = 0;
     if (vertex_count == 0 || vertex_count > INT32_MAX || boundary_count > INT32_MAX)
         return SM_ERR_BAD_COUNT;
-    for (size_t e = 0; e < 2 * boundary_count; e++)
-        if (boundary[e] < 0 || (size_t)boundary[e] >= vertex_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
+    if (sm_check_indices(boundary, 2 * boundary_count, vertex_count, NULL) != SM_OK)
+        return SM_ERR_INDEX_OUT_OF_RANGE;
     if (boundary_count == 0)
         return SM_OK;
     int32_t *next = malloc(vertex_count * sizeof *next);

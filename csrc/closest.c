@@ -731,9 +731,8 @@ sm_status sm_triangle_tree_move_some(sm_triangle_tree *t, const int32_t *ids,
     sm_status status;
     if ((status = sm_check_finite(positions, 3 * count, NULL)) != SM_OK)
         return status;
-    for (size_t k = 0; k < count; k++)
-        if (ids[k] < 0 || (size_t)ids[k] >= t->vertex_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
+    if ((status = sm_check_indices(ids, count, t->vertex_count, NULL)) != SM_OK)
+        return status;
     if ((status = make_move_maps(t)) != SM_OK)
         return status;
     /* the leaves holding the moved vertices' triangles, then their

@@ -19,9 +19,8 @@ sm_status sm_connected_components(int32_t *labels, size_t *component_count, size
 {
     if (vertex_count == 0 || vertex_count > INT32_MAX)
         return SM_ERR_BAD_COUNT;
-    for (size_t e = 0; e < 2 * edge_count; e++)
-        if (edges[e] < 0 || (size_t)edges[e] >= vertex_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
+    if (sm_check_indices(edges, 2 * edge_count, vertex_count, NULL) != SM_OK)
+        return SM_ERR_INDEX_OUT_OF_RANGE;
     int32_t *parent = malloc(vertex_count * sizeof *parent);
     if (!parent)
         return SM_ERR_NO_MEMORY;

@@ -14,9 +14,8 @@ static sm_status check_edges(size_t vertex_count, size_t frame_count, const int3
     if (vertex_count == 0 || frame_count == 0 || edge_count > INT32_MAX ||
         frame_count > INT32_MAX || vertex_count > SIZE_MAX / (3 * frame_count))
         return SM_ERR_BAD_COUNT;
-    for (size_t e = 0; e < 2 * edge_count; e++)
-        if (edges[e] < 0 || (size_t)edges[e] >= vertex_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
+    if (sm_check_indices(edges, 2 * edge_count, vertex_count, NULL) != SM_OK)
+        return SM_ERR_INDEX_OUT_OF_RANGE;
     return SM_OK;
 }
 

@@ -68,13 +68,11 @@ sm_status sm_fold_depths(double *depth, const double *points, size_t point_count
         return SM_ERR_BAD_COUNT;
     if (!(near > 0.0) || !isfinite(near))
         return SM_ERR_NOT_FINITE;
-    for (size_t k = 0; k < query_count; k++)
-        if (queries[k] < 0 || (size_t)queries[k] >= point_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
-    for (size_t k = 0; k < pool_count; k++)
-        if (pool[k] < 0 || (size_t)pool[k] >= point_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
-    sm_status status = sm_check_finite(points, 3 * point_count, NULL);
+    sm_status status = sm_check_indices(queries, query_count, point_count, NULL);
+    if (status == SM_OK)
+        status = sm_check_indices(pool, pool_count, point_count, NULL);
+    if (status == SM_OK)
+        status = sm_check_finite(points, 3 * point_count, NULL);
     if (status == SM_OK)
         status = sm_check_finite(along, point_count, NULL);
     if (status != SM_OK)

@@ -50,6 +50,10 @@ const char *sm_status_message(sm_status status);
 /* All `count` values finite. */
 sm_status sm_check_finite(const double *values, size_t count, size_t *bad_index);
 
+/* Every one of `count` indices in [0, limit). */
+sm_status sm_check_indices(const int32_t *indices, size_t count, size_t limit,
+                           size_t *bad_index);
+
 /* Every index of `face_count` triangles in [0, vertex_count). */
 sm_status sm_check_face_indices(const int32_t *faces, size_t face_count,
                                 size_t vertex_count, size_t *bad_index);

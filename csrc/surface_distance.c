@@ -63,10 +63,9 @@ sm_status sm_edge_path_distances(double *distance, const double *vertices, size_
 {
     if (edge_count > (INT32_MAX - 1) / 2 || seed_count > INT32_MAX)
         return SM_ERR_BAD_COUNT;
-    for (size_t s = 0; s < seed_count; s++)
-        if (seeds[s] < 0 || (size_t)seeds[s] >= vertex_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
-    sm_status status = sm_check_finite(vertices, 3 * vertex_count, NULL);
+    sm_status status = sm_check_indices(seeds, seed_count, vertex_count, NULL);
+    if (status == SM_OK)
+        status = sm_check_finite(vertices, 3 * vertex_count, NULL);
     sm_vertex_graph *graph = NULL;
     if (status != SM_OK || (status = sm_vertex_graph_build(&graph, vertex_count, edges,
                                                            edge_count)) != SM_OK)

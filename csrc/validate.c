@@ -1,5 +1,5 @@
-/* Input validation shared by all kernels: finiteness, face indices and
- * triplet matrices. Closedness is checked in edge_table.c. */
+/* Input validation shared by all kernels: finiteness, indices, face
+ * indices and triplet matrices. Closedness is checked in edge_table.c. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,28 +48,37 @@ sm_status sm_check_finite(const double *values, size_t count, size_t *bad_index)
     return SM_OK;
 }
 
-sm_status sm_check_face_indices(const int32_t *faces, size_t face_count,
-                                size_t vertex_count, size_t *bad_index)
+sm_status sm_check_indices(const int32_t *indices, size_t count, size_t limit,
+                           size_t *bad_index)
 {
     /* taken as unsigned, a negative index is past any count */
-    const uint32_t limit = vertex_count > (size_t)INT32_MAX ? (uint32_t)INT32_MAX + 1u
-                                                            : (uint32_t)vertex_count;
-    const size_t total = 3 * face_count;
-    for (size_t begin = 0; begin < total; begin += CHECK_BLOCK) {
-        size_t end = block_end(begin, total);
+    const uint32_t past_last = limit > (size_t)INT32_MAX ? (uint32_t)INT32_MAX + 1u
+                                                         : (uint32_t)limit;
+    for (size_t begin = 0; begin < count; begin += CHECK_BLOCK) {
+        size_t end = block_end(begin, count);
         int past = 0;
         for (size_t k = begin; k < end; k++)
-            past |= (uint32_t)faces[k] >= limit;
+            past |= (uint32_t)indices[k] >= past_last;
         if (!past)
             continue;
         for (size_t k = begin; k < end; k++) {
-            if ((uint32_t)faces[k] >= limit) {
-                set_index(bad_index, k / 3);
+            if ((uint32_t)indices[k] >= past_last) {
+                set_index(bad_index, k);
                 return SM_ERR_INDEX_OUT_OF_RANGE;
             }
         }
     }
     return SM_OK;
+}
+
+sm_status sm_check_face_indices(const int32_t *faces, size_t face_count,
+                                size_t vertex_count, size_t *bad_index)
+{
+    size_t corner = 0;
+    sm_status status = sm_check_indices(faces, 3 * face_count, vertex_count, &corner);
+    if (status != SM_OK)
+        set_index(bad_index, corner / 3);
+    return status;
 }
 
 sm_status sm_check_triangles(const int32_t *faces, size_t face_count,

@@ -19,9 +19,8 @@ sm_status sm_vertex_graph_build(sm_vertex_graph **out, size_t vertex_count, cons
     *out = NULL;
     if (vertex_count == 0 || vertex_count > INT32_MAX || edge_count > INT32_MAX / 2)
         return SM_ERR_BAD_COUNT;
-    for (size_t e = 0; e < 2 * edge_count; e++)
-        if (edges[e] < 0 || (size_t)edges[e] >= vertex_count)
-            return SM_ERR_INDEX_OUT_OF_RANGE;
+    if (sm_check_indices(edges, 2 * edge_count, vertex_count, NULL) != SM_OK)
+        return SM_ERR_INDEX_OUT_OF_RANGE;
     sm_vertex_graph *g = malloc(sizeof *g);
     int32_t *start = calloc(vertex_count + 1, sizeof *start);
     int32_t *neighbour = malloc((2 * edge_count + 1) * sizeof *neighbour);

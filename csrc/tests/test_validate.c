@@ -75,6 +75,15 @@ int main(void)
     many[7000] = -1;
     CHECK(sm_check_face_indices(many, MANY, (size_t)INT32_MAX + 5u, &bad) ==
           SM_ERR_INDEX_OUT_OF_RANGE && bad == 7000 / 3);
+    /* A plain index list names the entry itself, whatever its length; an
+     * empty one is in range of anything, and nothing is in range of 0. */
+    many[7000] = 0;
+    many[1025] = 7;
+    CHECK(sm_check_indices(many, 1025, 7, &bad) == SM_OK);
+    CHECK(sm_check_indices(many, 1026, 7, &bad) == SM_ERR_INDEX_OUT_OF_RANGE && bad == 1025);
+    many[1025] = 0;
+    CHECK(sm_check_indices(many, 0, 0, NULL) == SM_OK);
+    CHECK(sm_check_indices(many, 1, 0, &bad) == SM_ERR_INDEX_OUT_OF_RANGE && bad == 0);
 
     /* Dropping a face opens the surface; flipping one breaks orientation. */
     memcpy(faces, octahedron_faces, sizeof faces);
